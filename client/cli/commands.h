@@ -1,0 +1,22 @@
+// The covplan CLI's subcommands. Each registers its options on the app and returns a runner
+// that the main function calls after parsing; a runner returns the process exit code.
+#ifndef COVPLAN_CLIENT_CLI_COMMANDS_H_
+#define COVPLAN_CLIENT_CLI_COMMANDS_H_
+
+#include <functional>
+
+#include <CLI/CLI.hpp>
+
+namespace covplan::cli {
+
+using Runner = std::function<int()>;
+
+Runner AddConvertCommand(CLI::App& app);
+Runner AddGenerateCommand(CLI::App& app);
+
+// Prints "covplan: error: <message>" to stderr and returns exit code 1.
+int Fail(const std::string& message);
+
+}  // namespace covplan::cli
+
+#endif  // COVPLAN_CLIENT_CLI_COMMANDS_H_

@@ -1,0 +1,32 @@
+// covplan: plan inspection routes from a building model (see `covplan --help`).
+#include <cstdio>
+#include <vector>
+
+#include "client/cli/commands.h"
+
+namespace covplan::cli {
+
+int Fail(const std::string& message) {
+  std::fprintf(stderr, "covplan: error: %s\n", message.c_str());
+  return 1;
+}
+
+}  // namespace covplan::cli
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "covplan: coverage path planning for construction progress monitoring robots.\n"
+      "Converts a building model (OBJ, PLY, STL, glTF/GLB, DAE, FBX, IFC2x3) into the planning\n"
+      "representations and plans where the robot must stop and how it drives there."};
+  app.require_subcommand(1);
+  std::vector<std::pair<CLI::App*, covplan::cli::Runner>> commands;
+  auto* convert = app.add_subcommand("convert", "convert a building model into a cached ModelBundle");
+  commands.emplace_back(convert, covplan::cli::AddConvertCommand(*convert));
+  auto* generate = app.add_subcommand("generate", "write a synthetic test building (OBJ)");
+  commands.emplace_back(generate, covplan::cli::AddGenerateCommand(*generate));
+  CLI11_PARSE(app, argc, argv);
+  for (auto& [sub, run] : commands) {
+    if (sub->parsed()) return run();
+  }
+  return 1;
+}

@@ -1,0 +1,31 @@
+// Prints a Context's progress and log lines to stderr: one line per finished stage with its
+// seconds, and, on a terminal, a live percentage of the running stage.
+#ifndef COVPLAN_CLIENT_CLI_PROGRESS_PRINTER_H_
+#define COVPLAN_CLIENT_CLI_PROGRESS_PRINTER_H_
+
+#include <chrono>
+#include <string>
+
+#include "core/util/context.h"
+
+namespace covplan::cli {
+
+class ProgressPrinter {
+ public:
+  explicit ProgressPrinter(bool quiet);
+  Context MakeContext();
+
+ private:
+  void OnProgress(std::string_view stage, double fraction);
+  void OnLog(LogLevel level, std::string_view message);
+
+  bool quiet_;
+  bool tty_;
+  std::string stage_;
+  int last_percent_ = -1;
+  std::chrono::steady_clock::time_point stage_start_;
+};
+
+}  // namespace covplan::cli
+
+#endif  // COVPLAN_CLIENT_CLI_PROGRESS_PRINTER_H_

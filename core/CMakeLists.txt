@@ -1,0 +1,52 @@
+# core: the planner library. No gRPC here; every stage is a function of data.
+add_library(covplan_util STATIC
+  util/context.cc
+  util/file_io.cc
+  util/image.cc
+  util/sha256.cc
+)
+target_include_directories(covplan_util PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_options(covplan_util PRIVATE ${COVPLAN_WARNINGS})
+target_link_libraries(covplan_util PUBLIC absl::status absl::statusor absl::strings
+  PRIVATE OpenSSL::Crypto PNG::PNG)
+
+# The PCL voxel filter is its own object library: PCL headers are slow to compile and must not
+# be built with -march flags, so no other file includes them.
+add_library(covplan_pcl OBJECT model/voxel_filter.cc)
+target_include_directories(covplan_pcl PRIVATE ${PROJECT_SOURCE_DIR})
+target_include_directories(covplan_pcl SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_compile_definitions(covplan_pcl PRIVATE ${PCL_DEFINITIONS})
+target_compile_options(covplan_pcl PRIVATE ${COVPLAN_WARNINGS})
+target_link_libraries(covplan_pcl PRIVATE Eigen3::Eigen)
+
+add_library(covplan_model STATIC
+  model/building_generator.cc
+  model/bundle_store.cc
+  model/distance_field.cc
+  model/distance_field_builder.cc
+  model/internal/triangle_box_overlap.cc
+  model/mesh_loader.cc
+  model/mesh_transform.cc
+  model/mesh_validate.cc
+  model/model_bundle.cc
+  model/navmesh.cc
+  model/navmesh_builder.cc
+  model/occupancy_builder.cc
+  model/profile_loader.cc
+  model/ray_scene.cc
+  model/storey_detector.cc
+  model/storey_map.cc
+  model/target_sampler.cc
+  model/target_selection.cc
+  model/triangle_mesh.cc
+  $<TARGET_OBJECTS:covplan_pcl>
+)
+target_compile_options(covplan_model PRIVATE ${COVPLAN_WARNINGS})
+target_compile_definitions(covplan_model PRIVATE
+  COVPLAN_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
+  COVPLAN_VERSION="${PROJECT_VERSION}")
+target_link_libraries(covplan_model
+  PUBLIC covplan_util covplan_proto Eigen3::Eigen absl::status absl::statusor
+  PRIVATE assimp::assimp octomap_lib embree recast_detour ${PCL_LIBRARIES} absl::str_format)
+# octomap headers appear in users of the bundle (occupancy checks), so expose them.
+target_link_libraries(covplan_model PUBLIC octomap_lib)

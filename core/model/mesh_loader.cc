@@ -1,0 +1,87 @@
+#include "core/model/mesh_loader.h"
+
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+
+#include <algorithm>
+#include <assimp/Importer.hpp>
+#include <cctype>
+#include <filesystem>
+#include <unordered_map>
+
+namespace covplan {
+namespace {
+
+void CollectNode(const aiScene& scene, const aiNode& node, const aiMatrix4x4& parent,
+                 std::unordered_map<std::string, uint32_t>& element_ids, TriangleMesh& mesh) {
+  const aiMatrix4x4 transform = parent * node.mTransformation;
+  for (unsigned m = 0; m < node.mNumMeshes; ++m) {
+    const aiMesh& in = *scene.mMeshes[node.mMeshes[m]];
+    if (!(in.mPrimitiveTypes & aiPrimitiveType_TRIANGLE)) continue;
+    std::string name = node.mName.length > 0 ? node.mName.C_Str() : in.mName.C_Str();
+    if (name.empty()) name = "mesh_" + std::to_string(node.mMeshes[m]);
+    auto [it, inserted] = element_ids.emplace(name, static_cast<uint32_t>(mesh.element_names.size()));
+    if (inserted) mesh.element_names.push_back(name);
+    const auto base = static_cast<uint32_t>(mesh.vertices.size());
+    for (unsigned v = 0; v < in.mNumVertices; ++v) {
+      const aiVector3D p = transform * in.mVertices[v];
+      mesh.vertices.emplace_back(p.x, p.y, p.z);
+    }
+    for (unsigned f = 0; f < in.mNumFaces; ++f) {
+      const aiFace& face = in.mFaces[f];
+      if (face.mNumIndices != 3) continue;
+      mesh.triangles.push_back(
+          {base + face.mIndices[0], base + face.mIndices[1], base + face.mIndices[2]});
+      mesh.triangle_element.push_back(it->second);
+    }
+  }
+  for (unsigned c = 0; c < node.mNumChildren; ++c) {
+    CollectNode(scene, *node.mChildren[c], transform, element_ids, mesh);
+  }
+}
+
+}  // namespace
+
+std::string FileExtension(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  if (!ext.empty() && ext[0] == '.') ext.erase(0, 1);
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return ext;
+}
+
+bool FormatIsYUp(const std::string& path) {
+  const std::string ext = FileExtension(path);
+  return ext == "ifc" || ext == "ifczip" || ext == "gltf" || ext == "glb" || ext == "dae" ||
+         ext == "fbx";
+}
+
+absl::StatusOr<TriangleMesh> LoadMesh(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    return absl::NotFoundError("model file not found: " + path);
+  }
+  if (std::filesystem::file_size(path, ec) == 0) {
+    return absl::InvalidArgumentError("model file is empty: " + path);
+  }
+  Assimp::Importer importer;
+  // Points and lines carry no surface; drop them during import.
+  importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
+  const aiScene* scene = importer.ReadFile(
+      path, aiProcess_Triangulate | aiProcess_SortByPType | aiProcess_JoinIdenticalVertices);
+  if (scene == nullptr || scene->mRootNode == nullptr) {
+    return absl::InvalidArgumentError("cannot read model " + path + ": " +
+                                      importer.GetErrorString() +
+                                      " (supported: OBJ, PLY, STL, glTF/GLB, DAE, FBX, IFC2x3)");
+  }
+  TriangleMesh mesh;
+  std::unordered_map<std::string, uint32_t> element_ids;
+  CollectNode(*scene, *scene->mRootNode, aiMatrix4x4(), element_ids, mesh);
+  if (mesh.triangles.empty()) {
+    return absl::InvalidArgumentError("model " + path +
+                                      " contains no triangles (only points, lines or nothing)");
+  }
+  return mesh;
+}
+
+}  // namespace covplan

@@ -1,0 +1,294 @@
+#include "core/model/model_bundle.h"
+
+#include <google/protobuf/io/coded_stream.h>
+#include <google/protobuf/io/zero_copy_stream_impl_lite.h>
+#include <octomap/OcTree.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "absl/strings/str_format.h"
+#include "core/model/distance_field_builder.h"
+#include "core/model/mesh_loader.h"
+#include "core/model/mesh_transform.h"
+#include "core/model/mesh_validate.h"
+#include "core/model/navmesh_builder.h"
+#include "core/model/occupancy_builder.h"
+#include "core/model/profile_loader.h"
+#include "core/model/target_sampler.h"
+#include "core/model/target_selection.h"
+#include "core/model/voxel_filter.h"
+#include "core/util/sha256.h"
+
+namespace covplan {
+
+ModelBundle::ModelBundle() = default;
+ModelBundle::~ModelBundle() = default;
+ModelBundle::ModelBundle(ModelBundle&&) noexcept = default;
+ModelBundle& ModelBundle::operator=(ModelBundle&&) noexcept = default;
+
+namespace {
+
+MeshTransform ToTransform(const v1::MeshTransform& t) {
+  MeshTransform m;
+  m.scale = t.scale() == 0 ? 1.0 : t.scale();
+  m.rotation_deg = {t.rotation_deg().x(), t.rotation_deg().y(), t.rotation_deg().z()};
+  m.translation_m = {t.translation_m().x(), t.translation_m().y(), t.translation_m().z()};
+  m.up_axis = t.up_axis() == v1::UP_AXIS_Z   ? UpAxis::kZ
+              : t.up_axis() == v1::UP_AXIS_Y ? UpAxis::kY
+                                             : UpAxis::kAuto;
+  return m;
+}
+
+absl::StatusOr<TriangleMesh> LoadInModelFrame(const std::string& path,
+                                              const v1::MeshTransform& transform,
+                                              ValidateReport* report) {
+  auto mesh = LoadMesh(path);
+  if (!mesh.ok()) return mesh.status();
+  ApplyTransform(ToTransform(transform).Matrix(path), *mesh);
+  if (auto s = ValidateAndClean(ValidateOptions(), *mesh, report); !s.ok()) {
+    return absl::Status(s.code(), path + ": " + std::string(s.message()));
+  }
+  return mesh;
+}
+
+v1::Vec3* SetVec(v1::Vec3* out, const Eigen::Vector3f& v) {
+  out->set_x(v.x());
+  out->set_y(v.y());
+  out->set_z(v.z());
+  return out;
+}
+
+}  // namespace
+
+v1::ConversionParams WithDefaults(v1::ConversionParams p) {
+#define COVPLAN_DEFAULT(msg, field, value) \
+  if ((msg).field() == 0) (msg).set_##field(value)
+  COVPLAN_DEFAULT(*p.mutable_transform(), scale, 1.0);
+  COVPLAN_DEFAULT(p, target_leaf_m, 0.1);  // paper §IV
+  // Enough samples that almost every surface voxel receives one: ~4 per leaf² of surface leaves
+  // a voxel empty with probability e^-4 (2 %), and only where a surface barely grazes it.
+  COVPLAN_DEFAULT(p, target_samples_per_m2, 4.0 / (p.target_leaf_m() * p.target_leaf_m()));
+  COVPLAN_DEFAULT(p, octomap_resolution_m, 0.075);  // paper §IV
+  COVPLAN_DEFAULT(p, sdf_voxel_m, 0.05);  // paper §IV (real model)
+  COVPLAN_DEFAULT(p, sdf_truncation_m, 3 * p.sdf_voxel_m());
+  COVPLAN_DEFAULT(p, navmesh_cell_m, 0.05);
+  COVPLAN_DEFAULT(p, navmesh_cell_height_m, 0.02);
+  COVPLAN_DEFAULT(p, storey_min_area_m2, 4.0);
+  COVPLAN_DEFAULT(p, storey_merge_m, 1.8);
+#undef COVPLAN_DEFAULT
+  return p;
+}
+
+absl::Status ValidateConversionParams(const v1::ConversionParams& p) {
+  auto bad = [](double v) { return !std::isfinite(v) || v <= 0; };
+  if (bad(p.transform().scale()) || bad(p.target_samples_per_m2()) || bad(p.target_leaf_m()) ||
+      bad(p.octomap_resolution_m()) || bad(p.sdf_voxel_m()) || bad(p.sdf_truncation_m()) ||
+      bad(p.navmesh_cell_m()) || bad(p.navmesh_cell_height_m())) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "conversion parameters must be finite and > 0: scale %g, target density %g /m², leaf "
+        "%g m, octomap %g m, sdf voxel %g m, sdf truncation %g m, navmesh cell %g/%g m",
+        p.transform().scale(), p.target_samples_per_m2(), p.target_leaf_m(),
+        p.octomap_resolution_m(), p.sdf_voxel_m(), p.sdf_truncation_m(), p.navmesh_cell_m(),
+        p.navmesh_cell_height_m()));
+  }
+  if (p.sdf_truncation_m() < 2 * p.sdf_voxel_m()) {
+    return absl::InvalidArgumentError(
+        "sdf truncation must be at least two SDF voxels (gradients need both neighbours)");
+  }
+  for (const auto* v : {&p.transform().rotation_deg(), &p.transform().translation_m()}) {
+    if (!std::isfinite(v->x()) || !std::isfinite(v->y()) || !std::isfinite(v->z())) {
+      return absl::InvalidArgumentError("the mesh transform has a non-finite value");
+    }
+  }
+  return ValidateRobotProfile(p.robot());
+}
+
+absl::StatusOr<std::string> BundleKey(const std::string& model_path,
+                                      const v1::ConversionParams& params) {
+  auto mesh_sha = Sha256File(model_path);
+  if (!mesh_sha.ok()) return mesh_sha.status();
+  v1::ConversionParams canonical = WithDefaults(params);
+  std::string target_sha;
+  if (!canonical.target().target_file().empty()) {
+    auto sha = Sha256File(canonical.target().target_file());
+    if (!sha.ok()) return sha.status();
+    target_sha = *sha;
+    canonical.mutable_target()->clear_target_file();
+  }
+  canonical.mutable_robot()->clear_description();
+  std::string bytes;
+  google::protobuf::io::StringOutputStream stream(&bytes);
+  {
+    google::protobuf::io::CodedOutputStream out(&stream);
+    out.SetSerializationDeterministic(true);
+    canonical.SerializeToCodedStream(&out);
+  }
+  Sha256 h;
+  h.Update(absl::StrFormat("covplan-bundle-v%d\n", kBundleFormatVersion));
+  h.Update(*mesh_sha);
+  h.Update("\n");
+  h.Update(target_sha);
+  h.Update("\n");
+  h.Update(bytes);
+  return h.HexDigest();
+}
+
+absl::StatusOr<ModelBundle> ConvertModel(const std::string& model_path,
+                                         const v1::ConversionParams& raw_params, Context& ctx) {
+  const v1::ConversionParams params = WithDefaults(raw_params);
+  if (auto s = ValidateConversionParams(params); !s.ok()) return s;
+  ModelBundle b;
+  v1::BundleManifest& m = b.manifest;
+  v1::BundleStats& st = *m.mutable_stats();
+  m.set_format_version(kBundleFormatVersion);
+  m.set_source_file(std::filesystem::path(model_path).filename().string());
+  *m.mutable_params() = params;
+  {
+    auto key = BundleKey(model_path, params);
+    if (!key.ok()) return key.status();
+    m.set_key(*key);
+    auto sha = Sha256File(model_path);
+    if (!sha.ok()) return sha.status();
+    m.set_mesh_sha256(*sha);
+  }
+
+  ValidateReport report;
+  {
+    ScopedStage stage(ctx, "load");
+    auto mesh = LoadInModelFrame(model_path, params.transform(), &report);
+    if (!mesh.ok()) return mesh.status();
+    b.mesh = std::move(*mesh);
+  }
+  for (const auto& w : report.warnings) ctx.Warn(w);
+  st.set_input_triangle_count(report.input_triangles);
+  st.set_triangle_count(b.mesh.triangles.size());
+  st.set_vertex_count(b.mesh.vertices.size());
+  st.set_merged_vertex_count(report.merged_vertices);
+  st.set_removed_degenerate_count(report.removed_degenerate);
+  st.set_element_count(b.mesh.element_names.size());
+  Eigen::Vector3f lo, hi;
+  b.mesh.Bounds(lo, hi);
+  SetVec(st.mutable_bbox()->mutable_min(), lo);
+  SetVec(st.mutable_bbox()->mutable_max(), hi);
+  if (auto s = ctx.CheckCancelled("load"); !s.ok()) return s;
+
+  {
+    ScopedStage stage(ctx, "storeys");
+    StoreyOptions so;
+    so.min_area_m2 = params.storey_min_area_m2();
+    so.min_separation_m = params.storey_merge_m();
+    b.storeys = DetectStoreys(b.mesh, so);
+  }
+
+  {
+    ScopedStage stage(ctx, "navmesh");
+    NavMeshOptions no;
+    const auto& r = params.robot();
+    no.agent = {r.radius_m(), r.height_m(), r.max_step_m(), r.max_slope_deg()};
+    no.cell_m = params.navmesh_cell_m();
+    no.cell_height_m = params.navmesh_cell_height_m();
+    no.double_sided_floors = params.double_sided_floors();
+    auto nav = BuildNavMesh(b.mesh, no, ctx);
+    if (!nav.ok()) return nav.status();
+    b.navmesh = std::move(*nav);
+    double walkable = 0.0;
+    for (const auto& poly : b.navmesh->Polygons()) {
+      b.storeys[StoreyOf(b.storeys, poly.centroid.z())].walkable_area_m2 += poly.area_m2;
+      walkable += poly.area_m2;
+    }
+    st.set_walkable_area_m2(walkable);
+    st.set_navmesh_tile_count(b.navmesh->tile_count());
+    st.set_navmesh_polygon_count(b.navmesh->polygon_count());
+    if (walkable == 0.0) {
+      ctx.Warn(absl::StrFormat(
+          "no floor is traversable for robot '%s' (radius %.2f m, height %.2f m): check the up "
+          "axis (--up-axis), the units (--scale) and, for floors wound downwards, "
+          "--double-sided-floors",
+          r.name(), r.radius_m(), r.height_m()));
+    }
+  }
+  for (size_t i = 0; i < b.storeys.size(); ++i) {
+    auto* s = st.add_storeys();
+    s->set_index(static_cast<int>(i));
+    s->set_height_m(b.storeys[i].height_m);
+    s->set_floor_area_m2(b.storeys[i].floor_area_m2);
+    s->set_walkable_area_m2(b.storeys[i].walkable_area_m2);
+  }
+  if (auto s = ctx.CheckCancelled("navmesh"); !s.ok()) return s;
+
+  {
+    ScopedStage stage(ctx, "targets");
+    TriangleMesh target_mesh;
+    const auto& sel = params.target();
+    if (!sel.target_file().empty()) {
+      ValidateReport target_report;
+      auto t = LoadInModelFrame(sel.target_file(), params.transform(), &target_report);
+      if (!t.ok()) return t.status();
+      target_mesh = std::move(*t);
+    } else {
+      TargetCriteria criteria;
+      criteria.element_patterns.assign(sel.element_patterns().begin(),
+                                       sel.element_patterns().end());
+      criteria.storeys.assign(sel.storeys().begin(), sel.storeys().end());
+      for (const auto& box : sel.boxes()) {
+        criteria.boxes.emplace_back(Eigen::Vector3d(box.min().x(), box.min().y(), box.min().z()),
+                                    Eigen::Vector3d(box.max().x(), box.max().y(), box.max().z()));
+      }
+      auto t = SelectTargetMesh(b.mesh, b.storeys, criteria);
+      if (!t.ok()) return t.status();
+      target_mesh = std::move(*t);
+    }
+    st.set_target_triangle_count(target_mesh.triangles.size());
+    st.set_target_area_m2(target_mesh.total_area());
+    auto samples = SampleSurface(target_mesh, params.target_samples_per_m2(), params.seed());
+    ctx.Progress("targets", 0.5);
+    b.targets = VoxelFilter(samples, params.target_leaf_m());
+    for (auto& t : b.targets) t.storey = StoreyOf(b.storeys, t.position.z());
+    b.target_element_names = target_mesh.element_names;
+    st.set_target_point_count(b.targets.size());
+    if (b.targets.empty()) {
+      return absl::InvalidArgumentError("the target surfaces have zero area: nothing to cover");
+    }
+  }
+  if (auto s = ctx.CheckCancelled("targets"); !s.ok()) return s;
+
+  {
+    ScopedStage stage(ctx, "occupancy");
+    size_t occupied = 0;
+    b.occupancy = BuildOccupancy(b.mesh, params.octomap_resolution_m(), ctx, &occupied);
+    st.set_occupied_voxel_count(occupied);
+  }
+  if (auto s = ctx.CheckCancelled("occupancy"); !s.ok()) return s;
+
+  {
+    ScopedStage stage(ctx, "distance_field");
+    std::vector<Eigen::Vector3f> seeds;
+    const float lift = static_cast<float>(0.5 * params.robot().height_m());
+    for (const auto& poly : b.navmesh->Polygons()) {
+      seeds.push_back(poly.centroid + Eigen::Vector3f(0, 0, lift));
+    }
+    b.distance_field = BuildDistanceField(
+        b.mesh, {params.sdf_voxel_m(), params.sdf_truncation_m()}, seeds, ctx);
+    st.set_sdf_voxel_count(b.distance_field.band_voxel_count());
+  }
+  if (auto s = ctx.CheckCancelled("distance_field"); !s.ok()) return s;
+
+  {
+    ScopedStage stage(ctx, "ray_scene");
+    auto rays = RayScene::Build(b.mesh);
+    if (!rays.ok()) return rays.status();
+    b.rays = std::move(*rays);
+  }
+
+  for (const auto& [stage, seconds] : ctx.timings()) {
+    auto* t = m.add_timings();
+    t->set_stage(stage);
+    t->set_seconds(seconds);
+  }
+  for (const auto& w : ctx.warnings()) m.add_warnings(w);
+  m.set_covplan_version(COVPLAN_VERSION);
+  return b;
+}
+
+}  // namespace covplan

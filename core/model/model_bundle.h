@@ -1,0 +1,76 @@
+// The model stage (paper §III-A, "process prior information"), stated whole:
+//
+//   model file --LoadMesh--> TriangleMesh (file frame, per-triangle element names)
+//     --ApplyTransform (scale, rotation, translation, up axis)--> model frame, Z up, metres
+//     --ValidateAndClean (NaN, empty, extent; weld, drop degenerate)--> complete model
+//     --DetectStoreys--> floor levels
+//     --BuildNavMesh (robot radius/height/step/slope)--> NavMesh, walkable area per storey
+//     --SelectTargetMesh | target file--> target mesh
+//        --SampleSurface (seeded) --VoxelFilter (0.1 m)--> TargetPoints (+ normal, element, storey)
+//     --BuildOccupancy (triangle-box voxelisation)--> OctoMap OcTree (0.075 m)
+//     --BuildDistanceField (narrow band, flood-fill sign)--> DistanceField (0.05 m)
+//     --RayScene::Build--> Embree BVH
+//
+// A ModelBundle is keyed by sha256(mesh bytes, target bytes, canonical conversion parameters)
+// and stored on disk by bundle_store.h; every planning job of the model reuses it.
+#ifndef COVPLAN_CORE_MODEL_MODEL_BUNDLE_H_
+#define COVPLAN_CORE_MODEL_MODEL_BUNDLE_H_
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "core/model/distance_field.h"
+#include "core/model/navmesh.h"
+#include "core/model/ray_scene.h"
+#include "core/model/storey_detector.h"
+#include "core/model/target_set.h"
+#include "core/model/triangle_mesh.h"
+#include "core/util/context.h"
+#include "covplan/v1/bundle.pb.h"
+
+namespace octomap {
+class OcTree;
+}
+
+namespace covplan {
+
+inline constexpr uint32_t kBundleFormatVersion = 1;
+
+struct ModelBundle {
+  ModelBundle();
+  ~ModelBundle();
+  ModelBundle(ModelBundle&&) noexcept;
+  ModelBundle& operator=(ModelBundle&&) noexcept;
+
+  v1::BundleManifest manifest;
+  TriangleMesh mesh;  // the complete model
+  std::vector<std::string> target_element_names;
+  std::vector<StoreyLevel> storeys;
+  std::vector<TargetPoint> targets;
+  std::unique_ptr<octomap::OcTree> occupancy;
+  DistanceField distance_field;
+  std::unique_ptr<NavMesh> navmesh;
+  std::unique_ptr<RayScene> rays;  // rebuilt from `mesh` on load, not stored
+};
+
+// Paper defaults for every unset (zero) field; the robot must already be set.
+v1::ConversionParams WithDefaults(v1::ConversionParams params);
+
+// Checks parameter ranges (positive resolutions, finite transform, valid robot).
+absl::Status ValidateConversionParams(const v1::ConversionParams& params);
+
+// The cache key of a conversion: sha256 over the mesh's sha256, the target file's sha256 (or
+// nothing) and the deterministic serialisation of the parameters (with defaults filled in, and
+// without the target file's path, so the same bytes converted from two paths share a key).
+absl::StatusOr<std::string> BundleKey(const std::string& model_path,
+                                      const v1::ConversionParams& params);
+
+// Runs the whole model stage. Progress goes to ctx, stage names as in the summary.
+absl::StatusOr<ModelBundle> ConvertModel(const std::string& model_path,
+                                         const v1::ConversionParams& params, Context& ctx);
+
+}  // namespace covplan
+
+#endif  // COVPLAN_CORE_MODEL_MODEL_BUNDLE_H_

@@ -1,0 +1,194 @@
+#include "core/model/navmesh.h"
+
+#include <DetourNavMesh.h>
+#include <DetourNavMeshQuery.h>
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <unordered_set>
+
+#include "absl/strings/str_format.h"
+#include "core/util/byte_io.h"
+
+namespace covplan {
+namespace {
+constexpr uint32_t kMagic = 0x564e5343;  // "CSNV"
+constexpr uint32_t kVersion = 1;
+
+unsigned NextPow2(unsigned v) {
+  unsigned p = 1;
+  while (p < v) p <<= 1;
+  return p;
+}
+}  // namespace
+
+NavMesh::~NavMesh() { dtFreeNavMesh(mesh_); }
+
+absl::StatusOr<std::unique_ptr<NavMesh>> NavMesh::FromTiles(const NavAgent& agent,
+                                                            const float origin_rc[3],
+                                                            float tile_width_m,
+                                                            std::vector<std::string> tiles) {
+  std::unique_ptr<NavMesh> nav(new NavMesh());
+  nav->agent_ = agent;
+  std::copy(origin_rc, origin_rc + 3, nav->origin_rc_);
+  nav->tile_width_m_ = tile_width_m;
+  nav->tiles_ = std::move(tiles);
+  nav->mesh_ = dtAllocNavMesh();
+  // Detour packs salt, tile and polygon into a 32-bit reference: 22 bits for tile + polygon.
+  const unsigned tile_bits = std::max(1u, static_cast<unsigned>(std::log2(
+                                              NextPow2(std::max<size_t>(1, nav->tiles_.size())))));
+  if (tile_bits > 14) {
+    return absl::ResourceExhaustedError(absl::StrFormat(
+        "the navmesh needs %d tiles, more than Detour's 32-bit references allow; use a larger "
+        "navmesh cell size",
+        nav->tiles_.size()));
+  }
+  dtNavMeshParams params{};
+  std::copy(origin_rc, origin_rc + 3, params.orig);
+  params.tileWidth = tile_width_m;
+  params.tileHeight = tile_width_m;
+  params.maxTiles = 1 << tile_bits;
+  params.maxPolys = 1 << (22 - tile_bits);
+  if (dtStatusFailed(nav->mesh_->init(&params))) {
+    return absl::InternalError("Detour could not initialise the navmesh");
+  }
+  for (auto& tile : nav->tiles_) {
+    if (dtStatusFailed(nav->mesh_->addTile(reinterpret_cast<unsigned char*>(tile.data()),
+                                           static_cast<int>(tile.size()), 0, 0, nullptr))) {
+      return absl::DataLossError("a navmesh tile is corrupt or does not fit the mesh");
+    }
+  }
+  return nav;
+}
+
+absl::StatusOr<NavPoint> NavMesh::Snap(const Eigen::Vector3f& p, double tolerance_m) const {
+  dtNavMeshQuery query;
+  if (dtStatusFailed(query.init(mesh_, 64))) return absl::InternalError("navmesh query init");
+  dtQueryFilter filter;
+  const Eigen::Vector3f rc = ToRecast(p);
+  double tol = tolerance_m;
+  for (;;) {
+    const float extents[3] = {static_cast<float>(tol), static_cast<float>(tol),
+                              static_cast<float>(tol)};
+    dtPolyRef ref = 0;
+    float nearest[3];
+    query.findNearestPoly(rc.data(), extents, &filter, &ref, nearest);
+    if (ref != 0) {
+      const Eigen::Vector3f q = FromRecast(nearest);
+      const double distance = (q - p).norm();
+      if (tol == tolerance_m || distance <= tolerance_m) return NavPoint{ref, q};
+      return absl::NotFoundError(absl::StrFormat(
+          "point (%.2f, %.2f, %.2f) is %.1f m from any traversable floor (tolerance %.2f m); "
+          "the nearest is (%.2f, %.2f, %.2f)",
+          p.x(), p.y(), p.z(), distance, tolerance_m, q.x(), q.y(), q.z()));
+    }
+    if (tol > 100.0 || polygon_count() == 0) break;
+    tol = std::max(2 * tol, 1.0);
+  }
+  return absl::NotFoundError(absl::StrFormat(
+      "point (%.2f, %.2f, %.2f) is more than 100 m from any traversable floor", p.x(), p.y(),
+      p.z()));
+}
+
+std::vector<uint64_t> NavMesh::ReachableFrom(uint64_t start) const {
+  std::vector<uint64_t> out;
+  if (start == 0 || !mesh_->isValidPolyRef(static_cast<dtPolyRef>(start))) return out;
+  std::unordered_set<dtPolyRef> seen{static_cast<dtPolyRef>(start)};
+  std::deque<dtPolyRef> queue{static_cast<dtPolyRef>(start)};
+  while (!queue.empty()) {
+    const dtPolyRef ref = queue.front();
+    queue.pop_front();
+    out.push_back(ref);
+    const dtMeshTile* tile = nullptr;
+    const dtPoly* poly = nullptr;
+    static_cast<const dtNavMesh*>(mesh_)->getTileAndPolyByRefUnsafe(ref, &tile, &poly);
+    for (unsigned i = poly->firstLink; i != DT_NULL_LINK; i = tile->links[i].next) {
+      const dtPolyRef next = tile->links[i].ref;
+      if (next != 0 && seen.insert(next).second) queue.push_back(next);
+    }
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+bool NavMesh::Connected(uint64_t a, uint64_t b) const {
+  const auto reach = ReachableFrom(a);
+  return std::binary_search(reach.begin(), reach.end(), b);
+}
+
+std::vector<NavPolygon> NavMesh::Polygons() const {
+  std::vector<NavPolygon> out;
+  const dtNavMesh* m = mesh_;
+  for (int t = 0; t < m->getMaxTiles(); ++t) {
+    const dtMeshTile* tile = m->getTile(t);
+    if (tile == nullptr || tile->header == nullptr) continue;
+    const dtPolyRef base = m->getPolyRefBase(tile);
+    for (int i = 0; i < tile->header->polyCount; ++i) {
+      const dtPoly& poly = tile->polys[i];
+      if (poly.getType() != DT_POLYTYPE_GROUND) continue;
+      NavPolygon np;
+      np.ref = base | static_cast<dtPolyRef>(i);
+      Eigen::Vector3f sum = Eigen::Vector3f::Zero();
+      for (int v = 0; v < poly.vertCount; ++v) {
+        np.vertices.push_back(FromRecast(&tile->verts[poly.verts[v] * 3]));
+        sum += np.vertices.back();
+      }
+      double twice = 0.0;  // shoelace formula on the x-y projection
+      for (size_t v = 0; v < np.vertices.size(); ++v) {
+        const auto& a = np.vertices[v];
+        const auto& b = np.vertices[(v + 1) % np.vertices.size()];
+        twice += static_cast<double>(a.x()) * b.y() - static_cast<double>(b.x()) * a.y();
+      }
+      np.area_m2 = 0.5 * std::abs(twice);
+      np.centroid = sum / static_cast<float>(std::max<size_t>(1, np.vertices.size()));
+      out.push_back(std::move(np));
+    }
+  }
+  return out;
+}
+
+size_t NavMesh::polygon_count() const {
+  size_t n = 0;
+  const dtNavMesh* m = mesh_;
+  for (int t = 0; t < m->getMaxTiles(); ++t) {
+    const dtMeshTile* tile = m->getTile(t);
+    if (tile != nullptr && tile->header != nullptr) n += tile->header->polyCount;
+  }
+  return n;
+}
+
+std::string NavMesh::Serialize() const {
+  ByteWriter w;
+  w.Put(kMagic);
+  w.Put(kVersion);
+  w.Put(agent_);
+  w.Put(origin_rc_);
+  w.Put(tile_width_m_);
+  w.Put<uint64_t>(tiles_.size());
+  for (const auto& t : tiles_) w.PutString(t);
+  return std::move(w.bytes());
+}
+
+absl::StatusOr<std::unique_ptr<NavMesh>> NavMesh::Deserialize(const std::string& bytes) {
+  ByteReader r(bytes);
+  uint32_t magic = 0, version = 0;
+  NavAgent agent;
+  float origin[3];
+  float width = 0;
+  uint64_t count = 0;
+  if (!r.Get(magic) || magic != kMagic || !r.Get(version) || version != kVersion) {
+    return absl::DataLossError("not a covplan navmesh (bad magic or version)");
+  }
+  if (!r.Get(agent) || !r.Get(origin) || !r.Get(width) || !r.Get(count) || count > (1u << 14)) {
+    return absl::DataLossError("navmesh file is truncated");
+  }
+  std::vector<std::string> tiles(count);
+  for (auto& t : tiles) {
+    if (!r.GetString(t)) return absl::DataLossError("navmesh file is truncated");
+  }
+  if (!r.AtEnd()) return absl::DataLossError("navmesh file has trailing bytes");
+  return FromTiles(agent, origin, width, std::move(tiles));
+}
+
+}  // namespace covplan

@@ -1,0 +1,88 @@
+// NavMesh: the robot-sized navigation mesh of the complete model (Recast/Detour), all storeys
+// in one tiled mesh (paper §III-A uses a mesh map with height-difference and inflation layers;
+// Recast's agent radius, height, climb and slope play those roles).
+//
+// Frames: our model frame is Z up; Recast is Y up. Internally p_rc = (x, z, -y), a rotation,
+// so triangle winding (and so walkability from normals) is preserved. Every coordinate in
+// this interface is in the model frame.
+//
+// Thread safety: const methods may be called from many threads (each makes its own query).
+#ifndef COVPLAN_CORE_MODEL_NAVMESH_H_
+#define COVPLAN_CORE_MODEL_NAVMESH_H_
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "absl/status/statusor.h"
+
+class dtNavMesh;
+
+namespace covplan {
+
+struct NavAgent {
+  double radius_m = 0.3;
+  double height_m = 1.0;
+  double max_step_m = 0.2;
+  double max_slope_deg = 30.0;
+};
+
+struct NavPoint {
+  uint64_t polygon = 0;
+  Eigen::Vector3f position;  // on the navmesh surface
+};
+
+struct NavPolygon {
+  uint64_t ref = 0;
+  std::vector<Eigen::Vector3f> vertices;  // model frame, boundary in order
+  double area_m2 = 0.0;  // horizontal projection
+  Eigen::Vector3f centroid;
+};
+
+inline Eigen::Vector3f ToRecast(const Eigen::Vector3f& p) { return {p.x(), p.z(), -p.y()}; }
+inline Eigen::Vector3f FromRecast(const float* r) { return {r[0], -r[2], r[1]}; }
+
+class NavMesh {
+ public:
+  ~NavMesh();
+  NavMesh(const NavMesh&) = delete;
+  NavMesh& operator=(const NavMesh&) = delete;
+
+  // Takes the serialized Detour tile blobs (as dtCreateNavMeshData made them).
+  static absl::StatusOr<std::unique_ptr<NavMesh>> FromTiles(const NavAgent& agent,
+                                                            const float origin_rc[3],
+                                                            float tile_width_m,
+                                                            std::vector<std::string> tiles);
+
+  // Nearest navmesh point within tolerance_m (horizontally and vertically); NotFound naming
+  // the point and its distance to the nearest traversable floor otherwise.
+  absl::StatusOr<NavPoint> Snap(const Eigen::Vector3f& p, double tolerance_m) const;
+
+  // Polygons connected to `start` (including it), sorted.
+  std::vector<uint64_t> ReachableFrom(uint64_t start) const;
+  bool Connected(uint64_t a, uint64_t b) const;
+
+  std::vector<NavPolygon> Polygons() const;
+  size_t polygon_count() const;
+  size_t tile_count() const { return tiles_.size(); }
+  const NavAgent& agent() const { return agent_; }
+  const dtNavMesh* detour() const { return mesh_; }
+
+  std::string Serialize() const;
+  static absl::StatusOr<std::unique_ptr<NavMesh>> Deserialize(const std::string& bytes);
+
+ private:
+  NavMesh() = default;
+  NavAgent agent_;
+  float origin_rc_[3] = {0, 0, 0};
+  float tile_width_m_ = 0;
+  std::vector<std::string> tiles_;  // owned copies; Detour references them (no DT_TILE_FREE_DATA)
+  dtNavMesh* mesh_ = nullptr;
+};
+
+}  // namespace covplan
+
+#endif  // COVPLAN_CORE_MODEL_NAVMESH_H_

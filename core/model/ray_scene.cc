@@ -1,0 +1,100 @@
+#include "core/model/ray_scene.h"
+
+#include <embree3/rtcore.h>
+
+#include <limits>
+
+namespace covplan {
+
+struct RayScene::Impl {
+  RTCDevice device = nullptr;
+  RTCScene scene = nullptr;
+  ~Impl() {
+    if (scene != nullptr) rtcReleaseScene(scene);
+    if (device != nullptr) rtcReleaseDevice(device);
+  }
+};
+
+RayScene::~RayScene() = default;
+
+absl::StatusOr<std::unique_ptr<RayScene>> RayScene::Build(const TriangleMesh& mesh) {
+  std::unique_ptr<RayScene> rs(new RayScene());
+  rs->impl_ = std::make_unique<Impl>();
+  Impl& m = *rs->impl_;
+  m.device = rtcNewDevice("threads=1");
+  if (m.device == nullptr) return absl::InternalError("embree: cannot create a device");
+  m.scene = rtcNewScene(m.device);
+  RTCGeometry geom = rtcNewGeometry(m.device, RTC_GEOMETRY_TYPE_TRIANGLE);
+  // Embree-owned buffers are padded for its SIMD loads; our vectors are not.
+  auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0,
+                                                        RTC_FORMAT_FLOAT3, 3 * sizeof(float),
+                                                        mesh.vertices.size()));
+  auto* idx = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0,
+                                                             RTC_FORMAT_UINT3, 3 * sizeof(unsigned),
+                                                             mesh.triangles.size()));
+  if (v == nullptr || idx == nullptr) {
+    rtcReleaseGeometry(geom);
+    return absl::ResourceExhaustedError("embree: cannot allocate geometry buffers");
+  }
+  for (size_t i = 0; i < mesh.vertices.size(); ++i) {
+    v[3 * i] = mesh.vertices[i].x();
+    v[3 * i + 1] = mesh.vertices[i].y();
+    v[3 * i + 2] = mesh.vertices[i].z();
+  }
+  for (size_t t = 0; t < mesh.triangles.size(); ++t) {
+    for (int k = 0; k < 3; ++k) idx[3 * t + k] = mesh.triangles[t][k];
+  }
+  rtcCommitGeometry(geom);
+  rtcAttachGeometry(m.scene, geom);
+  rtcReleaseGeometry(geom);
+  rtcCommitScene(m.scene);
+  if (rtcGetDeviceError(m.device) != RTC_ERROR_NONE) {
+    return absl::InternalError("embree: scene build failed");
+  }
+  return rs;
+}
+
+bool RayScene::Occluded(const Eigen::Vector3f& from, const Eigen::Vector3f& to,
+                        float end_epsilon_m) const {
+  const Eigen::Vector3f d = to - from;
+  const float length = d.norm();
+  if (length <= end_epsilon_m) return false;
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  RTCRay ray{};
+  ray.org_x = from.x();
+  ray.org_y = from.y();
+  ray.org_z = from.z();
+  ray.dir_x = d.x() / length;
+  ray.dir_y = d.y() / length;
+  ray.dir_z = d.z() / length;
+  ray.tnear = 0.0f;
+  ray.tfar = length - end_epsilon_m;
+  ray.mask = 0xFFFFFFFFu;
+  ray.flags = 0;
+  rtcOccluded1(impl_->scene, &context, &ray);
+  return ray.tfar < 0.0f;  // Embree sets tfar = -inf on a hit
+}
+
+float RayScene::FirstHit(const Eigen::Vector3f& origin, const Eigen::Vector3f& direction,
+                         float max_distance_m, unsigned* triangle) const {
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  RTCRayHit rh{};
+  rh.ray.org_x = origin.x();
+  rh.ray.org_y = origin.y();
+  rh.ray.org_z = origin.z();
+  rh.ray.dir_x = direction.x();
+  rh.ray.dir_y = direction.y();
+  rh.ray.dir_z = direction.z();
+  rh.ray.tnear = 0.0f;
+  rh.ray.tfar = max_distance_m;
+  rh.ray.mask = 0xFFFFFFFFu;
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rtcIntersect1(impl_->scene, &context, &rh);
+  if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return -1.0f;
+  if (triangle != nullptr) *triangle = rh.hit.primID;
+  return rh.ray.tfar;
+}
+
+}  // namespace covplan

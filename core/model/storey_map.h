@@ -1,0 +1,24 @@
+// Top-down map of one storey (+y up in the image): walkable navmesh area of that storey in
+// green, geometry 0.3–1.6 m above the floor (walls, furniture) in black, everything else white. For engineers to check
+// a conversion at a glance; the plan stage draws routes on the same base.
+#ifndef COVPLAN_CORE_MODEL_STOREY_MAP_H_
+#define COVPLAN_CORE_MODEL_STOREY_MAP_H_
+
+#include "core/model/model_bundle.h"
+#include "core/util/image.h"
+
+namespace covplan {
+
+struct MapFrame {
+  double min_x = 0, max_y = 0;  // model coordinates of the top-left pixel corner
+  double pixel_m = 0.05;
+  int ToPixelX(double x) const { return static_cast<int>((x - min_x) / pixel_m); }
+  int ToPixelY(double y) const { return static_cast<int>((max_y - y) / pixel_m); }
+};
+
+// pixel_m = 0 picks 0.05 m, coarser if the image would exceed 4000 pixels.
+Image RenderStoreyMap(const ModelBundle& bundle, int storey, double pixel_m, MapFrame* frame);
+
+}  // namespace covplan
+
+#endif  // COVPLAN_CORE_MODEL_STOREY_MAP_H_

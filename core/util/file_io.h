@@ -1,0 +1,20 @@
+// Whole-file reads and crash-safe writes. A write goes to a temporary file in the same
+// directory, is fsync'ed, then renamed over the destination, so a reader sees either the old
+// or the new content, never half of one (needed by the bundle cache and, later, the job store).
+#ifndef COVPLAN_CORE_UTIL_FILE_IO_H_
+#define COVPLAN_CORE_UTIL_FILE_IO_H_
+
+#include <string>
+#include <string_view>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+
+namespace covplan {
+
+absl::StatusOr<std::string> ReadFile(const std::string& path);
+absl::Status WriteFileAtomic(const std::string& path, std::string_view bytes);
+
+}  // namespace covplan
+
+#endif  // COVPLAN_CORE_UTIL_FILE_IO_H_

@@ -1,0 +1,38 @@
+#include "core/util/image.h"
+
+#include <png.h>
+
+#include <algorithm>
+#include <cstdio>
+
+namespace covplan {
+
+void Image::FillRect(int x0, int y0, int x1, int y1, Rgb c) {
+  for (int y = std::max(0, y0); y <= std::min(height_ - 1, y1); ++y) {
+    for (int x = std::max(0, x0); x <= std::min(width_ - 1, x1); ++x) Set(x, y, c);
+  }
+}
+
+absl::Status Image::WritePng(const std::string& path) const {
+  FILE* f = std::fopen(path.c_str(), "wb");
+  if (f == nullptr) return absl::UnavailableError("cannot write " + path);
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+  png_infop info = png != nullptr ? png_create_info_struct(png) : nullptr;
+  if (png == nullptr || info == nullptr || setjmp(png_jmpbuf(png))) {
+    png_destroy_write_struct(&png, &info);
+    std::fclose(f);
+    return absl::InternalError("libpng failed writing " + path);
+  }
+  png_init_io(png, f);
+  png_set_IHDR(png, info, width_, height_, 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
+               PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  png_write_info(png, info);
+  for (int y = 0; y < height_; ++y) {
+    png_write_row(png, reinterpret_cast<png_const_bytep>(&pixels_[static_cast<size_t>(y) * width_]));
+  }
+  png_write_end(png, nullptr);
+  png_destroy_write_struct(&png, &info);
+  return std::fclose(f) == 0 ? absl::OkStatus() : absl::UnavailableError("cannot close " + path);
+}
+
+}  // namespace covplan
