@@ -1,1 +1,4 @@
-
+add_executable(covplan_convert_bench convert_bench.cc)
+target_include_directories(covplan_convert_bench PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_options(covplan_convert_bench PRIVATE ${COVPLAN_WARNINGS})
+target_link_libraries(covplan_convert_bench PRIVATE covplan_model)

@@ -1,1 +1,41 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
 
+# One executable per module keeps link time low; tests are discovered individually by CTest.
+add_executable(covplan_util_tests
+  unit/util/sha256_test.cc
+  unit/util/file_io_test.cc
+  unit/util/byte_io_test.cc
+)
+target_include_directories(covplan_util_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_options(covplan_util_tests PRIVATE ${COVPLAN_WARNINGS})
+target_link_libraries(covplan_util_tests PRIVATE covplan_util GTest::gtest_main)
+gtest_discover_tests(covplan_util_tests DISCOVERY_TIMEOUT 60)
+
+add_executable(covplan_model_tests
+  unit/model/test_meshes.cc
+  unit/model/mesh_loader_test.cc
+  unit/model/mesh_validate_test.cc
+  unit/model/mesh_transform_test.cc
+  unit/model/building_generator_test.cc
+  unit/model/storey_detector_test.cc
+  unit/model/target_test.cc
+  unit/model/triangle_box_overlap_test.cc
+  unit/model/occupancy_builder_test.cc
+  unit/model/distance_field_test.cc
+  unit/model/navmesh_test.cc
+  unit/model/ray_scene_test.cc
+  unit/model/bundle_store_test.cc
+)
+target_include_directories(covplan_model_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_options(covplan_model_tests PRIVATE ${COVPLAN_WARNINGS})
+target_compile_definitions(covplan_model_tests PRIVATE
+  COVPLAN_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+target_link_libraries(covplan_model_tests PRIVATE covplan_model GTest::gtest_main)
+gtest_discover_tests(covplan_model_tests DISCOVERY_TIMEOUT 60
+  PROPERTIES ENVIRONMENT "COVPLAN_DATA_DIR=${PROJECT_SOURCE_DIR}/data")
+
+# The CLI end to end: generate, convert (cold, then a cache hit), bad input exits non-zero.
+add_test(NAME cli.convert_artificial
+  COMMAND ${CMAKE_COMMAND} -DCOVPLAN=$<TARGET_FILE:covplan> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli
+          -DDATA=${PROJECT_SOURCE_DIR}/data -P ${CMAKE_CURRENT_SOURCE_DIR}/integration/cli_convert.cmake)

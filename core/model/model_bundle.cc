@@ -106,6 +106,14 @@ absl::Status ValidateConversionParams(const v1::ConversionParams& p) {
 
 absl::StatusOr<std::string> BundleKey(const std::string& model_path,
                                       const v1::ConversionParams& params) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(model_path, ec)) {
+    return absl::NotFoundError("model file not found: " + model_path);
+  }
+  if (const auto& t = params.target().target_file();
+      !t.empty() && !std::filesystem::is_regular_file(t, ec)) {
+    return absl::NotFoundError("target file not found: " + t);
+  }
   auto mesh_sha = Sha256File(model_path);
   if (!mesh_sha.ok()) return mesh_sha.status();
   v1::ConversionParams canonical = WithDefaults(params);

@@ -12,14 +12,18 @@ std::unique_ptr<octomap::OcTree> BuildOccupancy(const TriangleMesh& mesh, double
                                                 Context& ctx, size_t* occupied_voxels) {
   auto tree = std::make_unique<octomap::OcTree>(resolution_m);
   const float occupied = tree->getClampingThresMaxLog();
-  const Eigen::Vector3d half = Eigen::Vector3d::Constant(0.5 * resolution_m);
+  // Surfaces lying exactly on voxel faces (floors at z = 0) mark the voxels on both sides: a
+  // small slack makes that independent of float rounding in keyToCoord.
+  const double slack = 1e-4 * resolution_m;
+  const Eigen::Vector3d half = Eigen::Vector3d::Constant(0.5 * resolution_m + slack);
   octomap::KeySet keys;
   const size_t n = mesh.triangles.size();
   for (size_t t = 0; t < n; ++t) {
     const Eigen::Vector3d a = mesh.corner(t, 0).cast<double>();
     const Eigen::Vector3d b = mesh.corner(t, 1).cast<double>();
     const Eigen::Vector3d c = mesh.corner(t, 2).cast<double>();
-    const Eigen::Vector3d lo = a.cwiseMin(b).cwiseMin(c), hi = a.cwiseMax(b).cwiseMax(c);
+    const Eigen::Vector3d lo = a.cwiseMin(b).cwiseMin(c) - Eigen::Vector3d::Constant(slack);
+    const Eigen::Vector3d hi = a.cwiseMax(b).cwiseMax(c) + Eigen::Vector3d::Constant(slack);
     octomap::OcTreeKey k0, k1;
     if (!tree->coordToKeyChecked(lo.x(), lo.y(), lo.z(), k0) ||
         !tree->coordToKeyChecked(hi.x(), hi.y(), hi.z(), k1)) {

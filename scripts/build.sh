@@ -1,0 +1,7 @@
+#!/usr/bin/env bash
+# Configures (Release, Ninja) and builds covplan into build/ (or $COVPLAN_BUILD_DIR).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+BUILD_DIR="${COVPLAN_BUILD_DIR:-build}"
+cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release "$@" >/dev/null
+ninja -C "$BUILD_DIR"

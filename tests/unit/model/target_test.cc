@@ -1,0 +1,105 @@
+// Target set: area-uniform seeded samples, the voxel filter, and target selection.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <set>
+#include <tuple>
+
+#include "core/model/building_generator.h"
+#include "core/model/storey_detector.h"
+#include "core/model/target_sampler.h"
+#include "core/model/target_selection.h"
+#include "core/model/voxel_filter.h"
+#include "tests/unit/model/test_meshes.h"
+
+namespace covplan {
+namespace {
+
+using testing_util::MakeBox;
+
+TEST(TargetSampler, SeededAndProportionalToArea) {
+  const TriangleMesh box = MakeBox({0, 0, 0}, {2, 1, 1});  // area 10 m²
+  const auto a = SampleSurface(box, 1000, 7), b = SampleSurface(box, 1000, 7),
+             c = SampleSurface(box, 1000, 8);
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) EXPECT_EQ(a[i].position, b[i].position);
+  EXPECT_NE(a.front().position, c.front().position);
+  EXPECT_NEAR(static_cast<double>(a.size()), 10000.0, 300.0);
+  // Uniform by area: the two 2 x 1 faces (z = 0, z = 1) hold 40 % of the points.
+  size_t on_big = 0;
+  for (const auto& p : a) on_big += (p.position.z() < 1e-5f || p.position.z() > 1 - 1e-5f);
+  EXPECT_NEAR(on_big / static_cast<double>(a.size()), 0.4, 0.03);
+  // Every point lies on its triangle's plane, with that triangle's unit normal.
+  for (const auto& p : a) {
+    const Eigen::Vector3f n = box.area_normal(p.triangle).normalized();
+    EXPECT_NEAR(n.dot(p.position - box.corner(p.triangle, 0)), 0.0f, 1e-5f);
+    EXPECT_TRUE(p.normal.isApprox(n));
+  }
+}
+
+TEST(VoxelFilter, OnePointPerVoxelAndEachIsASurfacePoint) {
+  const TriangleMesh box = MakeBox({0, 0, 0}, {2, 1, 1});
+  const auto samples = SampleSurface(box, 4000, 1);
+  const double leaf = 0.1;
+  const auto kept = VoxelFilter(samples, leaf);
+  std::set<std::tuple<int, int, int>> voxels, all_voxels;
+  auto key = [&](const Eigen::Vector3f& p) {
+    return std::make_tuple(static_cast<int>(std::floor(p.x() / leaf)),
+                           static_cast<int>(std::floor(p.y() / leaf)),
+                           static_cast<int>(std::floor(p.z() / leaf)));
+  };
+  for (const auto& p : samples) all_voxels.insert(key(p.position));
+  for (const auto& p : kept) {
+    EXPECT_TRUE(voxels.insert(key(p.position)).second) << "two points in one voxel";
+    // A real sample: on the box surface (some coordinate at a face), not a centroid.
+    const bool on_face = std::abs(p.position.x()) < 1e-5f || std::abs(p.position.x() - 2) < 1e-5f ||
+                         std::abs(p.position.y()) < 1e-5f || std::abs(p.position.y() - 1) < 1e-5f ||
+                         std::abs(p.position.z()) < 1e-5f || std::abs(p.position.z() - 1) < 1e-5f;
+    EXPECT_TRUE(on_face);
+  }
+  EXPECT_EQ(voxels.size(), all_voxels.size());  // no occupied voxel is lost
+  EXPECT_EQ(VoxelFilter(samples, leaf).size(), kept.size());  // deterministic
+}
+
+TEST(TargetSelection, ByElementStoreyAndBox) {
+  const TriangleMesh m = GenerateArtificialBuilding();
+  const auto levels = DetectStoreys(m, StoreyOptions());
+  TargetCriteria walls;
+  walls.element_patterns = {"wall_.*"};
+  auto w = SelectTargetMesh(m, levels, walls);
+  ASSERT_TRUE(w.ok());
+  for (size_t t = 0; t < w->triangle_count(); ++t) {
+    EXPECT_EQ(w->element_names[w->triangle_element[t]].rfind("wall_", 0), 0u);
+  }
+  TargetCriteria ramp_box;
+  ramp_box.element_patterns = {"ramp", "platform"};
+  ramp_box.boxes = {Eigen::AlignedBox3d(Eigen::Vector3d(8, 0, -1), Eigen::Vector3d(12.5, 3, 1))};
+  auto r = SelectTargetMesh(m, levels, ramp_box);
+  ASSERT_TRUE(r.ok());
+  EXPECT_GT(r->triangle_count(), 0u);
+  EXPECT_LT(r->triangle_count(), w->triangle_count());
+  TargetCriteria storey0;
+  storey0.storeys = {0};
+  EXPECT_EQ(SelectTargetMesh(m, levels, storey0)->triangle_count(), m.triangle_count());
+}
+
+TEST(TargetSelection, BadInputIsExplained) {
+  const TriangleMesh m = GenerateArtificialBuilding();
+  const auto levels = DetectStoreys(m, StoreyOptions());
+  TargetCriteria bad_regex;
+  bad_regex.element_patterns = {"wall_(["};
+  EXPECT_EQ(SelectTargetMesh(m, levels, bad_regex).status().code(),
+            absl::StatusCode::kInvalidArgument);
+  TargetCriteria nothing;
+  nothing.element_patterns = {"no_such_element"};
+  const auto s = SelectTargetMesh(m, levels, nothing).status();
+  EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(s.message().find("matches no triangle"), std::string::npos);
+  TargetCriteria storey9;
+  storey9.storeys = {9};
+  EXPECT_NE(SelectTargetMesh(m, levels, storey9).status().message().find("does not exist"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace covplan

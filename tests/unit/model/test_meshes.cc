@@ -1,0 +1,55 @@
+#include "tests/unit/model/test_meshes.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+namespace covplan::testing_util {
+
+TriangleMesh MakeBox(const Eigen::Vector3f& lo, const Eigen::Vector3f& hi,
+                     const std::string& name) {
+  TriangleMesh m;
+  for (int i = 0; i < 8; ++i) {
+    m.vertices.emplace_back((i & 1) ? hi.x() : lo.x(), (i & 2) ? hi.y() : lo.y(),
+                            (i & 4) ? hi.z() : lo.z());
+  }
+  static constexpr uint32_t kQuads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4},
+                                            {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  for (const auto& q : kQuads) {
+    m.triangles.push_back({q[0], q[1], q[2]});
+    m.triangles.push_back({q[0], q[2], q[3]});
+  }
+  m.triangle_element.assign(m.triangles.size(), 0);
+  m.element_names = {name};
+  return m;
+}
+
+std::string DataPath(const std::string& relative) {
+  return std::string(COVPLAN_SOURCE_DATA_DIR) + "/" + relative;
+}
+
+std::string FreshDir(const std::string& name) {
+  const std::string dir = ::testing::TempDir() + "/covplan_" + name;
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+void WriteText(const std::string& path, const std::string& text) {
+  std::ofstream(path, std::ios::binary) << text;
+}
+
+v1::RobotProfile Robot(double radius_m, double max_step_m, double height_m) {
+  v1::RobotProfile r;
+  r.set_name("test_robot");
+  r.set_footprint_length_m(2 * radius_m);
+  r.set_footprint_width_m(2 * radius_m);
+  r.set_radius_m(radius_m);
+  r.set_height_m(height_m);
+  r.set_max_step_m(max_step_m);
+  r.set_max_slope_deg(30);
+  return r;
+}
+
+}  // namespace covplan::testing_util

@@ -1,0 +1,29 @@
+// Shared helpers for the model-stage tests: small meshes built in code, paths of the bundled
+// samples, and a robot profile with a chosen size.
+#ifndef COVPLAN_TESTS_UNIT_MODEL_TEST_MESHES_H_
+#define COVPLAN_TESTS_UNIT_MODEL_TEST_MESHES_H_
+
+#include <string>
+
+#include "core/model/triangle_mesh.h"
+#include "covplan/v1/profiles.pb.h"
+
+namespace covplan::testing_util {
+
+// Closed box with outward winding, one element named `name`.
+TriangleMesh MakeBox(const Eigen::Vector3f& lo, const Eigen::Vector3f& hi,
+                     const std::string& name = "box");
+
+// A file under the repository's data/ folder.
+std::string DataPath(const std::string& relative);
+
+// A fresh empty folder for one test.
+std::string FreshDir(const std::string& name);
+
+void WriteText(const std::string& path, const std::string& text);
+
+v1::RobotProfile Robot(double radius_m, double max_step_m = 0.2, double height_m = 1.0);
+
+}  // namespace covplan::testing_util
+
+#endif  // COVPLAN_TESTS_UNIT_MODEL_TEST_MESHES_H_
