@@ -24,8 +24,8 @@
 
 namespace {
 
-const char* kStages[] = {"load", "storeys", "navmesh", "targets", "occupancy", "distance_field",
-                         "ray_scene"};
+const char* kStages[] = {"load",      "storeys",        "navmesh",  "targets",
+                         "occupancy", "distance_field", "ray_scene"};
 
 struct Run {
   std::map<std::string, double> seconds;
@@ -77,9 +77,12 @@ Run ConvertInChild(const std::string& model, const covplan::v1::ConversionParams
   double value;
   for (const char* p = text.c_str(); std::sscanf(p, "%63s %lf", name, &value) == 2;) {
     const std::string key = name;
-    if (key == "n_targets") r.targets = static_cast<unsigned long long>(value);
-    else if (key == "n_triangles") r.triangles = static_cast<unsigned long long>(value);
-    else if (key == "n_walkable_m2") r.walkable_m2 = value;
+    if (key == "n_targets")
+      r.targets = static_cast<unsigned long long>(value);
+    else if (key == "n_triangles")
+      r.triangles = static_cast<unsigned long long>(value);
+    else if (key == "n_walkable_m2")
+      r.walkable_m2 = value;
     else {
       r.seconds[key] = value;
       r.total += value;
@@ -99,9 +102,12 @@ int main(int argc, char** argv) {
   std::vector<std::string> models;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--robot" && i + 1 < argc) robot = argv[++i];
-    else if (a == "--repeat" && i + 1 < argc) repeat = std::max(1, std::atoi(argv[++i]));
-    else models.push_back(a);
+    if (a == "--robot" && i + 1 < argc)
+      robot = argv[++i];
+    else if (a == "--repeat" && i + 1 < argc)
+      repeat = std::max(1, std::atoi(argv[++i]));
+    else
+      models.push_back(a);
   }
   if (models.empty()) {
     std::fprintf(stderr, "usage: %s [--robot NAME] [--repeat N] MODEL...\n", argv[0]);

@@ -24,6 +24,7 @@ add_library(covplan_model STATIC
   model/bundle_store.cc
   model/distance_field.cc
   model/distance_field_builder.cc
+  model/internal/flood_fill.cc
   model/internal/triangle_box_overlap.cc
   model/mesh_loader.cc
   model/mesh_transform.cc
@@ -47,6 +48,6 @@ target_compile_definitions(covplan_model PRIVATE
   COVPLAN_VERSION="${PROJECT_VERSION}")
 target_link_libraries(covplan_model
   PUBLIC covplan_util covplan_proto Eigen3::Eigen absl::status absl::statusor
-  PRIVATE assimp::assimp octomap_lib embree recast_detour ${PCL_LIBRARIES} absl::str_format)
+  PRIVATE assimp::assimp octomap_lib embree recast_detour TBB::tbb ${PCL_LIBRARIES} absl::str_format)
 # octomap headers appear in users of the bundle (occupancy checks), so expose them.
 target_link_libraries(covplan_model PUBLIC octomap_lib)

@@ -21,6 +21,7 @@ add_executable(covplan_model_tests
   unit/model/storey_detector_test.cc
   unit/model/target_test.cc
   unit/model/triangle_box_overlap_test.cc
+  unit/model/flood_fill_test.cc
   unit/model/occupancy_builder_test.cc
   unit/model/distance_field_test.cc
   unit/model/navmesh_test.cc

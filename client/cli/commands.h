@@ -3,9 +3,8 @@
 #ifndef COVPLAN_CLIENT_CLI_COMMANDS_H_
 #define COVPLAN_CLIENT_CLI_COMMANDS_H_
 
-#include <functional>
-
 #include <CLI/CLI.hpp>
+#include <functional>
 
 namespace covplan::cli {
 

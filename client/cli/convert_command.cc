@@ -83,7 +83,8 @@ void PrintSummary(const CachedBundle& cached, const Context& ctx, const std::str
   std::printf("  %-22s %llu band voxels (%.3f m)\n", "distance field",
               static_cast<unsigned long long>(s.sdf_voxel_count()), m.params().sdf_voxel_m());
   std::printf("  seconds per step:\n");
-  const auto& timings = cached.cache_hit ? ctx.timings() : std::vector<std::pair<std::string, double>>();
+  const auto& timings =
+      cached.cache_hit ? ctx.timings() : std::vector<std::pair<std::string, double>>();
   if (cached.cache_hit) {
     for (const auto& [stage, sec] : timings) std::printf("    %-20s %8.2f\n", stage.c_str(), sec);
     std::printf("    (conversion when built:)\n");
@@ -123,8 +124,9 @@ Runner AddConvertCommand(CLI::App& app) {
                  "cover only triangles inside xmin,ymin,zmin,xmax,ymax,zmax (repeatable)");
   app.add_option("--robot", o->robot, "robot profile name (data/robots/) or JSON file")
       ->capture_default_str();
-  app.add_option("--out,-o", o->out, "output folder for summary.json and storey PNGs "
-                                     "(default: covplan-out/<model name>)");
+  app.add_option("--out,-o", o->out,
+                 "output folder for summary.json and storey PNGs "
+                 "(default: covplan-out/<model name>)");
   app.add_option("--cache", o->cache,
                  "bundle cache folder (default: $COVPLAN_CACHE_DIR, $XDG_CACHE_HOME/covplan or "
                  "~/.cache/covplan)");

@@ -28,8 +28,8 @@ Runner AddGenerateCommand(CLI::App& app) {
   app.add_option("--max-riser", o->storeys.max_riser_m, "maximum stair riser, m (storeys kind)")
       ->check(CLI::Range(0.05, 0.5));
   return [o]() {
-    const TriangleMesh mesh = o->kind == "artificial" ? GenerateArtificialBuilding()
-                                                      : GenerateStoreyBuilding(o->storeys);
+    const TriangleMesh mesh =
+        o->kind == "artificial" ? GenerateArtificialBuilding() : GenerateStoreyBuilding(o->storeys);
     if (auto s = WriteObj(mesh, o->out); !s.ok()) return Fail(std::string(s.message()));
     std::printf("wrote %s: %zu triangles, %zu elements, %.1f m² of surface\n", o->out.c_str(),
                 mesh.triangles.size(), mesh.element_names.size(), mesh.total_area());

@@ -20,7 +20,8 @@ int main(int argc, char** argv) {
       "representations and plans where the robot must stop and how it drives there."};
   app.require_subcommand(1);
   std::vector<std::pair<CLI::App*, covplan::cli::Runner>> commands;
-  auto* convert = app.add_subcommand("convert", "convert a building model into a cached ModelBundle");
+  auto* convert =
+      app.add_subcommand("convert", "convert a building model into a cached ModelBundle");
   commands.emplace_back(convert, covplan::cli::AddConvertCommand(*convert));
   auto* generate = app.add_subcommand("generate", "write a synthetic test building (OBJ)");
   commands.emplace_back(generate, covplan::cli::AddGenerateCommand(*generate));

@@ -37,7 +37,9 @@ void ProgressPrinter::OnProgress(std::string_view stage, double fraction) {
 
 void ProgressPrinter::OnLog(LogLevel level, std::string_view message) {
   if (quiet_ && level == LogLevel::kInfo) return;
-  const char* tag = level == LogLevel::kError ? "error" : level == LogLevel::kWarning ? "warning" : "info";
+  const char* tag = level == LogLevel::kError     ? "error"
+                    : level == LogLevel::kWarning ? "warning"
+                                                  : "info";
   std::fprintf(stderr, "%scovplan: %s: %.*s\n", tty_ ? "\r\033[K" : "", tag,
                static_cast<int>(message.size()), message.data());
 }

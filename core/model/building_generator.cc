@@ -47,11 +47,11 @@ class Builder {
     mesh_.vertices.emplace_back(x0, y1, z0);  // 3
     mesh_.vertices.emplace_back(x1, y0, z1);  // 4
     mesh_.vertices.emplace_back(x1, y1, z1);  // 5
-    Quad(e, b + 0, b + 3, b + 2, b + 1);  // bottom, facing down
-    Quad(e, b + 0, b + 4, b + 5, b + 3);  // slope, facing up and -x
-    Quad(e, b + 1, b + 2, b + 5, b + 4);  // end face at x1, facing +x
-    Tri(e, b + 0, b + 1, b + 4);  // side y0, facing -y
-    Tri(e, b + 3, b + 5, b + 2);  // side y1, facing +y
+    Quad(e, b + 0, b + 3, b + 2, b + 1);      // bottom, facing down
+    Quad(e, b + 0, b + 4, b + 5, b + 3);      // slope, facing up and -x
+    Quad(e, b + 1, b + 2, b + 5, b + 4);      // end face at x1, facing +x
+    Tri(e, b + 0, b + 1, b + 4);              // side y0, facing -y
+    Tri(e, b + 3, b + 5, b + 2);              // side y1, facing +y
   }
 
   // A wall along x (from x0 to x1 at y0..y1) or along y, with door openings centred at the

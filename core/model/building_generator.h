@@ -34,8 +34,8 @@ TriangleMesh GenerateArtificialBuilding();
 
 struct StoreyBuildingOptions {
   int storeys = 2;
-  double width_m = 24.0;  // along x
-  double depth_m = 14.0;  // along y
+  double width_m = 24.0;         // along x
+  double depth_m = 14.0;         // along y
   double storey_height_m = 3.0;  // floor top to floor top
   double slab_thickness_m = 0.2;
   double max_riser_m = 0.18;

@@ -17,7 +17,7 @@ namespace covplan {
 namespace {
 
 namespace fs = std::filesystem;
-constexpr uint32_t kMeshMagic = 0x4d534343;  // "CCSM"
+constexpr uint32_t kMeshMagic = 0x4d534343;    // "CCSM"
 constexpr uint32_t kTargetMagic = 0x54534343;  // "CCST"
 constexpr char kManifest[] = "manifest.json";
 
@@ -140,7 +140,8 @@ std::string ManifestJson(const v1::BundleManifest& manifest) {
 absl::Status SaveBundle(ModelBundle& b, const std::string& dir) {
   std::error_code ec;
   fs::create_directories(dir, ec);
-  if (ec) return absl::UnavailableError("cannot create bundle directory " + dir + ": " + ec.message());
+  if (ec)
+    return absl::UnavailableError("cannot create bundle directory " + dir + ": " + ec.message());
   const std::pair<std::string, std::string> files[] = {
       {"mesh.bin", SerializeMesh(b.mesh)},
       {"targets.bin", SerializeTargets(b)},
@@ -167,12 +168,13 @@ absl::StatusOr<ModelBundle> LoadBundle(const std::string& dir, const std::string
     return absl::DataLossError("bundle manifest in " + dir + " is not valid JSON");
   }
   if (b.manifest.format_version() != kBundleFormatVersion) {
-    return absl::FailedPreconditionError(absl::StrFormat(
-        "bundle in %s has format version %d, this covplan reads %d", dir,
-        b.manifest.format_version(), kBundleFormatVersion));
+    return absl::FailedPreconditionError(
+        absl::StrFormat("bundle in %s has format version %d, this covplan reads %d", dir,
+                        b.manifest.format_version(), kBundleFormatVersion));
   }
   if (!expected_key.empty() && b.manifest.key() != expected_key) {
-    return absl::FailedPreconditionError("bundle in " + dir + " belongs to another model or "
+    return absl::FailedPreconditionError("bundle in " + dir +
+                                         " belongs to another model or "
                                          "other conversion parameters (key mismatch)");
   }
   std::map<std::string, std::string> contents;

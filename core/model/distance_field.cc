@@ -35,18 +35,52 @@ bool DistanceField::Get(int i, int j, int k, float* distance) const {
   return true;
 }
 
-void DistanceField::Set(int i, int j, int k, float distance) {
-  if (!InGrid(i, j, k)) return;
-  const uint64_t key = BlockKey(i / kBlock, j / kBlock, k / kBlock);
+int16_t* DistanceField::MutableBlock(int bi, int bj, int bk) {
+  const uint64_t key = BlockKey(bi, bj, bk);
   auto [it, inserted] = block_index_.emplace(key, static_cast<uint32_t>(block_keys_.size()));
   if (inserted) {
     block_keys_.push_back(key);
     values_.resize(values_.size() + kBlockVoxels, kUnknown);
   }
+  return &values_[size_t{it->second} * kBlockVoxels];
+}
+
+int16_t DistanceField::Quantise(double distance) const {
   const double clamped = std::clamp<double>(distance, -truncation_m_, truncation_m_);
-  values_[size_t{it->second} * kBlockVoxels +
-          ((k % kBlock) * kBlock + j % kBlock) * kBlock + i % kBlock] =
-      static_cast<int16_t>(std::lround(clamped / quantum_));
+  return static_cast<int16_t>(std::lround(clamped / quantum_));
+}
+
+void DistanceField::Set(int i, int j, int k, float distance) {
+  if (!InGrid(i, j, k)) return;
+  int16_t* block = MutableBlock(i / kBlock, j / kBlock, k / kBlock);
+  block[((k % kBlock) * kBlock + j % kBlock) * kBlock + i % kBlock] = Quantise(distance);
+}
+
+void DistanceField::AdoptBlocks(DistanceField&& other) {
+  for (size_t b = 0; b < other.block_keys_.size(); ++b) {
+    block_index_.emplace(other.block_keys_[b], static_cast<uint32_t>(block_keys_.size()));
+    block_keys_.push_back(other.block_keys_[b]);
+    values_.insert(values_.end(), other.values_.begin() + b * kBlockVoxels,
+                   other.values_.begin() + (b + 1) * kBlockVoxels);
+  }
+  other = DistanceField();
+}
+
+void DistanceField::SortBlocks() {
+  std::vector<uint32_t> order(block_keys_.size());
+  for (uint32_t b = 0; b < order.size(); ++b) order[b] = b;
+  std::sort(order.begin(), order.end(),
+            [&](uint32_t a, uint32_t b) { return block_keys_[a] < block_keys_[b]; });
+  std::vector<uint64_t> keys(order.size());
+  std::vector<int16_t> values(values_.size());
+  for (size_t n = 0; n < order.size(); ++n) {
+    keys[n] = block_keys_[order[n]];
+    std::copy_n(values_.begin() + size_t{order[n]} * kBlockVoxels, kBlockVoxels,
+                values.begin() + n * kBlockVoxels);
+    block_index_[keys[n]] = static_cast<uint32_t>(n);
+  }
+  block_keys_ = std::move(keys);
+  values_ = std::move(values);
 }
 
 size_t DistanceField::band_voxel_count() const {
@@ -62,7 +96,8 @@ bool DistanceField::Distance(const Eigen::Vector3f& p, float* distance) const {
 bool DistanceField::DistanceAndGradient(const Eigen::Vector3f& p, float* distance,
                                         Eigen::Vector3f* gradient) const {
   // Continuous voxel coordinates of p relative to voxel centres.
-  const Eigen::Vector3d u = (p.cast<double>() - origin_) / voxel_m_ - Eigen::Vector3d::Constant(0.5);
+  const Eigen::Vector3d u =
+      (p.cast<double>() - origin_) / voxel_m_ - Eigen::Vector3d::Constant(0.5);
   const int i = static_cast<int>(std::floor(u.x())), j = static_cast<int>(std::floor(u.y())),
             k = static_cast<int>(std::floor(u.z()));
   const double fx = u.x() - i, fy = u.y() - j, fz = u.z() - k;

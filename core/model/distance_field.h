@@ -9,12 +9,11 @@
 #ifndef COVPLAN_CORE_MODEL_DISTANCE_FIELD_H_
 #define COVPLAN_CORE_MODEL_DISTANCE_FIELD_H_
 
+#include <Eigen/Geometry>
 #include <cstdint>
 #include <string>
 #include <unordered_map>
 #include <vector>
-
-#include <Eigen/Geometry>
 
 #include "absl/status/statusor.h"
 
@@ -37,6 +36,15 @@ class DistanceField {
   // Voxel access; Get returns false for voxels outside the band.
   bool Get(int i, int j, int k, float* distance) const;
   void Set(int i, int j, int k, float distance);  // allocates the block; clamps to truncation
+
+  // Builder access: the block's kBlock³ quantised values (x fastest), allocated (all unknown)
+  // on first use. The pointer is valid until the next block is allocated.
+  int16_t* MutableBlock(int bi, int bj, int bk);
+  int16_t Quantise(double distance) const;
+  // Moves the other field's blocks (which must not exist here) into this one.
+  void AdoptBlocks(DistanceField&& other);
+  // Orders blocks by key, so equal fields serialise to equal bytes however they were built.
+  void SortBlocks();
 
   const Eigen::Vector3d& origin() const { return origin_; }
   double voxel_m() const { return voxel_m_; }
@@ -71,7 +79,7 @@ class DistanceField {
   Eigen::Vector3i dims_ = Eigen::Vector3i::Zero();
   std::unordered_map<uint64_t, uint32_t> block_index_;
   std::vector<uint64_t> block_keys_;  // in allocation order
-  std::vector<int16_t> values_;  // kBlock³ per block
+  std::vector<int16_t> values_;       // kBlock³ per block
 };
 
 template <typename F>

@@ -1,7 +1,11 @@
 #include "core/model/distance_field_builder.h"
 
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
 #include <cmath>
-#include <deque>
+
+#include "core/model/internal/flood_fill.h"
 
 namespace covplan {
 namespace {
@@ -45,69 +49,70 @@ DistanceField BuildDistanceField(const TriangleMesh& mesh, const DistanceFieldOp
   const Eigen::Vector3i dims = (size / h).array().ceil().cast<int>();
   DistanceField field(origin, h, dims, trunc);
 
-  // 1. Unsigned distance in the band.
+  // 1. Unsigned distance in the band. The grid is cut into slabs of kSlabBlocks block columns
+  // along x, built in parallel into separate fields and merged: each voxel's value is a
+  // minimum, so the result does not depend on the thread count.
+  constexpr int B = DistanceField::kBlock;
+  constexpr int kSlabBlocks = 4;
+  const int blocks_x = (dims.x() + B - 1) / B;
+  const int slabs = (blocks_x + kSlabBlocks - 1) / kSlabBlocks;
+  std::vector<DistanceField> parts(slabs, DistanceField(origin, h, dims, trunc));
   const size_t n = mesh.triangles.size();
-  for (size_t t = 0; t < n; ++t) {
-    const Vector3d a = mesh.corner(t, 0).cast<double>(), b = mesh.corner(t, 1).cast<double>(),
-                   c = mesh.corner(t, 2).cast<double>();
-    const Vector3d lo = a.cwiseMin(b).cwiseMin(c) - Vector3d::Constant(trunc);
-    const Vector3d hi = a.cwiseMax(b).cwiseMax(c) + Vector3d::Constant(trunc);
-    const Eigen::Vector3i i0 = ((lo - origin) / h).array().floor().cast<int>().max(0);
-    const Eigen::Vector3i i1 = ((hi - origin) / h).array().floor().cast<int>().min(dims.array() - 1);
-    for (int k = i0.z(); k <= i1.z(); ++k) {
-      for (int j = i0.y(); j <= i1.y(); ++j) {
-        for (int i = i0.x(); i <= i1.x(); ++i) {
-          const Vector3d p = origin + (Vector3d(i, j, k) + Vector3d::Constant(0.5)) * h;
-          const double d = (p - ClosestPointOnTriangle(p, a, b, c)).norm();
-          if (d > trunc) continue;
-          float old;
-          if (!field.Get(i, j, k, &old) || d < old) field.Set(i, j, k, static_cast<float>(d));
+  tbb::parallel_for(0, slabs, [&](int s) {
+    DistanceField& part = parts[s];
+    const int slab_x0 = s * kSlabBlocks * B;
+    const int slab_x1 = std::min(dims.x(), (s + 1) * kSlabBlocks * B) - 1;
+    for (size_t t = 0; t < n; ++t) {
+      const Vector3d a = mesh.corner(t, 0).cast<double>(), b = mesh.corner(t, 1).cast<double>(),
+                     c = mesh.corner(t, 2).cast<double>();
+      const Vector3d lo = a.cwiseMin(b).cwiseMin(c) - Vector3d::Constant(trunc);
+      const Vector3d hi = a.cwiseMax(b).cwiseMax(c) + Vector3d::Constant(trunc);
+      Eigen::Vector3i i0 = ((lo - origin) / h).array().floor().cast<int>().max(0);
+      Eigen::Vector3i i1 = ((hi - origin) / h).array().floor().cast<int>().min(dims.array() - 1);
+      i0.x() = std::max(i0.x(), slab_x0);
+      i1.x() = std::min(i1.x(), slab_x1);
+      if (i0.x() > i1.x()) continue;
+      for (int bk = i0.z() / B; bk <= i1.z() / B; ++bk) {
+        for (int bj = i0.y() / B; bj <= i1.y() / B; ++bj) {
+          for (int bi = i0.x() / B; bi <= i1.x() / B; ++bi) {
+            int16_t* block = nullptr;  // allocated on the first voxel within the band
+            for (int k = std::max(i0.z(), bk * B); k <= std::min(i1.z(), bk * B + B - 1); ++k) {
+              for (int j = std::max(i0.y(), bj * B); j <= std::min(i1.y(), bj * B + B - 1); ++j) {
+                for (int i = std::max(i0.x(), bi * B); i <= std::min(i1.x(), bi * B + B - 1); ++i) {
+                  const Vector3d p = origin + (Vector3d(i, j, k) + Vector3d::Constant(0.5)) * h;
+                  const double d = (p - ClosestPointOnTriangle(p, a, b, c)).norm();
+                  if (d > trunc) continue;
+                  if (block == nullptr) block = part.MutableBlock(bi, bj, bk);
+                  int16_t& v = block[((k - bk * B) * B + (j - bj * B)) * B + (i - bi * B)];
+                  const int16_t q = part.Quantise(d);
+                  if (v == DistanceField::kUnknown || q < v) v = q;
+                }
+              }
+            }
+          }
         }
       }
     }
-    if ((t & 1023) == 0) ctx.Progress("distance_field", 0.8 * t / n);
-  }
+  });
+  for (auto& part : parts) field.AdoptBlocks(std::move(part));
+  field.SortBlocks();
+  ctx.Progress("distance_field", 0.8);
 
-  // 2. Flood fill of free space over the whole grid (bitsets: 1 bit per voxel).
-  const uint64_t nx = dims.x(), ny = dims.y(), nz = dims.z(), total = nx * ny * nz;
-  auto index = [&](uint64_t i, uint64_t j, uint64_t k) { return i + nx * (j + ny * k); };
-  std::vector<bool> blocked(total, false), outside(total, false);
+  // 2. Flood fill of free space over the whole grid (one bit per voxel).
+  internal::VoxelBits blocked(dims);
   const double surface = h * std::sqrt(3.0) / 2.0;
   field.ForEachKnown([&](int i, int j, int k, float d) {
-    if (d < surface) blocked[index(i, j, k)] = true;
+    if (d < surface) blocked.Set(i, j, k);
   });
-  std::deque<uint64_t> queue;
-  auto seed = [&](uint64_t v) {
-    if (!blocked[v] && !outside[v]) {
-      outside[v] = true;
-      queue.push_back(v);
-    }
-  };
-  for (uint64_t k = 0; k < nz; ++k) {
-    for (uint64_t j = 0; j < ny; ++j) {
-      for (uint64_t i = 0; i < nx; ++i) {
-        if (i == 0 || j == 0 || k == 0 || i == nx - 1 || j == ny - 1 || k == nz - 1) {
-          seed(index(i, j, k));
-        }
-      }
-    }
+  std::vector<Eigen::Vector3i> seed_voxels;
+  for (int k = 0; k < dims.z(); ++k) {  // the grid's x = 0 face reaches its whole border
+    for (int j = 0; j < dims.y(); ++j) seed_voxels.emplace_back(0, j, k);
   }
   for (const auto& s : free_seeds) {
-    const Eigen::Vector3i v = ((s.cast<double>() - origin) / h).array().floor().cast<int>();
-    if (field.InGrid(v.x(), v.y(), v.z())) seed(index(v.x(), v.y(), v.z()));
+    seed_voxels.push_back(((s.cast<double>() - origin) / h).array().floor().cast<int>());
   }
   ctx.Progress("distance_field", 0.85);
-  while (!queue.empty()) {
-    const uint64_t v = queue.front();
-    queue.pop_front();
-    const uint64_t i = v % nx, j = (v / nx) % ny, k = v / (nx * ny);
-    if (i > 0) seed(v - 1);
-    if (i + 1 < nx) seed(v + 1);
-    if (j > 0) seed(v - nx);
-    if (j + 1 < ny) seed(v + nx);
-    if (k > 0) seed(v - nx * ny);
-    if (k + 1 < nz) seed(v + nx * ny);
-  }
+  const internal::VoxelBits outside = internal::FloodFill(blocked, seed_voxels);
   ctx.Progress("distance_field", 0.95);
 
   // 3. Signs.
@@ -116,15 +121,12 @@ DistanceField BuildDistanceField(const TriangleMesh& mesh, const DistanceFieldOp
     float d;
   };
   std::vector<Signed> negatives;
+  auto out = [&](int i, int j, int k) { return field.InGrid(i, j, k) && outside.Get(i, j, k); };
   field.ForEachKnown([&](int i, int j, int k, float d) {
-    const uint64_t v = index(i, j, k);
-    if (outside[v]) return;
-    if (blocked[v]) {
-      const bool touches = (i > 0 && outside[v - 1]) || (i + 1 < dims.x() && outside[v + 1]) ||
-                           (j > 0 && outside[v - nx]) || (j + 1 < dims.y() && outside[v + nx]) ||
-                           (k > 0 && outside[v - nx * ny]) ||
-                           (k + 1 < dims.z() && outside[v + nx * ny]);
-      if (touches) return;
+    if (outside.Get(i, j, k)) return;
+    if (blocked.Get(i, j, k) && (out(i - 1, j, k) || out(i + 1, j, k) || out(i, j - 1, k) ||
+                                 out(i, j + 1, k) || out(i, j, k - 1) || out(i, j, k + 1))) {
+      return;
     }
     negatives.push_back({i, j, k, -d});
   });

@@ -20,7 +20,8 @@ void CollectNode(const aiScene& scene, const aiNode& node, const aiMatrix4x4& pa
     if (!(in.mPrimitiveTypes & aiPrimitiveType_TRIANGLE)) continue;
     std::string name = node.mName.length > 0 ? node.mName.C_Str() : in.mName.C_Str();
     if (name.empty()) name = "mesh_" + std::to_string(node.mMeshes[m]);
-    auto [it, inserted] = element_ids.emplace(name, static_cast<uint32_t>(mesh.element_names.size()));
+    auto [it, inserted] =
+        element_ids.emplace(name, static_cast<uint32_t>(mesh.element_names.size()));
     if (inserted) mesh.element_names.push_back(name);
     const auto base = static_cast<uint32_t>(mesh.vertices.size());
     for (unsigned v = 0; v < in.mNumVertices; ++v) {
@@ -66,7 +67,8 @@ absl::StatusOr<TriangleMesh> LoadMesh(const std::string& path) {
   }
   Assimp::Importer importer;
   // Points and lines carry no surface; drop them during import.
-  importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
+  importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE,
+                              aiPrimitiveType_POINT | aiPrimitiveType_LINE);
   const aiScene* scene = importer.ReadFile(
       path, aiProcess_Triangulate | aiProcess_SortByPType | aiProcess_JoinIdenticalVertices);
   if (scene == nullptr || scene->mRootNode == nullptr) {

@@ -5,9 +5,8 @@
 #ifndef COVPLAN_CORE_MODEL_MESH_TRANSFORM_H_
 #define COVPLAN_CORE_MODEL_MESH_TRANSFORM_H_
 
-#include <string>
-
 #include <Eigen/Geometry>
+#include <string>
 
 #include "core/model/triangle_mesh.h"
 

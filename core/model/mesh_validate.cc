@@ -64,9 +64,8 @@ absl::Status ValidateAndClean(const ValidateOptions& options, TriangleMesh& mesh
                                       remap[mesh.triangles[t][2]]};
     if (tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2]) continue;
     const Eigen::Vector3d a = welded[tri[0]].cast<double>();
-    const double area2 = (welded[tri[1]].cast<double>() - a)
-                             .cross(welded[tri[2]].cast<double>() - a)
-                             .norm();
+    const double area2 =
+        (welded[tri[1]].cast<double>() - a).cross(welded[tri[2]].cast<double>() - a).norm();
     if (0.5 * area2 < options.min_area_m2) continue;
     triangles.push_back(tri);
     elements.push_back(mesh.triangle_element[t]);

@@ -70,7 +70,7 @@ v1::ConversionParams WithDefaults(v1::ConversionParams p) {
   // a voxel empty with probability e^-4 (2 %), and only where a surface barely grazes it.
   COVPLAN_DEFAULT(p, target_samples_per_m2, 4.0 / (p.target_leaf_m() * p.target_leaf_m()));
   COVPLAN_DEFAULT(p, octomap_resolution_m, 0.075);  // paper §IV
-  COVPLAN_DEFAULT(p, sdf_voxel_m, 0.05);  // paper §IV (real model)
+  COVPLAN_DEFAULT(p, sdf_voxel_m, 0.05);            // paper §IV (real model)
   COVPLAN_DEFAULT(p, sdf_truncation_m, 3 * p.sdf_voxel_m());
   COVPLAN_DEFAULT(p, navmesh_cell_m, 0.05);
   COVPLAN_DEFAULT(p, navmesh_cell_height_m, 0.02);
@@ -249,9 +249,11 @@ absl::StatusOr<ModelBundle> ConvertModel(const std::string& model_path,
     }
     st.set_target_triangle_count(target_mesh.triangles.size());
     st.set_target_area_m2(target_mesh.total_area());
-    auto samples = SampleSurface(target_mesh, params.target_samples_per_m2(), params.seed());
+    const SurfaceSamples samples =
+        SampleSurface(target_mesh, params.target_samples_per_m2(), params.seed());
     ctx.Progress("targets", 0.5);
-    b.targets = VoxelFilter(samples, params.target_leaf_m());
+    b.targets =
+        MakeTargets(target_mesh, samples, VoxelFilter(samples.positions, params.target_leaf_m()));
     for (auto& t : b.targets) t.storey = StoreyOf(b.storeys, t.position.z());
     b.target_element_names = target_mesh.element_names;
     st.set_target_point_count(b.targets.size());
@@ -276,8 +278,8 @@ absl::StatusOr<ModelBundle> ConvertModel(const std::string& model_path,
     for (const auto& poly : b.navmesh->Polygons()) {
       seeds.push_back(poly.centroid + Eigen::Vector3f(0, 0, lift));
     }
-    b.distance_field = BuildDistanceField(
-        b.mesh, {params.sdf_voxel_m(), params.sdf_truncation_m()}, seeds, ctx);
+    b.distance_field =
+        BuildDistanceField(b.mesh, {params.sdf_voxel_m(), params.sdf_truncation_m()}, seeds, ctx);
     st.set_sdf_voxel_count(b.distance_field.band_voxel_count());
   }
   if (auto s = ctx.CheckCancelled("distance_field"); !s.ok()) return s;

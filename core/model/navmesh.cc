@@ -36,8 +36,8 @@ absl::StatusOr<std::unique_ptr<NavMesh>> NavMesh::FromTiles(const NavAgent& agen
   nav->tiles_ = std::move(tiles);
   nav->mesh_ = dtAllocNavMesh();
   // Detour packs salt, tile and polygon into a 32-bit reference: 22 bits for tile + polygon.
-  const unsigned tile_bits = std::max(1u, static_cast<unsigned>(std::log2(
-                                              NextPow2(std::max<size_t>(1, nav->tiles_.size())))));
+  const unsigned tile_bits = std::max(
+      1u, static_cast<unsigned>(std::log2(NextPow2(std::max<size_t>(1, nav->tiles_.size())))));
   if (tile_bits > 14) {
     return absl::ResourceExhaustedError(absl::StrFormat(
         "the navmesh needs %d tiles, more than Detour's 32-bit references allow; use a larger "
@@ -86,9 +86,9 @@ absl::StatusOr<NavPoint> NavMesh::Snap(const Eigen::Vector3f& p, double toleranc
     if (tol > 100.0 || polygon_count() == 0) break;
     tol = std::max(2 * tol, 1.0);
   }
-  return absl::NotFoundError(absl::StrFormat(
-      "point (%.2f, %.2f, %.2f) is more than 100 m from any traversable floor", p.x(), p.y(),
-      p.z()));
+  return absl::NotFoundError(
+      absl::StrFormat("point (%.2f, %.2f, %.2f) is more than 100 m from any traversable floor",
+                      p.x(), p.y(), p.z()));
 }
 
 std::vector<uint64_t> NavMesh::ReachableFrom(uint64_t start) const {

@@ -10,12 +10,11 @@
 #ifndef COVPLAN_CORE_MODEL_NAVMESH_H_
 #define COVPLAN_CORE_MODEL_NAVMESH_H_
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "absl/status/statusor.h"
 
@@ -38,7 +37,7 @@ struct NavPoint {
 struct NavPolygon {
   uint64_t ref = 0;
   std::vector<Eigen::Vector3f> vertices;  // model frame, boundary in order
-  double area_m2 = 0.0;  // horizontal projection
+  double area_m2 = 0.0;                   // horizontal projection
   Eigen::Vector3f centroid;
 };
 

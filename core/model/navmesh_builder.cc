@@ -96,8 +96,7 @@ absl::StatusOr<std::string> BuildTile(RecastLog& rc, const rcConfig& base_cfg, i
   if (!rcBuildCompactHeightfield(&rc, cfg.walkableHeight, cfg.walkableClimb, *h.hf, *h.chf)) {
     return absl::ResourceExhaustedError("recast: cannot build the compact heightfield");
   }
-  if (!rcErodeWalkableArea(&rc, cfg.walkableRadius, *h.chf) ||
-      !rcBuildDistanceField(&rc, *h.chf) ||
+  if (!rcErodeWalkableArea(&rc, cfg.walkableRadius, *h.chf) || !rcBuildDistanceField(&rc, *h.chf) ||
       !rcBuildRegions(&rc, *h.chf, cfg.borderSize, cfg.minRegionArea, cfg.mergeRegionArea)) {
     return absl::InternalError("recast: region building failed");
   }
@@ -111,8 +110,8 @@ absl::StatusOr<std::string> BuildTile(RecastLog& rc, const rcConfig& base_cfg, i
     return absl::InternalError("recast: polygon mesh building failed");
   }
   h.dmesh = rcAllocPolyMeshDetail();
-  if (!rcBuildPolyMeshDetail(&rc, *h.pmesh, *h.chf, cfg.detailSampleDist,
-                             cfg.detailSampleMaxError, *h.dmesh)) {
+  if (!rcBuildPolyMeshDetail(&rc, *h.pmesh, *h.chf, cfg.detailSampleDist, cfg.detailSampleMaxError,
+                             *h.dmesh)) {
     return absl::InternalError("recast: detail mesh building failed");
   }
   if (h.pmesh->npolys == 0) return std::string();
@@ -152,9 +151,9 @@ absl::StatusOr<std::string> BuildTile(RecastLog& rc, const rcConfig& base_cfg, i
   unsigned char* data = nullptr;
   int size = 0;
   if (!dtCreateNavMeshData(&p, &data, &size)) {
-    return absl::InternalError(absl::StrFormat(
-        "detour: cannot create tile (%d,%d) data (%d vertices, %d polygons)", tx, ty,
-        h.pmesh->nverts, h.pmesh->npolys));
+    return absl::InternalError(
+        absl::StrFormat("detour: cannot create tile (%d,%d) data (%d vertices, %d polygons)", tx,
+                        ty, h.pmesh->nverts, h.pmesh->npolys));
   }
   std::string blob(reinterpret_cast<char*>(data), static_cast<size_t>(size));
   dtFree(data);

@@ -24,15 +24,15 @@ absl::StatusOr<Message> LoadProfile(const std::string& name_or_path, const std::
   }
   auto text = ReadFile(path);
   if (!text.ok()) {
-    return absl::NotFoundError(absl::StrFormat("unknown %s profile '%s' (looked for %s)", kind,
-                                               name_or_path, path));
+    return absl::NotFoundError(
+        absl::StrFormat("unknown %s profile '%s' (looked for %s)", kind, name_or_path, path));
   }
   Message message;
   google::protobuf::util::JsonParseOptions options;
   const auto status = google::protobuf::util::JsonStringToMessage(*text, &message, options);
   if (!status.ok()) {
-    return absl::InvalidArgumentError(absl::StrFormat("%s profile %s is not valid: %s", kind,
-                                                      path, status.ToString()));
+    return absl::InvalidArgumentError(
+        absl::StrFormat("%s profile %s is not valid: %s", kind, path, status.ToString()));
   }
   return message;
 }

@@ -6,9 +6,8 @@
 #ifndef COVPLAN_CORE_MODEL_RAY_SCENE_H_
 #define COVPLAN_CORE_MODEL_RAY_SCENE_H_
 
-#include <memory>
-
 #include <Eigen/Core>
+#include <memory>
 
 #include "absl/status/statusor.h"
 #include "core/model/triangle_mesh.h"

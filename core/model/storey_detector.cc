@@ -29,7 +29,8 @@ std::vector<StoreyLevel> DetectStoreys(const TriangleMesh& mesh, const StoreyOpt
   });
   std::vector<StoreyLevel> levels;
   const double min_area =
-      by_area.empty() ? 0.0 : std::max(options.min_area_m2, options.min_fraction * by_area[0].first);
+      by_area.empty() ? 0.0
+                      : std::max(options.min_area_m2, options.min_fraction * by_area[0].first);
   for (const auto& [area, key] : by_area) {
     if (area < min_area && !levels.empty()) break;
     double sum_area = 0.0, sum_z = 0.0;

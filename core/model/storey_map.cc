@@ -24,7 +24,8 @@ bool InsidePolygon(const std::vector<Eigen::Vector3f>& poly, double x, double y)
 
 Image RenderStoreyMap(const ModelBundle& b, int storey, double pixel_m, MapFrame* frame_out) {
   const auto& bbox = b.manifest.stats().bbox();
-  const double width_m = bbox.max().x() - bbox.min().x(), height_m = bbox.max().y() - bbox.min().y();
+  const double width_m = bbox.max().x() - bbox.min().x(),
+               height_m = bbox.max().y() - bbox.min().y();
   if (pixel_m <= 0) pixel_m = std::max(0.05, std::max(width_m, height_m) / 4000.0);
   MapFrame frame{bbox.min().x() - 0.5, bbox.max().y() + 0.5, pixel_m};
   const int w = static_cast<int>(std::ceil((width_m + 1.0) / pixel_m));

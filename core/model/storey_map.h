@@ -1,6 +1,6 @@
 // Top-down map of one storey (+y up in the image): walkable navmesh area of that storey in
-// green, geometry 0.3–1.6 m above the floor (walls, furniture) in black, everything else white. For engineers to check
-// a conversion at a glance; the plan stage draws routes on the same base.
+// green, geometry 0.3–1.6 m above the floor (walls, furniture) in black, everything else white. For
+// engineers to check a conversion at a glance; the plan stage draws routes on the same base.
 #ifndef COVPLAN_CORE_MODEL_STOREY_MAP_H_
 #define COVPLAN_CORE_MODEL_STOREY_MAP_H_
 

@@ -14,8 +14,18 @@
 
 namespace covplan {
 
-std::vector<TargetPoint> SampleSurface(const TriangleMesh& mesh, double points_per_m2,
-                                       uint64_t seed);
+// Samples as two parallel arrays (16 bytes a sample: millions of them exist only briefly).
+struct SurfaceSamples {
+  std::vector<Eigen::Vector3f> positions;
+  std::vector<uint32_t> triangles;
+};
+
+SurfaceSamples SampleSurface(const TriangleMesh& mesh, double points_per_m2, uint64_t seed);
+
+// The target points for the chosen samples (in the given order), each with its triangle's
+// unit normal and element; storey is left 0 for the caller.
+std::vector<TargetPoint> MakeTargets(const TriangleMesh& mesh, const SurfaceSamples& samples,
+                                     const std::vector<uint32_t>& chosen);
 
 }  // namespace covplan
 

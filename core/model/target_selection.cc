@@ -23,9 +23,9 @@ absl::StatusOr<TriangleMesh> SelectTargetMesh(const TriangleMesh& mesh,
   }
   for (int s : criteria.storeys) {
     if (s < 0 || s >= static_cast<int>(storeys.size())) {
-      return absl::InvalidArgumentError(absl::StrFormat(
-          "target storey %d does not exist: the model has %d storeys (0..%d)", s, storeys.size(),
-          static_cast<int>(storeys.size()) - 1));
+      return absl::InvalidArgumentError(
+          absl::StrFormat("target storey %d does not exist: the model has %d storeys (0..%d)", s,
+                          storeys.size(), static_cast<int>(storeys.size()) - 1));
     }
   }
   std::vector<char> element_ok(mesh.element_names.size(), patterns.empty());

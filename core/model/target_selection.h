@@ -5,10 +5,9 @@
 #ifndef COVPLAN_CORE_MODEL_TARGET_SELECTION_H_
 #define COVPLAN_CORE_MODEL_TARGET_SELECTION_H_
 
+#include <Eigen/Geometry>
 #include <string>
 #include <vector>
-
-#include <Eigen/Geometry>
 
 #include "absl/status/statusor.h"
 #include "core/model/storey_detector.h"

@@ -3,17 +3,16 @@
 #ifndef COVPLAN_CORE_MODEL_TARGET_SET_H_
 #define COVPLAN_CORE_MODEL_TARGET_SET_H_
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <vector>
-
-#include <Eigen/Core>
 
 namespace covplan {
 
 struct TargetPoint {
   Eigen::Vector3f position;
   Eigen::Vector3f normal;  // unit, from the triangle's winding
-  uint32_t element = 0;  // index into the target mesh's element names
+  uint32_t element = 0;    // index into the target mesh's element names
   int32_t storey = 0;
   uint32_t triangle = 0;  // triangle of the target mesh the point lies on
 };

@@ -4,12 +4,11 @@
 #ifndef COVPLAN_CORE_MODEL_TRIANGLE_MESH_H_
 #define COVPLAN_CORE_MODEL_TRIANGLE_MESH_H_
 
+#include <Eigen/Geometry>
 #include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
-
-#include <Eigen/Geometry>
 
 namespace covplan {
 

@@ -8,30 +8,28 @@
 
 namespace covplan {
 
-std::vector<TargetPoint> VoxelFilter(const std::vector<TargetPoint>& points, double leaf_m) {
+std::vector<uint32_t> VoxelFilter(const std::vector<Eigen::Vector3f>& points, double leaf_m) {
   if (points.empty()) return {};
-  auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZL>>();
+  auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
   cloud->resize(points.size());
   for (size_t i = 0; i < points.size(); ++i) {
-    auto& q = (*cloud)[i];
-    q.x = points[i].position.x();
-    q.y = points[i].position.y();
-    q.z = points[i].position.z();
-    q.label = static_cast<uint32_t>(i);  // carries the index through the filter
+    (*cloud)[i].getVector3fMap() = points[i];
   }
-  pcl::UniformSampling<pcl::PointXYZL> filter;
+  // The kept points are the complement of the removed ones; asking PCL for the removed indices
+  // avoids carrying a label per point (a 32-byte point type instead of 16 bytes).
+  pcl::UniformSampling<pcl::PointXYZ> filter(/*extract_removed_indices=*/true);
   filter.setInputCloud(cloud);
   filter.setRadiusSearch(leaf_m);  // UniformSampling's leaf size is this radius
-  pcl::PointCloud<pcl::PointXYZL> kept;
+  pcl::PointCloud<pcl::PointXYZ> kept;
   filter.filter(kept);
+  std::vector<char> removed(points.size(), 0);
+  for (const auto i : *filter.getRemovedIndices()) removed[static_cast<size_t>(i)] = 1;
   std::vector<uint32_t> indices;
   indices.reserve(kept.size());
-  for (const auto& q : kept) indices.push_back(q.label);
-  std::sort(indices.begin(), indices.end());  // hash-map order is not an order to keep
-  std::vector<TargetPoint> out;
-  out.reserve(indices.size());
-  for (uint32_t i : indices) out.push_back(points[i]);
-  return out;
+  for (size_t i = 0; i < points.size(); ++i) {
+    if (!removed[i]) indices.push_back(static_cast<uint32_t>(i));
+  }
+  return indices;
 }
 
 }  // namespace covplan

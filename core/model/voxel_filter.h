@@ -3,18 +3,18 @@
 // surface point. PCL's VoxelGrid (the original's choice) keeps the centroid instead, which
 // floats off the surface at edges and corners.
 //
-// Contract: returns a subset of the input in input order; deterministic.
+// Contract: returns the indices of the kept points, ascending; deterministic.
 // PCL headers are heavy; they are included by voxel_filter.cc only.
 #ifndef COVPLAN_CORE_MODEL_VOXEL_FILTER_H_
 #define COVPLAN_CORE_MODEL_VOXEL_FILTER_H_
 
+#include <Eigen/Core>
+#include <cstdint>
 #include <vector>
-
-#include "core/model/target_set.h"
 
 namespace covplan {
 
-std::vector<TargetPoint> VoxelFilter(const std::vector<TargetPoint>& points, double leaf_m);
+std::vector<uint32_t> VoxelFilter(const std::vector<Eigen::Vector3f>& points, double leaf_m);
 
 }  // namespace covplan
 

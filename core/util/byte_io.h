@@ -1,6 +1,7 @@
 // Little helpers to write and read the bundle's binary files: plain-old-data values (also
-// Eigen fixed-size vectors, which are plain arrays) and vectors of them, appended to a string; reads are bounds-checked so a truncated or foreign
-// file is reported (DataLoss), never read past its end.
+// Eigen fixed-size vectors, which are plain arrays) and vectors of them, appended to a string;
+// reads are bounds-checked so a truncated or foreign file is reported (DataLoss), never read past
+// its end.
 #ifndef COVPLAN_CORE_UTIL_BYTE_IO_H_
 #define COVPLAN_CORE_UTIL_BYTE_IO_H_
 

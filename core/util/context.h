@@ -25,7 +25,8 @@ class Context {
   using ProgressSink = std::function<void(std::string_view stage, double fraction)>;
 
   Context() = default;
-  Context(LogSink log, ProgressSink progress) : log_(std::move(log)), progress_(std::move(progress)) {}
+  Context(LogSink log, ProgressSink progress)
+      : log_(std::move(log)), progress_(std::move(progress)) {}
 
   void Log(LogLevel level, std::string_view message) const {
     if (log_) log_(level, message);

@@ -28,7 +28,8 @@ absl::Status Image::WritePng(const std::string& path) const {
                PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
   png_write_info(png, info);
   for (int y = 0; y < height_; ++y) {
-    png_write_row(png, reinterpret_cast<png_const_bytep>(&pixels_[static_cast<size_t>(y) * width_]));
+    png_write_row(png,
+                  reinterpret_cast<png_const_bytep>(&pixels_[static_cast<size_t>(y) * width_]));
   }
   png_write_end(png, nullptr);
   png_destroy_write_struct(&png, &info);

@@ -21,7 +21,8 @@ class Image {
   int width() const { return width_; }
   int height() const { return height_; }
   void Set(int x, int y, Rgb c) {
-    if (x >= 0 && y >= 0 && x < width_ && y < height_) pixels_[static_cast<size_t>(y) * width_ + x] = c;
+    if (x >= 0 && y >= 0 && x < width_ && y < height_)
+      pixels_[static_cast<size_t>(y) * width_ + x] = c;
   }
   Rgb Get(int x, int y) const { return pixels_[static_cast<size_t>(y) * width_ + x]; }
   void FillRect(int x0, int y0, int x1, int y1, Rgb c);

@@ -10,8 +10,8 @@ namespace {
 bool Separates(const Eigen::Vector3d& axis, const Eigen::Vector3d& v0, const Eigen::Vector3d& v1,
                const Eigen::Vector3d& v2, const Eigen::Vector3d& h) {
   const double p0 = axis.dot(v0), p1 = axis.dot(v1), p2 = axis.dot(v2);
-  const double r = h.x() * std::abs(axis.x()) + h.y() * std::abs(axis.y()) +
-                   h.z() * std::abs(axis.z());
+  const double r =
+      h.x() * std::abs(axis.x()) + h.y() * std::abs(axis.y()) + h.z() * std::abs(axis.z());
   return std::min({p0, p1, p2}) > r || std::max({p0, p1, p2}) < -r;
 }
 

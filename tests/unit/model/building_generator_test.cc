@@ -14,7 +14,7 @@ TEST(BuildingGenerator, ArtificialBuildingMatchesThePaper) {
   m.Bounds(lo, hi);
   const double footprint = (hi.x() - lo.x()) * (hi.y() - lo.y());
   EXPECT_NEAR(footprint, 183.0, 2.0);  // paper §IV: ~183 m²
-  EXPECT_NEAR(hi.z(), 2.8, 1e-6);  // wall height
+  EXPECT_NEAR(hi.z(), 2.8, 1e-6);      // wall height
 }
 
 TEST(BuildingGenerator, BundledSampleIsTheGeneratorsOutput) {

@@ -112,8 +112,7 @@ TEST(BundleStore, ForeignOrBrokenBundlesAreRejected) {
   ASSERT_TRUE(b.ok());
   const std::string dir = testing_util::FreshDir("bundle_foreign");
   ASSERT_TRUE(SaveBundle(*b, dir).ok());
-  EXPECT_EQ(LoadBundle(dir, "someotherkey").status().code(),
-            absl::StatusCode::kFailedPrecondition);
+  EXPECT_EQ(LoadBundle(dir, "someotherkey").status().code(), absl::StatusCode::kFailedPrecondition);
   fs::remove(dir + "/navmesh.bin");
   EXPECT_EQ(LoadBundle(dir, "").status().code(), absl::StatusCode::kDataLoss);
   testing_util::WriteText(dir + "/manifest.json", "{not json");

@@ -20,9 +20,9 @@ TEST(DistanceField, SolidBoxSignAndGradient) {
   struct Probe {
     Vector3f p, outward;
   };
-  const Probe faces[] = {{{1.0f, 0.5f, 0.5f}, {1, 0, 0}},  {{0.0f, 0.5f, 0.5f}, {-1, 0, 0}},
-                         {{0.5f, 1.0f, 0.5f}, {0, 1, 0}},  {{0.5f, 0.0f, 0.5f}, {0, -1, 0}},
-                         {{0.5f, 0.5f, 1.0f}, {0, 0, 1}},  {{0.5f, 0.5f, 0.0f}, {0, 0, -1}}};
+  const Probe faces[] = {{{1.0f, 0.5f, 0.5f}, {1, 0, 0}}, {{0.0f, 0.5f, 0.5f}, {-1, 0, 0}},
+                         {{0.5f, 1.0f, 0.5f}, {0, 1, 0}}, {{0.5f, 0.0f, 0.5f}, {0, -1, 0}},
+                         {{0.5f, 0.5f, 1.0f}, {0, 0, 1}}, {{0.5f, 0.5f, 0.0f}, {0, 0, -1}}};
   for (const auto& face : faces) {
     for (float depth : {-0.1f, -0.07f, 0.07f, 0.1f}) {  // negative = inside
       const Vector3f p = face.p + depth * face.outward;

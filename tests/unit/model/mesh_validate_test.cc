@@ -20,7 +20,8 @@ TEST(MeshValidate, EmptyMeshIsAnError) {
 }
 
 TEST(MeshValidate, NonFiniteVertexIsAnError) {
-  for (float bad : {std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity()}) {
+  for (float bad :
+       {std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity()}) {
     TriangleMesh mesh = MakeBox({0, 0, 0}, {1, 1, 1});
     mesh.vertices[3].y() = bad;
     const auto s = ValidateAndClean(ValidateOptions(), mesh, nullptr);

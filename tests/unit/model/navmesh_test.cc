@@ -36,7 +36,7 @@ TEST(NavMesh, ArtificialBuildingReachability) {
   ASSERT_NE(nav, nullptr);
   const uint64_t hall = SnapRef(*nav, P(Info::kHallPoint));
   const auto reach = nav->ReachableFrom(hall);
-  auto reachable = [&](const double (&p)[3]) {
+  auto reachable = [&](const double(&p)[3]) {
     return std::binary_search(reach.begin(), reach.end(), SnapRef(*nav, P(p)));
   };
   EXPECT_TRUE(reachable(Info::kWestRoomPoint)) << "through a 0.9 m door";
@@ -49,8 +49,8 @@ TEST(NavMesh, ArtificialBuildingReachability) {
 TEST(NavMesh, DoorsTooNarrowForAWideRobot) {
   const auto nav = Build(GenerateArtificialBuilding(), 0.6);  // 1.2 m wide
   ASSERT_NE(nav, nullptr);
-  EXPECT_FALSE(nav->Connected(SnapRef(*nav, P(Info::kHallPoint)),
-                              SnapRef(*nav, P(Info::kWestRoomPoint))));
+  EXPECT_FALSE(
+      nav->Connected(SnapRef(*nav, P(Info::kHallPoint)), SnapRef(*nav, P(Info::kWestRoomPoint))));
 }
 
 TEST(NavMesh, SnapFarFromFloorNamesTheDistance) {

@@ -1,6 +1,7 @@
 // Target set: area-uniform seeded samples, the voxel filter, and target selection.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 #include <tuple>
@@ -19,11 +20,13 @@ using testing_util::MakeBox;
 
 TEST(TargetSampler, SeededAndProportionalToArea) {
   const TriangleMesh box = MakeBox({0, 0, 0}, {2, 1, 1});  // area 10 m²
-  const auto a = SampleSurface(box, 1000, 7), b = SampleSurface(box, 1000, 7),
-             c = SampleSurface(box, 1000, 8);
-  ASSERT_EQ(a.size(), b.size());
-  for (size_t i = 0; i < a.size(); ++i) EXPECT_EQ(a[i].position, b[i].position);
-  EXPECT_NE(a.front().position, c.front().position);
+  const SurfaceSamples sa = SampleSurface(box, 1000, 7), sb = SampleSurface(box, 1000, 7),
+                       sc = SampleSurface(box, 1000, 8);
+  EXPECT_EQ(sa.positions, sb.positions);
+  EXPECT_NE(sa.positions.front(), sc.positions.front());
+  std::vector<uint32_t> all(sa.positions.size());
+  for (uint32_t i = 0; i < all.size(); ++i) all[i] = i;
+  const auto a = MakeTargets(box, sa, all);
   EXPECT_NEAR(static_cast<double>(a.size()), 10000.0, 300.0);
   // Uniform by area: the two 2 x 1 faces (z = 0, z = 1) hold 40 % of the points.
   size_t on_big = 0;
@@ -39,16 +42,18 @@ TEST(TargetSampler, SeededAndProportionalToArea) {
 
 TEST(VoxelFilter, OnePointPerVoxelAndEachIsASurfacePoint) {
   const TriangleMesh box = MakeBox({0, 0, 0}, {2, 1, 1});
-  const auto samples = SampleSurface(box, 4000, 1);
+  const SurfaceSamples samples = SampleSurface(box, 4000, 1);
   const double leaf = 0.1;
-  const auto kept = VoxelFilter(samples, leaf);
+  const auto kept_indices = VoxelFilter(samples.positions, leaf);
+  ASSERT_TRUE(std::is_sorted(kept_indices.begin(), kept_indices.end()));
+  const auto kept = MakeTargets(box, samples, kept_indices);
   std::set<std::tuple<int, int, int>> voxels, all_voxels;
   auto key = [&](const Eigen::Vector3f& p) {
     return std::make_tuple(static_cast<int>(std::floor(p.x() / leaf)),
                            static_cast<int>(std::floor(p.y() / leaf)),
                            static_cast<int>(std::floor(p.z() / leaf)));
   };
-  for (const auto& p : samples) all_voxels.insert(key(p.position));
+  for (const auto& p : samples.positions) all_voxels.insert(key(p));
   for (const auto& p : kept) {
     EXPECT_TRUE(voxels.insert(key(p.position)).second) << "two points in one voxel";
     // A real sample: on the box surface (some coordinate at a face), not a centroid.
@@ -57,8 +62,8 @@ TEST(VoxelFilter, OnePointPerVoxelAndEachIsASurfacePoint) {
                          std::abs(p.position.z()) < 1e-5f || std::abs(p.position.z() - 1) < 1e-5f;
     EXPECT_TRUE(on_face);
   }
-  EXPECT_EQ(voxels.size(), all_voxels.size());  // no occupied voxel is lost
-  EXPECT_EQ(VoxelFilter(samples, leaf).size(), kept.size());  // deterministic
+  EXPECT_EQ(voxels.size(), all_voxels.size());                    // no occupied voxel is lost
+  EXPECT_EQ(VoxelFilter(samples.positions, leaf), kept_indices);  // deterministic
 }
 
 TEST(TargetSelection, ByElementStoreyAndBox) {
