@@ -40,6 +40,7 @@ struct Run {
 Run ConvertInChild(const std::string& model, const covplan::v1::ConversionParams& params) {
   int fds[2];
   if (pipe(fds) != 0) return {};
+  std::fflush(stdout);  // the child must not inherit unwritten output
   const pid_t pid = fork();
   if (pid == 0) {
     close(fds[0]);

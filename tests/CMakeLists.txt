@@ -27,6 +27,7 @@ add_executable(covplan_model_tests
   unit/model/navmesh_test.cc
   unit/model/ray_scene_test.cc
   unit/model/bundle_store_test.cc
+  unit/model/profile_loader_test.cc
 )
 target_include_directories(covplan_model_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_options(covplan_model_tests PRIVATE ${COVPLAN_WARNINGS})

@@ -136,6 +136,39 @@ TEST(BundleStore, BadParametersAreExplained) {
   EXPECT_NE(s.message().find("--scale"), std::string::npos);
 }
 
+TEST(BundleStore, SeparateTargetFile) {
+  // Cover only a 1 m box standing in the hall: the targets come from that file, the navmesh
+  // and occupancy from the complete model.
+  const std::string dir = testing_util::FreshDir("bundle_target");
+  testing_util::WriteText(dir + "/target.obj",
+                          "o column\nv 8 4 0\nv 9 4 0\nv 9 5 0\nv 8 5 0\n"
+                          "v 8 4 1\nv 9 4 1\nv 9 5 1\nv 8 5 1\n"
+                          "f 1 2 6\nf 1 6 5\nf 2 3 7\nf 2 7 6\nf 3 4 8\nf 3 8 7\nf 4 1 5\nf 4 5 8\n");
+  v1::ConversionParams p = Params();
+  p.mutable_target()->set_target_file(dir + "/target.obj");
+  Context ctx;
+  auto b = ConvertModel(kModel, p, ctx);
+  ASSERT_TRUE(b.ok()) << b.status();
+  EXPECT_NEAR(b->manifest.stats().target_area_m2(), 4.0, 1e-4);
+  EXPECT_GT(b->targets.size(), 300u);
+  for (const auto& t : b->targets) {
+    EXPECT_GE(t.position.x(), 8.0f - 1e-4f);
+    EXPECT_LE(t.position.x(), 9.0f + 1e-4f);
+  }
+  EXPECT_EQ(b->target_element_names.front(), "column");
+  EXPECT_EQ(b->manifest.stats().triangle_count(), 272u);
+  // The target file's bytes are part of the key; its path is not.
+  auto k1 = BundleKey(kModel, p);
+  fs::copy_file(dir + "/target.obj", dir + "/same.obj");
+  p.mutable_target()->set_target_file(dir + "/same.obj");
+  auto k2 = BundleKey(kModel, p);
+  ASSERT_TRUE(k1.ok() && k2.ok());
+  EXPECT_EQ(*k1, *k2);
+  EXPECT_NE(*k1, *BundleKey(kModel, Params()));
+  p.mutable_target()->set_target_file(dir + "/missing.obj");
+  EXPECT_EQ(ConvertModel(kModel, p, ctx).status().code(), absl::StatusCode::kNotFound);
+}
+
 TEST(BundleStore, CancelledConversionStops) {
   std::atomic<bool> cancel{true};
   Context ctx;
