@@ -15,6 +15,7 @@ gtest_discover_tests(covplan_util_tests DISCOVERY_TIMEOUT 60)
 add_executable(covplan_model_tests
   unit/model/test_meshes.cc
   unit/model/mesh_loader_test.cc
+  unit/model/mesh_formats_test.cc
   unit/model/mesh_validate_test.cc
   unit/model/mesh_transform_test.cc
   unit/model/building_generator_test.cc
@@ -33,7 +34,7 @@ target_include_directories(covplan_model_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_options(covplan_model_tests PRIVATE ${COVPLAN_WARNINGS})
 target_compile_definitions(covplan_model_tests PRIVATE
   COVPLAN_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
-target_link_libraries(covplan_model_tests PRIVATE covplan_model GTest::gtest_main)
+target_link_libraries(covplan_model_tests PRIVATE covplan_model assimp::assimp GTest::gtest_main)
 gtest_discover_tests(covplan_model_tests DISCOVERY_TIMEOUT 60
   PROPERTIES ENVIRONMENT "COVPLAN_DATA_DIR=${PROJECT_SOURCE_DIR}/data")
 

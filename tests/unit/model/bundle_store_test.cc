@@ -140,10 +140,11 @@ TEST(BundleStore, SeparateTargetFile) {
   // Cover only a 1 m box standing in the hall: the targets come from that file, the navmesh
   // and occupancy from the complete model.
   const std::string dir = testing_util::FreshDir("bundle_target");
-  testing_util::WriteText(dir + "/target.obj",
-                          "o column\nv 8 4 0\nv 9 4 0\nv 9 5 0\nv 8 5 0\n"
-                          "v 8 4 1\nv 9 4 1\nv 9 5 1\nv 8 5 1\n"
-                          "f 1 2 6\nf 1 6 5\nf 2 3 7\nf 2 7 6\nf 3 4 8\nf 3 8 7\nf 4 1 5\nf 4 5 8\n");
+  testing_util::WriteText(
+      dir + "/target.obj",
+      "o column\nv 8 4 0\nv 9 4 0\nv 9 5 0\nv 8 5 0\n"
+      "v 8 4 1\nv 9 4 1\nv 9 5 1\nv 8 5 1\n"
+      "f 1 2 6\nf 1 6 5\nf 2 3 7\nf 2 7 6\nf 3 4 8\nf 3 8 7\nf 4 1 5\nf 4 5 8\n");
   v1::ConversionParams p = Params();
   p.mutable_target()->set_target_file(dir + "/target.obj");
   Context ctx;
