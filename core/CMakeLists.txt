@@ -37,6 +37,7 @@ add_library(covplan_model STATIC
   model/ray_scene.cc
   model/storey_detector.cc
   model/storey_map.cc
+  model/target_orientation.cc
   model/target_sampler.cc
   model/target_selection.cc
   model/triangle_mesh.cc

@@ -15,6 +15,7 @@
 #include "core/model/navmesh_builder.h"
 #include "core/model/occupancy_builder.h"
 #include "core/model/profile_loader.h"
+#include "core/model/target_orientation.h"
 #include "core/model/target_sampler.h"
 #include "core/model/target_selection.h"
 #include "core/model/voxel_filter.h"
@@ -281,6 +282,12 @@ absl::StatusOr<ModelBundle> ConvertModel(const std::string& model_path,
     b.distance_field =
         BuildDistanceField(b.mesh, {params.sdf_voxel_m(), params.sdf_truncation_m()}, seeds, ctx);
     st.set_sdf_voxel_count(b.distance_field.band_voxel_count());
+    // Two SDF voxels off the surface: outside the voxels the surface passes through, inside the
+    // band (truncation >= 2 voxels is enforced).
+    const OrientationCounts oc =
+        OrientTargetNormals(b.distance_field, 2 * params.sdf_voxel_m(), b.targets);
+    st.set_target_flipped_count(oc.flipped);
+    st.set_target_two_sided_count(oc.two_sided);
   }
   if (auto s = ctx.CheckCancelled("distance_field"); !s.ok()) return s;
 

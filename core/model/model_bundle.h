@@ -9,6 +9,7 @@
 //        --SampleSurface (seeded) --VoxelFilter (0.1 m)--> TargetPoints (+ normal, element, storey)
 //     --BuildOccupancy (triangle-box voxelisation)--> OctoMap OcTree (0.075 m)
 //     --BuildDistanceField (narrow band, flood-fill sign)--> DistanceField (0.05 m)
+//        --OrientTargetNormals--> target normals toward free space (or two-sided)
 //     --RayScene::Build--> Embree BVH
 //
 // A ModelBundle is keyed by sha256(mesh bytes, target bytes, canonical conversion parameters)
@@ -36,7 +37,7 @@ class OcTree;
 
 namespace covplan {
 
-inline constexpr uint32_t kBundleFormatVersion = 1;
+inline constexpr uint32_t kBundleFormatVersion = 2;
 
 struct ModelBundle {
   ModelBundle();

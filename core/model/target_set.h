@@ -11,7 +11,7 @@ namespace covplan {
 
 struct TargetPoint {
   Eigen::Vector3f position;
-  Eigen::Vector3f normal;  // unit, from the triangle's winding
+  Eigen::Vector3f normal;  // unit, toward free space; zero = free on both sides (two-sided)
   uint32_t element = 0;    // index into the target mesh's element names
   int32_t storey = 0;
   uint32_t triangle = 0;  // triangle of the target mesh the point lies on

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "core/model/distance_field_builder.h"
+#include "core/model/target_orientation.h"
 #include "tests/unit/model/test_meshes.h"
 
 namespace covplan {
@@ -80,6 +81,34 @@ TEST(DistanceField, SerializeRoundTripAndCorruption) {
   EXPECT_EQ(DistanceField::Deserialize(bytes.substr(0, bytes.size() / 2)).status().code(),
             absl::StatusCode::kDataLoss);
   EXPECT_EQ(DistanceField::Deserialize("garbage").status().code(), absl::StatusCode::kDataLoss);
+}
+
+}  // namespace
+}  // namespace covplan
+
+namespace covplan {
+namespace {
+
+TEST(TargetOrientation, FlipsInwardNormalsAndMarksSheetsTwoSided) {
+  const DistanceField box = Build(testing_util::MakeBox({0, 0, 0}, {1, 1, 1}));
+  std::vector<TargetPoint> targets = {
+      {{1.0f, 0.5f, 0.5f}, {1, 0, 0}, 0, 0, 0},   // outward already
+      {{0.5f, 1.0f, 0.5f}, {0, -1, 0}, 0, 0, 0},  // wound inward
+  };
+  OrientationCounts c = OrientTargetNormals(box, 0.1, targets);
+  EXPECT_EQ(c.flipped, 1u);
+  EXPECT_EQ(targets[0].normal, Vector3f(1, 0, 0));
+  EXPECT_EQ(targets[1].normal, Vector3f(0, 1, 0));
+
+  TriangleMesh sheet;
+  sheet.vertices = {{0, 0, 0}, {2, 0, 0}, {2, 2, 0}, {0, 2, 0}};
+  sheet.triangles = {{0, 1, 2}, {0, 2, 3}};
+  sheet.triangle_element = {0, 0};
+  sheet.element_names = {"sheet"};
+  std::vector<TargetPoint> on_sheet = {{{1, 1, 0}, {0, 0, 1}, 0, 0, 0}};
+  c = OrientTargetNormals(Build(sheet), 0.1, on_sheet);
+  EXPECT_EQ(c.two_sided, 1u);
+  EXPECT_EQ(on_sheet[0].normal, Vector3f::Zero());
 }
 
 }  // namespace
