@@ -52,3 +52,22 @@ target_link_libraries(covplan_model
   PRIVATE assimp::assimp octomap_lib embree recast_detour TBB::tbb ${PCL_LIBRARIES} absl::str_format)
 # octomap headers appear in users of the bundle (occupancy checks), so expose them.
 target_link_libraries(covplan_model PUBLIC octomap_lib)
+
+# The viewpoint stage (paper §III-B to §III-D).
+add_library(covplan_viewpoints STATIC
+  viewpoints/candidate_generator.cc
+  viewpoints/fibonacci_sphere.cc
+  viewpoints/self_occlusion_mask.cc
+  viewpoints/sensor_model.cc
+  viewpoints/set_cover.cc
+  viewpoints/target_index.cc
+  viewpoints/viewpoint_stage.cc
+  viewpoints/visibility.cc
+)
+target_compile_options(covplan_viewpoints PRIVATE ${COVPLAN_WARNINGS})
+target_link_libraries(covplan_viewpoints PUBLIC covplan_model PRIVATE TBB::tbb absl::str_format)
+
+# Exports of plans (JSON, PLY).
+add_library(covplan_plan STATIC plan/plan_export.cc)
+target_compile_options(covplan_plan PRIVATE ${COVPLAN_WARNINGS})
+target_link_libraries(covplan_plan PUBLIC covplan_viewpoints PRIVATE absl::str_format)

@@ -4,6 +4,7 @@ set(COVPLAN_PROTOS
   ${CMAKE_CURRENT_SOURCE_DIR}/covplan/v1/geometry.proto
   ${CMAKE_CURRENT_SOURCE_DIR}/covplan/v1/profiles.proto
   ${CMAKE_CURRENT_SOURCE_DIR}/covplan/v1/bundle.proto
+  ${CMAKE_CURRENT_SOURCE_DIR}/covplan/v1/plan.proto
 )
 add_library(covplan_proto STATIC ${COVPLAN_PROTOS})
 protobuf_generate(TARGET covplan_proto LANGUAGE cpp

@@ -12,6 +12,7 @@ using Runner = std::function<int()>;
 
 Runner AddConvertCommand(CLI::App& app);
 Runner AddGenerateCommand(CLI::App& app);
+Runner AddViewpointsCommand(CLI::App& app);
 
 // Prints "covplan: error: <message>" to stderr and returns exit code 1.
 int Fail(const std::string& message);

@@ -23,6 +23,9 @@ int main(int argc, char** argv) {
   auto* convert =
       app.add_subcommand("convert", "convert a building model into a cached ModelBundle");
   commands.emplace_back(convert, covplan::cli::AddConvertCommand(*convert));
+  auto* viewpoints = app.add_subcommand(
+      "viewpoints", "choose the viewpoints that cover the target surfaces (set cover)");
+  commands.emplace_back(viewpoints, covplan::cli::AddViewpointsCommand(*viewpoints));
   auto* generate = app.add_subcommand("generate", "write a synthetic test building (OBJ)");
   commands.emplace_back(generate, covplan::cli::AddGenerateCommand(*generate));
   CLI11_PARSE(app, argc, argv);

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <deque>
+#include <random>
 #include <unordered_set>
 
 #include "absl/strings/str_format.h"
@@ -144,6 +145,72 @@ std::vector<NavPolygon> NavMesh::Polygons() const {
       np.centroid = sum / static_cast<float>(std::max<size_t>(1, np.vertices.size()));
       out.push_back(std::move(np));
     }
+  }
+  return out;
+}
+
+namespace {
+
+struct FanTriangle {
+  uint64_t polygon;
+  Eigen::Vector3f a, b, c;
+};
+
+std::vector<FanTriangle> Fans(const dtNavMesh& m, const std::vector<uint64_t>& polygons) {
+  std::vector<FanTriangle> fans;
+  for (uint64_t ref : polygons) {
+    const dtMeshTile* tile = nullptr;
+    const dtPoly* poly = nullptr;
+    if (dtStatusFailed(m.getTileAndPolyByRef(static_cast<dtPolyRef>(ref), &tile, &poly))) continue;
+    if (poly->getType() != DT_POLYTYPE_GROUND) continue;
+    const Eigen::Vector3f a = FromRecast(&tile->verts[poly->verts[0] * 3]);
+    for (int v = 1; v + 1 < poly->vertCount; ++v) {
+      fans.push_back({ref, a, FromRecast(&tile->verts[poly->verts[v] * 3]),
+                      FromRecast(&tile->verts[poly->verts[v + 1] * 3])});
+    }
+  }
+  return fans;
+}
+
+double FanArea(const FanTriangle& t) { return 0.5 * (t.b - t.a).cross(t.c - t.a).norm(); }
+
+}  // namespace
+
+double NavMesh::Area(const std::vector<uint64_t>& polygons) const {
+  double area = 0;
+  for (const auto& t : Fans(*mesh_, polygons)) area += FanArea(t);
+  return area;
+}
+
+std::vector<NavPoint> NavMesh::SampleByArea(const std::vector<uint64_t>& polygons, size_t count,
+                                            uint64_t seed) const {
+  const std::vector<FanTriangle> fans = Fans(*mesh_, polygons);
+  std::vector<double> cumulative;
+  double total = 0;
+  for (const auto& t : fans) cumulative.push_back(total += FanArea(t));
+  std::vector<NavPoint> out;
+  if (fans.empty() || total <= 0) return out;
+  dtNavMeshQuery query;
+  query.init(mesh_, 64);
+  std::mt19937_64 rng(seed);
+  auto uniform = [&] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
+  out.reserve(count);
+  for (size_t i = 0; i < count; ++i) {
+    const size_t k = std::min<size_t>(
+        fans.size() - 1,
+        std::upper_bound(cumulative.begin(), cumulative.end(), uniform() * total) -
+            cumulative.begin());
+    const FanTriangle& t = fans[k];
+    const double r1 = std::sqrt(uniform()), r2 = uniform();
+    Eigen::Vector3f p = ((1 - r1) * t.a.cast<double>() + r1 * (1 - r2) * t.b.cast<double>() +
+                         r1 * r2 * t.c.cast<double>())
+                            .cast<float>();
+    float height = 0;
+    const Eigen::Vector3f rc = ToRecast(p);
+    if (dtStatusSucceed(query.getPolyHeight(static_cast<dtPolyRef>(t.polygon), rc.data(), &height))) {
+      p.z() = height;
+    }
+    out.push_back({t.polygon, p});
   }
   return out;
 }

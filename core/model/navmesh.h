@@ -65,6 +65,11 @@ class NavMesh {
   bool Connected(uint64_t a, uint64_t b) const;
 
   std::vector<NavPolygon> Polygons() const;
+  // `count` points uniformly distributed by surface area over the given polygons, seeded;
+  // heights from Detour's detail mesh (getPolyHeight).
+  std::vector<NavPoint> SampleByArea(const std::vector<uint64_t>& polygons, size_t count,
+                                     uint64_t seed) const;
+  double Area(const std::vector<uint64_t>& polygons) const;
   size_t polygon_count() const;
   size_t tile_count() const { return tiles_.size(); }
   const NavAgent& agent() const { return agent_; }

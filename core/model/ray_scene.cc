@@ -21,7 +21,7 @@ absl::StatusOr<std::unique_ptr<RayScene>> RayScene::Build(const TriangleMesh& me
   std::unique_ptr<RayScene> rs(new RayScene());
   rs->impl_ = std::make_unique<Impl>();
   Impl& m = *rs->impl_;
-  m.device = rtcNewDevice("threads=1");
+  m.device = rtcNewDevice(nullptr);  // no "threads=N": with TBB tasking it caps the process
   if (m.device == nullptr) return absl::InternalError("embree: cannot create a device");
   m.scene = rtcNewScene(m.device);
   RTCGeometry geom = rtcNewGeometry(m.device, RTC_GEOMETRY_TYPE_TRIANGLE);

@@ -1,0 +1,141 @@
+#include "client/cli/model_flags.h"
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_split.h"
+#include "core/model/profile_loader.h"
+
+namespace covplan::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string DefaultCacheDir() {
+  if (const char* e = std::getenv("COVPLAN_CACHE_DIR"); e != nullptr && *e) return e;
+  if (const char* e = std::getenv("XDG_CACHE_HOME"); e != nullptr && *e) {
+    return (fs::path(e) / "covplan").string();
+  }
+  if (const char* e = std::getenv("HOME"); e != nullptr && *e) {
+    return (fs::path(e) / ".cache" / "covplan").string();
+  }
+  return ".covplan-cache";
+}
+
+void SetVec(v1::Vec3* v, const std::vector<double>& d) {
+  v->set_x(d[0]);
+  v->set_y(d[1]);
+  v->set_z(d[2]);
+}
+
+}  // namespace
+
+bool ParseDoubles(const std::string& text, size_t count, std::vector<double>& out) {
+  out.clear();
+  for (auto part : absl::StrSplit(text, ',')) {
+    char* end = nullptr;
+    const std::string s(part);
+    const double v = std::strtod(s.c_str(), &end);
+    if (s.empty() || end == nullptr || *end != '\0' || !std::isfinite(v)) return false;
+    out.push_back(v);
+  }
+  return out.size() == count;
+}
+
+std::shared_ptr<ModelFlags> AddModelFlags(CLI::App& app) {
+  auto o = std::make_shared<ModelFlags>();
+  app.add_option("model", o->model, "building model: OBJ, PLY, STL, glTF/GLB, DAE, FBX or IFC2x3")
+      ->required();
+  app.add_option("--target", o->target_file,
+                 "separate mesh of the surfaces to cover (default: the complete model)");
+  app.add_option("--target-elements", o->element_patterns,
+                 "cover only elements whose name matches this regex (repeatable)");
+  app.add_option("--target-storeys", o->storeys, "cover only these storey indices")->delimiter(',');
+  app.add_option("--target-box", o->boxes,
+                 "cover only triangles inside xmin,ymin,zmin,xmax,ymax,zmax (repeatable)");
+  app.add_option("--robot", o->robot, "robot profile name (data/robots/) or JSON file")
+      ->capture_default_str();
+  app.add_option("--cache", o->cache,
+                 "bundle cache folder (default: $COVPLAN_CACHE_DIR, $XDG_CACHE_HOME/covplan or "
+                 "~/.cache/covplan)");
+  app.add_option("--scale", o->scale, "scale factor applied first (0.001 for millimetres)")
+      ->capture_default_str();
+  app.add_option("--rotate", o->rotate, "rotation rx,ry,rz in degrees (R = Rz Ry Rx)");
+  app.add_option("--translate", o->translate, "translation x,y,z in metres, applied last");
+  app.add_option("--up-axis", o->up_axis,
+                 "up axis of the file: auto (y for IFC/glTF/DAE/FBX, z otherwise), z or y")
+      ->check(CLI::IsMember({"auto", "z", "y"}))
+      ->capture_default_str();
+  app.add_option("--target-seed", o->target_seed, "seed of the target sampling")
+      ->capture_default_str();
+  app.add_option("--octomap-resolution", o->octomap_m, "OctoMap voxel, m (paper: 0.075)");
+  app.add_option("--sdf-voxel", o->sdf_m, "distance field voxel, m (paper: 0.05)");
+  app.add_option("--target-leaf", o->leaf_m, "target voxel filter leaf, m (paper: 0.1)");
+  app.add_option("--target-density", o->density, "target samples per m² before the voxel filter");
+  app.add_option("--navmesh-cell", o->nav_cell_m, "navmesh cell size, m (default 0.05)");
+  app.add_flag("--double-sided-floors", o->double_sided,
+               "also treat downward-wound horizontal faces as floors");
+  return o;
+}
+
+absl::StatusOr<v1::ConversionParams> ToConversionParams(const ModelFlags& o) {
+  v1::ConversionParams params;
+  auto robot = LoadRobotProfile(o.robot);
+  if (!robot.ok()) return robot.status();
+  *params.mutable_robot() = *robot;
+  auto* t = params.mutable_transform();
+  t->set_scale(o.scale);
+  std::vector<double> v;
+  if (!o.rotate.empty()) {
+    if (!ParseDoubles(o.rotate, 3, v)) {
+      return absl::InvalidArgumentError("--rotate needs rx,ry,rz (degrees)");
+    }
+    SetVec(t->mutable_rotation_deg(), v);
+  }
+  if (!o.translate.empty()) {
+    if (!ParseDoubles(o.translate, 3, v)) {
+      return absl::InvalidArgumentError("--translate needs x,y,z (metres)");
+    }
+    SetVec(t->mutable_translation_m(), v);
+  }
+  t->set_up_axis(o.up_axis == "z"   ? v1::UP_AXIS_Z
+                 : o.up_axis == "y" ? v1::UP_AXIS_Y
+                                    : v1::UP_AXIS_AUTO);
+  auto* sel = params.mutable_target();
+  sel->set_target_file(o.target_file);
+  for (const auto& p : o.element_patterns) sel->add_element_patterns(p);
+  for (int s : o.storeys) sel->add_storeys(s);
+  for (const auto& b : o.boxes) {
+    if (!ParseDoubles(b, 6, v)) {
+      return absl::InvalidArgumentError("--target-box needs xmin,ymin,zmin,xmax,ymax,zmax");
+    }
+    auto* box = sel->add_boxes();
+    SetVec(box->mutable_min(), {v[0], v[1], v[2]});
+    SetVec(box->mutable_max(), {v[3], v[4], v[5]});
+  }
+  for (double x : {o.scale, o.octomap_m, o.sdf_m, o.leaf_m, o.density, o.nav_cell_m}) {
+    if (x < 0 || !std::isfinite(x)) {
+      return absl::InvalidArgumentError(
+          absl::StrFormat("sizes and densities must be finite and >= 0 (got %g)", x));
+    }
+  }
+  params.set_seed(o.target_seed);
+  params.set_octomap_resolution_m(o.octomap_m);
+  params.set_sdf_voxel_m(o.sdf_m);
+  params.set_target_leaf_m(o.leaf_m);
+  params.set_target_samples_per_m2(o.density);
+  params.set_navmesh_cell_m(o.nav_cell_m);
+  params.set_double_sided_floors(o.double_sided);
+  return params;
+}
+
+absl::StatusOr<CachedBundle> LoadModel(const ModelFlags& flags, Context& ctx) {
+  auto params = ToConversionParams(flags);
+  if (!params.ok()) return params.status();
+  return LoadOrConvert(flags.model, *params, flags.cache.empty() ? DefaultCacheDir() : flags.cache,
+                       ctx);
+}
+
+}  // namespace covplan::cli

@@ -1,0 +1,37 @@
+// The options that say which model to plan on and how to convert it, shared by every
+// subcommand that needs a ModelBundle (convert, viewpoints, later plan).
+#ifndef COVPLAN_CLIENT_CLI_MODEL_FLAGS_H_
+#define COVPLAN_CLIENT_CLI_MODEL_FLAGS_H_
+
+#include <CLI/CLI.hpp>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "core/model/bundle_store.h"
+
+namespace covplan::cli {
+
+struct ModelFlags {
+  std::string model, target_file, robot = "spot", cache, up_axis = "auto";
+  std::vector<std::string> element_patterns, boxes;
+  std::vector<int> storeys;
+  std::string rotate, translate;
+  double scale = 1.0;
+  uint64_t target_seed = 0;
+  double octomap_m = 0, sdf_m = 0, leaf_m = 0, density = 0, nav_cell_m = 0;
+  bool double_sided = false;
+};
+
+std::shared_ptr<ModelFlags> AddModelFlags(CLI::App& app);
+absl::StatusOr<v1::ConversionParams> ToConversionParams(const ModelFlags& flags);
+// Loads the model's bundle from the cache, converting it first when needed.
+absl::StatusOr<CachedBundle> LoadModel(const ModelFlags& flags, Context& ctx);
+
+// "x,y,z" (count numbers separated by commas).
+bool ParseDoubles(const std::string& text, size_t count, std::vector<double>& out);
+
+}  // namespace covplan::cli
+
+#endif  // COVPLAN_CLIENT_CLI_MODEL_FLAGS_H_

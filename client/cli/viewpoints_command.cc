@@ -1,0 +1,184 @@
+// `covplan viewpoints MODEL`: the viewpoint stage (paper §III-B to §III-D) from the command
+// line: candidates, rewards through the visibility chain, set-cover selection. Writes
+// viewpoints.json (the plan.json fields start, sensor, viewpoints, metrics), viewpoints.ply
+// (sensor positions) and uncovered.ply (targets no selected viewpoint sees: red if no
+// candidate sees them, orange if only candidates below the minimum reward do).
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_split.h"
+#include "client/cli/commands.h"
+#include "client/cli/model_flags.h"
+#include "client/cli/progress_printer.h"
+#include "core/model/profile_loader.h"
+#include "core/plan/plan_export.h"
+#include "core/util/file_io.h"
+
+namespace covplan::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+void PrintSummary(const v1::Plan& plan, const ViewpointResult& r, const std::string& out) {
+  const auto& m = plan.metrics();
+  std::printf("\ncovplan viewpoints: robot '%s', sensor '%s'\n", plan.robot().c_str(),
+              plan.sensor().name().c_str());
+  std::printf("  %-24s (%.2f, %.2f, %.2f)%s\n", "start", plan.start().x(), plan.start().y(),
+              plan.start().z(),
+              r.start_defaulted ? "  (no --start: centre of the largest walkable region)" : "");
+  std::printf("  %-24s %.1f m²\n", "reachable floor", r.candidates.reachable_area_m2);
+  std::printf("  %-24s %u (%zu positions)\n", "candidates", m.candidate_count(),
+              r.candidates.position_count);
+  std::printf("  visibility checks (pairs tested -> passed):\n");
+  for (const auto& c : m.checks()) {
+    std::printf("    %-20s %14llu -> %14llu  (%5.1f %%)\n", c.check().c_str(),
+                static_cast<unsigned long long>(c.tested()),
+                static_cast<unsigned long long>(c.passed()),
+                c.tested() ? 100.0 * c.passed() / c.tested() : 0.0);
+  }
+  std::printf("  %-24s %u\n", "viewpoints", m.viewpoint_count());
+  std::printf("  %-24s %u of %u (%.2f %%)\n", "targets covered", m.covered_target_count(),
+              m.target_point_count(), 100.0 * m.coverage_ratio());
+  std::printf("  %-24s %u not seen by any candidate, %u only below min reward\n", "uncovered",
+              m.unseen_target_count(), m.below_min_reward_target_count());
+  std::printf("  reward of each viewpoint in selection order:\n    ");
+  for (int i = 0; i < plan.viewpoints_size(); ++i) {
+    std::printf("%u%s", plan.viewpoints(i).reward(),
+                i + 1 == plan.viewpoints_size() ? "\n" : (i % 16 == 15 ? "\n    " : " "));
+  }
+  std::printf("  seconds per stage:\n");
+  for (const auto& t : m.stage_seconds()) {
+    std::printf("    %-20s %8.2f\n", t.stage().c_str(), t.seconds());
+  }
+  for (const auto& w : plan.warnings()) std::printf("  warning: %s\n", w.c_str());
+  std::printf("  output  %s\n", out.c_str());
+}
+
+}  // namespace
+
+Runner AddViewpointsCommand(CLI::App& app) {
+  struct Options {
+    std::string start, sensor, selector = "greedy", checks, out;
+    ViewpointRequest request;
+    bool json = false, quiet = false;
+  };
+  auto model = AddModelFlags(app);
+  auto o = std::make_shared<Options>();
+  auto& rq = o->request;
+  app.add_option("--start", o->start,
+                 "robot start x,y,z (default: centre of the largest walkable region)");
+  app.add_option("--sensor", o->sensor,
+                 "sensor profile name (data/sensors/) or JSON file (default: the robot's)");
+  app.add_option("--selector", o->selector, "greedy, greedy_no_redundancy or probabilistic")
+      ->capture_default_str();
+  app.add_option("--min-reward", rq.selection.min_reward,
+                 "stop when no candidate covers this many new targets (paper: 100)")
+      ->capture_default_str();
+  app.add_option("--max-lost", rq.selection.max_lost,
+                 "greedy_no_redundancy: drop a viewpoint covering at most this many targets alone")
+      ->capture_default_str();
+  app.add_option("--lambda", rq.selection.lambda, "probabilistic: rate of the rank distribution")
+      ->capture_default_str();
+  app.add_option("--repetitions", rq.selection.repetitions, "probabilistic: runs, best kept")
+      ->capture_default_str();
+  app.add_option("--overlap", rq.candidates.overlap_factor,
+                 "orientations per position n: N = ceil(n*360/fov_h); 0 = the mount's only")
+      ->capture_default_str();
+  app.add_option("--spacing", rq.candidates.spacing_m,
+                 "candidate count = reachable area / spacing², m")
+      ->capture_default_str();
+  app.add_option("--min-candidates", rq.candidates.min_count, "at least this many positions")
+      ->capture_default_str();
+  app.add_option("--checks", o->checks,
+                 "visibility chain, comma separated, cheapest first (default: "
+                 "range_fov,self_mask,backface_normal,occlusion_embree; also backface_sdf, "
+                 "occlusion_octomap)");
+  app.add_option("--seed", rq.seed, "seed of candidates and probabilistic selection")
+      ->capture_default_str();
+  app.add_option("--out,-o", o->out, "output folder (default: covplan-out/<model name>)");
+  app.add_flag("--json", o->json, "print viewpoints.json on stdout instead of the summary");
+  app.add_flag("--quiet,-q", o->quiet, "no progress output");
+
+  return [model, o]() {
+    ProgressPrinter printer(o->quiet || o->json);
+    Context ctx = printer.MakeContext();
+    ViewpointRequest request = o->request;
+    if (!o->start.empty()) {
+      std::vector<double> v;
+      if (!ParseDoubles(o->start, 3, v)) return Fail("--start needs x,y,z (metres)");
+      request.start = Eigen::Vector3f(v[0], v[1], v[2]);
+    }
+    auto selector = ParseSelector(o->selector);
+    if (!selector.ok()) return Fail(std::string(selector.status().message()));
+    request.selection.selector = *selector;
+    if (!o->checks.empty()) {
+      request.visibility.checks.clear();
+      for (auto name : absl::StrSplit(o->checks, ',')) {
+        auto check = ParseCheck(std::string(name));
+        if (!check.ok()) return Fail(std::string(check.status().message()));
+        request.visibility.checks.push_back(*check);
+      }
+    }
+    auto cached = LoadModel(*model, ctx);
+    if (!cached.ok()) return Fail(std::string(cached.status().message()));
+    const ModelBundle& bundle = cached->bundle;
+    std::string sensor_name = o->sensor;
+    if (sensor_name.empty()) sensor_name = bundle.manifest.params().robot().default_sensor();
+    if (sensor_name.empty()) sensor_name = "vlp16";
+    auto sensor = LoadSensorProfile(sensor_name);
+    if (!sensor.ok()) return Fail(std::string(sensor.status().message()));
+    request.sensor = *sensor;
+
+    auto result = ComputeViewpoints(bundle, request, ctx);
+    if (!result.ok()) return Fail(std::string(result.status().message()));
+    const v1::Plan plan = ViewpointsToPlan(bundle, request.sensor, *result, ctx);
+
+    const std::string out = o->out.empty()
+                                ? (fs::path("covplan-out") / fs::path(model->model).stem()).string()
+                                : o->out;
+    std::error_code ec;
+    fs::create_directories(out, ec);
+    if (ec) return Fail("cannot create output folder " + out + ": " + ec.message());
+    const std::string json = PlanToJson(plan);
+    if (auto s = WriteFileAtomic((fs::path(out) / "viewpoints.json").string(), json); !s.ok()) {
+      return Fail(std::string(s.message()));
+    }
+    std::vector<Eigen::Vector3f> points;
+    std::vector<std::array<uint8_t, 3>> colours;
+    for (uint32_t c : result->selection.chosen) {
+      points.push_back(result->candidates.candidates[c].sensor.position);
+      colours.push_back({40, 90, 255});
+    }
+    if (auto s = WritePointsPly((fs::path(out) / "viewpoints.ply").string(), points, colours);
+        !s.ok()) {
+      return Fail(std::string(s.message()));
+    }
+    points.clear();
+    colours.clear();
+    std::vector<char> seen(bundle.targets.size(), 0);
+    for (const auto& v : result->rewards.visible) {
+      for (uint32_t t : v) seen[t] = 1;
+    }
+    for (size_t t = 0; t < bundle.targets.size(); ++t) {
+      if (result->selection.covered_mask[t]) continue;
+      points.push_back(bundle.targets[t].position);
+      colours.push_back(seen[t] ? std::array<uint8_t, 3>{255, 160, 0}
+                                : std::array<uint8_t, 3>{230, 20, 20});
+    }
+    if (auto s = WritePointsPly((fs::path(out) / "uncovered.ply").string(), points, colours);
+        !s.ok()) {
+      return Fail(std::string(s.message()));
+    }
+    std::fflush(stderr);
+    if (o->json) {
+      std::printf("%s\n", json.c_str());
+    } else {
+      PrintSummary(plan, *result, out);
+    }
+    return 0;
+  };
+}
+
+}  // namespace covplan::cli

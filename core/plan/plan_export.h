@@ -1,0 +1,29 @@
+// Exports of the planning result: the Plan message (plan.json / viewpoints.json, the contract
+// of ../shared/design/plan-json.md) and PLY point sets (targets, viewpoints) for MeshLab or
+// Blender.
+#ifndef COVPLAN_CORE_PLAN_PLAN_EXPORT_H_
+#define COVPLAN_CORE_PLAN_PLAN_EXPORT_H_
+
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "core/model/model_bundle.h"
+#include "core/viewpoints/viewpoint_stage.h"
+#include "covplan/v1/plan.pb.h"
+
+namespace covplan {
+
+// The Plan message without a route: start, sensor, viewpoints in selection order, metrics.
+v1::Plan ViewpointsToPlan(const ModelBundle& bundle, const v1::SensorProfile& sensor,
+                          const ViewpointResult& result, const Context& ctx);
+
+std::string PlanToJson(const v1::Plan& plan);
+
+// Binary little-endian PLY of points with an RGB colour each.
+absl::Status WritePointsPly(const std::string& path, const std::vector<Eigen::Vector3f>& points,
+                            const std::vector<std::array<uint8_t, 3>>& colours);
+
+}  // namespace covplan
+
+#endif  // COVPLAN_CORE_PLAN_PLAN_EXPORT_H_

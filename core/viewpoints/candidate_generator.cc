@@ -1,0 +1,99 @@
+#include "core/viewpoints/candidate_generator.h"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+#include "absl/strings/str_format.h"
+
+namespace covplan {
+
+absl::StatusOr<CandidateSet> GenerateCandidates(const ModelBundle& bundle,
+                                                const Eigen::Vector3f& start,
+                                                const CandidateOptions& o,
+                                                const SensorModel& sensor, const Pose3& mount) {
+  if (!(o.spacing_m > 0) || !std::isfinite(o.spacing_m) || !(o.overlap_factor >= 0) ||
+      !std::isfinite(o.overlap_factor) || o.min_count == 0) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "candidate spacing must be > 0 (got %g m), overlap factor >= 0 (got %g), minimum count "
+        "> 0",
+        o.spacing_m, o.overlap_factor));
+  }
+  if (!start.allFinite()) return absl::InvalidArgumentError("the start has a non-finite value");
+  auto snapped = bundle.navmesh->Snap(start, o.start_tolerance_m);
+  if (!snapped.ok()) {
+    return absl::InvalidArgumentError("start " + std::string(snapped.status().message()));
+  }
+  CandidateSet set;
+  set.start = *snapped;
+  const std::vector<uint64_t> reachable = bundle.navmesh->ReachableFrom(snapped->polygon);
+  set.reachable_area_m2 = bundle.navmesh->Area(reachable);
+  const double wanted = std::ceil(set.reachable_area_m2 / (o.spacing_m * o.spacing_m));
+  set.position_count = std::clamp<size_t>(static_cast<size_t>(wanted), o.min_count, o.max_count);
+  const std::vector<NavPoint> positions =
+      bundle.navmesh->SampleByArea(reachable, set.position_count, o.seed);
+
+  const int yaws =
+      o.overlap_factor > 0
+          ? static_cast<int>(std::ceil(o.overlap_factor * 360.0 / sensor.horizontal_fov_deg - 1e-9))
+          : 1;
+  set.candidates.reserve(positions.size() * yaws);
+  for (uint32_t i = 0; i < positions.size(); ++i) {
+    for (int y = 0; y < yaws; ++y) {
+      Candidate c;
+      c.base.position = positions[i].position;
+      c.base.rotation = RotationFromRpyDeg(0, 0, 360.0 * y / yaws);
+      c.sensor = c.base * mount;
+      c.position_index = i;
+      c.polygon = positions[i].polygon;
+      c.storey = StoreyOf(bundle.storeys, c.base.position.z());
+      set.candidates.push_back(c);
+    }
+  }
+  return set;
+}
+
+absl::StatusOr<Eigen::Vector3f> DefaultStart(const ModelBundle& bundle) {
+  const auto polygons = bundle.navmesh->Polygons();
+  for (size_t storey = 0; storey < bundle.storeys.size(); ++storey) {
+    // Connected components of this storey's polygons, by walkable area.
+    std::set<uint64_t> done;
+    double best_area = 0;
+    std::vector<uint64_t> best_component;
+    for (const auto& poly : polygons) {
+      if (StoreyOf(bundle.storeys, poly.centroid.z()) != static_cast<int>(storey) ||
+          done.count(poly.ref)) {
+        continue;
+      }
+      const auto component = bundle.navmesh->ReachableFrom(poly.ref);
+      done.insert(component.begin(), component.end());
+      const double area = bundle.navmesh->Area(component);
+      if (area > best_area) {
+        best_area = area;
+        best_component = component;
+      }
+    }
+    if (best_area <= 0) continue;
+    // The component's area-weighted centre, then the polygon centre nearest to it.
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+    double total = 0;
+    std::vector<const NavPolygon*> members;
+    for (const auto& poly : polygons) {
+      if (!std::binary_search(best_component.begin(), best_component.end(), poly.ref)) continue;
+      centre += poly.area_m2 * poly.centroid.cast<double>();
+      total += poly.area_m2;
+      members.push_back(&poly);
+    }
+    centre /= std::max(total, 1e-12);
+    const NavPolygon* nearest = *std::min_element(
+        members.begin(), members.end(), [&](const NavPolygon* a, const NavPolygon* b) {
+          return (a->centroid.cast<double>() - centre).squaredNorm() <
+                 (b->centroid.cast<double>() - centre).squaredNorm();
+        });
+    return nearest->centroid;
+  }
+  return absl::FailedPreconditionError(
+      "the model has no traversable floor for this robot, so there is no start");
+}
+
+}  // namespace covplan

@@ -1,0 +1,53 @@
+// Candidate viewpoints (paper §III-B). Positions: uniformly by area over the navmesh region
+// reachable from the start (the original took mesh vertices, whose density follows the
+// tessellation, not the floor); count = reachable area / spacing², at least min_count.
+// Orientations: N = ceil(n · 360° / fov_h) yaws per position for overlap factor n > 0 (paper
+// eq. 1), one (the mount's) for n = 0. Sensor pose = base pose ∘ mount, so the mount offset
+// turns with the yaw (the original replaced the orientation and kept the offset).
+#ifndef COVPLAN_CORE_VIEWPOINTS_CANDIDATE_GENERATOR_H_
+#define COVPLAN_CORE_VIEWPOINTS_CANDIDATE_GENERATOR_H_
+
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "core/model/model_bundle.h"
+#include "core/viewpoints/sensor_model.h"
+
+namespace covplan {
+
+struct CandidateOptions {
+  double spacing_m = 0.6;
+  size_t min_count = 100;
+  size_t max_count = 200000;
+  double overlap_factor = 0.0;  // n of paper eq. 1
+  double start_tolerance_m = 1.0;
+  uint64_t seed = 0;
+};
+
+struct Candidate {
+  Pose3 base;    // on the floor, yaw about z
+  Pose3 sensor;  // base * mount
+  uint32_t position_index = 0;
+  int storey = 0;
+  uint64_t polygon = 0;
+};
+
+struct CandidateSet {
+  NavPoint start;  // the start, snapped to the navmesh
+  double reachable_area_m2 = 0;
+  size_t position_count = 0;
+  std::vector<Candidate> candidates;
+};
+
+absl::StatusOr<CandidateSet> GenerateCandidates(const ModelBundle& bundle,
+                                                const Eigen::Vector3f& start,
+                                                const CandidateOptions& options,
+                                                const SensorModel& sensor, const Pose3& mount);
+
+// Picks a start when the caller has none: the navmesh point nearest to the centre of the
+// largest connected walkable region of the lowest storey that has one.
+absl::StatusOr<Eigen::Vector3f> DefaultStart(const ModelBundle& bundle);
+
+}  // namespace covplan
+
+#endif  // COVPLAN_CORE_VIEWPOINTS_CANDIDATE_GENERATOR_H_

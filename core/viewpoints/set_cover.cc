@@ -1,0 +1,233 @@
+#include "core/viewpoints/set_cover.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <queue>
+#include <random>
+
+#include "absl/strings/str_format.h"
+
+namespace covplan {
+namespace {
+
+using Visible = std::vector<std::vector<uint32_t>>;
+
+// Candidates that see each target (CSR).
+struct Inverted {
+  std::vector<uint32_t> start, ids;
+  Inverted(const Visible& visible, size_t targets) : start(targets + 1, 0) {
+    for (const auto& v : visible) {
+      for (uint32_t t : v) ++start[t + 1];
+    }
+    for (size_t t = 1; t <= targets; ++t) start[t] += start[t - 1];
+    ids.resize(start[targets]);
+    std::vector<uint32_t> fill(start.begin(), start.end() - 1);
+    for (uint32_t c = 0; c < visible.size(); ++c) {
+      for (uint32_t t : visible[c]) ids[fill[t]++] = c;
+    }
+  }
+  size_t count(uint32_t t) const { return start[t + 1] - start[t]; }
+};
+
+void Finish(const Visible& visible, size_t targets, Selection& s) {
+  s.covered = 0;
+  std::vector<char> seen(targets, 0);
+  for (const auto& v : visible) {
+    for (uint32_t t : v) seen[t] = 1;
+  }
+  s.unseen = s.below_min_reward = 0;
+  for (size_t t = 0; t < targets; ++t) {
+    if (s.covered_mask[t]) {
+      ++s.covered;
+    } else if (seen[t]) {
+      ++s.below_min_reward;
+    } else {
+      ++s.unseen;
+    }
+  }
+}
+
+uint32_t Gain(const std::vector<uint32_t>& v, const std::vector<uint32_t>& cover_count) {
+  uint32_t g = 0;
+  for (uint32_t t : v) g += cover_count[t] == 0;
+  return g;
+}
+
+// Lazy greedy, optionally dropping redundant viewpoints after each pick.
+Selection Greedy(const Visible& visible, size_t targets, const SelectionOptions& o,
+                 bool drop_redundant, Context& ctx) {
+  const uint32_t n = static_cast<uint32_t>(visible.size());
+  std::vector<uint32_t> cover_count(targets, 0);
+  std::vector<char> banned(n, 0), selected(n, 0);
+  // Heap entries (gain, -index): the largest gain, then the lowest index, on top.
+  using Entry = std::pair<uint32_t, int64_t>;
+  std::priority_queue<Entry> heap;
+  for (uint32_t c = 0; c < n; ++c)
+    heap.push({static_cast<uint32_t>(visible[c].size()), -int64_t{c}});
+  const Inverted inverted = drop_redundant ? Inverted(visible, targets) : Inverted({}, 0);
+  Selection s;
+  std::vector<uint32_t> picked_gain(n, 0);
+  while (!heap.empty()) {
+    const auto [stale, neg] = heap.top();
+    heap.pop();
+    const auto c = static_cast<uint32_t>(-neg);
+    if (banned[c] || selected[c]) continue;
+    const uint32_t gain = Gain(visible[c], cover_count);
+    if (gain != stale) {
+      if (gain >= o.min_reward) heap.push({gain, neg});
+      continue;
+    }
+    if (gain < o.min_reward || gain == 0) break;  // the true maximum is below the stop
+    selected[c] = 1;
+    picked_gain[c] = gain;
+    s.chosen.push_back(c);
+    for (uint32_t t : visible[c]) ++cover_count[t];
+    if (drop_redundant) {
+      // Backtracking: drop earlier picks now (nearly) covered by the others.
+      for (size_t k = 0; k + 1 < s.chosen.size(); ++k) {
+        const uint32_t v = s.chosen[k];
+        if (!selected[v]) continue;
+        uint32_t unique = 0;
+        for (uint32_t t : visible[v]) unique += cover_count[t] == 1;
+        if (unique > o.max_lost) continue;
+        selected[v] = 0;
+        banned[v] = 1;
+        for (uint32_t t : visible[v]) {
+          if (--cover_count[t] == 0) {
+            // Uncovered again: candidates that see t gain; give them fresh heap entries.
+            for (uint32_t j = inverted.start[t]; j < inverted.start[t + 1]; ++j) {
+              const uint32_t other = inverted.ids[j];
+              if (!banned[other] && !selected[other]) {
+                heap.push({Gain(visible[other], cover_count), -int64_t{other}});
+              }
+            }
+          }
+        }
+      }
+    }
+    if (s.chosen.size() % 16 == 0) ctx.Progress("selection", 0.5);
+  }
+  std::vector<uint32_t> kept;
+  for (uint32_t c : s.chosen) {
+    if (selected[c]) {
+      kept.push_back(c);
+      s.rewards.push_back(picked_gain[c]);
+    }
+  }
+  s.chosen = std::move(kept);
+  s.covered_mask.assign(targets, 0);
+  for (size_t t = 0; t < targets; ++t) s.covered_mask[t] = cover_count[t] > 0;
+  return s;
+}
+
+// One probabilistic run with incremental gains.
+Selection ProbabilisticRun(const Visible& visible, const Inverted& inverted, size_t targets,
+                           const SelectionOptions& o, uint64_t seed) {
+  const uint32_t n = static_cast<uint32_t>(visible.size());
+  std::mt19937_64 rng(seed);
+  auto uniform = [&] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
+  std::vector<uint32_t> gain(n);
+  for (uint32_t c = 0; c < n; ++c) gain[c] = static_cast<uint32_t>(visible[c].size());
+  std::vector<char> covered(targets, 0), selected(n, 0);
+  Selection s;
+  std::vector<uint32_t> eligible;
+  for (;;) {
+    eligible.clear();
+    for (uint32_t c = 0; c < n; ++c) {
+      if (!selected[c] && gain[c] >= o.min_reward && gain[c] > 0) eligible.push_back(c);
+    }
+    if (eligible.empty()) break;
+    std::sort(eligible.begin(), eligible.end(), [&](uint32_t a, uint32_t b) {
+      return gain[a] != gain[b] ? gain[a] > gain[b] : a < b;
+    });
+    size_t rank;
+    do {
+      rank = static_cast<size_t>(std::llround(-std::log(1.0 - uniform()) / o.lambda));
+    } while (rank >= eligible.size());
+    const uint32_t c = eligible[rank];
+    selected[c] = 1;
+    s.chosen.push_back(c);
+    s.rewards.push_back(gain[c]);
+    for (uint32_t t : visible[c]) {
+      if (covered[t]) continue;
+      covered[t] = 1;
+      for (uint32_t j = inverted.start[t]; j < inverted.start[t + 1]; ++j) --gain[inverted.ids[j]];
+    }
+  }
+  s.covered_mask = std::move(covered);
+  return s;
+}
+
+}  // namespace
+
+absl::StatusOr<Selector> ParseSelector(const std::string& name) {
+  if (name == "greedy") return Selector::kGreedy;
+  if (name == "greedy_no_redundancy") return Selector::kGreedyNoRedundancy;
+  if (name == "probabilistic") return Selector::kProbabilistic;
+  return absl::InvalidArgumentError("unknown selector '" + name +
+                                    "' (known: greedy, greedy_no_redundancy, probabilistic)");
+}
+
+const char* SelectorName(Selector s) {
+  switch (s) {
+    case Selector::kGreedy:
+      return "greedy";
+    case Selector::kGreedyNoRedundancy:
+      return "greedy_no_redundancy";
+    case Selector::kProbabilistic:
+      return "probabilistic";
+  }
+  return "?";
+}
+
+absl::StatusOr<Selection> SelectViewpoints(const Visible& visible, size_t targets,
+                                           const SelectionOptions& o, Context& ctx) {
+  for (const auto& v : visible) {
+    if (!v.empty() && v.back() >= targets) {
+      return absl::InvalidArgumentError("a visible set names a target beyond the target count");
+    }
+  }
+  Selection s;
+  switch (o.selector) {
+    case Selector::kGreedy:
+      s = Greedy(visible, targets, o, /*drop_redundant=*/false, ctx);
+      break;
+    case Selector::kGreedyNoRedundancy:
+      if (o.max_lost >= o.min_reward) {
+        return absl::InvalidArgumentError(absl::StrFormat(
+            "max_lost (%d) must be below min_reward (%d), or every new viewpoint would be "
+            "dropped as redundant at once",
+            o.max_lost, o.min_reward));
+      }
+      s = Greedy(visible, targets, o, /*drop_redundant=*/true, ctx);
+      break;
+    case Selector::kProbabilistic: {
+      if (!(o.lambda > 0) || !std::isfinite(o.lambda) || o.repetitions == 0) {
+        return absl::InvalidArgumentError(absl::StrFormat(
+            "probabilistic selection needs lambda > 0 (got %g) and repetitions > 0", o.lambda));
+      }
+      const Inverted inverted(visible, targets);
+      std::vector<Selection> runs(o.repetitions);
+      tbb::parallel_for(uint32_t{0}, o.repetitions, [&](uint32_t r) {
+        runs[r] = ProbabilisticRun(visible, inverted, targets, o, o.seed + r);
+      });
+      size_t best = 0;
+      std::vector<size_t> uncovered(runs.size());
+      for (size_t r = 0; r < runs.size(); ++r) {
+        uncovered[r] = std::count(runs[r].covered_mask.begin(), runs[r].covered_mask.end(), 0);
+        const bool better =
+            runs[r].chosen.size() < runs[best].chosen.size() ||
+            (runs[r].chosen.size() == runs[best].chosen.size() && uncovered[r] < uncovered[best]);
+        if (better) best = r;
+      }
+      s = std::move(runs[best]);
+      break;
+    }
+  }
+  Finish(visible, targets, s);
+  return s;
+}
+
+}  // namespace covplan

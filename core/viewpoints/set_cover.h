@@ -1,0 +1,58 @@
+// Viewpoint selection as set cover with a minimum reward (paper §III-D, §IV-A).
+//
+//   greedy              take the candidate that covers the most uncovered targets while that
+//                       gain is >= min_reward; lazy evaluation (a max-heap of stale gains:
+//                       gains only fall, so a popped entry whose recomputed gain still tops the
+//                       heap is the true maximum) gives the eager result with far fewer updates.
+//                       Ties go to the lower candidate index.
+//   greedy_no_redundancy  greedy, then after each pick every selected viewpoint that covers
+//                       at most max_lost targets nobody else selected covers is dropped for
+//                       good (backtracking); needs max_lost < min_reward, or a fresh pick could
+//                       be dropped at once.
+//   probabilistic       repetitions of: pick rank round(X), X ~ Exp(λ), among the candidates
+//                       with gain >= min_reward sorted by gain (the original's exponential
+//                       rank distribution); keep the run with the fewest viewpoints, then the
+//                       fewest uncovered targets. Repetition r uses seed + r, so the result
+//                       does not depend on the thread count.
+#ifndef COVPLAN_CORE_VIEWPOINTS_SET_COVER_H_
+#define COVPLAN_CORE_VIEWPOINTS_SET_COVER_H_
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "core/util/context.h"
+
+namespace covplan {
+
+enum class Selector { kGreedy, kGreedyNoRedundancy, kProbabilistic };
+absl::StatusOr<Selector> ParseSelector(const std::string& name);
+const char* SelectorName(Selector s);
+
+struct SelectionOptions {
+  Selector selector = Selector::kGreedy;
+  uint32_t min_reward = 100;   // paper §IV-A
+  uint32_t max_lost = 99;      // original config
+  double lambda = 0.8;         // original (hard-coded there)
+  uint32_t repetitions = 100;  // original config
+  uint64_t seed = 0;
+};
+
+struct Selection {
+  std::vector<uint32_t> chosen;   // candidate indices in selection order
+  std::vector<uint32_t> rewards;  // gain of each when it was picked (the cut-off curve)
+  size_t covered = 0;
+  size_t unseen = 0;               // targets no candidate sees
+  size_t below_min_reward = 0;     // seen by some candidate, left uncovered
+  std::vector<char> covered_mask;  // per target
+};
+
+// visible[c] = sorted target ids candidate c sees.
+absl::StatusOr<Selection> SelectViewpoints(const std::vector<std::vector<uint32_t>>& visible,
+                                           size_t target_count, const SelectionOptions& options,
+                                           Context& ctx);
+
+}  // namespace covplan
+
+#endif  // COVPLAN_CORE_VIEWPOINTS_SET_COVER_H_

@@ -1,0 +1,80 @@
+#include "core/viewpoints/viewpoint_stage.h"
+
+#include "absl/strings/str_format.h"
+#include "core/model/profile_loader.h"
+
+namespace covplan {
+
+SensorModel ToSensorModel(const v1::SensorProfile& s) {
+  return {s.horizontal_fov_deg(), s.vertical_min_deg(), s.vertical_max_deg(), s.min_range_m(),
+          s.max_range_m()};
+}
+
+Pose3 MountPose(const v1::RobotProfile& robot) {
+  const auto& m = robot.sensor_mount();
+  Pose3 p;
+  p.position = Eigen::Vector3f(m.translation_m().x(), m.translation_m().y(), m.translation_m().z());
+  p.rotation = RotationFromRpyDeg(m.roll_deg(), m.pitch_deg(), m.yaw_deg());
+  return p;
+}
+
+absl::StatusOr<ViewpointResult> ComputeViewpoints(const ModelBundle& bundle,
+                                                  const ViewpointRequest& request, Context& ctx) {
+  if (auto s = ValidateSensorProfile(request.sensor); !s.ok()) return s;
+  const v1::RobotProfile& robot = bundle.manifest.params().robot();
+  const SensorModel sensor = ToSensorModel(request.sensor);
+  const Pose3 mount = MountPose(robot);
+  ViewpointResult r;
+
+  {
+    ScopedStage stage(ctx, "candidates");
+    if (request.start) {
+      r.start_requested = *request.start;
+    } else {
+      auto start = DefaultStart(bundle);
+      if (!start.ok()) return start.status();
+      r.start_requested = *start;
+      r.start_defaulted = true;
+    }
+    CandidateOptions co = request.candidates;
+    co.seed = request.seed;
+    auto set = GenerateCandidates(bundle, r.start_requested, co, sensor, mount);
+    if (!set.ok()) return set.status();
+    r.candidates = std::move(*set);
+  }
+  if (auto s = ctx.CheckCancelled("candidates"); !s.ok()) return s;
+
+  std::optional<SelfOcclusionMask> mask;
+  {
+    ScopedStage stage(ctx, "reward");
+    for (Check c : request.visibility.checks) {
+      if (c == Check::kSelfMask && !mask) {
+        mask.emplace(robot, mount, request.mask_points);
+        r.self_mask_blocked_fraction = mask->blocked_fraction();
+        if (r.self_mask_blocked_fraction > 0.99) {
+          return absl::InvalidArgumentError(absl::StrFormat(
+              "robot '%s': the sensor mount lies inside a body part (%.0f %% of directions "
+              "blocked); fix the profile's sensor_mount or body",
+              robot.name(), 100 * r.self_mask_blocked_fraction));
+        }
+      }
+    }
+    auto rewards = ComputeRewards(bundle, r.candidates.candidates, sensor, mask ? &*mask : nullptr,
+                                  request.visibility, ctx);
+    if (!rewards.ok()) return rewards.status();
+    r.rewards = std::move(*rewards);
+  }
+  if (auto s = ctx.CheckCancelled("reward"); !s.ok()) return s;
+
+  {
+    ScopedStage stage(ctx, "selection");
+    SelectionOptions so = request.selection;
+    so.seed = request.seed;
+    auto selection = SelectViewpoints(r.rewards.visible, bundle.targets.size(), so, ctx);
+    if (!selection.ok()) return selection.status();
+    r.selection = std::move(*selection);
+  }
+  return r;
+}
+
+}  // namespace covplan

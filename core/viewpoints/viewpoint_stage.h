@@ -1,0 +1,49 @@
+// The viewpoint stage (paper §III-B to §III-D), stated whole:
+//
+//   ModelBundle + start --GenerateCandidates--> candidates (reachable navmesh, seeded, N yaws)
+//     --ComputeRewards (check chain, parallel)--> visible target set per candidate
+//     --SelectViewpoints (set cover, min reward)--> viewpoints in selection order
+//
+// Every random choice takes request.seed; the same request on the same bundle gives the same
+// viewpoints for any thread count.
+#ifndef COVPLAN_CORE_VIEWPOINTS_VIEWPOINT_STAGE_H_
+#define COVPLAN_CORE_VIEWPOINTS_VIEWPOINT_STAGE_H_
+
+#include <optional>
+
+#include "core/viewpoints/candidate_generator.h"
+#include "core/viewpoints/set_cover.h"
+#include "core/viewpoints/visibility.h"
+#include "covplan/v1/profiles.pb.h"
+
+namespace covplan {
+
+struct ViewpointRequest {
+  std::optional<Eigen::Vector3f> start;  // none: DefaultStart
+  v1::SensorProfile sensor;
+  CandidateOptions candidates;
+  VisibilityOptions visibility;
+  SelectionOptions selection;
+  uint32_t mask_points = 20000;
+  uint64_t seed = 0;  // copied into candidates and selection
+};
+
+struct ViewpointResult {
+  Eigen::Vector3f start_requested;
+  bool start_defaulted = false;
+  CandidateSet candidates;
+  RewardResult rewards;
+  Selection selection;
+  double self_mask_blocked_fraction = 0;
+};
+
+SensorModel ToSensorModel(const v1::SensorProfile& sensor);
+Pose3 MountPose(const v1::RobotProfile& robot);
+
+// The robot comes from the bundle's conversion parameters (its navmesh was built for it).
+absl::StatusOr<ViewpointResult> ComputeViewpoints(const ModelBundle& bundle,
+                                                  const ViewpointRequest& request, Context& ctx);
+
+}  // namespace covplan
+
+#endif  // COVPLAN_CORE_VIEWPOINTS_VIEWPOINT_STAGE_H_

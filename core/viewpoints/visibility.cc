@@ -1,0 +1,135 @@
+#include "core/viewpoints/visibility.h"
+
+#include <octomap/OcTree.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
+#include "core/viewpoints/target_index.h"
+
+namespace covplan {
+namespace {
+
+constexpr const char* kNames[kCheckCount] = {"range_fov",        "self_mask",
+                                             "backface_normal",  "backface_sdf",
+                                             "occlusion_embree", "occlusion_octomap"};
+
+}  // namespace
+
+const char* CheckName(Check check) { return kNames[static_cast<int>(check)]; }
+
+absl::StatusOr<Check> ParseCheck(const std::string& name) {
+  for (int i = 0; i < kCheckCount; ++i) {
+    if (name == kNames[i]) return static_cast<Check>(i);
+  }
+  return absl::InvalidArgumentError(
+      absl::StrFormat("unknown visibility check '%s' (known: %s)", name,
+                      absl::StrJoin(std::begin(kNames), std::end(kNames), ", ")));
+}
+
+std::vector<Check> DefaultChecks() {
+  // Cheapest first: the normal test is one dot product, the mask lookup an atan2 and a log.
+  return {Check::kRangeFov, Check::kBackfaceNormal, Check::kSelfMask, Check::kOcclusionEmbree};
+}
+
+absl::StatusOr<RewardResult> ComputeRewards(const ModelBundle& bundle,
+                                            const std::vector<Candidate>& candidates,
+                                            const SensorModel& sensor,
+                                            const SelfOcclusionMask* mask,
+                                            const VisibilityOptions& options, Context& ctx) {
+  for (Check c : options.checks) {
+    if (c == Check::kSelfMask && mask == nullptr) {
+      return absl::InvalidArgumentError("the self_mask check needs a robot body mask");
+    }
+  }
+  const std::vector<TargetPoint>& targets = bundle.targets;
+  const TargetIndex index(targets, 1.0);
+  const octomap::OcTree* tree = bundle.occupancy.get();
+  const double octomap_threshold =
+      std::sqrt(3.0) / 2.0 * tree->getResolution() + options.octomap_tolerance_m;
+  const auto max_range = static_cast<float>(sensor.max_range_m);
+
+  RewardResult result;
+  result.chain = options.checks;
+  result.visible.resize(candidates.size());
+  std::vector<CheckStats> per_candidate(candidates.size());
+
+  const FovTest in_fov(sensor);
+  // world_to_sensor: the transpose of the candidate's sensor rotation, once per candidate.
+  auto visible = [&](const Candidate& cand, const Eigen::Matrix3f& world_to_sensor,
+                     const TargetPoint& t, CheckStats& st) {
+    const Eigen::Vector3f& c = cand.sensor.position;
+    const Eigen::Vector3f to_sensor = c - t.position;
+    for (Check check : options.checks) {
+      const int k = static_cast<int>(check);
+      ++st.tested[k];
+      bool ok = true;
+      switch (check) {
+        case Check::kRangeFov:
+          ok = in_fov(world_to_sensor * (-to_sensor));
+          break;
+        case Check::kSelfMask:
+          ok = !mask->Blocked(world_to_sensor * (-to_sensor));
+          break;
+        case Check::kBackfaceNormal:
+          ok = t.normal.isZero() || t.normal.dot(to_sensor) > 0;
+          break;
+        case Check::kBackfaceSdf: {
+          float d;
+          Eigen::Vector3f g;
+          ok = !bundle.distance_field.DistanceAndGradient(t.position, &d, &g) ||
+               g.dot(to_sensor) > 0;
+          break;
+        }
+        case Check::kOcclusionEmbree:
+          ok = !bundle.rays->Occluded(c, t.position, options.embree_end_epsilon_m);
+          break;
+        case Check::kOcclusionOctomap: {
+          const float r = to_sensor.norm();
+          octomap::point3d end;
+          const octomap::point3d origin(c.x(), c.y(), c.z());
+          const octomap::point3d dir(-to_sensor.x(), -to_sensor.y(), -to_sensor.z());
+          ok =
+              tree->castRay(origin, dir, end, /*ignoreUnknownCells=*/true, r + 0.1) &&
+              (Eigen::Vector3f(end.x(), end.y(), end.z()) - t.position).norm() <= octomap_threshold;
+          break;
+        }
+      }
+      if (!ok) return false;
+      ++st.passed[k];
+    }
+    return true;
+  };
+
+  // Chunks of candidates in parallel; progress and cancellation between chunks.
+  constexpr size_t kChunk = 64;
+  for (size_t begin = 0; begin < candidates.size(); begin += kChunk) {
+    if (ctx.cancelled()) return ctx.CheckCancelled("reward");
+    const size_t end = std::min(candidates.size(), begin + kChunk);
+    tbb::parallel_for(begin, end, [&](size_t i) {
+      std::vector<uint32_t>& out = result.visible[i];
+      const Eigen::Matrix3f world_to_sensor =
+          candidates[i].sensor.rotation.toRotationMatrix().transpose();
+      index.ForEachWithin(candidates[i].sensor.position, max_range, [&](uint32_t id) {
+        if (visible(candidates[i], world_to_sensor, targets[id], per_candidate[i])) {
+          out.push_back(id);
+        }
+      });
+      std::sort(out.begin(), out.end());
+      out.shrink_to_fit();
+    });
+    ctx.Progress("reward", static_cast<double>(end) / candidates.size() * 0.999);
+  }
+  for (const auto& st : per_candidate) {
+    for (int k = 0; k < kCheckCount; ++k) {
+      result.stats.tested[k] += st.tested[k];
+      result.stats.passed[k] += st.passed[k];
+    }
+  }
+  return result;
+}
+
+}  // namespace covplan

@@ -1,0 +1,70 @@
+// Visibility of targets from candidates and the reward (paper §III-C): a chain of checks,
+// cheapest first, the first failure stops.
+//
+//   range_fov      range and field of view with true azimuth/elevation (sensor_model.h)
+//   self_mask      the robot's own body (self_occlusion_mask.h)
+//   backface_normal  dot(target normal, sensor − target) > 0; two-sided targets pass
+//   backface_sdf   dot(SDF gradient at the target, sensor − target) > 0 (the paper's test as
+//                  a proper back-face test; the original's per-component sign agreement
+//                  rejects any target whose gradient has a tiny opposite component)
+//   occlusion_embree   no triangle between sensor and target (exact; end epsilon)
+//   occlusion_octomap  OctoMap castRay hits a voxel within √3/2·res + tolerance of the target
+//
+// Only targets within max range are tested (TargetIndex). The loop runs in parallel over
+// candidates (oneTBB); each candidate's visible set is sorted target ids, so the result is the
+// same for any thread count.
+#ifndef COVPLAN_CORE_VIEWPOINTS_VISIBILITY_H_
+#define COVPLAN_CORE_VIEWPOINTS_VISIBILITY_H_
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "core/model/model_bundle.h"
+#include "core/viewpoints/candidate_generator.h"
+#include "core/viewpoints/self_occlusion_mask.h"
+
+namespace covplan {
+
+enum class Check {
+  kRangeFov,
+  kSelfMask,
+  kBackfaceNormal,
+  kBackfaceSdf,
+  kOcclusionEmbree,
+  kOcclusionOctomap,
+};
+inline constexpr int kCheckCount = 6;
+
+const char* CheckName(Check check);
+absl::StatusOr<Check> ParseCheck(const std::string& name);
+std::vector<Check> DefaultChecks();
+
+struct VisibilityOptions {
+  std::vector<Check> checks = DefaultChecks();
+  float embree_end_epsilon_m = 0.02f;  // the target's own surface
+  double octomap_tolerance_m = 0.005;  // paper's config (the original read it as int: 0)
+};
+
+struct CheckStats {
+  std::array<uint64_t, kCheckCount> tested{};
+  std::array<uint64_t, kCheckCount> passed{};
+};
+
+struct RewardResult {
+  std::vector<std::vector<uint32_t>> visible;  // per candidate, sorted target ids
+  CheckStats stats;
+  std::vector<Check> chain;  // the checks in the order they ran
+};
+
+// `mask` may be null when the chain has no self_mask check.
+absl::StatusOr<RewardResult> ComputeRewards(const ModelBundle& bundle,
+                                            const std::vector<Candidate>& candidates,
+                                            const SensorModel& sensor,
+                                            const SelfOcclusionMask* mask,
+                                            const VisibilityOptions& options, Context& ctx);
+
+}  // namespace covplan
+
+#endif  // COVPLAN_CORE_VIEWPOINTS_VISIBILITY_H_
