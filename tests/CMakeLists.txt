@@ -42,3 +42,20 @@ gtest_discover_tests(covplan_model_tests DISCOVERY_TIMEOUT 60
 add_test(NAME cli.convert_artificial
   COMMAND ${CMAKE_COMMAND} -DCOVPLAN=$<TARGET_FILE:covplan> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli
           -DDATA=${PROJECT_SOURCE_DIR}/data -P ${CMAKE_CURRENT_SOURCE_DIR}/integration/cli_convert.cmake)
+
+add_executable(covplan_viewpoints_tests
+  unit/model/test_meshes.cc
+  unit/viewpoints/candidate_generator_test.cc
+  unit/viewpoints/fibonacci_sphere_test.cc
+  unit/viewpoints/self_occlusion_mask_test.cc
+  unit/viewpoints/sensor_model_test.cc
+  unit/viewpoints/set_cover_test.cc
+  unit/viewpoints/visibility_test.cc
+)
+target_include_directories(covplan_viewpoints_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_options(covplan_viewpoints_tests PRIVATE ${COVPLAN_WARNINGS})
+target_compile_definitions(covplan_viewpoints_tests PRIVATE
+  COVPLAN_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+target_link_libraries(covplan_viewpoints_tests PRIVATE covplan_viewpoints TBB::tbb GTest::gtest_main)
+gtest_discover_tests(covplan_viewpoints_tests DISCOVERY_TIMEOUT 60
+  PROPERTIES ENVIRONMENT "COVPLAN_DATA_DIR=${PROJECT_SOURCE_DIR}/data")

@@ -28,10 +28,12 @@ std::unique_ptr<octomap::OcTree> BuildOccupancy(const TriangleMesh& mesh, double
                                                 Context& ctx, size_t* occupied_voxels) {
   auto tree = std::make_unique<octomap::OcTree>(resolution_m);
   const float occupied = tree->getClampingThresMaxLog();
-  // Surfaces lying exactly on voxel faces (floors at z = 0) mark the voxels on both sides: a
-  // small slack makes that independent of float rounding in keyToCoord.
+  // A surface lying exactly on voxel faces (a floor at z = 0) must occupy the voxel behind it
+  // (inside the slab), not the one in front: a ray cast toward a floor target must end in the
+  // target's own voxel, not in the air voxel above it. So each triangle is tested shifted by a
+  // tiny step against its normal, which also makes the choice independent of float rounding.
   const double slack = 1e-4 * resolution_m;
-  const Eigen::Vector3d half = Eigen::Vector3d::Constant(0.5 * resolution_m + slack);
+  const Eigen::Vector3d half = Eigen::Vector3d::Constant(0.5 * resolution_m);
   const size_t n = mesh.triangles.size();
   // Voxelise triangles in parallel chunks (fixed chunking: the key set does not depend on the
   // thread count), then sort and deduplicate the keys.
@@ -42,9 +44,10 @@ std::unique_ptr<octomap::OcTree> BuildOccupancy(const TriangleMesh& mesh, double
   tbb::parallel_for(size_t{0}, chunks, [&](size_t c) {
     std::vector<uint64_t>& keys = per_chunk[c];
     for (size_t t = c * kChunk; t < std::min(n, (c + 1) * kChunk); ++t) {
-      const Eigen::Vector3d a = mesh.corner(t, 0).cast<double>();
-      const Eigen::Vector3d b = mesh.corner(t, 1).cast<double>();
-      const Eigen::Vector3d cc = mesh.corner(t, 2).cast<double>();
+      const Eigen::Vector3d back = -slack * mesh.area_normal(t).cast<double>().normalized();
+      const Eigen::Vector3d a = mesh.corner(t, 0).cast<double>() + back;
+      const Eigen::Vector3d b = mesh.corner(t, 1).cast<double>() + back;
+      const Eigen::Vector3d cc = mesh.corner(t, 2).cast<double>() + back;
       const Eigen::Vector3d lo = a.cwiseMin(b).cwiseMin(cc) - Eigen::Vector3d::Constant(slack);
       const Eigen::Vector3d hi = a.cwiseMax(b).cwiseMax(cc) + Eigen::Vector3d::Constant(slack);
       octomap::OcTreeKey k0, k1;

@@ -28,11 +28,13 @@ TEST(OccupancyBuilder, WallsOccupiedInsideFree) {
   size_t voxels = 0;
   const auto tree = BuildOccupancy(BoxRoom(), 0.075, ctx, &voxels);
   EXPECT_GT(voxels, 1000u);
-  // Wall surfaces are occupied (both faces of the south wall, the floor top).
-  EXPECT_TRUE(Occupied(*tree, 2.0, 0.2, 1.0));
-  EXPECT_TRUE(Occupied(*tree, 2.0, 0.0, 1.0));
-  EXPECT_TRUE(Occupied(*tree, 2.0, 1.5, 0.0));
-  EXPECT_TRUE(Occupied(*tree, 0.2, 1.5, 2.0));
+  // Wall surfaces are occupied (both faces of the south wall, the floor top), in the voxel
+  // behind the surface where it lies on a voxel face (the floor top at z = 0).
+  EXPECT_TRUE(Occupied(*tree, 2.0, 0.19, 1.0));
+  EXPECT_TRUE(Occupied(*tree, 2.0, 0.01, 1.0));
+  EXPECT_TRUE(Occupied(*tree, 2.0, 1.5, -0.01));
+  EXPECT_FALSE(Occupied(*tree, 2.0, 1.5, 0.01));
+  EXPECT_TRUE(Occupied(*tree, 0.19, 1.5, 2.0));
   // The room's air is not.
   for (double x = 0.5; x < 3.5; x += 0.3) {
     for (double z = 0.2; z < 2.4; z += 0.3) EXPECT_FALSE(Occupied(*tree, x, 1.5, z));
