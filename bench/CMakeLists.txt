@@ -2,3 +2,8 @@ add_executable(covplan_convert_bench convert_bench.cc)
 target_include_directories(covplan_convert_bench PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_options(covplan_convert_bench PRIVATE ${COVPLAN_WARNINGS})
 target_link_libraries(covplan_convert_bench PRIVATE covplan_model)
+
+add_executable(covplan_visibility_bench visibility_bench.cc)
+target_include_directories(covplan_visibility_bench PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_options(covplan_visibility_bench PRIVATE ${COVPLAN_WARNINGS})
+target_link_libraries(covplan_visibility_bench PRIVATE covplan_viewpoints embree TBB::tbb)

@@ -197,9 +197,8 @@ std::vector<NavPoint> NavMesh::SampleByArea(const std::vector<uint64_t>& polygon
   out.reserve(count);
   for (size_t i = 0; i < count; ++i) {
     const size_t k = std::min<size_t>(
-        fans.size() - 1,
-        std::upper_bound(cumulative.begin(), cumulative.end(), uniform() * total) -
-            cumulative.begin());
+        fans.size() - 1, std::upper_bound(cumulative.begin(), cumulative.end(), uniform() * total) -
+                             cumulative.begin());
     const FanTriangle& t = fans[k];
     const double r1 = std::sqrt(uniform()), r2 = uniform();
     Eigen::Vector3f p = ((1 - r1) * t.a.cast<double>() + r1 * (1 - r2) * t.b.cast<double>() +
@@ -207,7 +206,8 @@ std::vector<NavPoint> NavMesh::SampleByArea(const std::vector<uint64_t>& polygon
                             .cast<float>();
     float height = 0;
     const Eigen::Vector3f rc = ToRecast(p);
-    if (dtStatusSucceed(query.getPolyHeight(static_cast<dtPolyRef>(t.polygon), rc.data(), &height))) {
+    if (dtStatusSucceed(
+            query.getPolyHeight(static_cast<dtPolyRef>(t.polygon), rc.data(), &height))) {
       p.z() = height;
     }
     out.push_back({t.polygon, p});

@@ -3,6 +3,7 @@
 #include <embree3/rtcore.h>
 
 #include <limits>
+#include <vector>
 
 namespace covplan {
 
@@ -73,6 +74,42 @@ bool RayScene::Occluded(const Eigen::Vector3f& from, const Eigen::Vector3f& to,
   ray.flags = 0;
   rtcOccluded1(impl_->scene, &context, &ray);
   return ray.tfar < 0.0f;  // Embree sets tfar = -inf on a hit
+}
+
+void RayScene::OccludedFrom(const Eigen::Vector3f& origin, const Eigen::Vector3f* targets,
+                            size_t count, float end_epsilon_m, uint8_t* occluded) const {
+  thread_local std::vector<RTCRay> rays;
+  rays.resize(count);
+  std::vector<uint8_t> skip(count, 0);
+  for (size_t i = 0; i < count; ++i) {
+    const Eigen::Vector3f d = targets[i] - origin;
+    const float length = d.norm();
+    RTCRay& ray = rays[i];
+    ray.org_x = origin.x();
+    ray.org_y = origin.y();
+    ray.org_z = origin.z();
+    ray.tnear = 0.0f;
+    ray.mask = 0xFFFFFFFFu;
+    ray.flags = 0;
+    ray.time = 0.0f;
+    ray.id = static_cast<unsigned>(i);
+    if (length <= end_epsilon_m) {  // too short to be blocked: an empty ray
+      ray.dir_x = 1.0f;
+      ray.dir_y = ray.dir_z = 0.0f;
+      ray.tfar = 0.0f;
+      skip[i] = 1;
+      continue;
+    }
+    ray.dir_x = d.x() / length;
+    ray.dir_y = d.y() / length;
+    ray.dir_z = d.z() / length;
+    ray.tfar = length - end_epsilon_m;
+  }
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  rtcOccluded1M(impl_->scene, &context, rays.data(), static_cast<unsigned>(count), sizeof(RTCRay));
+  for (size_t i = 0; i < count; ++i) occluded[i] = !skip[i] && rays[i].tfar < 0.0f;
 }
 
 float RayScene::FirstHit(const Eigen::Vector3f& origin, const Eigen::Vector3f& direction,

@@ -7,6 +7,7 @@
 #define COVPLAN_CORE_MODEL_RAY_SCENE_H_
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <memory>
 
 #include "absl/status/statusor.h"
@@ -25,6 +26,10 @@ class RayScene {
   // end_epsilon_m before `to` (the target's own surface).
   bool Occluded(const Eigen::Vector3f& from, const Eigen::Vector3f& to,
                 float end_epsilon_m = 0.01f) const;
+  // Occluded() for many targets seen from one origin, traced as one coherent ray stream
+  // (rtcOccluded1M): rays from a common origin share BVH traversal. occluded[i] is set to 1 or 0.
+  void OccludedFrom(const Eigen::Vector3f& origin, const Eigen::Vector3f* targets, size_t count,
+                    float end_epsilon_m, uint8_t* occluded) const;
   // Distance to the first hit along the unit direction, or a negative value for none.
   float FirstHit(const Eigen::Vector3f& origin, const Eigen::Vector3f& direction,
                  float max_distance_m, unsigned* triangle = nullptr) const;

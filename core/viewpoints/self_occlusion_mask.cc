@@ -80,6 +80,17 @@ SelfOcclusionMask::SelfOcclusionMask(const v1::RobotProfile& robot, const Pose3&
       }
     }
   }
+  // Highest blocked direction, plus two lattice spacings (~sqrt(4π/n) rad each) of margin so
+  // the nearest-point lookup of a direction just above it is still taken.
+  double max_z = -1.0;
+  for (uint32_t i = 0; i < points; ++i) {
+    if (blocked_[i]) max_z = std::max(max_z, sphere_.Point(i).z());
+  }
+  const double margin = 2.0 * std::sqrt(4.0 * M_PI / points);
+  bool any = false;
+  for (char b : blocked_) any |= b != 0;
+  // With nothing blocked every direction is free (-2: below any unit z).
+  free_above_z_ = any ? static_cast<float>(std::min(1.0, max_z + margin)) : -2.0f;
 }
 
 double SelfOcclusionMask::blocked_fraction() const {

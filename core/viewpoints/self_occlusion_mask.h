@@ -23,6 +23,9 @@ class SelfOcclusionMask {
 
   // Direction in the sensor frame (need not be normalised).
   bool Blocked(const Eigen::Vector3f& direction) const {
+    // Bodies sit below most sensors: directions above every blocked mask point (plus one
+    // lattice spacing) are free without the lookup.
+    if (direction.z() > free_above_z_ * direction.norm()) return false;
     return blocked_[sphere_.Nearest(direction.cast<double>().normalized())] != 0;
   }
   double blocked_fraction() const;
@@ -32,6 +35,7 @@ class SelfOcclusionMask {
  private:
   FibonacciSphere sphere_;
   std::vector<char> blocked_;
+  float free_above_z_ = 1.0f;  // unit-direction z above which nothing is blocked
 };
 
 }  // namespace covplan

@@ -60,10 +60,10 @@ absl::StatusOr<RewardResult> ComputeRewards(const ModelBundle& bundle,
   const FovTest in_fov(sensor);
   // world_to_sensor: the transpose of the candidate's sensor rotation, once per candidate.
   auto visible = [&](const Candidate& cand, const Eigen::Matrix3f& world_to_sensor,
-                     const TargetPoint& t, CheckStats& st) {
+                     const TargetPoint& t, CheckStats& st, const std::vector<Check>& chain) {
     const Eigen::Vector3f& c = cand.sensor.position;
     const Eigen::Vector3f to_sensor = c - t.position;
-    for (Check check : options.checks) {
+    for (Check check : chain) {
       const int k = static_cast<int>(check);
       ++st.tested[k];
       bool ok = true;
@@ -104,6 +104,14 @@ absl::StatusOr<RewardResult> ComputeRewards(const ModelBundle& bundle,
     return true;
   };
 
+  // When the chain's last check is the Embree occlusion test, the checks before it run per
+  // target and the survivors are traced together as one coherent ray stream per candidate.
+  const bool batch_embree =
+      !options.checks.empty() && options.checks.back() == Check::kOcclusionEmbree;
+  VisibilityOptions pre_options = options;
+  if (batch_embree) pre_options.checks.pop_back();
+  const std::vector<Check>& pre_checks = pre_options.checks;
+
   // Chunks of candidates in parallel; progress and cancellation between chunks.
   constexpr size_t kChunk = 64;
   for (size_t begin = 0; begin < candidates.size(); begin += kChunk) {
@@ -111,13 +119,32 @@ absl::StatusOr<RewardResult> ComputeRewards(const ModelBundle& bundle,
     const size_t end = std::min(candidates.size(), begin + kChunk);
     tbb::parallel_for(begin, end, [&](size_t i) {
       std::vector<uint32_t>& out = result.visible[i];
-      const Eigen::Matrix3f world_to_sensor =
-          candidates[i].sensor.rotation.toRotationMatrix().transpose();
-      index.ForEachWithin(candidates[i].sensor.position, max_range, [&](uint32_t id) {
-        if (visible(candidates[i], world_to_sensor, targets[id], per_candidate[i])) {
-          out.push_back(id);
+      const Candidate& cand = candidates[i];
+      const Eigen::Matrix3f world_to_sensor = cand.sensor.rotation.toRotationMatrix().transpose();
+      CheckStats& st = per_candidate[i];
+      if (!batch_embree) {
+        index.ForEachWithin(cand.sensor.position, max_range, [&](uint32_t id) {
+          if (visible(cand, world_to_sensor, targets[id], st, options.checks)) out.push_back(id);
+        });
+      } else {
+        std::vector<uint32_t> survivors;
+        index.ForEachWithin(cand.sensor.position, max_range, [&](uint32_t id) {
+          if (visible(cand, world_to_sensor, targets[id], st, pre_checks)) survivors.push_back(id);
+        });
+        std::vector<Eigen::Vector3f> points(survivors.size());
+        for (size_t k = 0; k < survivors.size(); ++k) points[k] = targets[survivors[k]].position;
+        std::vector<uint8_t> occluded(survivors.size());
+        bundle.rays->OccludedFrom(cand.sensor.position, points.data(), points.size(),
+                                  options.embree_end_epsilon_m, occluded.data());
+        const int k_embree = static_cast<int>(Check::kOcclusionEmbree);
+        st.tested[k_embree] += survivors.size();
+        for (size_t k = 0; k < survivors.size(); ++k) {
+          if (!occluded[k]) {
+            out.push_back(survivors[k]);
+            ++st.passed[k_embree];
+          }
         }
-      });
+      }
       std::sort(out.begin(), out.end());
       out.shrink_to_fit();
     });
