@@ -13,9 +13,9 @@
 namespace covplan {
 namespace {
 
-constexpr const char* kNames[kCheckCount] = {"range_fov",        "self_mask",
-                                             "backface_normal",  "backface_sdf",
-                                             "occlusion_embree", "occlusion_octomap"};
+constexpr const char* kNames[kCheckCount] = {
+    "range_fov",        "self_mask",         "backface_normal",        "backface_sdf",
+    "occlusion_embree", "occlusion_octomap", "backface_sdf_components"};
 
 }  // namespace
 
@@ -82,6 +82,14 @@ absl::StatusOr<RewardResult> ComputeRewards(const ModelBundle& bundle,
           Eigen::Vector3f g;
           ok = !bundle.distance_field.DistanceAndGradient(t.position, &d, &g) ||
                g.dot(to_sensor) > 0;
+          break;
+        }
+        case Check::kBackfaceSdfComponents: {
+          float d;
+          Eigen::Vector3f g;
+          if (bundle.distance_field.DistanceAndGradient(t.position, &d, &g)) {
+            for (int a = 0; a < 3 && ok; ++a) ok = g[a] * to_sensor[a] >= 0;
+          }
           break;
         }
         case Check::kOcclusionEmbree:

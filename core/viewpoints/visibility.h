@@ -4,9 +4,12 @@
 //   range_fov      range and field of view with true azimuth/elevation (sensor_model.h)
 //   self_mask      the robot's own body (self_occlusion_mask.h)
 //   backface_normal  dot(target normal, sensor − target) > 0; two-sided targets pass
-//   backface_sdf   dot(SDF gradient at the target, sensor − target) > 0 (the paper's test as
-//                  a proper back-face test; the original's per-component sign agreement
-//                  rejects any target whose gradient has a tiny opposite component)
+//   backface_sdf   dot(SDF gradient at the target, sensor − target) > 0 (the paper's SDF test
+//                  as a proper back-face test)
+//   backface_sdf_components  the original code's SDF test, for comparison: visible only if
+//                  every component of the gradient and of (sensor − target) agree in sign (a
+//                  zero agrees with anything); it rejects any target whose gradient has a tiny
+//                  opposite component, so it is much stricter than a back-face test
 //   occlusion_embree   no triangle between sensor and target (exact; end epsilon)
 //   occlusion_octomap  OctoMap castRay hits a voxel within √3/2·res + tolerance of the target
 //
@@ -34,8 +37,9 @@ enum class Check {
   kBackfaceSdf,
   kOcclusionEmbree,
   kOcclusionOctomap,
+  kBackfaceSdfComponents,
 };
-inline constexpr int kCheckCount = 6;
+inline constexpr int kCheckCount = 7;
 
 const char* CheckName(Check check);
 absl::StatusOr<Check> ParseCheck(const std::string& name);

@@ -120,6 +120,32 @@ TEST(Visibility, PointBehindAWallIsInvisibleForBothBackends) {
   }
 }
 
+TEST(Visibility, BackFaceTestsRejectTheFarSideOfAWall) {
+  const ModelBundle room = ConvertRoom(true);
+  const SensorModel lidar;
+  Context ctx;
+  const std::vector<Candidate> sensor = {At({2, 3, 1.5f})};
+  for (Check backface :
+       {Check::kBackfaceNormal, Check::kBackfaceSdf, Check::kBackfaceSdfComponents}) {
+    VisibilityOptions o;
+    o.checks = {Check::kRangeFov, backface};  // no occlusion: only the back-face test decides
+    auto r = ComputeRewards(room, sensor, lidar, nullptr, o, ctx);
+    ASSERT_TRUE(r.ok());
+    size_t far_side = 0, near_side = 0;
+    for (uint32_t t : r->visible[0]) {
+      const Vector3f& p = room.targets[t].position;
+      // Away from the wall's edges and the floor and ceiling: within a few SDF voxels of an edge
+      // the gradient bends around it, so the SDF tests are approximate there (one reason the
+      // exact normal test is the default).
+      if (p.y() < 1.3f || p.y() > 4.7f || p.z() < 0.3f || p.z() > 2.7f) continue;
+      far_side += std::abs(p.x() - 4.2f) < 0.01f;   // the inner wall's east face
+      near_side += std::abs(p.x() - 4.0f) < 0.01f;  // its west face, toward the sensor
+    }
+    EXPECT_EQ(far_side, 0u) << CheckName(backface);
+    EXPECT_GT(near_side, 500u) << CheckName(backface);
+  }
+}
+
 class ArtificialBuilding : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
