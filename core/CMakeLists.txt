@@ -71,3 +71,10 @@ target_link_libraries(covplan_viewpoints PUBLIC covplan_model PRIVATE TBB::tbb a
 add_library(covplan_plan STATIC plan/plan_export.cc)
 target_compile_options(covplan_plan PRIVATE ${COVPLAN_WARNINGS})
 target_link_libraries(covplan_plan PUBLIC covplan_viewpoints PRIVATE absl::str_format)
+
+# The route stage (paper §III-E).
+add_library(covplan_route STATIC
+  route/tsp.cc
+)
+target_compile_options(covplan_route PRIVATE ${COVPLAN_WARNINGS})
+target_link_libraries(covplan_route PUBLIC covplan_model PRIVATE TBB::tbb absl::str_format)

@@ -59,3 +59,15 @@ target_compile_definitions(covplan_viewpoints_tests PRIVATE
 target_link_libraries(covplan_viewpoints_tests PRIVATE covplan_viewpoints TBB::tbb GTest::gtest_main)
 gtest_discover_tests(covplan_viewpoints_tests DISCOVERY_TIMEOUT 60
   PROPERTIES ENVIRONMENT "COVPLAN_DATA_DIR=${PROJECT_SOURCE_DIR}/data")
+
+add_executable(covplan_route_tests
+  unit/model/test_meshes.cc
+  unit/route/tsp_test.cc
+)
+target_include_directories(covplan_route_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_options(covplan_route_tests PRIVATE ${COVPLAN_WARNINGS})
+target_compile_definitions(covplan_route_tests PRIVATE
+  COVPLAN_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+target_link_libraries(covplan_route_tests PRIVATE covplan_route covplan_plan GTest::gtest_main)
+gtest_discover_tests(covplan_route_tests DISCOVERY_TIMEOUT 60
+  PROPERTIES ENVIRONMENT "COVPLAN_DATA_DIR=${PROJECT_SOURCE_DIR}/data")
