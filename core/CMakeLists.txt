@@ -68,12 +68,14 @@ target_compile_options(covplan_viewpoints PRIVATE ${COVPLAN_WARNINGS})
 target_link_libraries(covplan_viewpoints PUBLIC covplan_model PRIVATE TBB::tbb absl::str_format)
 
 # Exports of plans (JSON, PLY).
-add_library(covplan_plan STATIC plan/plan_export.cc)
+add_library(covplan_plan STATIC plan/plan_builder.cc plan/plan_export.cc plan/plan_map.cc)
 target_compile_options(covplan_plan PRIVATE ${COVPLAN_WARNINGS})
-target_link_libraries(covplan_plan PUBLIC covplan_viewpoints PRIVATE absl::str_format)
+target_link_libraries(covplan_plan PUBLIC covplan_viewpoints covplan_route PRIVATE absl::str_format)
 
 # The route stage (paper §III-E).
 add_library(covplan_route STATIC
+  route/path_costs.cc
+  route/route_builder.cc
   route/tsp.cc
 )
 target_compile_options(covplan_route PRIVATE ${COVPLAN_WARNINGS})

@@ -62,6 +62,8 @@ gtest_discover_tests(covplan_viewpoints_tests DISCOVERY_TIMEOUT 60
 
 add_executable(covplan_route_tests
   unit/model/test_meshes.cc
+  unit/plan/plan_builder_test.cc
+  unit/route/route_test.cc
   unit/route/tsp_test.cc
 )
 target_include_directories(covplan_route_tests PRIVATE ${PROJECT_SOURCE_DIR})

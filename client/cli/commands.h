@@ -13,6 +13,7 @@ using Runner = std::function<int()>;
 Runner AddConvertCommand(CLI::App& app);
 Runner AddGenerateCommand(CLI::App& app);
 Runner AddViewpointsCommand(CLI::App& app);
+Runner AddPlanCommand(CLI::App& app);
 
 // Prints "covplan: error: <message>" to stderr and returns exit code 1.
 int Fail(const std::string& message);

@@ -20,6 +20,9 @@ int main(int argc, char** argv) {
       "representations and plans where the robot must stop and how it drives there."};
   app.require_subcommand(1);
   std::vector<std::pair<CLI::App*, covplan::cli::Runner>> commands;
+  auto* plan = app.add_subcommand(
+      "plan", "plan viewpoints and the route through them, from a mesh in one command");
+  commands.emplace_back(plan, covplan::cli::AddPlanCommand(*plan));
   auto* convert =
       app.add_subcommand("convert", "convert a building model into a cached ModelBundle");
   commands.emplace_back(convert, covplan::cli::AddConvertCommand(*convert));

@@ -8,11 +8,10 @@
 #include <memory>
 
 #include "absl/strings/str_format.h"
-#include "absl/strings/str_split.h"
 #include "client/cli/commands.h"
 #include "client/cli/model_flags.h"
 #include "client/cli/progress_printer.h"
-#include "core/model/profile_loader.h"
+#include "client/cli/viewpoint_flags.h"
 #include "core/plan/plan_export.h"
 #include "core/util/file_io.h"
 
@@ -60,80 +59,27 @@ void PrintSummary(const v1::Plan& plan, const ViewpointResult& r, const std::str
 
 Runner AddViewpointsCommand(CLI::App& app) {
   struct Options {
-    std::string start, sensor, selector = "greedy", checks, out;
-    ViewpointRequest request;
+    std::string out;
     bool json = false, quiet = false;
   };
   auto model = AddModelFlags(app);
+  auto flags = AddViewpointFlags(app);
   auto o = std::make_shared<Options>();
-  auto& rq = o->request;
-  app.add_option("--start", o->start,
-                 "robot start x,y,z (default: centre of the largest walkable region)");
-  app.add_option("--sensor", o->sensor,
-                 "sensor profile name (data/sensors/) or JSON file (default: the robot's)");
-  app.add_option("--selector", o->selector, "greedy, greedy_no_redundancy or probabilistic")
-      ->capture_default_str();
-  app.add_option("--min-reward", rq.selection.min_reward,
-                 "stop when no candidate covers this many new targets (paper: 100)")
-      ->capture_default_str();
-  app.add_option("--max-lost", rq.selection.max_lost,
-                 "greedy_no_redundancy: drop a viewpoint covering at most this many targets alone")
-      ->capture_default_str();
-  app.add_option("--lambda", rq.selection.lambda, "probabilistic: rate of the rank distribution")
-      ->capture_default_str();
-  app.add_option("--repetitions", rq.selection.repetitions, "probabilistic: runs, best kept")
-      ->capture_default_str();
-  app.add_option("--overlap", rq.candidates.overlap_factor,
-                 "orientations per position n: N = ceil(n*360/fov_h); 0 = the mount's only")
-      ->capture_default_str();
-  app.add_option("--spacing", rq.candidates.spacing_m,
-                 "candidate count = reachable area / spacing², m")
-      ->capture_default_str();
-  app.add_option("--min-candidates", rq.candidates.min_count, "at least this many positions")
-      ->capture_default_str();
-  app.add_option("--checks", o->checks,
-                 "visibility chain, comma separated, cheapest first (default: "
-                 "range_fov,self_mask,backface_normal,occlusion_embree; also backface_sdf, "
-                 "occlusion_octomap)");
-  app.add_option("--seed", rq.seed, "seed of candidates and probabilistic selection")
-      ->capture_default_str();
   app.add_option("--out,-o", o->out, "output folder (default: covplan-out/<model name>)");
   app.add_flag("--json", o->json, "print viewpoints.json on stdout instead of the summary");
   app.add_flag("--quiet,-q", o->quiet, "no progress output");
 
-  return [model, o]() {
+  return [model, flags, o]() {
     ProgressPrinter printer(o->quiet || o->json);
     Context ctx = printer.MakeContext();
-    ViewpointRequest request = o->request;
-    if (!o->start.empty()) {
-      std::vector<double> v;
-      if (!ParseDoubles(o->start, 3, v)) return Fail("--start needs x,y,z (metres)");
-      request.start = Eigen::Vector3f(v[0], v[1], v[2]);
-    }
-    auto selector = ParseSelector(o->selector);
-    if (!selector.ok()) return Fail(std::string(selector.status().message()));
-    request.selection.selector = *selector;
-    if (!o->checks.empty()) {
-      request.visibility.checks.clear();
-      for (auto name : absl::StrSplit(o->checks, ',')) {
-        auto check = ParseCheck(std::string(name));
-        if (!check.ok()) return Fail(std::string(check.status().message()));
-        request.visibility.checks.push_back(*check);
-      }
-    }
     auto cached = LoadModel(*model, ctx);
     if (!cached.ok()) return Fail(std::string(cached.status().message()));
     const ModelBundle& bundle = cached->bundle;
-    std::string sensor_name = o->sensor;
-    if (sensor_name.empty()) sensor_name = bundle.manifest.params().robot().default_sensor();
-    if (sensor_name.empty()) sensor_name = "vlp16";
-    auto sensor = LoadSensorProfile(sensor_name);
-    if (!sensor.ok()) return Fail(std::string(sensor.status().message()));
-    request.sensor = *sensor;
-
-    auto result = ComputeViewpoints(bundle, request, ctx);
+    auto request = ToViewpointRequest(*flags, bundle);
+    if (!request.ok()) return Fail(std::string(request.status().message()));
+    auto result = ComputeViewpoints(bundle, *request, ctx);
     if (!result.ok()) return Fail(std::string(result.status().message()));
-    const v1::Plan plan = ViewpointsToPlan(bundle, request.sensor, *result, ctx);
+    const v1::Plan plan = ViewpointsToPlan(bundle, request->sensor, *result, ctx);
 
     const std::string out = o->out.empty()
                                 ? (fs::path("covplan-out") / fs::path(model->model).stem()).string()

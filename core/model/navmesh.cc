@@ -7,6 +7,7 @@
 #include <cmath>
 #include <deque>
 #include <random>
+#include <unordered_map>
 #include <unordered_set>
 
 #include "absl/strings/str_format.h"
@@ -212,6 +213,115 @@ std::vector<NavPoint> NavMesh::SampleByArea(const std::vector<uint64_t>& polygon
     }
     out.push_back({t.polygon, p});
   }
+  return out;
+}
+
+NavGraph NavMesh::Graph(const std::vector<NavPoint>& points) const {
+  NavGraph g;
+  const dtNavMesh& m = *mesh_;
+  // Nodes keyed by position (1 mm grid) so shared vertices and portals merge.
+  std::unordered_map<uint64_t, uint32_t> by_position;
+  auto node = [&](const Eigen::Vector3f& p) {
+    const auto q = (p * 1000.0f).array().round().cast<int64_t>();
+    const uint64_t key = (static_cast<uint64_t>(q.x() & 0x1FFFFF)) |
+                         (static_cast<uint64_t>(q.y() & 0x1FFFFF) << 21) |
+                         (static_cast<uint64_t>(q.z() & 0x1FFFFF) << 42);
+    auto [it, inserted] = by_position.emplace(key, static_cast<uint32_t>(g.nodes.size()));
+    if (inserted) g.nodes.push_back(p);
+    return it->second;
+  };
+  std::unordered_map<dtPolyRef, std::vector<uint32_t>> members;
+  for (int t = 0; t < m.getMaxTiles(); ++t) {
+    const dtMeshTile* tile = m.getTile(t);
+    if (tile == nullptr || tile->header == nullptr) continue;
+    const dtPolyRef base = m.getPolyRefBase(tile);
+    for (int i = 0; i < tile->header->polyCount; ++i) {
+      const dtPoly& poly = tile->polys[i];
+      if (poly.getType() != DT_POLYTYPE_GROUND) continue;
+      const dtPolyRef ref = base | static_cast<dtPolyRef>(i);
+      auto& list = members[ref];
+      for (int v = 0; v < poly.vertCount; ++v) {
+        list.push_back(node(FromRecast(&tile->verts[poly.verts[v] * 3])));
+      }
+      for (unsigned l = poly.firstLink; l != DT_NULL_LINK; l = tile->links[l].next) {
+        const dtLink& link = tile->links[l];
+        const Eigen::Vector3f va = FromRecast(&tile->verts[poly.verts[link.edge] * 3]);
+        const Eigen::Vector3f vb =
+            FromRecast(&tile->verts[poly.verts[(link.edge + 1) % poly.vertCount] * 3]);
+        Eigen::Vector3f left = va, right = vb;
+        if (link.side != 0xff) {  // a portal on a tile border covers part of the edge
+          left = va + (vb - va) * (link.bmin / 255.0f);
+          right = va + (vb - va) * (link.bmax / 255.0f);
+        }
+        for (const Eigen::Vector3f& p : {left, right, Eigen::Vector3f(0.5f * (left + right))}) {
+          const uint32_t id = node(p);
+          list.push_back(id);
+          members[link.ref].push_back(id);
+        }
+      }
+    }
+  }
+  g.point_base = g.nodes.size();
+  for (size_t i = 0; i < points.size(); ++i) {
+    g.nodes.push_back(points[i].position);
+    members[static_cast<dtPolyRef>(points[i].polygon)].push_back(
+        static_cast<uint32_t>(g.point_base + i));
+  }
+  // Cliques per polygon into an edge list, then CSR.
+  std::vector<std::vector<std::pair<uint32_t, float>>> adj(g.nodes.size());
+  for (auto& [ref, list] : members) {
+    std::sort(list.begin(), list.end());
+    list.erase(std::unique(list.begin(), list.end()), list.end());
+    for (size_t a = 0; a < list.size(); ++a) {
+      for (size_t b = a + 1; b < list.size(); ++b) {
+        const float w = (g.nodes[list[a]] - g.nodes[list[b]]).norm();
+        adj[list[a]].push_back({list[b], w});
+        adj[list[b]].push_back({list[a], w});
+      }
+    }
+  }
+  g.adjacency_start.assign(g.nodes.size() + 1, 0);
+  for (size_t v = 0; v < adj.size(); ++v) {
+    std::sort(adj[v].begin(), adj[v].end());
+    adj[v].erase(std::unique(adj[v].begin(), adj[v].end(),
+                             [](const auto& x, const auto& y) { return x.first == y.first; }),
+                 adj[v].end());
+    g.adjacency_start[v + 1] = g.adjacency_start[v] + static_cast<uint32_t>(adj[v].size());
+    for (const auto& [to, w] : adj[v]) {
+      g.adjacency.push_back(to);
+      g.weight_m.push_back(w);
+    }
+  }
+  return g;
+}
+
+absl::StatusOr<std::vector<Eigen::Vector3f>> NavMesh::StraightPath(const NavPoint& a,
+                                                                   const NavPoint& b) const {
+  constexpr int kMaxPolys = 8192;
+  dtNavMeshQuery query;
+  if (dtStatusFailed(query.init(mesh_, 65535))) return absl::InternalError("navmesh query init");
+  dtQueryFilter filter;
+  const Eigen::Vector3f ra = ToRecast(a.position), rb = ToRecast(b.position);
+  std::vector<dtPolyRef> corridor(kMaxPolys);
+  int count = 0;
+  const dtStatus status =
+      query.findPath(static_cast<dtPolyRef>(a.polygon), static_cast<dtPolyRef>(b.polygon),
+                     ra.data(), rb.data(), &filter, corridor.data(), &count, kMaxPolys);
+  if (dtStatusFailed(status) || count == 0 || corridor[count - 1] != b.polygon ||
+      (status & DT_PARTIAL_RESULT)) {
+    return absl::NotFoundError(absl::StrFormat(
+        "no path on the navmesh from (%.2f, %.2f, %.2f) to (%.2f, %.2f, %.2f)", a.position.x(),
+        a.position.y(), a.position.z(), b.position.x(), b.position.y(), b.position.z()));
+  }
+  std::vector<float> straight(3 * kMaxPolys);
+  int points = 0;
+  if (dtStatusFailed(query.findStraightPath(ra.data(), rb.data(), corridor.data(), count,
+                                            straight.data(), nullptr, nullptr, &points,
+                                            kMaxPolys))) {
+    return absl::InternalError("detour: straight path failed");
+  }
+  std::vector<Eigen::Vector3f> out;
+  for (int i = 0; i < points; ++i) out.push_back(FromRecast(&straight[3 * i]));
   return out;
 }
 

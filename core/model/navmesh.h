@@ -41,6 +41,21 @@ struct NavPolygon {
   Eigen::Vector3f centroid;
 };
 
+// A graph for shortest paths on the navmesh: nodes are polygon vertices and portal points
+// (both ends and the middle of every edge shared with a neighbour, also across tiles); within
+// a convex polygon every node sees every other, so each polygon's nodes form a clique with
+// straight-line weights. Caller points are appended as the last nodes, joined to the nodes of
+// their polygon (and to other points in it). Shortest paths in it are an upper bound on the
+// geodesic distance that is tight where paths bend at polygon corners (shortest paths in a
+// polygonal domain bend only at reflex boundary vertices, which are polygon vertices).
+struct NavGraph {
+  std::vector<Eigen::Vector3f> nodes;
+  std::vector<uint32_t> adjacency_start;  // CSR, size nodes + 1
+  std::vector<uint32_t> adjacency;
+  std::vector<float> weight_m;
+  size_t point_base = 0;  // node index of the first caller point
+};
+
 inline Eigen::Vector3f ToRecast(const Eigen::Vector3f& p) { return {p.x(), p.z(), -p.y()}; }
 inline Eigen::Vector3f FromRecast(const float* r) { return {r[0], -r[2], r[1]}; }
 
@@ -70,6 +85,12 @@ class NavMesh {
   std::vector<NavPoint> SampleByArea(const std::vector<uint64_t>& polygons, size_t count,
                                      uint64_t seed) const;
   double Area(const std::vector<uint64_t>& polygons) const;
+
+  NavGraph Graph(const std::vector<NavPoint>& points) const;
+  // The shortest straight-line path Detour finds from a to b (A* over polygons, then the funnel
+  // algorithm); NotFound when b cannot be reached from a (never a straight line through walls).
+  absl::StatusOr<std::vector<Eigen::Vector3f>> StraightPath(const NavPoint& a,
+                                                            const NavPoint& b) const;
   size_t polygon_count() const;
   size_t tile_count() const { return tiles_.size(); }
   const NavAgent& agent() const { return agent_; }

@@ -104,4 +104,28 @@ absl::Status WritePointsPly(const std::string& path, const std::vector<Eigen::Ve
   return WriteFileAtomic(path, w.bytes());
 }
 
+absl::Status WriteRoutePly(const std::string& path, const v1::Plan& plan) {
+  const int route = plan.route_size(), markers = plan.viewpoints_size();
+  ByteWriter w;
+  w.bytes() = absl::StrFormat(
+      "ply\nformat binary_little_endian 1.0\ncomment covplan route (%d points) and %d "
+      "viewpoints\nelement vertex %d\nproperty float x\nproperty float y\nproperty float z\n"
+      "property uchar red\nproperty uchar green\nproperty uchar blue\nelement edge %d\n"
+      "property int vertex1\nproperty int vertex2\nend_header\n",
+      route, markers, route + markers, std::max(0, route - 1));
+  auto put = [&](const v1::Vec3& p, std::array<uint8_t, 3> c) {
+    w.Put(static_cast<float>(p.x()));
+    w.Put(static_cast<float>(p.y()));
+    w.Put(static_cast<float>(p.z()));
+    w.Put(c);
+  };
+  for (const auto& p : plan.route()) put(p, {90, 90, 90});
+  for (const auto& v : plan.viewpoints()) put(v.position(), {255, 140, 0});
+  for (int i = 0; i + 1 < route; ++i) {
+    w.Put<int32_t>(i);
+    w.Put<int32_t>(i + 1);
+  }
+  return WriteFileAtomic(path, w.bytes());
+}
+
 }  // namespace covplan

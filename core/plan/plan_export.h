@@ -24,6 +24,10 @@ std::string PlanToJson(const v1::Plan& plan);
 absl::Status WritePointsPly(const std::string& path, const std::vector<Eigen::Vector3f>& points,
                             const std::vector<std::array<uint8_t, 3>>& colours);
 
+// PLY with the route as a polyline (vertices + edges, grey) and a marker vertex per
+// viewpoint sensor position (orange), for MeshLab or Blender.
+absl::Status WriteRoutePly(const std::string& path, const v1::Plan& plan);
+
 }  // namespace covplan
 
 #endif  // COVPLAN_CORE_PLAN_PLAN_EXPORT_H_

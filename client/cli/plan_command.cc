@@ -1,0 +1,140 @@
+// `covplan plan MODEL`: the whole planner (paper §III) from a mesh in one command: the model
+// stage (cached), viewpoints, path costs, waypoint order, route. Writes plan.json (the Plan
+// message, ../shared/design/plan-json.md), route.ply, plan_storey_N.png, uncovered.ply, and
+// prints a summary; exit code 1 with a message on bad input.
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+
+#include "absl/strings/str_format.h"
+#include "client/cli/commands.h"
+#include "client/cli/model_flags.h"
+#include "client/cli/progress_printer.h"
+#include "client/cli/viewpoint_flags.h"
+#include "core/plan/plan_builder.h"
+#include "core/plan/plan_export.h"
+#include "core/plan/plan_map.h"
+#include "core/util/file_io.h"
+
+namespace covplan::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Seconds per stage beside the paper's (Becker et al. 2022, Table II, artificial model).
+void PrintSummary(const v1::Plan& plan, const CachedBundle& cached, const std::string& out) {
+  const auto& m = plan.metrics();
+  std::printf("\ncovplan plan: %s  (bundle %s)\n", cached.bundle.manifest.source_file().c_str(),
+              cached.cache_hit ? "from cache" : "converted");
+  std::printf("  %-22s %s, sensor %s, selector %s, min reward %u, tsp %s, seed %llu\n", "request",
+              plan.request().robot().c_str(), plan.request().sensor().c_str(),
+              plan.request().selector().c_str(), plan.request().min_reward(),
+              plan.request().tsp().c_str(), static_cast<unsigned long long>(plan.request().seed()));
+  std::printf("  %-22s (%.2f, %.2f, %.2f)%s\n", "start", plan.start().x(), plan.start().y(),
+              plan.start().z(),
+              plan.request().start_defaulted() ? "  (no --start given: chosen automatically)" : "");
+  std::printf("  %-22s %u\n", "candidates", m.candidate_count());
+  std::printf("  %-22s %u\n", "viewpoints", m.viewpoint_count());
+  std::printf("  %-22s %.2f %% (%u of %u targets; %u seen by no candidate, %u below min reward)\n",
+              "coverage", 100 * m.coverage_ratio(), m.covered_target_count(),
+              m.target_point_count(), m.unseen_target_count(), m.below_min_reward_target_count());
+  std::printf("  %-22s %.1f m\n", "path length", m.path_length_m());
+  std::printf("  seconds per stage:\n");
+  double total = 0;
+  for (const auto& t : cached.bundle.manifest.timings()) total += t.seconds();
+  std::printf("    %-20s %8.2f%s\n", "model (prior info)", cached.cache_hit ? 0.0 : total,
+              cached.cache_hit ? "  (cached bundle)" : "");
+  for (const auto& t : m.stage_seconds()) {
+    if (t.stage() == "load" || t.stage() == "storeys" || t.stage() == "navmesh" ||
+        t.stage() == "targets" || t.stage() == "occupancy" || t.stage() == "distance_field" ||
+        t.stage() == "ray_scene" || t.stage() == "cache_load") {
+      continue;
+    }
+    std::printf("    %-20s %8.2f\n", t.stage().c_str(), t.seconds());
+  }
+  for (const auto& w : plan.warnings()) std::printf("  warning: %s\n", w.c_str());
+  std::printf("  output  %s\n", out.c_str());
+}
+
+}  // namespace
+
+Runner AddPlanCommand(CLI::App& app) {
+  struct Options {
+    std::string out, tsp = "ils", project = "local";
+    bool return_to_start = false, json = false, quiet = false, no_png = false;
+  };
+  auto model = AddModelFlags(app);
+  auto flags = AddViewpointFlags(app);
+  auto o = std::make_shared<Options>();
+  app.add_option("--tsp", o->tsp, "waypoint order solver: ils, mst_sa (paper) or exact (<= 12)")
+      ->capture_default_str();
+  app.add_flag("--return-to-start", o->return_to_start, "close the route back at the start");
+  app.add_option("--project", o->project, "project id written into plan.json")
+      ->capture_default_str();
+  app.add_option("--out,-o", o->out, "output folder (default: covplan-out/<model name>)");
+  app.add_flag("--json", o->json, "print plan.json on stdout instead of the summary");
+  app.add_flag("--quiet,-q", o->quiet, "no progress output");
+  app.add_flag("--no-png", o->no_png, "do not write the storey PNGs");
+
+  return [model, flags, o]() {
+    ProgressPrinter printer(o->quiet || o->json);
+    Context ctx = printer.MakeContext();
+    auto solver = ParseTspSolver(o->tsp);
+    if (!solver.ok()) return Fail(std::string(solver.status().message()));
+    auto cached = LoadModel(*model, ctx);
+    if (!cached.ok()) return Fail(std::string(cached.status().message()));
+    const ModelBundle& bundle = cached->bundle;
+    auto vr = ToViewpointRequest(*flags, bundle);
+    if (!vr.ok()) return Fail(std::string(vr.status().message()));
+    PlanRequest request;
+    request.project_id = o->project;
+    request.viewpoints = *vr;
+    request.tsp.solver = *solver;
+    request.tsp.return_to_start = o->return_to_start;
+    if (!vr->start) {
+      ctx.Log(LogLevel::kInfo, "no --start given: using the centre of the largest walkable region");
+    }
+    auto result = BuildPlan(bundle, request, ctx);
+    if (!result.ok()) return Fail(std::string(result.status().message()));
+    const v1::Plan& plan = result->plan;
+
+    const std::string out = o->out.empty()
+                                ? (fs::path("covplan-out") / fs::path(model->model).stem()).string()
+                                : o->out;
+    std::error_code ec;
+    fs::create_directories(out, ec);
+    if (ec) return Fail("cannot create output folder " + out + ": " + ec.message());
+    const std::string json = PlanToJson(plan);
+    for (const auto& s : {WriteFileAtomic((fs::path(out) / "plan.json").string(), json),
+                          WriteRoutePly((fs::path(out) / "route.ply").string(), plan)}) {
+      if (!s.ok()) return Fail(std::string(s.message()));
+    }
+    std::vector<Eigen::Vector3f> uncovered;
+    std::vector<std::array<uint8_t, 3>> colours;
+    for (size_t t = 0; t < bundle.targets.size(); ++t) {
+      if (result->viewpoints.selection.covered_mask[t]) continue;
+      uncovered.push_back(bundle.targets[t].position);
+      colours.push_back({230, 20, 20});
+    }
+    if (auto s = WritePointsPly((fs::path(out) / "uncovered.ply").string(), uncovered, colours);
+        !s.ok()) {
+      return Fail(std::string(s.message()));
+    }
+    if (!o->no_png) {
+      for (size_t i = 0; i < bundle.storeys.size(); ++i) {
+        const Image img = RenderPlanMap(bundle, static_cast<int>(i), *result);
+        const std::string png = (fs::path(out) / absl::StrFormat("plan_storey_%d.png", i)).string();
+        if (auto s = img.WritePng(png); !s.ok()) return Fail(std::string(s.message()));
+      }
+    }
+    std::fflush(stderr);
+    if (o->json) {
+      std::printf("%s\n", json.c_str());
+    } else {
+      PrintSummary(plan, *cached, out);
+    }
+    return 0;
+  };
+}
+
+}  // namespace covplan::cli

@@ -1,0 +1,108 @@
+#include "core/plan/plan_builder.h"
+
+#include "absl/strings/str_format.h"
+#include "core/plan/plan_export.h"
+#include "core/route/path_costs.h"
+
+namespace covplan {
+namespace {
+
+void SetVec(v1::Vec3* out, const Eigen::Vector3f& v) {
+  out->set_x(v.x());
+  out->set_y(v.y());
+  out->set_z(v.z());
+}
+
+}  // namespace
+
+absl::StatusOr<PlanResult> BuildPlan(const ModelBundle& bundle, const PlanRequest& request,
+                                     Context& ctx) {
+  PlanResult out;
+  auto vp = ComputeViewpoints(bundle, request.viewpoints, ctx);
+  if (!vp.ok()) return vp.status();
+  out.viewpoints = std::move(*vp);
+  const ViewpointResult& v = out.viewpoints;
+  const auto& chosen = v.selection.chosen;
+
+  // Stops: the start, then each viewpoint's base on the navmesh. Candidates were sampled on
+  // the navmesh, so the snap only re-finds their polygon.
+  std::vector<NavPoint> stops{v.candidates.start};
+  for (uint32_t c : chosen) {
+    const Candidate& cand = v.candidates.candidates[c];
+    auto snapped = bundle.navmesh->Snap(cand.base.position, 0.3);
+    if (!snapped.ok()) return snapped.status();
+    stops.push_back(*snapped);
+  }
+
+  PathCosts costs;
+  {
+    ScopedStage stage(ctx, "tsp_costs");
+    costs = ComputePathCosts(*bundle.navmesh, stops, ctx);
+  }
+  for (const auto& [i, j] : costs.unreachable) {
+    ctx.Warn(absl::StrFormat("stops %d and %d are not connected on the navmesh", i, j));
+  }
+  TspResult tour;
+  {
+    ScopedStage stage(ctx, "tsp_order");
+    TspOptions o = request.tsp;
+    o.seed = request.viewpoints.seed;
+    if (o.solver == TspSolver::kExact && stops.size() > 13) o.solver = TspSolver::kIls;
+    auto t = SolveTsp(costs.costs, o);
+    if (!t.ok()) return t.status();
+    tour = std::move(*t);
+  }
+  if (!std::isfinite(tour.cost)) {
+    return absl::FailedPreconditionError(
+        "some viewpoints cannot be reached from the start on the navmesh; see the warnings");
+  }
+  {
+    ScopedStage stage(ctx, "route");
+    std::vector<NavPoint> ordered;
+    for (uint32_t k : tour.order) ordered.push_back(stops[k]);
+    if (request.tsp.return_to_start) ordered.push_back(stops[0]);
+    auto route = BuildRoute(*bundle.navmesh, ordered);
+    if (!route.ok()) return route.status();
+    out.route = std::move(*route);
+  }
+
+  // The Plan: viewpoints re-listed in visiting order.
+  ViewpointResult in_order = v;
+  in_order.selection.chosen.clear();
+  in_order.selection.rewards.clear();
+  for (size_t k = 1; k < tour.order.size(); ++k) {
+    const uint32_t s = tour.order[k] - 1;  // stop k-1 of the selection
+    out.visiting_order.push_back(s);
+    in_order.selection.chosen.push_back(chosen[s]);
+    in_order.selection.rewards.push_back(v.selection.rewards[s]);
+  }
+  out.plan = ViewpointsToPlan(bundle, request.viewpoints.sensor, in_order, ctx);
+  v1::Plan& plan = out.plan;
+  plan.set_project_id(request.project_id);
+  double driven = 0;
+  for (int k = 0; k < plan.viewpoints_size(); ++k) {
+    driven += out.route.leg_length_m[k + 1];
+    plan.mutable_viewpoints(k)->set_route_index(out.route.waypoint_index[k + 1]);
+    plan.mutable_viewpoints(k)->set_route_distance_m(driven);
+  }
+  for (const auto& p : out.route.points) SetVec(plan.add_route(), p);
+  plan.mutable_metrics()->set_path_length_m(out.route.length_m);
+  auto* r = plan.mutable_request();
+  const auto& vr = request.viewpoints;
+  r->set_robot(bundle.manifest.params().robot().name());
+  r->set_sensor(vr.sensor.name());
+  SetVec(r->mutable_start_requested(), v.start_requested);
+  r->set_start_defaulted(v.start_defaulted);
+  r->set_selector(SelectorName(vr.selection.selector));
+  r->set_min_reward(vr.selection.min_reward);
+  r->set_max_lost(vr.selection.max_lost);
+  r->set_overlap_factor(vr.candidates.overlap_factor);
+  r->set_candidate_spacing_m(vr.candidates.spacing_m);
+  for (Check c : vr.visibility.checks) r->add_checks(CheckName(c));
+  r->set_tsp(TspSolverName(request.tsp.solver));
+  r->set_return_to_start(request.tsp.return_to_start);
+  r->set_seed(vr.seed);
+  return out;
+}
+
+}  // namespace covplan

@@ -1,0 +1,40 @@
+// The planner's front door, stated whole (paper §III, all stages):
+//
+//   ModelBundle + PlanRequest
+//     --ComputeViewpoints--> viewpoints (candidates, reward, selection)
+//     --base waypoints, snapped to the navmesh--> stops (the start first)
+//     --ComputePathCosts (one Dijkstra per stop, parallel)--> cost matrix     "tsp_costs"
+//     --SolveTsp (open path from the start)--> visiting order                   "tsp_order"
+//     --BuildRoute (Detour straight paths)--> route polyline and length         "route"
+//     --> v1::Plan (viewpoints in visiting order, route, metrics, warnings)
+//
+// The same request on the same bundle gives the same plan (every random choice is seeded).
+#ifndef COVPLAN_CORE_PLAN_PLAN_BUILDER_H_
+#define COVPLAN_CORE_PLAN_PLAN_BUILDER_H_
+
+#include "core/route/route_builder.h"
+#include "core/route/tsp.h"
+#include "core/viewpoints/viewpoint_stage.h"
+#include "covplan/v1/plan.pb.h"
+
+namespace covplan {
+
+struct PlanRequest {
+  std::string project_id;
+  ViewpointRequest viewpoints;
+  TspOptions tsp;
+};
+
+struct PlanResult {
+  v1::Plan plan;
+  ViewpointResult viewpoints;
+  Route route;
+  std::vector<uint32_t> visiting_order;  // indices into viewpoints.selection.chosen
+};
+
+absl::StatusOr<PlanResult> BuildPlan(const ModelBundle& bundle, const PlanRequest& request,
+                                     Context& ctx);
+
+}  // namespace covplan
+
+#endif  // COVPLAN_CORE_PLAN_PLAN_BUILDER_H_

@@ -1,0 +1,134 @@
+#include "core/plan/plan_builder.h"
+
+#include <google/protobuf/util/json_util.h>
+#include <google/protobuf/util/message_differencer.h>
+#include <gtest/gtest.h>
+
+#include "core/model/profile_loader.h"
+#include "core/plan/plan_export.h"
+#include "tests/unit/model/test_meshes.h"
+
+namespace covplan {
+namespace {
+
+class PlanOnArtificial : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    v1::ConversionParams p;
+    *p.mutable_robot() = *LoadRobotProfile("spot");
+    Context ctx;
+    auto b = ConvertModel(testing_util::DataPath("artificial_building.obj"), p, ctx);
+    ASSERT_TRUE(b.ok()) << b.status();
+    bundle_ = new ModelBundle(std::move(*b));
+  }
+  static void TearDownTestSuite() { delete bundle_; }
+  static PlanRequest Request(uint64_t seed = 1) {
+    PlanRequest r;
+    r.project_id = "test";
+    r.viewpoints.sensor = *LoadSensorProfile("vlp16");
+    r.viewpoints.start = Eigen::Vector3f(1.5f, 1.5f, 0);
+    r.viewpoints.seed = seed;
+    return r;
+  }
+  static ModelBundle* bundle_;
+};
+ModelBundle* PlanOnArtificial::bundle_ = nullptr;
+
+TEST_F(PlanOnArtificial, EndToEnd) {
+  Context ctx;
+  auto r = BuildPlan(*bundle_, Request(), ctx);
+  ASSERT_TRUE(r.ok()) << r.status();
+  const v1::Plan& plan = r->plan;
+  ASSERT_GT(plan.viewpoints_size(), 2);
+  // No viewpoint in the doorless room (x 12.1..15.8, y 8.6..11.3).
+  for (const auto& v : plan.viewpoints()) {
+    EXPECT_FALSE(v.base_position().x() > 12.1 && v.base_position().y() > 8.6);
+  }
+  // Coverage of the targets some candidate can see.
+  const auto& m = plan.metrics();
+  const double visible = m.target_point_count() - m.unseen_target_count();
+  EXPECT_GE(m.covered_target_count() / visible, 0.95);
+  // The ramp's slope is covered.
+  size_t ramp = 0, ramp_covered = 0;
+  for (size_t t = 0; t < bundle_->targets.size(); ++t) {
+    const auto& p = bundle_->targets[t];
+    if (bundle_->target_element_names[p.element] != "ramp" || p.normal.z() < 0.5f) continue;
+    ++ramp;
+    ramp_covered += r->viewpoints.selection.covered_mask[t];
+  }
+  EXPECT_GT(ramp, 100u);
+  EXPECT_GE(static_cast<double>(ramp_covered) / ramp, 0.9);
+  // The route starts at the start and reaches every base position, in viewpoint order.
+  ASSERT_GT(plan.route_size(), 1);
+  EXPECT_NEAR(plan.route(0).x(), plan.start().x(), 1e-4);
+  uint32_t last = 0;
+  double length = 0;
+  for (int i = 1; i < plan.route_size(); ++i) {
+    const auto &a = plan.route(i - 1), &b = plan.route(i);
+    length += std::sqrt((a.x() - b.x()) * (a.x() - b.x()) + (a.y() - b.y()) * (a.y() - b.y()) +
+                        (a.z() - b.z()) * (a.z() - b.z()));
+  }
+  EXPECT_NEAR(m.path_length_m(), length, 1e-3);
+  for (const auto& v : plan.viewpoints()) {
+    EXPECT_GT(v.route_index(), last);
+    last = v.route_index();
+    const auto& p = plan.route(v.route_index());
+    EXPECT_LT(std::hypot(p.x() - v.base_position().x(), p.y() - v.base_position().y()), 0.3);
+  }
+  EXPECT_EQ(last, static_cast<uint32_t>(plan.route_size() - 1));
+}
+
+TEST_F(PlanOnArtificial, JsonRoundTripAndTheContractFields) {
+  Context ctx;
+  auto r = BuildPlan(*bundle_, Request(), ctx);
+  ASSERT_TRUE(r.ok());
+  const std::string json = PlanToJson(r->plan);
+  v1::Plan back;
+  ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(json, &back).ok());
+  EXPECT_TRUE(google::protobuf::util::MessageDifferencer::Equals(back, r->plan));
+  for (const char* field :
+       {"\"project_id\"", "\"start\"", "\"horizontal_fov_deg\"", "\"base_position\"", "\"reward\"",
+        "\"route\"", "\"path_length_m\"", "\"coverage_ratio\"", "\"covered_target_count\""}) {
+    EXPECT_NE(json.find(field), std::string::npos) << field;
+  }
+  EXPECT_NE(json.find("\"reward\": 1"), std::string::npos) << "counts are JSON numbers";
+}
+
+TEST_F(PlanOnArtificial, SameSeedSamePlan) {
+  auto strip = [](v1::Plan p) {
+    p.mutable_metrics()->clear_stage_seconds();
+    return p.SerializeAsString();
+  };
+  Context c1, c2, c3;
+  auto a = BuildPlan(*bundle_, Request(9), c1), b = BuildPlan(*bundle_, Request(9), c2);
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_EQ(strip(a->plan), strip(b->plan));
+  auto c = BuildPlan(*bundle_, Request(10), c3);
+  ASSERT_TRUE(c.ok());
+  EXPECT_NE(strip(a->plan), strip(c->plan));
+}
+
+TEST_F(PlanOnArtificial, MstSaAndReturnToStart) {
+  PlanRequest req = Request();
+  req.tsp.solver = TspSolver::kMstSa;
+  req.tsp.return_to_start = true;
+  Context ctx;
+  auto r = BuildPlan(*bundle_, req, ctx);
+  ASSERT_TRUE(r.ok()) << r.status();
+  const auto& route = r->plan.route();
+  EXPECT_NEAR(route[route.size() - 1].x(), r->plan.start().x(), 1e-3);
+  EXPECT_EQ(r->plan.request().tsp(), "mst_sa");
+}
+
+TEST_F(PlanOnArtificial, BadRequestsAreExplained) {
+  Context ctx;
+  PlanRequest far = Request();
+  far.viewpoints.start = Eigen::Vector3f(8, 4, 6);
+  EXPECT_EQ(BuildPlan(*bundle_, far, ctx).status().code(), absl::StatusCode::kInvalidArgument);
+  PlanRequest blind = Request();
+  blind.viewpoints.sensor.set_max_range_m(0.1);
+  EXPECT_EQ(BuildPlan(*bundle_, blind, ctx).status().code(), absl::StatusCode::kInvalidArgument);
+}
+
+}  // namespace
+}  // namespace covplan
