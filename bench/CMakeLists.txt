@@ -7,3 +7,10 @@ add_executable(covplan_visibility_bench visibility_bench.cc)
 target_include_directories(covplan_visibility_bench PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_options(covplan_visibility_bench PRIVATE ${COVPLAN_WARNINGS})
 target_link_libraries(covplan_visibility_bench PRIVATE covplan_viewpoints embree TBB::tbb)
+
+add_executable(covplan_paper_scenarios paper_scenarios.cc)
+target_include_directories(covplan_paper_scenarios PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_options(covplan_paper_scenarios PRIVATE ${COVPLAN_WARNINGS})
+target_compile_definitions(covplan_paper_scenarios PRIVATE
+  COVPLAN_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+target_link_libraries(covplan_paper_scenarios PRIVATE covplan_plan)

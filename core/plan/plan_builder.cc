@@ -24,12 +24,14 @@ absl::StatusOr<PlanResult> BuildPlan(const ModelBundle& bundle, const PlanReques
   const ViewpointResult& v = out.viewpoints;
   const auto& chosen = v.selection.chosen;
 
-  // Stops: the start, then each viewpoint's base on the navmesh. Candidates were sampled on
-  // the navmesh, so the snap only re-finds their polygon.
+  // Stops: the start, then each viewpoint's base waypoint: the sensor pose composed with the
+  // inverse mount, snapped to the navmesh (candidates were sampled on it, so the snap only
+  // re-finds their polygon).
+  const Pose3 mount_inverse = MountPose(bundle.manifest.params().robot()).Inverse();
   std::vector<NavPoint> stops{v.candidates.start};
   for (uint32_t c : chosen) {
-    const Candidate& cand = v.candidates.candidates[c];
-    auto snapped = bundle.navmesh->Snap(cand.base.position, 0.3);
+    const Pose3 base = v.candidates.candidates[c].sensor * mount_inverse;
+    auto snapped = bundle.navmesh->Snap(base.position, 0.3);
     if (!snapped.ok()) return snapped.status();
     stops.push_back(*snapped);
   }
