@@ -34,6 +34,8 @@ find_package(PNG REQUIRED)
 find_package(OpenSSL REQUIRED)
 find_package(absl REQUIRED)
 find_package(Protobuf REQUIRED)
+find_package(gRPC REQUIRED)
+find_package(SQLite3 REQUIRED)
 # PCL: only the components the voxel filter needs ('io' would pull in VTK).
 find_package(PCL 1.13 REQUIRED COMPONENTS common filters)
 
@@ -55,6 +57,7 @@ add_subdirectory(proto)
 add_subdirectory(core)
 
 # --- front ends -----------------------------------------------------------------------------------
+add_subdirectory(server)
 add_subdirectory(client)
 
 if(COVPLAN_BUILD_TESTS)

@@ -1,3 +1,9 @@
+# The robot-side and BIM-side client library for the service (links gRPC; one TU).
+add_library(covplan_remote STATIC remote/remote_client.cc)
+target_include_directories(covplan_remote PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_options(covplan_remote PRIVATE ${COVPLAN_WARNINGS})
+target_link_libraries(covplan_remote PUBLIC covplan_service_proto covplan_util)
+
 add_executable(covplan
   cli/main.cc
   cli/convert_command.cc
@@ -7,7 +13,9 @@ add_executable(covplan
   cli/viewpoint_flags.cc
   cli/viewpoints_command.cc
   cli/plan_command.cc
+  cli/remote_commands.cc
 )
 target_include_directories(covplan PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_options(covplan PRIVATE ${COVPLAN_WARNINGS})
-target_link_libraries(covplan PRIVATE covplan_plan covplan_model CLI11::CLI11 absl::str_format)
+target_link_libraries(covplan PRIVATE covplan_plan covplan_model covplan_remote CLI11::CLI11
+  absl::str_format)

@@ -73,3 +73,19 @@ target_compile_definitions(covplan_route_tests PRIVATE
 target_link_libraries(covplan_route_tests PRIVATE covplan_route covplan_plan GTest::gtest_main)
 gtest_discover_tests(covplan_route_tests DISCOVERY_TIMEOUT 60
   PROPERTIES ENVIRONMENT "COVPLAN_DATA_DIR=${PROJECT_SOURCE_DIR}/data")
+
+# The service: the real server binary and the real client library over loopback.
+add_executable(covplan_server_tests
+  unit/model/test_meshes.cc
+  integration/server_test.cc
+)
+target_include_directories(covplan_server_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_options(covplan_server_tests PRIVATE ${COVPLAN_WARNINGS})
+target_compile_definitions(covplan_server_tests PRIVATE
+  COVPLAN_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
+  COVPLAN_SERVER_BIN="$<TARGET_FILE:covplan-server>"
+  COVPLAN_CLI_BIN="$<TARGET_FILE:covplan>")
+target_link_libraries(covplan_server_tests PRIVATE covplan_remote covplan_plan GTest::gtest_main)
+add_dependencies(covplan_server_tests covplan-server covplan)
+gtest_discover_tests(covplan_server_tests DISCOVERY_TIMEOUT 60
+  PROPERTIES ENVIRONMENT "COVPLAN_DATA_DIR=${PROJECT_SOURCE_DIR}/data" LABELS integration)

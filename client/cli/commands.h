@@ -6,6 +6,8 @@
 #include <CLI/CLI.hpp>
 #include <functional>
 
+#include "covplan/v1/plan.pb.h"
+
 namespace covplan::cli {
 
 using Runner = std::function<int()>;
@@ -14,6 +16,16 @@ Runner AddConvertCommand(CLI::App& app);
 Runner AddGenerateCommand(CLI::App& app);
 Runner AddViewpointsCommand(CLI::App& app);
 Runner AddPlanCommand(CLI::App& app);
+
+Runner AddUploadCommand(CLI::App& app);
+Runner AddModelsCommand(CLI::App& app);
+Runner AddJobsCommand(CLI::App& app);
+Runner AddJobCommand(CLI::App& app);
+
+// `covplan plan --server`: submit, watch, fetch and write plan.json and route.ply.
+int RunRemotePlan(const std::string& server, const std::string& model,
+                  const v1::PlanOptions& options, const std::string& request_id,
+                  const std::string& out, bool json, bool quiet);
 
 // Prints "covplan: error: <message>" to stderr and returns exit code 1.
 int Fail(const std::string& message);

@@ -31,6 +31,18 @@ int main(int argc, char** argv) {
   commands.emplace_back(viewpoints, covplan::cli::AddViewpointsCommand(*viewpoints));
   auto* generate = app.add_subcommand("generate", "write a synthetic test building (OBJ)");
   commands.emplace_back(generate, covplan::cli::AddGenerateCommand(*generate));
+  const std::pair<const char*, const char*> remote[] = {
+      {"upload", "upload a model to a covplan-server (prints its name last)"},
+      {"models", "list a project's models on a covplan-server"},
+      {"jobs", "list a project's planning jobs on a covplan-server"},
+      {"job", "get, watch or cancel a planning job on a covplan-server"}};
+  covplan::cli::Runner (*adders[])(CLI::App&) = {
+      covplan::cli::AddUploadCommand, covplan::cli::AddModelsCommand, covplan::cli::AddJobsCommand,
+      covplan::cli::AddJobCommand};
+  for (size_t i = 0; i < 4; ++i) {
+    auto* sub = app.add_subcommand(remote[i].first, remote[i].second);
+    commands.emplace_back(sub, adders[i](*sub));
+  }
   CLI11_PARSE(app, argc, argv);
   for (auto& [sub, run] : commands) {
     if (sub->parsed()) return run();

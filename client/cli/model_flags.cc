@@ -1,5 +1,7 @@
 #include "client/cli/model_flags.h"
 
+#include <google/protobuf/util/json_util.h>
+
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -7,6 +9,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_split.h"
 #include "core/model/profile_loader.h"
+#include "core/util/file_io.h"
 
 namespace covplan::cli {
 namespace {
@@ -75,6 +78,9 @@ std::shared_ptr<ModelFlags> AddModelFlags(CLI::App& app) {
   app.add_option("--target-leaf", o->leaf_m, "target voxel filter leaf, m (paper: 0.1)");
   app.add_option("--target-density", o->density, "target samples per m² before the voxel filter");
   app.add_option("--navmesh-cell", o->nav_cell_m, "navmesh cell size, m (default 0.05)");
+  app.add_option("--params", o->params_file,
+                 "conversion parameters as a ConversionParams JSON file (the service uses this); "
+                 "replaces the robot, transform, target and resolution options");
   app.add_flag("--double-sided-floors", o->double_sided,
                "also treat downward-wound horizontal faces as floors");
   return o;
@@ -82,6 +88,16 @@ std::shared_ptr<ModelFlags> AddModelFlags(CLI::App& app) {
 
 absl::StatusOr<v1::ConversionParams> ToConversionParams(const ModelFlags& o) {
   v1::ConversionParams params;
+  if (!o.params_file.empty()) {
+    auto text = ReadFile(o.params_file);
+    if (!text.ok()) return text.status();
+    if (!google::protobuf::util::JsonStringToMessage(*text, &params).ok()) {
+      return absl::InvalidArgumentError("--params " + o.params_file +
+                                        " is not a ConversionParams JSON file");
+    }
+    if (auto s = ValidateRobotProfile(params.robot()); !s.ok()) return s;
+    return params;
+  }
   auto robot = LoadRobotProfile(o.robot);
   if (!robot.ok()) return robot.status();
   *params.mutable_robot() = *robot;

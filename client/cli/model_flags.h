@@ -14,7 +14,7 @@
 namespace covplan::cli {
 
 struct ModelFlags {
-  std::string model, target_file, robot = "spot", cache, up_axis = "auto";
+  std::string model, target_file, robot = "spot", cache, up_axis = "auto", params_file;
   std::vector<std::string> element_patterns, boxes;
   std::vector<int> storeys;
   std::string rotate, translate;

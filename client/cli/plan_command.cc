@@ -14,6 +14,7 @@
 #include "core/plan/plan_builder.h"
 #include "core/plan/plan_export.h"
 #include "core/plan/plan_map.h"
+#include "core/plan/plan_options.h"
 #include "core/util/file_io.h"
 
 namespace covplan::cli {
@@ -60,17 +61,18 @@ void PrintSummary(const v1::Plan& plan, const CachedBundle& cached, const std::s
 
 Runner AddPlanCommand(CLI::App& app) {
   struct Options {
-    std::string out, tsp = "ils", project = "local";
-    bool return_to_start = false, json = false, quiet = false, no_png = false;
+    std::string out, project = "local", server, request_id;
+    bool json = false, quiet = false, no_png = false;
   };
   auto model = AddModelFlags(app);
-  auto flags = AddViewpointFlags(app);
+  auto flags = AddViewpointFlags(app, /*with_route=*/true);
   auto o = std::make_shared<Options>();
-  app.add_option("--tsp", o->tsp, "waypoint order solver: ils, mst_sa (paper) or exact (<= 12)")
-      ->capture_default_str();
-  app.add_flag("--return-to-start", o->return_to_start, "close the route back at the start");
   app.add_option("--project", o->project, "project id written into plan.json")
       ->capture_default_str();
+  app.add_option("--server", o->server,
+                 "plan on a covplan-server (host:port); MODEL is then the model's name, "
+                 "projects/P/models/M, as `covplan upload` printed it");
+  app.add_option("--request-id", o->request_id, "remote: makes a retried submission idempotent");
   app.add_option("--out,-o", o->out, "output folder (default: covplan-out/<model name>)");
   app.add_flag("--json", o->json, "print plan.json on stdout instead of the summary");
   app.add_flag("--quiet,-q", o->quiet, "no progress output");
@@ -79,22 +81,21 @@ Runner AddPlanCommand(CLI::App& app) {
   return [model, flags, o]() {
     ProgressPrinter printer(o->quiet || o->json);
     Context ctx = printer.MakeContext();
-    auto solver = ParseTspSolver(o->tsp);
-    if (!solver.ok()) return Fail(std::string(solver.status().message()));
+    auto options = ToPlanOptions(*flags);
+    if (!options.ok()) return Fail(std::string(options.status().message()));
+    if (!o->server.empty())
+      return RunRemotePlan(o->server, model->model, *options, o->request_id, o->out, o->json,
+                           o->quiet);
     auto cached = LoadModel(*model, ctx);
     if (!cached.ok()) return Fail(std::string(cached.status().message()));
     const ModelBundle& bundle = cached->bundle;
-    auto vr = ToViewpointRequest(*flags, bundle);
-    if (!vr.ok()) return Fail(std::string(vr.status().message()));
-    PlanRequest request;
-    request.project_id = o->project;
-    request.viewpoints = *vr;
-    request.tsp.solver = *solver;
-    request.tsp.return_to_start = o->return_to_start;
-    if (!vr->start) {
+    auto request = ToPlanRequest(*options, bundle);
+    if (!request.ok()) return Fail(std::string(request.status().message()));
+    request->project_id = o->project;
+    if (!request->viewpoints.start) {
       ctx.Log(LogLevel::kInfo, "no --start given: using the centre of the largest walkable region");
     }
-    auto result = BuildPlan(bundle, request, ctx);
+    auto result = BuildPlan(bundle, *request, ctx);
     if (!result.ok()) return Fail(std::string(result.status().message()));
     const v1::Plan& plan = result->plan;
 

@@ -1,5 +1,7 @@
-// The options of the viewpoint stage (start, sensor, candidates, visibility chain, selection),
-// shared by `covplan viewpoints` and `covplan plan`.
+// The options of the viewpoint and route stages (start, sensor, candidates, visibility chain,
+// selection, TSP), shared by `covplan viewpoints` and `covplan plan`, local or remote. They
+// become a v1::PlanOptions message, which core's ToPlanRequest turns into the request, so a
+// local run and a service job of the same options give the same plan.
 #ifndef COVPLAN_CLIENT_CLI_VIEWPOINT_FLAGS_H_
 #define COVPLAN_CLIENT_CLI_VIEWPOINT_FLAGS_H_
 
@@ -8,19 +10,21 @@
 #include <string>
 
 #include "absl/status/statusor.h"
-#include "core/viewpoints/viewpoint_stage.h"
+#include "covplan/v1/plan.pb.h"
 
 namespace covplan::cli {
 
 struct ViewpointFlags {
-  std::string start, sensor, selector = "greedy", checks;
-  ViewpointRequest request;
+  std::string start, sensor, selector = "greedy", checks, tsp = "ils";
+  uint32_t min_reward = 100, max_lost = 99;
+  double overlap = 0, spacing = 0.6;
+  uint64_t seed = 0;
+  bool return_to_start = false;
 };
 
-std::shared_ptr<ViewpointFlags> AddViewpointFlags(CLI::App& app);
-// The request for this bundle (the sensor defaults to the robot's).
-absl::StatusOr<ViewpointRequest> ToViewpointRequest(const ViewpointFlags& flags,
-                                                    const ModelBundle& bundle);
+// with_route: also the TSP options (covplan plan).
+std::shared_ptr<ViewpointFlags> AddViewpointFlags(CLI::App& app, bool with_route);
+absl::StatusOr<v1::PlanOptions> ToPlanOptions(const ViewpointFlags& flags);
 
 }  // namespace covplan::cli
 

@@ -13,6 +13,7 @@
 #include "client/cli/progress_printer.h"
 #include "client/cli/viewpoint_flags.h"
 #include "core/plan/plan_export.h"
+#include "core/plan/plan_options.h"
 #include "core/util/file_io.h"
 
 namespace covplan::cli {
@@ -63,7 +64,7 @@ Runner AddViewpointsCommand(CLI::App& app) {
     bool json = false, quiet = false;
   };
   auto model = AddModelFlags(app);
-  auto flags = AddViewpointFlags(app);
+  auto flags = AddViewpointFlags(app, /*with_route=*/false);
   auto o = std::make_shared<Options>();
   app.add_option("--out,-o", o->out, "output folder (default: covplan-out/<model name>)");
   app.add_flag("--json", o->json, "print viewpoints.json on stdout instead of the summary");
@@ -75,8 +76,11 @@ Runner AddViewpointsCommand(CLI::App& app) {
     auto cached = LoadModel(*model, ctx);
     if (!cached.ok()) return Fail(std::string(cached.status().message()));
     const ModelBundle& bundle = cached->bundle;
-    auto request = ToViewpointRequest(*flags, bundle);
-    if (!request.ok()) return Fail(std::string(request.status().message()));
+    auto options = ToPlanOptions(*flags);
+    if (!options.ok()) return Fail(std::string(options.status().message()));
+    auto plan_request = ToPlanRequest(*options, bundle);
+    if (!plan_request.ok()) return Fail(std::string(plan_request.status().message()));
+    const ViewpointRequest* request = &plan_request->viewpoints;
     auto result = ComputeViewpoints(bundle, *request, ctx);
     if (!result.ok()) return Fail(std::string(result.status().message()));
     const v1::Plan plan = ViewpointsToPlan(bundle, request->sensor, *result, ctx);

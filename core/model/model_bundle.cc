@@ -126,6 +126,8 @@ absl::StatusOr<std::string> BundleKey(const std::string& model_path,
     canonical.mutable_target()->clear_target_file();
   }
   canonical.mutable_robot()->clear_description();
+  // An empty selection and an unset one mean the same (the complete model).
+  if (canonical.target().ByteSizeLong() == 0) canonical.clear_target();
   std::string bytes;
   google::protobuf::io::StringOutputStream stream(&bytes);
   {

@@ -71,7 +71,11 @@ TEST(BundleStore, KeyDependsOnBytesAndParametersNotPath) {
   auto k3 = BundleKey(kModel, other);
   v1::ConversionParams explicit_defaults = WithDefaults(Params());
   auto k4 = BundleKey(kModel, explicit_defaults);
-  ASSERT_TRUE(k1.ok() && k2.ok() && k3.ok() && k4.ok());
+  v1::ConversionParams empty_selection = Params();
+  empty_selection.mutable_target();  // present but empty: the complete model, like unset
+  auto k5 = BundleKey(kModel, empty_selection);
+  ASSERT_TRUE(k1.ok() && k2.ok() && k3.ok() && k4.ok() && k5.ok());
+  EXPECT_EQ(*k1, *k5);
   EXPECT_EQ(*k1, *k2);
   EXPECT_NE(*k1, *k3);
   EXPECT_EQ(*k1, *k4);

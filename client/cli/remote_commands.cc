@@ -1,0 +1,160 @@
+// The remote subcommands: talk to a covplan-server through client/remote's RemoteClient.
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+
+#include "absl/strings/str_format.h"
+#include "client/cli/commands.h"
+#include "client/remote/remote_client.h"
+#include "core/plan/plan_export.h"
+#include "core/util/file_io.h"
+#include "covplan/v1/service.pb.h"
+
+namespace covplan::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+void AddServer(CLI::App& app, std::string& server) {
+  app.add_option("--server", server, "covplan-server address host:port")->required();
+}
+
+void PrintJob(const v1::Job& j) {
+  std::printf("%s  %s  %s %3.0f %%%s%s\n", j.name().c_str(), v1::Job::State_Name(j.state()).c_str(),
+              j.stage().c_str(), 100 * j.fraction_done(),
+              j.error().empty() ? "" : "  error: ", j.error().c_str());
+}
+
+}  // namespace
+
+Runner AddUploadCommand(CLI::App& app) {
+  struct Options {
+    std::string server, project, file, robot;
+    bool wait = false;
+  };
+  auto o = std::make_shared<Options>();
+  AddServer(app, o->server);
+  app.add_option("--project", o->project, "project id")->required();
+  app.add_option("file", o->file, "model file")->required();
+  app.add_option("--robot", o->robot, "robot profile the bundle is built for (default spot)");
+  app.add_flag("--wait", o->wait, "wait until the conversion has finished");
+  return [o]() {
+    remote::RemoteClient client(o->server);
+    auto m = client.Upload(o->project, o->file, o->robot);
+    if (!m.ok()) return Fail(std::string(m.status().message()));
+    if (o->wait) {
+      m = client.WaitForModel(m->name(), 1800);
+      if (!m.ok()) return Fail(std::string(m.status().message()));
+      std::fprintf(stderr, "%s %s%s\n", m->name().c_str(),
+                   v1::Model::State_Name(m->state()).c_str(),
+                   m->failure_reason().empty() ? "" : (": " + m->failure_reason()).c_str());
+      if (m->state() != v1::Model::READY) return 1;
+    }
+    std::printf("%s\n", m->name().c_str());  // the last line: the model's name
+    return 0;
+  };
+}
+
+Runner AddModelsCommand(CLI::App& app) {
+  struct Options {
+    std::string server, project;
+  };
+  auto o = std::make_shared<Options>();
+  AddServer(app, o->server);
+  app.add_option("--project", o->project, "project id")->required();
+  return [o]() {
+    remote::RemoteClient client(o->server);
+    auto models = client.ListModels(o->project);
+    if (!models.ok()) return Fail(std::string(models.status().message()));
+    for (const auto& m : *models) {
+      std::printf("%s  %s  %s  %llu bytes%s%s\n", m.name().c_str(),
+                  v1::Model::State_Name(m.state()).c_str(), m.file_name().c_str(),
+                  static_cast<unsigned long long>(m.size_bytes()),
+                  m.failure_reason().empty() ? "" : "  ", m.failure_reason().c_str());
+    }
+    return 0;
+  };
+}
+
+Runner AddJobsCommand(CLI::App& app) {
+  struct Options {
+    std::string server, project;
+  };
+  auto o = std::make_shared<Options>();
+  AddServer(app, o->server);
+  app.add_option("--project", o->project, "project id")->required();
+  return [o]() {
+    remote::RemoteClient client(o->server);
+    auto jobs = client.ListJobs(o->project);
+    if (!jobs.ok()) return Fail(std::string(jobs.status().message()));
+    for (const auto& j : *jobs) PrintJob(j);
+    return 0;
+  };
+}
+
+Runner AddJobCommand(CLI::App& app) {
+  struct Options {
+    std::string server, action, job;
+  };
+  auto o = std::make_shared<Options>();
+  AddServer(app, o->server);
+  app.add_option("action", o->action, "get, watch or cancel")
+      ->required()
+      ->check(CLI::IsMember({"get", "watch", "cancel"}));
+  app.add_option("job", o->job, "job name projects/P/jobs/J")->required();
+  return [o]() {
+    remote::RemoteClient client(o->server);
+    absl::StatusOr<v1::Job> j;
+    if (o->action == "get") j = client.GetJob(o->job);
+    if (o->action == "cancel") j = client.CancelJob(o->job);
+    if (o->action == "watch") j = client.Watch(o->job, PrintJob, 24 * 3600);
+    if (!j.ok()) return Fail(std::string(j.status().message()));
+    if (o->action != "watch") PrintJob(*j);
+    return j->state() == v1::Job::FAILED ? 1 : 0;
+  };
+}
+
+int RunRemotePlan(const std::string& server, const std::string& model,
+                  const v1::PlanOptions& options, const std::string& request_id,
+                  const std::string& out, bool json, bool quiet) {
+  remote::RemoteClient client(server);
+  auto job = client.CreatePlanJob(model, options, request_id);
+  if (!job.ok()) return Fail(std::string(job.status().message()));
+  if (!quiet && !json) std::fprintf(stderr, "job %s\n", job->name().c_str());
+  auto done = client.Watch(
+      job->name(),
+      [&](const v1::Job& j) {
+        if (!quiet && !json) {
+          std::fprintf(stderr, "  %-12s %-14s %3.0f %%\n", v1::Job::State_Name(j.state()).c_str(),
+                       j.stage().c_str(), 100 * j.fraction_done());
+        }
+      },
+      24 * 3600);
+  if (!done.ok()) return Fail(std::string(done.status().message()));
+  if (done->state() != v1::Job::SUCCEEDED) {
+    return Fail(absl::StrFormat("job %s %s: %s", done->name(), v1::Job::State_Name(done->state()),
+                                done->error()));
+  }
+  auto plan = client.GetPlan(done->name());
+  if (!plan.ok()) return Fail(std::string(plan.status().message()));
+  const std::string json_text = PlanToJson(*plan);
+  if (!out.empty()) {
+    std::error_code ec;
+    fs::create_directories(out, ec);
+    for (const auto& s : {WriteFileAtomic((fs::path(out) / "plan.json").string(), json_text),
+                          WriteRoutePly((fs::path(out) / "route.ply").string(), *plan)}) {
+      if (!s.ok()) return Fail(std::string(s.message()));
+    }
+  }
+  if (json) {
+    std::printf("%s\n", json_text.c_str());
+  } else {
+    const auto& m = plan->metrics();
+    std::printf("job %s: %u viewpoints, coverage %.2f %%, path length %.1f m%s%s\n",
+                done->name().c_str(), m.viewpoint_count(), 100 * m.coverage_ratio(),
+                m.path_length_m(), out.empty() ? "" : ", written to ", out.c_str());
+  }
+  return 0;
+}
+
+}  // namespace covplan::cli

@@ -1,0 +1,224 @@
+#include "client/remote/remote_client.h"
+
+#include <grpcpp/grpcpp.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include "core/util/sha256.h"
+#include "covplan/v1/service.grpc.pb.h"
+#include "grpc/health/v1/health.grpc.pb.h"
+
+namespace covplan::remote {
+namespace {
+
+absl::Status FromGrpc(const grpc::Status& s) {
+  if (s.ok()) return absl::OkStatus();
+  return absl::Status(static_cast<absl::StatusCode>(s.error_code()), s.error_message());
+}
+
+}  // namespace
+
+struct RemoteClient::Impl {
+  std::shared_ptr<grpc::Channel> channel;
+  std::unique_ptr<v1::ModelService::Stub> models;
+  std::unique_ptr<v1::PlanningService::Stub> planning;
+  std::unique_ptr<grpc::health::v1::Health::Stub> health;
+  double deadline_s;
+  void Deadline(grpc::ClientContext& ctx, double seconds) const {
+    ctx.set_deadline(std::chrono::system_clock::now() +
+                     std::chrono::milliseconds(static_cast<int64_t>(seconds * 1000)));
+  }
+};
+
+RemoteClient::RemoteClient(const std::string& address, double deadline_s)
+    : impl_(std::make_unique<Impl>()) {
+  grpc::ChannelArguments args;
+  args.SetMaxReceiveMessageSize(64 << 20);
+  args.SetInt(GRPC_ARG_KEEPALIVE_TIME_MS, 20000);
+  impl_->channel = grpc::CreateCustomChannel(address, grpc::InsecureChannelCredentials(), args);
+  impl_->models = v1::ModelService::NewStub(impl_->channel);
+  impl_->planning = v1::PlanningService::NewStub(impl_->channel);
+  impl_->health = grpc::health::v1::Health::NewStub(impl_->channel);
+  impl_->deadline_s = deadline_s;
+}
+
+RemoteClient::~RemoteClient() = default;
+
+absl::StatusOr<v1::Model> RemoteClient::Upload(const std::string& project, const std::string& path,
+                                               const std::string& robot) {
+  auto sha = Sha256File(path);
+  if (!sha.ok()) return sha.status();
+  std::error_code ec;
+  const uint64_t size = std::filesystem::file_size(path, ec);
+  if (ec) return absl::NotFoundError("cannot read " + path);
+  grpc::ClientContext ctx;
+  impl_->Deadline(ctx, std::max(impl_->deadline_s, 10.0 + size / 1e6));
+  v1::Model model;
+  auto writer = impl_->models->UploadModel(&ctx, &model);
+  v1::UploadModelRequest header;
+  auto* h = header.mutable_header();
+  h->set_project_id(project);
+  h->set_file_name(std::filesystem::path(path).filename().string());
+  h->set_size_bytes(size);
+  h->set_sha256(*sha);
+  h->set_robot(robot);
+  writer->Write(header);
+  std::ifstream in(path, std::ios::binary);
+  std::string buffer(1 << 20, '\0');
+  while (in) {
+    in.read(buffer.data(), static_cast<std::streamsize>(buffer.size()));
+    if (in.gcount() <= 0) break;
+    v1::UploadModelRequest chunk;
+    chunk.set_chunk(buffer.data(), static_cast<size_t>(in.gcount()));
+    if (!writer->Write(chunk)) break;
+  }
+  writer->WritesDone();
+  if (auto s = FromGrpc(writer->Finish()); !s.ok()) return s;
+  return model;
+}
+
+absl::StatusOr<v1::Model> RemoteClient::GetModel(const std::string& name) {
+  grpc::ClientContext ctx;
+  impl_->Deadline(ctx, impl_->deadline_s);
+  v1::GetModelRequest req;
+  req.set_name(name);
+  v1::Model out;
+  if (auto s = FromGrpc(impl_->models->GetModel(&ctx, req, &out)); !s.ok()) return s;
+  return out;
+}
+
+absl::StatusOr<v1::Model> RemoteClient::WaitForModel(const std::string& name, double timeout_s) {
+  const auto end = std::chrono::steady_clock::now() +
+                   std::chrono::milliseconds(static_cast<int64_t>(timeout_s * 1000));
+  for (;;) {
+    auto m = GetModel(name);
+    if (!m.ok()) return m;
+    if (m->state() == v1::Model::READY || m->state() == v1::Model::FAILED) return m;
+    if (std::chrono::steady_clock::now() > end) {
+      return absl::DeadlineExceededError("model " + name + " is still " +
+                                         v1::Model::State_Name(m->state()));
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+}
+
+absl::StatusOr<std::vector<v1::Model>> RemoteClient::ListModels(const std::string& project) {
+  std::vector<v1::Model> all;
+  std::string token;
+  do {
+    grpc::ClientContext ctx;
+    impl_->Deadline(ctx, impl_->deadline_s);
+    v1::ListModelsRequest req;
+    req.set_project_id(project);
+    req.set_page_token(token);
+    v1::ListModelsResponse out;
+    if (auto s = FromGrpc(impl_->models->ListModels(&ctx, req, &out)); !s.ok()) return s;
+    all.insert(all.end(), out.models().begin(), out.models().end());
+    token = out.next_page_token();
+  } while (!token.empty());
+  return all;
+}
+
+absl::Status RemoteClient::DeleteModel(const std::string& name) {
+  grpc::ClientContext ctx;
+  impl_->Deadline(ctx, impl_->deadline_s);
+  v1::DeleteModelRequest req;
+  req.set_name(name);
+  v1::DeleteModelResponse out;
+  return FromGrpc(impl_->models->DeleteModel(&ctx, req, &out));
+}
+
+absl::StatusOr<v1::Job> RemoteClient::CreatePlanJob(const std::string& model,
+                                                    const v1::PlanOptions& options,
+                                                    const std::string& request_id) {
+  grpc::ClientContext ctx;
+  impl_->Deadline(ctx, impl_->deadline_s);
+  v1::CreatePlanJobRequest req;
+  req.set_model(model);
+  *req.mutable_options() = options;
+  req.set_request_id(request_id);
+  v1::Job out;
+  if (auto s = FromGrpc(impl_->planning->CreatePlanJob(&ctx, req, &out)); !s.ok()) return s;
+  return out;
+}
+
+absl::StatusOr<v1::Job> RemoteClient::GetJob(const std::string& name) {
+  grpc::ClientContext ctx;
+  impl_->Deadline(ctx, impl_->deadline_s);
+  v1::GetJobRequest req;
+  req.set_name(name);
+  v1::Job out;
+  if (auto s = FromGrpc(impl_->planning->GetJob(&ctx, req, &out)); !s.ok()) return s;
+  return out;
+}
+
+absl::StatusOr<v1::Job> RemoteClient::CancelJob(const std::string& name) {
+  grpc::ClientContext ctx;
+  impl_->Deadline(ctx, impl_->deadline_s);
+  v1::CancelJobRequest req;
+  req.set_name(name);
+  v1::Job out;
+  if (auto s = FromGrpc(impl_->planning->CancelJob(&ctx, req, &out)); !s.ok()) return s;
+  return out;
+}
+
+absl::StatusOr<std::vector<v1::Job>> RemoteClient::ListJobs(const std::string& project) {
+  std::vector<v1::Job> all;
+  std::string token;
+  do {
+    grpc::ClientContext ctx;
+    impl_->Deadline(ctx, impl_->deadline_s);
+    v1::ListJobsRequest req;
+    req.set_project_id(project);
+    req.set_page_token(token);
+    v1::ListJobsResponse out;
+    if (auto s = FromGrpc(impl_->planning->ListJobs(&ctx, req, &out)); !s.ok()) return s;
+    all.insert(all.end(), out.jobs().begin(), out.jobs().end());
+    token = out.next_page_token();
+  } while (!token.empty());
+  return all;
+}
+
+absl::StatusOr<v1::Job> RemoteClient::Watch(const std::string& name,
+                                            const std::function<void(const v1::Job&)>& on_update,
+                                            double timeout_s) {
+  grpc::ClientContext ctx;
+  impl_->Deadline(ctx, timeout_s);
+  v1::WatchJobRequest req;
+  req.set_name(name);
+  auto reader = impl_->planning->WatchJob(&ctx, req);
+  v1::Job job, last;
+  bool any = false;
+  while (reader->Read(&job)) {
+    any = true;
+    last = job;
+    if (on_update) on_update(job);
+  }
+  if (auto s = FromGrpc(reader->Finish()); !s.ok()) return s;
+  if (!any) return absl::UnavailableError("the watch ended without a state");
+  return last;
+}
+
+absl::StatusOr<v1::Plan> RemoteClient::GetPlan(const std::string& job) {
+  grpc::ClientContext ctx;
+  impl_->Deadline(ctx, impl_->deadline_s);
+  v1::GetPlanRequest req;
+  req.set_job(job);
+  v1::Plan out;
+  if (auto s = FromGrpc(impl_->planning->GetPlan(&ctx, req, &out)); !s.ok()) return s;
+  return out;
+}
+
+absl::StatusOr<bool> RemoteClient::Serving() {
+  grpc::ClientContext ctx;
+  impl_->Deadline(ctx, std::min(impl_->deadline_s, 5.0));
+  grpc::health::v1::HealthCheckRequest req;
+  grpc::health::v1::HealthCheckResponse out;
+  if (auto s = FromGrpc(impl_->health->Check(&ctx, req, &out)); !s.ok()) return s;
+  return out.status() == grpc::health::v1::HealthCheckResponse::SERVING;
+}
+
+}  // namespace covplan::remote

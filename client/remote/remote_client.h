@@ -1,0 +1,56 @@
+// RemoteClient: the covplan service from the client side (the BIM backend's view): upload a
+// model, wait for it, create planning jobs, watch them, fetch plans. Every call has a deadline;
+// errors come back as absl::Status with the server's code and message.
+#ifndef COVPLAN_CLIENT_REMOTE_REMOTE_CLIENT_H_
+#define COVPLAN_CLIENT_REMOTE_REMOTE_CLIENT_H_
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "covplan/v1/plan.pb.h"
+
+namespace covplan::v1 {
+class Model;
+class Job;
+}  // namespace covplan::v1
+
+namespace covplan::remote {
+
+class RemoteClient {
+ public:
+  explicit RemoteClient(const std::string& address, double deadline_s = 60);
+  ~RemoteClient();
+
+  // Streams the file in 1 MiB chunks with its size and sha256.
+  absl::StatusOr<v1::Model> Upload(const std::string& project, const std::string& path,
+                                   const std::string& robot = "");
+  absl::StatusOr<v1::Model> GetModel(const std::string& name);
+  // Polls until the model is READY or FAILED (FAILED is returned as a model, not an error).
+  absl::StatusOr<v1::Model> WaitForModel(const std::string& name, double timeout_s);
+  absl::StatusOr<std::vector<v1::Model>> ListModels(const std::string& project);
+  absl::Status DeleteModel(const std::string& name);
+
+  absl::StatusOr<v1::Job> CreatePlanJob(const std::string& model, const v1::PlanOptions& options,
+                                        const std::string& request_id = "");
+  absl::StatusOr<v1::Job> GetJob(const std::string& name);
+  absl::StatusOr<v1::Job> CancelJob(const std::string& name);
+  absl::StatusOr<std::vector<v1::Job>> ListJobs(const std::string& project);
+  // Streams the job's states to on_update until it ends; returns the final state.
+  absl::StatusOr<v1::Job> Watch(const std::string& name,
+                                const std::function<void(const v1::Job&)>& on_update,
+                                double timeout_s);
+  absl::StatusOr<v1::Plan> GetPlan(const std::string& job);
+  // grpc.health.v1: true when the server reports SERVING.
+  absl::StatusOr<bool> Serving();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace covplan::remote
+
+#endif  // COVPLAN_CLIENT_REMOTE_REMOTE_CLIENT_H_

@@ -1,0 +1,30 @@
+// Runs a program as a child process with a time limit, its stdout and stderr captured. The
+// service converts models this way: third-party importers crash or hang on some files (assimp
+// 5.2.5 segfaults on IFC4 tessellated geometry, loops on a truncated PLY header), and that
+// must never take the server down.
+#ifndef COVPLAN_SERVER_CHILD_PROCESS_H_
+#define COVPLAN_SERVER_CHILD_PROCESS_H_
+
+#include <string>
+#include <vector>
+
+namespace covplan::server {
+
+struct ChildResult {
+  bool started = false;
+  bool timed_out = false;
+  int exit_code = -1;  // when it exited
+  int signal = 0;      // when a signal ended it
+  std::string out, err;
+};
+
+// argv[0] is the program path. `scratch_dir` holds the captured output files.
+ChildResult RunChild(const std::vector<std::string>& argv, const std::string& scratch_dir,
+                     double timeout_s);
+
+// "exit code 1: <last stderr line>", "killed by signal 11 (SIGSEGV)", "timed out after N s".
+std::string DescribeFailure(const ChildResult& r, double timeout_s);
+
+}  // namespace covplan::server
+
+#endif  // COVPLAN_SERVER_CHILD_PROCESS_H_

@@ -1,0 +1,233 @@
+#include "server/job_manager.h"
+
+#include <chrono>
+
+#include "absl/strings/str_format.h"
+#include "core/plan/plan_options.h"
+
+namespace covplan::server {
+namespace {
+
+int64_t NowMs() {
+  return std::chrono::duration_cast<std::chrono::milliseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+bool Terminal(v1::Job::State s) {
+  return s == v1::Job::SUCCEEDED || s == v1::Job::FAILED || s == v1::Job::CANCELLED;
+}
+
+// projects/{p}/models/{m} -> p
+std::string ProjectOf(const std::string& name) {
+  const std::string prefix = "projects/";
+  if (name.rfind(prefix, 0) != 0) return "";
+  const size_t end = name.find('/', prefix.size());
+  return end == std::string::npos ? "" : name.substr(prefix.size(), end - prefix.size());
+}
+
+}  // namespace
+
+JobManager::JobManager(JobStore* store, ModelManager* models, int workers, size_t capacity)
+    : store_(store), models_(models), capacity_(capacity) {
+  for (auto job : store_->ListJobs("", v1::Job::STATE_UNSPECIFIED)) {
+    if (!Terminal(job.state())) {
+      job.set_state(v1::Job::FAILED);
+      job.set_error("server restarted while the job was " +
+                    std::string(job.start_time_unix_ms() ? "running" : "queued"));
+      job.set_error_code(static_cast<int>(absl::StatusCode::kAborted));
+      job.set_end_time_unix_ms(NowMs());
+      (void)store_->PutJob(job);
+    }
+  }
+  for (int i = 0; i < std::max(1, workers); ++i) workers_.emplace_back([this] { Worker(); });
+}
+
+JobManager::~JobManager() { Shutdown(); }
+
+void JobManager::Shutdown() {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (stopping_) return;
+    stopping_ = true;
+    for (auto& [name, live] : live_) live->cancel = true;
+  }
+  work_cv_.notify_all();
+  for (auto& w : workers_) w.join();
+  change_cv_.notify_all();
+}
+
+absl::StatusOr<v1::Job> JobManager::Create(const v1::CreatePlanJobRequest& r) {
+  const std::string project = ProjectOf(r.model());
+  if (project.empty()) {
+    return absl::InvalidArgumentError("model must be projects/{project}/models/{model}, got '" +
+                                      r.model() + "'");
+  }
+  if (!r.request_id().empty()) {  // idempotent retries
+    auto existing = store_->FindJobByRequestId(project, r.request_id());
+    if (existing.ok()) return Get(existing->name());
+  }
+  auto model = models_->Get(r.model());
+  if (!model.ok()) return model.status();
+  if (model->state() != v1::Model::READY) {
+    return absl::FailedPreconditionError(absl::StrFormat(
+        "model %s is %s, not READY%s", r.model(), v1::Model::State_Name(model->state()),
+        model->failure_reason().empty() ? "" : ": " + model->failure_reason()));
+  }
+  static std::atomic<uint64_t> counter{0};
+  auto live = std::make_shared<Live>();
+  v1::Job& job = live->job;
+  job.set_name(
+      absl::StrFormat("projects/%s/jobs/j%x%03x", project, NowMs(), counter.fetch_add(1) & 0xfff));
+  job.set_project_id(project);
+  job.set_model(r.model());
+  job.set_state(v1::Job::QUEUED);
+  job.set_stage("queued");
+  job.set_create_time_unix_ms(NowMs());
+  *job.mutable_options() = r.options();
+  job.set_request_id(r.request_id());
+  std::lock_guard<std::mutex> lock(mu_);
+  if (stopping_) return absl::UnavailableError("the server is shutting down");
+  if (queue_.size() >= capacity_) {
+    return absl::ResourceExhaustedError(
+        absl::StrFormat("the job queue is full (%d jobs waiting); retry later", queue_.size()));
+  }
+  if (auto s = store_->PutJob(job); !s.ok()) return s;
+  const v1::Job copy = job;
+  queue_.push_back(job.name());
+  live_[job.name()] = std::move(live);
+  work_cv_.notify_one();
+  return copy;
+}
+
+absl::StatusOr<v1::Job> JobManager::Get(const std::string& name) {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    auto it = live_.find(name);
+    if (it != live_.end()) return it->second->job;
+  }
+  return store_->GetJob(name);
+}
+
+absl::StatusOr<v1::Job> JobManager::Cancel(const std::string& name) {
+  std::unique_lock<std::mutex> lock(mu_);
+  auto it = live_.find(name);
+  if (it == live_.end()) {
+    lock.unlock();
+    auto job = store_->GetJob(name);
+    if (!job.ok()) return job.status();
+    return *job;  // already finished: cancelling is a no-op
+  }
+  Live& live = *it->second;
+  live.cancel = true;
+  if (live.job.state() == v1::Job::QUEUED) {  // never started: cancelled right away
+    live.job.set_state(v1::Job::CANCELLED);
+    live.job.set_stage("cancelled");
+    live.job.set_end_time_unix_ms(NowMs());
+    Update(live, /*persist=*/true);
+  }
+  return live.job;
+}
+
+absl::StatusOr<v1::Job> JobManager::WaitForChange(const std::string& name, uint64_t* version,
+                                                  std::chrono::milliseconds timeout) {
+  std::unique_lock<std::mutex> lock(mu_);
+  auto it = live_.find(name);
+  if (it == live_.end()) {
+    lock.unlock();
+    auto job = store_->GetJob(name);
+    if (job.ok()) *version = UINT64_MAX;  // finished long ago: nothing more will change
+    return job;
+  }
+  const std::shared_ptr<Live> live = it->second;  // stays valid after the job leaves live_
+  change_cv_.wait_for(lock, timeout, [&] { return live->version > *version || stopping_; });
+  *version = live->version;
+  return live->job;
+}
+
+void JobManager::Update(Live& live, bool persist) {
+  ++live.version;
+  if (persist) (void)store_->PutJob(live.job);
+  change_cv_.notify_all();
+}
+
+void JobManager::Worker() {
+  for (;;) {
+    std::string name;
+    {
+      std::unique_lock<std::mutex> lock(mu_);
+      work_cv_.wait(lock, [&] { return stopping_ || !queue_.empty(); });
+      if (stopping_) return;
+      name = queue_.front();
+      queue_.pop_front();
+    }
+    Run(name);
+  }
+}
+
+void JobManager::Run(const std::string& name) {
+  std::shared_ptr<Live> live;
+  v1::Job job;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    live = live_.at(name);
+    if (live->job.state() == v1::Job::CANCELLED) {
+      live_.erase(name);
+      return;
+    }
+    live->job.set_state(v1::Job::RUNNING);
+    live->job.set_stage("loading model");
+    live->job.set_start_time_unix_ms(NowMs());
+    Update(*live, true);
+    job = live->job;
+  }
+  auto finish = [&](v1::Job::State state, const absl::Status& status,
+                    const v1::PlanMetrics* metrics) {
+    std::lock_guard<std::mutex> lock(mu_);
+    live->job.set_state(state);
+    live->job.set_stage(v1::Job::State_Name(state));
+    live->job.set_end_time_unix_ms(NowMs());
+    if (state == v1::Job::SUCCEEDED) live->job.set_fraction_done(1.0);
+    if (!status.ok()) {
+      live->job.set_error(std::string(status.message()));
+      live->job.set_error_code(static_cast<int>(status.code()));
+    }
+    if (metrics != nullptr) *live->job.mutable_metrics() = *metrics;
+    Update(*live, true);
+    live_.erase(name);  // from now on the store answers (the last version was notified)
+  };
+
+  auto bundle = models_->Bundle(job.model());
+  if (!bundle.ok()) return finish(v1::Job::FAILED, bundle.status(), nullptr);
+  auto request = ToPlanRequest(job.options(), **bundle);
+  if (!request.ok()) return finish(v1::Job::FAILED, request.status(), nullptr);
+  request->project_id = job.project_id();
+  // Progress: the stage and its fraction, weighted roughly by the stages' usual cost.
+  Context ctx(nullptr, [this, live](std::string_view stage, double fraction) {
+    static const std::map<std::string, std::pair<double, double>> kSpan = {
+        {"candidates", {0.0, 0.05}}, {"reward", {0.05, 0.85}},    {"selection", {0.85, 0.9}},
+        {"tsp_costs", {0.9, 0.93}},  {"tsp_order", {0.93, 0.98}}, {"route", {0.98, 1.0}}};
+    auto it = kSpan.find(std::string(stage));
+    const double done = it == kSpan.end()
+                            ? 0.0
+                            : it->second.first + fraction * (it->second.second - it->second.first);
+    std::lock_guard<std::mutex> lock(mu_);
+    const bool new_stage = live->job.stage() != stage;
+    if (!new_stage && done - live->job.fraction_done() < 0.01) return;
+    live->job.set_stage(std::string(stage));
+    live->job.set_fraction_done(std::min(done, 0.999));
+    Update(*live, /*persist=*/new_stage);
+  });
+  ctx.set_cancel_token(&live->cancel);
+  auto plan = BuildPlan(**bundle, *request, ctx);
+  if (!plan.ok()) {
+    const bool cancelled = plan.status().code() == absl::StatusCode::kCancelled;
+    return finish(cancelled ? v1::Job::CANCELLED : v1::Job::FAILED, plan.status(), nullptr);
+  }
+  if (auto s = store_->PutPlan(name, plan->plan); !s.ok()) {
+    return finish(v1::Job::FAILED, s, nullptr);
+  }
+  finish(v1::Job::SUCCEEDED, absl::OkStatus(), &plan->plan.metrics());
+}
+
+}  // namespace covplan::server

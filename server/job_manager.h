@@ -1,0 +1,62 @@
+// JobManager: asynchronous planning jobs. A bounded queue (RESOURCE_EXHAUSTED when full), a
+// pool of worker threads running core BuildPlan with a cancellation token and a progress sink,
+// the job's state kept in memory for watchers (a version counter and one condition variable)
+// and written to the JobStore at every state change. Jobs found QUEUED or RUNNING when the
+// server starts (it was killed) are marked FAILED "server restarted"; they are not re-queued,
+// since their client may no longer want them.
+#ifndef COVPLAN_SERVER_JOB_MANAGER_H_
+#define COVPLAN_SERVER_JOB_MANAGER_H_
+
+#include <atomic>
+#include <condition_variable>
+#include <deque>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include "server/job_store.h"
+#include "server/model_manager.h"
+
+namespace covplan::server {
+
+class JobManager {
+ public:
+  JobManager(JobStore* store, ModelManager* models, int workers, size_t queue_capacity);
+  ~JobManager();
+
+  absl::StatusOr<v1::Job> Create(const v1::CreatePlanJobRequest& request);
+  absl::StatusOr<v1::Job> Get(const std::string& name);
+  absl::StatusOr<v1::Job> Cancel(const std::string& name);
+  // Waits up to `timeout` for the job to change past `*version`; returns its state and
+  // updates *version. NotFound for an unknown job.
+  absl::StatusOr<v1::Job> WaitForChange(const std::string& name, uint64_t* version,
+                                        std::chrono::milliseconds timeout);
+  // Stop taking jobs, cancel the running ones, and join the workers.
+  void Shutdown();
+
+ private:
+  struct Live {
+    v1::Job job;
+    std::atomic<bool> cancel{false};
+    uint64_t version = 1;
+  };
+  void Worker();
+  void Run(const std::string& name);
+  void Update(Live& live, bool persist);  // caller holds mu_
+
+  JobStore* store_;
+  ModelManager* models_;
+  size_t capacity_;
+  std::mutex mu_;
+  std::condition_variable work_cv_, change_cv_;
+  std::deque<std::string> queue_;
+  std::map<std::string, std::shared_ptr<Live>> live_;  // watchers hold copies
+  bool stopping_ = false;
+  std::vector<std::thread> workers_;
+};
+
+}  // namespace covplan::server
+
+#endif  // COVPLAN_SERVER_JOB_MANAGER_H_

@@ -1,0 +1,190 @@
+#include "server/job_store.h"
+
+#include <sqlite3.h>
+
+#include "absl/strings/str_format.h"
+
+namespace covplan::server {
+namespace {
+
+// A prepared statement that finalises itself.
+class Statement {
+ public:
+  Statement(sqlite3* db, const char* sql) { sqlite3_prepare_v2(db, sql, -1, &stmt_, nullptr); }
+  ~Statement() { sqlite3_finalize(stmt_); }
+  bool ok() const { return stmt_ != nullptr; }
+  Statement& Text(int i, const std::string& s) {
+    sqlite3_bind_text(stmt_, i, s.data(), static_cast<int>(s.size()), SQLITE_TRANSIENT);
+    return *this;
+  }
+  Statement& Blob(int i, const std::string& s) {
+    sqlite3_bind_blob(stmt_, i, s.data(), static_cast<int>(s.size()), SQLITE_TRANSIENT);
+    return *this;
+  }
+  Statement& Int(int i, int64_t v) {
+    sqlite3_bind_int64(stmt_, i, v);
+    return *this;
+  }
+  int Step() { return sqlite3_step(stmt_); }
+  std::string Column(int i) {
+    const void* p = sqlite3_column_blob(stmt_, i);
+    return std::string(static_cast<const char*>(p), sqlite3_column_bytes(stmt_, i));
+  }
+
+ private:
+  sqlite3_stmt* stmt_ = nullptr;
+};
+
+absl::Status Error(sqlite3* db, const std::string& what) {
+  return absl::UnavailableError(what + ": " + sqlite3_errmsg(db));
+}
+
+template <typename Message>
+std::vector<Message> Rows(Statement& st) {
+  std::vector<Message> out;
+  while (st.Step() == SQLITE_ROW) {
+    Message m;
+    if (m.ParseFromString(st.Column(0))) out.push_back(std::move(m));
+  }
+  return out;
+}
+
+}  // namespace
+
+absl::StatusOr<std::unique_ptr<JobStore>> JobStore::Open(const std::string& path) {
+  std::unique_ptr<JobStore> s(new JobStore());
+  if (sqlite3_open_v2(path.c_str(), &s->db_,
+                      SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX,
+                      nullptr) != SQLITE_OK) {
+    return absl::UnavailableError("cannot open job store " + path + ": " +
+                                  (s->db_ ? sqlite3_errmsg(s->db_) : "out of memory"));
+  }
+  sqlite3_busy_timeout(s->db_, 5000);
+  for (const char* sql : {
+           "PRAGMA journal_mode=WAL",
+           "PRAGMA synchronous=FULL",
+           "CREATE TABLE IF NOT EXISTS models (name TEXT PRIMARY KEY, project TEXT NOT NULL, "
+           "message BLOB NOT NULL, upload_path TEXT NOT NULL, params_json TEXT NOT NULL)",
+           "CREATE TABLE IF NOT EXISTS jobs (name TEXT PRIMARY KEY, project TEXT NOT NULL, "
+           "state INTEGER NOT NULL, request_id TEXT NOT NULL, created INTEGER NOT NULL, "
+           "message BLOB NOT NULL)",
+           "CREATE INDEX IF NOT EXISTS jobs_by_project ON jobs (project, created)",
+           "CREATE TABLE IF NOT EXISTS plans (job TEXT PRIMARY KEY, message BLOB NOT NULL)",
+       }) {
+    if (auto st = s->Exec(sql); !st.ok()) return st;
+  }
+  return s;
+}
+
+JobStore::~JobStore() { sqlite3_close(db_); }
+
+absl::Status JobStore::Exec(const std::string& sql) {
+  char* err = nullptr;
+  if (sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, &err) != SQLITE_OK) {
+    const std::string message = err ? err : "unknown error";
+    sqlite3_free(err);
+    return absl::UnavailableError("job store: " + message);
+  }
+  return absl::OkStatus();
+}
+
+absl::Status JobStore::PutModel(const v1::Model& m, const std::string& upload_path,
+                                const std::string& params_json) {
+  std::lock_guard<std::mutex> lock(mu_);
+  Statement st(db_,
+               "INSERT INTO models (name, project, message, upload_path, params_json) VALUES "
+               "(?, ?, ?, ?, ?) ON CONFLICT(name) DO UPDATE SET message = excluded.message");
+  st.Text(1, m.name()).Text(2, m.project_id()).Blob(3, m.SerializeAsString());
+  st.Text(4, upload_path).Text(5, params_json);
+  return st.Step() == SQLITE_DONE ? absl::OkStatus() : Error(db_, "store model");
+}
+
+absl::StatusOr<v1::Model> JobStore::GetModel(const std::string& name) {
+  std::lock_guard<std::mutex> lock(mu_);
+  Statement st(db_, "SELECT message FROM models WHERE name = ?");
+  st.Text(1, name);
+  auto rows = Rows<v1::Model>(st);
+  if (rows.empty()) return absl::NotFoundError("no model " + name);
+  return rows.front();
+}
+
+absl::StatusOr<std::pair<std::string, std::string>> JobStore::ModelFiles(const std::string& name) {
+  std::lock_guard<std::mutex> lock(mu_);
+  Statement st(db_, "SELECT upload_path, params_json FROM models WHERE name = ?");
+  st.Text(1, name);
+  if (st.Step() != SQLITE_ROW) return absl::NotFoundError("no model " + name);
+  return std::make_pair(st.Column(0), st.Column(1));
+}
+
+std::vector<v1::Model> JobStore::ListModels(const std::string& project) {
+  std::lock_guard<std::mutex> lock(mu_);
+  Statement st(db_, project.empty() ? "SELECT message FROM models ORDER BY name"
+                                    : "SELECT message FROM models WHERE project = ? ORDER BY name");
+  if (!project.empty()) st.Text(1, project);
+  return Rows<v1::Model>(st);
+}
+
+absl::Status JobStore::DeleteModel(const std::string& name) {
+  std::lock_guard<std::mutex> lock(mu_);
+  Statement st(db_, "DELETE FROM models WHERE name = ?");
+  st.Text(1, name);
+  if (st.Step() != SQLITE_DONE) return Error(db_, "delete model");
+  return sqlite3_changes(db_) > 0 ? absl::OkStatus() : absl::NotFoundError("no model " + name);
+}
+
+absl::Status JobStore::PutJob(const v1::Job& j) {
+  std::lock_guard<std::mutex> lock(mu_);
+  Statement st(db_,
+               "INSERT INTO jobs (name, project, state, request_id, created, message) VALUES "
+               "(?, ?, ?, ?, ?, ?) ON CONFLICT(name) DO UPDATE SET state = excluded.state, "
+               "message = excluded.message");
+  st.Text(1, j.name()).Text(2, j.project_id()).Int(3, j.state()).Text(4, j.request_id());
+  st.Int(5, j.create_time_unix_ms()).Blob(6, j.SerializeAsString());
+  return st.Step() == SQLITE_DONE ? absl::OkStatus() : Error(db_, "store job");
+}
+
+absl::StatusOr<v1::Job> JobStore::GetJob(const std::string& name) {
+  std::lock_guard<std::mutex> lock(mu_);
+  Statement st(db_, "SELECT message FROM jobs WHERE name = ?");
+  st.Text(1, name);
+  auto rows = Rows<v1::Job>(st);
+  if (rows.empty()) return absl::NotFoundError("no job " + name);
+  return rows.front();
+}
+
+std::vector<v1::Job> JobStore::ListJobs(const std::string& project, v1::Job::State state) {
+  std::lock_guard<std::mutex> lock(mu_);
+  Statement st(db_,
+               "SELECT message FROM jobs WHERE (?1 = '' OR project = ?1) AND (?2 = 0 OR state = "
+               "?2) ORDER BY created, name");
+  st.Text(1, project).Int(2, state);
+  return Rows<v1::Job>(st);
+}
+
+absl::StatusOr<v1::Job> JobStore::FindJobByRequestId(const std::string& project,
+                                                     const std::string& request_id) {
+  std::lock_guard<std::mutex> lock(mu_);
+  Statement st(db_, "SELECT message FROM jobs WHERE project = ? AND request_id = ? LIMIT 1");
+  st.Text(1, project).Text(2, request_id);
+  auto rows = Rows<v1::Job>(st);
+  if (rows.empty()) return absl::NotFoundError("no job with request id " + request_id);
+  return rows.front();
+}
+
+absl::Status JobStore::PutPlan(const std::string& job, const v1::Plan& plan) {
+  std::lock_guard<std::mutex> lock(mu_);
+  Statement st(db_, "INSERT OR REPLACE INTO plans (job, message) VALUES (?, ?)");
+  st.Text(1, job).Blob(2, plan.SerializeAsString());
+  return st.Step() == SQLITE_DONE ? absl::OkStatus() : Error(db_, "store plan");
+}
+
+absl::StatusOr<v1::Plan> JobStore::GetPlan(const std::string& job) {
+  std::lock_guard<std::mutex> lock(mu_);
+  Statement st(db_, "SELECT message FROM plans WHERE job = ?");
+  st.Text(1, job);
+  auto rows = Rows<v1::Plan>(st);
+  if (rows.empty()) return absl::NotFoundError("no plan for job " + job);
+  return rows.front();
+}
+
+}  // namespace covplan::server

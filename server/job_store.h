@@ -1,0 +1,51 @@
+// JobStore: the service's durable state in one SQLite file (WAL mode): models, jobs and plans
+// as serialised protobuf messages with the columns queries need. Every write is a transaction,
+// so after a crash (also kill -9) the file holds every finished job and plan.
+//
+// Thread safety: all methods may be called from any thread (one connection, one mutex).
+#ifndef COVPLAN_SERVER_JOB_STORE_H_
+#define COVPLAN_SERVER_JOB_STORE_H_
+
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "covplan/v1/service.pb.h"
+
+struct sqlite3;
+
+namespace covplan::server {
+
+class JobStore {
+ public:
+  static absl::StatusOr<std::unique_ptr<JobStore>> Open(const std::string& path);
+  ~JobStore();
+
+  absl::Status PutModel(const v1::Model& model, const std::string& upload_path,
+                        const std::string& params_json);
+  absl::StatusOr<v1::Model> GetModel(const std::string& name);
+  absl::StatusOr<std::pair<std::string, std::string>> ModelFiles(const std::string& name);
+  std::vector<v1::Model> ListModels(const std::string& project);
+  absl::Status DeleteModel(const std::string& name);
+
+  absl::Status PutJob(const v1::Job& job);
+  absl::StatusOr<v1::Job> GetJob(const std::string& name);
+  std::vector<v1::Job> ListJobs(const std::string& project, v1::Job::State state);
+  absl::StatusOr<v1::Job> FindJobByRequestId(const std::string& project,
+                                             const std::string& request_id);
+
+  absl::Status PutPlan(const std::string& job, const v1::Plan& plan);
+  absl::StatusOr<v1::Plan> GetPlan(const std::string& job);
+
+ private:
+  JobStore() = default;
+  absl::Status Exec(const std::string& sql);
+  sqlite3* db_ = nullptr;
+  std::mutex mu_;
+};
+
+}  // namespace covplan::server
+
+#endif  // COVPLAN_SERVER_JOB_STORE_H_

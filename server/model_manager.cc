@@ -1,0 +1,213 @@
+#include "server/model_manager.h"
+
+#include <google/protobuf/util/json_util.h>
+
+#include <atomic>
+#include <chrono>
+#include <filesystem>
+
+#include "absl/strings/str_format.h"
+#include "core/model/bundle_store.h"
+#include "core/model/profile_loader.h"
+#include "core/util/file_io.h"
+#include "server/child_process.h"
+
+namespace covplan::server {
+namespace {
+
+namespace fs = std::filesystem;
+
+int64_t NowMs() {
+  return std::chrono::duration_cast<std::chrono::milliseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+std::string NewId(const char* prefix) {
+  static std::atomic<uint64_t> counter{0};
+  return absl::StrFormat("%s%x%03x", prefix, NowMs(), counter.fetch_add(1) & 0xfff);
+}
+
+bool SafeFileName(const std::string& f) {
+  return !f.empty() && f.size() < 200 && f.find('/') == std::string::npos && f != "." &&
+         f != ".." && f.find('\0') == std::string::npos;
+}
+
+}  // namespace
+
+ModelManager::ModelManager(JobStore* store, ModelManagerOptions options)
+    : store_(store), options_(std::move(options)) {
+  upload_dir_ = (fs::path(options_.data_dir) / "uploads").string();
+  bundle_dir_ = (fs::path(options_.data_dir) / "bundles").string();
+  work_dir_ = (fs::path(options_.data_dir) / "conversions").string();
+  for (const auto& d : {upload_dir_, bundle_dir_, work_dir_}) fs::create_directories(d);
+  // Conversions interrupted by a restart are queued again (their uploads are on disk).
+  for (const auto& m : store_->ListModels("")) {
+    if (m.state() == v1::Model::PENDING || m.state() == v1::Model::CONVERTING) {
+      queue_.push_back(m.name());
+    }
+  }
+  converter_ = std::thread([this] { ConverterLoop(); });
+}
+
+ModelManager::~ModelManager() { Shutdown(); }
+
+void ModelManager::Shutdown() {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    stopping_ = true;
+  }
+  cv_.notify_all();
+  if (converter_.joinable()) converter_.join();
+}
+
+absl::StatusOr<v1::Model> ModelManager::AcceptUpload(const v1::UploadHeader& header,
+                                                     const std::string& received_path,
+                                                     const std::string& sha256, uint64_t bytes) {
+  if (!SafeFileName(header.file_name())) {
+    return absl::InvalidArgumentError("header.file_name must be a plain file name, like a.ifc");
+  }
+  auto robot = LoadRobotProfile(header.robot().empty() ? "spot" : header.robot());
+  if (!robot.ok())
+    return absl::InvalidArgumentError("header.robot: " + std::string(robot.status().message()));
+  v1::ConversionParams params;
+  *params.mutable_robot() = *robot;
+  *params.mutable_transform() = header.transform();
+  *params.mutable_target() = header.target();
+  params.mutable_target()->clear_target_file();  // a path on the client means nothing here
+  std::string params_json;
+  (void)google::protobuf::util::MessageToJsonString(params, &params_json);
+
+  v1::Model m;
+  const std::string id = NewId("m");
+  m.set_name("projects/" + header.project_id() + "/models/" + id);
+  m.set_project_id(header.project_id());
+  m.set_file_name(header.file_name());
+  m.set_size_bytes(bytes);
+  m.set_sha256(sha256);
+  m.set_robot(robot->name());
+  m.set_state(v1::Model::PENDING);
+  m.set_create_time_unix_ms(NowMs());
+  m.set_update_time_unix_ms(m.create_time_unix_ms());
+  const fs::path dir = fs::path(upload_dir_) / header.project_id() / id;
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  const fs::path final_path = dir / header.file_name();
+  fs::rename(received_path, final_path, ec);
+  if (ec) return absl::UnavailableError("cannot store the upload: " + ec.message());
+  if (auto s = store_->PutModel(m, final_path.string(), params_json); !s.ok()) return s;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    queue_.push_back(m.name());
+  }
+  cv_.notify_all();
+  return m;
+}
+
+absl::Status ModelManager::Delete(const std::string& name) {
+  auto files = store_->ModelFiles(name);
+  if (!files.ok()) return files.status();
+  if (auto s = store_->DeleteModel(name); !s.ok()) return s;
+  std::error_code ec;
+  fs::remove_all(fs::path(files->first).parent_path(), ec);
+  return absl::OkStatus();  // the bundle stays in the shared cache for identical uploads
+}
+
+void ModelManager::ConverterLoop() {
+  for (;;) {
+    std::string name;
+    {
+      std::unique_lock<std::mutex> lock(mu_);
+      cv_.wait(lock, [&] { return stopping_ || !queue_.empty(); });
+      if (stopping_) return;
+      name = queue_.front();
+      queue_.pop_front();
+    }
+    Convert(name);
+  }
+}
+
+void ModelManager::Convert(const std::string& name) {
+  auto model = store_->GetModel(name);
+  auto files = store_->ModelFiles(name);
+  if (!model.ok() || !files.ok()) return;  // deleted meanwhile
+  v1::Model m = *model;
+  m.set_state(v1::Model::CONVERTING);
+  m.set_update_time_unix_ms(NowMs());
+  (void)store_->PutModel(m, files->first, files->second);
+
+  const fs::path work = fs::path(work_dir_) / m.name().substr(m.name().rfind('/') + 1);
+  std::error_code ec;
+  fs::create_directories(work, ec);
+  const std::string params_path = (work / "params.json").string();
+  (void)WriteFileAtomic(params_path, files->second);
+  const std::vector<std::string> argv = {options_.covplan_binary,
+                                         "convert",
+                                         files->first,
+                                         "--params",
+                                         params_path,
+                                         "--cache",
+                                         bundle_dir_,
+                                         "--out",
+                                         (work / "out").string(),
+                                         "--json",
+                                         "--quiet",
+                                         "--no-png"};
+  const ChildResult r = RunChild(argv, work.string(), options_.conversion_timeout_s);
+  v1::BundleManifest manifest;
+  if (r.exit_code == 0 && !r.timed_out &&
+      google::protobuf::util::JsonStringToMessage(r.out, &manifest).ok()) {
+    m.set_state(v1::Model::READY);
+    m.set_version(manifest.key());
+    *m.mutable_stats() = manifest.stats();
+    m.clear_failure_reason();
+  } else {
+    m.set_state(v1::Model::FAILED);
+    m.set_failure_reason(DescribeFailure(r, options_.conversion_timeout_s));
+  }
+  m.set_update_time_unix_ms(NowMs());
+  (void)store_->PutModel(m, files->first, files->second);
+}
+
+absl::StatusOr<std::shared_ptr<const ModelBundle>> ModelManager::Bundle(const std::string& name) {
+  auto m = store_->GetModel(name);
+  if (!m.ok()) return m.status();
+  if (m->state() != v1::Model::READY) {
+    return absl::FailedPreconditionError(
+        absl::StrFormat("model %s is %s, not READY%s", name, v1::Model::State_Name(m->state()),
+                        m->failure_reason().empty() ? "" : " (" + m->failure_reason() + ")"));
+  }
+  const std::string key = m->version();
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    auto it = loaded_.find(key);
+    if (it != loaded_.end()) {
+      lru_.remove(key);
+      lru_.push_front(key);
+      return it->second.bundle;
+    }
+  }
+  const std::string dir = (fs::path(bundle_dir_) / key).string();
+  auto bundle = LoadBundle(dir, key);
+  if (!bundle.ok())
+    return absl::DataLossError("bundle of " + name + ": " + std::string(bundle.status().message()));
+  uint64_t bytes = 0;
+  for (const auto& f : bundle->manifest.files()) bytes += f.bytes();
+  auto shared = std::make_shared<const ModelBundle>(std::move(*bundle));
+  std::lock_guard<std::mutex> lock(mu_);
+  if (!loaded_.count(key)) {
+    loaded_[key] = {shared, bytes};
+    lru_.push_front(key);
+    loaded_bytes_ += bytes;
+    // Evict the least recently used; a bundle a job still holds lives on in its shared_ptr.
+    while (loaded_bytes_ > options_.cache_bytes && lru_.size() > 1) {
+      const std::string victim = lru_.back();
+      lru_.pop_back();
+      loaded_bytes_ -= loaded_[victim].bytes;
+      loaded_.erase(victim);
+    }
+  }
+  return shared;
+}
+
+}  // namespace covplan::server

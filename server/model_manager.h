@@ -1,0 +1,73 @@
+// ModelManager: a project's models. Uploads are stored under <data>/uploads, converted
+// asynchronously by one converter thread that runs `covplan convert` as a child process into
+// the shared bundle cache <data>/bundles (so the same bytes and parameters are converted once,
+// across projects too), and loaded for jobs through an in-memory LRU charged by bundle bytes.
+// A crashed, hung or failed conversion marks the model FAILED with the reason.
+#ifndef COVPLAN_SERVER_MODEL_MANAGER_H_
+#define COVPLAN_SERVER_MODEL_MANAGER_H_
+
+#include <condition_variable>
+#include <deque>
+#include <list>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+
+#include "core/model/model_bundle.h"
+#include "server/job_store.h"
+
+namespace covplan::server {
+
+struct ModelManagerOptions {
+  std::string data_dir;
+  std::string covplan_binary;  // the `covplan` executable used for conversions
+  uint64_t cache_bytes = 4ull << 30;
+  double conversion_timeout_s = 900;
+};
+
+class ModelManager {
+ public:
+  ModelManager(JobStore* store, ModelManagerOptions options);
+  ~ModelManager();
+
+  // Takes an uploaded file (already received into `received_path`, checked against the
+  // header's size and sha256) and queues its conversion.
+  absl::StatusOr<v1::Model> AcceptUpload(const v1::UploadHeader& header,
+                                         const std::string& received_path,
+                                         const std::string& sha256, uint64_t bytes);
+  absl::StatusOr<v1::Model> Get(const std::string& name) { return store_->GetModel(name); }
+  std::vector<v1::Model> List(const std::string& project) { return store_->ListModels(project); }
+  absl::Status Delete(const std::string& name);
+  // The READY model's bundle (FailedPrecondition while it is not READY).
+  absl::StatusOr<std::shared_ptr<const ModelBundle>> Bundle(const std::string& name);
+
+  const std::string& upload_dir() const { return upload_dir_; }
+  void Shutdown();
+
+ private:
+  void ConverterLoop();
+  void Convert(const std::string& name);
+
+  JobStore* store_;
+  ModelManagerOptions options_;
+  std::string upload_dir_, bundle_dir_, work_dir_;
+  std::mutex mu_;
+  std::condition_variable cv_;
+  std::deque<std::string> queue_;
+  bool stopping_ = false;
+  std::thread converter_;
+  // LRU of loaded bundles by key.
+  struct Cached {
+    std::shared_ptr<const ModelBundle> bundle;
+    uint64_t bytes;
+  };
+  std::list<std::string> lru_;  // most recent first
+  std::map<std::string, Cached> loaded_;
+  uint64_t loaded_bytes_ = 0;
+};
+
+}  // namespace covplan::server
+
+#endif  // COVPLAN_SERVER_MODEL_MANAGER_H_

@@ -1,0 +1,203 @@
+#include "server/services.h"
+
+#include <filesystem>
+#include <fstream>
+
+#include "absl/strings/str_format.h"
+#include "core/util/sha256.h"
+
+namespace covplan::server {
+namespace {
+
+namespace fs = std::filesystem;
+
+bool ValidProject(const std::string& p) {
+  if (p.empty() || p.size() > 63) return false;
+  for (char c : p) {
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_')) return false;
+  }
+  return true;
+}
+
+bool Terminal(v1::Job::State s) {
+  return s == v1::Job::SUCCEEDED || s == v1::Job::FAILED || s == v1::Job::CANCELLED;
+}
+
+// Pages over an already ordered list: the token is the index to start at.
+template <typename T, typename Add>
+std::string Page(const std::vector<T>& all, int page_size, const std::string& token, Add add) {
+  size_t start = 0;
+  if (!token.empty()) start = std::strtoull(token.c_str(), nullptr, 10);
+  const size_t size = page_size <= 0 ? 100 : std::min(page_size, 1000);
+  for (size_t i = start; i < all.size() && i < start + size; ++i) add(all[i]);
+  return start + size < all.size() ? std::to_string(start + size) : "";
+}
+
+}  // namespace
+
+grpc::Status ToGrpc(const absl::Status& s) {
+  if (s.ok()) return grpc::Status::OK;
+  return grpc::Status(static_cast<grpc::StatusCode>(s.code()), std::string(s.message()));
+}
+
+grpc::Status ModelServiceImpl::UploadModel(grpc::ServerContext*,
+                                           grpc::ServerReader<v1::UploadModelRequest>* in,
+                                           v1::Model* out) {
+  v1::UploadModelRequest msg;
+  if (!in->Read(&msg) || !msg.has_header()) {
+    return {grpc::StatusCode::INVALID_ARGUMENT, "the first message must be the upload header"};
+  }
+  const v1::UploadHeader header = msg.header();
+  if (!ValidProject(header.project_id())) {
+    return {grpc::StatusCode::INVALID_ARGUMENT,
+            "header.project_id must be 1-63 letters, digits, '-' or '_'"};
+  }
+  if (header.size_bytes() > limits_.max_upload_bytes) {
+    return {grpc::StatusCode::RESOURCE_EXHAUSTED,
+            absl::StrFormat("header.size_bytes %d exceeds the limit of %d bytes",
+                            header.size_bytes(), limits_.max_upload_bytes)};
+  }
+  const std::string tmp = (fs::path(models_->upload_dir()) /
+                           absl::StrFormat("receiving-%p-%d", static_cast<void*>(&msg), ::getpid()))
+                              .string();
+  uint64_t bytes = 0;
+  Sha256 hash;
+  {
+    std::ofstream file(tmp, std::ios::binary);
+    while (in->Read(&msg)) {
+      if (!msg.has_chunk() && msg.part_case() != v1::UploadModelRequest::kChunk) {
+        fs::remove(tmp);
+        return {grpc::StatusCode::INVALID_ARGUMENT, "only the first message may be a header"};
+      }
+      bytes += msg.chunk().size();
+      if (bytes > limits_.max_upload_bytes || bytes > header.size_bytes()) {
+        fs::remove(tmp);
+        return {grpc::StatusCode::INVALID_ARGUMENT,
+                absl::StrFormat("received more than the %d bytes announced", header.size_bytes())};
+      }
+      hash.Update(msg.chunk());
+      file.write(msg.chunk().data(), static_cast<std::streamsize>(msg.chunk().size()));
+    }
+    if (!file) {
+      fs::remove(tmp);
+      return {grpc::StatusCode::UNAVAILABLE, "cannot write the upload to disk"};
+    }
+  }
+  if (bytes != header.size_bytes()) {
+    fs::remove(tmp);
+    return {grpc::StatusCode::INVALID_ARGUMENT,
+            absl::StrFormat("upload stopped after %d of %d bytes; nothing was stored", bytes,
+                            header.size_bytes())};
+  }
+  const std::string sha = hash.HexDigest();
+  if (!header.sha256().empty() && header.sha256() != sha) {
+    fs::remove(tmp);
+    return {grpc::StatusCode::DATA_LOSS,
+            "sha256 of the received bytes is " + sha + ", the header says " + header.sha256()};
+  }
+  auto model = models_->AcceptUpload(header, tmp, sha, bytes);
+  if (!model.ok()) {
+    fs::remove(tmp);
+    return ToGrpc(model.status());
+  }
+  *out = *model;
+  return grpc::Status::OK;
+}
+
+grpc::Status ModelServiceImpl::GetModel(grpc::ServerContext*, const v1::GetModelRequest* req,
+                                        v1::Model* out) {
+  auto m = models_->Get(req->name());
+  if (!m.ok()) return ToGrpc(m.status());
+  *out = *m;
+  return grpc::Status::OK;
+}
+
+grpc::Status ModelServiceImpl::ListModels(grpc::ServerContext*, const v1::ListModelsRequest* req,
+                                          v1::ListModelsResponse* out) {
+  if (!ValidProject(req->project_id())) {
+    return {grpc::StatusCode::INVALID_ARGUMENT, "project_id is required"};
+  }
+  const auto all = models_->List(req->project_id());
+  out->set_next_page_token(Page(all, req->page_size(), req->page_token(),
+                                [&](const v1::Model& m) { *out->add_models() = m; }));
+  return grpc::Status::OK;
+}
+
+grpc::Status ModelServiceImpl::DeleteModel(grpc::ServerContext*, const v1::DeleteModelRequest* req,
+                                           v1::DeleteModelResponse*) {
+  return ToGrpc(models_->Delete(req->name()));
+}
+
+grpc::Status PlanningServiceImpl::CreatePlanJob(grpc::ServerContext*,
+                                                const v1::CreatePlanJobRequest* req, v1::Job* out) {
+  auto job = jobs_->Create(*req);
+  if (!job.ok()) return ToGrpc(job.status());
+  *out = *job;
+  return grpc::Status::OK;
+}
+
+grpc::Status PlanningServiceImpl::GetJob(grpc::ServerContext*, const v1::GetJobRequest* req,
+                                         v1::Job* out) {
+  auto job = jobs_->Get(req->name());
+  if (!job.ok()) return ToGrpc(job.status());
+  *out = *job;
+  return grpc::Status::OK;
+}
+
+grpc::Status PlanningServiceImpl::ListJobs(grpc::ServerContext*, const v1::ListJobsRequest* req,
+                                           v1::ListJobsResponse* out) {
+  if (!ValidProject(req->project_id())) {
+    return {grpc::StatusCode::INVALID_ARGUMENT, "project_id is required"};
+  }
+  std::vector<v1::Job> all = store_->ListJobs(req->project_id(), req->state());
+  for (auto& j : all) {  // the live state is newer than the stored one
+    auto live = jobs_->Get(j.name());
+    if (live.ok()) j = *live;
+  }
+  out->set_next_page_token(Page(all, req->page_size(), req->page_token(),
+                                [&](const v1::Job& j) { *out->add_jobs() = j; }));
+  return grpc::Status::OK;
+}
+
+grpc::Status PlanningServiceImpl::CancelJob(grpc::ServerContext*, const v1::CancelJobRequest* req,
+                                            v1::Job* out) {
+  auto job = jobs_->Cancel(req->name());
+  if (!job.ok()) return ToGrpc(job.status());
+  *out = *job;
+  return grpc::Status::OK;
+}
+
+grpc::Status PlanningServiceImpl::WatchJob(grpc::ServerContext* ctx, const v1::WatchJobRequest* req,
+                                           grpc::ServerWriter<v1::Job>* out) {
+  // The current state first, then each new version until a terminal state.
+  uint64_t version = 0, written = 0;
+  for (;;) {
+    auto job = jobs_->WaitForChange(req->name(), &version, std::chrono::milliseconds(500));
+    if (!job.ok()) return ToGrpc(job.status());
+    if (ctx->IsCancelled()) return {grpc::StatusCode::CANCELLED, "the client went away"};
+    if (version != written) {
+      if (!out->Write(*job)) return grpc::Status::OK;
+      written = version;
+      if (Terminal(job->state())) return grpc::Status::OK;
+    }
+    if (stopping_->load()) return {grpc::StatusCode::UNAVAILABLE, "the server is shutting down"};
+  }
+}
+
+grpc::Status PlanningServiceImpl::GetPlan(grpc::ServerContext*, const v1::GetPlanRequest* req,
+                                          v1::Plan* out) {
+  auto job = jobs_->Get(req->job());
+  if (!job.ok()) return ToGrpc(job.status());
+  if (job->state() != v1::Job::SUCCEEDED) {
+    return {grpc::StatusCode::FAILED_PRECONDITION,
+            "job " + req->job() + " is " + v1::Job::State_Name(job->state()) +
+                (job->error().empty() ? "" : ": " + job->error()) +
+                "; a plan exists once SUCCEEDED"};
+  }
+  auto plan = store_->GetPlan(req->job());
+  if (!plan.ok()) return ToGrpc(plan.status());
+  *out = *plan;
+  return grpc::Status::OK;
+}
+
+}  // namespace covplan::server

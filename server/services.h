@@ -1,0 +1,64 @@
+// The gRPC services: thin adapters from the API (service.proto) to ModelManager and
+// JobManager. The only translation unit of the server with generated gRPC headers besides
+// main.cc.
+#ifndef COVPLAN_SERVER_SERVICES_H_
+#define COVPLAN_SERVER_SERVICES_H_
+
+#include <atomic>
+#include <memory>
+
+#include "covplan/v1/service.grpc.pb.h"
+#include "server/job_manager.h"
+#include "server/model_manager.h"
+
+namespace covplan::server {
+
+struct ServiceLimits {
+  uint64_t max_upload_bytes = 512ull << 20;
+};
+
+class ModelServiceImpl final : public v1::ModelService::Service {
+ public:
+  ModelServiceImpl(ModelManager* models, ServiceLimits limits) : models_(models), limits_(limits) {}
+  grpc::Status UploadModel(grpc::ServerContext* ctx, grpc::ServerReader<v1::UploadModelRequest>* in,
+                           v1::Model* out) override;
+  grpc::Status GetModel(grpc::ServerContext* ctx, const v1::GetModelRequest* req,
+                        v1::Model* out) override;
+  grpc::Status ListModels(grpc::ServerContext* ctx, const v1::ListModelsRequest* req,
+                          v1::ListModelsResponse* out) override;
+  grpc::Status DeleteModel(grpc::ServerContext* ctx, const v1::DeleteModelRequest* req,
+                           v1::DeleteModelResponse* out) override;
+
+ private:
+  ModelManager* models_;
+  ServiceLimits limits_;
+};
+
+class PlanningServiceImpl final : public v1::PlanningService::Service {
+ public:
+  PlanningServiceImpl(JobManager* jobs, JobStore* store, const std::atomic<bool>* stopping)
+      : jobs_(jobs), store_(store), stopping_(stopping) {}
+  grpc::Status CreatePlanJob(grpc::ServerContext* ctx, const v1::CreatePlanJobRequest* req,
+                             v1::Job* out) override;
+  grpc::Status GetJob(grpc::ServerContext* ctx, const v1::GetJobRequest* req,
+                      v1::Job* out) override;
+  grpc::Status ListJobs(grpc::ServerContext* ctx, const v1::ListJobsRequest* req,
+                        v1::ListJobsResponse* out) override;
+  grpc::Status CancelJob(grpc::ServerContext* ctx, const v1::CancelJobRequest* req,
+                         v1::Job* out) override;
+  grpc::Status WatchJob(grpc::ServerContext* ctx, const v1::WatchJobRequest* req,
+                        grpc::ServerWriter<v1::Job>* out) override;
+  grpc::Status GetPlan(grpc::ServerContext* ctx, const v1::GetPlanRequest* req,
+                       v1::Plan* out) override;
+
+ private:
+  JobManager* jobs_;
+  JobStore* store_;
+  const std::atomic<bool>* stopping_;
+};
+
+grpc::Status ToGrpc(const absl::Status& s);
+
+}  // namespace covplan::server
+
+#endif  // COVPLAN_SERVER_SERVICES_H_

@@ -1,0 +1,268 @@
+// Integration tests of the service: the real covplan-server binary on a free loopback port,
+// talked to with the real client library (client/remote), as the BIM backend would.
+#include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <signal.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <thread>
+
+#include "client/remote/remote_client.h"
+#include "core/model/model_bundle.h"
+#include "core/model/profile_loader.h"
+#include "core/plan/plan_builder.h"
+#include "core/plan/plan_options.h"
+#include "covplan/v1/service.pb.h"
+#include "tests/unit/model/test_meshes.h"
+
+namespace covplan {
+namespace {
+
+namespace fs = std::filesystem;
+using remote::RemoteClient;
+
+int FreePort() {
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr);
+  socklen_t len = sizeof addr;
+  getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len);
+  close(fd);
+  return ntohs(addr.sin_port);
+}
+
+// One server process; killed (SIGKILL) or stopped (SIGTERM) by the test.
+class Server {
+ public:
+  Server(const std::string& data_dir, std::vector<std::string> extra = {}) : data_dir_(data_dir) {
+    port_ = FreePort();
+    address_ = "127.0.0.1:" + std::to_string(port_);
+    std::vector<std::string> args = {COVPLAN_SERVER_BIN, "--listen", address_,
+                                     "--data-dir",       data_dir,   "--covplan-bin",
+                                     COVPLAN_CLI_BIN};
+    args.insert(args.end(), extra.begin(), extra.end());
+    pid_ = fork();
+    if (pid_ == 0) {
+      std::vector<char*> argv;
+      for (auto& a : args) argv.push_back(a.data());
+      argv.push_back(nullptr);
+      execv(argv[0], argv.data());
+      _exit(127);
+    }
+    RemoteClient client(address_, 2);
+    for (int i = 0; i < 100; ++i) {
+      auto serving = client.Serving();
+      if (serving.ok() && *serving) return;
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    ADD_FAILURE() << "the server did not come up on " << address_;
+  }
+  ~Server() { Stop(SIGTERM); }
+  void Stop(int signal) {
+    if (pid_ <= 0) return;
+    kill(pid_, signal);
+    int status = 0;
+    waitpid(pid_, &status, 0);
+    exit_status_ = status;
+    pid_ = -1;
+  }
+  const std::string& address() const { return address_; }
+  int exit_status() const { return exit_status_; }
+
+ private:
+  std::string data_dir_, address_;
+  int port_ = 0;
+  pid_t pid_ = -1;
+  int exit_status_ = -1;
+};
+
+const std::string kModel = testing_util::DataPath("artificial_building.obj");
+
+v1::PlanOptions Options() {
+  v1::PlanOptions o;
+  o.mutable_start()->set_x(1.5);
+  o.mutable_start()->set_y(1.5);
+  o.set_seed(3);
+  return o;
+}
+
+v1::Model UploadReady(RemoteClient& client, const std::string& project) {
+  auto m = client.Upload(project, kModel);
+  EXPECT_TRUE(m.ok()) << m.status();
+  auto ready = client.WaitForModel(m->name(), 120);
+  EXPECT_TRUE(ready.ok()) << ready.status();
+  EXPECT_EQ(ready->state(), v1::Model::READY) << ready->failure_reason();
+  return *ready;
+}
+
+TEST(Server, UploadPlanWatchAndTheSamePlanAsLocally) {
+  Server server(testing_util::FreshDir("srv_e2e"));
+  RemoteClient client(server.address());
+  const v1::Model model = UploadReady(client, "alpha");
+  EXPECT_GT(model.stats().target_point_count(), 50000u);
+  EXPECT_FALSE(model.version().empty());
+
+  auto job = client.CreatePlanJob(model.name(), Options(), "req-1");
+  ASSERT_TRUE(job.ok()) << job.status();
+  std::vector<v1::Job::State> states;
+  double last_fraction = -1;
+  bool monotonic = true;
+  auto done = client.Watch(
+      job->name(),
+      [&](const v1::Job& j) {
+        states.push_back(j.state());
+        monotonic &= j.fraction_done() >= last_fraction;
+        last_fraction = j.fraction_done();
+      },
+      120);
+  ASSERT_TRUE(done.ok()) << done.status();
+  EXPECT_EQ(done->state(), v1::Job::SUCCEEDED) << done->error();
+  EXPECT_GE(states.size(), 3u) << "the current state, then progress, then the end";
+  EXPECT_TRUE(monotonic);
+  EXPECT_GT(done->metrics().viewpoint_count(), 0u);
+  // A retry with the same request id is the same job.
+  auto again = client.CreatePlanJob(model.name(), Options(), "req-1");
+  ASSERT_TRUE(again.ok());
+  EXPECT_EQ(again->name(), job->name());
+
+  auto remote_plan = client.GetPlan(job->name());
+  ASSERT_TRUE(remote_plan.ok()) << remote_plan.status();
+  // The same request locally.
+  v1::ConversionParams params;
+  *params.mutable_robot() = *LoadRobotProfile("spot");
+  Context ctx;
+  auto bundle = ConvertModel(kModel, params, ctx);
+  ASSERT_TRUE(bundle.ok());
+  EXPECT_EQ(bundle->manifest.key(), model.version());
+  auto request = ToPlanRequest(Options(), *bundle);
+  ASSERT_TRUE(request.ok());
+  request->project_id = "alpha";
+  auto local = BuildPlan(*bundle, *request, ctx);
+  ASSERT_TRUE(local.ok());
+  v1::Plan a = *remote_plan, b = local->plan;
+  for (v1::Plan* p : {&a, &b}) {
+    p->mutable_metrics()->clear_stage_seconds();
+    p->clear_warnings();
+  }
+  EXPECT_EQ(a.SerializeAsString(), b.SerializeAsString());
+}
+
+TEST(Server, ErrorsProjectsAndBadUploads) {
+  Server server(testing_util::FreshDir("srv_errors"));
+  RemoteClient client(server.address());
+  const v1::Model model = UploadReady(client, "alpha");
+  // Unknown things are NOT_FOUND, wrong states FAILED_PRECONDITION, bad input INVALID_ARGUMENT.
+  EXPECT_EQ(client.GetJob("projects/alpha/jobs/nope").status().code(), absl::StatusCode::kNotFound);
+  EXPECT_EQ(client.GetPlan("projects/alpha/jobs/nope").status().code(),
+            absl::StatusCode::kNotFound);
+  EXPECT_EQ(client.CreatePlanJob("projects/alpha/models/nope", Options()).status().code(),
+            absl::StatusCode::kNotFound);
+  EXPECT_EQ(client.CreatePlanJob("not-a-name", Options()).status().code(),
+            absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(client.Upload("bad project!", kModel).status().code(),
+            absl::StatusCode::kInvalidArgument);
+  v1::PlanOptions bad = Options();
+  bad.set_selector("best");
+  auto failed = client.CreatePlanJob(model.name(), bad);
+  ASSERT_TRUE(failed.ok());
+  auto end = client.Watch(failed->name(), nullptr, 60);
+  ASSERT_TRUE(end.ok());
+  EXPECT_EQ(end->state(), v1::Job::FAILED);
+  EXPECT_NE(end->error().find("selector"), std::string::npos) << end->error();
+  EXPECT_EQ(client.GetPlan(failed->name()).status().code(), absl::StatusCode::kFailedPrecondition);
+
+  // Projects are isolated.
+  const std::string dir = testing_util::FreshDir("srv_garbage");
+  testing_util::WriteText(dir + "/garbage.ply", "this is not a ply file at all\n");
+  auto garbage = client.Upload("beta", dir + "/garbage.ply");
+  ASSERT_TRUE(garbage.ok()) << garbage.status();
+  auto models_a = client.ListModels("alpha");
+  auto models_b = client.ListModels("beta");
+  ASSERT_TRUE(models_a.ok() && models_b.ok());
+  ASSERT_EQ(models_a->size(), 1u);
+  ASSERT_EQ(models_b->size(), 1u);
+  EXPECT_EQ((*models_b)[0].name(), garbage->name());
+  auto jobs_b = client.ListJobs("beta");
+  ASSERT_TRUE(jobs_b.ok());
+  EXPECT_TRUE(jobs_b->empty());
+  // A garbage upload fails with the importer's reason, and the server keeps serving.
+  auto converted = client.WaitForModel(garbage->name(), 60);
+  ASSERT_TRUE(converted.ok());
+  EXPECT_EQ(converted->state(), v1::Model::FAILED);
+  EXPECT_NE(converted->failure_reason().find("cannot read model"), std::string::npos)
+      << converted->failure_reason();
+  EXPECT_EQ(client.CreatePlanJob(garbage->name(), Options()).status().code(),
+            absl::StatusCode::kFailedPrecondition);
+  auto serving = client.Serving();
+  ASSERT_TRUE(serving.ok());
+  EXPECT_TRUE(*serving);
+  EXPECT_TRUE(client.DeleteModel(garbage->name()).ok());
+  EXPECT_EQ(client.GetModel(garbage->name()).status().code(), absl::StatusCode::kNotFound);
+}
+
+// A slow job: many candidates (0.25 m spacing) so it is still running when we act on it.
+v1::PlanOptions Slow() {
+  v1::PlanOptions o = Options();
+  o.set_candidate_spacing_m(0.25);
+  return o;
+}
+
+TEST(Server, CancelQueueLimitAndRestartAfterKill) {
+  const std::string data = testing_util::FreshDir("srv_restart");
+  std::string finished_job, model_name;
+  {
+    Server server(data, {"--workers", "1", "--queue", "1"});
+    RemoteClient client(server.address());
+    model_name = UploadReady(client, "alpha").name();
+    auto quick = client.CreatePlanJob(model_name, Options());
+    ASSERT_TRUE(quick.ok());
+    ASSERT_EQ(client.Watch(quick->name(), nullptr, 60)->state(), v1::Job::SUCCEEDED);
+    finished_job = quick->name();
+
+    // One job running, one waiting: the next one is refused.
+    auto running = client.CreatePlanJob(model_name, Slow());
+    ASSERT_TRUE(running.ok());
+    for (int i = 0; i < 100 && client.GetJob(running->name())->state() != v1::Job::RUNNING; ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    auto waiting = client.CreatePlanJob(model_name, Slow());
+    ASSERT_TRUE(waiting.ok()) << waiting.status();
+    EXPECT_EQ(client.CreatePlanJob(model_name, Slow()).status().code(),
+              absl::StatusCode::kResourceExhausted);
+    // Cancelling the running job ends it CANCELLED within a second.
+    const auto t0 = std::chrono::steady_clock::now();
+    ASSERT_TRUE(client.CancelJob(running->name()).ok());
+    auto cancelled = client.Watch(running->name(), nullptr, 10);
+    ASSERT_TRUE(cancelled.ok());
+    EXPECT_EQ(cancelled->state(), v1::Job::CANCELLED);
+    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 1.0);
+    // The waiting one starts; kill -9 the server while it runs.
+    for (int i = 0; i < 100 && client.GetJob(waiting->name())->state() != v1::Job::RUNNING; ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    server.Stop(SIGKILL);
+    // Restart on the same data: the finished plan is intact, the interrupted job FAILED.
+    Server again(data);
+    RemoteClient c2(again.address());
+    auto plan = c2.GetPlan(finished_job);
+    ASSERT_TRUE(plan.ok()) << plan.status();
+    EXPECT_GT(plan->viewpoints_size(), 0);
+    auto interrupted = c2.GetJob(waiting->name());
+    ASSERT_TRUE(interrupted.ok());
+    EXPECT_EQ(interrupted->state(), v1::Job::FAILED);
+    EXPECT_NE(interrupted->error().find("server restarted"), std::string::npos);
+    EXPECT_EQ(c2.GetModel(model_name)->state(), v1::Model::READY);
+    // SIGTERM: a clean exit.
+    again.Stop(SIGTERM);
+    EXPECT_TRUE(WIFEXITED(again.exit_status()) && WEXITSTATUS(again.exit_status()) == 0);
+  }
+}
+
+}  // namespace
+}  // namespace covplan
