@@ -4,6 +4,7 @@
 
 #include "absl/strings/str_format.h"
 #include "core/plan/plan_options.h"
+#include "core/plan/sweep.h"
 
 namespace covplan::server {
 namespace {
@@ -57,7 +58,30 @@ void JobManager::Shutdown() {
   change_cv_.notify_all();
 }
 
+absl::StatusOr<v1::Job> JobManager::CreateSweep(const v1::CreateSweepRequest& r) {
+  size_t rows = 1;
+  for (int n :
+       {r.axes().min_reward_size(), r.axes().overlap_factor_size(), r.axes().selector_size(),
+        r.axes().tsp_size(), r.axes().candidate_spacing_m_size()}) {
+    rows *= std::max(1, n);
+  }
+  if (rows > kMaxSweepRows) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "axes: the sweep has %d combinations; at most %d are allowed", rows, kMaxSweepRows));
+  }
+  v1::CreatePlanJobRequest plan;
+  plan.set_model(r.model());
+  *plan.mutable_options() = r.base();
+  plan.set_request_id(r.request_id());
+  return Create(plan, &r.axes());
+}
+
 absl::StatusOr<v1::Job> JobManager::Create(const v1::CreatePlanJobRequest& r) {
+  return Create(r, nullptr);
+}
+
+absl::StatusOr<v1::Job> JobManager::Create(const v1::CreatePlanJobRequest& r,
+                                           const v1::SweepAxes* sweep) {
   const std::string project = ProjectOf(r.model());
   if (project.empty()) {
     return absl::InvalidArgumentError("model must be projects/{project}/models/{model}, got '" +
@@ -86,6 +110,7 @@ absl::StatusOr<v1::Job> JobManager::Create(const v1::CreatePlanJobRequest& r) {
   job.set_create_time_unix_ms(NowMs());
   *job.mutable_options() = r.options();
   job.set_request_id(r.request_id());
+  if (sweep != nullptr) *job.mutable_sweep_axes() = *sweep;
   std::lock_guard<std::mutex> lock(mu_);
   if (stopping_) return absl::UnavailableError("the server is shutting down");
   if (queue_.size() >= capacity_) {
@@ -202,11 +227,13 @@ void JobManager::Run(const std::string& name) {
   auto request = ToPlanRequest(job.options(), **bundle);
   if (!request.ok()) return finish(v1::Job::FAILED, request.status(), nullptr);
   request->project_id = job.project_id();
+  const bool is_sweep = job.has_sweep_axes();
   // Progress: the stage and its fraction, weighted roughly by the stages' usual cost.
   Context ctx(nullptr, [this, live](std::string_view stage, double fraction) {
     static const std::map<std::string, std::pair<double, double>> kSpan = {
         {"candidates", {0.0, 0.05}}, {"reward", {0.05, 0.85}},    {"selection", {0.85, 0.9}},
-        {"tsp_costs", {0.9, 0.93}},  {"tsp_order", {0.93, 0.98}}, {"route", {0.98, 1.0}}};
+        {"tsp_costs", {0.9, 0.93}},  {"tsp_order", {0.93, 0.98}}, {"route", {0.98, 1.0}},
+        {"sweep", {0.0, 1.0}}};
     auto it = kSpan.find(std::string(stage));
     const double done = it == kSpan.end()
                             ? 0.0
@@ -219,6 +246,18 @@ void JobManager::Run(const std::string& name) {
     Update(*live, /*persist=*/new_stage);
   });
   ctx.set_cancel_token(&live->cancel);
+  if (is_sweep) {
+    auto table = RunSweep(**bundle, job.options(), job.sweep_axes(), ctx);
+    if (!table.ok()) {
+      const bool cancelled = table.status().code() == absl::StatusCode::kCancelled;
+      return finish(cancelled ? v1::Job::CANCELLED : v1::Job::FAILED, table.status(), nullptr);
+    }
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      *live->job.mutable_sweep_result() = *table;
+    }
+    return finish(v1::Job::SUCCEEDED, absl::OkStatus(), nullptr);
+  }
   auto plan = BuildPlan(**bundle, *request, ctx);
   if (!plan.ok()) {
     const bool cancelled = plan.status().code() == absl::StatusCode::kCancelled;

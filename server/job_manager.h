@@ -27,6 +27,7 @@ class JobManager {
   ~JobManager();
 
   absl::StatusOr<v1::Job> Create(const v1::CreatePlanJobRequest& request);
+  absl::StatusOr<v1::Job> CreateSweep(const v1::CreateSweepRequest& request);
   absl::StatusOr<v1::Job> Get(const std::string& name);
   absl::StatusOr<v1::Job> Cancel(const std::string& name);
   // Waits up to `timeout` for the job to change past `*version`; returns its state and
@@ -42,6 +43,8 @@ class JobManager {
     std::atomic<bool> cancel{false};
     uint64_t version = 1;
   };
+  absl::StatusOr<v1::Job> Create(const v1::CreatePlanJobRequest& request,
+                                 const v1::SweepAxes* sweep);
   void Worker();
   void Run(const std::string& name);
   void Update(Live& live, bool persist);  // caller holds mu_

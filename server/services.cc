@@ -184,10 +184,22 @@ grpc::Status PlanningServiceImpl::WatchJob(grpc::ServerContext* ctx, const v1::W
   }
 }
 
+grpc::Status PlanningServiceImpl::CreateSweep(grpc::ServerContext*,
+                                              const v1::CreateSweepRequest* req, v1::Job* out) {
+  auto job = jobs_->CreateSweep(*req);
+  if (!job.ok()) return ToGrpc(job.status());
+  *out = *job;
+  return grpc::Status::OK;
+}
+
 grpc::Status PlanningServiceImpl::GetPlan(grpc::ServerContext*, const v1::GetPlanRequest* req,
                                           v1::Plan* out) {
   auto job = jobs_->Get(req->job());
   if (!job.ok()) return ToGrpc(job.status());
+  if (job->has_sweep_axes()) {
+    return {grpc::StatusCode::FAILED_PRECONDITION,
+            "job " + req->job() + " is a sweep: its result is the table in Job.sweep_result"};
+  }
   if (job->state() != v1::Job::SUCCEEDED) {
     return {grpc::StatusCode::FAILED_PRECONDITION,
             "job " + req->job() + " is " + v1::Job::State_Name(job->state()) +

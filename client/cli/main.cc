@@ -35,7 +35,8 @@ int main(int argc, char** argv) {
       {"upload", "upload a model to a covplan-server (prints its name last)"},
       {"models", "list a project's models on a covplan-server"},
       {"jobs", "list a project's planning jobs on a covplan-server"},
-      {"job", "get, watch or cancel a planning job on a covplan-server"}};
+      {"job", "get, watch or cancel a planning job on a covplan-server"},
+      {"sweep", "run a parameter sweep on a covplan-server and print its table"}};
   covplan::cli::Runner (*adders[])(CLI::App&) = {
       covplan::cli::AddUploadCommand, covplan::cli::AddModelsCommand, covplan::cli::AddJobsCommand,
       covplan::cli::AddJobCommand};

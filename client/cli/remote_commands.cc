@@ -5,6 +5,7 @@
 
 #include "absl/strings/str_format.h"
 #include "client/cli/commands.h"
+#include "client/cli/viewpoint_flags.h"
 #include "client/remote/remote_client.h"
 #include "core/plan/plan_export.h"
 #include "core/util/file_io.h"
@@ -111,6 +112,57 @@ Runner AddJobCommand(CLI::App& app) {
     if (!j.ok()) return Fail(std::string(j.status().message()));
     if (o->action != "watch") PrintJob(*j);
     return j->state() == v1::Job::FAILED ? 1 : 0;
+  };
+}
+
+Runner AddSweepCommand(CLI::App& app) {
+  struct Options {
+    std::string server, model;
+    std::vector<uint32_t> min_rewards;
+    std::vector<double> overlaps, spacings;
+    std::vector<std::string> selectors, tsps;
+  };
+  auto o = std::make_shared<Options>();
+  AddServer(app, o->server);
+  app.add_option("model", o->model, "model name projects/P/models/M")->required();
+  auto base = AddViewpointFlags(app, /*with_route=*/true);
+  app.add_option("--min-rewards", o->min_rewards, "axis: minimum rewards")->delimiter(',');
+  app.add_option("--overlaps", o->overlaps, "axis: overlap factors")->delimiter(',');
+  app.add_option("--spacings", o->spacings, "axis: candidate spacings, m")->delimiter(',');
+  app.add_option("--selectors", o->selectors, "axis: selectors")->delimiter(',');
+  app.add_option("--tsps", o->tsps, "axis: TSP solvers")->delimiter(',');
+  return [o, base]() {
+    auto options = ToPlanOptions(*base);
+    if (!options.ok()) return Fail(std::string(options.status().message()));
+    v1::SweepAxes axes;
+    for (auto v : o->min_rewards) axes.add_min_reward(v);
+    for (auto v : o->overlaps) axes.add_overlap_factor(v);
+    for (auto v : o->spacings) axes.add_candidate_spacing_m(v);
+    for (const auto& v : o->selectors) axes.add_selector(v);
+    for (const auto& v : o->tsps) axes.add_tsp(v);
+    remote::RemoteClient client(o->server);
+    auto job = client.CreateSweep(o->model, *options, axes);
+    if (!job.ok()) return Fail(std::string(job.status().message()));
+    auto done = client.Watch(job->name(), nullptr, 24 * 3600);
+    if (!done.ok()) return Fail(std::string(done.status().message()));
+    if (done->state() != v1::Job::SUCCEEDED) return Fail(done->error());
+    const auto& t = done->sweep_result();
+    std::printf("%-22s %10s %8s %8s %6s %10s %10s %8s\n", "selector", "min_reward", "overlap",
+                "spacing", "tsp", "viewpoints", "coverage", "path_m");
+    for (const auto& r : t.rows()) {
+      const auto& p = r.options();
+      if (!r.error().empty()) {
+        std::printf("%-22s %10u %8.2f %8.2f %6s  error: %s\n", p.selector().c_str(), p.min_reward(),
+                    p.overlap_factor(), p.candidate_spacing_m(), p.tsp().c_str(),
+                    r.error().c_str());
+        continue;
+      }
+      std::printf("%-22s %10u %8.2f %8.2f %6s %10u %9.2f%% %8.1f\n", p.selector().c_str(),
+                  p.min_reward(), p.overlap_factor(), p.candidate_spacing_m(), p.tsp().c_str(),
+                  r.viewpoint_count(), 100 * r.coverage_ratio(), r.path_length_m());
+    }
+    std::printf("%d rows, %u reward computations\n", t.rows_size(), t.reward_computations());
+    return 0;
   };
 }
 

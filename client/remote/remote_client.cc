@@ -212,6 +212,22 @@ absl::StatusOr<v1::Plan> RemoteClient::GetPlan(const std::string& job) {
   return out;
 }
 
+absl::StatusOr<v1::Job> RemoteClient::CreateSweep(const std::string& model,
+                                                  const v1::PlanOptions& base,
+                                                  const v1::SweepAxes& axes,
+                                                  const std::string& request_id) {
+  grpc::ClientContext ctx;
+  impl_->Deadline(ctx, impl_->deadline_s);
+  v1::CreateSweepRequest req;
+  req.set_model(model);
+  *req.mutable_base() = base;
+  *req.mutable_axes() = axes;
+  req.set_request_id(request_id);
+  v1::Job out;
+  if (auto s = FromGrpc(impl_->planning->CreateSweep(&ctx, req, &out)); !s.ok()) return s;
+  return out;
+}
+
 absl::StatusOr<bool> RemoteClient::Serving() {
   grpc::ClientContext ctx;
   impl_->Deadline(ctx, std::min(impl_->deadline_s, 5.0));

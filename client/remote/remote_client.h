@@ -43,6 +43,9 @@ class RemoteClient {
                                 const std::function<void(const v1::Job&)>& on_update,
                                 double timeout_s);
   absl::StatusOr<v1::Plan> GetPlan(const std::string& job);
+  absl::StatusOr<v1::Job> CreateSweep(const std::string& model, const v1::PlanOptions& base,
+                                      const v1::SweepAxes& axes,
+                                      const std::string& request_id = "");
   // grpc.health.v1: true when the server reports SERVING.
   absl::StatusOr<bool> Serving();
 

@@ -17,10 +17,17 @@ void SetVec(v1::Vec3* out, const Eigen::Vector3f& v) {
 
 absl::StatusOr<PlanResult> BuildPlan(const ModelBundle& bundle, const PlanRequest& request,
                                      Context& ctx) {
+  auto rewards = ComputeRewardsOnly(bundle, request.viewpoints, ctx);
+  if (!rewards.ok()) return rewards.status();
+  return BuildPlanFromRewards(bundle, request, std::move(*rewards), ctx);
+}
+
+absl::StatusOr<PlanResult> BuildPlanFromRewards(const ModelBundle& bundle,
+                                                const PlanRequest& request, ViewpointResult rewards,
+                                                Context& ctx) {
   PlanResult out;
-  auto vp = ComputeViewpoints(bundle, request.viewpoints, ctx);
-  if (!vp.ok()) return vp.status();
-  out.viewpoints = std::move(*vp);
+  out.viewpoints = std::move(rewards);
+  if (auto s = SelectOnly(bundle, request.viewpoints, out.viewpoints, ctx); !s.ok()) return s;
   const ViewpointResult& v = out.viewpoints;
   const auto& chosen = v.selection.chosen;
 

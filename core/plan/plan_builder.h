@@ -35,6 +35,12 @@ struct PlanResult {
 absl::StatusOr<PlanResult> BuildPlan(const ModelBundle& bundle, const PlanRequest& request,
                                      Context& ctx);
 
+// The same from rewards computed before (ComputeRewardsOnly with this request's start, sensor,
+// candidate options, checks and seed): selection, order and route only. For sweeps.
+absl::StatusOr<PlanResult> BuildPlanFromRewards(const ModelBundle& bundle,
+                                                const PlanRequest& request, ViewpointResult rewards,
+                                                Context& ctx);
+
 }  // namespace covplan
 
 #endif  // COVPLAN_CORE_PLAN_PLAN_BUILDER_H_

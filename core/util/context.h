@@ -43,6 +43,7 @@ class Context {
 
   // The token is owned by the caller (e.g. a job); null means "never cancelled".
   void set_cancel_token(const std::atomic<bool>* token) { cancel_ = token; }
+  const std::atomic<bool>* cancel_token() const { return cancel_; }
   bool cancelled() const { return cancel_ != nullptr && cancel_->load(std::memory_order_relaxed); }
   absl::Status CheckCancelled(std::string_view stage) const {
     if (!cancelled()) return absl::OkStatus();

@@ -20,6 +20,14 @@ Pose3 MountPose(const v1::RobotProfile& robot) {
 
 absl::StatusOr<ViewpointResult> ComputeViewpoints(const ModelBundle& bundle,
                                                   const ViewpointRequest& request, Context& ctx) {
+  auto r = ComputeRewardsOnly(bundle, request, ctx);
+  if (!r.ok()) return r;
+  if (auto s = SelectOnly(bundle, request, *r, ctx); !s.ok()) return s;
+  return r;
+}
+
+absl::StatusOr<ViewpointResult> ComputeRewardsOnly(const ModelBundle& bundle,
+                                                   const ViewpointRequest& request, Context& ctx) {
   if (auto s = ValidateSensorProfile(request.sensor); !s.ok()) return s;
   const v1::RobotProfile& robot = bundle.manifest.params().robot();
   const SensorModel sensor = ToSensorModel(request.sensor);
@@ -65,16 +73,18 @@ absl::StatusOr<ViewpointResult> ComputeViewpoints(const ModelBundle& bundle,
     r.rewards = std::move(*rewards);
   }
   if (auto s = ctx.CheckCancelled("reward"); !s.ok()) return s;
-
-  {
-    ScopedStage stage(ctx, "selection");
-    SelectionOptions so = request.selection;
-    so.seed = request.seed;
-    auto selection = SelectViewpoints(r.rewards.visible, bundle.targets.size(), so, ctx);
-    if (!selection.ok()) return selection.status();
-    r.selection = std::move(*selection);
-  }
   return r;
+}
+
+absl::Status SelectOnly(const ModelBundle& bundle, const ViewpointRequest& request,
+                        ViewpointResult& r, Context& ctx) {
+  ScopedStage stage(ctx, "selection");
+  SelectionOptions so = request.selection;
+  so.seed = request.seed;
+  auto selection = SelectViewpoints(r.rewards.visible, bundle.targets.size(), so, ctx);
+  if (!selection.ok()) return selection.status();
+  r.selection = std::move(*selection);
+  return absl::OkStatus();
 }
 
 }  // namespace covplan

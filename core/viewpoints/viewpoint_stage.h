@@ -44,6 +44,14 @@ Pose3 MountPose(const v1::RobotProfile& robot);
 absl::StatusOr<ViewpointResult> ComputeViewpoints(const ModelBundle& bundle,
                                                   const ViewpointRequest& request, Context& ctx);
 
+// The two halves of ComputeViewpoints, for sweeps: candidates and rewards depend on the start,
+// sensor, candidate options, checks and seed; the selection only on the selection options, so
+// one reward computation serves every selection of a sweep.
+absl::StatusOr<ViewpointResult> ComputeRewardsOnly(const ModelBundle& bundle,
+                                                   const ViewpointRequest& request, Context& ctx);
+absl::Status SelectOnly(const ModelBundle& bundle, const ViewpointRequest& request,
+                        ViewpointResult& result, Context& ctx);
+
 }  // namespace covplan
 
 #endif  // COVPLAN_CORE_VIEWPOINTS_VIEWPOINT_STAGE_H_

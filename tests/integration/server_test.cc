@@ -206,6 +206,39 @@ TEST(Server, ErrorsProjectsAndBadUploads) {
   EXPECT_EQ(client.GetModel(garbage->name()).status().code(), absl::StatusCode::kNotFound);
 }
 
+TEST(Server, SweepComputesTheRewardOncePerCandidateSetup) {
+  Server server(testing_util::FreshDir("srv_sweep"));
+  RemoteClient client(server.address());
+  const v1::Model model = UploadReady(client, "alpha");
+  v1::SweepAxes axes;
+  for (uint32_t r : {100u, 150u, 200u}) axes.add_min_reward(r);
+  axes.add_selector("greedy");
+  axes.add_selector("greedy_no_redundancy");
+  auto job = client.CreateSweep(model.name(), Options(), axes);
+  ASSERT_TRUE(job.ok()) << job.status();
+  auto done = client.Watch(job->name(), nullptr, 120);
+  ASSERT_TRUE(done.ok());
+  ASSERT_EQ(done->state(), v1::Job::SUCCEEDED) << done->error();
+  const auto& table = done->sweep_result();
+  ASSERT_EQ(table.rows_size(), 6);
+  EXPECT_EQ(table.reward_computations(), 1u);
+  for (const auto& row : table.rows()) {
+    EXPECT_TRUE(row.error().empty()) << row.error();
+    EXPECT_GT(row.viewpoint_count(), 0u);
+    EXPECT_GT(row.path_length_m(), 0.0);
+  }
+  // A higher minimum reward never selects more viewpoints (same selector).
+  EXPECT_GE(table.rows(0).viewpoint_count(), table.rows(2).viewpoint_count());  // greedy 100, 200
+  // Each row equals the plan of its options run alone.
+  auto single = client.CreatePlanJob(model.name(), table.rows(2).options());
+  ASSERT_TRUE(single.ok());
+  auto single_done = client.Watch(single->name(), nullptr, 120);
+  ASSERT_TRUE(single_done.ok());
+  EXPECT_EQ(single_done->metrics().viewpoint_count(), table.rows(2).viewpoint_count());
+  EXPECT_NEAR(single_done->metrics().path_length_m(), table.rows(2).path_length_m(), 1e-9);
+  EXPECT_EQ(client.GetPlan(job->name()).status().code(), absl::StatusCode::kFailedPrecondition);
+}
+
 // A slow job: many candidates (0.25 m spacing) so it is still running when we act on it.
 v1::PlanOptions Slow() {
   v1::PlanOptions o = Options();
