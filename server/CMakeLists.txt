@@ -1,13 +1,19 @@
-#covplan - server : gRPC adapters over the core.Generated gRPC headers are included by
-#services.cc and main.cc only.
+# covplan-server: gRPC adapters over the core. Generated gRPC headers are included by
+# services.cc and main.cc only.
 add_library(covplan_server_lib STATIC
-                child_process.cc job_manager.cc job_store.cc model_manager.cc services.cc)
-    target_include_directories(covplan_server_lib PUBLIC ${PROJECT_SOURCE_DIR})
-        target_compile_options(covplan_server_lib PRIVATE ${COVPLAN_WARNINGS})
-            target_link_libraries(covplan_server_lib PUBLIC covplan_service_proto covplan_plan
-                                      PRIVATE SQLite::SQLite3 absl::str_format)
+  child_process.cc
+  job_manager.cc
+  job_store.cc
+  model_manager.cc
+  services.cc
+)
+target_include_directories(covplan_server_lib PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_options(covplan_server_lib PRIVATE ${COVPLAN_WARNINGS})
+target_link_libraries(covplan_server_lib
+  PUBLIC covplan_service_proto covplan_plan
+  PRIVATE SQLite::SQLite3 absl::str_format)
 
-                add_executable(covplan - server main.cc)
-                    target_compile_options(covplan - server PRIVATE ${COVPLAN_WARNINGS})
-                        target_link_libraries(covplan - server PRIVATE covplan_server_lib
-                                                            gRPC::grpc++ _reflection CLI11::CLI11)
+add_executable(covplan-server main.cc)
+target_compile_options(covplan-server PRIVATE ${COVPLAN_WARNINGS})
+target_link_libraries(covplan-server PRIVATE covplan_server_lib gRPC::grpc++_reflection
+  CLI11::CLI11)
