@@ -27,3 +27,19 @@ protobuf_generate(TARGET covplan_service_proto LANGUAGE grpc
   PROTOC_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR})
 target_include_directories(covplan_service_proto PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
 target_link_libraries(covplan_service_proto PUBLIC covplan_proto gRPC::grpc++)
+
+# Python stubs for BIM backends (Debian's protoc and grpc_python_plugin), into build/python.
+find_program(GRPC_PYTHON_PLUGIN grpc_python_plugin)
+if(GRPC_PYTHON_PLUGIN)
+  set(COVPLAN_PY_OUT ${PROJECT_BINARY_DIR}/python)
+  set(COVPLAN_ALL_PROTOS ${COVPLAN_PROTOS} ${CMAKE_CURRENT_SOURCE_DIR}/covplan/v1/service.proto)
+  add_custom_command(
+    OUTPUT ${COVPLAN_PY_OUT}/covplan/v1/service_pb2_grpc.py
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${COVPLAN_PY_OUT}
+    COMMAND protobuf::protoc -I ${CMAKE_CURRENT_SOURCE_DIR} --python_out=${COVPLAN_PY_OUT}
+            --grpc_out=${COVPLAN_PY_OUT} --plugin=protoc-gen-grpc=${GRPC_PYTHON_PLUGIN}
+            ${COVPLAN_ALL_PROTOS}
+    DEPENDS ${COVPLAN_ALL_PROTOS}
+    COMMENT "Python stubs of the covplan API")
+  add_custom_target(covplan_python_stubs ALL DEPENDS ${COVPLAN_PY_OUT}/covplan/v1/service_pb2_grpc.py)
+endif()

@@ -9,6 +9,7 @@ PACKAGES=(
   libpcl-dev libcli11-dev libspdlog-dev libfmt-dev libpng-dev libssl-dev libsqlite3-dev
   libprotobuf-dev protobuf-compiler libgrpc++-dev protobuf-compiler-grpc libabsl-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  python3-grpcio python3-protobuf
 )
 
 missing=()

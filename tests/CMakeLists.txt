@@ -89,3 +89,11 @@ target_link_libraries(covplan_server_tests PRIVATE covplan_remote covplan_plan G
 add_dependencies(covplan_server_tests covplan-server covplan)
 gtest_discover_tests(covplan_server_tests DISCOVERY_TIMEOUT 60
   PROPERTIES ENVIRONMENT "COVPLAN_DATA_DIR=${PROJECT_SOURCE_DIR}/data" LABELS integration)
+
+if(TARGET covplan_python_stubs)
+  add_test(NAME integration.python_example
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/python_example.sh
+            $<TARGET_FILE:covplan-server> $<TARGET_FILE:covplan> ${PROJECT_BINARY_DIR}/python
+            ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/python_example)
+  set_tests_properties(integration.python_example PROPERTIES LABELS integration TIMEOUT 300)
+endif()

@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# Runs examples/python/bim_backend.py against a real covplan-server on a free loopback port.
+# Arguments: SERVER_BIN COVPLAN_BIN STUBS_DIR SOURCE_DIR WORK_DIR
+set -euo pipefail
+server_bin=$1 covplan_bin=$2 stubs=$3 source=$4 work=$5
+rm -rf "$work" && mkdir -p "$work"
+port=$(/usr/bin/python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
+"$server_bin" --listen "127.0.0.1:$port" --data-dir "$work/data" --covplan-bin "$covplan_bin" \
+  > "$work/server.log" 2>&1 &
+server=$!
+trap 'kill $server 2>/dev/null || true; wait $server 2>/dev/null || true' EXIT
+for _ in $(seq 100); do
+  "$covplan_bin" models --server "127.0.0.1:$port" --project probe >/dev/null 2>&1 && break
+  sleep 0.1
+done
+out=$(/usr/bin/python3 "$source/examples/python/bim_backend.py" --server "127.0.0.1:$port" \
+  --stubs "$stubs" --project demo "$source/data/artificial_building.obj")
+echo "$out"
+grep -q "model READY" <<<"$out"
+grep -qE "^plan: [1-9][0-9]* viewpoints" <<<"$out"
