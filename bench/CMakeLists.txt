@@ -14,3 +14,13 @@ target_compile_options(covplan_paper_scenarios PRIVATE ${COVPLAN_WARNINGS})
 target_compile_definitions(covplan_paper_scenarios PRIVATE
   COVPLAN_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 target_link_libraries(covplan_paper_scenarios PRIVATE covplan_plan)
+
+add_executable(covplan_service_bench service_bench.cc)
+target_include_directories(covplan_service_bench PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_options(covplan_service_bench PRIVATE ${COVPLAN_WARNINGS})
+target_compile_definitions(covplan_service_bench PRIVATE
+  COVPLAN_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
+  COVPLAN_SERVER_BIN="$<TARGET_FILE:covplan-server>"
+  COVPLAN_CLI_BIN="$<TARGET_FILE:covplan>")
+target_link_libraries(covplan_service_bench PRIVATE covplan_remote covplan_plan)
+add_dependencies(covplan_service_bench covplan-server covplan)

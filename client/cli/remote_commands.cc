@@ -95,16 +95,32 @@ Runner AddJobsCommand(CLI::App& app) {
 
 Runner AddJobCommand(CLI::App& app) {
   struct Options {
-    std::string server, action, job;
+    std::string server, action, job, out;
   };
   auto o = std::make_shared<Options>();
   AddServer(app, o->server);
-  app.add_option("action", o->action, "get, watch or cancel")
+  app.add_option("action", o->action,
+                 "get, watch, cancel, or plan (write the job's plan.json and route.ply to --out)")
       ->required()
-      ->check(CLI::IsMember({"get", "watch", "cancel"}));
+      ->check(CLI::IsMember({"get", "watch", "cancel", "plan"}));
   app.add_option("job", o->job, "job name projects/P/jobs/J")->required();
+  app.add_option("--out,-o", o->out, "plan: output folder")->capture_default_str();
   return [o]() {
     remote::RemoteClient client(o->server);
+    if (o->action == "plan") {
+      auto plan = client.GetPlan(o->job);
+      if (!plan.ok()) return Fail(std::string(plan.status().message()));
+      const std::string out = o->out.empty() ? "." : o->out;
+      std::error_code ec;
+      fs::create_directories(out, ec);
+      for (const auto& s :
+           {WriteFileAtomic((fs::path(out) / "plan.json").string(), PlanToJson(*plan)),
+            WriteRoutePly((fs::path(out) / "route.ply").string(), *plan)}) {
+        if (!s.ok()) return Fail(std::string(s.message()));
+      }
+      std::printf("wrote %s/plan.json and route.ply\n", out.c_str());
+      return 0;
+    }
     absl::StatusOr<v1::Job> j;
     if (o->action == "get") j = client.GetJob(o->job);
     if (o->action == "cancel") j = client.CancelJob(o->job);
