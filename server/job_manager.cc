@@ -3,6 +3,7 @@
 #include <chrono>
 
 #include "absl/strings/str_format.h"
+#include "core/plan/plan_map.h"
 #include "core/plan/plan_options.h"
 #include "core/plan/sweep.h"
 
@@ -263,7 +264,17 @@ void JobManager::Run(const std::string& name) {
     const bool cancelled = plan.status().code() == absl::StatusCode::kCancelled;
     return finish(cancelled ? v1::Job::CANCELLED : v1::Job::FAILED, plan.status(), nullptr);
   }
+  v1::PlanFiles files;
+  for (auto& [file, bytes] : PlanFiles(**bundle, *plan, /*with_png=*/true)) {
+    auto* f = files.add_files();
+    f->set_name(file);
+    f->set_data(std::move(bytes));
+  }
+  // The plan before its files: a plan whose files were lost to a crash is still a plan.
   if (auto s = store_->PutPlan(name, plan->plan); !s.ok()) {
+    return finish(v1::Job::FAILED, s, nullptr);
+  }
+  if (auto s = store_->PutPlanFiles(name, files); !s.ok()) {
     return finish(v1::Job::FAILED, s, nullptr);
   }
   finish(v1::Job::SUCCEEDED, absl::OkStatus(), &plan->plan.metrics());

@@ -70,6 +70,7 @@ absl::StatusOr<std::unique_ptr<JobStore>> JobStore::Open(const std::string& path
            "message BLOB NOT NULL)",
            "CREATE INDEX IF NOT EXISTS jobs_by_project ON jobs (project, created)",
            "CREATE TABLE IF NOT EXISTS plans (job TEXT PRIMARY KEY, message BLOB NOT NULL)",
+           "CREATE TABLE IF NOT EXISTS plan_files (job TEXT PRIMARY KEY, message BLOB NOT NULL)",
        }) {
     if (auto st = s->Exec(sql); !st.ok()) return st;
   }
@@ -184,6 +185,22 @@ absl::StatusOr<v1::Plan> JobStore::GetPlan(const std::string& job) {
   st.Text(1, job);
   auto rows = Rows<v1::Plan>(st);
   if (rows.empty()) return absl::NotFoundError("no plan for job " + job);
+  return rows.front();
+}
+
+absl::Status JobStore::PutPlanFiles(const std::string& job, const v1::PlanFiles& files) {
+  std::lock_guard<std::mutex> lock(mu_);
+  Statement st(db_, "INSERT OR REPLACE INTO plan_files (job, message) VALUES (?, ?)");
+  st.Text(1, job).Blob(2, files.SerializeAsString());
+  return st.Step() == SQLITE_DONE ? absl::OkStatus() : Error(db_, "store plan files");
+}
+
+absl::StatusOr<v1::PlanFiles> JobStore::GetPlanFiles(const std::string& job) {
+  std::lock_guard<std::mutex> lock(mu_);
+  Statement st(db_, "SELECT message FROM plan_files WHERE job = ?");
+  st.Text(1, job);
+  auto rows = Rows<v1::PlanFiles>(st);
+  if (rows.empty()) return absl::NotFoundError("no plan files for job " + job);
   return rows.front();
 }
 

@@ -38,6 +38,8 @@ class JobStore {
 
   absl::Status PutPlan(const std::string& job, const v1::Plan& plan);
   absl::StatusOr<v1::Plan> GetPlan(const std::string& job);
+  absl::Status PutPlanFiles(const std::string& job, const v1::PlanFiles& files);
+  absl::StatusOr<v1::PlanFiles> GetPlanFiles(const std::string& job);
 
  private:
   JobStore() = default;

@@ -184,6 +184,16 @@ grpc::Status PlanningServiceImpl::WatchJob(grpc::ServerContext* ctx, const v1::W
   }
 }
 
+grpc::Status PlanningServiceImpl::GetPlanFiles(grpc::ServerContext* ctx,
+                                               const v1::GetPlanRequest* req, v1::PlanFiles* out) {
+  v1::Plan unused;
+  if (auto s = GetPlan(ctx, req, &unused); !s.ok()) return s;  // same states and errors
+  auto files = store_->GetPlanFiles(req->job());
+  if (!files.ok()) return ToGrpc(files.status());
+  *out = *files;
+  return grpc::Status::OK;
+}
+
 grpc::Status PlanningServiceImpl::CreateSweep(grpc::ServerContext*,
                                               const v1::CreateSweepRequest* req, v1::Job* out) {
   auto job = jobs_->CreateSweep(*req);

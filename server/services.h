@@ -50,6 +50,8 @@ class PlanningServiceImpl final : public v1::PlanningService::Service {
                         grpc::ServerWriter<v1::Job>* out) override;
   grpc::Status GetPlan(grpc::ServerContext* ctx, const v1::GetPlanRequest* req,
                        v1::Plan* out) override;
+  grpc::Status GetPlanFiles(grpc::ServerContext* ctx, const v1::GetPlanRequest* req,
+                            v1::PlanFiles* out) override;
   grpc::Status CreateSweep(grpc::ServerContext* ctx, const v1::CreateSweepRequest* req,
                            v1::Job* out) override;
 

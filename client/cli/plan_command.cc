@@ -105,27 +105,11 @@ Runner AddPlanCommand(CLI::App& app) {
     std::error_code ec;
     fs::create_directories(out, ec);
     if (ec) return Fail("cannot create output folder " + out + ": " + ec.message());
-    const std::string json = PlanToJson(plan);
-    for (const auto& s : {WriteFileAtomic((fs::path(out) / "plan.json").string(), json),
-                          WriteRoutePly((fs::path(out) / "route.ply").string(), plan)}) {
-      if (!s.ok()) return Fail(std::string(s.message()));
-    }
-    std::vector<Eigen::Vector3f> uncovered;
-    std::vector<std::array<uint8_t, 3>> colours;
-    for (size_t t = 0; t < bundle.targets.size(); ++t) {
-      if (result->viewpoints.selection.covered_mask[t]) continue;
-      uncovered.push_back(bundle.targets[t].position);
-      colours.push_back({230, 20, 20});
-    }
-    if (auto s = WritePointsPly((fs::path(out) / "uncovered.ply").string(), uncovered, colours);
-        !s.ok()) {
-      return Fail(std::string(s.message()));
-    }
-    if (!o->no_png) {
-      for (size_t i = 0; i < bundle.storeys.size(); ++i) {
-        const Image img = RenderPlanMap(bundle, static_cast<int>(i), *result);
-        const std::string png = (fs::path(out) / absl::StrFormat("plan_storey_%d.png", i)).string();
-        if (auto s = img.WritePng(png); !s.ok()) return Fail(std::string(s.message()));
+    std::string json;
+    for (const auto& [file, bytes] : PlanFiles(bundle, *result, !o->no_png)) {
+      if (file == "plan.json") json = bytes;
+      if (auto s = WriteFileAtomic((fs::path(out) / file).string(), bytes); !s.ok()) {
+        return Fail(std::string(s.message()));
       }
     }
     std::fflush(stderr);

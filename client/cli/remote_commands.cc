@@ -20,6 +20,19 @@ void AddServer(CLI::App& app, std::string& server) {
   app.add_option("--server", server, "covplan-server address host:port")->required();
 }
 
+int WritePlanFiles(const std::string& out,
+                   const std::vector<std::pair<std::string, std::string>>& files) {
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  for (const auto& [name, bytes] : files) {
+    if (name.find('/') != std::string::npos) continue;  // only plain names from the server
+    if (auto s = WriteFileAtomic((fs::path(out) / name).string(), bytes); !s.ok()) {
+      return Fail(std::string(s.message()));
+    }
+  }
+  return 0;
+}
+
 void PrintJob(const v1::Job& j) {
   std::printf("%s  %s  %s %3.0f %%%s%s\n", j.name().c_str(), v1::Job::State_Name(j.state()).c_str(),
               j.stage().c_str(), 100 * j.fraction_done(),
@@ -108,17 +121,11 @@ Runner AddJobCommand(CLI::App& app) {
   return [o]() {
     remote::RemoteClient client(o->server);
     if (o->action == "plan") {
-      auto plan = client.GetPlan(o->job);
-      if (!plan.ok()) return Fail(std::string(plan.status().message()));
+      auto files = client.GetPlanFiles(o->job);
+      if (!files.ok()) return Fail(std::string(files.status().message()));
       const std::string out = o->out.empty() ? "." : o->out;
-      std::error_code ec;
-      fs::create_directories(out, ec);
-      for (const auto& s :
-           {WriteFileAtomic((fs::path(out) / "plan.json").string(), PlanToJson(*plan)),
-            WriteRoutePly((fs::path(out) / "route.ply").string(), *plan)}) {
-        if (!s.ok()) return Fail(std::string(s.message()));
-      }
-      std::printf("wrote %s/plan.json and route.ply\n", out.c_str());
+      if (auto s = WritePlanFiles(out, *files); s != 0) return s;
+      std::printf("wrote %zu files to %s\n", files->size(), out.c_str());
       return 0;
     }
     absl::StatusOr<v1::Job> j;
@@ -207,12 +214,9 @@ int RunRemotePlan(const std::string& server, const std::string& model,
   if (!plan.ok()) return Fail(std::string(plan.status().message()));
   const std::string json_text = PlanToJson(*plan);
   if (!out.empty()) {
-    std::error_code ec;
-    fs::create_directories(out, ec);
-    for (const auto& s : {WriteFileAtomic((fs::path(out) / "plan.json").string(), json_text),
-                          WriteRoutePly((fs::path(out) / "route.ply").string(), *plan)}) {
-      if (!s.ok()) return Fail(std::string(s.message()));
-    }
+    auto files = client.GetPlanFiles(done->name());
+    if (!files.ok()) return Fail(std::string(files.status().message()));
+    if (auto s = WritePlanFiles(out, *files); s != 0) return s;
   }
   if (json) {
     std::printf("%s\n", json_text.c_str());

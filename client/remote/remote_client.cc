@@ -212,6 +212,19 @@ absl::StatusOr<v1::Plan> RemoteClient::GetPlan(const std::string& job) {
   return out;
 }
 
+absl::StatusOr<std::vector<std::pair<std::string, std::string>>> RemoteClient::GetPlanFiles(
+    const std::string& job) {
+  grpc::ClientContext ctx;
+  impl_->Deadline(ctx, impl_->deadline_s);
+  v1::GetPlanRequest req;
+  req.set_job(job);
+  v1::PlanFiles out;
+  if (auto s = FromGrpc(impl_->planning->GetPlanFiles(&ctx, req, &out)); !s.ok()) return s;
+  std::vector<std::pair<std::string, std::string>> files;
+  for (auto& f : *out.mutable_files()) files.emplace_back(f.name(), std::move(*f.mutable_data()));
+  return files;
+}
+
 absl::StatusOr<v1::Job> RemoteClient::CreateSweep(const std::string& model,
                                                   const v1::PlanOptions& base,
                                                   const v1::SweepAxes& axes,

@@ -43,6 +43,9 @@ class RemoteClient {
                                 const std::function<void(const v1::Job&)>& on_update,
                                 double timeout_s);
   absl::StatusOr<v1::Plan> GetPlan(const std::string& job);
+  // The files a local `covplan plan` writes, as (name, bytes).
+  absl::StatusOr<std::vector<std::pair<std::string, std::string>>> GetPlanFiles(
+      const std::string& job);
   absl::StatusOr<v1::Job> CreateSweep(const std::string& model, const v1::PlanOptions& base,
                                       const v1::SweepAxes& axes,
                                       const std::string& request_id = "");

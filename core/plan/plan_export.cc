@@ -88,6 +88,11 @@ std::string PlanToJson(const v1::Plan& plan) {
 
 absl::Status WritePointsPly(const std::string& path, const std::vector<Eigen::Vector3f>& points,
                             const std::vector<std::array<uint8_t, 3>>& colours) {
+  return WriteFileAtomic(path, EncodePointsPly(points, colours));
+}
+
+std::string EncodePointsPly(const std::vector<Eigen::Vector3f>& points,
+                            const std::vector<std::array<uint8_t, 3>>& colours) {
   ByteWriter w;
   w.bytes() = absl::StrFormat(
       "ply\nformat binary_little_endian 1.0\ncomment covplan\nelement vertex %d\n"
@@ -101,10 +106,14 @@ absl::Status WritePointsPly(const std::string& path, const std::vector<Eigen::Ve
     const auto c = i < colours.size() ? colours[i] : std::array<uint8_t, 3>{255, 255, 255};
     w.Put(c);
   }
-  return WriteFileAtomic(path, w.bytes());
+  return std::move(w.bytes());
 }
 
 absl::Status WriteRoutePly(const std::string& path, const v1::Plan& plan) {
+  return WriteFileAtomic(path, EncodeRoutePly(plan));
+}
+
+std::string EncodeRoutePly(const v1::Plan& plan) {
   const int route = plan.route_size(), markers = plan.viewpoints_size();
   ByteWriter w;
   w.bytes() = absl::StrFormat(
@@ -125,7 +134,7 @@ absl::Status WriteRoutePly(const std::string& path, const v1::Plan& plan) {
     w.Put<int32_t>(i);
     w.Put<int32_t>(i + 1);
   }
-  return WriteFileAtomic(path, w.bytes());
+  return std::move(w.bytes());
 }
 
 }  // namespace covplan

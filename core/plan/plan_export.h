@@ -21,11 +21,14 @@ v1::Plan ViewpointsToPlan(const ModelBundle& bundle, const v1::SensorProfile& se
 std::string PlanToJson(const v1::Plan& plan);
 
 // Binary little-endian PLY of points with an RGB colour each.
+std::string EncodePointsPly(const std::vector<Eigen::Vector3f>& points,
+                            const std::vector<std::array<uint8_t, 3>>& colours);
 absl::Status WritePointsPly(const std::string& path, const std::vector<Eigen::Vector3f>& points,
                             const std::vector<std::array<uint8_t, 3>>& colours);
 
 // PLY with the route as a polyline (vertices + edges, grey) and a marker vertex per
 // viewpoint sensor position (orange), for MeshLab or Blender.
+std::string EncodeRoutePly(const v1::Plan& plan);
 absl::Status WriteRoutePly(const std::string& path, const v1::Plan& plan);
 
 }  // namespace covplan

@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include "core/plan/plan_export.h"
+
 namespace covplan {
 namespace {
 
@@ -105,6 +107,28 @@ Image RenderPlanMap(const ModelBundle& bundle, int storey, const PlanResult& pla
     img.FillRect(x - r, y - r, x + r, y + r, kRoute);  // the start: a blue square
   }
   return img;
+}
+
+std::vector<std::pair<std::string, std::string>> PlanFiles(const ModelBundle& bundle,
+                                                           const PlanResult& plan, bool with_png) {
+  std::vector<std::pair<std::string, std::string>> files;
+  files.emplace_back("plan.json", PlanToJson(plan.plan));
+  files.emplace_back("route.ply", EncodeRoutePly(plan.plan));
+  std::vector<Eigen::Vector3f> uncovered;
+  std::vector<std::array<uint8_t, 3>> colours;
+  for (size_t t = 0; t < bundle.targets.size(); ++t) {
+    if (plan.viewpoints.selection.covered_mask[t]) continue;
+    uncovered.push_back(bundle.targets[t].position);
+    colours.push_back({230, 20, 20});
+  }
+  files.emplace_back("uncovered.ply", EncodePointsPly(uncovered, colours));
+  if (with_png) {
+    for (size_t i = 0; i < bundle.storeys.size(); ++i) {
+      files.emplace_back("plan_storey_" + std::to_string(i) + ".png",
+                         RenderPlanMap(bundle, static_cast<int>(i), plan).EncodePng());
+    }
+  }
+  return files;
 }
 
 }  // namespace covplan

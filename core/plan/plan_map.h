@@ -11,6 +11,12 @@ namespace covplan {
 
 Image RenderPlanMap(const ModelBundle& bundle, int storey, const PlanResult& plan);
 
+// Every file `covplan plan` writes, as (file name, bytes): plan.json, route.ply, uncovered.ply
+// and plan_storey_N.png (without the PNGs when with_png is false). The service stores the same
+// set per job, so a remote plan writes exactly what a local one does.
+std::vector<std::pair<std::string, std::string>> PlanFiles(const ModelBundle& bundle,
+                                                           const PlanResult& plan, bool with_png);
+
 }  // namespace covplan
 
 #endif  // COVPLAN_CORE_PLAN_PLAN_MAP_H_

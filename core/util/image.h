@@ -28,6 +28,7 @@ class Image {
   void FillRect(int x0, int y0, int x1, int y1, Rgb c);
 
   absl::Status WritePng(const std::string& path) const;
+  std::string EncodePng() const;
 
  private:
   int width_, height_;

@@ -9,6 +9,7 @@
 
 #include <chrono>
 #include <filesystem>
+#include <map>
 #include <thread>
 
 #include "client/remote/remote_client.h"
@@ -151,6 +152,14 @@ TEST(Server, UploadPlanWatchAndTheSamePlanAsLocally) {
     p->clear_warnings();
   }
   EXPECT_EQ(a.SerializeAsString(), b.SerializeAsString());
+  // The files the local `covplan plan` writes, made by the server: PNG, PLY, JSON.
+  auto files = client.GetPlanFiles(job->name());
+  ASSERT_TRUE(files.ok()) << files.status();
+  std::map<std::string, std::string> by_name(files->begin(), files->end());
+  ASSERT_TRUE(by_name.count("plan.json") && by_name.count("route.ply") &&
+              by_name.count("uncovered.ply") && by_name.count("plan_storey_0.png"));
+  EXPECT_EQ(by_name["plan_storey_0.png"].substr(1, 3), "PNG");
+  EXPECT_EQ(by_name["route.ply"].substr(0, 3), "ply");
 }
 
 TEST(Server, ErrorsProjectsAndBadUploads) {
