@@ -5,16 +5,6 @@
 #include "core/route/path_costs.h"
 
 namespace covplan {
-namespace {
-
-void SetVec(v1::Vec3* out, const Eigen::Vector3f& v) {
-  out->set_x(v.x());
-  out->set_y(v.y());
-  out->set_z(v.z());
-}
-
-}  // namespace
-
 absl::StatusOr<PlanResult> BuildPlan(const ModelBundle& bundle, const PlanRequest& request,
                                      Context& ctx) {
   auto rewards = ComputeRewardsOnly(bundle, request.viewpoints, ctx);

@@ -9,16 +9,6 @@
 #include "core/util/file_io.h"
 
 namespace covplan {
-namespace {
-
-void SetVec(v1::Vec3* out, const Eigen::Vector3f& v) {
-  out->set_x(v.x());
-  out->set_y(v.y());
-  out->set_z(v.z());
-}
-
-}  // namespace
-
 v1::Plan ViewpointsToPlan(const ModelBundle& bundle, const v1::SensorProfile& sensor,
                           const ViewpointResult& r, const Context& ctx) {
   v1::Plan plan;

@@ -14,6 +14,12 @@
 
 namespace covplan {
 
+inline void SetVec(v1::Vec3* out, const Eigen::Vector3f& v) {
+  out->set_x(v.x());
+  out->set_y(v.y());
+  out->set_z(v.z());
+}
+
 // The Plan message without a route: start, sensor, viewpoints in selection order, metrics.
 v1::Plan ViewpointsToPlan(const ModelBundle& bundle, const v1::SensorProfile& sensor,
                           const ViewpointResult& result, const Context& ctx);

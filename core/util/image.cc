@@ -3,7 +3,8 @@
 #include <png.h>
 
 #include <algorithm>
-#include <cstdio>
+
+#include "core/util/file_io.h"
 
 namespace covplan {
 
@@ -40,26 +41,9 @@ std::string Image::EncodePng() const {
 }
 
 absl::Status Image::WritePng(const std::string& path) const {
-  FILE* f = std::fopen(path.c_str(), "wb");
-  if (f == nullptr) return absl::UnavailableError("cannot write " + path);
-  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
-  png_infop info = png != nullptr ? png_create_info_struct(png) : nullptr;
-  if (png == nullptr || info == nullptr || setjmp(png_jmpbuf(png))) {
-    png_destroy_write_struct(&png, &info);
-    std::fclose(f);
-    return absl::InternalError("libpng failed writing " + path);
-  }
-  png_init_io(png, f);
-  png_set_IHDR(png, info, width_, height_, 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
-               PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-  png_write_info(png, info);
-  for (int y = 0; y < height_; ++y) {
-    png_write_row(png,
-                  reinterpret_cast<png_const_bytep>(&pixels_[static_cast<size_t>(y) * width_]));
-  }
-  png_write_end(png, nullptr);
-  png_destroy_write_struct(&png, &info);
-  return std::fclose(f) == 0 ? absl::OkStatus() : absl::UnavailableError("cannot close " + path);
+  const std::string png = EncodePng();
+  if (png.empty()) return absl::InternalError("libpng failed encoding " + path);
+  return WriteFileAtomic(path, png);
 }
 
 }  // namespace covplan

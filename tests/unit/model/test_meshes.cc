@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include "core/model/profile_loader.h"
+
 namespace covplan::testing_util {
 
 TriangleMesh MakeBox(const Eigen::Vector3f& lo, const Eigen::Vector3f& hi,
@@ -50,6 +52,18 @@ v1::RobotProfile Robot(double radius_m, double max_step_m, double height_m) {
   r.set_max_step_m(max_step_m);
   r.set_max_slope_deg(30);
   return r;
+}
+
+const ModelBundle& ArtificialBundle() {
+  static const ModelBundle* bundle = [] {
+    v1::ConversionParams p;
+    *p.mutable_robot() = *LoadRobotProfile("spot");
+    Context ctx;
+    auto b = ConvertModel(DataPath("artificial_building.obj"), p, ctx);
+    EXPECT_TRUE(b.ok()) << b.status();
+    return new ModelBundle(std::move(*b));
+  }();
+  return *bundle;
 }
 
 }  // namespace covplan::testing_util

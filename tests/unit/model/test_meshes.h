@@ -5,6 +5,7 @@
 
 #include <string>
 
+#include "core/model/model_bundle.h"
 #include "core/model/triangle_mesh.h"
 #include "covplan/v1/profiles.pb.h"
 
@@ -23,6 +24,9 @@ std::string FreshDir(const std::string& name);
 void WriteText(const std::string& path, const std::string& text);
 
 v1::RobotProfile Robot(double radius_m, double max_step_m = 0.2, double height_m = 1.0);
+
+// The bundled artificial building converted for the spot profile, once per test process.
+const ModelBundle& ArtificialBundle();
 
 }  // namespace covplan::testing_util
 

@@ -13,15 +13,7 @@ namespace {
 
 class PlanOnArtificial : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() {
-    v1::ConversionParams p;
-    *p.mutable_robot() = *LoadRobotProfile("spot");
-    Context ctx;
-    auto b = ConvertModel(testing_util::DataPath("artificial_building.obj"), p, ctx);
-    ASSERT_TRUE(b.ok()) << b.status();
-    bundle_ = new ModelBundle(std::move(*b));
-  }
-  static void TearDownTestSuite() { delete bundle_; }
+  static void SetUpTestSuite() { bundle_ = &testing_util::ArtificialBundle(); }
   static PlanRequest Request(uint64_t seed = 1) {
     PlanRequest r;
     r.project_id = "test";
@@ -30,9 +22,9 @@ class PlanOnArtificial : public ::testing::Test {
     r.viewpoints.seed = seed;
     return r;
   }
-  static ModelBundle* bundle_;
+  static const ModelBundle* bundle_;
 };
-ModelBundle* PlanOnArtificial::bundle_ = nullptr;
+const ModelBundle* PlanOnArtificial::bundle_ = nullptr;
 
 TEST_F(PlanOnArtificial, EndToEnd) {
   Context ctx;

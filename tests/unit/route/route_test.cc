@@ -12,21 +12,13 @@ namespace {
 
 class RouteOnArtificial : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() {
-    v1::ConversionParams p;
-    *p.mutable_robot() = *LoadRobotProfile("spot");
-    Context ctx;
-    auto b = ConvertModel(testing_util::DataPath("artificial_building.obj"), p, ctx);
-    ASSERT_TRUE(b.ok()) << b.status();
-    bundle_ = new ModelBundle(std::move(*b));
-  }
-  static void TearDownTestSuite() { delete bundle_; }
+  static void SetUpTestSuite() { bundle_ = &testing_util::ArtificialBundle(); }
   static NavPoint Snap(float x, float y, float z) {
     return *bundle_->navmesh->Snap({x, y, z}, 0.5);
   }
-  static ModelBundle* bundle_;
+  static const ModelBundle* bundle_;
 };
-ModelBundle* RouteOnArtificial::bundle_ = nullptr;
+const ModelBundle* RouteOnArtificial::bundle_ = nullptr;
 
 TEST_F(RouteOnArtificial, CostsAreGeodesicLengths) {
   const std::vector<NavPoint> pts = {Snap(1.5f, 1.5f, 0), Snap(8, 4, 0), Snap(14, 3, 0.5f),

@@ -14,19 +14,11 @@ using Info = ArtificialBuildingInfo;
 
 class Candidates : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() {
-    v1::ConversionParams p;
-    *p.mutable_robot() = *LoadRobotProfile("spot");
-    Context ctx;
-    auto b = ConvertModel(testing_util::DataPath("artificial_building.obj"), p, ctx);
-    ASSERT_TRUE(b.ok()) << b.status();
-    bundle_ = new ModelBundle(std::move(*b));
-  }
-  static void TearDownTestSuite() { delete bundle_; }
-  static ModelBundle* bundle_;
+  static void SetUpTestSuite() { bundle_ = &testing_util::ArtificialBundle(); }
+  static const ModelBundle* bundle_;
   const Eigen::Vector3f start_{1.5f, 1.5f, 0};
 };
-ModelBundle* Candidates::bundle_ = nullptr;
+const ModelBundle* Candidates::bundle_ = nullptr;
 
 TEST_F(Candidates, OnlyOnTheReachableFloorAndSeeded) {
   const SensorModel lidar;

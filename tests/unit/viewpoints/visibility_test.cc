@@ -148,18 +148,10 @@ TEST(Visibility, BackFaceTestsRejectTheFarSideOfAWall) {
 
 class ArtificialBuilding : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() {
-    v1::ConversionParams p;
-    *p.mutable_robot() = *LoadRobotProfile("spot");
-    Context ctx;
-    auto b = ConvertModel(testing_util::DataPath("artificial_building.obj"), p, ctx);
-    ASSERT_TRUE(b.ok()) << b.status();
-    bundle_ = new ModelBundle(std::move(*b));
-  }
-  static void TearDownTestSuite() { delete bundle_; }
-  static ModelBundle* bundle_;
+  static void SetUpTestSuite() { bundle_ = &testing_util::ArtificialBundle(); }
+  static const ModelBundle* bundle_;
 };
-ModelBundle* ArtificialBuilding::bundle_ = nullptr;
+const ModelBundle* ArtificialBuilding::bundle_ = nullptr;
 
 TEST_F(ArtificialBuilding, OctomapAndEmbreeAgree) {
   const v1::RobotProfile& robot = bundle_->manifest.params().robot();
