@@ -81,3 +81,11 @@ add_library(covplan_route STATIC
 )
 target_compile_options(covplan_route PRIVATE ${COVPLAN_WARNINGS})
 target_link_libraries(covplan_route PUBLIC covplan_model PRIVATE TBB::tbb absl::str_format)
+
+# Execution monitoring (paper §III-F).
+add_library(covplan_execution STATIC
+  execution/obstacle_map.cc
+  execution/route_monitor.cc
+)
+target_compile_options(covplan_execution PRIVATE ${COVPLAN_WARNINGS})
+target_link_libraries(covplan_execution PUBLIC covplan_model PRIVATE absl::str_format)

@@ -97,3 +97,15 @@ if(TARGET covplan_python_stubs)
             ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/python_example)
   set_tests_properties(integration.python_example PROPERTIES LABELS integration TIMEOUT 300)
 endif()
+
+add_executable(covplan_execution_tests
+  unit/model/test_meshes.cc
+  unit/execution/route_monitor_test.cc
+)
+target_include_directories(covplan_execution_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_options(covplan_execution_tests PRIVATE ${COVPLAN_WARNINGS})
+target_compile_definitions(covplan_execution_tests PRIVATE
+  COVPLAN_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+target_link_libraries(covplan_execution_tests PRIVATE covplan_execution covplan_plan GTest::gtest_main)
+gtest_discover_tests(covplan_execution_tests DISCOVERY_TIMEOUT 60
+  PROPERTIES ENVIRONMENT "COVPLAN_DATA_DIR=${PROJECT_SOURCE_DIR}/data")

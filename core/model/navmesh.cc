@@ -325,6 +325,34 @@ absl::StatusOr<std::vector<Eigen::Vector3f>> NavMesh::StraightPath(const NavPoin
   return out;
 }
 
+std::vector<uint64_t> NavMesh::PolygonsNear(const std::vector<Eigen::Vector3f>& points,
+                                            float radius_m) const {
+  dtNavMeshQuery query;
+  if (dtStatusFailed(query.init(mesh_, 64))) return {};
+  dtQueryFilter filter;
+  std::vector<uint64_t> out;
+  std::vector<dtPolyRef> found(256);
+  for (const auto& p : points) {
+    const Eigen::Vector3f rc = ToRecast(p);
+    const float extents[3] = {radius_m, 1.0f, radius_m};
+    int count = 0;
+    query.queryPolygons(rc.data(), extents, &filter, found.data(), &count,
+                        static_cast<int>(found.size()));
+    out.insert(out.end(), found.begin(), found.begin() + count);
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+absl::StatusOr<std::vector<Eigen::Vector3f>> NavMesh::StraightPathAvoiding(
+    const NavPoint& a, const NavPoint& b, const std::vector<uint64_t>& excluded) const {
+  auto copy = Deserialize(Serialize());
+  if (!copy.ok()) return copy.status();
+  for (uint64_t ref : excluded) (*copy)->mesh_->setPolyFlags(static_cast<dtPolyRef>(ref), 0);
+  return (*copy)->StraightPath(a, b);
+}
+
 size_t NavMesh::polygon_count() const {
   size_t n = 0;
   const dtNavMesh* m = mesh_;

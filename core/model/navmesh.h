@@ -96,6 +96,15 @@ class NavMesh {
   const NavAgent& agent() const { return agent_; }
   const dtNavMesh* detour() const { return mesh_; }
 
+  // Polygons whose x-y bounds meet a disc of radius_m around any of the points (within
+  // 1 m vertically): the polygons an obstacle observation closes.
+  std::vector<uint64_t> PolygonsNear(const std::vector<Eigen::Vector3f>& points,
+                                     float radius_m) const;
+  // StraightPath over the navmesh without the given polygons (a copy of the mesh with their
+  // flags cleared, so this mesh stays read-only for other threads).
+  absl::StatusOr<std::vector<Eigen::Vector3f>> StraightPathAvoiding(
+      const NavPoint& a, const NavPoint& b, const std::vector<uint64_t>& excluded) const;
+
   std::string Serialize() const;
   static absl::StatusOr<std::unique_ptr<NavMesh>> Deserialize(const std::string& bytes);
 
