@@ -19,3 +19,13 @@ target_include_directories(covplan PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_options(covplan PRIVATE ${COVPLAN_WARNINGS})
 target_link_libraries(covplan PRIVATE covplan_plan covplan_model covplan_remote CLI11::CLI11
   absl::str_format)
+
+# The robot side: session library and the simulator.
+add_library(covplan_robot STATIC robot/robot_session.cc)
+target_include_directories(covplan_robot PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_options(covplan_robot PRIVATE ${COVPLAN_WARNINGS})
+target_link_libraries(covplan_robot PUBLIC covplan_service_proto)
+
+add_executable(covplan-robot robot/simulate_main.cc)
+target_compile_options(covplan-robot PRIVATE ${COVPLAN_WARNINGS})
+target_link_libraries(covplan-robot PRIVATE covplan_robot CLI11::CLI11)

@@ -2,6 +2,7 @@
 # services.cc and main.cc only.
 add_library(covplan_server_lib STATIC
   child_process.cc
+  execution_manager.cc
   job_manager.cc
   job_store.cc
   model_manager.cc
@@ -10,7 +11,7 @@ add_library(covplan_server_lib STATIC
 target_include_directories(covplan_server_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_options(covplan_server_lib PRIVATE ${COVPLAN_WARNINGS})
 target_link_libraries(covplan_server_lib
-  PUBLIC covplan_service_proto covplan_plan
+  PUBLIC covplan_service_proto covplan_plan covplan_execution
   PRIVATE SQLite::SQLite3 absl::str_format)
 
 add_executable(covplan-server main.cc)

@@ -77,6 +77,8 @@ int main(int argc, char** argv) {
   std::atomic<bool> stopping{false};
   covplan::server::ModelServiceImpl model_service(&models, {max_upload});
   covplan::server::PlanningServiceImpl planning_service(&jobs, store->get(), &stopping);
+  covplan::server::ExecutionManager sessions(store->get(), &models);
+  covplan::server::ExecutionServiceImpl execution_service(&sessions);
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
@@ -90,6 +92,7 @@ int main(int argc, char** argv) {
   builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_PERMIT_WITHOUT_CALLS, 1);
   builder.RegisterService(&model_service);
   builder.RegisterService(&planning_service);
+  builder.RegisterService(&execution_service);
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
   if (!server || port == 0) {
     std::fprintf(stderr, "covplan-server: cannot listen on %s\n", listen.c_str());

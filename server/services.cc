@@ -222,4 +222,31 @@ grpc::Status PlanningServiceImpl::GetPlan(grpc::ServerContext*, const v1::GetPla
   return grpc::Status::OK;
 }
 
+grpc::Status ExecutionServiceImpl::Execute(
+    grpc::ServerContext* ctx,
+    grpc::ServerReaderWriter<v1::ExecutionEvent, v1::RobotUpdate>* stream) {
+  v1::RobotUpdate update;
+  if (!stream->Read(&update)) return grpc::Status::OK;
+  auto session = sessions_->Open(update);
+  if (!session.ok()) return ToGrpc(session.status());
+  do {
+    if (ctx->IsCancelled()) return {grpc::StatusCode::CANCELLED, "the robot went away"};
+    auto events = sessions_->Handle(*session, update);
+    if (!events.ok()) {
+      // A malformed update is answered, not fatal: the session stays usable.
+      v1::ExecutionEvent e;
+      e.set_kind(v1::ExecutionEvent::PROGRESS);
+      e.set_session_id(*session);
+      e.set_ack_sequence(update.sequence());
+      e.set_reason("update rejected: " + std::string(events.status().message()));
+      if (!stream->Write(e)) return grpc::Status::OK;
+      continue;
+    }
+    for (const auto& e : *events) {
+      if (!stream->Write(e)) return grpc::Status::OK;  // reconnecting is the robot's move
+    }
+  } while (stream->Read(&update));
+  return grpc::Status::OK;
+}
+
 }  // namespace covplan::server

@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "covplan/v1/service.grpc.pb.h"
+#include "server/execution_manager.h"
 #include "server/job_manager.h"
 #include "server/model_manager.h"
 
@@ -59,6 +60,17 @@ class PlanningServiceImpl final : public v1::PlanningService::Service {
   JobManager* jobs_;
   JobStore* store_;
   const std::atomic<bool>* stopping_;
+};
+
+class ExecutionServiceImpl final : public v1::ExecutionService::Service {
+ public:
+  explicit ExecutionServiceImpl(ExecutionManager* sessions) : sessions_(sessions) {}
+  grpc::Status Execute(
+      grpc::ServerContext* ctx,
+      grpc::ServerReaderWriter<v1::ExecutionEvent, v1::RobotUpdate>* stream) override;
+
+ private:
+  ExecutionManager* sessions_;
 };
 
 grpc::Status ToGrpc(const absl::Status& s);

@@ -109,3 +109,25 @@ target_compile_definitions(covplan_execution_tests PRIVATE
 target_link_libraries(covplan_execution_tests PRIVATE covplan_execution covplan_plan GTest::gtest_main)
 gtest_discover_tests(covplan_execution_tests DISCOVERY_TIMEOUT 60
   PROPERTIES ENVIRONMENT "COVPLAN_DATA_DIR=${PROJECT_SOURCE_DIR}/data")
+
+add_executable(covplan_execution_integration_tests
+  unit/model/test_meshes.cc
+  integration/execution_test.cc
+)
+target_include_directories(covplan_execution_integration_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_options(covplan_execution_integration_tests PRIVATE ${COVPLAN_WARNINGS})
+target_compile_definitions(covplan_execution_integration_tests PRIVATE
+  COVPLAN_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
+  COVPLAN_SERVER_BIN="$<TARGET_FILE:covplan-server>"
+  COVPLAN_CLI_BIN="$<TARGET_FILE:covplan>")
+target_link_libraries(covplan_execution_integration_tests PRIVATE covplan_robot covplan_remote
+  covplan_model GTest::gtest_main)
+add_dependencies(covplan_execution_integration_tests covplan-server covplan)
+gtest_discover_tests(covplan_execution_integration_tests DISCOVERY_TIMEOUT 60
+  PROPERTIES ENVIRONMENT "COVPLAN_DATA_DIR=${PROJECT_SOURCE_DIR}/data" LABELS integration)
+
+add_test(NAME integration.robot_simulate
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/robot_simulate.sh
+          $<TARGET_FILE:covplan-server> $<TARGET_FILE:covplan> $<TARGET_FILE:covplan-robot>
+          ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/robot_simulate)
+set_tests_properties(integration.robot_simulate PROPERTIES LABELS integration TIMEOUT 300)

@@ -39,7 +39,8 @@ class RouteMonitor {
   std::vector<MonitorEvent> UpdatePose(const Eigen::Vector3f& position);
   std::vector<MonitorEvent> ObserveObstacles(const std::vector<Eigen::Vector3f>& points);
 
-  int next_waypoint() const { return next_; }  // == waypoint count when done
+  int next_waypoint() const { return next_; }          // == waypoint count when done
+  size_t progress_index() const { return progress_; }  // route point the robot has passed
   int waypoint_count() const { return static_cast<int>(waypoint_index_.size()); }
   double distance_left_m() const;
   const std::vector<Eigen::Vector3f>& route() const { return route_; }

@@ -18,6 +18,7 @@
 #include "core/plan/plan_builder.h"
 #include "core/plan/plan_options.h"
 #include "covplan/v1/service.pb.h"
+#include "tests/integration/server_process.h"
 #include "tests/unit/model/test_meshes.h"
 
 namespace covplan {
@@ -25,63 +26,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using remote::RemoteClient;
-
-int FreePort() {
-  const int fd = socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr);
-  socklen_t len = sizeof addr;
-  getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len);
-  close(fd);
-  return ntohs(addr.sin_port);
-}
-
-// One server process; killed (SIGKILL) or stopped (SIGTERM) by the test.
-class Server {
- public:
-  Server(const std::string& data_dir, std::vector<std::string> extra = {}) : data_dir_(data_dir) {
-    port_ = FreePort();
-    address_ = "127.0.0.1:" + std::to_string(port_);
-    std::vector<std::string> args = {COVPLAN_SERVER_BIN, "--listen", address_,
-                                     "--data-dir",       data_dir,   "--covplan-bin",
-                                     COVPLAN_CLI_BIN};
-    args.insert(args.end(), extra.begin(), extra.end());
-    pid_ = fork();
-    if (pid_ == 0) {
-      std::vector<char*> argv;
-      for (auto& a : args) argv.push_back(a.data());
-      argv.push_back(nullptr);
-      execv(argv[0], argv.data());
-      _exit(127);
-    }
-    RemoteClient client(address_, 2);
-    for (int i = 0; i < 100; ++i) {
-      auto serving = client.Serving();
-      if (serving.ok() && *serving) return;
-      std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    }
-    ADD_FAILURE() << "the server did not come up on " << address_;
-  }
-  ~Server() { Stop(SIGTERM); }
-  void Stop(int signal) {
-    if (pid_ <= 0) return;
-    kill(pid_, signal);
-    int status = 0;
-    waitpid(pid_, &status, 0);
-    exit_status_ = status;
-    pid_ = -1;
-  }
-  const std::string& address() const { return address_; }
-  int exit_status() const { return exit_status_; }
-
- private:
-  std::string data_dir_, address_;
-  int port_ = 0;
-  pid_t pid_ = -1;
-  int exit_status_ = -1;
-};
 
 const std::string kModel = testing_util::DataPath("artificial_building.obj");
 

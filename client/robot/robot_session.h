@@ -1,0 +1,40 @@
+// RobotSession: the robot side of ExecutionService.Execute. Send() streams one update and
+// returns the server's answers to it (each answer ends with a PROGRESS acknowledging its
+// sequence number). A broken stream (Wi-Fi drop, server restart of the connection) is
+// reopened with backoff and the session resumed with its id; the unacknowledged update is sent
+// again, and the server applies it at most once. Keepalive pings every 20 s.
+#ifndef COVPLAN_CLIENT_ROBOT_ROBOT_SESSION_H_
+#define COVPLAN_CLIENT_ROBOT_ROBOT_SESSION_H_
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "covplan/v1/service.pb.h"
+
+namespace covplan::robot {
+
+class RobotSession {
+ public:
+  RobotSession(const std::string& server, const std::string& job, int max_retries = 8);
+  ~RobotSession();
+
+  // Sets the sequence number and session id; returns the events answering this update.
+  absl::StatusOr<std::vector<v1::ExecutionEvent>> Send(v1::RobotUpdate update);
+  const std::string& session_id() const { return session_id_; }
+  // Drops the connection, as a Wi-Fi loss would; the next Send reconnects.
+  void Disconnect();
+
+ private:
+  absl::Status Connect();
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  std::string job_, session_id_;
+  uint64_t sequence_ = 0;
+  int max_retries_;
+};
+
+}  // namespace covplan::robot
+
+#endif  // COVPLAN_CLIENT_ROBOT_ROBOT_SESSION_H_

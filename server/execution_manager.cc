@@ -1,0 +1,150 @@
+#include "server/execution_manager.h"
+
+#include <atomic>
+#include <chrono>
+
+#include "absl/strings/str_format.h"
+#include "core/plan/plan_export.h"
+
+namespace covplan::server {
+namespace {
+
+Eigen::Vector3f V(const v1::Vec3& v) {
+  return {static_cast<float>(v.x()), static_cast<float>(v.y()), static_cast<float>(v.z())};
+}
+
+}  // namespace
+
+absl::StatusOr<std::string> ExecutionManager::Open(const v1::RobotUpdate& first) {
+  if (!first.session_id().empty()) {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (!sessions_.count(first.session_id())) {
+      return absl::NotFoundError("no execution session " + first.session_id());
+    }
+    return first.session_id();
+  }
+  auto job = store_->GetJob(first.job());
+  if (!job.ok()) return job.status();
+  if (job->state() != v1::Job::SUCCEEDED || job->has_sweep_axes()) {
+    return absl::FailedPreconditionError(
+        "job " + first.job() + " has no plan to execute (it is not a SUCCEEDED plan job)");
+  }
+  auto plan = store_->GetPlan(first.job());
+  if (!plan.ok()) return plan.status();
+  auto bundle = models_->Bundle(job->model());
+  if (!bundle.ok()) return bundle.status();
+  auto s = std::make_shared<Session>();
+  static std::atomic<uint64_t> counter{0};
+  s->id = absl::StrFormat("%s/sessions/s%x", first.job(), counter.fetch_add(1) + 1);
+  s->job = first.job();
+  s->bundle = *bundle;
+  s->plan = *plan;
+  MonitorOptions o;
+  const auto& robot = s->bundle->manifest.params().robot();
+  o.footprint_length_m = static_cast<float>(robot.footprint_length_m());
+  o.footprint_width_m = static_cast<float>(robot.footprint_width_m());
+  o.robot_height_m = static_cast<float>(robot.height_m());
+  s->monitor = std::make_unique<RouteMonitor>(*s->bundle->navmesh, s->plan, o);
+  std::lock_guard<std::mutex> lock(mu_);
+  sessions_[s->id] = s;
+  return s->id;
+}
+
+absl::StatusOr<std::vector<v1::ExecutionEvent>> ExecutionManager::Handle(const std::string& id,
+                                                                         const v1::RobotUpdate& u) {
+  std::shared_ptr<Session> s;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    auto it = sessions_.find(id);
+    if (it == sessions_.end()) return absl::NotFoundError("no execution session " + id);
+    s = it->second;
+  }
+  const Eigen::Vector3f p = V(u.position());
+  if (!p.allFinite() || !std::isfinite(u.yaw_deg())) {
+    return absl::InvalidArgumentError("position and yaw_deg must be finite");
+  }
+  std::lock_guard<std::mutex> lock(s->mu);
+  std::vector<v1::ExecutionEvent> out;
+  RouteMonitor& m = *s->monitor;
+  auto event = [&](v1::ExecutionEvent::Kind kind) -> v1::ExecutionEvent& {
+    out.emplace_back();
+    v1::ExecutionEvent& e = out.back();
+    e.set_kind(kind);
+    e.set_session_id(s->id);
+    e.set_ack_sequence(u.sequence());
+    return e;
+  };
+  auto next_path = [&](v1::ExecutionEvent& e) {
+    e.set_waypoint(m.next_waypoint());
+    if (m.next_waypoint() >= m.waypoint_count()) return;
+    // From where the robot is, along the route, to the next stop.
+    const size_t to = m.waypoint_route_index()[m.next_waypoint()];
+    if (s->have_pose) SetVec(e.add_path(), s->pose);
+    for (size_t i = m.progress_index() + (s->have_pose ? 1 : 0); i <= to && i < m.route().size();
+         ++i) {
+      SetVec(e.add_path(), m.route()[i]);
+    }
+    if (e.path_size() == 1 && to < m.route().size()) SetVec(e.add_path(), m.route()[to]);
+  };
+  if (!s->announced) {
+    s->announced = true;
+    event(v1::ExecutionEvent::SESSION);
+    next_path(event(v1::ExecutionEvent::NEXT_WAYPOINT));
+  }
+  if (u.sequence() <= s->last_sequence) {  // a resent update: already applied, just acknowledged
+    auto& ack = event(v1::ExecutionEvent::PROGRESS);
+    ack.set_waypoints_done(static_cast<uint32_t>(m.next_waypoint()));
+    ack.set_waypoints_total(static_cast<uint32_t>(m.waypoint_count()));
+    ack.set_distance_left_m(m.distance_left_m());
+    ack.set_waypoint(m.next_waypoint());
+    return out;
+  }
+  s->last_sequence = u.sequence();
+  std::vector<Eigen::Vector3f> obstacles;
+  for (const auto& q : u.obstacle_points()) obstacles.push_back(V(q));
+  std::vector<MonitorEvent> events;
+  if (u.has_position()) {
+    s->pose = p;
+    s->have_pose = true;
+  }
+  if (!obstacles.empty()) events = m.ObserveObstacles(obstacles);
+  if (u.has_position()) {
+    for (auto& e : m.UpdatePose(p)) events.push_back(e);
+  }
+  for (const auto& e : events) {
+    switch (e.kind) {
+      case MonitorEvent::kRecord: {
+        auto& r = event(v1::ExecutionEvent::RECORD);
+        r.set_waypoint(e.waypoint);
+        const auto& vp = s->plan.viewpoints(e.waypoint);
+        *r.mutable_sensor_position() = vp.position();
+        *r.mutable_sensor_orientation() = vp.orientation();
+        next_path(event(v1::ExecutionEvent::NEXT_WAYPOINT));
+        break;
+      }
+      case MonitorEvent::kReplanned: {
+        auto& r = event(v1::ExecutionEvent::REPLANNED);
+        r.set_reason(e.reason);
+        next_path(r);
+        break;
+      }
+      case MonitorEvent::kSkipped: {
+        auto& r = event(v1::ExecutionEvent::WAYPOINT_SKIPPED);
+        r.set_waypoint(e.waypoint);
+        r.set_reason(e.reason);
+        break;
+      }
+      case MonitorEvent::kDone:
+        event(v1::ExecutionEvent::DONE).set_reason(e.reason);
+        break;
+    }
+  }
+  auto& progress = event(v1::ExecutionEvent::PROGRESS);
+  progress.set_waypoints_done(static_cast<uint32_t>(m.next_waypoint()));
+  progress.set_waypoints_total(static_cast<uint32_t>(m.waypoint_count()));
+  progress.set_distance_left_m(m.distance_left_m());
+  progress.set_waypoint(m.next_waypoint());
+  return out;
+}
+
+}  // namespace covplan::server

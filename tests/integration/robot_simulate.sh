@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# covplan-robot simulate against a real covplan-server: a clean mission, then one with an
+# obstacle scenario; both must end DONE (exit 0).
+# Arguments: SERVER_BIN COVPLAN_BIN ROBOT_BIN SOURCE_DIR WORK_DIR
+set -euo pipefail
+server_bin=$1 covplan_bin=$2 robot_bin=$3 source=$4 work=$5
+rm -rf "$work" && mkdir -p "$work"
+port=$(/usr/bin/python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
+addr="127.0.0.1:$port"
+"$server_bin" --listen "$addr" --data-dir "$work/data" --covplan-bin "$covplan_bin" \
+  > "$work/server.log" 2>&1 &
+server=$!
+trap 'kill $server 2>/dev/null || true; wait $server 2>/dev/null || true' EXIT
+for _ in $(seq 100); do
+  "$covplan_bin" models --server "$addr" --project probe >/dev/null 2>&1 && break
+  sleep 0.1
+done
+model=$("$covplan_bin" upload --server "$addr" --project fleet --wait \
+  "$source/data/artificial_building.obj" 2>/dev/null | tail -1)
+job=$("$covplan_bin" plan "$model" --server "$addr" --start 1.5,1.5,0 -q | awk '{print $2}' | tr -d ':')
+"$robot_bin" simulate --server "$addr" --job "$job" --speed 2 --time-scale 200 | tee "$work/clean.txt"
+grep -q "^DONE" "$work/clean.txt"
+# A pallet in the west room's door (6, 3) at t = 1 s.
+for y in 2.6 2.8 3.0 3.2 3.4; do echo "1.0 6.0 $y 0.5"; done > "$work/scenario.txt"
+"$robot_bin" simulate --server "$addr" --job "$job" --speed 2 --time-scale 200 \
+  --scenario "$work/scenario.txt" | tee "$work/obstacle.txt"
+grep -q "^DONE" "$work/obstacle.txt"

@@ -1,0 +1,81 @@
+// A covplan-server process for integration tests: started on a free loopback port with its own
+// data folder, ready once its health check says SERVING; stopped (SIGTERM) when destroyed.
+#ifndef COVPLAN_TESTS_INTEGRATION_SERVER_PROCESS_H_
+#define COVPLAN_TESTS_INTEGRATION_SERVER_PROCESS_H_
+
+#include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <signal.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "client/remote/remote_client.h"
+
+namespace covplan {
+
+inline int FreePort() {
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr);
+  socklen_t len = sizeof addr;
+  getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len);
+  close(fd);
+  return ntohs(addr.sin_port);
+}
+
+// One server process; killed (SIGKILL) or stopped (SIGTERM) by the test.
+class Server {
+ public:
+  Server(const std::string& data_dir, std::vector<std::string> extra = {}) : data_dir_(data_dir) {
+    port_ = FreePort();
+    address_ = "127.0.0.1:" + std::to_string(port_);
+    std::vector<std::string> args = {COVPLAN_SERVER_BIN, "--listen", address_,
+                                     "--data-dir",       data_dir,   "--covplan-bin",
+                                     COVPLAN_CLI_BIN};
+    args.insert(args.end(), extra.begin(), extra.end());
+    pid_ = fork();
+    if (pid_ == 0) {
+      std::vector<char*> argv;
+      for (auto& a : args) argv.push_back(a.data());
+      argv.push_back(nullptr);
+      execv(argv[0], argv.data());
+      _exit(127);
+    }
+    remote::RemoteClient client(address_, 2);
+    for (int i = 0; i < 100; ++i) {
+      auto serving = client.Serving();
+      if (serving.ok() && *serving) return;
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    ADD_FAILURE() << "the server did not come up on " << address_;
+  }
+  ~Server() { Stop(SIGTERM); }
+  void Stop(int signal) {
+    if (pid_ <= 0) return;
+    kill(pid_, signal);
+    int status = 0;
+    waitpid(pid_, &status, 0);
+    exit_status_ = status;
+    pid_ = -1;
+  }
+  const std::string& address() const { return address_; }
+  int exit_status() const { return exit_status_; }
+
+ private:
+  std::string data_dir_, address_;
+  int port_ = 0;
+  pid_t pid_ = -1;
+  int exit_status_ = -1;
+};
+
+}  // namespace covplan
+
+#endif  // COVPLAN_TESTS_INTEGRATION_SERVER_PROCESS_H_
