@@ -5,6 +5,7 @@
 
 #include "absl/strings/str_format.h"
 #include "core/plan/plan_export.h"
+#include "core/viewpoints/viewpoint_stage.h"
 
 namespace covplan::server {
 namespace {
@@ -45,6 +46,39 @@ absl::StatusOr<std::string> ExecutionManager::Open(const v1::RobotUpdate& first)
   o.footprint_width_m = static_cast<float>(robot.footprint_width_m());
   o.robot_height_m = static_cast<float>(robot.height_m());
   s->monitor = std::make_unique<RouteMonitor>(*s->bundle->navmesh, s->plan, o);
+  // What each viewpoint sees, with the plan's sensor and visibility chain, for the coverage
+  // lost when a waypoint must be skipped and the coverage recorded so far.
+  std::vector<Candidate> cands;
+  for (const auto& v : s->plan.viewpoints()) {
+    Candidate c;
+    c.sensor.position = V(v.position());
+    c.sensor.rotation = Eigen::Quaternionf(
+        static_cast<float>(v.orientation().w()), static_cast<float>(v.orientation().x()),
+        static_cast<float>(v.orientation().y()), static_cast<float>(v.orientation().z()));
+    c.base.position = V(v.base_position());
+    cands.push_back(c);
+  }
+  const auto& sp = s->plan.sensor();
+  const SensorModel sensor{sp.horizontal_fov_deg(), sp.vertical_min_deg(), sp.vertical_max_deg(),
+                           sp.min_range_m(), sp.max_range_m()};
+  VisibilityOptions vo;
+  if (s->plan.request().checks_size() > 0) {
+    vo.checks.clear();
+    for (const auto& name : s->plan.request().checks()) {
+      if (auto c = ParseCheck(name); c.ok()) vo.checks.push_back(*c);
+    }
+  }
+  const SelfOcclusionMask mask(robot, MountPose(robot));
+  Context quiet;
+  auto rewards = ComputeRewards(*s->bundle, cands, sensor, &mask, vo, quiet);
+  if (rewards.ok()) s->visible = std::move(rewards->visible);
+  s->visible.resize(cands.size());
+  s->cover_count.assign(s->bundle->targets.size(), 0);
+  s->recorded_target.assign(s->bundle->targets.size(), 0);
+  for (const auto& vis : s->visible) {
+    for (uint32_t t : vis) s->cover_count[t]++;
+  }
+  for (uint32_t c : s->cover_count) s->plan_covered += c > 0;
   std::lock_guard<std::mutex> lock(mu_);
   sessions_[s->id] = s;
   return s->id;
@@ -116,6 +150,12 @@ absl::StatusOr<std::vector<v1::ExecutionEvent>> ExecutionManager::Handle(const s
       case MonitorEvent::kRecord: {
         auto& r = event(v1::ExecutionEvent::RECORD);
         r.set_waypoint(e.waypoint);
+        for (uint32_t t : s->visible[e.waypoint]) {
+          if (!s->recorded_target[t]) {
+            s->recorded_target[t] = 1;
+            ++s->recorded;
+          }
+        }
         const auto& vp = s->plan.viewpoints(e.waypoint);
         *r.mutable_sensor_position() = vp.position();
         *r.mutable_sensor_orientation() = vp.orientation();
@@ -132,6 +172,11 @@ absl::StatusOr<std::vector<v1::ExecutionEvent>> ExecutionManager::Handle(const s
         auto& r = event(v1::ExecutionEvent::WAYPOINT_SKIPPED);
         r.set_waypoint(e.waypoint);
         r.set_reason(e.reason);
+        uint32_t lost = 0;
+        for (uint32_t t : s->visible[e.waypoint]) {
+          if (--s->cover_count[t] == 0 && !s->recorded_target[t]) ++lost;
+        }
+        r.set_lost_target_count(lost);
         break;
       }
       case MonitorEvent::kDone:
@@ -144,6 +189,8 @@ absl::StatusOr<std::vector<v1::ExecutionEvent>> ExecutionManager::Handle(const s
   progress.set_waypoints_total(static_cast<uint32_t>(m.waypoint_count()));
   progress.set_distance_left_m(m.distance_left_m());
   progress.set_waypoint(m.next_waypoint());
+  progress.set_coverage_recorded(
+      s->plan_covered == 0 ? 0.0 : static_cast<double>(s->recorded) / s->plan_covered);
   return out;
 }
 

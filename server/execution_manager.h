@@ -38,6 +38,12 @@ class ExecutionManager {
     uint64_t last_sequence = 0;
     Eigen::Vector3f pose = Eigen::Vector3f::Zero();
     bool have_pose = false;
+    // Targets each viewpoint of the plan sees (recomputed from its sensor pose at Open), and
+    // how many viewpoints still to come or recorded cover each target.
+    std::vector<std::vector<uint32_t>> visible;
+    std::vector<uint32_t> cover_count;
+    std::vector<char> recorded_target;
+    size_t plan_covered = 0, recorded = 0;
     bool announced = false;
   };
   JobStore* store_;

@@ -107,11 +107,32 @@ TEST(Execution, CleanRunWithAWifiDropRecordsEveryViewpointOnce) {
   for (int k = 0; k < plan->viewpoints_size(); ++k) expected[k] = k;
   EXPECT_EQ(d.Recorded(), expected) << "every waypoint once, in order";
   EXPECT_FALSE(session.session_id().empty());
+  // All the plan's coverage was recorded.
+  double coverage = 0;
+  for (const auto& e : d.events) {
+    if (e.kind() == v1::ExecutionEvent::PROGRESS) coverage = e.coverage_recorded();
+  }
+  EXPECT_NEAR(coverage, 1.0, 1e-9);
   // RECORD says where the sensor should be.
   for (const auto& e : d.events) {
     if (e.kind() != v1::ExecutionEvent::RECORD) continue;
     EXPECT_NEAR(e.sensor_position().z(), plan->viewpoints(e.waypoint()).position().z(), 1e-6);
   }
+}
+
+TEST(Execution, TwoRobotsOnTwoPlansAtOnce) {
+  Server server(testing_util::FreshDir("exec_two"));
+  remote::RemoteClient client(server.address());
+  const std::string job_a = PlannedJob(client), job_b = PlannedJob(client);
+  RobotSession a(server.address(), job_a), b(server.address(), job_b);
+  Driver da(a), db(b);
+  for (int i = 0; i < 5000 && !(da.done && db.done); ++i) {
+    if (!da.done) da.Step();
+    if (!db.done) db.Step();
+  }
+  EXPECT_TRUE(da.done && db.done);
+  EXPECT_NE(a.session_id(), b.session_id());
+  EXPECT_EQ(da.Recorded(), db.Recorded());  // the same plan twice, driven independently
 }
 
 TEST(Execution, ObstacleAheadIsReplannedAndMalformedUpdatesAreAnswered) {
