@@ -24,3 +24,13 @@ target_compile_definitions(covplan_service_bench PRIVATE
   COVPLAN_CLI_BIN="$<TARGET_FILE:covplan>")
 target_link_libraries(covplan_service_bench PRIVATE covplan_remote covplan_plan)
 add_dependencies(covplan_service_bench covplan-server covplan)
+
+add_executable(covplan_execution_bench execution_bench.cc)
+target_include_directories(covplan_execution_bench PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_options(covplan_execution_bench PRIVATE ${COVPLAN_WARNINGS})
+target_compile_definitions(covplan_execution_bench PRIVATE
+  COVPLAN_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
+  COVPLAN_SERVER_BIN="$<TARGET_FILE:covplan-server>"
+  COVPLAN_CLI_BIN="$<TARGET_FILE:covplan>")
+target_link_libraries(covplan_execution_bench PRIVATE covplan_robot covplan_remote covplan_model)
+add_dependencies(covplan_execution_bench covplan-server covplan)

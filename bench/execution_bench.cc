@@ -1,0 +1,151 @@
+// execution_bench: 20 simulated robots streaming poses at 10 Hz to one covplan-server
+// (issue 6's goal: < 5 ms median processing per update). Each robot drives the artificial
+// building's plan in its own session and thread; the time from sending an update to the
+// acknowledging PROGRESS is measured on the robot side (an upper bound of the server's work).
+//
+//   covplan_execution_bench [--robots 20] [--seconds 10]
+#include <netinet/in.h>
+#include <signal.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <mutex>
+#include <thread>
+
+#include "client/remote/remote_client.h"
+#include "client/robot/robot_session.h"
+#include "core/model/profile_loader.h"
+#include "covplan/v1/service.pb.h"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+int FreePort() {
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr);
+  socklen_t len = sizeof addr;
+  getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len);
+  close(fd);
+  return ntohs(addr.sin_port);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  namespace fs = std::filesystem;
+  int robots = 20;
+  double seconds = 10;
+  for (int i = 1; i + 1 < argc; ++i) {
+    if (std::string(argv[i]) == "--robots") robots = std::atoi(argv[++i]);
+    if (std::string(argv[i]) == "--seconds") seconds = std::atof(argv[++i]);
+  }
+  const std::string data = (fs::temp_directory_path() / "covplan_execution_bench").string();
+  fs::remove_all(data);
+  const std::string address = "127.0.0.1:" + std::to_string(FreePort());
+  const pid_t server = fork();
+  if (server == 0) {
+    execl(COVPLAN_SERVER_BIN, COVPLAN_SERVER_BIN, "--listen", address.c_str(), "--data-dir",
+          data.c_str(), "--covplan-bin", COVPLAN_CLI_BIN, static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  covplan::remote::RemoteClient client(address, 600);
+  for (int i = 0; i < 100; ++i) {
+    auto s = client.Serving();
+    if (s.ok() && *s) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  auto model = client.Upload("fleet", covplan::DataDir() + "/artificial_building.obj");
+  if (!model.ok() ||
+      client.WaitForModel(model->name(), 600)->state() != covplan::v1::Model::READY) {
+    return 1;
+  }
+  covplan::v1::PlanOptions options;
+  auto job = client.CreatePlanJob(model->name(), options);
+  if (!job.ok() ||
+      client.Watch(job->name(), nullptr, 600)->state() != covplan::v1::Job::SUCCEEDED) {
+    return 1;
+  }
+  std::mutex mu;
+  std::vector<double> latencies_ms;
+  size_t errors = 0;
+  std::vector<std::thread> threads;
+  for (int r = 0; r < robots; ++r) {
+    threads.emplace_back([&, r] {
+      covplan::robot::RobotSession session(address, job->name());
+      std::vector<covplan::v1::Vec3> path;
+      size_t along = 0;
+      covplan::v1::Vec3 pose;
+      bool have = false;
+      std::vector<double> mine;
+      const auto end = Clock::now() + std::chrono::milliseconds(static_cast<int>(seconds * 1000));
+      auto next = Clock::now() + std::chrono::milliseconds(r * 5);  // spread the robots
+      while (Clock::now() < end) {
+        std::this_thread::sleep_until(next);
+        next += std::chrono::milliseconds(100);  // 10 Hz
+        covplan::v1::RobotUpdate u;
+        if (have) *u.mutable_position() = pose;
+        const auto t0 = Clock::now();
+        auto events = session.Send(u);
+        mine.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+        if (!events.ok()) {
+          std::lock_guard<std::mutex> lock(mu);
+          ++errors;
+          break;
+        }
+        for (const auto& e : *events) {
+          if (e.kind() == covplan::v1::ExecutionEvent::NEXT_WAYPOINT ||
+              e.kind() == covplan::v1::ExecutionEvent::REPLANNED) {
+            path.assign(e.path().begin(), e.path().end());
+            along = 0;
+            if (!have && !path.empty()) {
+              pose = path[0];
+              have = true;
+            }
+          }
+        }
+        double step = 0.15;  // 1.5 m/s
+        while (step > 0 && along + 1 < path.size()) {
+          const auto& t = path[along + 1];
+          const double dx = t.x() - pose.x(), dy = t.y() - pose.y(), dz = t.z() - pose.z();
+          const double d = std::sqrt(dx * dx + dy * dy + dz * dz);
+          if (d <= step) {
+            pose = t;
+            step -= d;
+            ++along;
+          } else {
+            pose.set_x(pose.x() + dx / d * step);
+            pose.set_y(pose.y() + dy / d * step);
+            pose.set_z(pose.z() + dz / d * step);
+            step = 0;
+          }
+        }
+      }
+      std::lock_guard<std::mutex> lock(mu);
+      latencies_ms.insert(latencies_ms.end(), mine.begin(), mine.end());
+    });
+  }
+  for (auto& t : threads) t.join();
+  std::sort(latencies_ms.begin(), latencies_ms.end());
+  auto at = [&](double q) {
+    return latencies_ms[static_cast<size_t>(q * (latencies_ms.size() - 1))];
+  };
+  std::printf("covplan_execution_bench: %d robots x 10 Hz for %.0f s: %zu updates, %zu errors\n",
+              robots, seconds, latencies_ms.size(), errors);
+  std::printf("  update round trip: median %.2f ms, p90 %.2f ms, p99 %.2f ms, max %.2f ms\n",
+              at(0.5), at(0.9), at(0.99), latencies_ms.back());
+  kill(server, SIGTERM);
+  waitpid(server, nullptr, 0);
+  fs::remove_all(data);
+  return errors == 0 ? 0 : 1;
+}
