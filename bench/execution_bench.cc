@@ -20,6 +20,7 @@
 #include <thread>
 
 #include "client/remote/remote_client.h"
+#include "client/robot/path_follower.h"
 #include "client/robot/robot_session.h"
 #include "core/model/profile_loader.h"
 #include "covplan/v1/service.pb.h"
@@ -83,10 +84,7 @@ int main(int argc, char** argv) {
   for (int r = 0; r < robots; ++r) {
     threads.emplace_back([&, r] {
       covplan::robot::RobotSession session(address, job->name());
-      std::vector<covplan::v1::Vec3> path;
-      size_t along = 0;
-      covplan::v1::Vec3 pose;
-      bool have = false;
+      covplan::robot::PathFollower robot;
       std::vector<double> mine;
       const auto end = Clock::now() + std::chrono::milliseconds(static_cast<int>(seconds * 1000));
       auto next = Clock::now() + std::chrono::milliseconds(r * 5);  // spread the robots
@@ -94,7 +92,7 @@ int main(int argc, char** argv) {
         std::this_thread::sleep_until(next);
         next += std::chrono::milliseconds(100);  // 10 Hz
         covplan::v1::RobotUpdate u;
-        if (have) *u.mutable_position() = pose;
+        if (robot.have_pose()) *u.mutable_position() = robot.pose();
         const auto t0 = Clock::now();
         auto events = session.Send(u);
         mine.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
@@ -103,33 +101,8 @@ int main(int argc, char** argv) {
           ++errors;
           break;
         }
-        for (const auto& e : *events) {
-          if (e.kind() == covplan::v1::ExecutionEvent::NEXT_WAYPOINT ||
-              e.kind() == covplan::v1::ExecutionEvent::REPLANNED) {
-            path.assign(e.path().begin(), e.path().end());
-            along = 0;
-            if (!have && !path.empty()) {
-              pose = path[0];
-              have = true;
-            }
-          }
-        }
-        double step = 0.15;  // 1.5 m/s
-        while (step > 0 && along + 1 < path.size()) {
-          const auto& t = path[along + 1];
-          const double dx = t.x() - pose.x(), dy = t.y() - pose.y(), dz = t.z() - pose.z();
-          const double d = std::sqrt(dx * dx + dy * dy + dz * dz);
-          if (d <= step) {
-            pose = t;
-            step -= d;
-            ++along;
-          } else {
-            pose.set_x(pose.x() + dx / d * step);
-            pose.set_y(pose.y() + dy / d * step);
-            pose.set_z(pose.z() + dz / d * step);
-            step = 0;
-          }
-        }
+        for (const auto& e : *events) robot.Take(e);
+        robot.Advance(0.15);  // 1.5 m/s
       }
       std::lock_guard<std::mutex> lock(mu);
       latencies_ms.insert(latencies_ms.end(), mine.begin(), mine.end());

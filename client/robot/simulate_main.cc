@@ -13,6 +13,7 @@
 #include <sstream>
 #include <thread>
 
+#include "client/robot/path_follower.h"
 #include "client/robot/robot_session.h"
 
 namespace {
@@ -60,15 +61,13 @@ int main(int argc, char** argv) {
     }
   }
   covplan::robot::RobotSession session(server, job);
-  std::vector<covplan::v1::Vec3> path;
-  size_t along = 0;
-  covplan::v1::Vec3 pose;
-  bool have_pose = false, done = false;
+  covplan::robot::PathFollower robot;
+  bool done = false;
   int records = 0, skipped = 0, replans = 0;
   size_t next_obstacle = 0;
   for (double t = 0; t < max_time_s && !done; t += 0.1) {
     covplan::v1::RobotUpdate u;
-    if (have_pose) *u.mutable_position() = pose;
+    if (robot.have_pose()) *u.mutable_position() = robot.pose();
     while (next_obstacle < obstacles.size() && obstacles[next_obstacle].t_s <= t) {
       auto* p = u.add_obstacle_points();
       p->set_x(obstacles[next_obstacle].x);
@@ -82,24 +81,7 @@ int main(int argc, char** argv) {
       return 1;
     }
     for (const auto& e : *events) {
-      if (e.kind() == covplan::v1::ExecutionEvent::NEXT_WAYPOINT ||
-          e.kind() == covplan::v1::ExecutionEvent::REPLANNED) {
-        path.assign(e.path().begin(), e.path().end());
-        along = 0;
-        if (!have_pose && !path.empty()) {
-          pose = path[0];
-          have_pose = true;
-        }
-        // Resume from the path point nearest to where the robot is.
-        double best = 1e30;
-        for (size_t i = 0; i < path.size(); ++i) {
-          const double d = std::hypot(path[i].x() - pose.x(), path[i].y() - pose.y());
-          if (d < best) {
-            best = d;
-            along = i;
-          }
-        }
-      }
+      robot.Take(e);
       replans += e.kind() == covplan::v1::ExecutionEvent::REPLANNED;
       records += e.kind() == covplan::v1::ExecutionEvent::RECORD;
       skipped += e.kind() == covplan::v1::ExecutionEvent::WAYPOINT_SKIPPED;
@@ -109,24 +91,7 @@ int main(int argc, char** argv) {
                     e.reason().c_str());
       }
     }
-    // Drive 0.1 s along the path.
-    double step = speed * 0.1;
-    while (step > 0 && along + 1 < path.size()) {
-      const auto& target = path[along + 1];
-      const double dx = target.x() - pose.x(), dy = target.y() - pose.y(),
-                   dz = target.z() - pose.z();
-      const double d = std::sqrt(dx * dx + dy * dy + dz * dz);
-      if (d <= step) {
-        pose = target;
-        step -= d;
-        ++along;
-      } else {
-        pose.set_x(pose.x() + dx / d * step);
-        pose.set_y(pose.y() + dy / d * step);
-        pose.set_z(pose.z() + dz / d * step);
-        step = 0;
-      }
-    }
+    robot.Advance(speed * 0.1);  // drive 0.1 s along the path
     std::this_thread::sleep_for(std::chrono::microseconds(static_cast<int64_t>(1e5 / time_scale)));
   }
   std::printf("%s: %d recorded, %d skipped, %d replans, session %s\n", done ? "DONE" : "NOT DONE",

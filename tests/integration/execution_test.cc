@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include "client/robot/path_follower.h"
 #include "client/robot/robot_session.h"
 #include "covplan/v1/service.pb.h"
 #include "tests/integration/server_process.h"
@@ -31,30 +32,13 @@ std::string PlannedJob(remote::RemoteClient& client) {
 struct Driver {
   explicit Driver(RobotSession& s) : session(s) {}
   RobotSession& session;
-  std::vector<v1::Vec3> path;
-  size_t along = 0;
-  v1::Vec3 pose;
-  bool have_pose = false, done = false;
+  robot::PathFollower motion;
+  bool done = false;
   std::vector<v1::ExecutionEvent> events;
 
-  void Take(const std::vector<v1::ExecutionEvent>& answer) {
-    for (const auto& e : answer) {
-      events.push_back(e);
-      if (e.kind() == v1::ExecutionEvent::NEXT_WAYPOINT ||
-          e.kind() == v1::ExecutionEvent::REPLANNED) {
-        path.assign(e.path().begin(), e.path().end());
-        along = 0;
-        if (!have_pose && !path.empty()) {
-          pose = path[0];
-          have_pose = true;
-        }
-      }
-      done |= e.kind() == v1::ExecutionEvent::DONE;
-    }
-  }
   void Step(const std::vector<Eigen::Vector3f>& obstacles = {}) {
     v1::RobotUpdate u;
-    if (have_pose) *u.mutable_position() = pose;
+    if (motion.have_pose()) *u.mutable_position() = motion.pose();
     for (const auto& o : obstacles) {
       auto* p = u.add_obstacle_points();
       p->set_x(o.x());
@@ -63,23 +47,12 @@ struct Driver {
     }
     auto answer = session.Send(u);
     ASSERT_TRUE(answer.ok()) << answer.status();
-    Take(*answer);
-    double step = 0.2;
-    while (step > 0 && along + 1 < path.size()) {
-      const auto& t = path[along + 1];
-      const double dx = t.x() - pose.x(), dy = t.y() - pose.y(), dz = t.z() - pose.z();
-      const double d = std::sqrt(dx * dx + dy * dy + dz * dz);
-      if (d <= step) {
-        pose = t;
-        step -= d;
-        ++along;
-      } else {
-        pose.set_x(pose.x() + dx / d * step);
-        pose.set_y(pose.y() + dy / d * step);
-        pose.set_z(pose.z() + dz / d * step);
-        step = 0;
-      }
+    for (const auto& e : *answer) {
+      events.push_back(e);
+      motion.Take(e);
+      done |= e.kind() == v1::ExecutionEvent::DONE;
     }
+    motion.Advance(0.2);
   }
   std::vector<int> Recorded() const {
     std::vector<int> r;
@@ -151,12 +124,13 @@ TEST(Execution, ObstacleAheadIsReplannedAndMalformedUpdatesAreAnswered) {
   EXPECT_NE(answer->back().reason().find("rejected"), std::string::npos);
   // A pallet across the path 1.5 m ahead.
   for (int i = 0; i < 3; ++i) d.Step();
-  ASSERT_GE(d.path.size(), 2u);
-  Eigen::Vector3f ahead(d.path.back().x(), d.path.back().y(), d.path.back().z());
+  const auto& path = d.motion.path();
+  ASSERT_GE(path.size(), 2u);
+  Eigen::Vector3f ahead(path.back().x(), path.back().y(), path.back().z());
   double travelled = 0;
-  for (size_t i = d.along; i + 1 < d.path.size(); ++i) {
-    const Eigen::Vector3f a(d.path[i].x(), d.path[i].y(), d.path[i].z()),
-        b(d.path[i + 1].x(), d.path[i + 1].y(), d.path[i + 1].z());
+  for (size_t i = d.motion.along(); i + 1 < path.size(); ++i) {
+    const Eigen::Vector3f a(path[i].x(), path[i].y(), path[i].z()),
+        b(path[i + 1].x(), path[i + 1].y(), path[i + 1].z());
     if (travelled + (b - a).norm() >= 1.5) {
       ahead = a + (b - a).normalized() * static_cast<float>(1.5 - travelled);
       break;
