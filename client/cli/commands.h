@@ -5,6 +5,9 @@
 
 #include <CLI/CLI.hpp>
 #include <functional>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "covplan/v1/plan.pb.h"
 
@@ -27,6 +30,10 @@ Runner AddSweepCommand(CLI::App& app);
 int RunRemotePlan(const std::string& server, const std::string& model,
                   const v1::PlanOptions& options, const std::string& request_id,
                   const std::string& out, bool json, bool quiet);
+
+// Writes the files of a plan (name, bytes) into `out`; exit code 0, or 1 with a message.
+int WritePlanFiles(const std::string& out,
+                   const std::vector<std::pair<std::string, std::string>>& files);
 
 // Prints "covplan: error: <message>" to stderr and returns exit code 1.
 int Fail(const std::string& message);

@@ -102,16 +102,9 @@ Runner AddPlanCommand(CLI::App& app) {
     const std::string out = o->out.empty()
                                 ? (fs::path("covplan-out") / fs::path(model->model).stem()).string()
                                 : o->out;
-    std::error_code ec;
-    fs::create_directories(out, ec);
-    if (ec) return Fail("cannot create output folder " + out + ": " + ec.message());
-    std::string json;
-    for (const auto& [file, bytes] : PlanFiles(bundle, *result, !o->no_png)) {
-      if (file == "plan.json") json = bytes;
-      if (auto s = WriteFileAtomic((fs::path(out) / file).string(), bytes); !s.ok()) {
-        return Fail(std::string(s.message()));
-      }
-    }
+    const auto files = PlanFiles(bundle, *result, !o->no_png);
+    if (const int rc = WritePlanFiles(out, files); rc != 0) return rc;
+    const std::string& json = files.front().second;  // plan.json comes first
     std::fflush(stderr);
     if (o->json) {
       std::printf("%s\n", json.c_str());

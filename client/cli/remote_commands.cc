@@ -20,10 +20,19 @@ void AddServer(CLI::App& app, std::string& server) {
   app.add_option("--server", server, "covplan-server address host:port")->required();
 }
 
+void PrintJob(const v1::Job& j) {
+  std::printf("%s  %s  %s %3.0f %%%s%s\n", j.name().c_str(), v1::Job::State_Name(j.state()).c_str(),
+              j.stage().c_str(), 100 * j.fraction_done(),
+              j.error().empty() ? "" : "  error: ", j.error().c_str());
+}
+
+}  // namespace
+
 int WritePlanFiles(const std::string& out,
                    const std::vector<std::pair<std::string, std::string>>& files) {
   std::error_code ec;
   fs::create_directories(out, ec);
+  if (ec) return Fail("cannot create output folder " + out + ": " + ec.message());
   for (const auto& [name, bytes] : files) {
     if (name.find('/') != std::string::npos) continue;  // only plain names from the server
     if (auto s = WriteFileAtomic((fs::path(out) / name).string(), bytes); !s.ok()) {
@@ -32,14 +41,6 @@ int WritePlanFiles(const std::string& out,
   }
   return 0;
 }
-
-void PrintJob(const v1::Job& j) {
-  std::printf("%s  %s  %s %3.0f %%%s%s\n", j.name().c_str(), v1::Job::State_Name(j.state()).c_str(),
-              j.stage().c_str(), 100 * j.fraction_done(),
-              j.error().empty() ? "" : "  error: ", j.error().c_str());
-}
-
-}  // namespace
 
 Runner AddUploadCommand(CLI::App& app) {
   struct Options {
