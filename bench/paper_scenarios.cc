@@ -21,7 +21,9 @@
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double Since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+double Since(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
 
 struct Paper {
   double prior, candidates, reward, selection, tsp_costs, tsp_order, total;
@@ -53,9 +55,13 @@ int main(int argc, char** argv) {
   }
   const std::string data = covplan::DataDir();
   const Scenario scenarios[] = {
-      {"artificial", data + "/artificial_building.obj", Eigen::Vector3f(1.5f, 1.5f, 0),
+      {"artificial",
+       data + "/artificial_building.obj",
+       Eigen::Vector3f(1.5f, 1.5f, 0),
        {71.7, 0.2, 43.8, 1.8, 107.0, 19.7, 249.4, 62, 155.9}},
-      {"willow_office", data + "/models/willowgarage_office/willowgarage_visual.ply", std::nullopt,
+      {"willow_office",
+       data + "/models/willowgarage_office/willowgarage_visual.ply",
+       std::nullopt,
        {396.1, 0.3, 75.3, 7.7, 355.9, 25.4, 877.2, 111, 456.3}},
   };
   for (const auto& sc : scenarios) {
@@ -90,13 +96,14 @@ int main(int argc, char** argv) {
     const double warm_total = Since(t0);
 
     const auto& p = plan->plan;
-    std::printf("\n%s (%s): %d viewpoints, %.1f m, coverage %.1f %% (%.1f %% of what any "
-                "candidate sees), %u candidates\n",
-                sc.name, fs::path(sc.model).filename().c_str(), p.viewpoints_size(),
-                p.metrics().path_length_m(), 100 * p.metrics().coverage_ratio(),
-                100.0 * p.metrics().covered_target_count() /
-                    (p.metrics().target_point_count() - p.metrics().unseen_target_count()),
-                p.metrics().candidate_count());
+    std::printf(
+        "\n%s (%s): %d viewpoints, %.1f m, coverage %.1f %% (%.1f %% of what any "
+        "candidate sees), %u candidates\n",
+        sc.name, fs::path(sc.model).filename().c_str(), p.viewpoints_size(),
+        p.metrics().path_length_m(), 100 * p.metrics().coverage_ratio(),
+        100.0 * p.metrics().covered_target_count() /
+            (p.metrics().target_point_count() - p.metrics().unseen_target_count()),
+        p.metrics().candidate_count());
     std::printf("  %-22s %10s %10s\n", "stage [s]", "covplan", "paper");
     const std::pair<const char*, std::pair<double, double>> rows[] = {
         {"prior info", {prior, sc.paper.prior}},

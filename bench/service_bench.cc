@@ -22,24 +22,13 @@
 #include "core/model/profile_loader.h"
 #include "core/plan/plan_options.h"
 #include "covplan/v1/service.pb.h"
+#include "tests/support/free_port.h"
 
 namespace {
 
 using Clock = std::chrono::steady_clock;
 double Since(Clock::time_point t) {
   return std::chrono::duration<double>(Clock::now() - t).count();
-}
-
-int FreePort() {
-  const int fd = socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr);
-  socklen_t len = sizeof addr;
-  getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len);
-  close(fd);
-  return ntohs(addr.sin_port);
 }
 
 double Median(std::vector<double> v) {
@@ -54,7 +43,7 @@ int main(int argc, char** argv) {
   const std::string model = argc > 1 ? argv[1] : covplan::DataDir() + "/artificial_building.obj";
   const std::string data = (fs::temp_directory_path() / "covplan_service_bench").string();
   fs::remove_all(data);
-  const std::string address = "127.0.0.1:" + std::to_string(FreePort());
+  const std::string address = "127.0.0.1:" + std::to_string(covplan::FreePort());
   const pid_t server = fork();
   if (server == 0) {
     execl(COVPLAN_SERVER_BIN, COVPLAN_SERVER_BIN, "--listen", address.c_str(), "--data-dir",

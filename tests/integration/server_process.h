@@ -16,20 +16,9 @@
 #include <vector>
 
 #include "client/remote/remote_client.h"
+#include "tests/support/free_port.h"
 
 namespace covplan {
-
-inline int FreePort() {
-  const int fd = socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr);
-  socklen_t len = sizeof addr;
-  getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len);
-  close(fd);
-  return ntohs(addr.sin_port);
-}
 
 // One server process; killed (SIGKILL) or stopped (SIGTERM) by the test.
 class Server {
