@@ -88,4 +88,4 @@ add_library(covplan_execution STATIC
   execution/route_monitor.cc
 )
 target_compile_options(covplan_execution PRIVATE ${COVPLAN_WARNINGS})
-target_link_libraries(covplan_execution PUBLIC covplan_model PRIVATE absl::str_format)
+target_link_libraries(covplan_execution PUBLIC covplan_model PRIVATE covplan_route absl::str_format)

@@ -345,12 +345,16 @@ std::vector<uint64_t> NavMesh::PolygonsNear(const std::vector<Eigen::Vector3f>& 
   return out;
 }
 
-absl::StatusOr<std::vector<Eigen::Vector3f>> NavMesh::StraightPathAvoiding(
-    const NavPoint& a, const NavPoint& b, const std::vector<uint64_t>& excluded) const {
+absl::StatusOr<std::unique_ptr<NavMesh>> NavMesh::WithClosedPolygons(
+    const std::vector<uint64_t>& closed) const {
   auto copy = Deserialize(Serialize());
   if (!copy.ok()) return copy.status();
-  for (uint64_t ref : excluded) (*copy)->mesh_->setPolyFlags(static_cast<dtPolyRef>(ref), 0);
-  return (*copy)->StraightPath(a, b);
+  for (uint64_t ref : closed) (*copy)->SetPolygonOpen(ref, false);
+  return copy;
+}
+
+void NavMesh::SetPolygonOpen(uint64_t polygon, bool open) {
+  mesh_->setPolyFlags(static_cast<dtPolyRef>(polygon), open ? kNavWalkableFlag : 0);
 }
 
 size_t NavMesh::polygon_count() const {

@@ -59,6 +59,9 @@ struct NavGraph {
 inline Eigen::Vector3f ToRecast(const Eigen::Vector3f& p) { return {p.x(), p.z(), -p.y()}; }
 inline Eigen::Vector3f FromRecast(const float* r) { return {r[0], -r[2], r[1]}; }
 
+// The flag of every walkable polygon (Recast's polygon flags; closed polygons have none).
+inline constexpr unsigned short kNavWalkableFlag = 1;
+
 class NavMesh {
  public:
   ~NavMesh();
@@ -100,10 +103,13 @@ class NavMesh {
   // 1 m vertically): the polygons an obstacle observation closes.
   std::vector<uint64_t> PolygonsNear(const std::vector<Eigen::Vector3f>& points,
                                      float radius_m) const;
-  // StraightPath over the navmesh without the given polygons (a copy of the mesh with their
-  // flags cleared, so this mesh stays read-only for other threads).
-  absl::StatusOr<std::vector<Eigen::Vector3f>> StraightPathAvoiding(
-      const NavPoint& a, const NavPoint& b, const std::vector<uint64_t>& excluded) const;
+  // A copy of this navmesh with the given polygons closed (their flags cleared, so Detour's
+  // queries pass over them): paths around obstacles, while this mesh stays read-only for
+  // other threads. Made once per replanning, then queried for every leg.
+  absl::StatusOr<std::unique_ptr<NavMesh>> WithClosedPolygons(
+      const std::vector<uint64_t>& closed) const;
+  // Opens or closes one polygon; only on a copy the caller owns (WithClosedPolygons).
+  void SetPolygonOpen(uint64_t polygon, bool open);
 
   std::string Serialize() const;
   static absl::StatusOr<std::unique_ptr<NavMesh>> Deserialize(const std::string& bytes);

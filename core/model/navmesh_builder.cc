@@ -12,8 +12,6 @@
 namespace covplan {
 namespace {
 
-constexpr unsigned short kWalkFlag = 1;
-
 // Forwards Recast's own errors into our context; everything else is dropped.
 class RecastLog : public rcContext {
  public:
@@ -116,7 +114,7 @@ absl::StatusOr<std::string> BuildTile(RecastLog& rc, const rcConfig& base_cfg, i
   }
   if (h.pmesh->npolys == 0) return std::string();
   for (int i = 0; i < h.pmesh->npolys; ++i) {
-    h.pmesh->flags[i] = h.pmesh->areas[i] == RC_WALKABLE_AREA ? kWalkFlag : 0;
+    h.pmesh->flags[i] = h.pmesh->areas[i] == RC_WALKABLE_AREA ? kNavWalkableFlag : 0;
   }
 
   dtNavMeshCreateParams p{};
