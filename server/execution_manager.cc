@@ -2,6 +2,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <random>
 
 #include "absl/strings/str_format.h"
 #include "core/plan/plan_export.h"
@@ -14,30 +15,63 @@ Eigen::Vector3f V(const v1::Vec3& v) {
   return {static_cast<float>(v.x()), static_cast<float>(v.y()), static_cast<float>(v.z())};
 }
 
+int64_t NowMs() {
+  return std::chrono::duration_cast<std::chrono::milliseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+// Session ids must stay unique across server restarts (saved sessions keep theirs).
+std::string NewSessionId(const std::string& job) {
+  static std::mutex mu;
+  static std::mt19937_64 random{std::random_device{}()};
+  std::lock_guard<std::mutex> lock(mu);
+  return absl::StrFormat("%s/sessions/s%016x", job, random());
+}
+
 }  // namespace
 
 absl::StatusOr<std::string> ExecutionManager::Open(const v1::RobotUpdate& first) {
   if (!first.session_id().empty()) {
-    std::lock_guard<std::mutex> lock(mu_);
-    if (!sessions_.count(first.session_id())) {
-      return absl::NotFoundError("no execution session " + first.session_id());
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      if (sessions_.count(first.session_id())) return first.session_id();
     }
-    return first.session_id();
+    auto s = Resume(first.session_id());
+    if (!s.ok()) return s.status();
+    std::lock_guard<std::mutex> lock(mu_);
+    sessions_.emplace((*s)->id, *s);  // another stream may have resumed it meanwhile
+    return (*s)->id;
   }
-  auto job = store_->GetJob(first.job());
+  auto s = Build(first.job());
+  if (!s.ok()) return s.status();
+  (*s)->id = NewSessionId(first.job());
+  (*s)->robot = first.robot();
+  if (auto st = Save(**s, {}); !st.ok()) return st;
+  std::lock_guard<std::mutex> lock(mu_);
+  sessions_[(*s)->id] = *s;
+  return (*s)->id;
+}
+
+size_t ExecutionManager::session_count() {
+  std::lock_guard<std::mutex> lock(mu_);
+  return sessions_.size();
+}
+
+absl::StatusOr<std::shared_ptr<ExecutionManager::Session>> ExecutionManager::Build(
+    const std::string& job_name) {
+  auto job = store_->GetJob(job_name);
   if (!job.ok()) return job.status();
   if (job->state() != v1::Job::SUCCEEDED || job->has_sweep_axes()) {
     return absl::FailedPreconditionError(
-        "job " + first.job() + " has no plan to execute (it is not a SUCCEEDED plan job)");
+        "job " + job_name + " has no plan to execute (it is not a SUCCEEDED plan job)");
   }
-  auto plan = store_->GetPlan(first.job());
+  auto plan = store_->GetPlan(job_name);
   if (!plan.ok()) return plan.status();
   auto bundle = models_->Bundle(job->model());
   if (!bundle.ok()) return bundle.status();
   auto s = std::make_shared<Session>();
-  static std::atomic<uint64_t> counter{0};
-  s->id = absl::StrFormat("%s/sessions/s%x", first.job(), counter.fetch_add(1) + 1);
-  s->job = first.job();
+  s->job = job_name;
   s->bundle = *bundle;
   s->plan = *plan;
   MonitorOptions o;
@@ -46,6 +80,7 @@ absl::StatusOr<std::string> ExecutionManager::Open(const v1::RobotUpdate& first)
   o.footprint_width_m = static_cast<float>(robot.footprint_width_m());
   o.robot_height_m = static_cast<float>(robot.height_m());
   s->monitor = std::make_unique<RouteMonitor>(*s->bundle->navmesh, s->plan, o);
+  s->confirmed.assign(s->plan.viewpoints_size(), 0);
   // What each viewpoint sees, with the plan's sensor and visibility chain, for the coverage
   // lost when a waypoint must be skipped and the coverage recorded so far.
   std::vector<Candidate> cands;
@@ -79,9 +114,68 @@ absl::StatusOr<std::string> ExecutionManager::Open(const v1::RobotUpdate& first)
     for (uint32_t t : vis) s->cover_count[t]++;
   }
   for (uint32_t c : s->cover_count) s->plan_covered += c > 0;
-  std::lock_guard<std::mutex> lock(mu_);
-  sessions_[s->id] = s;
-  return s->id;
+  return s;
+}
+
+absl::StatusOr<std::shared_ptr<ExecutionManager::Session>> ExecutionManager::Resume(
+    const std::string& id) {
+  auto saved = store_->GetSession(id);
+  if (!saved.ok()) return saved.status();
+  auto s = Build(saved->job());
+  if (!s.ok()) return s.status();
+  Session& r = **s;
+  if (auto st = r.monitor->Restore(saved->monitor()); !st.ok()) return st;
+  r.id = saved->session_id();
+  r.robot = saved->robot();
+  r.last_sequence = saved->last_sequence();
+  r.pose = V(saved->pose());
+  r.have_pose = saved->have_pose();
+  r.announced = saved->announced();
+  r.done = saved->done();
+  r.last_answer.assign(saved->last_answer().begin(), saved->last_answer().end());
+  for (uint32_t t : saved->recorded_targets()) {
+    if (t < r.recorded_target.size() && !r.recorded_target[t]) {
+      r.recorded_target[t] = 1;
+      ++r.recorded;
+    }
+  }
+  for (int k : saved->confirmed_waypoints()) {
+    if (k >= 0 && k < static_cast<int>(r.confirmed.size()) && !r.confirmed[k]) {
+      r.confirmed[k] = 1;
+      ++r.confirmed_count;
+    }
+  }
+  for (int k = 0; k < r.monitor->waypoint_count(); ++k) {  // skipped stops cover nothing now
+    if (!r.monitor->skipped()[k]) continue;
+    for (uint32_t t : r.visible[k]) --r.cover_count[t];
+  }
+  r.saved_unix_ms = NowMs();
+  return s;
+}
+
+absl::Status ExecutionManager::Save(Session& s, const std::vector<v1::ExecutionEvent>& answer) {
+  v1::ExecutionSessionState st;
+  st.set_session_id(s.id);
+  st.set_job(s.job);
+  st.set_robot(s.robot);
+  st.set_last_sequence(s.last_sequence);
+  SetVec(st.mutable_pose(), s.pose);
+  st.set_have_pose(s.have_pose);
+  st.set_announced(s.announced);
+  st.set_done(s.done);
+  for (uint32_t t = 0; t < s.recorded_target.size(); ++t) {
+    if (s.recorded_target[t]) st.add_recorded_targets(t);
+  }
+  for (int k = 0; k < static_cast<int>(s.confirmed.size()); ++k) {
+    if (s.confirmed[k]) st.add_confirmed_waypoints(k);
+  }
+  *st.mutable_monitor() = s.monitor->State();
+  s.last_answer.clear();
+  for (const auto& e : answer) s.last_answer.push_back(e.SerializeAsString());
+  for (const auto& a : s.last_answer) st.add_last_answer(a);
+  s.saved_unix_ms = NowMs();
+  st.set_updated_unix_ms(s.saved_unix_ms);
+  return store_->PutSession(st);
 }
 
 absl::StatusOr<std::vector<v1::ExecutionEvent>> ExecutionManager::Handle(const std::string& id,
@@ -96,6 +190,12 @@ absl::StatusOr<std::vector<v1::ExecutionEvent>> ExecutionManager::Handle(const s
   const Eigen::Vector3f p = V(u.position());
   if (!p.allFinite() || !std::isfinite(u.yaw_deg())) {
     return absl::InvalidArgumentError("position and yaw_deg must be finite");
+  }
+  if (u.event() == v1::RobotUpdate::DATA_RECORDED &&
+      (u.recorded_waypoint() < 0 || u.recorded_waypoint() >= s->plan.viewpoints_size())) {
+    return absl::InvalidArgumentError(
+        absl::StrFormat("recorded_waypoint %d is not a waypoint of this plan (0..%d)",
+                        u.recorded_waypoint(), s->plan.viewpoints_size() - 1));
   }
   std::lock_guard<std::mutex> lock(s->mu);
   std::vector<v1::ExecutionEvent> out;
@@ -125,9 +225,17 @@ absl::StatusOr<std::vector<v1::ExecutionEvent>> ExecutionManager::Handle(const s
     event(v1::ExecutionEvent::SESSION);
     next_path(event(v1::ExecutionEvent::NEXT_WAYPOINT));
   }
-  if (u.sequence() <= s->last_sequence) {  // a resent update: already applied, just acknowledged
+  if (u.sequence() == s->last_sequence && !s->last_answer.empty() && out.empty()) {
+    // The last update again: its answer was lost on the way, so send that answer again.
+    for (const auto& bytes : s->last_answer) {
+      out.emplace_back();
+      out.back().ParseFromString(bytes);
+    }
+    return out;
+  }
+  if (u.sequence() <= s->last_sequence) {  // an older resent update: already applied
     auto& ack = event(v1::ExecutionEvent::PROGRESS);
-    ack.set_waypoints_done(static_cast<uint32_t>(m.next_waypoint()));
+    ack.set_waypoints_done(static_cast<uint32_t>(m.handled_count()));
     ack.set_waypoints_total(static_cast<uint32_t>(m.waypoint_count()));
     ack.set_distance_left_m(m.distance_left_m());
     ack.set_waypoint(m.next_waypoint());
@@ -144,6 +252,13 @@ absl::StatusOr<std::vector<v1::ExecutionEvent>> ExecutionManager::Handle(const s
   if (!obstacles.empty()) events = m.ObserveObstacles(obstacles);
   if (u.has_position()) {
     for (auto& e : m.UpdatePose(p)) events.push_back(e);
+  }
+  if (u.event() == v1::RobotUpdate::STUCK) {
+    for (auto& e : m.ReportStuck()) events.push_back(e);
+  }
+  if (u.event() == v1::RobotUpdate::DATA_RECORDED && !s->confirmed[u.recorded_waypoint()]) {
+    s->confirmed[u.recorded_waypoint()] = 1;
+    ++s->confirmed_count;
   }
   for (const auto& e : events) {
     switch (e.kind) {
@@ -180,17 +295,30 @@ absl::StatusOr<std::vector<v1::ExecutionEvent>> ExecutionManager::Handle(const s
         break;
       }
       case MonitorEvent::kDone:
+        s->done = true;
         event(v1::ExecutionEvent::DONE).set_reason(e.reason);
         break;
     }
   }
   auto& progress = event(v1::ExecutionEvent::PROGRESS);
-  progress.set_waypoints_done(static_cast<uint32_t>(m.next_waypoint()));
+  progress.set_waypoints_done(static_cast<uint32_t>(m.handled_count()));
   progress.set_waypoints_total(static_cast<uint32_t>(m.waypoint_count()));
   progress.set_distance_left_m(m.distance_left_m());
   progress.set_waypoint(m.next_waypoint());
   progress.set_coverage_recorded(
       s->plan_covered == 0 ? 0.0 : static_cast<double>(s->recorded) / s->plan_covered);
+  progress.set_waypoints_confirmed(static_cast<uint32_t>(s->confirmed_count));
+  // Saved when the robot's task changed; a pose-only update at most once a second.
+  if (!events.empty() || !obstacles.empty() || u.event() != v1::RobotUpdate::EVENT_UNSPECIFIED ||
+      u.sequence() == 1 || NowMs() - s->saved_unix_ms >= 1000) {
+    if (auto st = Save(*s, out); !st.ok()) {
+      progress.set_reason("session state not saved: " + std::string(st.message()));
+      s->last_answer.back() = progress.SerializeAsString();
+    }
+  } else {
+    s->last_answer.clear();
+    for (const auto& e : out) s->last_answer.push_back(e.SerializeAsString());
+  }
   return out;
 }
 

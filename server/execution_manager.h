@@ -1,7 +1,11 @@
 // ExecutionManager: robot sessions driving a plan (paper §III-F). A session wraps a core
 // RouteMonitor for one SUCCEEDED job; it outlives its connection, so a robot that lost Wi-Fi
-// reconnects with its session id and goes on (updates at or below the last sequence number
-// processed are ignored, so a resent update is never applied twice). Sessions live in memory.
+// reconnects with its session id and goes on: an update at or below the last sequence number
+// processed is never applied twice, and a resent last update gets its answer again, so a RECORD
+// lost on the way is not lost for the robot. Sessions are saved in the job store whenever they
+// change what the robot must do (a waypoint reached, skipped, a replan, obstacles) and at most
+// once a second otherwise, so a restarted server resumes a session where it left it; a
+// pose-only update lost with a crash is superseded by the robot's next pose.
 #ifndef COVPLAN_SERVER_EXECUTION_MANAGER_H_
 #define COVPLAN_SERVER_EXECUTION_MANAGER_H_
 
@@ -27,11 +31,22 @@ class ExecutionManager {
   // Applies one update and returns the events to send.
   absl::StatusOr<std::vector<v1::ExecutionEvent>> Handle(const std::string& session,
                                                          const v1::RobotUpdate& update);
+  size_t session_count();
 
  private:
+  struct Session;
+  // A session for a SUCCEEDED plan job, with its monitor and per-viewpoint visibility.
+  absl::StatusOr<std::shared_ptr<Session>> Build(const std::string& job);
+  // A session saved by this or an earlier server process.
+  absl::StatusOr<std::shared_ptr<Session>> Resume(const std::string& id);
+  absl::Status Save(Session& s, const std::vector<v1::ExecutionEvent>& answer);
+
   struct Session {
     std::mutex mu;
-    std::string id, job;
+    std::string id, job, robot;
+    int64_t saved_unix_ms = 0;
+    bool done = false;
+    std::vector<std::string> last_answer;
     std::shared_ptr<const ModelBundle> bundle;
     v1::Plan plan;
     std::unique_ptr<RouteMonitor> monitor;
@@ -44,6 +59,8 @@ class ExecutionManager {
     std::vector<uint32_t> cover_count;
     std::vector<char> recorded_target;
     size_t plan_covered = 0, recorded = 0;
+    std::vector<char> confirmed;  // DATA_RECORDED per waypoint
+    size_t confirmed_count = 0;
     bool announced = false;
   };
   JobStore* store_;

@@ -71,6 +71,8 @@ absl::StatusOr<std::unique_ptr<JobStore>> JobStore::Open(const std::string& path
            "CREATE INDEX IF NOT EXISTS jobs_by_project ON jobs (project, created)",
            "CREATE TABLE IF NOT EXISTS plans (job TEXT PRIMARY KEY, message BLOB NOT NULL)",
            "CREATE TABLE IF NOT EXISTS plan_files (job TEXT PRIMARY KEY, message BLOB NOT NULL)",
+           "CREATE TABLE IF NOT EXISTS sessions (id TEXT PRIMARY KEY, job TEXT NOT NULL, "
+           "message BLOB NOT NULL)",
        }) {
     if (auto st = s->Exec(sql); !st.ok()) return st;
   }
@@ -201,6 +203,22 @@ absl::StatusOr<v1::PlanFiles> JobStore::GetPlanFiles(const std::string& job) {
   st.Text(1, job);
   auto rows = Rows<v1::PlanFiles>(st);
   if (rows.empty()) return absl::NotFoundError("no plan files for job " + job);
+  return rows.front();
+}
+
+absl::Status JobStore::PutSession(const v1::ExecutionSessionState& state) {
+  std::lock_guard<std::mutex> lock(mu_);
+  Statement st(db_, "INSERT OR REPLACE INTO sessions (id, job, message) VALUES (?, ?, ?)");
+  st.Text(1, state.session_id()).Text(2, state.job()).Blob(3, state.SerializeAsString());
+  return st.Step() == SQLITE_DONE ? absl::OkStatus() : Error(db_, "store execution session");
+}
+
+absl::StatusOr<v1::ExecutionSessionState> JobStore::GetSession(const std::string& id) {
+  std::lock_guard<std::mutex> lock(mu_);
+  Statement st(db_, "SELECT message FROM sessions WHERE id = ?");
+  st.Text(1, id);
+  auto rows = Rows<v1::ExecutionSessionState>(st);
+  if (rows.empty()) return absl::NotFoundError("no execution session " + id);
   return rows.front();
 }
 

@@ -1,6 +1,6 @@
-// JobStore: the service's durable state in one SQLite file (WAL mode): models, jobs and plans
-// as serialised protobuf messages with the columns queries need. Every write is a transaction,
-// so after a crash (also kill -9) the file holds every finished job and plan.
+// JobStore: the service's durable state in one SQLite file (WAL mode): models, jobs, plans and
+// execution sessions as serialised protobuf messages with the columns queries need. Every write
+// is a transaction, so after a crash (also kill -9) the file holds every finished job and plan.
 //
 // Thread safety: all methods may be called from any thread (one connection, one mutex).
 #ifndef COVPLAN_SERVER_JOB_STORE_H_
@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "covplan/v1/execution.pb.h"
 #include "covplan/v1/service.pb.h"
 
 struct sqlite3;
@@ -40,6 +41,10 @@ class JobStore {
   absl::StatusOr<v1::Plan> GetPlan(const std::string& job);
   absl::Status PutPlanFiles(const std::string& job, const v1::PlanFiles& files);
   absl::StatusOr<v1::PlanFiles> GetPlanFiles(const std::string& job);
+
+  // Robot execution sessions, saved as they progress so a restarted server resumes them.
+  absl::Status PutSession(const v1::ExecutionSessionState& state);
+  absl::StatusOr<v1::ExecutionSessionState> GetSession(const std::string& id);
 
  private:
   JobStore() = default;

@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <deque>
 #include <fstream>
 #include <sstream>
 #include <thread>
@@ -64,10 +65,17 @@ int main(int argc, char** argv) {
   covplan::robot::PathFollower robot;
   bool done = false;
   int records = 0, skipped = 0, replans = 0;
+  uint32_t confirmed = 0;
   size_t next_obstacle = 0;
-  for (double t = 0; t < max_time_s && !done; t += 0.1) {
+  std::deque<int> captured;  // RECORDs whose (simulated) data is captured, to confirm
+  for (double t = 0; t < max_time_s && (!done || !captured.empty()); t += 0.1) {
     covplan::v1::RobotUpdate u;
     if (robot.have_pose()) *u.mutable_position() = robot.pose();
+    if (!captured.empty()) {
+      u.set_event(covplan::v1::RobotUpdate::DATA_RECORDED);
+      u.set_recorded_waypoint(captured.front());
+      captured.pop_front();
+    }
     while (next_obstacle < obstacles.size() && obstacles[next_obstacle].t_s <= t) {
       auto* p = u.add_obstacle_points();
       p->set_x(obstacles[next_obstacle].x);
@@ -83,7 +91,11 @@ int main(int argc, char** argv) {
     for (const auto& e : *events) {
       robot.Take(e);
       replans += e.kind() == covplan::v1::ExecutionEvent::REPLANNED;
-      records += e.kind() == covplan::v1::ExecutionEvent::RECORD;
+      if (e.kind() == covplan::v1::ExecutionEvent::RECORD) {
+        ++records;
+        captured.push_back(e.waypoint());
+      }
+      if (e.kind() == covplan::v1::ExecutionEvent::PROGRESS) confirmed = e.waypoints_confirmed();
       skipped += e.kind() == covplan::v1::ExecutionEvent::WAYPOINT_SKIPPED;
       done |= e.kind() == covplan::v1::ExecutionEvent::DONE;
       if (!quiet && e.kind() != covplan::v1::ExecutionEvent::PROGRESS) {
@@ -94,7 +106,8 @@ int main(int argc, char** argv) {
     robot.Advance(speed * 0.1);  // drive 0.1 s along the path
     std::this_thread::sleep_for(std::chrono::microseconds(static_cast<int64_t>(1e5 / time_scale)));
   }
-  std::printf("%s: %d recorded, %d skipped, %d replans, session %s\n", done ? "DONE" : "NOT DONE",
-              records, skipped, replans, session.session_id().c_str());
+  std::printf("%s: %d recorded, %u confirmed, %d skipped, %d replans, session %s\n",
+              done ? "DONE" : "NOT DONE", records, confirmed, skipped, replans,
+              session.session_id().c_str());
   return done ? 0 : 1;
 }

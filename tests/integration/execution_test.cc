@@ -1,11 +1,12 @@
 // Execution monitoring over loopback: the real server, the real robot session library.
+#include <grpcpp/grpcpp.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "client/robot/path_follower.h"
 #include "client/robot/robot_session.h"
-#include "covplan/v1/service.pb.h"
+#include "covplan/v1/service.grpc.pb.h"
 #include "tests/integration/server_process.h"
 #include "tests/unit/model/test_meshes.h"
 
@@ -151,6 +152,139 @@ TEST(Execution, ObstacleAheadIsReplannedAndMalformedUpdatesAreAnswered) {
   // An unknown session is refused.
   RobotSession stranger(server.address(), "projects/fleet/jobs/none");
   EXPECT_FALSE(stranger.Send(v1::RobotUpdate()).ok());
+}
+
+// The robot reports STUCK (blocked by something it cannot report as points): the way just
+// ahead is taken as blocked and replanned around, or the stop skipped; the mission completes.
+// DATA_RECORDED confirmations are counted; one naming no waypoint is rejected.
+TEST(Execution, StuckRobotIsReplannedAroundAndConfirmationsCount) {
+  Server server(testing_util::FreshDir("exec_stuck"));
+  remote::RemoteClient client(server.address());
+  const std::string job = PlannedJob(client);
+  RobotSession session(server.address(), job);
+  Driver d(session);
+  for (int i = 0; i < 5; ++i) d.Step();
+  v1::RobotUpdate stuck;
+  *stuck.mutable_position() = d.motion.pose();
+  stuck.set_event(v1::RobotUpdate::STUCK);
+  auto answer = session.Send(stuck);
+  ASSERT_TRUE(answer.ok()) << answer.status();
+  bool handled = false;
+  for (const auto& e : *answer) {
+    d.motion.Take(e);
+    handled |= e.kind() == v1::ExecutionEvent::REPLANNED ||
+               e.kind() == v1::ExecutionEvent::WAYPOINT_SKIPPED;
+  }
+  EXPECT_TRUE(handled) << "STUCK changes the way ahead";
+  v1::RobotUpdate bad;
+  bad.set_event(v1::RobotUpdate::DATA_RECORDED);
+  bad.set_recorded_waypoint(10000);
+  answer = session.Send(bad);
+  ASSERT_TRUE(answer.ok());
+  EXPECT_NE(answer->back().reason().find("recorded_waypoint"), std::string::npos);
+  int recorded = 0;
+  uint32_t confirmed = 0;
+  for (int i = 0; i < 5000 && !d.done; ++i) {
+    const size_t seen = d.events.size();
+    d.Step();
+    for (size_t j = seen; j < d.events.size(); ++j) {
+      if (d.events[j].kind() != v1::ExecutionEvent::RECORD) continue;
+      ++recorded;
+      v1::RobotUpdate ok;
+      ok.set_event(v1::RobotUpdate::DATA_RECORDED);
+      ok.set_recorded_waypoint(d.events[j].waypoint());
+      auto a = session.Send(ok);
+      ASSERT_TRUE(a.ok());
+      confirmed = a->back().waypoints_confirmed();
+    }
+  }
+  EXPECT_TRUE(d.done);
+  EXPECT_GT(recorded, 0);
+  EXPECT_EQ(confirmed, static_cast<uint32_t>(recorded));
+}
+
+// kill -9 of the server mid-mission: the robot gets no answer, reconnects with backoff to the
+// restarted server, and the session resumes from the job store with its obstacles and replanned
+// route: every waypoint recorded once, in order, all of the plan's coverage.
+TEST(Execution, SessionSurvivesAServerKill) {
+  Server server(testing_util::FreshDir("exec_kill"));
+  remote::RemoteClient client(server.address());
+  const std::string job = PlannedJob(client);
+  const auto plan = client.GetPlan(job);
+  ASSERT_TRUE(plan.ok());
+  ASSERT_GE(plan->viewpoints_size(), 3);
+  RobotSession session(server.address(), job, /*max_retries=*/12);
+  Driver d(session);
+  while (d.Recorded().size() < 2 && d.events.size() < 20000) d.Step();
+  ASSERT_EQ(d.Recorded().size(), 2u);
+  for (int i = 0; i < 5; ++i) d.Step();  // a few pose-only updates, maybe not saved yet
+  const std::string id = session.session_id();
+  server.Stop(SIGKILL);
+  server.Start();
+  for (int i = 0; i < 5000 && !d.done; ++i) d.Step();
+  EXPECT_TRUE(d.done);
+  EXPECT_EQ(session.session_id(), id) << "the same session, resumed";
+  std::vector<int> expected(plan->viewpoints_size());
+  for (int k = 0; k < plan->viewpoints_size(); ++k) expected[k] = k;
+  EXPECT_EQ(d.Recorded(), expected) << "every waypoint once, in order, across the restart";
+  double coverage = 0;
+  for (const auto& e : d.events) {
+    if (e.kind() == v1::ExecutionEvent::PROGRESS) coverage = e.coverage_recorded();
+  }
+  EXPECT_NEAR(coverage, 1.0, 1e-9);
+}
+
+// The answer to an update is lost (the connection broke after the server applied it): the
+// robot sends the same update again on a new stream and gets the same answer, RECORD included;
+// an older update is only acknowledged.
+TEST(Execution, ResentUpdateGetsItsAnswerAgain) {
+  Server server(testing_util::FreshDir("exec_resend"));
+  remote::RemoteClient client(server.address());
+  const std::string job = PlannedJob(client);
+  const auto plan = client.GetPlan(job);
+  ASSERT_TRUE(plan.ok());
+  auto channel = grpc::CreateChannel(server.address(), grpc::InsecureChannelCredentials());
+  auto stub = v1::ExecutionService::NewStub(channel);
+  auto exchange = [&](const v1::RobotUpdate& u) {
+    grpc::ClientContext ctx;
+    auto stream = stub->Execute(&ctx);
+    EXPECT_TRUE(stream->Write(u));
+    std::vector<v1::ExecutionEvent> answer;
+    v1::ExecutionEvent e;
+    while (stream->Read(&e)) {
+      answer.push_back(e);
+      if (e.kind() == v1::ExecutionEvent::PROGRESS && e.ack_sequence() == u.sequence()) break;
+    }
+    ctx.TryCancel();
+    stream->Finish();
+    return answer;
+  };
+  v1::RobotUpdate first;
+  first.set_job(job);
+  first.set_sequence(1);
+  *first.mutable_position() = plan->route(0);
+  const auto a1 = exchange(first);
+  ASSERT_FALSE(a1.empty());
+  ASSERT_EQ(a1.front().kind(), v1::ExecutionEvent::SESSION);
+  // At the first viewpoint's stop.
+  v1::RobotUpdate at_stop;
+  at_stop.set_session_id(a1.front().session_id());
+  at_stop.set_sequence(2);
+  *at_stop.mutable_position() = plan->viewpoints(0).base_position();
+  const auto a2 = exchange(at_stop);
+  const auto again = exchange(at_stop);
+  ASSERT_EQ(again.size(), a2.size());
+  for (size_t i = 0; i < a2.size(); ++i) {
+    EXPECT_EQ(again[i].SerializeAsString(), a2[i].SerializeAsString());
+  }
+  bool record = false;
+  for (const auto& e : again) record |= e.kind() == v1::ExecutionEvent::RECORD;
+  EXPECT_TRUE(record) << "the RECORD that was lost is not lost for the robot";
+  first.set_session_id(a1.front().session_id());
+  const auto old = exchange(first);
+  ASSERT_EQ(old.size(), 1u);
+  EXPECT_EQ(old[0].kind(), v1::ExecutionEvent::PROGRESS);
+  EXPECT_EQ(old[0].waypoints_done(), 1u);
 }
 
 }  // namespace

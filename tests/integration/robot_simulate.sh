@@ -20,6 +20,8 @@ model=$("$covplan_bin" upload --server "$addr" --project fleet --wait \
 job=$("$covplan_bin" plan "$model" --server "$addr" --start 1.5,1.5,0 -q | awk '{print $2}' | tr -d ':')
 "$robot_bin" simulate --server "$addr" --job "$job" --speed 2 --time-scale 200 | tee "$work/clean.txt"
 grep -q "^DONE" "$work/clean.txt"
+# Every RECORD's data was confirmed back to the server (DATA_RECORDED).
+grep -Eq "^DONE: ([0-9]+) recorded, \1 confirmed" "$work/clean.txt"
 # A pallet in the west room's door (6, 3) at t = 1 s.
 for y in 2.6 2.8 3.0 3.2 3.4; do echo "1.0 6.0 $y 0.5"; done > "$work/scenario.txt"
 "$robot_bin" simulate --server "$addr" --job "$job" --speed 2 --time-scale 200 \

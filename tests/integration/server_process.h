@@ -26,14 +26,18 @@ class Server {
   Server(const std::string& data_dir, std::vector<std::string> extra = {}) : data_dir_(data_dir) {
     port_ = FreePort();
     address_ = "127.0.0.1:" + std::to_string(port_);
-    std::vector<std::string> args = {COVPLAN_SERVER_BIN, "--listen", address_,
-                                     "--data-dir",       data_dir,   "--covplan-bin",
-                                     COVPLAN_CLI_BIN};
-    args.insert(args.end(), extra.begin(), extra.end());
+    args_ = {COVPLAN_SERVER_BIN, "--listen",      address_,       "--data-dir",
+             data_dir,           "--covplan-bin", COVPLAN_CLI_BIN};
+    args_.insert(args_.end(), extra.begin(), extra.end());
+    Start();
+  }
+  // Starts the server (again, after Stop) on the same port and data folder; returns once it
+  // is SERVING.
+  void Start() {
     pid_ = fork();
     if (pid_ == 0) {
       std::vector<char*> argv;
-      for (auto& a : args) argv.push_back(a.data());
+      for (auto& a : args_) argv.push_back(a.data());
       argv.push_back(nullptr);
       execv(argv[0], argv.data());
       _exit(127);
@@ -60,6 +64,7 @@ class Server {
 
  private:
   std::string data_dir_, address_;
+  std::vector<std::string> args_;
   int port_ = 0;
   pid_t pid_ = -1;
   int exit_status_ = -1;
