@@ -36,6 +36,9 @@ find_package(absl REQUIRED)
 find_package(Protobuf REQUIRED)
 find_package(gRPC REQUIRED)
 find_package(SQLite3 REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 # PCL: only the components the voxel filter needs ('io' would pull in VTK).
 find_package(PCL 1.13 REQUIRED COMPONENTS common filters)
 

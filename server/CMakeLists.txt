@@ -5,14 +5,18 @@ add_library(covplan_server_lib STATIC
   execution_manager.cc
   job_manager.cc
   job_store.cc
+  log.cc
+  metrics.cc
+  metrics_http.cc
   model_manager.cc
+  rpc_metrics_interceptor.cc
   services.cc
 )
 target_include_directories(covplan_server_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_options(covplan_server_lib PRIVATE ${COVPLAN_WARNINGS})
 target_link_libraries(covplan_server_lib
   PUBLIC covplan_service_proto covplan_plan covplan_execution
-  PRIVATE SQLite::SQLite3 absl::str_format)
+  PRIVATE SQLite::SQLite3 absl::str_format spdlog::spdlog PkgConfig::HTTPLIB)
 
 add_executable(covplan-server main.cc)
 target_compile_options(covplan-server PRIVATE ${COVPLAN_WARNINGS})

@@ -7,6 +7,7 @@
 #include "absl/strings/str_format.h"
 #include "core/plan/plan_export.h"
 #include "core/viewpoints/viewpoint_stage.h"
+#include "server/log.h"
 
 namespace covplan::server {
 namespace {
@@ -39,6 +40,8 @@ absl::StatusOr<std::string> ExecutionManager::Open(const v1::RobotUpdate& first)
     }
     auto s = Resume(first.session_id());
     if (!s.ok()) return s.status();
+    Log(LogLevel::kInfo, "execution session " + (*s)->id + " resumed from the job store", "",
+        (*s)->job);
     std::lock_guard<std::mutex> lock(mu_);
     sessions_.emplace((*s)->id, *s);  // another stream may have resumed it meanwhile
     return (*s)->id;
@@ -48,6 +51,9 @@ absl::StatusOr<std::string> ExecutionManager::Open(const v1::RobotUpdate& first)
   (*s)->id = NewSessionId(first.job());
   (*s)->robot = first.robot();
   if (auto st = Save(**s, {}); !st.ok()) return st;
+  Log(LogLevel::kInfo,
+      absl::StrFormat("execution session %s opened for robot '%s'", (*s)->id, (*s)->robot), "",
+      (*s)->job);
   std::lock_guard<std::mutex> lock(mu_);
   sessions_[(*s)->id] = *s;
   return (*s)->id;
@@ -297,6 +303,12 @@ absl::StatusOr<std::vector<v1::ExecutionEvent>> ExecutionManager::Handle(const s
       case MonitorEvent::kDone:
         s->done = true;
         event(v1::ExecutionEvent::DONE).set_reason(e.reason);
+        Log(LogLevel::kInfo,
+            absl::StrFormat("execution session %s DONE: %d of %d waypoints recorded", s->id,
+                            static_cast<int>(std::count(s->monitor->skipped().begin(),
+                                                        s->monitor->skipped().end(), 0)),
+                            m.waypoint_count()),
+            "", s->job);
         break;
     }
   }

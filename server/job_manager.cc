@@ -6,6 +6,8 @@
 #include "core/plan/plan_map.h"
 #include "core/plan/plan_options.h"
 #include "core/plan/sweep.h"
+#include "server/log.h"
+#include "server/metrics.h"
 
 namespace covplan::server {
 namespace {
@@ -220,6 +222,11 @@ void JobManager::Run(const std::string& name) {
     }
     if (metrics != nullptr) *live->job.mutable_metrics() = *metrics;
     Update(*live, true);
+    Log(state == v1::Job::SUCCEEDED ? LogLevel::kInfo : LogLevel::kWarning,
+        absl::StrFormat("job %s after %.2f s%s", v1::Job::State_Name(state),
+                        (live->job.end_time_unix_ms() - live->job.start_time_unix_ms()) / 1000.0,
+                        status.ok() ? "" : ": " + std::string(status.message())),
+        live->job.project_id(), name);
     live_.erase(name);  // from now on the store answers (the last version was notified)
   };
 
@@ -259,7 +266,18 @@ void JobManager::Run(const std::string& name) {
     }
     return finish(v1::Job::SUCCEEDED, absl::OkStatus(), nullptr);
   }
+  Log(LogLevel::kInfo, "job RUNNING on model " + job.model(), job.project_id(), name);
   auto plan = BuildPlan(**bundle, *request, ctx);
+  for (const auto& [stage, seconds] : ctx.timings()) {
+    Metrics::Global().Observe("covplan_job_stage_duration_seconds", {{"stage", stage}}, seconds);
+  }
+  if (plan.ok()) {
+    const auto& tested = plan->viewpoints.rewards.stats.tested;
+    Metrics::Global().Increment(
+        "covplan_rays_cast_total", {},
+        static_cast<double>(tested[static_cast<int>(Check::kOcclusionEmbree)] +
+                            tested[static_cast<int>(Check::kOcclusionOctomap)]));
+  }
   if (!plan.ok()) {
     const bool cancelled = plan.status().code() == absl::StatusCode::kCancelled;
     return finish(cancelled ? v1::Job::CANCELLED : v1::Job::FAILED, plan.status(), nullptr);

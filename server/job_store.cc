@@ -164,6 +164,16 @@ std::vector<v1::Job> JobStore::ListJobs(const std::string& project, v1::Job::Sta
   return Rows<v1::Job>(st);
 }
 
+std::map<v1::Job::State, uint64_t> JobStore::CountJobsByState() {
+  std::lock_guard<std::mutex> lock(mu_);
+  Statement st(db_, "SELECT state, COUNT(*) FROM jobs GROUP BY state");
+  std::map<v1::Job::State, uint64_t> counts;
+  while (st.Step() == SQLITE_ROW) {
+    counts[static_cast<v1::Job::State>(std::stoi(st.Column(0)))] = std::stoull(st.Column(1));
+  }
+  return counts;
+}
+
 absl::StatusOr<v1::Job> JobStore::FindJobByRequestId(const std::string& project,
                                                      const std::string& request_id) {
   std::lock_guard<std::mutex> lock(mu_);

@@ -6,6 +6,7 @@
 #ifndef COVPLAN_SERVER_JOB_STORE_H_
 #define COVPLAN_SERVER_JOB_STORE_H_
 
+#include <map>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -34,6 +35,7 @@ class JobStore {
   absl::Status PutJob(const v1::Job& job);
   absl::StatusOr<v1::Job> GetJob(const std::string& name);
   std::vector<v1::Job> ListJobs(const std::string& project, v1::Job::State state);
+  std::map<v1::Job::State, uint64_t> CountJobsByState();
   absl::StatusOr<v1::Job> FindJobByRequestId(const std::string& project,
                                              const std::string& request_id);
 

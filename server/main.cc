@@ -18,6 +18,10 @@
 #include <filesystem>
 #include <thread>
 
+#include "server/log.h"
+#include "server/metrics.h"
+#include "server/metrics_http.h"
+#include "server/rpc_metrics_interceptor.h"
 #include "server/services.h"
 
 namespace {
@@ -60,13 +64,26 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--covplan-bin", mo.covplan_binary, "the covplan executable for conversions")
       ->capture_default_str();
+  std::string metrics_listen, log_format = "human";
+  app.add_option("--metrics-listen", metrics_listen,
+                 "host:port for Prometheus metrics on HTTP GET /metrics (off when empty)");
+  app.add_option("--log-format", log_format, "human or json (one JSON object per line)")
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
+  auto format = covplan::server::ParseLogFormat(log_format);
+  if (!format.ok()) {
+    std::fprintf(stderr, "covplan-server: %s\n", std::string(format.status().message()).c_str());
+    return 2;
+  }
+  covplan::server::InitLogging(*format);
+  using covplan::server::Log;
+  using covplan::server::LogLevel;
 
   std::error_code ec;
   std::filesystem::create_directories(data_dir, ec);
   auto store = covplan::server::JobStore::Open(data_dir + "/covplan.sqlite");
   if (!store.ok()) {
-    std::fprintf(stderr, "covplan-server: %s\n", std::string(store.status().message()).c_str());
+    Log(LogLevel::kError, std::string(store.status().message()));
     return 1;
   }
   mo.data_dir = data_dir;
@@ -93,23 +110,52 @@ int main(int argc, char** argv) {
   builder.RegisterService(&model_service);
   builder.RegisterService(&planning_service);
   builder.RegisterService(&execution_service);
+  std::vector<std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>> interceptors;
+  interceptors.push_back(std::make_unique<covplan::server::RpcMetricsInterceptorFactory>());
+  builder.experimental().SetInterceptorCreators(std::move(interceptors));
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
   if (!server || port == 0) {
-    std::fprintf(stderr, "covplan-server: cannot listen on %s\n", listen.c_str());
+    Log(LogLevel::kError, "cannot listen on " + listen);
     return 1;
   }
+  auto& metrics = covplan::server::Metrics::Global();
+  covplan::server::JobStore* job_store = store->get();
+  metrics.AddCollector([job_store, &models, &sessions](covplan::server::Metrics& m) {
+    const auto counts = job_store->CountJobsByState();
+    for (int s = covplan::v1::Job::QUEUED; s <= covplan::v1::Job::CANCELLED; ++s) {
+      if (!covplan::v1::Job::State_IsValid(s)) continue;
+      const auto state = static_cast<covplan::v1::Job::State>(s);
+      const auto it = counts.find(state);
+      m.Set("covplan_jobs", {{"state", covplan::v1::Job::State_Name(state)}},
+            it == counts.end() ? 0.0 : static_cast<double>(it->second));
+    }
+    m.Set("covplan_model_cache_bytes", {}, static_cast<double>(models.cache_bytes()));
+    m.Set("covplan_execution_sessions", {}, static_cast<double>(sessions.session_count()));
+  });
+  covplan::server::MetricsHttpServer metrics_http;
+  if (!metrics_listen.empty()) {
+    auto metrics_port = metrics_http.Start(metrics_listen);
+    if (!metrics_port.ok()) {
+      Log(LogLevel::kError, std::string(metrics_port.status().message()));
+      return 1;
+    }
+    Log(LogLevel::kInfo, "metrics on http://" +
+                             metrics_listen.substr(0, metrics_listen.rfind(':')) + ":" +
+                             std::to_string(*metrics_port) + "/metrics");
+  }
   server->GetHealthCheckService()->SetServingStatus(true);
-  std::printf("covplan-server listening on port %d (data %s)\n", port, data_dir.c_str());
-  std::fflush(stdout);
+  Log(LogLevel::kInfo, "listening on port " + std::to_string(port) + " (data " + data_dir + ", " +
+                           std::to_string(workers) + " workers)");
 
   signal(SIGTERM, OnSignal);
   signal(SIGINT, OnSignal);
   while (!g_stop) std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  std::printf("covplan-server: shutting down\n");
+  Log(LogLevel::kInfo, "shutting down: draining for up to 5 s");
   server->GetHealthCheckService()->SetServingStatus(false);
   stopping = true;
   jobs.Shutdown();
   server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(5));
   models.Shutdown();
+  metrics_http.Stop();
   return 0;
 }

@@ -11,6 +11,8 @@
 #include "core/model/profile_loader.h"
 #include "core/util/file_io.h"
 #include "server/child_process.h"
+#include "server/log.h"
+#include "server/metrics.h"
 
 namespace covplan::server {
 namespace {
@@ -161,12 +163,22 @@ void ModelManager::Convert(const std::string& name) {
     m.set_version(manifest.key());
     *m.mutable_stats() = manifest.stats();
     m.clear_failure_reason();
+    Log(LogLevel::kInfo,
+        absl::StrFormat("model %s READY: %d triangles, %d target points", m.name(),
+                        m.stats().triangle_count(), m.stats().target_point_count()),
+        m.project_id());
   } else {
     m.set_state(v1::Model::FAILED);
     m.set_failure_reason(DescribeFailure(r, options_.conversion_timeout_s));
+    Log(LogLevel::kWarning, "model " + m.name() + " FAILED: " + m.failure_reason(), m.project_id());
   }
   m.set_update_time_unix_ms(NowMs());
   (void)store_->PutModel(m, files->first, files->second);
+}
+
+uint64_t ModelManager::cache_bytes() {
+  std::lock_guard<std::mutex> lock(mu_);
+  return loaded_bytes_;
 }
 
 absl::StatusOr<std::shared_ptr<const ModelBundle>> ModelManager::Bundle(const std::string& name) {
@@ -184,9 +196,11 @@ absl::StatusOr<std::shared_ptr<const ModelBundle>> ModelManager::Bundle(const st
     if (it != loaded_.end()) {
       lru_.remove(key);
       lru_.push_front(key);
+      Metrics::Global().Increment("covplan_model_cache_hits_total");
       return it->second.bundle;
     }
   }
+  Metrics::Global().Increment("covplan_model_cache_misses_total");
   const std::string dir = (fs::path(bundle_dir_) / key).string();
   auto bundle = LoadBundle(dir, key);
   if (!bundle.ok())

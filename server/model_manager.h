@@ -44,6 +44,7 @@ class ModelManager {
   absl::StatusOr<std::shared_ptr<const ModelBundle>> Bundle(const std::string& name);
 
   const std::string& upload_dir() const { return upload_dir_; }
+  uint64_t cache_bytes();  // bundles held in memory now
   void Shutdown();
 
  private:

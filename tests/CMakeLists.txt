@@ -76,6 +76,10 @@ covplan_test(covplan_server_tests SERVER LABEL integration
   SOURCES unit/model/test_meshes.cc integration/server_test.cc
   LIBS covplan_remote covplan_plan)
 
+covplan_test(covplan_observability_tests SERVER LABEL integration
+  SOURCES unit/model/test_meshes.cc integration/observability_test.cc
+  LIBS covplan_remote covplan_model PkgConfig::HTTPLIB)
+
 covplan_test(covplan_execution_integration_tests SERVER LABEL integration
   SOURCES unit/model/test_meshes.cc integration/execution_test.cc
   LIBS covplan_robot covplan_remote covplan_model)

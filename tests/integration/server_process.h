@@ -3,6 +3,7 @@
 #ifndef COVPLAN_TESTS_INTEGRATION_SERVER_PROCESS_H_
 #define COVPLAN_TESTS_INTEGRATION_SERVER_PROCESS_H_
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <netinet/in.h>
 #include <signal.h>
@@ -23,7 +24,10 @@ namespace covplan {
 // One server process; killed (SIGKILL) or stopped (SIGTERM) by the test.
 class Server {
  public:
-  Server(const std::string& data_dir, std::vector<std::string> extra = {}) : data_dir_(data_dir) {
+  // `log_path`: where the server's stdout and stderr go (appended); the test's own by default.
+  Server(const std::string& data_dir, std::vector<std::string> extra = {},
+         std::string log_path = "")
+      : data_dir_(data_dir), log_path_(std::move(log_path)) {
     port_ = FreePort();
     address_ = "127.0.0.1:" + std::to_string(port_);
     args_ = {COVPLAN_SERVER_BIN, "--listen",      address_,       "--data-dir",
@@ -36,6 +40,11 @@ class Server {
   void Start() {
     pid_ = fork();
     if (pid_ == 0) {
+      if (!log_path_.empty()) {
+        const int fd = open(log_path_.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+        dup2(fd, 1);
+        dup2(fd, 2);
+      }
       std::vector<char*> argv;
       for (auto& a : args_) argv.push_back(a.data());
       argv.push_back(nullptr);
@@ -63,7 +72,7 @@ class Server {
   int exit_status() const { return exit_status_; }
 
  private:
-  std::string data_dir_, address_;
+  std::string data_dir_, address_, log_path_;
   std::vector<std::string> args_;
   int port_ = 0;
   pid_t pid_ = -1;

@@ -1,0 +1,94 @@
+#include "server/log.h"
+
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include <atomic>
+#include <cstdio>
+
+namespace covplan::server {
+namespace {
+
+std::atomic<LogFormat> g_format{LogFormat::kHuman};
+
+// A JSON string literal (RFC 8259 §7): quotes, backslashes and control characters escaped.
+std::string JsonString(std::string_view s) {
+  std::string out = "\"";
+  for (unsigned char c : s) {
+    switch (c) {
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\r':
+        out += "\\r";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
+      default:
+        if (c < 0x20) {
+          char buf[8];
+          std::snprintf(buf, sizeof(buf), "\\u%04x", c);
+          out += buf;
+        } else {
+          out += static_cast<char>(c);
+        }
+    }
+  }
+  return out + "\"";
+}
+
+std::shared_ptr<spdlog::logger> Logger() {
+  static std::shared_ptr<spdlog::logger> logger = [] {
+    auto l = spdlog::stderr_color_mt("covplan");
+    l->set_pattern("[%Y-%m-%d %H:%M:%S.%e] [%^%l%$] %v");
+    return l;
+  }();
+  return logger;
+}
+
+}  // namespace
+
+absl::StatusOr<LogFormat> ParseLogFormat(const std::string& name) {
+  if (name == "human" || name == "text") return LogFormat::kHuman;
+  if (name == "json") return LogFormat::kJson;
+  return absl::InvalidArgumentError("--log-format is human or json, not " + name);
+}
+
+void InitLogging(LogFormat format) {
+  g_format = format;
+  auto logger = Logger();
+  if (format == LogFormat::kJson) {
+    // The message part (%v) is the rest of the object, already JSON.
+    logger->set_pattern(R"({"timestamp":"%Y-%m-%dT%H:%M:%S.%eZ","level":"%l",%v})",
+                        spdlog::pattern_time_type::utc);
+  }
+  logger->flush_on(spdlog::level::info);
+}
+
+void Log(LogLevel level, std::string_view message, std::string_view project, std::string_view job) {
+  const auto spd = level == LogLevel::kInfo      ? spdlog::level::info
+                   : level == LogLevel::kWarning ? spdlog::level::warn
+                                                 : spdlog::level::err;
+  std::string line;
+  if (g_format == LogFormat::kJson) {
+    line = "\"project\":" + JsonString(project) + ",\"job\":" + JsonString(job) +
+           ",\"message\":" + JsonString(message);
+  } else {
+    if (!job.empty()) {
+      line = std::string(job) + ": ";
+    } else if (!project.empty()) {
+      line = "projects/" + std::string(project) + ": ";
+    }
+    line += message;
+  }
+  Logger()->log(spd, "{}", line);
+}
+
+}  // namespace covplan::server

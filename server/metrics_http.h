@@ -1,0 +1,34 @@
+// MetricsHttpServer: serves Metrics::Global() as Prometheus text on GET /metrics (and a plain
+// "ok" on GET /healthz for load balancers that speak only HTTP), with cpp-httplib on a thread
+// of its own. Separate from the gRPC port so scraping never competes with planning calls.
+#ifndef COVPLAN_SERVER_METRICS_HTTP_H_
+#define COVPLAN_SERVER_METRICS_HTTP_H_
+
+#include <memory>
+#include <string>
+#include <thread>
+
+#include "absl/status/statusor.h"
+
+namespace httplib {
+class Server;
+}
+
+namespace covplan::server {
+
+class MetricsHttpServer {
+ public:
+  MetricsHttpServer();
+  ~MetricsHttpServer();
+  // Listens on host:port (port 0: any free one) and returns the port.
+  absl::StatusOr<int> Start(const std::string& address);
+  void Stop();
+
+ private:
+  std::unique_ptr<httplib::Server> http_;
+  std::thread thread_;
+};
+
+}  // namespace covplan::server
+
+#endif  // COVPLAN_SERVER_METRICS_HTTP_H_

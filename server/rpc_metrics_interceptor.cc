@@ -1,0 +1,61 @@
+#include "server/rpc_metrics_interceptor.h"
+
+#include <string>
+
+#include "server/metrics.h"
+
+namespace covplan::server {
+namespace {
+
+const char* CodeName(grpc::StatusCode code) {
+  static const char* kNames[] = {"OK",
+                                 "CANCELLED",
+                                 "UNKNOWN",
+                                 "INVALID_ARGUMENT",
+                                 "DEADLINE_EXCEEDED",
+                                 "NOT_FOUND",
+                                 "ALREADY_EXISTS",
+                                 "PERMISSION_DENIED",
+                                 "RESOURCE_EXHAUSTED",
+                                 "FAILED_PRECONDITION",
+                                 "ABORTED",
+                                 "OUT_OF_RANGE",
+                                 "UNIMPLEMENTED",
+                                 "INTERNAL",
+                                 "UNAVAILABLE",
+                                 "DATA_LOSS",
+                                 "UNAUTHENTICATED"};
+  const int i = static_cast<int>(code);
+  return i >= 0 && i <= 16 ? kNames[i] : "UNKNOWN";
+}
+
+class RpcMetricsInterceptor : public grpc::experimental::Interceptor {
+ public:
+  explicit RpcMetricsInterceptor(grpc::experimental::ServerRpcInfo* info) {
+    method_ = info->method() != nullptr ? info->method() : "";
+    if (!method_.empty() && method_[0] == '/') method_.erase(0, 1);
+  }
+  void Intercept(grpc::experimental::InterceptorBatchMethods* methods) override {
+    if (methods->QueryInterceptionHookPoint(
+            grpc::experimental::InterceptionHookPoints::PRE_SEND_STATUS)) {
+      const grpc::StatusCode code = methods->GetSendStatus().error_code();
+      // A method this server does not have is one label value, not one per name tried.
+      const std::string method = code == grpc::StatusCode::UNIMPLEMENTED ? "unknown" : method_;
+      Metrics::Global().Increment("covplan_rpc_requests_total",
+                                  {{"method", method}, {"code", CodeName(code)}});
+    }
+    methods->Proceed();
+  }
+
+ private:
+  std::string method_;
+};
+
+}  // namespace
+
+grpc::experimental::Interceptor* RpcMetricsInterceptorFactory::CreateServerInterceptor(
+    grpc::experimental::ServerRpcInfo* info) {
+  return new RpcMetricsInterceptor(info);
+}
+
+}  // namespace covplan::server

@@ -1,0 +1,19 @@
+// A gRPC server interceptor that counts every finished call in
+// covplan_rpc_requests_total{method, code} (method as "package.Service/Method", code as gRPC's
+// status name), whichever service handles it, health checks included.
+#ifndef COVPLAN_SERVER_RPC_METRICS_INTERCEPTOR_H_
+#define COVPLAN_SERVER_RPC_METRICS_INTERCEPTOR_H_
+
+#include <grpcpp/support/server_interceptor.h>
+
+namespace covplan::server {
+
+class RpcMetricsInterceptorFactory : public grpc::experimental::ServerInterceptorFactoryInterface {
+ public:
+  grpc::experimental::Interceptor* CreateServerInterceptor(
+      grpc::experimental::ServerRpcInfo* info) override;
+};
+
+}  // namespace covplan::server
+
+#endif  // COVPLAN_SERVER_RPC_METRICS_INTERCEPTOR_H_

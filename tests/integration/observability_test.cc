@@ -1,0 +1,162 @@
+// Metrics and logs of the real server: /metrics parses as Prometheus text (by the rules of the
+// exposition format here, and by the Prometheus Python client's own parser), its counters move
+// when a job runs, and --log-format json writes one JSON object per line with the fields the
+// log shippers key on.
+#include <google/protobuf/struct.pb.h>
+#include <google/protobuf/util/json_util.h>
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <map>
+#include <regex>
+#include <sstream>
+
+#include "covplan/v1/service.pb.h"
+#include "tests/integration/server_process.h"
+#include "tests/support/free_port.h"
+#include "tests/unit/model/test_meshes.h"
+
+// Last: httplib.h (through OpenSSL) defines macros that break Eigen's headers.
+#include <httplib.h>  // NOLINT(build/include_order)
+
+namespace covplan {
+namespace {
+
+// Sample name (with its labels) -> value; fails the test on any line that breaks the format.
+std::map<std::string, double> ParsePrometheus(const std::string& text) {
+  static const std::regex kHelp(R"(^# HELP ([a-zA-Z_:][a-zA-Z0-9_:]*) .+$)");
+  static const std::regex kType(R"(^# TYPE ([a-zA-Z_:][a-zA-Z0-9_:]*) (counter|gauge|histogram)$)");
+  static const std::regex kSample(
+      R"(^([a-zA-Z_:][a-zA-Z0-9_:]*)(\{[a-zA-Z_][a-zA-Z0-9_]*="(?:[^"\\]|\\.)*")"
+      R"((?:,[a-zA-Z_][a-zA-Z0-9_]*="(?:[^"\\]|\\.)*")*\})? ([-+]?[0-9.eE+-]+|\+Inf|NaN)$)");
+  std::map<std::string, std::string> types;
+  std::map<std::string, double> samples;
+  std::istringstream in(text);
+  std::smatch m;
+  for (std::string line; std::getline(in, line);) {
+    if (std::regex_match(line, m, kHelp)) continue;
+    if (std::regex_match(line, m, kType)) {
+      EXPECT_FALSE(types.count(m[1])) << "family declared twice: " << line;
+      types[m[1]] = m[2];
+      continue;
+    }
+    EXPECT_TRUE(std::regex_match(line, m, kSample)) << "not Prometheus text: " << line;
+    if (m.empty()) continue;
+    std::string family = m[1];
+    for (const char* suffix : {"_bucket", "_sum", "_count"}) {
+      const std::string f = family.substr(0, family.size() - std::strlen(suffix));
+      if (family.size() > std::strlen(suffix) && family.ends_with(suffix) && types.count(f) &&
+          types[f] == "histogram") {
+        family = f;
+      }
+    }
+    EXPECT_TRUE(types.count(family)) << "sample before its # TYPE: " << line;
+    samples[std::string(m[1]) + std::string(m[2])] = std::stod(m[3]);
+  }
+  return samples;
+}
+
+std::string Scrape(int port) {
+  httplib::Client http("127.0.0.1", port);
+  auto res = http.Get("/metrics");
+  EXPECT_TRUE(res) << "no answer from /metrics";
+  if (!res) return "";
+  EXPECT_EQ(res->status, 200);
+  EXPECT_NE(res->get_header_value("Content-Type").find("text/plain"), std::string::npos);
+  return res->body;
+}
+
+TEST(Observability, MetricsParseAndMoveWhenAJobRuns) {
+  const int metrics_port = FreePort();
+  Server server(testing_util::FreshDir("metrics"),
+                {"--metrics-listen", "127.0.0.1:" + std::to_string(metrics_port)});
+  const auto before = ParsePrometheus(Scrape(metrics_port));
+  EXPECT_EQ(before.at("covplan_jobs{state=\"SUCCEEDED\"}"), 0);
+  EXPECT_EQ(before.at("covplan_rays_cast_total"), 0);
+  EXPECT_EQ(before.at("covplan_execution_sessions"), 0);
+
+  remote::RemoteClient client(server.address());
+  auto m = client.Upload("metrics", testing_util::DataPath("artificial_building.obj"));
+  ASSERT_TRUE(m.ok()) << m.status();
+  ASSERT_EQ(client.WaitForModel(m->name(), 120)->state(), v1::Model::READY);
+  v1::PlanOptions o;
+  o.mutable_start()->set_x(1.5);
+  o.mutable_start()->set_y(1.5);
+  auto job = client.CreatePlanJob(m->name(), o);
+  ASSERT_TRUE(job.ok()) << job.status();
+  ASSERT_EQ(client.Watch(job->name(), nullptr, 120)->state(), v1::Job::SUCCEEDED);
+  EXPECT_FALSE(client.GetJob("projects/metrics/jobs/none").ok());
+
+  const std::string text = Scrape(metrics_port);
+  const auto after = ParsePrometheus(text);
+  EXPECT_EQ(after.at("covplan_jobs{state=\"SUCCEEDED\"}"), 1);
+  EXPECT_GT(after.at("covplan_rays_cast_total"), 1e5) << "the reward stage casts rays";
+  EXPECT_EQ(after.at("covplan_model_cache_misses_total"), 1);
+  EXPECT_GT(after.at("covplan_model_cache_bytes"), 0);
+  EXPECT_EQ(after.at("covplan_job_stage_duration_seconds_count{stage=\"reward\"}"), 1);
+  EXPECT_EQ(after.at("covplan_job_stage_duration_seconds_bucket{stage=\"reward\",le=\"+Inf\"}"), 1);
+  EXPECT_GE(
+      after.at("covplan_rpc_requests_total{method=\"covplan.v1.PlanningService/CreatePlanJob\","
+               "code=\"OK\"}"),
+      1);
+  EXPECT_EQ(after.at("covplan_rpc_requests_total{method=\"covplan.v1.PlanningService/GetJob\","
+                     "code=\"NOT_FOUND\"}"),
+            1);
+  // No job, project or model ids in any label.
+  EXPECT_EQ(text.find("projects/"), std::string::npos);
+
+  // The Prometheus project's own parser (python3-prometheus-client) reads it too.
+  const std::string path = testing_util::FreshDir("metrics_text") + "/metrics.txt";
+  std::ofstream(path) << text;
+  const std::string cmd =
+      "/usr/bin/python3 -c 'import sys; from prometheus_client.parser import "
+      "text_string_to_metric_families as p; fams = list(p(open(sys.argv[1]).read())); "
+      "sys.exit(0 if len(fams) >= 8 else 1)' " +
+      path;
+  EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+}
+
+TEST(Observability, JsonLogsAreOneObjectPerLineWithProjectAndJob) {
+  const std::string dir = testing_util::FreshDir("json_logs");
+  const std::string log = dir + "/server.log";
+  {
+    Server server(dir + "/data", {"--log-format", "json"}, log);
+    remote::RemoteClient client(server.address());
+    auto m = client.Upload("logs", testing_util::DataPath("artificial_building.obj"));
+    ASSERT_TRUE(m.ok()) << m.status();
+    ASSERT_EQ(client.WaitForModel(m->name(), 120)->state(), v1::Model::READY);
+    v1::PlanOptions o;
+    o.mutable_start()->set_x(1.5);
+    o.mutable_start()->set_y(1.5);
+    auto job = client.CreatePlanJob(m->name(), o);
+    ASSERT_TRUE(job.ok());
+    ASSERT_EQ(client.Watch(job->name(), nullptr, 120)->state(), v1::Job::SUCCEEDED);
+  }  // SIGTERM: the shutdown is logged too
+  std::ifstream in(log);
+  int lines = 0, with_job = 0;
+  bool shutdown = false;
+  for (std::string line; std::getline(in, line);) {
+    ++lines;
+    google::protobuf::Struct object;
+    ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(line, &object).ok())
+        << "not a JSON object: " << line;
+    const auto& f = object.fields();
+    for (const char* key : {"timestamp", "level", "project", "job", "message"}) {
+      EXPECT_TRUE(f.count(key)) << key << " missing in " << line;
+    }
+    EXPECT_TRUE(std::regex_match(f.at("timestamp").string_value(),
+                                 std::regex(R"(\d{4}-\d\d-\d\dT\d\d:\d\d:\d\d\.\d{3}Z)")))
+        << line;
+    if (!f.at("job").string_value().empty()) {
+      ++with_job;
+      EXPECT_EQ(f.at("project").string_value(), "logs") << line;
+    }
+    shutdown |= f.at("message").string_value().find("shutting down") != std::string::npos;
+  }
+  EXPECT_GE(lines, 4);
+  EXPECT_GE(with_job, 2) << "job RUNNING and SUCCEEDED";
+  EXPECT_TRUE(shutdown);
+}
+
+}  // namespace
+}  // namespace covplan
