@@ -2,6 +2,8 @@
 // server reflection) over a data directory: SQLite job store, uploads, bundle cache.
 //
 //   covplan-server --listen 127.0.0.1:50051 --data-dir DIR [--workers N] [--cache-bytes B]
+//                  [--metrics-listen HOST:PORT] [--log-format human|json]
+//   (or the same from COVPLAN_SERVER_LISTEN, COVPLAN_SERVER_DATA_DIR, ...)
 //
 // SIGTERM/SIGINT: health goes NOT_SERVING, new work is refused, running jobs are cancelled,
 // the server drains for up to 5 s and exits 0.
@@ -13,6 +15,7 @@
 
 #include <CLI/CLI.hpp>
 #include <atomic>
+#include <cctype>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -69,6 +72,16 @@ int main(int argc, char** argv) {
                  "host:port for Prometheus metrics on HTTP GET /metrics (off when empty)");
   app.add_option("--log-format", log_format, "human or json (one JSON object per line)")
       ->capture_default_str();
+  // Every flag can also come from the environment (COVPLAN_SERVER_ + its name in capitals,
+  // e.g. COVPLAN_SERVER_WORKERS), for containers and Kubernetes ConfigMaps; a flag given on
+  // the command line wins.
+  for (CLI::Option* option : app.get_options()) {
+    std::string name = option->get_name(false, true);
+    if (name.rfind("--", 0) != 0) continue;
+    std::string env = "COVPLAN_SERVER_";
+    for (char c : name.substr(2)) env += c == '-' ? '_' : static_cast<char>(std::toupper(c));
+    option->envname(env);
+  }
   CLI11_PARSE(app, argc, argv);
   auto format = covplan::server::ParseLogFormat(log_format);
   if (!format.ok()) {

@@ -97,9 +97,9 @@ if(TARGET covplan_python_stubs)
   set_tests_properties(integration.python_example PROPERTIES LABELS integration TIMEOUT 300)
 endif()
 
-add_test(NAME integration.robot_simulate
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/robot_simulate.sh
+add_test(NAME integration.remote_cli_and_robot
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/remote_cli_and_robot.sh
           $<TARGET_FILE:covplan-server> $<TARGET_FILE:covplan> $<TARGET_FILE:covplan-robot>
-          ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/robot_simulate)
-set_tests_properties(integration.robot_simulate PROPERTIES LABELS integration TIMEOUT 300)
+          ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/remote_cli_and_robot)
+set_tests_properties(integration.remote_cli_and_robot PROPERTIES LABELS integration TIMEOUT 300)
 

@@ -25,6 +25,7 @@ Runner AddModelsCommand(CLI::App& app);
 Runner AddJobsCommand(CLI::App& app);
 Runner AddJobCommand(CLI::App& app);
 Runner AddSweepCommand(CLI::App& app);
+Runner AddHealthCommand(CLI::App& app);
 
 // `covplan plan --server`: submit, watch, fetch and write plan.json and route.ply.
 int RunRemotePlan(const std::string& server, const std::string& model,

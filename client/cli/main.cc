@@ -31,18 +31,24 @@ int main(int argc, char** argv) {
   commands.emplace_back(viewpoints, covplan::cli::AddViewpointsCommand(*viewpoints));
   auto* generate = app.add_subcommand("generate", "write a synthetic test building (OBJ)");
   commands.emplace_back(generate, covplan::cli::AddGenerateCommand(*generate));
-  const std::pair<const char*, const char*> remote[] = {
-      {"upload", "upload a model to a covplan-server (prints its name last)"},
-      {"models", "list a project's models on a covplan-server"},
-      {"jobs", "list a project's planning jobs on a covplan-server"},
-      {"job", "get, watch or cancel a planning job on a covplan-server"},
-      {"sweep", "run a parameter sweep on a covplan-server and print its table"}};
-  covplan::cli::Runner (*adders[])(CLI::App&) = {
-      covplan::cli::AddUploadCommand, covplan::cli::AddModelsCommand, covplan::cli::AddJobsCommand,
-      covplan::cli::AddJobCommand};
-  for (size_t i = 0; i < 4; ++i) {
-    auto* sub = app.add_subcommand(remote[i].first, remote[i].second);
-    commands.emplace_back(sub, adders[i](*sub));
+  const struct {
+    const char* name;
+    const char* help;
+    covplan::cli::Runner (*add)(CLI::App&);
+  } remote[] = {
+      {"upload", "upload a model to a covplan-server (prints its name last)",
+       covplan::cli::AddUploadCommand},
+      {"models", "list a project's models on a covplan-server", covplan::cli::AddModelsCommand},
+      {"jobs", "list a project's planning jobs on a covplan-server", covplan::cli::AddJobsCommand},
+      {"job", "get, watch or cancel a planning job on a covplan-server",
+       covplan::cli::AddJobCommand},
+      {"sweep", "run a parameter sweep on a covplan-server and print its table",
+       covplan::cli::AddSweepCommand},
+      {"health", "ask a covplan-server's gRPC health service; exit 0 only when SERVING",
+       covplan::cli::AddHealthCommand}};
+  for (const auto& r : remote) {
+    auto* sub = app.add_subcommand(r.name, r.help);
+    commands.emplace_back(sub, r.add(*sub));
   }
   CLI11_PARSE(app, argc, argv);
   for (auto& [sub, run] : commands) {

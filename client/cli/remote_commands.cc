@@ -91,6 +91,24 @@ Runner AddModelsCommand(CLI::App& app) {
   };
 }
 
+Runner AddHealthCommand(CLI::App& app) {
+  struct Options {
+    std::string server;
+    double timeout_s = 3;
+  };
+  auto o = std::make_shared<Options>();
+  AddServer(app, o->server);
+  app.add_option("--timeout", o->timeout_s, "seconds to wait for the answer")
+      ->capture_default_str();
+  return [o]() {
+    remote::RemoteClient client(o->server, o->timeout_s);
+    auto serving = client.Serving();
+    if (!serving.ok()) return Fail(std::string(serving.status().message()));
+    std::printf("%s\n", *serving ? "SERVING" : "NOT_SERVING");
+    return *serving ? 0 : 1;
+  };
+}
+
 Runner AddJobsCommand(CLI::App& app) {
   struct Options {
     std::string server, project;

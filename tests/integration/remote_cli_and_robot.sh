@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # covplan-robot simulate against a real covplan-server: a clean mission, then one with an
 # obstacle scenario; both must end DONE (exit 0).
+# Then the remote CLI commands (health, jobs, sweep) against the same server.
 # Arguments: SERVER_BIN COVPLAN_BIN ROBOT_BIN SOURCE_DIR WORK_DIR
 set -euo pipefail
 server_bin=$1 covplan_bin=$2 robot_bin=$3 source=$4 work=$5
@@ -27,3 +28,13 @@ for y in 2.6 2.8 3.0 3.2 3.4; do echo "1.0 6.0 $y 0.5"; done > "$work/scenario.t
 "$robot_bin" simulate --server "$addr" --job "$job" --speed 2 --time-scale 200 \
   --scenario "$work/scenario.txt" | tee "$work/obstacle.txt"
 grep -q "^DONE" "$work/obstacle.txt"
+# The remote CLI commands on the same server: health, jobs, and a sweep of two minimum rewards
+# (a table with one row each).
+"$covplan_bin" health --server "$addr" | grep -qx SERVING
+"$covplan_bin" jobs --server "$addr" --project fleet | grep -q SUCCEEDED
+"$covplan_bin" sweep "$model" --server "$addr" --start 1.5,1.5,0 --min-rewards 50,400 \
+  | tee "$work/sweep.txt"
+[ "$(grep -cE '^greedy' "$work/sweep.txt")" -eq 2 ]
+if "$covplan_bin" health --server 127.0.0.1:1 --timeout 1 >/dev/null 2>&1; then
+  echo "health must fail where no server is" >&2; exit 1
+fi

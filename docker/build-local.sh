@@ -1,0 +1,82 @@
+#!/usr/bin/env bash
+# Builds the covplan image with Debian's podman on a machine without a container registry, and
+# smoke-tests it: base image from debootstrap (docker/base-image.sh, cached), `podman build`,
+# then the container on 127.0.0.1, the sample building uploaded with the host's `covplan`,
+# planned, and the plan checked. Podman's storage stays in the work tree (build/podman), its
+# settings in docker/containers.conf (runc, explicit ulimits). Cold: 5-10 minutes on 2 cores
+# (Debian packages + the Release build); warm: the build is cached.
+#
+#   docker/build-local.sh [--no-smoke] [--run-tests]
+#   env: COVPLAN_BIN (host covplan for the smoke test; default build/client/covplan),
+#        COVPLAN_IMAGE (default localhost/covplan:dev), COVPLAN_PODMAN_DIR
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+smoke=1 run_tests=0
+for a in "$@"; do
+  case "$a" in
+    --no-smoke) smoke=0 ;;
+    --run-tests) run_tests=1 ;;
+    *) echo "usage: $0 [--no-smoke] [--run-tests]" >&2; exit 2 ;;
+  esac
+done
+image=${COVPLAN_IMAGE:-localhost/covplan:dev}
+export COVPLAN_PODMAN_DIR=${COVPLAN_PODMAN_DIR:-$root/build/podman}
+export CONTAINERS_CONF=$root/docker/containers.conf
+mkdir -p "$COVPLAN_PODMAN_DIR"
+
+# podman, its OCI runtime and debootstrap from Debian, if missing.
+need=()
+for p in podman runc debootstrap uidmap; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || need+=("$p")
+done
+if [ ${#need[@]} -gt 0 ]; then
+  echo "build-local: installing ${need[*]}"
+  SUDO=""; [ "$(id -u)" -eq 0 ] || SUDO=sudo
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${need[@]}" >/dev/null
+fi
+export PODMAN="podman --root $COVPLAN_PODMAN_DIR/root --runroot $COVPLAN_PODMAN_DIR/runroot"
+
+bash "$root/docker/base-image.sh"
+echo "build-local: podman build -> $image"
+start=$(date +%s)
+$PODMAN build --format docker --network host -f "$root/docker/Dockerfile" \
+  --build-arg BASE_IMAGE=localhost/covplan-base:bookworm --build-arg RUN_TESTS=$run_tests \
+  -t "$image" "$root" >"$COVPLAN_PODMAN_DIR/build.log" 2>&1 || {
+  tail -40 "$COVPLAN_PODMAN_DIR/build.log"; exit 1; }
+echo "build-local: built in $(( $(date +%s) - start )) s; $($PODMAN image inspect "$image" --format '{{.Size}}' | awk '{printf "%.0f MB", $1/1e6}')"
+[ "$smoke" = 1 ] || exit 0
+
+# Smoke test: the image's own entrypoint and flags, published on 127.0.0.1 only.
+covplan=${COVPLAN_BIN:-$root/build/client/covplan}
+[ -x "$covplan" ] || { echo "build-local: no host covplan at $covplan (build first)" >&2; exit 1; }
+free_port() { /usr/bin/python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])'; }
+grpc_port=$(free_port) metrics_port=$(free_port)
+name=covplan-smoke-$$
+volume=covplan-smoke-data-$$
+cleanup() {
+  $PODMAN rm -f "$name" >/dev/null 2>&1 || true
+  $PODMAN volume rm -f "$volume" >/dev/null 2>&1 || true
+}
+trap cleanup EXIT
+$PODMAN run -d --name "$name" -v "$volume:/data" \
+  -p "127.0.0.1:$grpc_port:50051" -p "127.0.0.1:$metrics_port:9090" \
+  --health-interval disable "$image" >/dev/null  # no systemd timers here: run by hand below
+addr=127.0.0.1:$grpc_port
+for _ in $(seq 60); do
+  "$covplan" health --server "$addr" --timeout 1 >/dev/null 2>&1 && break
+  sleep 0.5
+done
+"$covplan" health --server "$addr"
+$PODMAN healthcheck run "$name"  # the image's own HEALTHCHECK (covplan health)
+echo "build-local: the container's HEALTHCHECK passes"
+model=$("$covplan" upload --server "$addr" --project smoke --wait "$root/data/artificial_building.obj" | tail -1)
+out=$COVPLAN_PODMAN_DIR/smoke-plan
+rm -rf "$out"
+"$covplan" plan "$model" --server "$addr" --start 1.5,1.5,0 --out "$out" -q
+test -s "$out/plan.json"
+grep -q '"viewpoints"' "$out/plan.json"
+curl -sf "http://127.0.0.1:$metrics_port/metrics" | grep -q 'covplan_jobs{state="SUCCEEDED"} 1'
+# The server runs as the non-root user and wrote its store in the volume.
+$PODMAN exec "$name" sh -c 'test "$(id -u)" = 10001 && test -s /data/covplan.sqlite'
+echo "build-local: smoke test passed ($model planned in the container, plan in $out)"
