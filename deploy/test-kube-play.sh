@@ -35,9 +35,7 @@ node "$schema/validate.mjs" "${files[@]}"
 [ "${1:-}" = "--schema-only" ] && exit 0
 
 # 2. podman kube play.
-export COVPLAN_PODMAN_DIR=${COVPLAN_PODMAN_DIR:-$root/build/podman}
-export CONTAINERS_CONF=$root/docker/containers.conf
-PODMAN="podman --root $COVPLAN_PODMAN_DIR/root --runroot $COVPLAN_PODMAN_DIR/runroot"
+source "$root/docker/podman-env.sh"
 $PODMAN image exists localhost/covplan:dev || {
   echo "test-kube-play: no image localhost/covplan:dev: run docker/build-local.sh first" >&2; exit 1; }
 covplan=${COVPLAN_BIN:-$root/build/client/covplan}

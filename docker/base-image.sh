@@ -2,7 +2,7 @@
 # Makes the Debian 12 base image (localhost/covplan-base:bookworm) without a registry:
 # debootstrap --variant=minbase into a folder, tar, `podman import`. The tarball is cached in
 # $COVPLAN_PODMAN_DIR, so only the first run downloads (from Debian's mirror, ~1-2 minutes).
-# Sourced by build-local.sh, which sets PODMAN (podman with the work-tree storage).
+# Run by build-local.sh after docker/podman-env.sh (PODMAN, storage in the work tree).
 set -euo pipefail
 : "${COVPLAN_PODMAN_DIR:?}" "${PODMAN:?}"
 base_tar="$COVPLAN_PODMAN_DIR/debian-bookworm-minbase.tar"

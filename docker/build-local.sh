@@ -20,13 +20,10 @@ for a in "$@"; do
   esac
 done
 image=${COVPLAN_IMAGE:-localhost/covplan:dev}
-export COVPLAN_PODMAN_DIR=${COVPLAN_PODMAN_DIR:-$root/build/podman}
-export CONTAINERS_CONF=$root/docker/containers.conf
-mkdir -p "$COVPLAN_PODMAN_DIR"
 
 # podman, its OCI runtime and debootstrap from Debian, if missing.
 need=()
-for p in podman runc debootstrap uidmap; do
+for p in podman runc debootstrap uidmap podman-compose; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || need+=("$p")
 done
 if [ ${#need[@]} -gt 0 ]; then
@@ -35,7 +32,7 @@ if [ ${#need[@]} -gt 0 ]; then
   $SUDO apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${need[@]}" >/dev/null
 fi
-export PODMAN="podman --root $COVPLAN_PODMAN_DIR/root --runroot $COVPLAN_PODMAN_DIR/runroot"
+source "$root/docker/podman-env.sh"
 
 bash "$root/docker/base-image.sh"
 echo "build-local: podman build -> $image"
@@ -59,9 +56,11 @@ cleanup() {
   $PODMAN volume rm -f "$volume" >/dev/null 2>&1 || true
 }
 trap cleanup EXIT
+# Podman schedules HEALTHCHECKs with systemd timers, which these machines lack: it says so on
+# stderr (kept in run.log) and the check is run by hand below.
 $PODMAN run -d --name "$name" -v "$volume:/data" \
   -p "127.0.0.1:$grpc_port:50051" -p "127.0.0.1:$metrics_port:9090" \
-  --health-interval disable "$image" >/dev/null  # no systemd timers here: run by hand below
+  "$image" >/dev/null 2>"$COVPLAN_PODMAN_DIR/run.log" || { cat "$COVPLAN_PODMAN_DIR/run.log"; exit 1; }
 addr=127.0.0.1:$grpc_port
 for _ in $(seq 60); do
   "$covplan" health --server "$addr" --timeout 1 >/dev/null 2>&1 && break
@@ -80,3 +79,18 @@ curl -sf "http://127.0.0.1:$metrics_port/metrics" | grep -q 'covplan_jobs{state=
 # The server runs as the non-root user and wrote its store in the volume.
 $PODMAN exec "$name" sh -c 'test "$(id -u)" = 10001 && test -s /data/covplan.sqlite'
 echo "build-local: smoke test passed ($model planned in the container, plan in $out)"
+
+# docker/compose.yaml with podman-compose: the same image, up, healthy, down.
+$PODMAN rm -f "$name" >/dev/null 2>&1
+cport=$(free_port) mport=$(free_port)
+export COVPLAN_GRPC_PORT=$cport COVPLAN_METRICS_PORT=$mport
+compose() { podman-compose -p "covplan-smoke-$$" -f "$root/docker/compose.yaml" "$@"; }
+compose up -d >"$COVPLAN_PODMAN_DIR/compose.log" 2>&1 || { cat "$COVPLAN_PODMAN_DIR/compose.log"; exit 1; }
+trap 'compose down -v >/dev/null 2>&1 || true; cleanup' EXIT
+for _ in $(seq 60); do
+  "$covplan" health --server "127.0.0.1:$cport" --timeout 1 >/dev/null 2>&1 && break
+  sleep 0.5
+done
+"$covplan" health --server "127.0.0.1:$cport" >/dev/null
+curl -sf "http://127.0.0.1:$mport/metrics" | grep -q '^covplan_execution_sessions 0'
+echo "build-local: compose stack up and SERVING on 127.0.0.1:$cport"
