@@ -32,8 +32,9 @@ std::string ProjectOf(const std::string& name) {
 
 }  // namespace
 
-JobManager::JobManager(JobStore* store, ModelManager* models, int workers, size_t capacity)
-    : store_(store), models_(models), capacity_(capacity) {
+JobManager::JobManager(JobStore* store, ModelManager* models, JobLimits limits)
+    : store_(store), models_(models), limits_(limits) {
+  const int workers = limits.workers;
   for (auto job : store_->ListJobs("", v1::Job::STATE_UNSPECIFIED)) {
     if (!Terminal(job.state())) {
       job.set_state(v1::Job::FAILED);
@@ -79,6 +80,47 @@ absl::StatusOr<v1::Job> JobManager::CreateSweep(const v1::CreateSweepRequest& r)
   return Create(plan, &r.axes());
 }
 
+absl::Status JobManager::CheckRequest(const std::string& model, const v1::PlanOptions& options,
+                                      const v1::SweepAxes* sweep) {
+  auto bundle = models_->Bundle(model);
+  if (!bundle.ok()) return bundle.status();
+  // Every combination of a sweep must be valid; the smallest spacing costs the most.
+  std::vector<v1::PlanOptions> variants{options};
+  if (sweep != nullptr) {
+    for (double spacing : sweep->candidate_spacing_m()) {
+      variants.push_back(options);
+      variants.back().set_candidate_spacing_m(spacing);
+    }
+    for (const auto& selector : sweep->selector()) {
+      variants.push_back(options);
+      variants.back().set_selector(selector);
+    }
+    for (const auto& tsp : sweep->tsp()) {
+      variants.push_back(options);
+      variants.back().set_tsp(tsp);
+    }
+    for (double overlap : sweep->overlap_factor()) {
+      variants.push_back(options);
+      variants.back().set_overlap_factor(overlap);
+    }
+  }
+  for (const auto& o : variants) {
+    auto request = ToPlanRequest(o, **bundle, /*profile_names_only=*/true);
+    if (!request.ok()) return request.status();
+    auto estimate = EstimatePlan(*request, **bundle);
+    if (!estimate.ok()) return estimate.status();
+    if (estimate->candidate_target_pairs > limits_.max_candidate_target_pairs) {
+      return absl::ResourceExhaustedError(absl::StrFormat(
+          "the request would test %.3g candidate-target pairs (%d candidates x %d target "
+          "points), more than this server's limit of %.3g (--max-candidate-target-pairs); use "
+          "a larger options.candidate_spacing_m or a smaller target",
+          estimate->candidate_target_pairs, estimate->candidates, (*bundle)->targets.size(),
+          limits_.max_candidate_target_pairs));
+    }
+  }
+  return absl::OkStatus();
+}
+
 absl::StatusOr<v1::Job> JobManager::Create(const v1::CreatePlanJobRequest& r) {
   return Create(r, nullptr);
 }
@@ -101,6 +143,7 @@ absl::StatusOr<v1::Job> JobManager::Create(const v1::CreatePlanJobRequest& r,
         "model %s is %s, not READY%s", r.model(), v1::Model::State_Name(model->state()),
         model->failure_reason().empty() ? "" : ": " + model->failure_reason()));
   }
+  if (auto s = CheckRequest(r.model(), r.options(), sweep); !s.ok()) return s;
   static std::atomic<uint64_t> counter{0};
   auto live = std::make_shared<Live>();
   v1::Job& job = live->job;
@@ -116,7 +159,15 @@ absl::StatusOr<v1::Job> JobManager::Create(const v1::CreatePlanJobRequest& r,
   if (sweep != nullptr) *job.mutable_sweep_axes() = *sweep;
   std::lock_guard<std::mutex> lock(mu_);
   if (stopping_) return absl::UnavailableError("the server is shutting down");
-  if (queue_.size() >= capacity_) {
+  size_t active = 0;  // the project's queued and running jobs
+  for (const auto& [other, l] : live_) active += l->job.project_id() == project;
+  if (active >= limits_.max_jobs_per_project) {
+    return absl::ResourceExhaustedError(absl::StrFormat(
+        "project %s has %d jobs queued or running, its quota (--max-jobs-per-project); retry "
+        "when one has finished",
+        project, active));
+  }
+  if (queue_.size() >= limits_.queue_capacity) {
     return absl::ResourceExhaustedError(
         absl::StrFormat("the job queue is full (%d jobs waiting); retry later", queue_.size()));
   }
@@ -232,7 +283,7 @@ void JobManager::Run(const std::string& name) {
 
   auto bundle = models_->Bundle(job.model());
   if (!bundle.ok()) return finish(v1::Job::FAILED, bundle.status(), nullptr);
-  auto request = ToPlanRequest(job.options(), **bundle);
+  auto request = ToPlanRequest(job.options(), **bundle, /*profile_names_only=*/true);
   if (!request.ok()) return finish(v1::Job::FAILED, request.status(), nullptr);
   request->project_id = job.project_id();
   const bool is_sweep = job.has_sweep_axes();

@@ -21,9 +21,21 @@
 
 namespace covplan::server {
 
+struct JobLimits {
+  int workers = 2;
+  size_t queue_capacity = 64;        // jobs waiting, all projects
+  size_t max_jobs_per_project = 16;  // queued + running, per project
+  // Candidates x target points of one plan (the reward stage's work): the Willow Garage office
+  // at the default spacing is ~3e9.
+  double max_candidate_target_pairs = 2e10;
+};
+
 class JobManager {
  public:
-  JobManager(JobStore* store, ModelManager* models, int workers, size_t queue_capacity);
+  // Create checks a request completely before it is queued: its options against the model
+  // (InvalidArgument: bad numbers, a start off every floor, a sensor path), its cost and the
+  // project's quota (ResourceExhausted), so a job that is accepted can run.
+  JobManager(JobStore* store, ModelManager* models, JobLimits limits);
   ~JobManager();
 
   absl::StatusOr<v1::Job> Create(const v1::CreatePlanJobRequest& request);
@@ -45,13 +57,15 @@ class JobManager {
   };
   absl::StatusOr<v1::Job> Create(const v1::CreatePlanJobRequest& request,
                                  const v1::SweepAxes* sweep);
+  absl::Status CheckRequest(const std::string& model, const v1::PlanOptions& options,
+                            const v1::SweepAxes* sweep);
   void Worker();
   void Run(const std::string& name);
   void Update(Live& live, bool persist);  // caller holds mu_
 
   JobStore* store_;
   ModelManager* models_;
-  size_t capacity_;
+  JobLimits limits_;
   std::mutex mu_;
   std::condition_variable work_cv_, change_cv_;
   std::deque<std::string> queue_;

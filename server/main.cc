@@ -67,6 +67,19 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--covplan-bin", mo.covplan_binary, "the covplan executable for conversions")
       ->capture_default_str();
+  app.add_option("--max-triangles", mo.max_triangles,
+                 "largest model (triangles) a conversion accepts")
+      ->capture_default_str();
+  app.add_option("--max-target-points", mo.max_target_points,
+                 "largest target (points) a conversion accepts")
+      ->capture_default_str();
+  covplan::server::JobLimits job_limits;
+  app.add_option("--max-jobs-per-project", job_limits.max_jobs_per_project,
+                 "queued + running jobs a project may have; more are RESOURCE_EXHAUSTED")
+      ->capture_default_str();
+  app.add_option("--max-candidate-target-pairs", job_limits.max_candidate_target_pairs,
+                 "largest plan: candidates x target points; larger are RESOURCE_EXHAUSTED")
+      ->capture_default_str();
   std::string metrics_listen, log_format = "human";
   app.add_option("--metrics-listen", metrics_listen,
                  "host:port for Prometheus metrics on HTTP GET /metrics (off when empty)");
@@ -89,6 +102,8 @@ int main(int argc, char** argv) {
     return 2;
   }
   covplan::server::InitLogging(*format);
+  job_limits.workers = workers;
+  job_limits.queue_capacity = queue;
   using covplan::server::Log;
   using covplan::server::LogLevel;
 
@@ -103,7 +118,7 @@ int main(int argc, char** argv) {
   mo.cache_bytes = cache_bytes;
   mo.conversion_timeout_s = conversion_timeout;
   covplan::server::ModelManager models(store->get(), mo);
-  covplan::server::JobManager jobs(store->get(), &models, workers, queue);
+  covplan::server::JobManager jobs(store->get(), &models, job_limits);
   std::atomic<bool> stopping{false};
   covplan::server::ModelServiceImpl model_service(&models, {max_upload});
   covplan::server::PlanningServiceImpl planning_service(&jobs, store->get(), &stopping);

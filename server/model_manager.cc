@@ -69,6 +69,10 @@ absl::StatusOr<v1::Model> ModelManager::AcceptUpload(const v1::UploadHeader& hea
   if (!SafeFileName(header.file_name())) {
     return absl::InvalidArgumentError("header.file_name must be a plain file name, like a.ifc");
   }
+  if (!header.robot().empty() && !IsProfileName(header.robot())) {
+    return absl::InvalidArgumentError(
+        "header.robot must be a profile name like spot or asterix, not a path");
+  }
   auto robot = LoadRobotProfile(header.robot().empty() ? "spot" : header.robot());
   if (!robot.ok())
     return absl::InvalidArgumentError("header.robot: " + std::string(robot.status().message()));
@@ -154,7 +158,11 @@ void ModelManager::Convert(const std::string& name) {
                                          (work / "out").string(),
                                          "--json",
                                          "--quiet",
-                                         "--no-png"};
+                                         "--no-png",
+                                         "--max-triangles",
+                                         std::to_string(options_.max_triangles),
+                                         "--max-target-points",
+                                         std::to_string(options_.max_target_points)};
   const ChildResult r = RunChild(argv, work.string(), options_.conversion_timeout_s);
   v1::BundleManifest manifest;
   if (r.exit_code == 0 && !r.timed_out &&

@@ -25,6 +25,9 @@ struct ModelManagerOptions {
   std::string covplan_binary;  // the `covplan` executable used for conversions
   uint64_t cache_bytes = 4ull << 30;
   double conversion_timeout_s = 900;
+  // Passed to the converter: larger models FAIL with the limit named in the reason.
+  uint64_t max_triangles = 20'000'000;
+  uint64_t max_target_points = 5'000'000;
 };
 
 class ModelManager {

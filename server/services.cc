@@ -115,7 +115,8 @@ grpc::Status ModelServiceImpl::GetModel(grpc::ServerContext*, const v1::GetModel
 grpc::Status ModelServiceImpl::ListModels(grpc::ServerContext*, const v1::ListModelsRequest* req,
                                           v1::ListModelsResponse* out) {
   if (!ValidProject(req->project_id())) {
-    return {grpc::StatusCode::INVALID_ARGUMENT, "project_id is required"};
+    return {grpc::StatusCode::INVALID_ARGUMENT,
+            "project_id must be 1-63 letters, digits, '-' or '_'"};
   }
   const auto all = models_->List(req->project_id());
   out->set_next_page_token(Page(all, req->page_size(), req->page_token(),
@@ -147,7 +148,8 @@ grpc::Status PlanningServiceImpl::GetJob(grpc::ServerContext*, const v1::GetJobR
 grpc::Status PlanningServiceImpl::ListJobs(grpc::ServerContext*, const v1::ListJobsRequest* req,
                                            v1::ListJobsResponse* out) {
   if (!ValidProject(req->project_id())) {
-    return {grpc::StatusCode::INVALID_ARGUMENT, "project_id is required"};
+    return {grpc::StatusCode::INVALID_ARGUMENT,
+            "project_id must be 1-63 letters, digits, '-' or '_'"};
   }
   std::vector<v1::Job> all = store_->ListJobs(req->project_id(), req->state());
   for (auto& j : all) {  // the live state is newer than the stored one

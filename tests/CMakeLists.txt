@@ -76,6 +76,10 @@ covplan_test(covplan_server_tests SERVER LABEL integration
   SOURCES unit/model/test_meshes.cc integration/server_test.cc
   LIBS covplan_remote covplan_plan)
 
+covplan_test(covplan_malformed_requests_tests SERVER LABEL integration
+  SOURCES unit/model/test_meshes.cc integration/malformed_requests_test.cc
+  LIBS covplan_remote covplan_model)
+
 covplan_test(covplan_observability_tests SERVER LABEL integration
   SOURCES unit/model/test_meshes.cc integration/observability_test.cc
   LIBS covplan_remote covplan_model PkgConfig::HTTPLIB)

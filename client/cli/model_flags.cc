@@ -78,6 +78,10 @@ std::shared_ptr<ModelFlags> AddModelFlags(CLI::App& app) {
   app.add_option("--target-leaf", o->leaf_m, "target voxel filter leaf, m (paper: 0.1)");
   app.add_option("--target-density", o->density, "target samples per m² before the voxel filter");
   app.add_option("--navmesh-cell", o->nav_cell_m, "navmesh cell size, m (default 0.05)");
+  app.add_option("--max-triangles", o->max_triangles,
+                 "refuse models with more triangles than this (0: no limit)");
+  app.add_option("--max-target-points", o->max_target_points,
+                 "refuse targets with more points than this (0: no limit)");
   app.add_option("--params", o->params_file,
                  "conversion parameters as a ConversionParams JSON file (the service uses this); "
                  "replaces the robot, transform, target and resolution options");
@@ -150,8 +154,11 @@ absl::StatusOr<v1::ConversionParams> ToConversionParams(const ModelFlags& o) {
 absl::StatusOr<CachedBundle> LoadModel(const ModelFlags& flags, Context& ctx) {
   auto params = ToConversionParams(flags);
   if (!params.ok()) return params.status();
+  ConversionLimits limits;
+  limits.max_triangles = flags.max_triangles;
+  limits.max_target_points = flags.max_target_points;
   return LoadOrConvert(flags.model, *params, flags.cache.empty() ? DefaultCacheDir() : flags.cache,
-                       ctx);
+                       ctx, limits);
 }
 
 }  // namespace covplan::cli

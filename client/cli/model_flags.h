@@ -22,6 +22,7 @@ struct ModelFlags {
   uint64_t target_seed = 0;
   double octomap_m = 0, sdf_m = 0, leaf_m = 0, density = 0, nav_cell_m = 0;
   bool double_sided = false;
+  uint64_t max_triangles = 0, max_target_points = 0;
 };
 
 std::shared_ptr<ModelFlags> AddModelFlags(CLI::App& app);

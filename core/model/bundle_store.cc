@@ -210,7 +210,8 @@ absl::StatusOr<ModelBundle> LoadBundle(const std::string& dir, const std::string
 
 absl::StatusOr<CachedBundle> LoadOrConvert(const std::string& model_path,
                                            const v1::ConversionParams& params,
-                                           const std::string& cache_root, Context& ctx) {
+                                           const std::string& cache_root, Context& ctx,
+                                           const ConversionLimits& limits) {
   auto key = BundleKey(model_path, params);
   if (!key.ok()) return key.status();
   CachedBundle out;
@@ -228,7 +229,7 @@ absl::StatusOr<CachedBundle> LoadOrConvert(const std::string& model_path,
     ctx.Warn("cached bundle " + out.dir + " is unusable (" +
              std::string(loaded.status().message()) + "); converting again");
   }
-  auto converted = ConvertModel(model_path, params, ctx);
+  auto converted = ConvertModel(model_path, params, ctx, limits);
   if (!converted.ok()) return converted.status();
   out.bundle = std::move(*converted);
   // Build beside the final place, then swap in, so a crash never leaves half a bundle there.

@@ -32,7 +32,8 @@ struct CachedBundle {
 
 absl::StatusOr<CachedBundle> LoadOrConvert(const std::string& model_path,
                                            const v1::ConversionParams& params,
-                                           const std::string& cache_root, Context& ctx);
+                                           const std::string& cache_root, Context& ctx,
+                                           const ConversionLimits& limits = {});
 
 // The manifest (or any message) as pretty JSON with proto field names.
 std::string ManifestJson(const v1::BundleManifest& manifest);

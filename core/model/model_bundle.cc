@@ -146,7 +146,8 @@ absl::StatusOr<std::string> BundleKey(const std::string& model_path,
 }
 
 absl::StatusOr<ModelBundle> ConvertModel(const std::string& model_path,
-                                         const v1::ConversionParams& raw_params, Context& ctx) {
+                                         const v1::ConversionParams& raw_params, Context& ctx,
+                                         const ConversionLimits& limits) {
   const v1::ConversionParams params = WithDefaults(raw_params);
   if (auto s = ValidateConversionParams(params); !s.ok()) return s;
   ModelBundle b;
@@ -172,6 +173,12 @@ absl::StatusOr<ModelBundle> ConvertModel(const std::string& model_path,
     b.mesh = std::move(*mesh);
   }
   for (const auto& w : report.warnings) ctx.Warn(w);
+  if (limits.max_triangles > 0 && b.mesh.triangles.size() > limits.max_triangles) {
+    return absl::ResourceExhaustedError(absl::StrFormat(
+        "the model has %d triangles, more than the limit of %d (--max-triangles); simplify it "
+        "or convert a part (one storey, one building) at a time",
+        b.mesh.triangles.size(), limits.max_triangles));
+  }
   st.set_input_triangle_count(report.input_triangles);
   st.set_triangle_count(b.mesh.triangles.size());
   st.set_vertex_count(b.mesh.vertices.size());
@@ -260,6 +267,12 @@ absl::StatusOr<ModelBundle> ConvertModel(const std::string& model_path,
     for (auto& t : b.targets) t.storey = StoreyOf(b.storeys, t.position.z());
     b.target_element_names = target_mesh.element_names;
     st.set_target_point_count(b.targets.size());
+    if (limits.max_target_points > 0 && b.targets.size() > limits.max_target_points) {
+      return absl::ResourceExhaustedError(absl::StrFormat(
+          "the target has %d points, more than the limit of %d (--max-target-points); select "
+          "fewer elements or storeys, or a larger --target-leaf",
+          b.targets.size(), limits.max_target_points));
+    }
     if (b.targets.empty()) {
       return absl::InvalidArgumentError("the target surfaces have zero area: nothing to cover");
     }

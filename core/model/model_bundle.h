@@ -68,9 +68,18 @@ absl::Status ValidateConversionParams(const v1::ConversionParams& params);
 absl::StatusOr<std::string> BundleKey(const std::string& model_path,
                                       const v1::ConversionParams& params);
 
+// Size limits of a conversion (0: none), checked as soon as the number is known, so an
+// oversized model fails fast (ResourceExhausted) instead of filling memory. Not part of the
+// bundle key: a limit decides whether a bundle is made, not what it holds.
+struct ConversionLimits {
+  uint64_t max_triangles = 0;      // after loading and cleaning
+  uint64_t max_target_points = 0;  // after sampling and the voxel filter
+};
+
 // Runs the whole model stage. Progress goes to ctx, stage names as in the summary.
 absl::StatusOr<ModelBundle> ConvertModel(const std::string& model_path,
-                                         const v1::ConversionParams& params, Context& ctx);
+                                         const v1::ConversionParams& params, Context& ctx,
+                                         const ConversionLimits& limits = {});
 
 }  // namespace covplan
 

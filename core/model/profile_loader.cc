@@ -66,6 +66,14 @@ absl::StatusOr<v1::SensorProfile> LoadSensorProfile(const std::string& name_or_p
   return sensor;
 }
 
+bool IsProfileName(const std::string& name) {
+  if (name.empty() || name.size() > 64) return false;
+  for (char c : name) {
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_')) return false;
+  }
+  return true;
+}
+
 absl::Status ValidateRobotProfile(const v1::RobotProfile& r) {
   auto positive = [](double v) { return std::isfinite(v) && v > 0; };
   if (!positive(r.footprint_length_m()) || !positive(r.footprint_width_m()) ||

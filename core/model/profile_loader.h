@@ -18,6 +18,11 @@ std::string DataDir();
 absl::StatusOr<v1::RobotProfile> LoadRobotProfile(const std::string& name_or_path);
 absl::StatusOr<v1::SensorProfile> LoadSensorProfile(const std::string& name_or_path);
 
+// True for a data-directory profile name ("spot", "vlp16": letters, digits, '-', '_'), false
+// for anything that could be a path. A service accepts only names: a client must not make the
+// server read its files.
+bool IsProfileName(const std::string& name);
+
 // Checks the numbers a profile must have (positive sizes, slope in (0, 90), ...).
 absl::Status ValidateRobotProfile(const v1::RobotProfile& robot);
 absl::Status ValidateSensorProfile(const v1::SensorProfile& sensor);

@@ -4,10 +4,12 @@
 
 #include "absl/strings/str_format.h"
 #include "core/model/profile_loader.h"
+#include "core/viewpoints/candidate_generator.h"
 
 namespace covplan {
 
-absl::StatusOr<PlanRequest> ToPlanRequest(const v1::PlanOptions& o, const ModelBundle& bundle) {
+absl::StatusOr<PlanRequest> ToPlanRequest(const v1::PlanOptions& o, const ModelBundle& bundle,
+                                          bool profile_names_only) {
   PlanRequest r;
   ViewpointRequest& v = r.viewpoints;
   if (o.has_start()) {
@@ -15,14 +17,29 @@ absl::StatusOr<PlanRequest> ToPlanRequest(const v1::PlanOptions& o, const ModelB
     if (!s.allFinite()) return absl::InvalidArgumentError("options.start must be finite");
     v.start = s.cast<float>();
   }
-  std::string sensor = o.sensor();
-  if (sensor.empty()) sensor = bundle.manifest.params().robot().default_sensor();
-  if (sensor.empty()) sensor = "vlp16";
-  auto profile = LoadSensorProfile(sensor);
-  if (!profile.ok()) {
-    return absl::InvalidArgumentError("options.sensor: " + std::string(profile.status().message()));
+  if (o.has_custom_sensor()) {
+    if (auto s = ValidateSensorProfile(o.custom_sensor()); !s.ok()) {
+      return absl::InvalidArgumentError("options.custom_sensor: " + std::string(s.message()));
+    }
+    v.sensor = o.custom_sensor();
+  } else {
+    std::string sensor = o.sensor();
+    if (sensor.empty()) sensor = bundle.manifest.params().robot().default_sensor();
+    if (sensor.empty()) sensor = "vlp16";
+    if (profile_names_only && !IsProfileName(sensor)) {
+      return absl::InvalidArgumentError(
+          "options.sensor must be a profile name like vlp16 or camera360, not a path; give "
+          "options.custom_sensor for another sensor");
+    }
+    auto profile = LoadSensorProfile(sensor);
+    if (!profile.ok()) {
+      // A service names no server paths in its answers.
+      return absl::InvalidArgumentError(
+          profile_names_only ? "options.sensor: no sensor profile '" + sensor + "' on this server"
+                             : "options.sensor: " + std::string(profile.status().message()));
+    }
+    v.sensor = *profile;
   }
-  v.sensor = *profile;
   if (!o.selector().empty()) {
     auto s = ParseSelector(o.selector());
     if (!s.ok())
@@ -59,6 +76,24 @@ absl::StatusOr<PlanRequest> ToPlanRequest(const v1::PlanOptions& o, const ModelB
   }
   r.tsp.return_to_start = o.return_to_start();
   return r;
+}
+
+absl::StatusOr<PlanEstimate> EstimatePlan(const PlanRequest& request, const ModelBundle& bundle) {
+  const ViewpointRequest& v = request.viewpoints;
+  PlanEstimate e;
+  if (v.start) {
+    e.start = *v.start;
+  } else {
+    auto start = DefaultStart(bundle);
+    if (!start.ok()) return start.status();
+    e.start = *start;
+  }
+  auto count = CountCandidates(bundle, e.start, v.candidates, ToSensorModel(v.sensor));
+  if (!count.ok()) return count.status();
+  e.candidates = count->candidates();
+  e.candidate_target_pairs =
+      static_cast<double>(e.candidates) * static_cast<double>(bundle.targets.size());
+  return e;
 }
 
 }  // namespace covplan

@@ -10,9 +10,20 @@
 
 namespace covplan {
 
-// The sensor defaults to the bundle's robot's (then vlp16).
-absl::StatusOr<PlanRequest> ToPlanRequest(const v1::PlanOptions& options,
-                                          const ModelBundle& bundle);
+// The sensor defaults to the bundle's robot's (then vlp16). With profile_names_only (a
+// service), `sensor` must be a data-directory profile name, never a path.
+absl::StatusOr<PlanRequest> ToPlanRequest(const v1::PlanOptions& options, const ModelBundle& bundle,
+                                          bool profile_names_only = false);
+
+// What a request will cost before it runs (for limits): the candidates it makes and the
+// candidate-target pairs the reward stage tests. InvalidArgument when the start cannot be put
+// on the navmesh (outside the model, or farther than the start tolerance from any floor).
+struct PlanEstimate {
+  Eigen::Vector3f start;
+  size_t candidates = 0;
+  double candidate_target_pairs = 0;
+};
+absl::StatusOr<PlanEstimate> EstimatePlan(const PlanRequest& request, const ModelBundle& bundle);
 
 }  // namespace covplan
 

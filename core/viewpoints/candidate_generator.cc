@@ -8,10 +8,10 @@
 
 namespace covplan {
 
-absl::StatusOr<CandidateSet> GenerateCandidates(const ModelBundle& bundle,
-                                                const Eigen::Vector3f& start,
-                                                const CandidateOptions& o,
-                                                const SensorModel& sensor, const Pose3& mount) {
+absl::StatusOr<CandidateCount> CountCandidates(const ModelBundle& bundle,
+                                               const Eigen::Vector3f& start,
+                                               const CandidateOptions& o,
+                                               const SensorModel& sensor) {
   if (!(o.spacing_m > 0) || !std::isfinite(o.spacing_m) || !(o.overlap_factor >= 0) ||
       !std::isfinite(o.overlap_factor) || o.min_count == 0) {
     return absl::InvalidArgumentError(absl::StrFormat(
@@ -24,19 +24,33 @@ absl::StatusOr<CandidateSet> GenerateCandidates(const ModelBundle& bundle,
   if (!snapped.ok()) {
     return absl::InvalidArgumentError("start " + std::string(snapped.status().message()));
   }
-  CandidateSet set;
-  set.start = *snapped;
-  const std::vector<uint64_t> reachable = bundle.navmesh->ReachableFrom(snapped->polygon);
-  set.reachable_area_m2 = bundle.navmesh->Area(reachable);
-  const double wanted = std::ceil(set.reachable_area_m2 / (o.spacing_m * o.spacing_m));
-  set.position_count = std::clamp<size_t>(static_cast<size_t>(wanted), o.min_count, o.max_count);
-  const std::vector<NavPoint> positions =
-      bundle.navmesh->SampleByArea(reachable, set.position_count, o.seed);
-
-  const int yaws =
+  CandidateCount count;
+  count.start = *snapped;
+  count.reachable = bundle.navmesh->ReachableFrom(snapped->polygon);
+  count.reachable_area_m2 = bundle.navmesh->Area(count.reachable);
+  const double wanted = std::ceil(count.reachable_area_m2 / (o.spacing_m * o.spacing_m));
+  count.position_count = static_cast<size_t>(std::clamp<double>(
+      wanted, static_cast<double>(o.min_count), static_cast<double>(o.max_count)));
+  count.yaws =
       o.overlap_factor > 0
           ? static_cast<int>(std::ceil(o.overlap_factor * 360.0 / sensor.horizontal_fov_deg - 1e-9))
           : 1;
+  return count;
+}
+
+absl::StatusOr<CandidateSet> GenerateCandidates(const ModelBundle& bundle,
+                                                const Eigen::Vector3f& start,
+                                                const CandidateOptions& o,
+                                                const SensorModel& sensor, const Pose3& mount) {
+  auto count = CountCandidates(bundle, start, o, sensor);
+  if (!count.ok()) return count.status();
+  CandidateSet set;
+  set.start = count->start;
+  set.reachable_area_m2 = count->reachable_area_m2;
+  set.position_count = count->position_count;
+  const std::vector<NavPoint> positions =
+      bundle.navmesh->SampleByArea(count->reachable, set.position_count, o.seed);
+  const int yaws = count->yaws;
   set.candidates.reserve(positions.size() * yaws);
   for (uint32_t i = 0; i < positions.size(); ++i) {
     for (int y = 0; y < yaws; ++y) {

@@ -39,6 +39,21 @@ struct CandidateSet {
   std::vector<Candidate> candidates;
 };
 
+// How many candidates GenerateCandidates will make (positions x yaws), without making them: for
+// checking a request's cost before it runs. The same errors as GenerateCandidates.
+struct CandidateCount {
+  NavPoint start;
+  std::vector<uint64_t> reachable;  // polygons reachable from the start
+  double reachable_area_m2 = 0;
+  size_t position_count = 0;
+  int yaws = 1;
+  size_t candidates() const { return position_count * static_cast<size_t>(yaws); }
+};
+absl::StatusOr<CandidateCount> CountCandidates(const ModelBundle& bundle,
+                                               const Eigen::Vector3f& start,
+                                               const CandidateOptions& options,
+                                               const SensorModel& sensor);
+
 absl::StatusOr<CandidateSet> GenerateCandidates(const ModelBundle& bundle,
                                                 const Eigen::Vector3f& start,
                                                 const CandidateOptions& options,

@@ -120,15 +120,13 @@ TEST(Server, ErrorsProjectsAndBadUploads) {
             absl::StatusCode::kInvalidArgument);
   EXPECT_EQ(client.Upload("bad project!", kModel).status().code(),
             absl::StatusCode::kInvalidArgument);
+  // Bad options are refused when the job is created, not queued to fail later.
   v1::PlanOptions bad = Options();
   bad.set_selector("best");
-  auto failed = client.CreatePlanJob(model.name(), bad);
-  ASSERT_TRUE(failed.ok());
-  auto end = client.Watch(failed->name(), nullptr, 60);
-  ASSERT_TRUE(end.ok());
-  EXPECT_EQ(end->state(), v1::Job::FAILED);
-  EXPECT_NE(end->error().find("selector"), std::string::npos) << end->error();
-  EXPECT_EQ(client.GetPlan(failed->name()).status().code(), absl::StatusCode::kFailedPrecondition);
+  auto refused = client.CreatePlanJob(model.name(), bad);
+  EXPECT_EQ(refused.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(refused.status().message().find("selector"), std::string::npos) << refused.status();
+  EXPECT_TRUE(client.ListJobs("alpha")->empty()) << "nothing was queued";
 
   // Projects are isolated.
   const std::string dir = testing_util::FreshDir("srv_garbage");
