@@ -70,5 +70,6 @@ model=$("$covplan" upload --server "$addr" --project kube --wait "$root/data/art
 rm -rf "$work/plan"
 "$covplan" plan "$model" --server "$addr" --start 1.5,1.5,0 --out "$work/plan" -q
 grep -q '"viewpoints"' "$work/plan/plan.json"
-curl -sf "http://127.0.0.1:$metrics_port/metrics" | grep -q 'covplan_jobs{state="SUCCEEDED"} 1'
+metrics=$(curl -sf "http://127.0.0.1:$metrics_port/metrics")  # not piped to grep -q: curl would fail on the closed pipe
+grep -q 'covplan_jobs{state="SUCCEEDED"} 1' <<<"$metrics"
 echo "test-kube-play: the pod from deploy/base served a plan of $model"

@@ -75,7 +75,8 @@ rm -rf "$out"
 "$covplan" plan "$model" --server "$addr" --start 1.5,1.5,0 --out "$out" -q
 test -s "$out/plan.json"
 grep -q '"viewpoints"' "$out/plan.json"
-curl -sf "http://127.0.0.1:$metrics_port/metrics" | grep -q 'covplan_jobs{state="SUCCEEDED"} 1'
+metrics=$(curl -sf "http://127.0.0.1:$metrics_port/metrics")  # not piped to grep -q: curl would fail on the closed pipe
+grep -q 'covplan_jobs{state="SUCCEEDED"} 1' <<<"$metrics"
 # The server runs as the non-root user and wrote its store in the volume.
 $PODMAN exec "$name" sh -c 'test "$(id -u)" = 10001 && test -s /data/covplan.sqlite'
 echo "build-local: smoke test passed ($model planned in the container, plan in $out)"
@@ -92,5 +93,6 @@ for _ in $(seq 60); do
   sleep 0.5
 done
 "$covplan" health --server "127.0.0.1:$cport" >/dev/null
-curl -sf "http://127.0.0.1:$mport/metrics" | grep -q '^covplan_execution_sessions 0'
+metrics=$(curl -sf "http://127.0.0.1:$mport/metrics")  # not piped to grep -q: curl would fail on the closed pipe
+grep -q '^covplan_execution_sessions 0' <<<"$metrics"
 echo "build-local: compose stack up and SERVING on 127.0.0.1:$cport"
