@@ -13,10 +13,12 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(COVPLAN_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(COVPLAN_BUILD_BENCH "Build the benchmarks in bench/" ON)
-option(COVPLAN_SANITIZE "Build with sanitizers: address,undefined or thread" "")
+set(COVPLAN_SANITIZE "" CACHE STRING "Build with sanitizers: address,undefined or thread")
 
 if(COVPLAN_SANITIZE)
-  add_compile_options(-fsanitize=${COVPLAN_SANITIZE} -fno-omit-frame-pointer)
+  # Undefined behaviour stops the test that hit it instead of printing and going on.
+  add_compile_options(-fsanitize=${COVPLAN_SANITIZE} -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer)
   add_link_options(-fsanitize=${COVPLAN_SANITIZE})
 endif()
 

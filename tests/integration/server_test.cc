@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "client/remote/remote_client.h"
+#include "core/model/building_generator.h"
 #include "core/model/model_bundle.h"
 #include "core/model/profile_loader.h"
 #include "core/plan/plan_builder.h"
@@ -246,6 +247,57 @@ TEST(Server, CancelQueueLimitAndRestartAfterKill) {
     again.Stop(SIGTERM);
     EXPECT_TRUE(WIFEXITED(again.exit_status()) && WEXITSTATUS(again.exit_status()) == 0);
   }
+}
+
+// kill -9 while a model converts and while a sweep runs: after the restart the finished plan is
+// byte for byte the same, the conversion is run again to READY (its upload is on disk), the
+// sweep is FAILED with the reason, and a client that saw UNAVAILABLE during the outage
+// succeeds with the same connection once the server is back.
+TEST(Server, KillDuringConversionAndSweep) {
+  const std::string data = testing_util::FreshDir("srv_kill_more");
+  Server server(data, {"--workers", "1"});
+  RemoteClient client(server.address(), 5);
+  const v1::Model model = UploadReady(client, "alpha");
+  auto job = client.CreatePlanJob(model.name(), Options());
+  ASSERT_TRUE(job.ok());
+  ASSERT_EQ(client.Watch(job->name(), nullptr, 60)->state(), v1::Job::SUCCEEDED);
+  const std::string plan_before = client.GetPlan(job->name())->SerializeAsString();
+
+  // A sweep (several plans) running, and a bigger building converting.
+  v1::SweepAxes axes;
+  for (double spacing : {0.3, 0.35, 0.4, 0.45}) axes.add_candidate_spacing_m(spacing);
+  auto sweep = client.CreateSweep(model.name(), Options(), axes);
+  ASSERT_TRUE(sweep.ok()) << sweep.status();
+  StoreyBuildingOptions big;
+  big.storeys = 2;
+  big.width_m = 40;
+  big.depth_m = 30;
+  const std::string big_path = testing_util::FreshDir("srv_kill_big") + "/big.obj";
+  ASSERT_TRUE(WriteObj(GenerateStoreyBuilding(big), big_path).ok());
+  auto converting = client.Upload("alpha", big_path);
+  ASSERT_TRUE(converting.ok()) << converting.status();
+  bool both_running = false;
+  for (int i = 0; i < 500 && !both_running; ++i) {
+    both_running = client.GetJob(sweep->name())->state() == v1::Job::RUNNING &&
+                   client.GetModel(converting->name())->state() == v1::Model::CONVERTING;
+    if (!both_running) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_TRUE(both_running) << "the sweep should run while the big model converts";
+  server.Stop(SIGKILL);
+  EXPECT_EQ(client.GetJob(job->name()).status().code(), absl::StatusCode::kUnavailable);
+
+  server.Start();  // the same port and data folder
+  auto plan_after = client.GetPlan(job->name());
+  ASSERT_TRUE(plan_after.ok()) << plan_after.status();
+  EXPECT_EQ(plan_after->SerializeAsString(), plan_before) << "the finished plan is intact";
+  auto interrupted = client.GetJob(sweep->name());
+  ASSERT_TRUE(interrupted.ok());
+  EXPECT_EQ(interrupted->state(), v1::Job::FAILED);
+  EXPECT_NE(interrupted->error().find("server restarted"), std::string::npos);
+  auto reconverted = client.WaitForModel(converting->name(), 300);
+  ASSERT_TRUE(reconverted.ok());
+  EXPECT_EQ(reconverted->state(), v1::Model::READY) << reconverted->failure_reason();
+  EXPECT_EQ(client.GetModel(model.name())->state(), v1::Model::READY);
 }
 
 }  // namespace
