@@ -22,8 +22,21 @@ if(COVPLAN_SANITIZE)
   add_link_options(-fsanitize=${COVPLAN_SANITIZE})
 endif()
 
+# libFuzzer targets in fuzz/ (clang): every library of ours instrumented for coverage, ASan and
+# UBSan; only the fuzz executables link libFuzzer's main.
+option(COVPLAN_BUILD_FUZZERS "Build the libFuzzer targets (clang only)" OFF)
+if(COVPLAN_BUILD_FUZZERS)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 # Warnings are errors on our own code only; third-party headers come in as SYSTEM includes.
 set(COVPLAN_WARNINGS -Wall -Wextra -Werror)
+if(COVPLAN_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  # GCC 12 under -fsanitize=address reports maybe-uninitialized inside libstdc++'s <regex>.
+  list(APPEND COVPLAN_WARNINGS -Wno-maybe-uninitialized)
+endif()
 
 # --- dependencies (Debian 12 packages; scripts/install-deps.sh installs them) ----------------
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -72,4 +85,8 @@ endif()
 
 if(COVPLAN_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+
+if(COVPLAN_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
 endif()

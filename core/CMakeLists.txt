@@ -22,6 +22,7 @@ target_link_libraries(covplan_pcl PRIVATE Eigen3::Eigen)
 add_library(covplan_model STATIC
   model/building_generator.cc
   model/bundle_store.cc
+  model/internal/bundle_codec.cc
   model/distance_field.cc
   model/distance_field_builder.cc
   model/internal/flood_fill.cc

@@ -47,6 +47,13 @@ covplan_test(covplan_model_tests
     unit/model/profile_loader_test.cc
   LIBS covplan_model assimp::assimp)
 
+# Inputs the fuzz targets found faults with, through the fuzz target's own code.
+covplan_test(covplan_fuzz_regression_tests
+  SOURCES unit/model/fuzz_regression_test.cc ${PROJECT_SOURCE_DIR}/fuzz/bundle_codec_fuzzer.cc
+  LIBS covplan_model)
+target_compile_definitions(covplan_fuzz_regression_tests PRIVATE
+  COVPLAN_SOURCE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+
 covplan_test(covplan_viewpoints_tests
   SOURCES
     unit/model/test_meshes.cc

@@ -9,7 +9,7 @@
 #include <sstream>
 
 #include "absl/strings/str_format.h"
-#include "core/util/byte_io.h"
+#include "core/model/internal/bundle_codec.h"
 #include "core/util/file_io.h"
 #include "core/util/sha256.h"
 
@@ -17,113 +17,7 @@ namespace covplan {
 namespace {
 
 namespace fs = std::filesystem;
-constexpr uint32_t kMeshMagic = 0x4d534343;    // "CCSM"
-constexpr uint32_t kTargetMagic = 0x54534343;  // "CCST"
 constexpr char kManifest[] = "manifest.json";
-
-std::string SerializeMesh(const TriangleMesh& mesh) {
-  ByteWriter w;
-  w.Put(kMeshMagic);
-  w.Put(kBundleFormatVersion);
-  w.PutVector(mesh.vertices);
-  w.PutVector(mesh.triangles);
-  w.PutVector(mesh.triangle_element);
-  w.Put<uint64_t>(mesh.element_names.size());
-  for (const auto& n : mesh.element_names) w.PutString(n);
-  return std::move(w.bytes());
-}
-
-absl::Status DeserializeMesh(const std::string& bytes, TriangleMesh& mesh) {
-  ByteReader r(bytes);
-  uint32_t magic = 0, version = 0;
-  uint64_t names = 0;
-  if (!r.Get(magic) || magic != kMeshMagic || !r.Get(version) || version != kBundleFormatVersion ||
-      !r.GetVector(mesh.vertices) || !r.GetVector(mesh.triangles) ||
-      !r.GetVector(mesh.triangle_element) || !r.Get(names) || names > bytes.size()) {
-    return absl::DataLossError("mesh.bin is truncated or not a covplan mesh");
-  }
-  mesh.element_names.resize(names);
-  for (auto& n : mesh.element_names) {
-    if (!r.GetString(n)) return absl::DataLossError("mesh.bin is truncated");
-  }
-  if (!r.AtEnd() || mesh.triangle_element.size() != mesh.triangles.size()) {
-    return absl::DataLossError("mesh.bin is inconsistent");
-  }
-  for (const auto& t : mesh.triangles) {
-    for (uint32_t i : t) {
-      if (i >= mesh.vertices.size()) return absl::DataLossError("mesh.bin has a bad index");
-    }
-  }
-  for (uint32_t e : mesh.triangle_element) {
-    if (e >= mesh.element_names.size()) return absl::DataLossError("mesh.bin has a bad element");
-  }
-  return absl::OkStatus();
-}
-
-std::string SerializeTargets(const ModelBundle& b) {
-  ByteWriter w;
-  w.Put(kTargetMagic);
-  w.Put(kBundleFormatVersion);
-  w.PutVector(b.targets);
-  w.PutVector(b.storeys);
-  w.Put<uint64_t>(b.target_element_names.size());
-  for (const auto& n : b.target_element_names) w.PutString(n);
-  return std::move(w.bytes());
-}
-
-absl::Status DeserializeTargets(const std::string& bytes, ModelBundle& b) {
-  ByteReader r(bytes);
-  uint32_t magic = 0, version = 0;
-  uint64_t names = 0;
-  if (!r.Get(magic) || magic != kTargetMagic || !r.Get(version) ||
-      version != kBundleFormatVersion || !r.GetVector(b.targets) || !r.GetVector(b.storeys) ||
-      !r.Get(names) || names > bytes.size()) {
-    return absl::DataLossError("targets.bin is truncated or not a covplan target set");
-  }
-  b.target_element_names.resize(names);
-  for (auto& n : b.target_element_names) {
-    if (!r.GetString(n)) return absl::DataLossError("targets.bin is truncated");
-  }
-  if (!r.AtEnd()) return absl::DataLossError("targets.bin has trailing bytes");
-  return absl::OkStatus();
-}
-
-// The OctoMap .bt format (header lines, then the tree's binary data), written and parsed here
-// rather than by OcTree::writeBinary/readBinary: Debian's OctoMap is built with its debug output
-// on and those print to stdout/stderr, which a library must not do (stdout may carry --json).
-std::string SerializeOctree(const octomap::OcTree& tree) {
-  std::ostringstream s;
-  s << "# Octomap OcTree binary file\n# written by covplan\n";
-  s << "id " << tree.getTreeType() << "\nsize " << tree.size() << "\nres "
-    << absl::StrFormat("%.17g", tree.getResolution()) << "\ndata\n";
-  tree.writeBinaryData(s);
-  return std::move(s).str();
-}
-
-absl::StatusOr<std::unique_ptr<octomap::OcTree>> DeserializeOctree(const std::string& bytes) {
-  std::istringstream s(bytes);
-  std::string line;
-  std::getline(s, line);
-  if (line.rfind("# Octomap OcTree binary file", 0) != 0) {
-    return absl::DataLossError("occupancy.bt is not an OctoMap binary file");
-  }
-  double resolution = 0;
-  std::string id;
-  while (std::getline(s, line) && line != "data") {
-    std::istringstream fields(line);
-    std::string key;
-    fields >> key;
-    if (key == "res") fields >> resolution;
-    if (key == "id") fields >> id;
-  }
-  if (line != "data" || id != "OcTree" || !(resolution > 0)) {
-    return absl::DataLossError("occupancy.bt has a bad header");
-  }
-  auto tree = std::make_unique<octomap::OcTree>(resolution);
-  tree->readBinaryData(s);
-  if (!s) return absl::DataLossError("occupancy.bt is truncated");
-  return tree;
-}
 
 }  // namespace
 
@@ -143,9 +37,9 @@ absl::Status SaveBundle(ModelBundle& b, const std::string& dir) {
   if (ec)
     return absl::UnavailableError("cannot create bundle directory " + dir + ": " + ec.message());
   const std::pair<std::string, std::string> files[] = {
-      {"mesh.bin", SerializeMesh(b.mesh)},
-      {"targets.bin", SerializeTargets(b)},
-      {"occupancy.bt", SerializeOctree(*b.occupancy)},
+      {"mesh.bin", internal::SerializeMesh(b.mesh)},
+      {"targets.bin", internal::SerializeTargets(b)},
+      {"occupancy.bt", internal::SerializeOctree(*b.occupancy)},
       {"distance_field.bin", b.distance_field.Serialize()},
       {"navmesh.bin", b.navmesh->Serialize()},
   };
@@ -191,9 +85,9 @@ absl::StatusOr<ModelBundle> LoadBundle(const std::string& dir, const std::string
        {"mesh.bin", "targets.bin", "occupancy.bt", "distance_field.bin", "navmesh.bin"}) {
     if (!contents.count(name)) return absl::DataLossError(std::string("bundle lacks ") + name);
   }
-  if (auto s = DeserializeMesh(contents["mesh.bin"], b.mesh); !s.ok()) return s;
-  if (auto s = DeserializeTargets(contents["targets.bin"], b); !s.ok()) return s;
-  auto octree = DeserializeOctree(contents["occupancy.bt"]);
+  if (auto s = internal::DeserializeMesh(contents["mesh.bin"], b.mesh); !s.ok()) return s;
+  if (auto s = internal::DeserializeTargets(contents["targets.bin"], b); !s.ok()) return s;
+  auto octree = internal::DeserializeOctree(contents["occupancy.bt"]);
   if (!octree.ok()) return octree.status();
   b.occupancy = std::move(*octree);
   auto field = DistanceField::Deserialize(contents["distance_field.bin"]);

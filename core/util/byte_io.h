@@ -23,7 +23,9 @@ class ByteWriter {
   template <typename T>
   void PutVector(const std::vector<T>& values) {
     Put<uint64_t>(values.size());
-    out_.append(reinterpret_cast<const char*>(values.data()), values.size() * sizeof(T));
+    if (!values.empty()) {
+      out_.append(reinterpret_cast<const char*>(values.data()), values.size() * sizeof(T));
+    }
   }
   void PutString(std::string_view s) {
     Put<uint64_t>(s.size());
@@ -51,7 +53,9 @@ class ByteReader {
     uint64_t n = 0;
     if (!Get(n) || n > (in_.size() - pos_) / sizeof(T)) return false;
     values.resize(n);
-    std::memcpy(static_cast<void*>(values.data()), in_.data() + pos_, n * sizeof(T));
+    // An empty vector's data() may be null, and memcpy from or to null is undefined even for
+    // 0 bytes (found by fuzz/bundle_codec_fuzzer.cc).
+    if (n > 0) std::memcpy(static_cast<void*>(values.data()), in_.data() + pos_, n * sizeof(T));
     pos_ += n * sizeof(T);
     return true;
   }

@@ -23,6 +23,21 @@ TEST(ByteIo, RoundTrip) {
   EXPECT_EQ(s, "hello");
 }
 
+// Empty vectors have no storage (data() may be null): written and read without touching it.
+TEST(ByteIo, EmptyVectorsRoundTrip) {
+  ByteWriter w;
+  w.PutVector(std::vector<float>());
+  w.PutVector(std::vector<uint32_t>{3});
+  ByteReader r(w.bytes());
+  std::vector<float> empty{1.0f};
+  std::vector<uint32_t> one;
+  ASSERT_TRUE(r.GetVector(empty));
+  ASSERT_TRUE(r.GetVector(one));
+  EXPECT_TRUE(empty.empty());
+  EXPECT_EQ(one, std::vector<uint32_t>{3});
+  EXPECT_TRUE(r.AtEnd());
+}
+
 TEST(ByteIo, TruncatedInputFailsInsteadOfOverreading) {
   ByteWriter w;
   w.PutVector(std::vector<uint64_t>(10, 7));

@@ -1,0 +1,33 @@
+// Every input a fuzz target found a fault with (tests/data/fuzz/<target>/), run through that
+// target's code again: it must come back without a crash (under the sanitizer build, without
+// undefined behaviour either). The target's source is compiled in here as it is.
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size);
+
+namespace covplan {
+namespace {
+
+namespace fs = std::filesystem;
+
+TEST(FuzzRegression, BundleCodecInputsFoundByTheFuzzerDecodeSafely) {
+  const fs::path dir = fs::path(COVPLAN_SOURCE_TEST_DATA_DIR) / "fuzz" / "bundle_codec";
+  int inputs = 0;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    std::ifstream in(entry.path(), std::ios::binary);
+    const std::string bytes(std::istreambuf_iterator<char>(in), {});
+    EXPECT_EQ(LLVMFuzzerTestOneInput(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size()),
+              0)
+        << entry.path();
+    ++inputs;
+  }
+  EXPECT_GE(inputs, 1);
+}
+
+}  // namespace
+}  // namespace covplan
