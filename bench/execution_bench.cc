@@ -46,7 +46,7 @@ int main(int argc, char** argv) {
   const pid_t server = fork();
   if (server == 0) {
     execl(COVPLAN_SERVER_BIN, COVPLAN_SERVER_BIN, "--listen", address.c_str(), "--data-dir",
-          data.c_str(), "--covplan-bin", COVPLAN_CLI_BIN, static_cast<char*>(nullptr));
+          data.c_str(), "--covplan-bin", COVPLAN_CLI_BIN, "--insecure-no-auth", static_cast<char*>(nullptr));
     _exit(127);
   }
   covplan::remote::RemoteClient client(address, 600);

@@ -48,7 +48,7 @@ int main(int argc, char** argv) {
   if (server == 0) {
     execl(COVPLAN_SERVER_BIN, COVPLAN_SERVER_BIN, "--listen", address.c_str(), "--data-dir",
           data.c_str(), "--covplan-bin", COVPLAN_CLI_BIN, "--workers", "2", "--queue", "64",
-          static_cast<char*>(nullptr));
+          "--insecure-no-auth", static_cast<char*>(nullptr));
     _exit(127);
   }
   covplan::remote::RemoteClient client(address, 600);

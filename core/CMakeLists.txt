@@ -23,6 +23,7 @@ add_library(covplan_model STATIC
   model/building_generator.cc
   model/bundle_store.cc
   model/internal/bundle_codec.cc
+  model/internal/detour_tile_check.cc
   model/distance_field.cc
   model/distance_field_builder.cc
   model/internal/flood_fill.cc

@@ -66,6 +66,10 @@ for _ in $(seq 60); do
   sleep 0.5
 done
 "$covplan" health --server "$addr" || { $PODMAN pod logs "$($PODMAN pod ps -q | head -1)" || true; exit 1; }
+# The pod requires access tokens: issue one with the admin command in its container.
+container=$($PODMAN ps --format '{{.Names}}' | grep -- '-covplan-server$' | head -1)
+COVPLAN_TOKEN=$($PODMAN exec "$container" covplan-server token create --project kube 2>/dev/null)
+export COVPLAN_TOKEN
 model=$("$covplan" upload --server "$addr" --project kube --wait "$root/data/artificial_building.obj" | tail -1)
 rm -rf "$work/plan"
 "$covplan" plan "$model" --server "$addr" --start 1.5,1.5,0 --out "$work/plan" -q

@@ -69,6 +69,9 @@ done
 "$covplan" health --server "$addr"
 $PODMAN healthcheck run "$name"  # the image's own HEALTHCHECK (covplan health)
 echo "build-local: the container's HEALTHCHECK passes"
+# The image requires access tokens: issue one with the admin command inside the container.
+COVPLAN_TOKEN=$($PODMAN exec "$name" covplan-server token create --project smoke 2>/dev/null)
+export COVPLAN_TOKEN
 model=$("$covplan" upload --server "$addr" --project smoke --wait "$root/data/artificial_building.obj" | tail -1)
 out=$COVPLAN_PODMAN_DIR/smoke-plan
 rm -rf "$out"

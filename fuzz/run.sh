@@ -21,6 +21,7 @@ cmake --build "$build" --target "${names[@]}" >/dev/null
 seeds=$build/fuzz-seeds
 [ -d "$seeds/bundle" ] || ASAN_OPTIONS=detect_leaks=0 "$build/fuzz/covplan_fuzz_write_seeds" "$seeds"
 mkdir -p "$build/fuzz-artifacts"
+export LSAN_OPTIONS=suppressions=$root/fuzz/lsan.supp:print_suppressions=0
 status=0
 for t in "${targets[@]}"; do
   corpus=$build/fuzz-corpus/$t
@@ -29,7 +30,7 @@ for t in "${targets[@]}"; do
   mkdir -p "$corpus"
   log=$build/fuzz-artifacts/$t.log
   # -timeout: an input that takes longer is a finding too (the server's conversion time limit
-  # covers hangs, but they are reported). Leaks are checked: LeakSanitizer sees every malloc.
+  # covers hangs, but they are reported). Leaks are checked, but for assimp's (lsan.supp).
   if "$build/fuzz/$(exe "$t")" -max_total_time="$seconds" -timeout=20 -rss_limit_mb=4096 \
        -max_len=65536 -print_final_stats=1 -artifact_prefix="$build/fuzz-artifacts/$t-" \
        "$corpus" "$seed_dir" >"$log" 2>&1; then

@@ -1,6 +1,7 @@
 # covplan-server: gRPC adapters over the core. Generated gRPC headers are included by
 # services.cc and main.cc only.
 add_library(covplan_server_lib STATIC
+  auth.cc
   child_process.cc
   execution_manager.cc
   job_manager.cc
@@ -16,7 +17,7 @@ target_include_directories(covplan_server_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_options(covplan_server_lib PRIVATE ${COVPLAN_WARNINGS})
 target_link_libraries(covplan_server_lib
   PUBLIC covplan_service_proto covplan_plan covplan_execution
-  PRIVATE SQLite::SQLite3 absl::str_format spdlog::spdlog PkgConfig::HTTPLIB)
+  PRIVATE SQLite::SQLite3 absl::str_format spdlog::spdlog PkgConfig::HTTPLIB OpenSSL::Crypto)
 
 add_executable(covplan-server main.cc)
 target_compile_options(covplan-server PRIVATE ${COVPLAN_WARNINGS})

@@ -7,6 +7,7 @@
 #include "core/plan/plan_options.h"
 #include "core/plan/sweep.h"
 #include "server/log.h"
+#include "server/resource_names.h"
 #include "server/metrics.h"
 
 namespace covplan::server {
@@ -20,14 +21,6 @@ int64_t NowMs() {
 
 bool Terminal(v1::Job::State s) {
   return s == v1::Job::SUCCEEDED || s == v1::Job::FAILED || s == v1::Job::CANCELLED;
-}
-
-// projects/{p}/models/{m} -> p
-std::string ProjectOf(const std::string& name) {
-  const std::string prefix = "projects/";
-  if (name.rfind(prefix, 0) != 0) return "";
-  const size_t end = name.find('/', prefix.size());
-  return end == std::string::npos ? "" : name.substr(prefix.size(), end - prefix.size());
 }
 
 }  // namespace

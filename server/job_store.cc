@@ -73,6 +73,9 @@ absl::StatusOr<std::unique_ptr<JobStore>> JobStore::Open(const std::string& path
            "CREATE TABLE IF NOT EXISTS plan_files (job TEXT PRIMARY KEY, message BLOB NOT NULL)",
            "CREATE TABLE IF NOT EXISTS sessions (id TEXT PRIMARY KEY, job TEXT NOT NULL, "
            "message BLOB NOT NULL)",
+           "CREATE TABLE IF NOT EXISTS tokens (id TEXT PRIMARY KEY, project TEXT NOT NULL, "
+           "secret_sha256 TEXT NOT NULL, label TEXT NOT NULL, created INTEGER NOT NULL, "
+           "revoked INTEGER NOT NULL DEFAULT 0)",
        }) {
     if (auto st = s->Exec(sql); !st.ok()) return st;
   }
@@ -230,6 +233,60 @@ absl::StatusOr<v1::ExecutionSessionState> JobStore::GetSession(const std::string
   auto rows = Rows<v1::ExecutionSessionState>(st);
   if (rows.empty()) return absl::NotFoundError("no execution session " + id);
   return rows.front();
+}
+
+absl::Status JobStore::PutToken(const TokenRecord& t) {
+  std::lock_guard<std::mutex> lock(mu_);
+  Statement st(db_,
+               "INSERT INTO tokens (id, project, secret_sha256, label, created, revoked) VALUES "
+               "(?, ?, ?, ?, ?, ?)");
+  st.Text(1, t.id).Text(2, t.project).Text(3, t.secret_sha256).Text(4, t.label);
+  st.Int(5, t.created_unix_ms).Int(6, t.revoked ? 1 : 0);
+  return st.Step() == SQLITE_DONE ? absl::OkStatus() : Error(db_, "store token");
+}
+
+namespace {
+std::vector<TokenRecord> TokenRows(Statement& st) {
+  std::vector<TokenRecord> out;
+  while (st.Step() == SQLITE_ROW) {
+    TokenRecord t;
+    t.id = st.Column(0);
+    t.project = st.Column(1);
+    t.secret_sha256 = st.Column(2);
+    t.label = st.Column(3);
+    t.created_unix_ms = std::stoll(st.Column(4));
+    t.revoked = st.Column(5) != "0";
+    out.push_back(std::move(t));
+  }
+  return out;
+}
+}  // namespace
+
+absl::StatusOr<TokenRecord> JobStore::GetToken(const std::string& id) {
+  std::lock_guard<std::mutex> lock(mu_);
+  Statement st(db_,
+               "SELECT id, project, secret_sha256, label, created, revoked FROM tokens WHERE id = ?");
+  st.Text(1, id);
+  auto rows = TokenRows(st);
+  if (rows.empty()) return absl::NotFoundError("no token " + id);
+  return rows.front();
+}
+
+std::vector<TokenRecord> JobStore::ListTokens(const std::string& project) {
+  std::lock_guard<std::mutex> lock(mu_);
+  Statement st(db_,
+               "SELECT id, project, secret_sha256, label, created, revoked FROM tokens WHERE "
+               "(?1 = '' OR project = ?1) ORDER BY created, id");
+  st.Text(1, project);
+  return TokenRows(st);
+}
+
+absl::Status JobStore::RevokeToken(const std::string& id) {
+  std::lock_guard<std::mutex> lock(mu_);
+  Statement st(db_, "UPDATE tokens SET revoked = 1 WHERE id = ?");
+  st.Text(1, id);
+  if (st.Step() != SQLITE_DONE) return Error(db_, "revoke token");
+  return sqlite3_changes(db_) > 0 ? absl::OkStatus() : absl::NotFoundError("no token " + id);
 }
 
 }  // namespace covplan::server

@@ -20,6 +20,13 @@ struct sqlite3;
 
 namespace covplan::server {
 
+// A project's access token as stored: never the secret itself, only its sha256.
+struct TokenRecord {
+  std::string id, project, secret_sha256, label;
+  int64_t created_unix_ms = 0;
+  bool revoked = false;
+};
+
 class JobStore {
  public:
   static absl::StatusOr<std::unique_ptr<JobStore>> Open(const std::string& path);
@@ -47,6 +54,11 @@ class JobStore {
   // Robot execution sessions, saved as they progress so a restarted server resumes them.
   absl::Status PutSession(const v1::ExecutionSessionState& state);
   absl::StatusOr<v1::ExecutionSessionState> GetSession(const std::string& id);
+
+  absl::Status PutToken(const TokenRecord& token);
+  absl::StatusOr<TokenRecord> GetToken(const std::string& id);
+  std::vector<TokenRecord> ListTokens(const std::string& project);  // all when empty
+  absl::Status RevokeToken(const std::string& id);
 
  private:
   JobStore() = default;

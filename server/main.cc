@@ -21,9 +21,11 @@
 #include <filesystem>
 #include <thread>
 
+#include "server/auth.h"
 #include "server/log.h"
 #include "server/metrics.h"
 #include "server/metrics_http.h"
+#include "server/resource_names.h"
 #include "server/rpc_metrics_interceptor.h"
 #include "server/services.h"
 
@@ -80,11 +82,30 @@ int main(int argc, char** argv) {
   app.add_option("--max-candidate-target-pairs", job_limits.max_candidate_target_pairs,
                  "largest plan: candidates x target points; larger are RESOURCE_EXHAUSTED")
       ->capture_default_str();
+  bool insecure_no_auth = false;
+  app.add_flag("--insecure-no-auth", insecure_no_auth,
+               "serve without access tokens (local development only: every caller may act on "
+               "every project)");
   std::string metrics_listen, log_format = "human";
   app.add_option("--metrics-listen", metrics_listen,
                  "host:port for Prometheus metrics on HTTP GET /metrics (off when empty)");
   app.add_option("--log-format", log_format, "human or json (one JSON object per line)")
       ->capture_default_str();
+  // Admin commands on the data directory (the server may be running: SQLite serialises).
+  auto* token = app.add_subcommand("token", "issue, list or revoke project access tokens");
+  token->require_subcommand(1);
+  token->fallthrough();
+  std::string token_project, token_label, token_id;
+  auto* token_create = token->add_subcommand("create", "issue a token for a project (printed once)");
+  token_create->add_option("--project", token_project, "project id")->required();
+  token_create->add_option("--label", token_label, "what the token is for (shown by list)");
+  token_create->fallthrough();
+  auto* token_list = token->add_subcommand("list", "list tokens (ids, never secrets)");
+  token_list->add_option("--project", token_project, "only this project's");
+  token_list->fallthrough();
+  auto* token_revoke = token->add_subcommand("revoke", "revoke a token by its id");
+  token_revoke->add_option("id", token_id, "token id (cvp_<id>_...)")->required();
+  token_revoke->fallthrough();
   // Every flag can also come from the environment (COVPLAN_SERVER_ + its name in capitals,
   // e.g. COVPLAN_SERVER_WORKERS), for containers and Kubernetes ConfigMaps; a flag given on
   // the command line wins.
@@ -114,16 +135,55 @@ int main(int argc, char** argv) {
     Log(LogLevel::kError, std::string(store.status().message()));
     return 1;
   }
+  if (token->parsed()) {
+    covplan::server::JobStore* s = store->get();
+    if (token_create->parsed()) {
+      if (!covplan::server::ValidProjectId(token_project)) {
+        std::fprintf(stderr, "covplan-server: --project must be 1-63 letters, digits, '-' or '_'\n");
+        return 2;
+      }
+      auto issued = covplan::server::IssueToken(s, token_project, token_label);
+      if (!issued.ok()) {
+        std::fprintf(stderr, "covplan-server: %s\n", std::string(issued.status().message()).c_str());
+        return 1;
+      }
+      std::printf("%s\n", issued->token.c_str());  // the only time the secret is shown
+      std::fprintf(stderr, "token %s for project %s; keep it secret, it is not stored\n",
+                   issued->id.c_str(), token_project.c_str());
+      return 0;
+    }
+    if (token_list->parsed()) {
+      for (const auto& t : s->ListTokens(token_project)) {
+        std::printf("%s  %s  %s%s\n", t.id.c_str(), t.project.c_str(),
+                    t.revoked ? "REVOKED" : "active", t.label.empty() ? "" : ("  " + t.label).c_str());
+      }
+      return 0;
+    }
+    std::string id = token_id;
+    if (id.rfind("cvp_", 0) == 0) id = id.substr(4, 16);  // a whole token names its id
+    if (auto st = s->RevokeToken(id); !st.ok()) {
+      std::fprintf(stderr, "covplan-server: %s\n", std::string(st.message()).c_str());
+      return 1;
+    }
+    std::printf("revoked %s\n", id.c_str());
+    return 0;
+  }
   mo.data_dir = data_dir;
   mo.cache_bytes = cache_bytes;
   mo.conversion_timeout_s = conversion_timeout;
   covplan::server::ModelManager models(store->get(), mo);
   covplan::server::JobManager jobs(store->get(), &models, job_limits);
   std::atomic<bool> stopping{false};
-  covplan::server::ModelServiceImpl model_service(&models, {max_upload});
-  covplan::server::PlanningServiceImpl planning_service(&jobs, store->get(), &stopping);
+  covplan::server::Authorizer auth(store->get(), !insecure_no_auth);
+  if (insecure_no_auth) {
+    Log(LogLevel::kWarning,
+        "--insecure-no-auth: no access tokens are checked, every caller may read and change every "
+        "project; for local development only");
+  }
+  covplan::server::ModelServiceImpl model_service(&models, {max_upload}, &auth);
+  covplan::server::PlanningServiceImpl planning_service(&jobs, store->get(), &stopping, &auth);
   covplan::server::ExecutionManager sessions(store->get(), &models);
-  covplan::server::ExecutionServiceImpl execution_service(&sessions);
+  covplan::server::ExecutionServiceImpl execution_service(&sessions, &auth);
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();

@@ -5,19 +5,12 @@
 
 #include "absl/strings/str_format.h"
 #include "core/util/sha256.h"
+#include "server/resource_names.h"
 
 namespace covplan::server {
 namespace {
 
 namespace fs = std::filesystem;
-
-bool ValidProject(const std::string& p) {
-  if (p.empty() || p.size() > 63) return false;
-  for (char c : p) {
-    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_')) return false;
-  }
-  return true;
-}
 
 bool Terminal(v1::Job::State s) {
   return s == v1::Job::SUCCEEDED || s == v1::Job::FAILED || s == v1::Job::CANCELLED;
@@ -40,7 +33,7 @@ grpc::Status ToGrpc(const absl::Status& s) {
   return grpc::Status(static_cast<grpc::StatusCode>(s.code()), std::string(s.message()));
 }
 
-grpc::Status ModelServiceImpl::UploadModel(grpc::ServerContext*,
+grpc::Status ModelServiceImpl::UploadModel(grpc::ServerContext* ctx,
                                            grpc::ServerReader<v1::UploadModelRequest>* in,
                                            v1::Model* out) {
   v1::UploadModelRequest msg;
@@ -48,10 +41,11 @@ grpc::Status ModelServiceImpl::UploadModel(grpc::ServerContext*,
     return {grpc::StatusCode::INVALID_ARGUMENT, "the first message must be the upload header"};
   }
   const v1::UploadHeader header = msg.header();
-  if (!ValidProject(header.project_id())) {
+  if (!ValidProjectId(header.project_id())) {
     return {grpc::StatusCode::INVALID_ARGUMENT,
             "header.project_id must be 1-63 letters, digits, '-' or '_'"};
   }
+  if (auto denied = auth_->Check(*ctx, header.project_id()); !denied.ok()) return denied;
   if (header.size_bytes() > limits_.max_upload_bytes) {
     return {grpc::StatusCode::RESOURCE_EXHAUSTED,
             absl::StrFormat("header.size_bytes %d exceeds the limit of %d bytes",
@@ -104,53 +98,61 @@ grpc::Status ModelServiceImpl::UploadModel(grpc::ServerContext*,
   return grpc::Status::OK;
 }
 
-grpc::Status ModelServiceImpl::GetModel(grpc::ServerContext*, const v1::GetModelRequest* req,
+grpc::Status ModelServiceImpl::GetModel(grpc::ServerContext* ctx, const v1::GetModelRequest* req,
                                         v1::Model* out) {
+  if (auto denied = auth_->Check(*ctx, ProjectOf(req->name())); !denied.ok()) return denied;
   auto m = models_->Get(req->name());
   if (!m.ok()) return ToGrpc(m.status());
   *out = *m;
   return grpc::Status::OK;
 }
 
-grpc::Status ModelServiceImpl::ListModels(grpc::ServerContext*, const v1::ListModelsRequest* req,
+grpc::Status ModelServiceImpl::ListModels(grpc::ServerContext* ctx,
+                                          const v1::ListModelsRequest* req,
                                           v1::ListModelsResponse* out) {
-  if (!ValidProject(req->project_id())) {
+  if (!ValidProjectId(req->project_id())) {
     return {grpc::StatusCode::INVALID_ARGUMENT,
             "project_id must be 1-63 letters, digits, '-' or '_'"};
   }
+  if (auto denied = auth_->Check(*ctx, req->project_id()); !denied.ok()) return denied;
   const auto all = models_->List(req->project_id());
   out->set_next_page_token(Page(all, req->page_size(), req->page_token(),
                                 [&](const v1::Model& m) { *out->add_models() = m; }));
   return grpc::Status::OK;
 }
 
-grpc::Status ModelServiceImpl::DeleteModel(grpc::ServerContext*, const v1::DeleteModelRequest* req,
+grpc::Status ModelServiceImpl::DeleteModel(grpc::ServerContext* ctx, const v1::DeleteModelRequest* req,
                                            v1::DeleteModelResponse*) {
+  if (auto denied = auth_->Check(*ctx, ProjectOf(req->name())); !denied.ok()) return denied;
   return ToGrpc(models_->Delete(req->name()));
 }
 
-grpc::Status PlanningServiceImpl::CreatePlanJob(grpc::ServerContext*,
+grpc::Status PlanningServiceImpl::CreatePlanJob(grpc::ServerContext* ctx,
                                                 const v1::CreatePlanJobRequest* req, v1::Job* out) {
+  if (auto denied = auth_->Check(*ctx, ProjectOf(req->model())); !denied.ok()) return denied;
   auto job = jobs_->Create(*req);
   if (!job.ok()) return ToGrpc(job.status());
   *out = *job;
   return grpc::Status::OK;
 }
 
-grpc::Status PlanningServiceImpl::GetJob(grpc::ServerContext*, const v1::GetJobRequest* req,
+grpc::Status PlanningServiceImpl::GetJob(grpc::ServerContext* ctx, const v1::GetJobRequest* req,
                                          v1::Job* out) {
+  if (auto denied = auth_->Check(*ctx, ProjectOf(req->name())); !denied.ok()) return denied;
   auto job = jobs_->Get(req->name());
   if (!job.ok()) return ToGrpc(job.status());
   *out = *job;
   return grpc::Status::OK;
 }
 
-grpc::Status PlanningServiceImpl::ListJobs(grpc::ServerContext*, const v1::ListJobsRequest* req,
+grpc::Status PlanningServiceImpl::ListJobs(grpc::ServerContext* ctx,
+                                           const v1::ListJobsRequest* req,
                                            v1::ListJobsResponse* out) {
-  if (!ValidProject(req->project_id())) {
+  if (!ValidProjectId(req->project_id())) {
     return {grpc::StatusCode::INVALID_ARGUMENT,
             "project_id must be 1-63 letters, digits, '-' or '_'"};
   }
+  if (auto denied = auth_->Check(*ctx, req->project_id()); !denied.ok()) return denied;
   std::vector<v1::Job> all = store_->ListJobs(req->project_id(), req->state());
   for (auto& j : all) {  // the live state is newer than the stored one
     auto live = jobs_->Get(j.name());
@@ -161,8 +163,9 @@ grpc::Status PlanningServiceImpl::ListJobs(grpc::ServerContext*, const v1::ListJ
   return grpc::Status::OK;
 }
 
-grpc::Status PlanningServiceImpl::CancelJob(grpc::ServerContext*, const v1::CancelJobRequest* req,
+grpc::Status PlanningServiceImpl::CancelJob(grpc::ServerContext* ctx, const v1::CancelJobRequest* req,
                                             v1::Job* out) {
+  if (auto denied = auth_->Check(*ctx, ProjectOf(req->name())); !denied.ok()) return denied;
   auto job = jobs_->Cancel(req->name());
   if (!job.ok()) return ToGrpc(job.status());
   *out = *job;
@@ -171,6 +174,7 @@ grpc::Status PlanningServiceImpl::CancelJob(grpc::ServerContext*, const v1::Canc
 
 grpc::Status PlanningServiceImpl::WatchJob(grpc::ServerContext* ctx, const v1::WatchJobRequest* req,
                                            grpc::ServerWriter<v1::Job>* out) {
+  if (auto denied = auth_->Check(*ctx, ProjectOf(req->name())); !denied.ok()) return denied;
   // The current state first, then each new version until a terminal state.
   uint64_t version = 0, written = 0;
   for (;;) {
@@ -188,6 +192,7 @@ grpc::Status PlanningServiceImpl::WatchJob(grpc::ServerContext* ctx, const v1::W
 
 grpc::Status PlanningServiceImpl::GetPlanFiles(grpc::ServerContext* ctx,
                                                const v1::GetPlanRequest* req, v1::PlanFiles* out) {
+  if (auto denied = auth_->Check(*ctx, ProjectOf(req->job())); !denied.ok()) return denied;
   v1::Plan unused;
   if (auto s = GetPlan(ctx, req, &unused); !s.ok()) return s;  // same states and errors
   auto files = store_->GetPlanFiles(req->job());
@@ -196,16 +201,18 @@ grpc::Status PlanningServiceImpl::GetPlanFiles(grpc::ServerContext* ctx,
   return grpc::Status::OK;
 }
 
-grpc::Status PlanningServiceImpl::CreateSweep(grpc::ServerContext*,
+grpc::Status PlanningServiceImpl::CreateSweep(grpc::ServerContext* ctx,
                                               const v1::CreateSweepRequest* req, v1::Job* out) {
+  if (auto denied = auth_->Check(*ctx, ProjectOf(req->model())); !denied.ok()) return denied;
   auto job = jobs_->CreateSweep(*req);
   if (!job.ok()) return ToGrpc(job.status());
   *out = *job;
   return grpc::Status::OK;
 }
 
-grpc::Status PlanningServiceImpl::GetPlan(grpc::ServerContext*, const v1::GetPlanRequest* req,
+grpc::Status PlanningServiceImpl::GetPlan(grpc::ServerContext* ctx, const v1::GetPlanRequest* req,
                                           v1::Plan* out) {
+  if (auto denied = auth_->Check(*ctx, ProjectOf(req->job())); !denied.ok()) return denied;
   auto job = jobs_->Get(req->job());
   if (!job.ok()) return ToGrpc(job.status());
   if (job->has_sweep_axes()) {
@@ -229,6 +236,10 @@ grpc::Status ExecutionServiceImpl::Execute(
     grpc::ServerReaderWriter<v1::ExecutionEvent, v1::RobotUpdate>* stream) {
   v1::RobotUpdate update;
   if (!stream->Read(&update)) return grpc::Status::OK;
+  // A new session names its job, a resumed one its id (projects/P/jobs/J/sessions/S).
+  const std::string project =
+      ProjectOf(update.session_id().empty() ? update.job() : update.session_id());
+  if (auto denied = auth_->Check(*ctx, project); !denied.ok()) return denied;
   auto session = sessions_->Open(update);
   if (!session.ok()) return ToGrpc(session.status());
   do {

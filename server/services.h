@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "covplan/v1/service.grpc.pb.h"
+#include "server/auth.h"
 #include "server/execution_manager.h"
 #include "server/job_manager.h"
 #include "server/model_manager.h"
@@ -20,7 +21,8 @@ struct ServiceLimits {
 
 class ModelServiceImpl final : public v1::ModelService::Service {
  public:
-  ModelServiceImpl(ModelManager* models, ServiceLimits limits) : models_(models), limits_(limits) {}
+  ModelServiceImpl(ModelManager* models, ServiceLimits limits, const Authorizer* auth)
+      : models_(models), limits_(limits), auth_(auth) {}
   grpc::Status UploadModel(grpc::ServerContext* ctx, grpc::ServerReader<v1::UploadModelRequest>* in,
                            v1::Model* out) override;
   grpc::Status GetModel(grpc::ServerContext* ctx, const v1::GetModelRequest* req,
@@ -33,12 +35,14 @@ class ModelServiceImpl final : public v1::ModelService::Service {
  private:
   ModelManager* models_;
   ServiceLimits limits_;
+  const Authorizer* auth_;
 };
 
 class PlanningServiceImpl final : public v1::PlanningService::Service {
  public:
-  PlanningServiceImpl(JobManager* jobs, JobStore* store, const std::atomic<bool>* stopping)
-      : jobs_(jobs), store_(store), stopping_(stopping) {}
+  PlanningServiceImpl(JobManager* jobs, JobStore* store, const std::atomic<bool>* stopping,
+                      const Authorizer* auth)
+      : jobs_(jobs), store_(store), stopping_(stopping), auth_(auth) {}
   grpc::Status CreatePlanJob(grpc::ServerContext* ctx, const v1::CreatePlanJobRequest* req,
                              v1::Job* out) override;
   grpc::Status GetJob(grpc::ServerContext* ctx, const v1::GetJobRequest* req,
@@ -60,17 +64,20 @@ class PlanningServiceImpl final : public v1::PlanningService::Service {
   JobManager* jobs_;
   JobStore* store_;
   const std::atomic<bool>* stopping_;
+  const Authorizer* auth_;
 };
 
 class ExecutionServiceImpl final : public v1::ExecutionService::Service {
  public:
-  explicit ExecutionServiceImpl(ExecutionManager* sessions) : sessions_(sessions) {}
+  ExecutionServiceImpl(ExecutionManager* sessions, const Authorizer* auth)
+      : sessions_(sessions), auth_(auth) {}
   grpc::Status Execute(
       grpc::ServerContext* ctx,
       grpc::ServerReaderWriter<v1::ExecutionEvent, v1::RobotUpdate>* stream) override;
 
  private:
   ExecutionManager* sessions_;
+  const Authorizer* auth_;
 };
 
 grpc::Status ToGrpc(const absl::Status& s);

@@ -83,9 +83,15 @@ covplan_test(covplan_server_tests SERVER LABEL integration
   SOURCES unit/model/test_meshes.cc integration/server_test.cc
   LIBS covplan_remote covplan_plan)
 
+covplan_test(covplan_auth_tests SERVER LABEL integration
+  SOURCES unit/model/test_meshes.cc integration/auth_test.cc
+  LIBS covplan_robot covplan_remote covplan_model)
+
 covplan_test(covplan_malformed_requests_tests SERVER LABEL integration
   SOURCES unit/model/test_meshes.cc integration/malformed_requests_test.cc
   LIBS covplan_remote covplan_model)
+target_compile_definitions(covplan_malformed_requests_tests PRIVATE
+  COVPLAN_SOURCE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 
 covplan_test(covplan_observability_tests SERVER LABEL integration
   SOURCES unit/model/test_meshes.cc integration/observability_test.cc

@@ -3,6 +3,7 @@
 #include <grpcpp/grpcpp.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <thread>
@@ -27,14 +28,23 @@ struct RemoteClient::Impl {
   std::unique_ptr<v1::PlanningService::Stub> planning;
   std::unique_ptr<grpc::health::v1::Health::Stub> health;
   double deadline_s;
+  std::string authorization;  // "Bearer <token>" or empty
+  // Every call: its deadline and the token.
   void Deadline(grpc::ClientContext& ctx, double seconds) const {
     ctx.set_deadline(std::chrono::system_clock::now() +
                      std::chrono::milliseconds(static_cast<int64_t>(seconds * 1000)));
+    if (!authorization.empty()) ctx.AddMetadata("authorization", authorization);
   }
 };
 
-RemoteClient::RemoteClient(const std::string& address, double deadline_s)
+RemoteClient::RemoteClient(const std::string& address, double deadline_s,
+                           const std::string& token)
     : impl_(std::make_unique<Impl>()) {
+  std::string t = token;
+  if (t.empty()) {
+    if (const char* env = std::getenv("COVPLAN_TOKEN"); env != nullptr) t = env;
+  }
+  if (!t.empty()) impl_->authorization = "Bearer " + t;
   grpc::ChannelArguments args;
   args.SetMaxReceiveMessageSize(64 << 20);
   args.SetInt(GRPC_ARG_KEEPALIVE_TIME_MS, 20000);

@@ -21,7 +21,10 @@ namespace covplan::remote {
 
 class RemoteClient {
  public:
-  explicit RemoteClient(const std::string& address, double deadline_s = 60);
+  // `token`: the project access token sent as `authorization: Bearer` metadata on every call;
+  // empty: $COVPLAN_TOKEN, if set.
+  explicit RemoteClient(const std::string& address, double deadline_s = 60,
+                        const std::string& token = "");
   ~RemoteClient();
 
   // Streams the file in 1 MiB chunks with its size and sha256.

@@ -3,6 +3,7 @@
 #include <grpcpp/grpcpp.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <thread>
 
 #include "covplan/v1/service.grpc.pb.h"
@@ -24,8 +25,14 @@ struct RobotSession::Impl {
   }
 };
 
-RobotSession::RobotSession(const std::string& server, const std::string& job, int max_retries)
+RobotSession::RobotSession(const std::string& server, const std::string& job, int max_retries,
+                           const std::string& token)
     : impl_(std::make_unique<Impl>()), job_(job), max_retries_(max_retries) {
+  std::string t = token;
+  if (t.empty()) {
+    if (const char* env = std::getenv("COVPLAN_TOKEN"); env != nullptr) t = env;
+  }
+  if (!t.empty()) authorization_ = "Bearer " + t;
   grpc::ChannelArguments args;
   args.SetInt(GRPC_ARG_KEEPALIVE_TIME_MS, 20000);
   args.SetInt(GRPC_ARG_KEEPALIVE_PERMIT_WITHOUT_CALLS, 1);
@@ -40,6 +47,7 @@ void RobotSession::Disconnect() { impl_->Close(); }
 absl::Status RobotSession::Connect() {
   impl_->Close();
   impl_->ctx = std::make_unique<grpc::ClientContext>();
+  if (!authorization_.empty()) impl_->ctx->AddMetadata("authorization", authorization_);
   impl_->stream = impl_->stub->Execute(impl_->ctx.get());
   return impl_->stream ? absl::OkStatus() : absl::UnavailableError("cannot open the stream");
 }
@@ -73,7 +81,8 @@ absl::StatusOr<std::vector<v1::ExecutionEvent>> RobotSession::Send(v1::RobotUpda
     impl_->ctx.reset();
     const auto code = status.error_code();
     if (code == grpc::StatusCode::NOT_FOUND || code == grpc::StatusCode::FAILED_PRECONDITION ||
-        code == grpc::StatusCode::INVALID_ARGUMENT) {
+        code == grpc::StatusCode::INVALID_ARGUMENT || code == grpc::StatusCode::UNAUTHENTICATED ||
+        code == grpc::StatusCode::PERMISSION_DENIED) {
       return absl::Status(static_cast<absl::StatusCode>(code), status.error_message());
     }
     if (attempt >= max_retries_) {

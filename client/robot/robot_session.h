@@ -17,7 +17,9 @@ namespace covplan::robot {
 
 class RobotSession {
  public:
-  RobotSession(const std::string& server, const std::string& job, int max_retries = 8);
+  // `token`: the project's access token; empty: $COVPLAN_TOKEN, if set.
+  RobotSession(const std::string& server, const std::string& job, int max_retries = 8,
+               const std::string& token = "");
   ~RobotSession();
 
   // Sets the sequence number and session id; returns the events answering this update.
@@ -30,7 +32,7 @@ class RobotSession {
   absl::Status Connect();
   struct Impl;
   std::unique_ptr<Impl> impl_;
-  std::string job_, session_id_;
+  std::string job_, session_id_, authorization_;
   uint64_t sequence_ = 0;
   int max_retries_;
 };

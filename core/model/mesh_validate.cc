@@ -10,7 +10,10 @@ namespace {
 
 struct CellHash {
   size_t operator()(const std::array<int64_t, 3>& k) const {
-    return static_cast<size_t>(k[0] * 73856093LL ^ k[1] * 19349663LL ^ k[2] * 83492791LL);
+    // Unsigned: the products wrap instead of overflowing (found by the glb fuzz target).
+    return static_cast<size_t>(static_cast<uint64_t>(k[0]) * 73856093ULL ^
+                               static_cast<uint64_t>(k[1]) * 19349663ULL ^
+                               static_cast<uint64_t>(k[2]) * 83492791ULL);
   }
 };
 
@@ -24,10 +27,18 @@ absl::Status ValidateAndClean(const ValidateOptions& options, TriangleMesh& mesh
   if (mesh.triangles.empty() || mesh.vertices.empty()) {
     return absl::InvalidArgumentError("the model has no triangles; export surfaces, not points");
   }
+  // Beyond 1e9 m no export is a building (georeferenced models are within ~1e7 m), and the
+  // weld grid below must stay within int64.
+  constexpr float kMaxCoordinate = 1e9f;
   for (size_t i = 0; i < mesh.vertices.size(); ++i) {
     if (!mesh.vertices[i].allFinite()) {
       return absl::InvalidArgumentError(absl::StrFormat(
           "vertex %d has a non-finite coordinate (NaN or Inf); repair the export", i));
+    }
+    if (mesh.vertices[i].cwiseAbs().maxCoeff() > kMaxCoordinate) {
+      return absl::InvalidArgumentError(absl::StrFormat(
+          "vertex %d lies %.3g m from the origin: not a building model in metres", i,
+          mesh.vertices[i].cwiseAbs().maxCoeff()));
     }
   }
   for (const auto& t : mesh.triangles) {

@@ -11,6 +11,7 @@
 #include <unordered_set>
 
 #include "absl/strings/str_format.h"
+#include "core/model/internal/detour_tile_check.h"
 #include "core/util/byte_io.h"
 
 namespace covplan {
@@ -56,6 +57,7 @@ absl::StatusOr<std::unique_ptr<NavMesh>> NavMesh::FromTiles(const NavAgent& agen
     return absl::InternalError("Detour could not initialise the navmesh");
   }
   for (auto& tile : nav->tiles_) {
+    if (auto s = internal::CheckDetourTile(tile); !s.ok()) return s;
     if (dtStatusFailed(nav->mesh_->addTile(reinterpret_cast<unsigned char*>(tile.data()),
                                            static_cast<int>(tile.size()), 0, 0, nullptr))) {
       return absl::DataLossError("a navmesh tile is corrupt or does not fit the mesh");

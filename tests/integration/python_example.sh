@@ -10,9 +10,12 @@ port=$(/usr/bin/python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1
 server=$!
 trap 'kill $server 2>/dev/null || true; wait $server 2>/dev/null || true' EXIT
 for _ in $(seq 100); do
-  "$covplan_bin" models --server "127.0.0.1:$port" --project probe >/dev/null 2>&1 && break
+  "$covplan_bin" health --server "127.0.0.1:$port" --timeout 1 >/dev/null 2>&1 && break
   sleep 0.1
 done
+# The backend's project token, issued by the admin command on the server's data directory.
+export COVPLAN_TOKEN=$("$server_bin" token create --data-dir "$work/data" --project demo \
+  --label "python example" 2>/dev/null)
 out=$(/usr/bin/python3 "$source/examples/python/bim_backend.py" --server "127.0.0.1:$port" \
   --stubs "$stubs" --project demo "$source/data/artificial_building.obj")
 echo "$out"

@@ -13,9 +13,11 @@ addr="127.0.0.1:$port"
 server=$!
 trap 'kill $server 2>/dev/null || true; wait $server 2>/dev/null || true' EXIT
 for _ in $(seq 100); do
-  "$covplan_bin" models --server "$addr" --project probe >/dev/null 2>&1 && break
+  "$covplan_bin" health --server "$addr" --timeout 1 >/dev/null 2>&1 && break
   sleep 0.1
 done
+# The fleet project's token, from the admin command; the CLI and the robot read $COVPLAN_TOKEN.
+export COVPLAN_TOKEN=$("$server_bin" token create --data-dir "$work/data" --project fleet 2>/dev/null)
 model=$("$covplan_bin" upload --server "$addr" --project fleet --wait \
   "$source/data/artificial_building.obj" 2>/dev/null | tail -1)
 job=$("$covplan_bin" plan "$model" --server "$addr" --start 1.5,1.5,0 -q | awk '{print $2}' | tr -d ':')

@@ -32,6 +32,18 @@ class Server {
     address_ = "127.0.0.1:" + std::to_string(port_);
     args_ = {COVPLAN_SERVER_BIN, "--listen",      address_,       "--data-dir",
              data_dir,           "--covplan-bin", COVPLAN_CLI_BIN};
+    // Tests run without access tokens unless they ask for them with "--require-auth" (not a
+    // server flag: it only keeps --insecure-no-auth off).
+    bool auth = false;
+    for (auto it = extra.begin(); it != extra.end();) {
+      if (*it == "--require-auth") {
+        auth = true;
+        it = extra.erase(it);
+      } else {
+        ++it;
+      }
+    }
+    if (!auth) args_.push_back("--insecure-no-auth");
     args_.insert(args_.end(), extra.begin(), extra.end());
     Start();
   }

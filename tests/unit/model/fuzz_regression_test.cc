@@ -8,6 +8,9 @@
 #include <fstream>
 #include <string>
 
+#include "core/model/mesh_loader.h"
+#include "core/model/mesh_validate.h"
+
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size);
 
 namespace covplan {
@@ -24,6 +27,23 @@ TEST(FuzzRegression, BundleCodecInputsFoundByTheFuzzerDecodeSafely) {
     EXPECT_EQ(LLVMFuzzerTestOneInput(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size()),
               0)
         << entry.path();
+    ++inputs;
+  }
+  EXPECT_GE(inputs, 2);
+}
+
+// Model files the importer fuzz targets found a fault of ours with: they load or fail cleanly.
+// (Files that crash assimp itself are tested through the server, whose converter runs in a
+// child process: malformed_requests_test.cc.)
+TEST(FuzzRegression, ModelInputsFoundByTheFuzzerLoadOrFailCleanly) {
+  const fs::path dir = fs::path(COVPLAN_SOURCE_TEST_DATA_DIR) / "fuzz" / "mesh";
+  int inputs = 0;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    auto mesh = LoadMesh(entry.path().string());
+    if (mesh.ok()) {
+      const auto s = ValidateAndClean(ValidateOptions(), *mesh, nullptr);
+      EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << entry.path() << ": " << s;
+    }
     ++inputs;
   }
   EXPECT_GE(inputs, 1);

@@ -1,0 +1,90 @@
+#include "server/auth.h"
+
+#include <openssl/crypto.h>
+#include <openssl/rand.h>
+
+#include <chrono>
+
+#include "core/util/sha256.h"
+
+namespace covplan::server {
+namespace {
+
+std::string RandomHex(size_t bytes) {
+  std::string raw(bytes, '\0');
+  if (RAND_bytes(reinterpret_cast<unsigned char*>(raw.data()), static_cast<int>(bytes)) != 1) {
+    return "";
+  }
+  static const char* kHex = "0123456789abcdef";
+  std::string hex;
+  for (unsigned char c : raw) {
+    hex += kHex[c >> 4];
+    hex += kHex[c & 15];
+  }
+  return hex;
+}
+
+// "cvp_<16 hex>_<64 hex>" -> id, secret; false for anything else.
+bool ParseToken(const std::string& token, std::string* id, std::string* secret) {
+  if (token.size() != 4 + 16 + 1 + 64 || token.compare(0, 4, "cvp_") != 0 || token[20] != '_') {
+    return false;
+  }
+  *id = token.substr(4, 16);
+  *secret = token.substr(21);
+  return true;
+}
+
+}  // namespace
+
+absl::StatusOr<IssuedToken> IssueToken(JobStore* store, const std::string& project,
+                                       const std::string& label) {
+  IssuedToken issued;
+  issued.id = RandomHex(8);
+  const std::string secret = RandomHex(32);
+  if (issued.id.empty() || secret.empty()) {
+    return absl::InternalError("no random bytes for a token (OpenSSL RAND_bytes failed)");
+  }
+  TokenRecord record;
+  record.id = issued.id;
+  record.project = project;
+  record.secret_sha256 = Sha256Hex(secret);
+  record.label = label;
+  record.created_unix_ms = std::chrono::duration_cast<std::chrono::milliseconds>(
+                               std::chrono::system_clock::now().time_since_epoch())
+                               .count();
+  if (auto s = store->PutToken(record); !s.ok()) return s;
+  issued.token = "cvp_" + issued.id + "_" + secret;
+  return issued;
+}
+
+grpc::Status Authorizer::Check(const grpc::ServerContext& ctx, const std::string& project) const {
+  if (!required_) return grpc::Status::OK;
+  const auto& metadata = ctx.client_metadata();
+  const auto it = metadata.find("authorization");
+  if (it == metadata.end()) {
+    return {grpc::StatusCode::UNAUTHENTICATED,
+            "this server needs 'authorization: Bearer <token>' metadata (a project token from "
+            "`covplan-server token create`)"};
+  }
+  const std::string value(it->second.data(), it->second.size());
+  std::string id, secret;
+  if (value.rfind("Bearer ", 0) != 0 || !ParseToken(value.substr(7), &id, &secret)) {
+    return {grpc::StatusCode::UNAUTHENTICATED, "the authorization metadata is not a covplan token"};
+  }
+  auto record = store_->GetToken(id);
+  const std::string hash = Sha256Hex(secret);
+  // Constant-time compare of equal-length hex digests; unknown ids compare against a dummy.
+  const std::string expected = record.ok() ? record->secret_sha256 : std::string(64, '0');
+  const bool match = expected.size() == hash.size() &&
+                     CRYPTO_memcmp(expected.data(), hash.data(), hash.size()) == 0;
+  if (!record.ok() || !match || record->revoked) {
+    return {grpc::StatusCode::UNAUTHENTICATED, "the token is unknown or revoked"};
+  }
+  if (record->project != project) {
+    return {grpc::StatusCode::PERMISSION_DENIED,
+            "the token is not for project '" + project + "'"};
+  }
+  return grpc::Status::OK;
+}
+
+}  // namespace covplan::server
