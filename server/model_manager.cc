@@ -177,7 +177,12 @@ void ModelManager::Convert(const std::string& name) {
         m.project_id());
   } else {
     m.set_state(v1::Model::FAILED);
-    m.set_failure_reason(DescribeFailure(r, options_.conversion_timeout_s));
+    // The reason names the upload by its file name, never by where it lies on the server.
+    std::string reason = DescribeFailure(r, options_.conversion_timeout_s);
+    for (size_t at; (at = reason.find(files->first)) != std::string::npos;) {
+      reason.replace(at, files->first.size(), m.file_name());
+    }
+    m.set_failure_reason(reason);
     Log(LogLevel::kWarning, "model " + m.name() + " FAILED: " + m.failure_reason(), m.project_id());
   }
   m.set_update_time_unix_ms(NowMs());

@@ -69,8 +69,11 @@ absl::StatusOr<TriangleMesh> LoadMesh(const std::string& path) {
   // Points and lines carry no surface; drop them during import.
   importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE,
                               aiPrimitiveType_POINT | aiPrimitiveType_LINE);
-  const aiScene* scene = importer.ReadFile(
-      path, aiProcess_Triangulate | aiProcess_SortByPType | aiProcess_JoinIdenticalVertices);
+  // ValidateDataStructure first: assimp's readers do not all check indices (a PLY face naming a
+  // missing vertex crashed the later steps; found by fuzz/mesh_loader_fuzzer.cc).
+  const aiScene* scene =
+      importer.ReadFile(path, aiProcess_ValidateDataStructure | aiProcess_Triangulate |
+                                  aiProcess_SortByPType | aiProcess_JoinIdenticalVertices);
   if (scene == nullptr || scene->mRootNode == nullptr) {
     return absl::InvalidArgumentError("cannot read model " + path + ": " +
                                       importer.GetErrorString() +

@@ -138,10 +138,10 @@ TEST(MalformedRequests, EachGetsItsStatusAndTheServerKeepsServing) {
   v1::UploadHeader traversal = Header("p", obj);
   traversal.set_file_name("../../covplan.sqlite");
   const std::string grid = Grid(60);  // 7,200 triangles
-  // Found by fuzz/run.sh: assimp's PLY reader segfaults on it; the converter is a child
-  // process, so only the conversion dies.
+  // Found by fuzz/run.sh: a face index beyond the vertices made assimp's post-processing
+  // segfault; the loader now asks assimp to validate the scene first.
   const std::string crash_ply =
-      ReadFile(COVPLAN_SOURCE_TEST_DATA_DIR "/fuzz/importer_crash/assimp-5.2-ply-segv.ply");
+      ReadFile(COVPLAN_SOURCE_TEST_DATA_DIR "/fuzz/mesh/assimp-ply-face-index-out-of-range.ply");
   v1::UploadHeader crash_header = Header("p", crash_ply);
   crash_header.set_file_name("crash.ply");
   v1::SensorProfile inverted_range;
@@ -200,8 +200,8 @@ TEST(MalformedRequests, EachGetsItsStatusAndTheServerKeepsServing) {
       {"bad target regex", failed_model(bad_regex, obj), C::kFailedPrecondition, "pattern"},
       {"more triangles than --max-triangles", failed_model(Header("p", grid), grid),
        C::kFailedPrecondition, "--max-triangles"},
-      {"a PLY that crashes assimp 5.2 (fuzz finding)", failed_model(crash_header, crash_ply),
-       C::kFailedPrecondition, "the importer crashed"},
+      {"a PLY whose faces index missing vertices (fuzz finding)",
+       failed_model(crash_header, crash_ply), C::kFailedPrecondition, "out of range"},
       {"upload larger than --max-upload-bytes",
        [&] {
          v1::UploadHeader h = Header("p", obj);

@@ -32,15 +32,16 @@ TEST(FuzzRegression, BundleCodecInputsFoundByTheFuzzerDecodeSafely) {
   EXPECT_GE(inputs, 2);
 }
 
-// Model files the importer fuzz targets found a fault of ours with: they load or fail cleanly.
-// (Files that crash assimp itself are tested through the server, whose converter runs in a
-// child process: malformed_requests_test.cc.)
+// Model files the importer fuzz targets found a fault with (ours, or assimp's that the loader
+// now guards against): they load or fail cleanly.
 TEST(FuzzRegression, ModelInputsFoundByTheFuzzerLoadOrFailCleanly) {
   const fs::path dir = fs::path(COVPLAN_SOURCE_TEST_DATA_DIR) / "fuzz" / "mesh";
   int inputs = 0;
   for (const auto& entry : fs::directory_iterator(dir)) {
     auto mesh = LoadMesh(entry.path().string());
-    if (mesh.ok()) {
+    if (!mesh.ok()) {
+      EXPECT_EQ(mesh.status().code(), absl::StatusCode::kInvalidArgument) << entry.path();
+    } else {
       const auto s = ValidateAndClean(ValidateOptions(), *mesh, nullptr);
       EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << entry.path() << ": " << s;
     }
