@@ -31,6 +31,7 @@ covplan_test(covplan_model_tests
   SOURCES
     unit/model/test_meshes.cc
     unit/model/mesh_loader_test.cc
+    unit/model/ply_precheck_test.cc
     unit/model/mesh_formats_test.cc
     unit/model/mesh_validate_test.cc
     unit/model/mesh_transform_test.cc

@@ -9,6 +9,8 @@
 #include <filesystem>
 #include <unordered_map>
 
+#include "core/model/internal/ply_precheck.h"
+
 namespace covplan {
 namespace {
 
@@ -64,6 +66,12 @@ absl::StatusOr<TriangleMesh> LoadMesh(const std::string& path) {
   }
   if (std::filesystem::file_size(path, ec) == 0) {
     return absl::InvalidArgumentError("model file is empty: " + path);
+  }
+  if (FileExtension(path) == "ply") {
+    if (auto s = internal::PrecheckPly(path); !s.ok()) {
+      return absl::InvalidArgumentError("cannot read model " + path + ": " +
+                                        std::string(s.message()));
+    }
   }
   Assimp::Importer importer;
   // Points and lines carry no surface; drop them during import.
