@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -26,7 +27,7 @@ std::string Slurp(const std::string& path) {
 }  // namespace
 
 ChildResult RunChild(const std::vector<std::string>& argv, const std::string& scratch_dir,
-                     double timeout_s) {
+                     double timeout_s, uint64_t memory_limit_bytes) {
   ChildResult r;
   const std::string out_path = scratch_dir + "/stdout.txt", err_path = scratch_dir + "/stderr.txt";
   std::vector<char*> args;
@@ -42,6 +43,10 @@ ChildResult RunChild(const std::vector<std::string>& argv, const std::string& sc
     dup2(null, STDIN_FILENO);
     dup2(out, STDOUT_FILENO);
     dup2(err, STDERR_FILENO);
+    if (memory_limit_bytes > 0) {
+      const rlimit limit{memory_limit_bytes, memory_limit_bytes};
+      setrlimit(RLIMIT_AS, &limit);
+    }
     execv(args[0], args.data());
     _exit(127);
   }

@@ -5,6 +5,7 @@
 #ifndef COVPLAN_SERVER_CHILD_PROCESS_H_
 #define COVPLAN_SERVER_CHILD_PROCESS_H_
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -19,8 +20,10 @@ struct ChildResult {
 };
 
 // argv[0] is the program path. `scratch_dir` holds the captured output files.
+// `memory_limit_bytes` (0: none) caps the child's address space (RLIMIT_AS): an 8 KB COLLADA
+// file found by the fuzzer makes assimp allocate 19 GB; under the limit it fails cleanly.
 ChildResult RunChild(const std::vector<std::string>& argv, const std::string& scratch_dir,
-                     double timeout_s);
+                     double timeout_s, uint64_t memory_limit_bytes = 0);
 
 // "exit code 1: <last stderr line>", "killed by signal 11 (SIGSEGV)", "timed out after N s".
 std::string DescribeFailure(const ChildResult& r, double timeout_s);

@@ -75,6 +75,9 @@ int main(int argc, char** argv) {
   app.add_option("--max-target-points", mo.max_target_points,
                  "largest target (points) a conversion accepts")
       ->capture_default_str();
+  app.add_option("--conversion-memory-bytes", mo.conversion_memory_bytes,
+                 "address space one conversion may use (RLIMIT_AS of the converter)")
+      ->capture_default_str();
   covplan::server::JobLimits job_limits;
   app.add_option("--max-jobs-per-project", job_limits.max_jobs_per_project,
                  "queued + running jobs a project may have; more are RESOURCE_EXHAUSTED")

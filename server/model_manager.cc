@@ -163,7 +163,8 @@ void ModelManager::Convert(const std::string& name) {
                                          std::to_string(options_.max_triangles),
                                          "--max-target-points",
                                          std::to_string(options_.max_target_points)};
-  const ChildResult r = RunChild(argv, work.string(), options_.conversion_timeout_s);
+  const ChildResult r = RunChild(argv, work.string(), options_.conversion_timeout_s,
+                                 options_.conversion_memory_bytes);
   v1::BundleManifest manifest;
   if (r.exit_code == 0 && !r.timed_out &&
       google::protobuf::util::JsonStringToMessage(r.out, &manifest).ok()) {
@@ -179,6 +180,12 @@ void ModelManager::Convert(const std::string& name) {
     m.set_state(v1::Model::FAILED);
     // The reason names the upload by its file name, never by where it lies on the server.
     std::string reason = DescribeFailure(r, options_.conversion_timeout_s);
+    if (reason.find("bad_alloc") != std::string::npos) {
+      reason = absl::StrFormat(
+          "the conversion needed more memory than its limit of %d bytes "
+          "(--conversion-memory-bytes): %s",
+          options_.conversion_memory_bytes, reason);
+    }
     for (size_t at; (at = reason.find(files->first)) != std::string::npos;) {
       reason.replace(at, files->first.size(), m.file_name());
     }

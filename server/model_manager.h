@@ -28,6 +28,8 @@ struct ModelManagerOptions {
   // Passed to the converter: larger models FAIL with the limit named in the reason.
   uint64_t max_triangles = 20'000'000;
   uint64_t max_target_points = 5'000'000;
+  // Address space of one conversion (the 15,000 m² benchmark building peaks at 2.7 GB).
+  uint64_t conversion_memory_bytes = 8ull << 30;
 };
 
 class ModelManager {

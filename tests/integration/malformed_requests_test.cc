@@ -94,7 +94,8 @@ TEST(MalformedRequests, EachGetsItsStatusAndTheServerKeepsServing) {
   const double inf = std::numeric_limits<double>::infinity();
   Server server(testing_util::FreshDir("malformed"),
                 {"--max-upload-bytes", "2000000", "--max-triangles", "5000", "--workers", "1",
-                 "--max-jobs-per-project", "1", "--max-candidate-target-pairs", "1e9"});
+                 "--max-jobs-per-project", "1", "--max-candidate-target-pairs", "1e9",
+                 "--conversion-memory-bytes", "3000000000"});
   RemoteClient client(server.address());
   auto ready = client.Upload("p", kModel);
   ASSERT_TRUE(ready.ok()) << ready.status();
@@ -138,12 +139,17 @@ TEST(MalformedRequests, EachGetsItsStatusAndTheServerKeepsServing) {
   v1::UploadHeader traversal = Header("p", obj);
   traversal.set_file_name("../../covplan.sqlite");
   const std::string grid = Grid(60);  // 7,200 triangles
-  // Found by fuzz/run.sh: a face index beyond the vertices made assimp's post-processing
-  // segfault; the loader now asks assimp to validate the scene first.
+  // Found by fuzz/run.sh: assimp segfaulted on it (its faces index missing vertices, and its
+  // data ends early); the loader's PLY precheck refuses it first.
   const std::string crash_ply =
       ReadFile(COVPLAN_SOURCE_TEST_DATA_DIR "/fuzz/mesh/assimp-ply-face-index-out-of-range.ply");
   v1::UploadHeader crash_header = Header("p", crash_ply);
   crash_header.set_file_name("crash.ply");
+  // Found by fuzz/run.sh: 8 KB of COLLADA that make assimp allocate 19 GB.
+  const std::string hungry_dae =
+      ReadFile(COVPLAN_SOURCE_TEST_DATA_DIR "/fuzz/importer_oom/assimp-collada-19gb.dae");
+  v1::UploadHeader hungry_header = Header("p", hungry_dae);
+  hungry_header.set_file_name("hungry.dae");
   v1::SensorProfile inverted_range;
   inverted_range.set_name("inverted");
   inverted_range.set_horizontal_fov_deg(360);
@@ -200,8 +206,10 @@ TEST(MalformedRequests, EachGetsItsStatusAndTheServerKeepsServing) {
       {"bad target regex", failed_model(bad_regex, obj), C::kFailedPrecondition, "pattern"},
       {"more triangles than --max-triangles", failed_model(Header("p", grid), grid),
        C::kFailedPrecondition, "--max-triangles"},
-      {"a PLY whose faces index missing vertices (fuzz finding)",
-       failed_model(crash_header, crash_ply), C::kFailedPrecondition, "out of range"},
+      {"a binary PLY shorter than its header says (fuzz finding)",
+       failed_model(crash_header, crash_ply), C::kFailedPrecondition, "cut off"},
+      {"a COLLADA file asking for 19 GB (fuzz finding)", failed_model(hungry_header, hungry_dae),
+       C::kFailedPrecondition, "--conversion-memory-bytes"},
       {"upload larger than --max-upload-bytes",
        [&] {
          v1::UploadHeader h = Header("p", obj);
