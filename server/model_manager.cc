@@ -186,8 +186,13 @@ void ModelManager::Convert(const std::string& name) {
           "(--conversion-memory-bytes): %s",
           options_.conversion_memory_bytes, reason);
     }
-    for (size_t at; (at = reason.find(files->first)) != std::string::npos;) {
-      reason.replace(at, files->first.size(), m.file_name());
+    for (const auto& [path, name] :
+         {std::pair<std::string, std::string>{files->first, m.file_name()},
+          {bundle_dir_, "<bundle cache>"},
+          {options_.data_dir, "<data dir>"}}) {
+      for (size_t at; !path.empty() && (at = reason.find(path)) != std::string::npos;) {
+        reason.replace(at, path.size(), name);
+      }
     }
     m.set_failure_reason(reason);
     Log(LogLevel::kWarning, "model " + m.name() + " FAILED: " + m.failure_reason(), m.project_id());

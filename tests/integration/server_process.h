@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 #include <netinet/in.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -25,9 +26,11 @@ namespace covplan {
 class Server {
  public:
   // `log_path`: where the server's stdout and stderr go (appended); the test's own by default.
+  // `max_file_bytes` > 0: no file the server (or its converter) writes may grow past it
+  // (RLIMIT_FSIZE, SIGXFSZ ignored, so writes fail with EFBIG): a full disk, without root.
   Server(const std::string& data_dir, std::vector<std::string> extra = {},
-         std::string log_path = "")
-      : data_dir_(data_dir), log_path_(std::move(log_path)) {
+         std::string log_path = "", uint64_t max_file_bytes = 0)
+      : data_dir_(data_dir), log_path_(std::move(log_path)), max_file_bytes_(max_file_bytes) {
     port_ = FreePort();
     address_ = "127.0.0.1:" + std::to_string(port_);
     args_ = {COVPLAN_SERVER_BIN, "--listen",      address_,       "--data-dir",
@@ -52,6 +55,11 @@ class Server {
   void Start() {
     pid_ = fork();
     if (pid_ == 0) {
+      if (max_file_bytes_ > 0) {
+        signal(SIGXFSZ, SIG_IGN);
+        const rlimit limit{max_file_bytes_, RLIM_INFINITY};  // the test may lift it again
+        setrlimit(RLIMIT_FSIZE, &limit);
+      }
       if (!log_path_.empty()) {
         const int fd = open(log_path_.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
         dup2(fd, 1);
@@ -81,10 +89,12 @@ class Server {
     pid_ = -1;
   }
   const std::string& address() const { return address_; }
+  pid_t pid() const { return pid_; }
   int exit_status() const { return exit_status_; }
 
  private:
   std::string data_dir_, address_, log_path_;
+  uint64_t max_file_bytes_ = 0;
   std::vector<std::string> args_;
   int port_ = 0;
   pid_t pid_ = -1;

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <netinet/in.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -12,6 +13,7 @@
 #include <map>
 #include <thread>
 
+#include "absl/strings/str_format.h"
 #include "client/remote/remote_client.h"
 #include "core/model/building_generator.h"
 #include "core/model/model_bundle.h"
@@ -298,6 +300,50 @@ TEST(Server, KillDuringConversionAndSweep) {
   ASSERT_TRUE(reconverted.ok());
   EXPECT_EQ(reconverted->state(), v1::Model::READY) << reconverted->failure_reason();
   EXPECT_EQ(client.GetModel(model.name())->state(), v1::Model::READY);
+}
+
+// A full disk (every file capped at 256 KiB, as a full volume would refuse to grow them): an
+// upload and a conversion fail with a clear reason, what was stored stays readable, the server
+// keeps serving, and once there is room again (the cap lifted) the same requests succeed.
+TEST(Server, FullDiskFailsRequestsClearlyAndTheServerStaysUp) {
+  const std::string data = testing_util::FreshDir("srv_full_disk");
+  Server server(data, {}, "", 256 << 10);
+  RemoteClient client(server.address(), 30);
+  // The artificial building's upload (8 KB) fits; its bundle (9 MB of files) does not.
+  auto model = client.Upload("alpha", kModel);
+  ASSERT_TRUE(model.ok()) << model.status();
+  auto converted = client.WaitForModel(model->name(), 120);
+  ASSERT_TRUE(converted.ok()) << converted.status();
+  EXPECT_EQ(converted->state(), v1::Model::FAILED);
+  EXPECT_FALSE(converted->failure_reason().empty());
+  std::printf("conversion on a full disk: %s\n", converted->failure_reason().c_str());
+  // A bigger upload cannot be written at all.
+  const std::string big = testing_util::FreshDir("srv_full_disk_big") + "/big.obj";
+  std::string grid;  // a 120 x 120 floor grid, ~700 KB of OBJ
+  for (int y = 0; y <= 120; ++y) {
+    for (int x = 0; x <= 120; ++x) grid += absl::StrFormat("v %d %d 0\n", x, y);
+  }
+  for (int y = 0; y < 120; ++y) {
+    for (int x = 0; x < 120; ++x) {
+      const int a = y * 121 + x + 1;
+      grid += absl::StrFormat("f %d %d %d\nf %d %d %d\n", a, a + 1, a + 122, a, a + 122, a + 121);
+    }
+  }
+  testing_util::WriteText(big, grid);
+  ASSERT_GT(fs::file_size(big), 256u << 10);
+  auto refused = client.Upload("alpha", big);
+  EXPECT_FALSE(refused.ok());
+  std::printf("upload on a full disk: %s\n", refused.status().ToString().c_str());
+  auto serving = client.Serving();
+  ASSERT_TRUE(serving.ok() && *serving) << "the server stays up";
+  EXPECT_TRUE(client.GetModel(model->name()).ok()) << "what was stored is still there";
+
+  // Room again: lift the cap on the running server.
+  const rlimit unlimited{RLIM_INFINITY, RLIM_INFINITY};
+  ASSERT_EQ(prlimit(server.pid(), RLIMIT_FSIZE, &unlimited, nullptr), 0);
+  auto again = client.Upload("alpha", kModel);
+  ASSERT_TRUE(again.ok()) << again.status();
+  EXPECT_EQ(client.WaitForModel(again->name(), 120)->state(), v1::Model::READY);
 }
 
 }  // namespace
