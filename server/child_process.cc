@@ -17,6 +17,22 @@
 namespace covplan::server {
 namespace {
 
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+constexpr bool kSanitizedBuild = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+constexpr bool kSanitizedBuild = true;
+#else
+constexpr bool kSanitizedBuild = false;
+#endif
+#else
+constexpr bool kSanitizedBuild = false;
+#endif
+
+}  // namespace
+
+namespace {
+
 std::string Slurp(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   std::ostringstream s;
@@ -43,7 +59,9 @@ ChildResult RunChild(const std::vector<std::string>& argv, const std::string& sc
     dup2(null, STDIN_FILENO);
     dup2(out, STDOUT_FILENO);
     dup2(err, STDERR_FILENO);
-    if (memory_limit_bytes > 0) {
+    // Not under AddressSanitizer/ThreadSanitizer, whose shadow memory reserves terabytes of
+    // address space: an address-space limit would stop every sanitized converter at start.
+    if (memory_limit_bytes > 0 && !kSanitizedBuild) {
       const rlimit limit{memory_limit_bytes, memory_limit_bytes};
       setrlimit(RLIMIT_AS, &limit);
     }
