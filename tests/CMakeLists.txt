@@ -1,4 +1,5 @@
 find_package(GTest REQUIRED)
+file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp)
 include(GoogleTest)
 
 # covplan_test(NAME SOURCES ... LIBS ... [SERVER] [LABEL l]): one GoogleTest executable per
@@ -9,7 +10,10 @@ function(covplan_test name)
   add_executable(${name} ${T_SOURCES})
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
   target_compile_options(${name} PRIVATE ${COVPLAN_WARNINGS})
-  target_compile_definitions(${name} PRIVATE COVPLAN_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+  # Each build tree has its own scratch folder for FreshDir, so two builds testing at once (a
+  # sanitizer build beside the normal one) never share one.
+  target_compile_definitions(${name} PRIVATE COVPLAN_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
+    COVPLAN_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/tmp")
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main)
   if(T_SERVER)
     target_compile_definitions(${name} PRIVATE

@@ -32,7 +32,11 @@ std::string DataPath(const std::string& relative) {
 }
 
 std::string FreshDir(const std::string& name) {
+#ifdef COVPLAN_TEST_TMP_DIR
+  const std::string dir = std::string(COVPLAN_TEST_TMP_DIR) + "/covplan_" + name;
+#else
   const std::string dir = ::testing::TempDir() + "/covplan_" + name;
+#endif
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;
