@@ -66,6 +66,19 @@ std::string Scrape(int port) {
   return res->body;
 }
 
+// Uploads the sample building to `project` and plans it to SUCCEEDED.
+void PlanSampleBuilding(remote::RemoteClient& client, const std::string& project) {
+  auto m = client.Upload(project, testing_util::DataPath("artificial_building.obj"));
+  ASSERT_TRUE(m.ok()) << m.status();
+  ASSERT_EQ(client.WaitForModel(m->name(), 120)->state(), v1::Model::READY);
+  v1::PlanOptions o;
+  o.mutable_start()->set_x(1.5);
+  o.mutable_start()->set_y(1.5);
+  auto job = client.CreatePlanJob(m->name(), o);
+  ASSERT_TRUE(job.ok()) << job.status();
+  ASSERT_EQ(client.Watch(job->name(), nullptr, 120)->state(), v1::Job::SUCCEEDED);
+}
+
 TEST(Observability, MetricsParseAndMoveWhenAJobRuns) {
   const int metrics_port = FreePort();
   Server server(testing_util::FreshDir("metrics"),
@@ -76,15 +89,7 @@ TEST(Observability, MetricsParseAndMoveWhenAJobRuns) {
   EXPECT_EQ(before.at("covplan_execution_sessions"), 0);
 
   remote::RemoteClient client(server.address());
-  auto m = client.Upload("metrics", testing_util::DataPath("artificial_building.obj"));
-  ASSERT_TRUE(m.ok()) << m.status();
-  ASSERT_EQ(client.WaitForModel(m->name(), 120)->state(), v1::Model::READY);
-  v1::PlanOptions o;
-  o.mutable_start()->set_x(1.5);
-  o.mutable_start()->set_y(1.5);
-  auto job = client.CreatePlanJob(m->name(), o);
-  ASSERT_TRUE(job.ok()) << job.status();
-  ASSERT_EQ(client.Watch(job->name(), nullptr, 120)->state(), v1::Job::SUCCEEDED);
+  ASSERT_NO_FATAL_FAILURE(PlanSampleBuilding(client, "metrics"));
   EXPECT_FALSE(client.GetJob("projects/metrics/jobs/none").ok());
 
   const std::string text = Scrape(metrics_port);
@@ -122,15 +127,7 @@ TEST(Observability, JsonLogsAreOneObjectPerLineWithProjectAndJob) {
   {
     Server server(dir + "/data", {"--log-format", "json"}, log);
     remote::RemoteClient client(server.address());
-    auto m = client.Upload("logs", testing_util::DataPath("artificial_building.obj"));
-    ASSERT_TRUE(m.ok()) << m.status();
-    ASSERT_EQ(client.WaitForModel(m->name(), 120)->state(), v1::Model::READY);
-    v1::PlanOptions o;
-    o.mutable_start()->set_x(1.5);
-    o.mutable_start()->set_y(1.5);
-    auto job = client.CreatePlanJob(m->name(), o);
-    ASSERT_TRUE(job.ok());
-    ASSERT_EQ(client.Watch(job->name(), nullptr, 120)->state(), v1::Job::SUCCEEDED);
+    ASSERT_NO_FATAL_FAILURE(PlanSampleBuilding(client, "logs"));
   }  // SIGTERM: the shutdown is logged too
   std::ifstream in(log);
   int lines = 0, with_job = 0;
