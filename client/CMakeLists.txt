@@ -1,5 +1,5 @@
 # The robot-side and BIM-side client library for the service (links gRPC; one TU).
-add_library(covplan_remote STATIC remote/remote_client.cc)
+add_library(covplan_remote STATIC remote/connection.cc remote/remote_client.cc)
 target_include_directories(covplan_remote PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_options(covplan_remote PRIVATE ${COVPLAN_WARNINGS})
 target_link_libraries(covplan_remote PUBLIC covplan_service_proto covplan_util)
@@ -24,7 +24,7 @@ target_link_libraries(covplan PRIVATE covplan_plan covplan_model covplan_remote 
 add_library(covplan_robot STATIC robot/robot_session.cc)
 target_include_directories(covplan_robot PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_options(covplan_robot PRIVATE ${COVPLAN_WARNINGS})
-target_link_libraries(covplan_robot PUBLIC covplan_service_proto)
+target_link_libraries(covplan_robot PUBLIC covplan_remote covplan_service_proto)
 
 add_executable(covplan-robot robot/simulate_main.cc)
 target_compile_options(covplan-robot PRIVATE ${COVPLAN_WARNINGS})

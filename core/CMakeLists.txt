@@ -3,6 +3,7 @@ add_library(covplan_util STATIC
   util/context.cc
   util/file_io.cc
   util/image.cc
+  util/pem_file.cc
   util/sha256.cc
 )
 target_include_directories(covplan_util PUBLIC ${PROJECT_SOURCE_DIR})

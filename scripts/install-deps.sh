@@ -9,7 +9,7 @@ PACKAGES=(
   libpcl-dev libcli11-dev libspdlog-dev libfmt-dev libpng-dev libssl-dev libsqlite3-dev libcpp-httplib-dev
   libprotobuf-dev protobuf-compiler libgrpc++-dev protobuf-compiler-grpc libabsl-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  python3-grpcio python3-protobuf python3-prometheus-client
+  python3-grpcio python3-protobuf python3-prometheus-client openssl
 )
 
 missing=()

@@ -12,6 +12,7 @@ add_library(covplan_server_lib STATIC
   model_manager.cc
   rpc_metrics_interceptor.cc
   services.cc
+  tls.cc
 )
 target_include_directories(covplan_server_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_options(covplan_server_lib PRIVATE ${COVPLAN_WARNINGS})

@@ -3,6 +3,7 @@
 //
 //   covplan-server --listen 127.0.0.1:50051 --data-dir DIR [--workers N] [--cache-bytes B]
 //                  [--metrics-listen HOST:PORT] [--log-format human|json]
+//                  [--tls-cert PEM --tls-key PEM [--tls-client-ca PEM]]
 //   (or the same from COVPLAN_SERVER_LISTEN, COVPLAN_SERVER_DATA_DIR, ...)
 //
 // SIGTERM/SIGINT: health goes NOT_SERVING, new work is refused, running jobs are cancelled,
@@ -28,6 +29,7 @@
 #include "server/resource_names.h"
 #include "server/rpc_metrics_interceptor.h"
 #include "server/services.h"
+#include "server/tls.h"
 
 namespace {
 
@@ -89,6 +91,12 @@ int main(int argc, char** argv) {
   app.add_flag("--insecure-no-auth", insecure_no_auth,
                "serve without access tokens (local development only: every caller may act on "
                "every project)");
+  covplan::server::TlsFiles tls;
+  app.add_option("--tls-cert", tls.cert_file,
+                 "PEM certificate chain: serve gRPC over TLS (with --tls-key)");
+  app.add_option("--tls-key", tls.key_file, "PEM private key of --tls-cert");
+  app.add_option("--tls-client-ca", tls.client_ca_file,
+                 "PEM CA: clients must present a certificate it signed (mutual TLS)");
   std::string metrics_listen, log_format = "human";
   app.add_option("--metrics-listen", metrics_listen,
                  "host:port for Prometheus metrics on HTTP GET /metrics (off when empty)");
@@ -99,7 +107,8 @@ int main(int argc, char** argv) {
   token->require_subcommand(1);
   token->fallthrough();
   std::string token_project, token_label, token_id;
-  auto* token_create = token->add_subcommand("create", "issue a token for a project (printed once)");
+  auto* token_create =
+      token->add_subcommand("create", "issue a token for a project (printed once)");
   token_create->add_option("--project", token_project, "project id")->required();
   token_create->add_option("--label", token_label, "what the token is for (shown by list)");
   token_create->fallthrough();
@@ -131,6 +140,14 @@ int main(int argc, char** argv) {
   using covplan::server::Log;
   using covplan::server::LogLevel;
 
+  // Checked before anything is opened, so a wrong flag changes nothing on disk.
+  auto credentials = covplan::server::MakeServerCredentials(tls);
+  if (!credentials.ok() && !token->parsed()) {
+    std::fprintf(stderr, "covplan-server: %s\n",
+                 std::string(credentials.status().message()).c_str());
+    return 2;
+  }
+
   std::error_code ec;
   std::filesystem::create_directories(data_dir, ec);
   auto store = covplan::server::JobStore::Open(data_dir + "/covplan.sqlite");
@@ -142,12 +159,14 @@ int main(int argc, char** argv) {
     covplan::server::JobStore* s = store->get();
     if (token_create->parsed()) {
       if (!covplan::server::ValidProjectId(token_project)) {
-        std::fprintf(stderr, "covplan-server: --project must be 1-63 letters, digits, '-' or '_'\n");
+        std::fprintf(stderr,
+                     "covplan-server: --project must be 1-63 letters, digits, '-' or '_'\n");
         return 2;
       }
       auto issued = covplan::server::IssueToken(s, token_project, token_label);
       if (!issued.ok()) {
-        std::fprintf(stderr, "covplan-server: %s\n", std::string(issued.status().message()).c_str());
+        std::fprintf(stderr, "covplan-server: %s\n",
+                     std::string(issued.status().message()).c_str());
         return 1;
       }
       std::printf("%s\n", issued->token.c_str());  // the only time the secret is shown
@@ -158,7 +177,8 @@ int main(int argc, char** argv) {
     if (token_list->parsed()) {
       for (const auto& t : s->ListTokens(token_project)) {
         std::printf("%s  %s  %s%s\n", t.id.c_str(), t.project.c_str(),
-                    t.revoked ? "REVOKED" : "active", t.label.empty() ? "" : ("  " + t.label).c_str());
+                    t.revoked ? "REVOKED" : "active",
+                    t.label.empty() ? "" : ("  " + t.label).c_str());
       }
       return 0;
     }
@@ -192,7 +212,7 @@ int main(int argc, char** argv) {
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
   int port = 0;
-  builder.AddListeningPort(listen, grpc::InsecureServerCredentials(), &port);
+  builder.AddListeningPort(listen, *credentials, &port);
   builder.SetMaxReceiveMessageSize(16 << 20);
   builder.SetMaxSendMessageSize(64 << 20);
   // Robots ping every 20 s to keep streams alive through NAT; accept that.
@@ -206,7 +226,9 @@ int main(int argc, char** argv) {
   builder.experimental().SetInterceptorCreators(std::move(interceptors));
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
   if (!server || port == 0) {
-    Log(LogLevel::kError, "cannot listen on " + listen);
+    Log(LogLevel::kError,
+        "cannot listen on " + listen +
+            (tls.enabled() ? " (TLS: does --tls-key belong to --tls-cert?)" : ""));
     return 1;
   }
   auto& metrics = covplan::server::Metrics::Global();
@@ -235,8 +257,11 @@ int main(int argc, char** argv) {
                              std::to_string(*metrics_port) + "/metrics");
   }
   server->GetHealthCheckService()->SetServingStatus(true);
-  Log(LogLevel::kInfo, "listening on port " + std::to_string(port) + " (data " + data_dir + ", " +
-                           std::to_string(workers) + " workers)");
+  Log(LogLevel::kInfo,
+      "listening on port " + std::to_string(port) + " (data " + data_dir + ", " +
+          std::to_string(workers) + " workers, " +
+          (tls.enabled() ? (tls.client_ca_file.empty() ? "TLS" : "mutual TLS") : "plaintext") +
+          ")");
 
   signal(SIGTERM, OnSignal);
   signal(SIGINT, OnSignal);

@@ -92,6 +92,10 @@ covplan_test(covplan_auth_tests SERVER LABEL integration
   SOURCES unit/model/test_meshes.cc integration/auth_test.cc
   LIBS covplan_robot covplan_remote covplan_model)
 
+covplan_test(covplan_tls_tests SERVER LABEL integration
+  SOURCES unit/model/test_meshes.cc integration/tls_test.cc
+  LIBS covplan_robot covplan_remote covplan_model)
+
 covplan_test(covplan_malformed_requests_tests SERVER LABEL integration
   SOURCES unit/model/test_meshes.cc integration/malformed_requests_test.cc
   LIBS covplan_remote covplan_model)

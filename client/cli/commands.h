@@ -9,6 +9,7 @@
 #include <utility>
 #include <vector>
 
+#include "client/remote/connection.h"
 #include "covplan/v1/plan.pb.h"
 
 namespace covplan::cli {
@@ -27,8 +28,16 @@ Runner AddJobCommand(CLI::App& app);
 Runner AddSweepCommand(CLI::App& app);
 Runner AddHealthCommand(CLI::App& app);
 
+// --server and how to reach it: --tls, --tls-ca, --tls-cert, --tls-key (the token comes from
+// $COVPLAN_TOKEN only, never the command line, where `ps` would show it).
+struct ServerFlags {
+  std::string address;
+  remote::ConnectionOptions connection;
+};
+void AddServerFlags(CLI::App& app, ServerFlags& flags, bool required, const std::string& help);
+
 // `covplan plan --server`: submit, watch, fetch and write plan.json and route.ply.
-int RunRemotePlan(const std::string& server, const std::string& model,
+int RunRemotePlan(const ServerFlags& server, const std::string& model,
                   const v1::PlanOptions& options, const std::string& request_id,
                   const std::string& out, bool json, bool quiet);
 

@@ -61,7 +61,8 @@ void PrintSummary(const v1::Plan& plan, const CachedBundle& cached, const std::s
 
 Runner AddPlanCommand(CLI::App& app) {
   struct Options {
-    std::string out, project = "local", server, request_id;
+    std::string out, project = "local", request_id;
+    ServerFlags server;
     bool json = false, quiet = false, no_png = false;
   };
   auto model = AddModelFlags(app);
@@ -69,7 +70,7 @@ Runner AddPlanCommand(CLI::App& app) {
   auto o = std::make_shared<Options>();
   app.add_option("--project", o->project, "project id written into plan.json")
       ->capture_default_str();
-  app.add_option("--server", o->server,
+  AddServerFlags(app, o->server, /*required=*/false,
                  "plan on a covplan-server (host:port); MODEL is then the model's name, "
                  "projects/P/models/M, as `covplan upload` printed it");
   app.add_option("--request-id", o->request_id, "remote: makes a retried submission idempotent");
@@ -83,7 +84,7 @@ Runner AddPlanCommand(CLI::App& app) {
     Context ctx = printer.MakeContext();
     auto options = ToPlanOptions(*flags);
     if (!options.ok()) return Fail(std::string(options.status().message()));
-    if (!o->server.empty())
+    if (!o->server.address.empty())
       return RunRemotePlan(o->server, model->model, *options, o->request_id, o->out, o->json,
                            o->quiet);
     auto cached = LoadModel(*model, ctx);

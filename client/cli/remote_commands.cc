@@ -6,6 +6,7 @@
 #include "absl/strings/str_format.h"
 #include "client/cli/commands.h"
 #include "client/cli/viewpoint_flags.h"
+#include "client/remote/connection_flags.h"
 #include "client/remote/remote_client.h"
 #include "core/plan/plan_export.h"
 #include "core/util/file_io.h"
@@ -16,8 +17,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-void AddServer(CLI::App& app, std::string& server) {
-  app.add_option("--server", server, "covplan-server address host:port")->required();
+void AddServer(CLI::App& app, ServerFlags& server) {
+  AddServerFlags(app, server, /*required=*/true, "covplan-server address host:port");
 }
 
 void PrintJob(const v1::Job& j) {
@@ -27,6 +28,12 @@ void PrintJob(const v1::Job& j) {
 }
 
 }  // namespace
+
+void AddServerFlags(CLI::App& app, ServerFlags& flags, bool required, const std::string& help) {
+  auto* server = app.add_option("--server", flags.address, help);
+  if (required) server->required();
+  remote::AddConnectionFlags(app, flags.connection);
+}
 
 int WritePlanFiles(const std::string& out,
                    const std::vector<std::pair<std::string, std::string>>& files) {
@@ -44,7 +51,8 @@ int WritePlanFiles(const std::string& out,
 
 Runner AddUploadCommand(CLI::App& app) {
   struct Options {
-    std::string server, project, file, robot;
+    ServerFlags server;
+    std::string project, file, robot;
     bool wait = false;
   };
   auto o = std::make_shared<Options>();
@@ -54,7 +62,7 @@ Runner AddUploadCommand(CLI::App& app) {
   app.add_option("--robot", o->robot, "robot profile the bundle is built for (default spot)");
   app.add_flag("--wait", o->wait, "wait until the conversion has finished");
   return [o]() {
-    remote::RemoteClient client(o->server);
+    remote::RemoteClient client(o->server.address, o->server.connection);
     auto m = client.Upload(o->project, o->file, o->robot);
     if (!m.ok()) return Fail(std::string(m.status().message()));
     if (o->wait) {
@@ -72,13 +80,14 @@ Runner AddUploadCommand(CLI::App& app) {
 
 Runner AddModelsCommand(CLI::App& app) {
   struct Options {
-    std::string server, project;
+    ServerFlags server;
+    std::string project;
   };
   auto o = std::make_shared<Options>();
   AddServer(app, o->server);
   app.add_option("--project", o->project, "project id")->required();
   return [o]() {
-    remote::RemoteClient client(o->server);
+    remote::RemoteClient client(o->server.address, o->server.connection);
     auto models = client.ListModels(o->project);
     if (!models.ok()) return Fail(std::string(models.status().message()));
     for (const auto& m : *models) {
@@ -93,7 +102,7 @@ Runner AddModelsCommand(CLI::App& app) {
 
 Runner AddHealthCommand(CLI::App& app) {
   struct Options {
-    std::string server;
+    ServerFlags server;
     double timeout_s = 3;
   };
   auto o = std::make_shared<Options>();
@@ -101,7 +110,7 @@ Runner AddHealthCommand(CLI::App& app) {
   app.add_option("--timeout", o->timeout_s, "seconds to wait for the answer")
       ->capture_default_str();
   return [o]() {
-    remote::RemoteClient client(o->server, o->timeout_s);
+    remote::RemoteClient client(o->server.address, o->server.connection, o->timeout_s);
     auto serving = client.Serving();
     if (!serving.ok()) return Fail(std::string(serving.status().message()));
     std::printf("%s\n", *serving ? "SERVING" : "NOT_SERVING");
@@ -111,13 +120,14 @@ Runner AddHealthCommand(CLI::App& app) {
 
 Runner AddJobsCommand(CLI::App& app) {
   struct Options {
-    std::string server, project;
+    ServerFlags server;
+    std::string project;
   };
   auto o = std::make_shared<Options>();
   AddServer(app, o->server);
   app.add_option("--project", o->project, "project id")->required();
   return [o]() {
-    remote::RemoteClient client(o->server);
+    remote::RemoteClient client(o->server.address, o->server.connection);
     auto jobs = client.ListJobs(o->project);
     if (!jobs.ok()) return Fail(std::string(jobs.status().message()));
     for (const auto& j : *jobs) PrintJob(j);
@@ -127,7 +137,8 @@ Runner AddJobsCommand(CLI::App& app) {
 
 Runner AddJobCommand(CLI::App& app) {
   struct Options {
-    std::string server, action, job, out;
+    ServerFlags server;
+    std::string action, job, out;
   };
   auto o = std::make_shared<Options>();
   AddServer(app, o->server);
@@ -138,7 +149,7 @@ Runner AddJobCommand(CLI::App& app) {
   app.add_option("job", o->job, "job name projects/P/jobs/J")->required();
   app.add_option("--out,-o", o->out, "plan: output folder")->capture_default_str();
   return [o]() {
-    remote::RemoteClient client(o->server);
+    remote::RemoteClient client(o->server.address, o->server.connection);
     if (o->action == "plan") {
       auto files = client.GetPlanFiles(o->job);
       if (!files.ok()) return Fail(std::string(files.status().message()));
@@ -159,7 +170,8 @@ Runner AddJobCommand(CLI::App& app) {
 
 Runner AddSweepCommand(CLI::App& app) {
   struct Options {
-    std::string server, model;
+    ServerFlags server;
+    std::string model;
     std::vector<uint32_t> min_rewards;
     std::vector<double> overlaps, spacings;
     std::vector<std::string> selectors, tsps;
@@ -182,7 +194,7 @@ Runner AddSweepCommand(CLI::App& app) {
     for (auto v : o->spacings) axes.add_candidate_spacing_m(v);
     for (const auto& v : o->selectors) axes.add_selector(v);
     for (const auto& v : o->tsps) axes.add_tsp(v);
-    remote::RemoteClient client(o->server);
+    remote::RemoteClient client(o->server.address, o->server.connection);
     auto job = client.CreateSweep(o->model, *options, axes);
     if (!job.ok()) return Fail(std::string(job.status().message()));
     auto done = client.Watch(job->name(), nullptr, 24 * 3600);
@@ -208,10 +220,10 @@ Runner AddSweepCommand(CLI::App& app) {
   };
 }
 
-int RunRemotePlan(const std::string& server, const std::string& model,
+int RunRemotePlan(const ServerFlags& server, const std::string& model,
                   const v1::PlanOptions& options, const std::string& request_id,
                   const std::string& out, bool json, bool quiet) {
-  remote::RemoteClient client(server);
+  remote::RemoteClient client(server.address, server.connection);
   auto job = client.CreatePlanJob(model, options, request_id);
   if (!job.ok()) return Fail(std::string(job.status().message()));
   if (!quiet && !json) std::fprintf(stderr, "job %s\n", job->name().c_str());

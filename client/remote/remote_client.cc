@@ -13,52 +13,64 @@
 #include "grpc/health/v1/health.grpc.pb.h"
 
 namespace covplan::remote {
-namespace {
-
-absl::Status FromGrpc(const grpc::Status& s) {
-  if (s.ok()) return absl::OkStatus();
-  return absl::Status(static_cast<absl::StatusCode>(s.error_code()), s.error_message());
-}
-
-}  // namespace
+namespace {}  // namespace
 
 struct RemoteClient::Impl {
+  std::string address;
+  ConnectionOptions options;   // resolved
+  bool fresh_channel = false;  // the last call was UNAVAILABLE: the next gets a new channel
   std::shared_ptr<grpc::Channel> channel;
   std::unique_ptr<v1::ModelService::Stub> models;
   std::unique_ptr<v1::PlanningService::Stub> planning;
   std::unique_ptr<grpc::health::v1::Health::Stub> health;
   double deadline_s;
   std::string authorization;  // "Bearer <token>" or empty
+  absl::Status init;          // not OK: the TLS files could not be used; no call is made
+  void Connect() {
+    channel = MakeChannel(address, options, &init);  // not OK: every call says so
+    models = v1::ModelService::NewStub(channel);
+    planning = v1::PlanningService::NewStub(channel);
+    health = grpc::health::v1::Health::NewStub(channel);
+    fresh_channel = false;
+  }
+  // After UNAVAILABLE the next call reconnects on a new channel: a TLS channel of Debian's
+  // gRPC 1.51 whose server went away keeps failing its handshakes long after the server is back
+  // (grpc/grpc#33593), and a plaintext one waits out its reconnect backoff.
+  absl::Status Result(const grpc::Status& s) {
+    if (s.ok()) return absl::OkStatus();
+    if (s.error_code() == grpc::StatusCode::UNAVAILABLE) fresh_channel = true;
+    return absl::Status(static_cast<absl::StatusCode>(s.error_code()), s.error_message());
+  }
   // Every call: its deadline and the token.
-  void Deadline(grpc::ClientContext& ctx, double seconds) const {
+  void Deadline(grpc::ClientContext& ctx, double seconds) {
+    if (fresh_channel) Connect();
     ctx.set_deadline(std::chrono::system_clock::now() +
                      std::chrono::milliseconds(static_cast<int64_t>(seconds * 1000)));
     if (!authorization.empty()) ctx.AddMetadata("authorization", authorization);
   }
 };
 
-RemoteClient::RemoteClient(const std::string& address, double deadline_s,
-                           const std::string& token)
+RemoteClient::RemoteClient(const std::string& address, double deadline_s, const std::string& token)
+    : RemoteClient(address, WithToken(token), deadline_s) {}
+
+RemoteClient::RemoteClient(const std::string& address, const ConnectionOptions& options,
+                           double deadline_s)
     : impl_(std::make_unique<Impl>()) {
-  std::string t = token;
-  if (t.empty()) {
-    if (const char* env = std::getenv("COVPLAN_TOKEN"); env != nullptr) t = env;
-  }
-  if (!t.empty()) impl_->authorization = "Bearer " + t;
-  grpc::ChannelArguments args;
-  args.SetMaxReceiveMessageSize(64 << 20);
-  args.SetInt(GRPC_ARG_KEEPALIVE_TIME_MS, 20000);
-  impl_->channel = grpc::CreateCustomChannel(address, grpc::InsecureChannelCredentials(), args);
-  impl_->models = v1::ModelService::NewStub(impl_->channel);
-  impl_->planning = v1::PlanningService::NewStub(impl_->channel);
-  impl_->health = grpc::health::v1::Health::NewStub(impl_->channel);
+  const ConnectionOptions resolved = WithEnvironment(options);
+  if (!resolved.token.empty()) impl_->authorization = "Bearer " + resolved.token;
   impl_->deadline_s = deadline_s;
+  impl_->address = address;
+  impl_->options = resolved;
+  impl_->Connect();
 }
 
 RemoteClient::~RemoteClient() = default;
 
+absl::Status RemoteClient::status() const { return impl_->init; }
+
 absl::StatusOr<v1::Model> RemoteClient::Upload(const std::string& project, const std::string& path,
                                                const std::string& robot) {
+  if (!impl_->init.ok()) return impl_->init;
   auto sha = Sha256File(path);
   if (!sha.ok()) return sha.status();
   std::error_code ec;
@@ -86,21 +98,23 @@ absl::StatusOr<v1::Model> RemoteClient::Upload(const std::string& project, const
     if (!writer->Write(chunk)) break;
   }
   writer->WritesDone();
-  if (auto s = FromGrpc(writer->Finish()); !s.ok()) return s;
+  if (auto s = impl_->Result(writer->Finish()); !s.ok()) return s;
   return model;
 }
 
 absl::StatusOr<v1::Model> RemoteClient::GetModel(const std::string& name) {
+  if (!impl_->init.ok()) return impl_->init;
   grpc::ClientContext ctx;
   impl_->Deadline(ctx, impl_->deadline_s);
   v1::GetModelRequest req;
   req.set_name(name);
   v1::Model out;
-  if (auto s = FromGrpc(impl_->models->GetModel(&ctx, req, &out)); !s.ok()) return s;
+  if (auto s = impl_->Result(impl_->models->GetModel(&ctx, req, &out)); !s.ok()) return s;
   return out;
 }
 
 absl::StatusOr<v1::Model> RemoteClient::WaitForModel(const std::string& name, double timeout_s) {
+  if (!impl_->init.ok()) return impl_->init;
   const auto end = std::chrono::steady_clock::now() +
                    std::chrono::milliseconds(static_cast<int64_t>(timeout_s * 1000));
   for (;;) {
@@ -116,6 +130,7 @@ absl::StatusOr<v1::Model> RemoteClient::WaitForModel(const std::string& name, do
 }
 
 absl::StatusOr<std::vector<v1::Model>> RemoteClient::ListModels(const std::string& project) {
+  if (!impl_->init.ok()) return impl_->init;
   std::vector<v1::Model> all;
   std::string token;
   do {
@@ -125,7 +140,7 @@ absl::StatusOr<std::vector<v1::Model>> RemoteClient::ListModels(const std::strin
     req.set_project_id(project);
     req.set_page_token(token);
     v1::ListModelsResponse out;
-    if (auto s = FromGrpc(impl_->models->ListModels(&ctx, req, &out)); !s.ok()) return s;
+    if (auto s = impl_->Result(impl_->models->ListModels(&ctx, req, &out)); !s.ok()) return s;
     all.insert(all.end(), out.models().begin(), out.models().end());
     token = out.next_page_token();
   } while (!token.empty());
@@ -133,17 +148,19 @@ absl::StatusOr<std::vector<v1::Model>> RemoteClient::ListModels(const std::strin
 }
 
 absl::Status RemoteClient::DeleteModel(const std::string& name) {
+  if (!impl_->init.ok()) return impl_->init;
   grpc::ClientContext ctx;
   impl_->Deadline(ctx, impl_->deadline_s);
   v1::DeleteModelRequest req;
   req.set_name(name);
   v1::DeleteModelResponse out;
-  return FromGrpc(impl_->models->DeleteModel(&ctx, req, &out));
+  return impl_->Result(impl_->models->DeleteModel(&ctx, req, &out));
 }
 
 absl::StatusOr<v1::Job> RemoteClient::CreatePlanJob(const std::string& model,
                                                     const v1::PlanOptions& options,
                                                     const std::string& request_id) {
+  if (!impl_->init.ok()) return impl_->init;
   grpc::ClientContext ctx;
   impl_->Deadline(ctx, impl_->deadline_s);
   v1::CreatePlanJobRequest req;
@@ -151,31 +168,34 @@ absl::StatusOr<v1::Job> RemoteClient::CreatePlanJob(const std::string& model,
   *req.mutable_options() = options;
   req.set_request_id(request_id);
   v1::Job out;
-  if (auto s = FromGrpc(impl_->planning->CreatePlanJob(&ctx, req, &out)); !s.ok()) return s;
+  if (auto s = impl_->Result(impl_->planning->CreatePlanJob(&ctx, req, &out)); !s.ok()) return s;
   return out;
 }
 
 absl::StatusOr<v1::Job> RemoteClient::GetJob(const std::string& name) {
+  if (!impl_->init.ok()) return impl_->init;
   grpc::ClientContext ctx;
   impl_->Deadline(ctx, impl_->deadline_s);
   v1::GetJobRequest req;
   req.set_name(name);
   v1::Job out;
-  if (auto s = FromGrpc(impl_->planning->GetJob(&ctx, req, &out)); !s.ok()) return s;
+  if (auto s = impl_->Result(impl_->planning->GetJob(&ctx, req, &out)); !s.ok()) return s;
   return out;
 }
 
 absl::StatusOr<v1::Job> RemoteClient::CancelJob(const std::string& name) {
+  if (!impl_->init.ok()) return impl_->init;
   grpc::ClientContext ctx;
   impl_->Deadline(ctx, impl_->deadline_s);
   v1::CancelJobRequest req;
   req.set_name(name);
   v1::Job out;
-  if (auto s = FromGrpc(impl_->planning->CancelJob(&ctx, req, &out)); !s.ok()) return s;
+  if (auto s = impl_->Result(impl_->planning->CancelJob(&ctx, req, &out)); !s.ok()) return s;
   return out;
 }
 
 absl::StatusOr<std::vector<v1::Job>> RemoteClient::ListJobs(const std::string& project) {
+  if (!impl_->init.ok()) return impl_->init;
   std::vector<v1::Job> all;
   std::string token;
   do {
@@ -185,7 +205,7 @@ absl::StatusOr<std::vector<v1::Job>> RemoteClient::ListJobs(const std::string& p
     req.set_project_id(project);
     req.set_page_token(token);
     v1::ListJobsResponse out;
-    if (auto s = FromGrpc(impl_->planning->ListJobs(&ctx, req, &out)); !s.ok()) return s;
+    if (auto s = impl_->Result(impl_->planning->ListJobs(&ctx, req, &out)); !s.ok()) return s;
     all.insert(all.end(), out.jobs().begin(), out.jobs().end());
     token = out.next_page_token();
   } while (!token.empty());
@@ -195,6 +215,7 @@ absl::StatusOr<std::vector<v1::Job>> RemoteClient::ListJobs(const std::string& p
 absl::StatusOr<v1::Job> RemoteClient::Watch(const std::string& name,
                                             const std::function<void(const v1::Job&)>& on_update,
                                             double timeout_s) {
+  if (!impl_->init.ok()) return impl_->init;
   grpc::ClientContext ctx;
   impl_->Deadline(ctx, timeout_s);
   v1::WatchJobRequest req;
@@ -207,29 +228,31 @@ absl::StatusOr<v1::Job> RemoteClient::Watch(const std::string& name,
     last = job;
     if (on_update) on_update(job);
   }
-  if (auto s = FromGrpc(reader->Finish()); !s.ok()) return s;
+  if (auto s = impl_->Result(reader->Finish()); !s.ok()) return s;
   if (!any) return absl::UnavailableError("the watch ended without a state");
   return last;
 }
 
 absl::StatusOr<v1::Plan> RemoteClient::GetPlan(const std::string& job) {
+  if (!impl_->init.ok()) return impl_->init;
   grpc::ClientContext ctx;
   impl_->Deadline(ctx, impl_->deadline_s);
   v1::GetPlanRequest req;
   req.set_job(job);
   v1::Plan out;
-  if (auto s = FromGrpc(impl_->planning->GetPlan(&ctx, req, &out)); !s.ok()) return s;
+  if (auto s = impl_->Result(impl_->planning->GetPlan(&ctx, req, &out)); !s.ok()) return s;
   return out;
 }
 
 absl::StatusOr<std::vector<std::pair<std::string, std::string>>> RemoteClient::GetPlanFiles(
     const std::string& job) {
+  if (!impl_->init.ok()) return impl_->init;
   grpc::ClientContext ctx;
   impl_->Deadline(ctx, impl_->deadline_s);
   v1::GetPlanRequest req;
   req.set_job(job);
   v1::PlanFiles out;
-  if (auto s = FromGrpc(impl_->planning->GetPlanFiles(&ctx, req, &out)); !s.ok()) return s;
+  if (auto s = impl_->Result(impl_->planning->GetPlanFiles(&ctx, req, &out)); !s.ok()) return s;
   std::vector<std::pair<std::string, std::string>> files;
   for (auto& f : *out.mutable_files()) files.emplace_back(f.name(), std::move(*f.mutable_data()));
   return files;
@@ -239,6 +262,7 @@ absl::StatusOr<v1::Job> RemoteClient::CreateSweep(const std::string& model,
                                                   const v1::PlanOptions& base,
                                                   const v1::SweepAxes& axes,
                                                   const std::string& request_id) {
+  if (!impl_->init.ok()) return impl_->init;
   grpc::ClientContext ctx;
   impl_->Deadline(ctx, impl_->deadline_s);
   v1::CreateSweepRequest req;
@@ -247,16 +271,17 @@ absl::StatusOr<v1::Job> RemoteClient::CreateSweep(const std::string& model,
   *req.mutable_axes() = axes;
   req.set_request_id(request_id);
   v1::Job out;
-  if (auto s = FromGrpc(impl_->planning->CreateSweep(&ctx, req, &out)); !s.ok()) return s;
+  if (auto s = impl_->Result(impl_->planning->CreateSweep(&ctx, req, &out)); !s.ok()) return s;
   return out;
 }
 
 absl::StatusOr<bool> RemoteClient::Serving() {
+  if (!impl_->init.ok()) return impl_->init;
   grpc::ClientContext ctx;
   impl_->Deadline(ctx, std::min(impl_->deadline_s, 5.0));
   grpc::health::v1::HealthCheckRequest req;
   grpc::health::v1::HealthCheckResponse out;
-  if (auto s = FromGrpc(impl_->health->Check(&ctx, req, &out)); !s.ok()) return s;
+  if (auto s = impl_->Result(impl_->health->Check(&ctx, req, &out)); !s.ok()) return s;
   return out.status() == grpc::health::v1::HealthCheckResponse::SERVING;
 }
 

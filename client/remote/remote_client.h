@@ -1,6 +1,7 @@
 // RemoteClient: the covplan service from the client side (the BIM backend's view): upload a
 // model, wait for it, create planning jobs, watch them, fetch plans. Every call has a deadline;
-// errors come back as absl::Status with the server's code and message.
+// errors come back as absl::Status with the server's code and message. One client per thread
+// (a call after an UNAVAILABLE one replaces the channel).
 #ifndef COVPLAN_CLIENT_REMOTE_REMOTE_CLIENT_H_
 #define COVPLAN_CLIENT_REMOTE_REMOTE_CLIENT_H_
 
@@ -10,6 +11,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "client/remote/connection.h"
 #include "covplan/v1/plan.pb.h"
 
 namespace covplan::v1 {
@@ -25,7 +27,13 @@ class RemoteClient {
   // empty: $COVPLAN_TOKEN, if set.
   explicit RemoteClient(const std::string& address, double deadline_s = 60,
                         const std::string& token = "");
+  // The token and TLS as in connection.h (the environment fills empty fields).
+  RemoteClient(const std::string& address, const ConnectionOptions& options,
+               double deadline_s = 60);
   ~RemoteClient();
+  // Not OK when the connection options could not be used (e.g. an unreadable TLS file); every
+  // call then returns this status.
+  absl::Status status() const;
 
   // Streams the file in 1 MiB chunks with its size and sha256.
   absl::StatusOr<v1::Model> Upload(const std::string& project, const std::string& path,

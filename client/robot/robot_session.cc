@@ -3,7 +3,6 @@
 #include <grpcpp/grpcpp.h>
 
 #include <chrono>
-#include <cstdlib>
 #include <thread>
 
 #include "covplan/v1/service.grpc.pb.h"
@@ -27,16 +26,20 @@ struct RobotSession::Impl {
 
 RobotSession::RobotSession(const std::string& server, const std::string& job, int max_retries,
                            const std::string& token)
+    : RobotSession(server, job, remote::WithToken(token), max_retries) {}
+
+RobotSession::RobotSession(const std::string& server, const std::string& job,
+                           const remote::ConnectionOptions& options, int max_retries)
     : impl_(std::make_unique<Impl>()), job_(job), max_retries_(max_retries) {
-  std::string t = token;
-  if (t.empty()) {
-    if (const char* env = std::getenv("COVPLAN_TOKEN"); env != nullptr) t = env;
-  }
-  if (!t.empty()) authorization_ = "Bearer " + t;
-  grpc::ChannelArguments args;
-  args.SetInt(GRPC_ARG_KEEPALIVE_TIME_MS, 20000);
-  args.SetInt(GRPC_ARG_KEEPALIVE_PERMIT_WITHOUT_CALLS, 1);
-  impl_->channel = grpc::CreateCustomChannel(server, grpc::InsecureChannelCredentials(), args);
+  const remote::ConnectionOptions resolved = remote::WithEnvironment(options);
+  if (!resolved.token.empty()) authorization_ = "Bearer " + resolved.token;
+  server_ = server;
+  options_ = resolved;
+  NewChannel();
+}
+
+void RobotSession::NewChannel() {
+  impl_->channel = remote::MakeChannel(server_, options_, &init_);  // not OK: Send says so
   impl_->stub = v1::ExecutionService::NewStub(impl_->channel);
 }
 
@@ -53,6 +56,7 @@ absl::Status RobotSession::Connect() {
 }
 
 absl::StatusOr<std::vector<v1::ExecutionEvent>> RobotSession::Send(v1::RobotUpdate update) {
+  if (!init_.ok()) return init_;
   update.set_sequence(++sequence_);
   update.set_job(job_);
   int delay_ms = 100;
@@ -90,6 +94,10 @@ absl::StatusOr<std::vector<v1::ExecutionEvent>> RobotSession::Send(v1::RobotUpda
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
     delay_ms = std::min(delay_ms * 2, 5000);
+    // A new channel for the new stream: the old one may sit out gRPC's reconnect backoff, and a
+    // TLS channel of Debian's gRPC 1.51 whose server went away keeps failing its handshakes
+    // (grpc/grpc#33593).
+    NewChannel();
   }
 }
 

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "client/remote/connection.h"
 #include "covplan/v1/service.pb.h"
 
 namespace covplan::robot {
@@ -20,6 +21,10 @@ class RobotSession {
   // `token`: the project's access token; empty: $COVPLAN_TOKEN, if set.
   RobotSession(const std::string& server, const std::string& job, int max_retries = 8,
                const std::string& token = "");
+  // The token and TLS as in client/remote/connection.h. Options that cannot be used (an
+  // unreadable TLS file) make every Send return that error.
+  RobotSession(const std::string& server, const std::string& job,
+               const remote::ConnectionOptions& options, int max_retries = 8);
   ~RobotSession();
 
   // Sets the sequence number and session id; returns the events answering this update.
@@ -30,9 +35,12 @@ class RobotSession {
 
  private:
   absl::Status Connect();
+  void NewChannel();
   struct Impl;
   std::unique_ptr<Impl> impl_;
-  std::string job_, session_id_, authorization_;
+  std::string server_, job_, session_id_, authorization_;
+  remote::ConnectionOptions options_;
+  absl::Status init_;
   uint64_t sequence_ = 0;
   int max_retries_;
 };

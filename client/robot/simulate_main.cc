@@ -14,6 +14,7 @@
 #include <sstream>
 #include <thread>
 
+#include "client/remote/connection_flags.h"
 #include "client/robot/path_follower.h"
 #include "client/robot/robot_session.h"
 
@@ -45,6 +46,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   sim->add_option("--max-time", max_time_s, "give up after this many simulated seconds");
   sim->add_flag("--quiet,-q", quiet, "print only the summary");
+  covplan::remote::ConnectionOptions connection;
+  covplan::remote::AddConnectionFlags(*sim, connection);
   CLI11_PARSE(app, argc, argv);
 
   std::vector<Obstacle> obstacles;
@@ -61,7 +64,7 @@ int main(int argc, char** argv) {
       if (s >> o.t_s >> o.x >> o.y >> o.z) obstacles.push_back(o);
     }
   }
-  covplan::robot::RobotSession session(server, job);
+  covplan::robot::RobotSession session(server, job, connection);
   covplan::robot::PathFollower robot;
   bool done = false;
   int records = 0, skipped = 0, replans = 0;

@@ -28,9 +28,14 @@ class Server {
   // `log_path`: where the server's stdout and stderr go (appended); the test's own by default.
   // `max_file_bytes` > 0: no file the server (or its converter) writes may grow past it
   // (RLIMIT_FSIZE, SIGXFSZ ignored, so writes fail with EFBIG): a full disk, without root.
+  // `connection`: how the readiness check reaches the server (TLS for a server given --tls-*).
   Server(const std::string& data_dir, std::vector<std::string> extra = {},
-         std::string log_path = "", uint64_t max_file_bytes = 0)
-      : data_dir_(data_dir), log_path_(std::move(log_path)), max_file_bytes_(max_file_bytes) {
+         std::string log_path = "", uint64_t max_file_bytes = 0,
+         remote::ConnectionOptions connection = {})
+      : data_dir_(data_dir),
+        log_path_(std::move(log_path)),
+        max_file_bytes_(max_file_bytes),
+        connection_(std::move(connection)) {
     port_ = FreePort();
     address_ = "127.0.0.1:" + std::to_string(port_);
     args_ = {COVPLAN_SERVER_BIN, "--listen",      address_,       "--data-dir",
@@ -71,7 +76,7 @@ class Server {
       execv(argv[0], argv.data());
       _exit(127);
     }
-    remote::RemoteClient client(address_, 2);
+    remote::RemoteClient client(address_, connection_, 2);
     for (int i = 0; i < 100; ++i) {
       auto serving = client.Serving();
       if (serving.ok() && *serving) return;
@@ -95,6 +100,7 @@ class Server {
  private:
   std::string data_dir_, address_, log_path_;
   uint64_t max_file_bytes_ = 0;
+  remote::ConnectionOptions connection_;
   std::vector<std::string> args_;
   int port_ = 0;
   pid_t pid_ = -1;

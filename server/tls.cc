@@ -1,0 +1,35 @@
+#include "server/tls.h"
+
+#include <grpcpp/security/server_credentials.h>
+
+#include "core/util/pem_file.h"
+
+namespace covplan::server {
+
+absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> MakeServerCredentials(
+    const TlsFiles& files) {
+  if (!files.enabled()) {
+    if (!files.client_ca_file.empty()) {
+      return absl::InvalidArgumentError("--tls-client-ca needs --tls-cert and --tls-key");
+    }
+    return grpc::InsecureServerCredentials();
+  }
+  if (files.cert_file.empty() || files.key_file.empty()) {
+    return absl::InvalidArgumentError("TLS needs both --tls-cert and --tls-key");
+  }
+  auto cert = ReadPemFile(files.cert_file, "--tls-cert", "CERTIFICATE");
+  if (!cert.ok()) return cert.status();
+  auto key = ReadPemFile(files.key_file, "--tls-key", "PRIVATE KEY");
+  if (!key.ok()) return key.status();
+  grpc::SslServerCredentialsOptions ssl;
+  ssl.pem_key_cert_pairs.push_back({*std::move(key), *std::move(cert)});
+  if (!files.client_ca_file.empty()) {
+    auto ca = ReadPemFile(files.client_ca_file, "--tls-client-ca", "CERTIFICATE");
+    if (!ca.ok()) return ca.status();
+    ssl.pem_root_certs = *std::move(ca);
+    ssl.client_certificate_request = GRPC_SSL_REQUEST_AND_REQUIRE_CLIENT_CERTIFICATE_AND_VERIFY;
+  }
+  return grpc::SslServerCredentials(ssl);
+}
+
+}  // namespace covplan::server
