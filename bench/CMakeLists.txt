@@ -34,3 +34,13 @@ target_compile_definitions(covplan_execution_bench PRIVATE
   COVPLAN_CLI_BIN="$<TARGET_FILE:covplan>")
 target_link_libraries(covplan_execution_bench PRIVATE covplan_robot covplan_remote covplan_model)
 add_dependencies(covplan_execution_bench covplan-server covplan)
+
+add_executable(covplan_load_bench load_bench.cc)
+target_include_directories(covplan_load_bench PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_options(covplan_load_bench PRIVATE ${COVPLAN_WARNINGS})
+target_compile_definitions(covplan_load_bench PRIVATE
+  COVPLAN_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
+  COVPLAN_SERVER_BIN="$<TARGET_FILE:covplan-server>"
+  COVPLAN_CLI_BIN="$<TARGET_FILE:covplan>")
+target_link_libraries(covplan_load_bench PRIVATE covplan_robot covplan_remote covplan_model)
+add_dependencies(covplan_load_bench covplan-server covplan)

@@ -4,27 +4,20 @@
 // acknowledging PROGRESS is measured on the robot side (an upper bound of the server's work).
 //
 //   covplan_execution_bench [--robots 20] [--seconds 10]
-#include <netinet/in.h>
-#include <signal.h>
-#include <sys/socket.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <filesystem>
 #include <mutex>
 #include <thread>
 
+#include "bench/bench_server.h"
 #include "client/remote/remote_client.h"
 #include "client/robot/path_follower.h"
 #include "client/robot/robot_session.h"
 #include "core/model/profile_loader.h"
 #include "covplan/v1/service.pb.h"
-#include "tests/support/free_port.h"
 
 namespace {
 
@@ -33,28 +26,16 @@ using Clock = std::chrono::steady_clock;
 }  // namespace
 
 int main(int argc, char** argv) {
-  namespace fs = std::filesystem;
   int robots = 20;
   double seconds = 10;
   for (int i = 1; i + 1 < argc; ++i) {
     if (std::string(argv[i]) == "--robots") robots = std::atoi(argv[++i]);
     if (std::string(argv[i]) == "--seconds") seconds = std::atof(argv[++i]);
   }
-  const std::string data = (fs::temp_directory_path() / "covplan_execution_bench").string();
-  fs::remove_all(data);
-  const std::string address = "127.0.0.1:" + std::to_string(covplan::FreePort());
-  const pid_t server = fork();
-  if (server == 0) {
-    execl(COVPLAN_SERVER_BIN, COVPLAN_SERVER_BIN, "--listen", address.c_str(), "--data-dir",
-          data.c_str(), "--covplan-bin", COVPLAN_CLI_BIN, "--insecure-no-auth", static_cast<char*>(nullptr));
-    _exit(127);
-  }
+  covplan::BenchServer server("covplan_execution_bench");
+  if (!server.ready()) return 1;
+  const std::string& address = server.address();
   covplan::remote::RemoteClient client(address, 600);
-  for (int i = 0; i < 100; ++i) {
-    auto s = client.Serving();
-    if (s.ok() && *s) break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  }
   auto model = client.Upload("fleet", covplan::DataDir() + "/artificial_building.obj");
   if (!model.ok() ||
       client.WaitForModel(model->name(), 600)->state() != covplan::v1::Model::READY) {
@@ -106,8 +87,5 @@ int main(int argc, char** argv) {
               robots, seconds, latencies_ms.size(), errors);
   std::printf("  update round trip: median %.2f ms, p90 %.2f ms, p99 %.2f ms, max %.2f ms\n",
               at(0.5), at(0.9), at(0.99), latencies_ms.back());
-  kill(server, SIGTERM);
-  waitpid(server, nullptr, 0);
-  fs::remove_all(data);
   return errors == 0 ? 0 : 1;
 }

@@ -6,23 +6,17 @@
 // then measures: one job end to end (create, watch, fetch the plan) against the same plan
 // built in-process from the same cached bundle; 8 concurrent jobs; a sweep of 9 combinations
 // against one plan.
-#include <netinet/in.h>
-#include <signal.h>
-#include <sys/socket.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <thread>
 
+#include "bench/bench_server.h"
 #include "client/remote/remote_client.h"
 #include "core/model/bundle_store.h"
 #include "core/model/profile_loader.h"
 #include "core/plan/plan_options.h"
 #include "covplan/v1/service.pb.h"
-#include "tests/support/free_port.h"
 
 namespace {
 
@@ -41,22 +35,11 @@ double Median(std::vector<double> v) {
 int main(int argc, char** argv) {
   namespace fs = std::filesystem;
   const std::string model = argc > 1 ? argv[1] : covplan::DataDir() + "/artificial_building.obj";
-  const std::string data = (fs::temp_directory_path() / "covplan_service_bench").string();
-  fs::remove_all(data);
-  const std::string address = "127.0.0.1:" + std::to_string(covplan::FreePort());
-  const pid_t server = fork();
-  if (server == 0) {
-    execl(COVPLAN_SERVER_BIN, COVPLAN_SERVER_BIN, "--listen", address.c_str(), "--data-dir",
-          data.c_str(), "--covplan-bin", COVPLAN_CLI_BIN, "--workers", "2", "--queue", "64",
-          "--insecure-no-auth", static_cast<char*>(nullptr));
-    _exit(127);
-  }
+  covplan::BenchServer server("covplan_service_bench", {"--workers", "2", "--queue", "64"});
+  if (!server.ready()) return 1;
+  const std::string& address = server.address();
+  const std::string& data = server.data_dir();
   covplan::remote::RemoteClient client(address, 600);
-  for (int i = 0; i < 100; ++i) {
-    auto s = client.Serving();
-    if (s.ok() && *s) break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  }
   auto uploaded = client.Upload("bench", model);
   if (!uploaded.ok()) return 1;
   auto ready = client.WaitForModel(uploaded->name(), 600);
@@ -115,8 +98,5 @@ int main(int argc, char** argv) {
   std::printf("  sweep of %d combinations %.2f s = %.2f x one plan (%u reward computations)\n",
               sweep_done->sweep_result().rows_size(), sweep_s, sweep_s / r,
               sweep_done->sweep_result().reward_computations());
-  kill(server, SIGTERM);
-  waitpid(server, nullptr, 0);
-  fs::remove_all(data);
   return 0;
 }

@@ -16,9 +16,7 @@ bash scripts/install-deps.sh
 cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCOVPLAN_SANITIZE="$sanitizer" \
   -DCOVPLAN_BUILD_TESTS=ON -DCOVPLAN_BUILD_BENCH=OFF >/dev/null
 cmake --build "$dir"
-# allocator_may_return_null: a huge allocation (the 19 GB COLLADA fuzz finding) throws bad_alloc as
-# it does under the converter's RLIMIT_AS, instead of ASan aborting the process.
-export ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=1
+export ASAN_OPTIONS=detect_leaks=1
 export LSAN_OPTIONS=suppressions=$PWD/fuzz/lsan.supp:print_suppressions=0
 export UBSAN_OPTIONS=print_stacktrace=1
 export TSAN_OPTIONS=halt_on_error=1

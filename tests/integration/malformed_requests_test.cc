@@ -18,6 +18,15 @@
 namespace covplan {
 namespace {
 
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+// Sanitized builds run the converter without its address-space limit (the shadow memory needs
+// terabytes of it); ASan stops the huge allocation itself (its operator new cannot throw
+// bad_alloc), so only the model's failure is checked there.
+constexpr char kHungryMessage[] = "is FAILED";
+#else
+constexpr char kHungryMessage[] = "--conversion-memory-bytes";
+#endif
+
 using remote::RemoteClient;
 
 const std::string kModel = testing_util::DataPath("artificial_building.obj");
@@ -209,7 +218,7 @@ TEST(MalformedRequests, EachGetsItsStatusAndTheServerKeepsServing) {
       {"a binary PLY shorter than its header says (fuzz finding)",
        failed_model(crash_header, crash_ply), C::kFailedPrecondition, "cut off"},
       {"a COLLADA file asking for 19 GB (fuzz finding)", failed_model(hungry_header, hungry_dae),
-       C::kFailedPrecondition, "--conversion-memory-bytes"},
+       C::kFailedPrecondition, kHungryMessage},
       {"upload larger than --max-upload-bytes",
        [&] {
          v1::UploadHeader h = Header("p", obj);
