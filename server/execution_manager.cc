@@ -34,29 +34,56 @@ std::string NewSessionId(const std::string& job) {
 
 absl::StatusOr<std::string> ExecutionManager::Open(const v1::RobotUpdate& first) {
   if (!first.session_id().empty()) {
-    {
-      std::lock_guard<std::mutex> lock(mu_);
-      if (sessions_.count(first.session_id())) return first.session_id();
-    }
-    auto s = Resume(first.session_id());
+    auto s = Find(first.session_id());
     if (!s.ok()) return s.status();
-    Log(LogLevel::kInfo, "execution session " + (*s)->id + " resumed from the job store", "",
-        (*s)->job);
-    std::lock_guard<std::mutex> lock(mu_);
-    sessions_.emplace((*s)->id, *s);  // another stream may have resumed it meanwhile
     return (*s)->id;
   }
   auto s = Build(first.job());
   if (!s.ok()) return s.status();
   (*s)->id = NewSessionId(first.job());
   (*s)->robot = first.robot();
-  if (auto st = Save(**s, {}); !st.ok()) return st;
+  if (auto st = Save(**s, nullptr); !st.ok()) return st;
   Log(LogLevel::kInfo,
       absl::StrFormat("execution session %s opened for robot '%s'", (*s)->id, (*s)->robot), "",
       (*s)->job);
   std::lock_guard<std::mutex> lock(mu_);
+  EvictIdleLocked();
   sessions_[(*s)->id] = *s;
   return (*s)->id;
+}
+
+absl::StatusOr<std::shared_ptr<ExecutionManager::Session>> ExecutionManager::Find(
+    const std::string& id) {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (auto it = sessions_.find(id); it != sessions_.end()) return it->second;
+  }
+  auto s = Resume(id);
+  if (!s.ok()) return s.status();
+  Log(LogLevel::kInfo, "execution session " + (*s)->id + " resumed from the job store", "",
+      (*s)->job);
+  std::lock_guard<std::mutex> lock(mu_);
+  return sessions_.emplace((*s)->id, *s).first->second;  // another stream may have resumed it
+}
+
+void ExecutionManager::EvictIdleLocked() {
+  const int64_t now = NowMs();
+  for (auto it = sessions_.begin(); it != sessions_.end();) {
+    Session& s = *it->second;
+    std::unique_lock<std::mutex> session_lock(s.mu, std::try_to_lock);  // busy: not idle
+    if (!session_lock.owns_lock() || now - s.active_unix_ms < idle_eviction_ms_) {
+      ++it;
+      continue;
+    }
+    if (auto st = Save(s, nullptr); !st.ok()) {  // kept in memory: nothing may be lost
+      Log(LogLevel::kWarning,
+          "execution session " + s.id + " not evicted: " + std::string(st.message()), "", s.job);
+      ++it;
+      continue;
+    }
+    session_lock.unlock();
+    it = sessions_.erase(it);
+  }
 }
 
 size_t ExecutionManager::session_count() {
@@ -64,8 +91,14 @@ size_t ExecutionManager::session_count() {
   return sessions_.size();
 }
 
-absl::StatusOr<std::shared_ptr<ExecutionManager::Session>> ExecutionManager::Build(
+absl::StatusOr<std::shared_ptr<const ExecutionManager::JobView>> ExecutionManager::View(
     const std::string& job_name) {
+  {
+    std::lock_guard<std::mutex> lock(views_mu_);
+    if (auto it = views_.find(job_name); it != views_.end()) {
+      if (auto view = it->second.lock()) return view;
+    }
+  }
   auto job = store_->GetJob(job_name);
   if (!job.ok()) return job.status();
   if (job->state() != v1::Job::SUCCEEDED || job->has_sweep_axes()) {
@@ -76,50 +109,70 @@ absl::StatusOr<std::shared_ptr<ExecutionManager::Session>> ExecutionManager::Bui
   if (!plan.ok()) return plan.status();
   auto bundle = models_->Bundle(job->model());
   if (!bundle.ok()) return bundle.status();
-  auto s = std::make_shared<Session>();
-  s->job = job_name;
-  s->bundle = *bundle;
-  s->plan = *plan;
-  MonitorOptions o;
-  const auto& robot = s->bundle->manifest.params().robot();
-  o.footprint_length_m = static_cast<float>(robot.footprint_length_m());
-  o.footprint_width_m = static_cast<float>(robot.footprint_width_m());
-  o.robot_height_m = static_cast<float>(robot.height_m());
-  s->monitor = std::make_unique<RouteMonitor>(*s->bundle->navmesh, s->plan, o);
-  s->confirmed.assign(s->plan.viewpoints_size(), 0);
+  auto v = std::make_shared<JobView>();
+  v->bundle = *bundle;
+  v->plan = *std::move(plan);
   // What each viewpoint sees, with the plan's sensor and visibility chain, for the coverage
   // lost when a waypoint must be skipped and the coverage recorded so far.
   std::vector<Candidate> cands;
-  for (const auto& v : s->plan.viewpoints()) {
+  for (const auto& vp : v->plan.viewpoints()) {
     Candidate c;
-    c.sensor.position = V(v.position());
+    c.sensor.position = V(vp.position());
     c.sensor.rotation = Eigen::Quaternionf(
-        static_cast<float>(v.orientation().w()), static_cast<float>(v.orientation().x()),
-        static_cast<float>(v.orientation().y()), static_cast<float>(v.orientation().z()));
-    c.base.position = V(v.base_position());
+        static_cast<float>(vp.orientation().w()), static_cast<float>(vp.orientation().x()),
+        static_cast<float>(vp.orientation().y()), static_cast<float>(vp.orientation().z()));
+    c.base.position = V(vp.base_position());
     cands.push_back(c);
   }
-  const auto& sp = s->plan.sensor();
+  const auto& sp = v->plan.sensor();
   const SensorModel sensor{sp.horizontal_fov_deg(), sp.vertical_min_deg(), sp.vertical_max_deg(),
                            sp.min_range_m(), sp.max_range_m()};
   VisibilityOptions vo;
-  if (s->plan.request().checks_size() > 0) {
+  if (v->plan.request().checks_size() > 0) {
     vo.checks.clear();
-    for (const auto& name : s->plan.request().checks()) {
+    for (const auto& name : v->plan.request().checks()) {
       if (auto c = ParseCheck(name); c.ok()) vo.checks.push_back(*c);
     }
   }
+  const auto& robot = v->bundle->manifest.params().robot();
   const SelfOcclusionMask mask(robot, MountPose(robot));
   Context quiet;
-  auto rewards = ComputeRewards(*s->bundle, cands, sensor, &mask, vo, quiet);
-  if (rewards.ok()) s->visible = std::move(rewards->visible);
-  s->visible.resize(cands.size());
-  s->cover_count.assign(s->bundle->targets.size(), 0);
-  s->recorded_target.assign(s->bundle->targets.size(), 0);
-  for (const auto& vis : s->visible) {
-    for (uint32_t t : vis) s->cover_count[t]++;
+  auto rewards = ComputeRewards(*v->bundle, cands, sensor, &mask, vo, quiet);
+  if (rewards.ok()) v->visible = std::move(rewards->visible);
+  v->visible.resize(cands.size());
+  v->cover_count.assign(v->bundle->targets.size(), 0);
+  for (const auto& vis : v->visible) {
+    for (uint32_t t : vis) v->cover_count[t]++;
   }
-  for (uint32_t c : s->cover_count) s->plan_covered += c > 0;
+  for (uint32_t c : v->cover_count) v->plan_covered += c > 0;
+  std::shared_ptr<const JobView> view = std::move(v);
+  std::lock_guard<std::mutex> lock(views_mu_);
+  for (auto it = views_.begin(); it != views_.end();) {  // forget views no session uses
+    it = it->second.expired() ? views_.erase(it) : std::next(it);
+  }
+  views_[job_name] = view;
+  recent_views_.push_back(view);
+  if (recent_views_.size() > 4) recent_views_.erase(recent_views_.begin());
+  return view;
+}
+
+absl::StatusOr<std::shared_ptr<ExecutionManager::Session>> ExecutionManager::Build(
+    const std::string& job_name) {
+  auto view = View(job_name);
+  if (!view.ok()) return view.status();
+  auto s = std::make_shared<Session>();
+  s->job = job_name;
+  s->view = *view;
+  MonitorOptions o;
+  const auto& robot = s->view->bundle->manifest.params().robot();
+  o.footprint_length_m = static_cast<float>(robot.footprint_length_m());
+  o.footprint_width_m = static_cast<float>(robot.footprint_width_m());
+  o.robot_height_m = static_cast<float>(robot.height_m());
+  s->monitor = std::make_unique<RouteMonitor>(*s->view->bundle->navmesh, s->view->plan, o);
+  s->confirmed.assign(s->view->plan.viewpoints_size(), 0);
+  s->cover_count = s->view->cover_count;
+  s->recorded_target.assign(s->view->bundle->targets.size(), 0);
+  s->active_unix_ms = NowMs();
   return s;
 }
 
@@ -153,13 +206,13 @@ absl::StatusOr<std::shared_ptr<ExecutionManager::Session>> ExecutionManager::Res
   }
   for (int k = 0; k < r.monitor->waypoint_count(); ++k) {  // skipped stops cover nothing now
     if (!r.monitor->skipped()[k]) continue;
-    for (uint32_t t : r.visible[k]) --r.cover_count[t];
+    for (uint32_t t : r.view->visible[k]) --r.cover_count[t];
   }
   r.saved_unix_ms = NowMs();
   return s;
 }
 
-absl::Status ExecutionManager::Save(Session& s, const std::vector<v1::ExecutionEvent>& answer) {
+absl::Status ExecutionManager::Save(Session& s, const std::vector<v1::ExecutionEvent>* answer) {
   v1::ExecutionSessionState st;
   st.set_session_id(s.id);
   st.set_job(s.job);
@@ -176,8 +229,10 @@ absl::Status ExecutionManager::Save(Session& s, const std::vector<v1::ExecutionE
     if (s.confirmed[k]) st.add_confirmed_waypoints(k);
   }
   *st.mutable_monitor() = s.monitor->State();
-  s.last_answer.clear();
-  for (const auto& e : answer) s.last_answer.push_back(e.SerializeAsString());
+  if (answer != nullptr) {
+    s.last_answer.clear();
+    for (const auto& e : *answer) s.last_answer.push_back(e.SerializeAsString());
+  }
   for (const auto& a : s.last_answer) st.add_last_answer(a);
   s.saved_unix_ms = NowMs();
   st.set_updated_unix_ms(s.saved_unix_ms);
@@ -186,24 +241,21 @@ absl::Status ExecutionManager::Save(Session& s, const std::vector<v1::ExecutionE
 
 absl::StatusOr<std::vector<v1::ExecutionEvent>> ExecutionManager::Handle(const std::string& id,
                                                                          const v1::RobotUpdate& u) {
-  std::shared_ptr<Session> s;
-  {
-    std::lock_guard<std::mutex> lock(mu_);
-    auto it = sessions_.find(id);
-    if (it == sessions_.end()) return absl::NotFoundError("no execution session " + id);
-    s = it->second;
-  }
+  auto found = Find(id);  // evicted (done or idle): resumed from the job store
+  if (!found.ok()) return found.status();
+  const std::shared_ptr<Session> s = *std::move(found);
   const Eigen::Vector3f p = V(u.position());
   if (!p.allFinite() || !std::isfinite(u.yaw_deg())) {
     return absl::InvalidArgumentError("position and yaw_deg must be finite");
   }
   if (u.event() == v1::RobotUpdate::DATA_RECORDED &&
-      (u.recorded_waypoint() < 0 || u.recorded_waypoint() >= s->plan.viewpoints_size())) {
+      (u.recorded_waypoint() < 0 || u.recorded_waypoint() >= s->view->plan.viewpoints_size())) {
     return absl::InvalidArgumentError(
         absl::StrFormat("recorded_waypoint %d is not a waypoint of this plan (0..%d)",
-                        u.recorded_waypoint(), s->plan.viewpoints_size() - 1));
+                        u.recorded_waypoint(), s->view->plan.viewpoints_size() - 1));
   }
-  std::lock_guard<std::mutex> lock(s->mu);
+  std::unique_lock<std::mutex> lock(s->mu);
+  s->active_unix_ms = NowMs();
   std::vector<v1::ExecutionEvent> out;
   RouteMonitor& m = *s->monitor;
   auto event = [&](v1::ExecutionEvent::Kind kind) -> v1::ExecutionEvent& {
@@ -271,13 +323,13 @@ absl::StatusOr<std::vector<v1::ExecutionEvent>> ExecutionManager::Handle(const s
       case MonitorEvent::kRecord: {
         auto& r = event(v1::ExecutionEvent::RECORD);
         r.set_waypoint(e.waypoint);
-        for (uint32_t t : s->visible[e.waypoint]) {
+        for (uint32_t t : s->view->visible[e.waypoint]) {
           if (!s->recorded_target[t]) {
             s->recorded_target[t] = 1;
             ++s->recorded;
           }
         }
-        const auto& vp = s->plan.viewpoints(e.waypoint);
+        const auto& vp = s->view->plan.viewpoints(e.waypoint);
         *r.mutable_sensor_position() = vp.position();
         *r.mutable_sensor_orientation() = vp.orientation();
         next_path(event(v1::ExecutionEvent::NEXT_WAYPOINT));
@@ -294,7 +346,7 @@ absl::StatusOr<std::vector<v1::ExecutionEvent>> ExecutionManager::Handle(const s
         r.set_waypoint(e.waypoint);
         r.set_reason(e.reason);
         uint32_t lost = 0;
-        for (uint32_t t : s->visible[e.waypoint]) {
+        for (uint32_t t : s->view->visible[e.waypoint]) {
           if (--s->cover_count[t] == 0 && !s->recorded_target[t]) ++lost;
         }
         r.set_lost_target_count(lost);
@@ -318,14 +370,20 @@ absl::StatusOr<std::vector<v1::ExecutionEvent>> ExecutionManager::Handle(const s
   progress.set_distance_left_m(m.distance_left_m());
   progress.set_waypoint(m.next_waypoint());
   progress.set_coverage_recorded(
-      s->plan_covered == 0 ? 0.0 : static_cast<double>(s->recorded) / s->plan_covered);
+      s->view->plan_covered == 0 ? 0.0 : static_cast<double>(s->recorded) / s->view->plan_covered);
   progress.set_waypoints_confirmed(static_cast<uint32_t>(s->confirmed_count));
   // Saved when the robot's task changed; a pose-only update at most once a second.
   if (!events.empty() || !obstacles.empty() || u.event() != v1::RobotUpdate::EVENT_UNSPECIFIED ||
       u.sequence() == 1 || NowMs() - s->saved_unix_ms >= 1000) {
-    if (auto st = Save(*s, out); !st.ok()) {
+    if (auto st = Save(*s, &out); !st.ok()) {
       progress.set_reason("session state not saved: " + std::string(st.message()));
       s->last_answer.back() = progress.SerializeAsString();
+    } else if (s->done) {
+      // Saved with its DONE answer: out of memory (a resent update resumes it from the store).
+      const std::string done_id = s->id;
+      lock.unlock();
+      std::lock_guard<std::mutex> sessions_lock(mu_);
+      sessions_.erase(done_id);
     }
   } else {
     s->last_answer.clear();

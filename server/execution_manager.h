@@ -6,6 +6,12 @@
 // change what the robot must do (a waypoint reached, skipped, a replan, obstacles) and at most
 // once a second otherwise, so a restarted server resumes a session where it left it; a
 // pose-only update lost with a crash is superseded by the robot's next pose.
+//
+// Memory: a session leaves memory when it is DONE and when no update came for
+// `idle_eviction_s`; it is saved first, and an update or reconnect with its id resumes it from
+// the job store. The plan, its bundle and what each viewpoint sees are computed once per job and
+// shared by the job's sessions (the load bench's 20 robots restarting missions grew the server
+// by 100 MB a minute and opened each session in 300 ms before).
 #ifndef COVPLAN_SERVER_EXECUTION_MANAGER_H_
 #define COVPLAN_SERVER_EXECUTION_MANAGER_H_
 
@@ -24,49 +30,70 @@ namespace covplan::server {
 
 class ExecutionManager {
  public:
-  ExecutionManager(JobStore* store, ModelManager* models) : store_(store), models_(models) {}
+  ExecutionManager(JobStore* store, ModelManager* models, double idle_eviction_s = 600)
+      : store_(store), models_(models), idle_eviction_ms_(idle_eviction_s * 1000) {}
 
   // Opens a session for a job (FailedPrecondition unless it SUCCEEDED) or finds one by id.
   absl::StatusOr<std::string> Open(const v1::RobotUpdate& first);
   // Applies one update and returns the events to send.
   absl::StatusOr<std::vector<v1::ExecutionEvent>> Handle(const std::string& session,
                                                          const v1::RobotUpdate& update);
+  // Sessions in memory (not those only in the job store).
   size_t session_count();
 
  private:
   struct Session;
+  struct JobView;
+  // The shared, read-only part of a job's sessions (computed on first use, kept while a
+  // session uses it and for the last few jobs).
+  absl::StatusOr<std::shared_ptr<const JobView>> View(const std::string& job);
   // A session for a SUCCEEDED plan job, with its monitor and per-viewpoint visibility.
   absl::StatusOr<std::shared_ptr<Session>> Build(const std::string& job);
   // A session saved by this or an earlier server process.
   absl::StatusOr<std::shared_ptr<Session>> Resume(const std::string& id);
-  absl::Status Save(Session& s, const std::vector<v1::ExecutionEvent>& answer);
+  // The session in memory, or resumed from the job store.
+  absl::StatusOr<std::shared_ptr<Session>> Find(const std::string& id);
+  // Saves `s` with `answer` as its last answer (null: the one it has).
+  absl::Status Save(Session& s, const std::vector<v1::ExecutionEvent>* answer);
+  // Saves and drops the sessions no update reached for idle_eviction_ms_ (mu_ held).
+  void EvictIdleLocked();
 
+  struct JobView {
+    std::shared_ptr<const ModelBundle> bundle;
+    v1::Plan plan;
+    // Targets each viewpoint of the plan sees (recomputed from its sensor pose), and how many
+    // viewpoints cover each target.
+    std::vector<std::vector<uint32_t>> visible;
+    std::vector<uint32_t> cover_count;
+    size_t plan_covered = 0;
+  };
   struct Session {
     std::mutex mu;
     std::string id, job, robot;
-    int64_t saved_unix_ms = 0;
+    int64_t saved_unix_ms = 0, active_unix_ms = 0;
     bool done = false;
     std::vector<std::string> last_answer;
-    std::shared_ptr<const ModelBundle> bundle;
-    v1::Plan plan;
+    std::shared_ptr<const JobView> view;
     std::unique_ptr<RouteMonitor> monitor;
     uint64_t last_sequence = 0;
     Eigen::Vector3f pose = Eigen::Vector3f::Zero();
     bool have_pose = false;
-    // Targets each viewpoint of the plan sees (recomputed from its sensor pose at Open), and
-    // how many viewpoints still to come or recorded cover each target.
-    std::vector<std::vector<uint32_t>> visible;
+    // How many viewpoints still to come or recorded cover each target.
     std::vector<uint32_t> cover_count;
     std::vector<char> recorded_target;
-    size_t plan_covered = 0, recorded = 0;
+    size_t recorded = 0;
     std::vector<char> confirmed;  // DATA_RECORDED per waypoint
     size_t confirmed_count = 0;
     bool announced = false;
   };
   JobStore* store_;
   ModelManager* models_;
+  const double idle_eviction_ms_;
   std::mutex mu_;
   std::map<std::string, std::shared_ptr<Session>> sessions_;
+  std::mutex views_mu_;
+  std::map<std::string, std::weak_ptr<const JobView>> views_;
+  std::vector<std::shared_ptr<const JobView>> recent_views_;  // the last few, kept alive
 };
 
 }  // namespace covplan::server

@@ -36,7 +36,21 @@ class Statement {
 };
 
 absl::Status Error(sqlite3* db, const std::string& what) {
-  return absl::UnavailableError(what + ": " + sqlite3_errmsg(db));
+  std::string message = what + ": " + sqlite3_errmsg(db);
+  // The errors an operator can fix, said in their words.
+  switch (sqlite3_errcode(db) & 0xff) {
+    case SQLITE_IOERR:
+    case SQLITE_READONLY:
+    case SQLITE_CANTOPEN:
+      message += " (the server's data directory cannot be written: read-only or failing disk?)";
+      break;
+    case SQLITE_FULL:
+      message += " (the server's data directory is full)";
+      break;
+    default:
+      break;
+  }
+  return absl::UnavailableError(message);
 }
 
 template <typename Message>
@@ -61,7 +75,11 @@ absl::StatusOr<std::unique_ptr<JobStore>> JobStore::Open(const std::string& path
   }
   sqlite3_busy_timeout(s->db_, 5000);
   for (const char* sql : {
-           "PRAGMA journal_mode=WAL",
+           // A rollback journal, not WAL: WAL maps its index file (-shm) into memory, and a
+           // store whose disk turned read-only then kills the server with SIGBUS on the next
+           // read (found by server_test ReadOnlyDataDir...). The server has one connection, so
+           // WAL's concurrent readers bought nothing.
+           "PRAGMA journal_mode=TRUNCATE",
            "PRAGMA synchronous=FULL",
            "CREATE TABLE IF NOT EXISTS models (name TEXT PRIMARY KEY, project TEXT NOT NULL, "
            "message BLOB NOT NULL, upload_path TEXT NOT NULL, params_json TEXT NOT NULL)",
@@ -264,8 +282,8 @@ std::vector<TokenRecord> TokenRows(Statement& st) {
 
 absl::StatusOr<TokenRecord> JobStore::GetToken(const std::string& id) {
   std::lock_guard<std::mutex> lock(mu_);
-  Statement st(db_,
-               "SELECT id, project, secret_sha256, label, created, revoked FROM tokens WHERE id = ?");
+  Statement st(
+      db_, "SELECT id, project, secret_sha256, label, created, revoked FROM tokens WHERE id = ?");
   st.Text(1, id);
   auto rows = TokenRows(st);
   if (rows.empty()) return absl::NotFoundError("no token " + id);

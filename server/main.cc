@@ -22,6 +22,7 @@
 #include <filesystem>
 #include <thread>
 
+#include "core/util/file_io.h"
 #include "server/auth.h"
 #include "server/log.h"
 #include "server/metrics.h"
@@ -87,6 +88,11 @@ int main(int argc, char** argv) {
   app.add_option("--max-candidate-target-pairs", job_limits.max_candidate_target_pairs,
                  "largest plan: candidates x target points; larger are RESOURCE_EXHAUSTED")
       ->capture_default_str();
+  double session_idle_s = 600;
+  app.add_option("--session-idle-seconds", session_idle_s,
+                 "a robot session without updates this long leaves memory (saved; resumed from "
+                 "the job store when the robot comes back)")
+      ->capture_default_str();
   bool insecure_no_auth = false;
   app.add_flag("--insecure-no-auth", insecure_no_auth,
                "serve without access tokens (local development only: every caller may act on "
@@ -150,6 +156,19 @@ int main(int argc, char** argv) {
 
   std::error_code ec;
   std::filesystem::create_directories(data_dir, ec);
+  // A read-only or full data folder is said at start, in its words, not as SQLite's "unable to
+  // open database file" or a first upload's failure.
+  if (!token_list->parsed()) {
+    const std::string probe = data_dir + "/.covplan-write-check";
+    if (auto written = covplan::WriteFileAtomic(probe, "ok\n"); !written.ok()) {
+      std::fprintf(stderr,
+                   "covplan-server: the data directory %s is not writable (%s); the server keeps "
+                   "its job store, uploads and bundles there\n",
+                   data_dir.c_str(), std::string(written.message()).c_str());
+      return 1;
+    }
+    std::filesystem::remove(probe, ec);
+  }
   auto store = covplan::server::JobStore::Open(data_dir + "/covplan.sqlite");
   if (!store.ok()) {
     Log(LogLevel::kError, std::string(store.status().message()));
@@ -205,7 +224,7 @@ int main(int argc, char** argv) {
   }
   covplan::server::ModelServiceImpl model_service(&models, {max_upload}, &auth);
   covplan::server::PlanningServiceImpl planning_service(&jobs, store->get(), &stopping, &auth);
-  covplan::server::ExecutionManager sessions(store->get(), &models);
+  covplan::server::ExecutionManager sessions(store->get(), &models, session_idle_s);
   covplan::server::ExecutionServiceImpl execution_service(&sessions, &auth);
 
   grpc::EnableDefaultHealthCheckService(true);

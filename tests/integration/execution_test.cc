@@ -2,7 +2,10 @@
 #include <grpcpp/grpcpp.h>
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
+#include <fstream>
+#include <thread>
 
 #include "client/robot/path_follower.h"
 #include "client/robot/robot_session.h"
@@ -92,6 +95,46 @@ TEST(Execution, CleanRunWithAWifiDropRecordsEveryViewpointOnce) {
     if (e.kind() != v1::ExecutionEvent::RECORD) continue;
     EXPECT_NEAR(e.sensor_position().z(), plan->viewpoints(e.waypoint()).position().z(), 1e-6);
   }
+}
+
+// Sessions leave memory when idle (here after 1 s) and when DONE; an update with their id
+// resumes them from the job store, where they were saved, and the mission goes on as if they
+// had stayed.
+TEST(Execution, IdleAndDoneSessionsLeaveMemoryAndResume) {
+  const std::string dir = testing_util::FreshDir("exec_evict");
+  const std::string log = dir + "/server.log";
+  Server server(dir + "/data", {"--session-idle-seconds", "1"}, log);
+  remote::RemoteClient client(server.address());
+  const std::string job = PlannedJob(client);
+  const auto plan = client.GetPlan(job);
+  ASSERT_TRUE(plan.ok());
+  RobotSession a(server.address(), job);
+  Driver da(a);
+  for (int i = 0; i < 30; ++i) da.Step();
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  RobotSession b(server.address(), job);  // opening a session evicts the idle ones
+  Driver db(b);
+  db.Step();
+  for (int i = 0; i < 5000 && !da.done; ++i) da.Step();
+  ASSERT_TRUE(da.done);
+  std::vector<int> expected(plan->viewpoints_size());
+  for (int k = 0; k < plan->viewpoints_size(); ++k) expected[k] = k;
+  EXPECT_EQ(da.Recorded(), expected) << "every waypoint once, in order, across the eviction";
+  // DONE: out of memory too; one more update resumes it, and it is still done.
+  v1::RobotUpdate after;
+  *after.mutable_position() = da.motion.pose();
+  auto answer = a.Send(after);
+  ASSERT_TRUE(answer.ok()) << answer.status();
+  ASSERT_FALSE(answer->empty());
+  EXPECT_EQ(answer->back().waypoints_done(), static_cast<uint32_t>(plan->viewpoints_size()));
+  std::ifstream in(log);
+  const std::string text((std::istreambuf_iterator<char>(in)), {});
+  size_t resumed = 0;
+  for (size_t at = text.find(a.session_id() + " resumed"); at != std::string::npos;
+       at = text.find(a.session_id() + " resumed", at + 1)) {
+    ++resumed;
+  }
+  EXPECT_EQ(resumed, 2u) << "resumed once after idling, once after DONE\n" << text;
 }
 
 TEST(Execution, TwoRobotsOnTwoPlansAtOnce) {

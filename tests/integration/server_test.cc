@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <map>
 #include <thread>
@@ -344,6 +345,89 @@ TEST(Server, FullDiskFailsRequestsClearlyAndTheServerStaysUp) {
   auto again = client.Upload("alpha", kModel);
   ASSERT_TRUE(again.ok()) << again.status();
   EXPECT_EQ(client.WaitForModel(again->name(), 120)->state(), v1::Model::READY);
+}
+
+// Makes a folder tree immutable (chattr +i on everything but symlinks, which have no flags: no
+// new entries, no writes, even through open files and even for root) and mutable again when it goes
+// out of scope: a data directory gone read-only under a running server, as after ext4 remounts
+// itself read-only on a disk error.
+class ImmutableTree {
+ public:
+  explicit ImmutableTree(std::string dir) : dir_(std::move(dir)) {
+    ok_ =
+        std::system(("find " + dir_ + " ! -type l -exec chattr +i {} + 2>/dev/null").c_str()) == 0;
+  }
+  ~ImmutableTree() { Release(); }
+  void Release() {
+    if (ok_) std::system(("find " + dir_ + " ! -type l -exec chattr -i {} +").c_str());
+    ok_ = false;
+  }
+  bool ok() const { return ok_; }
+
+ private:
+  std::string dir_;
+  bool ok_ = false;
+};
+
+TEST(Server, ReadOnlyDataDirFailsWritesClearlyAndTheServerStaysUp) {
+  const std::string data = testing_util::FreshDir("srv_read_only");
+  Server server(data);
+  RemoteClient client(server.address(), 30);
+  auto model = client.Upload("alpha", kModel);
+  ASSERT_TRUE(model.ok()) << model.status();
+  ASSERT_EQ(client.WaitForModel(model->name(), 120)->state(), v1::Model::READY);
+  v1::PlanOptions options;
+  options.mutable_start()->set_x(1.5);
+  options.mutable_start()->set_y(1.5);
+  auto job = client.CreatePlanJob(model->name(), options);
+  ASSERT_TRUE(job.ok()) << job.status();
+  ASSERT_EQ(client.Watch(job->name(), nullptr, 120)->state(), v1::Job::SUCCEEDED);
+
+  ImmutableTree read_only(data);
+  if (!read_only.ok()) GTEST_SKIP() << "chattr +i is not permitted here (a container?)";
+  // What is stored can still be read.
+  EXPECT_TRUE(client.GetModel(model->name()).ok());
+  auto plan = client.GetPlan(job->name());
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  EXPECT_GT(plan->viewpoints_size(), 0);
+  // What needs the disk fails, with a status that says so.
+  auto upload = client.Upload("alpha", kModel);
+  EXPECT_EQ(upload.status().code(), absl::StatusCode::kUnavailable) << upload.status();
+  EXPECT_NE(upload.status().message().find("cannot write"), std::string::npos) << upload.status();
+  std::printf("upload on a read-only data dir: %s\n", upload.status().ToString().c_str());
+  auto second = client.CreatePlanJob(model->name(), options);
+  EXPECT_EQ(second.status().code(), absl::StatusCode::kUnavailable) << second.status();
+  EXPECT_NE(second.status().message().find("data directory cannot be written"), std::string::npos)
+      << second.status();
+  std::printf("plan on a read-only data dir: %s\n", second.status().ToString().c_str());
+  auto serving = client.Serving();
+  ASSERT_TRUE(serving.ok() && *serving) << "the server stays up";
+
+  // Writable again: the same requests go through, nothing was lost.
+  read_only.Release();
+  auto again = client.Upload("alpha", kModel);
+  ASSERT_TRUE(again.ok()) << again.status();
+  EXPECT_EQ(client.WaitForModel(again->name(), 120)->state(), v1::Model::READY);
+  auto third = client.CreatePlanJob(model->name(), options);
+  ASSERT_TRUE(third.ok()) << third.status();
+  EXPECT_EQ(client.Watch(third->name(), nullptr, 120)->state(), v1::Job::SUCCEEDED);
+  EXPECT_TRUE(client.GetPlan(job->name()).ok());
+}
+
+TEST(Server, ReadOnlyDataDirAtStartIsSaidClearly) {
+  const std::string data = testing_util::FreshDir("srv_read_only_start");
+  ImmutableTree read_only(data);
+  if (!read_only.ok()) GTEST_SKIP() << "chattr +i is not permitted here (a container?)";
+  const std::string cmd = std::string(COVPLAN_SERVER_BIN) +
+                          " --insecure-no-auth --listen 127.0.0.1:0 --data-dir " + data + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  std::string out;
+  char buf[512];
+  while (fgets(buf, sizeof(buf), p) != nullptr) out += buf;
+  const int status = pclose(p);
+  EXPECT_EQ(WEXITSTATUS(status), 1) << out;
+  EXPECT_NE(out.find("is not writable"), std::string::npos) << out;
 }
 
 }  // namespace
