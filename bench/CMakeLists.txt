@@ -15,32 +15,20 @@ target_compile_definitions(covplan_paper_scenarios PRIVATE
   COVPLAN_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 target_link_libraries(covplan_paper_scenarios PRIVATE covplan_plan)
 
-add_executable(covplan_service_bench service_bench.cc)
-target_include_directories(covplan_service_bench PRIVATE ${PROJECT_SOURCE_DIR})
-target_compile_options(covplan_service_bench PRIVATE ${COVPLAN_WARNINGS})
-target_compile_definitions(covplan_service_bench PRIVATE
-  COVPLAN_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
-  COVPLAN_SERVER_BIN="$<TARGET_FILE:covplan-server>"
-  COVPLAN_CLI_BIN="$<TARGET_FILE:covplan>")
-target_link_libraries(covplan_service_bench PRIVATE covplan_remote covplan_plan)
-add_dependencies(covplan_service_bench covplan-server covplan)
+# Benchmarks of the service: they start the real server (bench_server.h) and talk to it.
+function(covplan_service_bench name source)
+  add_executable(${name} ${source})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  target_compile_options(${name} PRIVATE ${COVPLAN_WARNINGS})
+  target_compile_definitions(${name} PRIVATE
+    COVPLAN_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
+    COVPLAN_SERVER_BIN="$<TARGET_FILE:covplan-server>"
+    COVPLAN_CLI_BIN="$<TARGET_FILE:covplan>")
+  target_link_libraries(${name} PRIVATE ${ARGN})
+  add_dependencies(${name} covplan-server covplan)
+endfunction()
 
-add_executable(covplan_execution_bench execution_bench.cc)
-target_include_directories(covplan_execution_bench PRIVATE ${PROJECT_SOURCE_DIR})
-target_compile_options(covplan_execution_bench PRIVATE ${COVPLAN_WARNINGS})
-target_compile_definitions(covplan_execution_bench PRIVATE
-  COVPLAN_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
-  COVPLAN_SERVER_BIN="$<TARGET_FILE:covplan-server>"
-  COVPLAN_CLI_BIN="$<TARGET_FILE:covplan>")
-target_link_libraries(covplan_execution_bench PRIVATE covplan_robot covplan_remote covplan_model)
-add_dependencies(covplan_execution_bench covplan-server covplan)
-
-add_executable(covplan_load_bench load_bench.cc)
-target_include_directories(covplan_load_bench PRIVATE ${PROJECT_SOURCE_DIR})
-target_compile_options(covplan_load_bench PRIVATE ${COVPLAN_WARNINGS})
-target_compile_definitions(covplan_load_bench PRIVATE
-  COVPLAN_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
-  COVPLAN_SERVER_BIN="$<TARGET_FILE:covplan-server>"
-  COVPLAN_CLI_BIN="$<TARGET_FILE:covplan>")
-target_link_libraries(covplan_load_bench PRIVATE covplan_robot covplan_remote covplan_model)
-add_dependencies(covplan_load_bench covplan-server covplan)
+covplan_service_bench(covplan_service_bench service_bench.cc covplan_remote covplan_plan)
+covplan_service_bench(covplan_execution_bench execution_bench.cc
+  covplan_robot covplan_remote covplan_model)
+covplan_service_bench(covplan_load_bench load_bench.cc covplan_robot covplan_remote covplan_model)

@@ -10,6 +10,7 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 seconds=${1:-60}
 shift || true
 build=$root/build-fuzz
+bash "$root/scripts/install-deps.sh" clang libclang-rt-14-dev
 all=(obj ply stl gltf glb dae fbx ifc bundle_codec)
 targets=("${@:-${all[@]}}")
 exe() { [ "$1" = bundle_codec ] && echo covplan_fuzz_bundle_codec || echo "covplan_fuzz_mesh_$1"; }

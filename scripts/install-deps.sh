@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Installs the Debian 12 packages covplan needs to build, test and run.
-# Idempotent: does nothing (and prints nothing) when every package is present.
+# Installs the Debian 12 packages covplan needs to build, test and run, and any packages given
+# as arguments (fuzz/run.sh adds clang's). Idempotent: does nothing (and prints nothing) when
+# every package is present.
 set -euo pipefail
 
 PACKAGES=(
@@ -10,6 +11,7 @@ PACKAGES=(
   libprotobuf-dev protobuf-compiler libgrpc++-dev protobuf-compiler-grpc libabsl-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-grpcio python3-protobuf python3-prometheus-client openssl
+  "$@"
 )
 
 missing=()

@@ -54,7 +54,8 @@ covplan_test(covplan_model_tests
 
 # Inputs the fuzz targets found faults with, through the fuzz target's own code.
 covplan_test(covplan_fuzz_regression_tests
-  SOURCES unit/model/fuzz_regression_test.cc ${PROJECT_SOURCE_DIR}/fuzz/bundle_codec_fuzzer.cc
+  SOURCES unit/model/fuzz_regression_test.cc unit/model/glb_precheck_test.cc
+          unit/model/test_meshes.cc ${PROJECT_SOURCE_DIR}/fuzz/bundle_codec_fuzzer.cc
   LIBS covplan_model)
 target_compile_definitions(covplan_fuzz_regression_tests PRIVATE
   COVPLAN_SOURCE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <unordered_map>
 
+#include "core/model/internal/glb_precheck.h"
 #include "core/model/internal/ply_precheck.h"
 
 namespace covplan {
@@ -67,11 +68,13 @@ absl::StatusOr<TriangleMesh> LoadMesh(const std::string& path) {
   if (std::filesystem::file_size(path, ec) == 0) {
     return absl::InvalidArgumentError("model file is empty: " + path);
   }
-  if (FileExtension(path) == "ply") {
-    if (auto s = internal::PrecheckPly(path); !s.ok()) {
-      return absl::InvalidArgumentError("cannot read model " + path + ": " +
-                                        std::string(s.message()));
-    }
+  // Formats whose header assimp trusts too far: checked first.
+  absl::Status precheck;
+  if (FileExtension(path) == "ply") precheck = internal::PrecheckPly(path);
+  if (internal::LooksLikeGlb(path)) precheck = internal::PrecheckGlb(path);
+  if (!precheck.ok()) {
+    return absl::InvalidArgumentError("cannot read model " + path + ": " +
+                                      std::string(precheck.message()));
   }
   Assimp::Importer importer;
   // Points and lines carry no surface; drop them during import.
