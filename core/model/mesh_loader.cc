@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <unordered_map>
 
+#include "absl/strings/str_format.h"
 #include "core/model/internal/glb_precheck.h"
 #include "core/model/internal/ply_precheck.h"
 
@@ -82,14 +83,25 @@ absl::StatusOr<TriangleMesh> LoadMesh(const std::string& path) {
                               aiPrimitiveType_POINT | aiPrimitiveType_LINE);
   // ValidateDataStructure first: assimp's readers do not all check indices (a PLY face naming a
   // missing vertex crashed the later steps; found by fuzz/mesh_loader_fuzzer.cc).
-  const aiScene* scene =
-      importer.ReadFile(path, aiProcess_ValidateDataStructure | aiProcess_Triangulate |
-                                  aiProcess_SortByPType | aiProcess_JoinIdenticalVertices);
-  if (scene == nullptr || scene->mRootNode == nullptr) {
-    return absl::InvalidArgumentError("cannot read model " + path + ": " +
-                                      importer.GetErrorString() +
+  const aiScene* scene = importer.ReadFile(path, aiProcess_ValidateDataStructure);
+  auto unreadable = [&](const std::string& why) {
+    return absl::InvalidArgumentError("cannot read model " + path + ": " + why +
                                       " (supported: OBJ, PLY, STL, glTF/GLB, DAE, FBX, IFC2x3)");
+  };
+  if (scene == nullptr || scene->mRootNode == nullptr) return unreadable(importer.GetErrorString());
+  // A face without vertices passes that check but aborts the triangulation (an ai_assert in
+  // TriangulateProcess.cpp; a PLY face list of length 0, found by the CI fuzz run).
+  for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
+    const aiMesh& am = *scene->mMeshes[m];
+    for (unsigned f = 0; f < am.mNumFaces; ++f) {
+      if (am.mFaces[f].mNumIndices == 0) {
+        return unreadable(absl::StrFormat("face %u of mesh %u has no vertices", f, m));
+      }
+    }
   }
+  scene = importer.ApplyPostProcessing(aiProcess_Triangulate | aiProcess_SortByPType |
+                                       aiProcess_JoinIdenticalVertices);
+  if (scene == nullptr || scene->mRootNode == nullptr) return unreadable(importer.GetErrorString());
   TriangleMesh mesh;
   std::unordered_map<std::string, uint32_t> element_ids;
   CollectNode(*scene, *scene->mRootNode, aiMatrix4x4(), element_ids, mesh);
