@@ -65,6 +65,10 @@ absl::Status PrecheckPly(const std::string& path) {
         if (TypeSize(type) == 0) return Bad("unknown property type '" + type + "'");
         element_bytes += TypeSize(type);
       }
+      // "property TYPE NAME" or "property list COUNT ITEM NAME", nothing more: a line with words
+      // of the next one run into it sent assimp into minutes and gigabytes (CI's fuzz run).
+      std::string name, extra;
+      if (!(f >> name) || (f >> extra)) return Bad("a malformed property line '" + line + "'");
     } else if (key == "end_header") {
       close_element();
       ended = true;
