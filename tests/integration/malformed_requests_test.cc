@@ -23,7 +23,9 @@ namespace {
 // terabytes of it); ASan stops the huge allocation itself (its operator new cannot throw
 // bad_alloc), so only the model's failure is checked there.
 constexpr char kHungryMessage[] = "is FAILED";
+constexpr char kCrashMessage[] = "is FAILED";  // ASan reports the fault and exits instead
 #else
+constexpr char kCrashMessage[] = "the importer crashed";
 constexpr char kHungryMessage[] = "--conversion-memory-bytes";
 #endif
 
@@ -159,6 +161,12 @@ TEST(MalformedRequests, EachGetsItsStatusAndTheServerKeepsServing) {
       ReadFile(COVPLAN_SOURCE_TEST_DATA_DIR "/fuzz/importer_oom/assimp-collada-19gb.dae");
   v1::UploadHeader hungry_header = Header("p", hungry_dae);
   hungry_header.set_file_name("hungry.dae");
+  // Found by CI's fuzz run, not fixed: a GLB on which assimp reads through a null pointer. The
+  // converter runs in a child process, so the model FAILED and the server serves on.
+  const std::string crashing_glb =
+      ReadFile(COVPLAN_SOURCE_TEST_DATA_DIR "/fuzz/importer_crash/assimp-glb-null-read.glb");
+  v1::UploadHeader crashing_header = Header("p", crashing_glb);
+  crashing_header.set_file_name("crashing.glb");
   v1::SensorProfile inverted_range;
   inverted_range.set_name("inverted");
   inverted_range.set_horizontal_fov_deg(360);
@@ -217,6 +225,8 @@ TEST(MalformedRequests, EachGetsItsStatusAndTheServerKeepsServing) {
        C::kFailedPrecondition, "--max-triangles"},
       {"a binary PLY shorter than its header says (fuzz finding)",
        failed_model(crash_header, crash_ply), C::kFailedPrecondition, "cut off"},
+      {"a GLB that crashes assimp (open fuzz finding)", failed_model(crashing_header, crashing_glb),
+       C::kFailedPrecondition, kCrashMessage},
       {"a COLLADA file asking for 19 GB (fuzz finding)", failed_model(hungry_header, hungry_dae),
        C::kFailedPrecondition, kHungryMessage},
       {"upload larger than --max-upload-bytes",
