@@ -1,6 +1,7 @@
 // The command-line flags of ConnectionOptions, shared by `covplan` and `covplan-robot`:
-// --tls, --tls-ca, --tls-cert, --tls-key (each also from its COVPLAN_TLS* variable). The token
-// has no flag: it comes from $COVPLAN_TOKEN only, since `ps` shows a command line to everyone.
+// --tls, --tls-ca, --tls-cert, --tls-key. Flags left out fall back to the COVPLAN_TLS* variables
+// in the clients (connection.h's WithEnvironment), not here. The token has no flag: it comes from
+// $COVPLAN_TOKEN only, since `ps` shows a command line to everyone.
 #ifndef COVPLAN_CLIENT_REMOTE_CONNECTION_FLAGS_H_
 #define COVPLAN_CLIENT_REMOTE_CONNECTION_FLAGS_H_
 
@@ -11,17 +12,13 @@
 namespace covplan::remote {
 
 inline void AddConnectionFlags(CLI::App& app, ConnectionOptions& c) {
-  app.add_flag("--tls", c.tls, "TLS, the server's certificate checked against the system's roots")
-      ->envname("COVPLAN_TLS");
+  app.add_flag("--tls", c.tls, "TLS, the server's certificate checked against the system's roots");
   app.add_option("--tls-ca", c.tls_ca_file,
                  "TLS, the server's certificate checked against this PEM CA (or the server's "
-                 "own self-signed certificate)")
-      ->envname("COVPLAN_TLS_CA");
+                 "own self-signed certificate)");
   app.add_option("--tls-cert", c.tls_cert_file,
-                 "PEM client certificate, for servers that require one (mutual TLS)")
-      ->envname("COVPLAN_TLS_CERT");
-  app.add_option("--tls-key", c.tls_key_file, "PEM private key of --tls-cert")
-      ->envname("COVPLAN_TLS_KEY");
+                 "PEM client certificate, for servers that require one (mutual TLS)");
+  app.add_option("--tls-key", c.tls_key_file, "PEM private key of --tls-cert");
 }
 
 }  // namespace covplan::remote

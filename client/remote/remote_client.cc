@@ -41,8 +41,8 @@ struct RemoteClient::Impl {
     if (s.error_code() == grpc::StatusCode::UNAVAILABLE) fresh_channel = true;
     return absl::Status(static_cast<absl::StatusCode>(s.error_code()), s.error_message());
   }
-  // Every call: its deadline and the token.
-  void Deadline(grpc::ClientContext& ctx, double seconds) {
+  // Before every call: a new channel if the last call was UNAVAILABLE, its deadline, the token.
+  void Prepare(grpc::ClientContext& ctx, double seconds) {
     if (fresh_channel) Connect();
     ctx.set_deadline(std::chrono::system_clock::now() +
                      std::chrono::milliseconds(static_cast<int64_t>(seconds * 1000)));
@@ -77,7 +77,7 @@ absl::StatusOr<v1::Model> RemoteClient::Upload(const std::string& project, const
   const uint64_t size = std::filesystem::file_size(path, ec);
   if (ec) return absl::NotFoundError("cannot read " + path);
   grpc::ClientContext ctx;
-  impl_->Deadline(ctx, std::max(impl_->deadline_s, 10.0 + size / 1e6));
+  impl_->Prepare(ctx, std::max(impl_->deadline_s, 10.0 + size / 1e6));
   v1::Model model;
   auto writer = impl_->models->UploadModel(&ctx, &model);
   v1::UploadModelRequest header;
@@ -105,7 +105,7 @@ absl::StatusOr<v1::Model> RemoteClient::Upload(const std::string& project, const
 absl::StatusOr<v1::Model> RemoteClient::GetModel(const std::string& name) {
   if (!impl_->init.ok()) return impl_->init;
   grpc::ClientContext ctx;
-  impl_->Deadline(ctx, impl_->deadline_s);
+  impl_->Prepare(ctx, impl_->deadline_s);
   v1::GetModelRequest req;
   req.set_name(name);
   v1::Model out;
@@ -135,7 +135,7 @@ absl::StatusOr<std::vector<v1::Model>> RemoteClient::ListModels(const std::strin
   std::string token;
   do {
     grpc::ClientContext ctx;
-    impl_->Deadline(ctx, impl_->deadline_s);
+    impl_->Prepare(ctx, impl_->deadline_s);
     v1::ListModelsRequest req;
     req.set_project_id(project);
     req.set_page_token(token);
@@ -150,7 +150,7 @@ absl::StatusOr<std::vector<v1::Model>> RemoteClient::ListModels(const std::strin
 absl::Status RemoteClient::DeleteModel(const std::string& name) {
   if (!impl_->init.ok()) return impl_->init;
   grpc::ClientContext ctx;
-  impl_->Deadline(ctx, impl_->deadline_s);
+  impl_->Prepare(ctx, impl_->deadline_s);
   v1::DeleteModelRequest req;
   req.set_name(name);
   v1::DeleteModelResponse out;
@@ -162,7 +162,7 @@ absl::StatusOr<v1::Job> RemoteClient::CreatePlanJob(const std::string& model,
                                                     const std::string& request_id) {
   if (!impl_->init.ok()) return impl_->init;
   grpc::ClientContext ctx;
-  impl_->Deadline(ctx, impl_->deadline_s);
+  impl_->Prepare(ctx, impl_->deadline_s);
   v1::CreatePlanJobRequest req;
   req.set_model(model);
   *req.mutable_options() = options;
@@ -175,7 +175,7 @@ absl::StatusOr<v1::Job> RemoteClient::CreatePlanJob(const std::string& model,
 absl::StatusOr<v1::Job> RemoteClient::GetJob(const std::string& name) {
   if (!impl_->init.ok()) return impl_->init;
   grpc::ClientContext ctx;
-  impl_->Deadline(ctx, impl_->deadline_s);
+  impl_->Prepare(ctx, impl_->deadline_s);
   v1::GetJobRequest req;
   req.set_name(name);
   v1::Job out;
@@ -186,7 +186,7 @@ absl::StatusOr<v1::Job> RemoteClient::GetJob(const std::string& name) {
 absl::StatusOr<v1::Job> RemoteClient::CancelJob(const std::string& name) {
   if (!impl_->init.ok()) return impl_->init;
   grpc::ClientContext ctx;
-  impl_->Deadline(ctx, impl_->deadline_s);
+  impl_->Prepare(ctx, impl_->deadline_s);
   v1::CancelJobRequest req;
   req.set_name(name);
   v1::Job out;
@@ -200,7 +200,7 @@ absl::StatusOr<std::vector<v1::Job>> RemoteClient::ListJobs(const std::string& p
   std::string token;
   do {
     grpc::ClientContext ctx;
-    impl_->Deadline(ctx, impl_->deadline_s);
+    impl_->Prepare(ctx, impl_->deadline_s);
     v1::ListJobsRequest req;
     req.set_project_id(project);
     req.set_page_token(token);
@@ -217,7 +217,7 @@ absl::StatusOr<v1::Job> RemoteClient::Watch(const std::string& name,
                                             double timeout_s) {
   if (!impl_->init.ok()) return impl_->init;
   grpc::ClientContext ctx;
-  impl_->Deadline(ctx, timeout_s);
+  impl_->Prepare(ctx, timeout_s);
   v1::WatchJobRequest req;
   req.set_name(name);
   auto reader = impl_->planning->WatchJob(&ctx, req);
@@ -236,7 +236,7 @@ absl::StatusOr<v1::Job> RemoteClient::Watch(const std::string& name,
 absl::StatusOr<v1::Plan> RemoteClient::GetPlan(const std::string& job) {
   if (!impl_->init.ok()) return impl_->init;
   grpc::ClientContext ctx;
-  impl_->Deadline(ctx, impl_->deadline_s);
+  impl_->Prepare(ctx, impl_->deadline_s);
   v1::GetPlanRequest req;
   req.set_job(job);
   v1::Plan out;
@@ -248,7 +248,7 @@ absl::StatusOr<std::vector<std::pair<std::string, std::string>>> RemoteClient::G
     const std::string& job) {
   if (!impl_->init.ok()) return impl_->init;
   grpc::ClientContext ctx;
-  impl_->Deadline(ctx, impl_->deadline_s);
+  impl_->Prepare(ctx, impl_->deadline_s);
   v1::GetPlanRequest req;
   req.set_job(job);
   v1::PlanFiles out;
@@ -264,7 +264,7 @@ absl::StatusOr<v1::Job> RemoteClient::CreateSweep(const std::string& model,
                                                   const std::string& request_id) {
   if (!impl_->init.ok()) return impl_->init;
   grpc::ClientContext ctx;
-  impl_->Deadline(ctx, impl_->deadline_s);
+  impl_->Prepare(ctx, impl_->deadline_s);
   v1::CreateSweepRequest req;
   req.set_model(model);
   *req.mutable_base() = base;
@@ -278,7 +278,7 @@ absl::StatusOr<v1::Job> RemoteClient::CreateSweep(const std::string& model,
 absl::StatusOr<bool> RemoteClient::Serving() {
   if (!impl_->init.ok()) return impl_->init;
   grpc::ClientContext ctx;
-  impl_->Deadline(ctx, std::min(impl_->deadline_s, 5.0));
+  impl_->Prepare(ctx, std::min(impl_->deadline_s, 5.0));
   grpc::health::v1::HealthCheckRequest req;
   grpc::health::v1::HealthCheckResponse out;
   if (auto s = impl_->Result(impl_->health->Check(&ctx, req, &out)); !s.ok()) return s;

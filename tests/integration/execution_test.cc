@@ -10,6 +10,7 @@
 #include "client/robot/path_follower.h"
 #include "client/robot/robot_session.h"
 #include "covplan/v1/service.grpc.pb.h"
+#include "tests/integration/sample_plan.h"
 #include "tests/integration/server_process.h"
 #include "tests/unit/model/test_meshes.h"
 
@@ -20,16 +21,9 @@ using robot::RobotSession;
 
 // A planned job on the artificial building, ready to drive.
 std::string PlannedJob(remote::RemoteClient& client) {
-  auto m = client.Upload("fleet", testing_util::DataPath("artificial_building.obj"));
-  EXPECT_TRUE(m.ok()) << m.status();
-  EXPECT_EQ(client.WaitForModel(m->name(), 120)->state(), v1::Model::READY);
-  v1::PlanOptions o;
-  o.mutable_start()->set_x(1.5);
-  o.mutable_start()->set_y(1.5);
-  auto job = client.CreatePlanJob(m->name(), o);
-  EXPECT_TRUE(job.ok()) << job.status();
-  EXPECT_EQ(client.Watch(job->name(), nullptr, 120)->state(), v1::Job::SUCCEEDED);
-  return job->name();
+  auto planned = PlanSampleBuilding(client, "fleet");
+  EXPECT_TRUE(planned.ok()) << planned.status();
+  return planned.ok() ? planned->job : "";
 }
 
 // A simulated robot: drives 0.2 m per update along the latest path from the server.

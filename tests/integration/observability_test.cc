@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "covplan/v1/service.pb.h"
+#include "tests/integration/sample_plan.h"
 #include "tests/integration/server_process.h"
 #include "tests/support/free_port.h"
 #include "tests/unit/model/test_meshes.h"
@@ -66,19 +67,6 @@ std::string Scrape(int port) {
   return res->body;
 }
 
-// Uploads the sample building to `project` and plans it to SUCCEEDED.
-void PlanSampleBuilding(remote::RemoteClient& client, const std::string& project) {
-  auto m = client.Upload(project, testing_util::DataPath("artificial_building.obj"));
-  ASSERT_TRUE(m.ok()) << m.status();
-  ASSERT_EQ(client.WaitForModel(m->name(), 120)->state(), v1::Model::READY);
-  v1::PlanOptions o;
-  o.mutable_start()->set_x(1.5);
-  o.mutable_start()->set_y(1.5);
-  auto job = client.CreatePlanJob(m->name(), o);
-  ASSERT_TRUE(job.ok()) << job.status();
-  ASSERT_EQ(client.Watch(job->name(), nullptr, 120)->state(), v1::Job::SUCCEEDED);
-}
-
 TEST(Observability, MetricsParseAndMoveWhenAJobRuns) {
   const int metrics_port = FreePort();
   Server server(testing_util::FreshDir("metrics"),
@@ -89,7 +77,10 @@ TEST(Observability, MetricsParseAndMoveWhenAJobRuns) {
   EXPECT_EQ(before.at("covplan_execution_sessions"), 0);
 
   remote::RemoteClient client(server.address());
-  ASSERT_NO_FATAL_FAILURE(PlanSampleBuilding(client, "metrics"));
+  {
+    auto planned = PlanSampleBuilding(client, "metrics");
+    ASSERT_TRUE(planned.ok()) << planned.status();
+  }
   EXPECT_FALSE(client.GetJob("projects/metrics/jobs/none").ok());
 
   const std::string text = Scrape(metrics_port);
@@ -127,7 +118,8 @@ TEST(Observability, JsonLogsAreOneObjectPerLineWithProjectAndJob) {
   {
     Server server(dir + "/data", {"--log-format", "json"}, log);
     remote::RemoteClient client(server.address());
-    ASSERT_NO_FATAL_FAILURE(PlanSampleBuilding(client, "logs"));
+    auto planned = PlanSampleBuilding(client, "logs");
+    ASSERT_TRUE(planned.ok()) << planned.status();
   }  // SIGTERM: the shutdown is logged too
   std::ifstream in(log);
   int lines = 0, with_job = 0;

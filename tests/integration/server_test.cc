@@ -22,6 +22,7 @@
 #include "core/plan/plan_builder.h"
 #include "core/plan/plan_options.h"
 #include "covplan/v1/service.pb.h"
+#include "tests/integration/sample_plan.h"
 #include "tests/integration/server_process.h"
 #include "tests/unit/model/test_meshes.h"
 
@@ -373,21 +374,17 @@ TEST(Server, ReadOnlyDataDirFailsWritesClearlyAndTheServerStaysUp) {
   const std::string data = testing_util::FreshDir("srv_read_only");
   Server server(data);
   RemoteClient client(server.address(), 30);
-  auto model = client.Upload("alpha", kModel);
-  ASSERT_TRUE(model.ok()) << model.status();
-  ASSERT_EQ(client.WaitForModel(model->name(), 120)->state(), v1::Model::READY);
-  v1::PlanOptions options;
-  options.mutable_start()->set_x(1.5);
-  options.mutable_start()->set_y(1.5);
-  auto job = client.CreatePlanJob(model->name(), options);
-  ASSERT_TRUE(job.ok()) << job.status();
-  ASSERT_EQ(client.Watch(job->name(), nullptr, 120)->state(), v1::Job::SUCCEEDED);
+  auto planned = PlanSampleBuilding(client, "alpha");
+  ASSERT_TRUE(planned.ok()) << planned.status();
+  const v1::Model& model = planned->model;
+  const std::string& job = planned->job;
+  const v1::PlanOptions options = SampleOptions();
 
   ImmutableTree read_only(data);
   if (!read_only.ok()) GTEST_SKIP() << "chattr +i is not permitted here (a container?)";
   // What is stored can still be read.
-  EXPECT_TRUE(client.GetModel(model->name()).ok());
-  auto plan = client.GetPlan(job->name());
+  EXPECT_TRUE(client.GetModel(model.name()).ok());
+  auto plan = client.GetPlan(job);
   ASSERT_TRUE(plan.ok()) << plan.status();
   EXPECT_GT(plan->viewpoints_size(), 0);
   // What needs the disk fails, with a status that says so.
@@ -395,7 +392,7 @@ TEST(Server, ReadOnlyDataDirFailsWritesClearlyAndTheServerStaysUp) {
   EXPECT_EQ(upload.status().code(), absl::StatusCode::kUnavailable) << upload.status();
   EXPECT_NE(upload.status().message().find("cannot write"), std::string::npos) << upload.status();
   std::printf("upload on a read-only data dir: %s\n", upload.status().ToString().c_str());
-  auto second = client.CreatePlanJob(model->name(), options);
+  auto second = client.CreatePlanJob(model.name(), options);
   EXPECT_EQ(second.status().code(), absl::StatusCode::kUnavailable) << second.status();
   EXPECT_NE(second.status().message().find("data directory cannot be written"), std::string::npos)
       << second.status();
@@ -408,10 +405,10 @@ TEST(Server, ReadOnlyDataDirFailsWritesClearlyAndTheServerStaysUp) {
   auto again = client.Upload("alpha", kModel);
   ASSERT_TRUE(again.ok()) << again.status();
   EXPECT_EQ(client.WaitForModel(again->name(), 120)->state(), v1::Model::READY);
-  auto third = client.CreatePlanJob(model->name(), options);
+  auto third = client.CreatePlanJob(model.name(), options);
   ASSERT_TRUE(third.ok()) << third.status();
   EXPECT_EQ(client.Watch(third->name(), nullptr, 120)->state(), v1::Job::SUCCEEDED);
-  EXPECT_TRUE(client.GetPlan(job->name()).ok());
+  EXPECT_TRUE(client.GetPlan(job).ok());
 }
 
 TEST(Server, ReadOnlyDataDirAtStartIsSaidClearly) {

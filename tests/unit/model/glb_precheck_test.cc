@@ -38,11 +38,8 @@ std::string OneTriangleGlb() {
   return b;
 }
 
-// Each file in a folder of its own: CTest runs these tests in parallel processes.
 std::string Write(const std::string& name, const std::string& bytes) {
-  const std::string path = testing_util::FreshDir("glb_precheck_" + name) + "/" + name;
-  testing_util::WriteText(path, bytes);
-  return path;
+  return testing_util::WriteInFreshDir("glb_precheck", name, bytes);
 }
 
 TEST(GlbPrecheck, AValidFilePassesAndLoads) {

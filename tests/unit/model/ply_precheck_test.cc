@@ -23,11 +23,8 @@ std::string Body() {
   return b;
 }
 
-// Each file in a folder of its own: CTest runs these tests in parallel processes.
 std::string Write(const std::string& name, const std::string& bytes) {
-  const std::string path = testing_util::FreshDir("ply_precheck_" + name) + "/" + name;
-  testing_util::WriteText(path, bytes);
-  return path;
+  return testing_util::WriteInFreshDir("ply_precheck", name, bytes);
 }
 
 TEST(PlyPrecheck, ACompleteBinaryFilePassesAndLoads) {

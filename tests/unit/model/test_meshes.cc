@@ -46,6 +46,13 @@ void WriteText(const std::string& path, const std::string& text) {
   std::ofstream(path, std::ios::binary) << text;
 }
 
+std::string WriteInFreshDir(const std::string& folder, const std::string& name,
+                            const std::string& bytes) {
+  const std::string path = FreshDir(folder + "_" + name) + "/" + name;
+  WriteText(path, bytes);
+  return path;
+}
+
 v1::RobotProfile Robot(double radius_m, double max_step_m, double height_m) {
   v1::RobotProfile r;
   r.set_name("test_robot");

@@ -23,6 +23,11 @@ std::string FreshDir(const std::string& name);
 
 void WriteText(const std::string& path, const std::string& text);
 
+// Writes `bytes` to a file `name` in a fresh folder of its own (CTest runs tests in parallel
+// processes, so two tests never share a folder); returns its path.
+std::string WriteInFreshDir(const std::string& folder, const std::string& name,
+                            const std::string& bytes);
+
 v1::RobotProfile Robot(double radius_m, double max_step_m = 0.2, double height_m = 1.0);
 
 // The bundled artificial building converted for the spot profile, once per test process.
