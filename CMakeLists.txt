@@ -20,6 +20,8 @@ if(COVPLAN_SANITIZE)
   add_compile_options(-fsanitize=${COVPLAN_SANITIZE} -fno-sanitize-recover=all
                       -fno-omit-frame-pointer)
   add_link_options(-fsanitize=${COVPLAN_SANITIZE})
+  # For code that must behave otherwise under a sanitizer (the converter's address-space limit).
+  add_compile_definitions(COVPLAN_SANITIZED=1)
 endif()
 
 # libFuzzer targets in fuzz/ (clang): every library of ours instrumented for coverage, ASan and
@@ -29,6 +31,7 @@ if(COVPLAN_BUILD_FUZZERS)
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
                       -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
+  add_compile_definitions(COVPLAN_SANITIZED=1)
 endif()
 
 # Warnings are errors on our own code only; third-party headers come in as SYSTEM includes.

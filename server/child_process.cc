@@ -17,14 +17,8 @@
 namespace covplan::server {
 namespace {
 
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#ifdef COVPLAN_SANITIZED  // set by CMake with COVPLAN_SANITIZE or COVPLAN_BUILD_FUZZERS
 constexpr bool kSanitizedBuild = true;
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
-constexpr bool kSanitizedBuild = true;
-#else
-constexpr bool kSanitizedBuild = false;
-#endif
 #else
 constexpr bool kSanitizedBuild = false;
 #endif

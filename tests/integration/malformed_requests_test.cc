@@ -18,7 +18,7 @@
 namespace covplan {
 namespace {
 
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#ifdef COVPLAN_SANITIZED
 // Sanitized builds run the converter without its address-space limit (the shadow memory needs
 // terabytes of it); ASan stops the huge allocation itself (its operator new cannot throw
 // bad_alloc), so only the model's failure is checked there.
