@@ -26,6 +26,7 @@ add_library(covplan_model STATIC
   model/internal/bundle_codec.cc
   model/internal/detour_tile_check.cc
   model/internal/glb_precheck.cc
+  model/internal/gltf_primitive_check.cc
   model/internal/ply_precheck.cc
   model/distance_field.cc
   model/distance_field_builder.cc

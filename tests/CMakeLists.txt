@@ -83,6 +83,11 @@ covplan_test(covplan_execution_tests
   SOURCES unit/model/test_meshes.cc unit/execution/route_monitor_test.cc
   LIBS covplan_execution covplan_plan)
 
+# The converter's process boundary (crash, hang, exit code), with /bin/sh children.
+covplan_test(covplan_child_process_tests
+  SOURCES unit/model/test_meshes.cc unit/server/child_process_test.cc
+  LIBS covplan_server_lib covplan_model)
+
 # The service and the robots: the real server binary and the real client libraries over
 # loopback.
 covplan_test(covplan_server_tests SERVER LABEL integration

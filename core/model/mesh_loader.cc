@@ -11,7 +11,9 @@
 
 #include "absl/strings/str_format.h"
 #include "core/model/internal/glb_precheck.h"
+#include "core/model/internal/gltf_primitive_check.h"
 #include "core/model/internal/ply_precheck.h"
+#include "core/util/file_io.h"
 
 namespace covplan {
 namespace {
@@ -72,7 +74,12 @@ absl::StatusOr<TriangleMesh> LoadMesh(const std::string& path) {
   // Formats whose header assimp trusts too far: checked first.
   absl::Status precheck;
   if (FileExtension(path) == "ply") precheck = internal::PrecheckPly(path);
-  if (internal::LooksLikeGlb(path)) precheck = internal::PrecheckGlb(path);
+  if (internal::LooksLikeGlb(path)) {
+    precheck = internal::PrecheckGlb(path);
+  } else if (FileExtension(path) == "gltf") {
+    auto json = ReadFile(path);
+    precheck = json.ok() ? internal::CheckGltfPrimitives(*json, {}) : json.status();
+  }
   if (!precheck.ok()) {
     return absl::InvalidArgumentError("cannot read model " + path + ": " +
                                       std::string(precheck.message()));

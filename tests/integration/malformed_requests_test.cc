@@ -23,9 +23,7 @@ namespace {
 // terabytes of it); ASan stops the huge allocation itself (its operator new cannot throw
 // bad_alloc), so only the model's failure is checked there.
 constexpr char kHungryMessage[] = "is FAILED";
-constexpr char kCrashMessage[] = "is FAILED";  // ASan reports the fault and exits instead
 #else
-constexpr char kCrashMessage[] = "the importer crashed";
 constexpr char kHungryMessage[] = "--conversion-memory-bytes";
 #endif
 
@@ -161,12 +159,12 @@ TEST(MalformedRequests, EachGetsItsStatusAndTheServerKeepsServing) {
       ReadFile(COVPLAN_SOURCE_TEST_DATA_DIR "/fuzz/importer_oom/assimp-collada-19gb.dae");
   v1::UploadHeader hungry_header = Header("p", hungry_dae);
   hungry_header.set_file_name("hungry.dae");
-  // Found by CI's fuzz run, not fixed: a GLB on which assimp reads through a null pointer. The
-  // converter runs in a child process, so the model FAILED and the server serves on.
-  const std::string crashing_glb =
-      ReadFile(COVPLAN_SOURCE_TEST_DATA_DIR "/fuzz/importer_crash/assimp-glb-null-read.glb");
-  v1::UploadHeader crashing_header = Header("p", crashing_glb);
-  crashing_header.set_file_name("crashing.glb");
+  // Found by CI's fuzz run: a GLB on which assimp read through a null pointer (a line loop of
+  // out-of-range indices); refused before assimp reads it.
+  const std::string line_loop_glb =
+      ReadFile(COVPLAN_SOURCE_TEST_DATA_DIR "/fuzz/mesh/assimp-glb-line-loop-null-read.glb");
+  v1::UploadHeader line_loop_header = Header("p", line_loop_glb);
+  line_loop_header.set_file_name("line_loop.glb");
   v1::SensorProfile inverted_range;
   inverted_range.set_name("inverted");
   inverted_range.set_horizontal_fov_deg(360);
@@ -225,8 +223,9 @@ TEST(MalformedRequests, EachGetsItsStatusAndTheServerKeepsServing) {
        C::kFailedPrecondition, "--max-triangles"},
       {"a binary PLY shorter than its header says (fuzz finding)",
        failed_model(crash_header, crash_ply), C::kFailedPrecondition, "cut off"},
-      {"a GLB that crashes assimp (open fuzz finding)", failed_model(crashing_header, crashing_glb),
-       C::kFailedPrecondition, kCrashMessage},
+      {"a GLB whose line loop crashed assimp (fuzz finding)",
+       failed_model(line_loop_header, line_loop_glb), C::kFailedPrecondition,
+       "a line loop without a segment"},
       {"a COLLADA file asking for 19 GB (fuzz finding)", failed_model(hungry_header, hungry_dae),
        C::kFailedPrecondition, kHungryMessage},
       {"upload larger than --max-upload-bytes",

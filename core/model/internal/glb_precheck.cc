@@ -3,8 +3,10 @@
 #include <cstdint>
 #include <cstring>
 #include <fstream>
+#include <string_view>
 
 #include "absl/strings/str_format.h"
+#include "core/model/internal/gltf_primitive_check.h"
 
 namespace covplan::internal {
 namespace {
@@ -52,6 +54,7 @@ absl::Status PrecheckGlb(const std::string& path) {
   }
   // Version 2: chunks of (length, type, data) up to `length`; the first is the JSON.
   size_t at = 12;
+  std::string_view json, bin;
   for (int chunk = 0; at < length; ++chunk) {
     if (length - at < 8) {
       return absl::InvalidArgumentError(
@@ -70,9 +73,12 @@ absl::Status PrecheckGlb(const std::string& path) {
                               : "unknown",
           chunk_length, length - at - 8));
     }
+    const std::string_view data = std::string_view(bytes).substr(at + 8, chunk_length);
+    if (chunk == 0) json = data;
+    if (chunk == 1 && type == kChunkBin) bin = data;
     at += 8 + size_t{chunk_length};
   }
-  return absl::OkStatus();
+  return CheckGltfPrimitives(json, bin);
 }
 
 }  // namespace covplan::internal

@@ -1,0 +1,57 @@
+// The converter's process boundary: whatever the child does (crash, hang, fail), the parent
+// gets a result it can describe, and goes on. Children are /bin/sh one-liners.
+#include "server/child_process.h"
+
+#include <gtest/gtest.h>
+#include <signal.h>
+
+#include <chrono>
+#include <string>
+
+#include "tests/unit/model/test_meshes.h"
+
+namespace covplan::server {
+namespace {
+
+ChildResult Sh(const std::string& script, double timeout_s = 30) {
+  return RunChild({"/bin/sh", "-c", script}, testing_util::FreshDir("child_process"), timeout_s);
+}
+
+TEST(ChildProcess, OutputAndExitCodeComeBack) {
+  const ChildResult r = Sh("echo converted; echo 'covplan: error: no triangles' >&2; exit 3");
+  ASSERT_TRUE(r.started);
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_EQ(r.signal, 0);
+  EXPECT_EQ(r.out, "converted\n");
+  EXPECT_EQ(DescribeFailure(r, 30), "no triangles");  // the last stderr line, prefix dropped
+}
+
+// What assimp did on a fuzzed GLB (a null read): the parent sees the signal, not a crash.
+TEST(ChildProcess, ACrashIsASignalThatIsSaid) {
+  const ChildResult r = Sh("kill -SEGV $$");
+  ASSERT_TRUE(r.started);
+  EXPECT_EQ(r.signal, SIGSEGV);
+  EXPECT_NE(DescribeFailure(r, 30).find("the importer crashed (signal 11"), std::string::npos)
+      << DescribeFailure(r, 30);
+}
+
+TEST(ChildProcess, AHangIsKilledAtItsTimeLimit) {
+  const auto start = std::chrono::steady_clock::now();
+  const ChildResult r = Sh("sleep 60", 1);
+  const double waited_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_TRUE(r.timed_out);
+  EXPECT_LT(waited_s, 30);  // killed, not waited out
+  EXPECT_EQ(DescribeFailure(r, 1), "conversion timed out after 1 s");
+}
+
+TEST(ChildProcess, AMissingProgramIsAnExitCode) {
+  const ChildResult r =
+      RunChild({"/nonexistent/covplan"}, testing_util::FreshDir("child_process_missing"), 30);
+  ASSERT_TRUE(r.started);  // fork worked; exec did not
+  EXPECT_EQ(r.exit_code, 127);
+  EXPECT_EQ(DescribeFailure(r, 30), "the converter exited with code 127");
+}
+
+}  // namespace
+}  // namespace covplan::server
