@@ -22,6 +22,10 @@ if(COVPLAN_SANITIZE)
   add_link_options(-fsanitize=${COVPLAN_SANITIZE})
   # For code that must behave otherwise under a sanitizer (the converter's address-space limit).
   add_compile_definitions(COVPLAN_SANITIZED=1)
+  if(COVPLAN_SANITIZE MATCHES "thread")
+    # Parallel loops run serially under TSan: core/util/parallel_for.h says why.
+    add_compile_definitions(COVPLAN_TSAN=1)
+  endif()
 endif()
 
 # libFuzzer targets in fuzz/ (clang): every library of ours instrumented for coverage, ASan and

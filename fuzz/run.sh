@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets with clang (build-fuzz/) and runs each for a while on its seed
 # corpus: the importer per format and the bundle decoders.
-#   fuzz/run.sh [SECONDS_PER_TARGET (default 60)] [TARGET...]   (COVPLAN_FUZZ_SEED: libFuzzer seed, 1)
+#   fuzz/run.sh [SECONDS_PER_TARGET (default 60)] [TARGET...]   (COVPLAN_FUZZ_SEED: libFuzzer seed, 1;
+#   COVPLAN_FUZZ_RUNS=N: stop each target after N executions, e.g. 1000000, or at the time limit)
 # A crash, leak, out-of-memory or undefined behaviour stops with its input saved under
 # build-fuzz/fuzz-artifacts/ and a non-zero exit: make it a regression test
 # (tests/unit/model/fuzz_regression_test.cc). Prints executions per target.
@@ -33,7 +34,7 @@ for t in "${targets[@]}"; do
   # -timeout: an input that takes longer is a finding too (the server's conversion time limit
   # covers hangs, but they are reported). Leaks are checked, but for assimp's (lsan.supp).
   if "$build/fuzz/$(exe "$t")" -max_total_time="$seconds" -timeout=20 -rss_limit_mb=4096 \
-       -max_len=65536 -seed="${COVPLAN_FUZZ_SEED:-1}" -print_final_stats=1 -artifact_prefix="$build/fuzz-artifacts/$t-" \
+       -max_len=65536 -seed="${COVPLAN_FUZZ_SEED:-1}" -runs="${COVPLAN_FUZZ_RUNS:--1}" -print_final_stats=1 -artifact_prefix="$build/fuzz-artifacts/$t-" \
        "$corpus" "$seed_dir" >"$log" 2>&1; then
     result=ok
   else

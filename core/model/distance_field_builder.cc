@@ -1,11 +1,10 @@
 #include "core/model/distance_field_builder.h"
 
-#include <tbb/parallel_for.h>
-
 #include <algorithm>
 #include <cmath>
 
 #include "core/model/internal/flood_fill.h"
+#include "core/util/parallel_for.h"
 
 namespace covplan {
 namespace {
@@ -58,7 +57,7 @@ DistanceField BuildDistanceField(const TriangleMesh& mesh, const DistanceFieldOp
   const int slabs = (blocks_x + kSlabBlocks - 1) / kSlabBlocks;
   std::vector<DistanceField> parts(slabs, DistanceField(origin, h, dims, trunc));
   const size_t n = mesh.triangles.size();
-  tbb::parallel_for(0, slabs, [&](int s) {
+  ParallelFor(0, slabs, [&](int s) {
     DistanceField& part = parts[s];
     const int slab_x0 = s * kSlabBlocks * B;
     const int slab_x1 = std::min(dims.x(), (s + 1) * kSlabBlocks * B) - 1;

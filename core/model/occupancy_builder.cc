@@ -1,12 +1,11 @@
 #include "core/model/occupancy_builder.h"
 
 #include <octomap/OcTree.h>
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
 
 #include <algorithm>
 
 #include "core/model/internal/triangle_box_overlap.h"
+#include "core/util/parallel_for.h"
 
 namespace covplan {
 namespace {
@@ -41,7 +40,7 @@ std::unique_ptr<octomap::OcTree> BuildOccupancy(const TriangleMesh& mesh, double
   const size_t chunks = (n + kChunk - 1) / kChunk;
   std::vector<std::vector<uint64_t>> per_chunk(chunks);
   const octomap::OcTree& t_const = *tree;
-  tbb::parallel_for(size_t{0}, chunks, [&](size_t c) {
+  ParallelFor(size_t{0}, chunks, [&](size_t c) {
     std::vector<uint64_t>& keys = per_chunk[c];
     for (size_t t = c * kChunk; t < std::min(n, (c + 1) * kChunk); ++t) {
       const Eigen::Vector3d back = -slack * mesh.area_normal(t).cast<double>().normalized();

@@ -1,8 +1,8 @@
 #include "core/route/path_costs.h"
 
-#include <tbb/parallel_for.h>
-
 #include <queue>
+
+#include "core/util/parallel_for.h"
 
 namespace covplan {
 
@@ -13,7 +13,7 @@ PathCosts ComputePathCosts(const NavMesh& navmesh, const std::vector<NavPoint>& 
   PathCosts out;
   out.costs = CostMatrix(n);
   ctx.Progress("tsp_costs", 0.1);
-  tbb::parallel_for(size_t{0}, n, [&](size_t s) {
+  ParallelFor(size_t{0}, n, [&](size_t s) {
     std::vector<double> dist(g.nodes.size(), kInfinity);
     using Item = std::pair<double, uint32_t>;
     std::priority_queue<Item, std::vector<Item>, std::greater<>> heap;

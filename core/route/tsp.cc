@@ -1,13 +1,12 @@
 #include "core/route/tsp.h"
 
-#include <tbb/parallel_for.h>
-
 #include <algorithm>
 #include <cmath>
 #include <numeric>
 #include <random>
 
 #include "absl/strings/str_format.h"
+#include "core/util/parallel_for.h"
 
 namespace covplan {
 namespace {
@@ -186,7 +185,7 @@ TspResult Ils(const Problem& c, const TspOptions& o) {
   const int restarts = std::max(1, o.restarts);
   std::vector<Path> best(restarts);
   std::vector<double> best_cost(restarts);
-  tbb::parallel_for(0, restarts, [&](int r) {
+  ParallelFor(0, restarts, [&](int r) {
     std::mt19937_64 rng(o.seed + static_cast<uint64_t>(r));
     Path p = r == 0 ? start : DoubleBridge(start, rng);
     search.Run(p);

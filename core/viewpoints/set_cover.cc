@@ -1,13 +1,12 @@
 #include "core/viewpoints/set_cover.h"
 
-#include <tbb/parallel_for.h>
-
 #include <algorithm>
 #include <cmath>
 #include <queue>
 #include <random>
 
 #include "absl/strings/str_format.h"
+#include "core/util/parallel_for.h"
 
 namespace covplan {
 namespace {
@@ -210,7 +209,7 @@ absl::StatusOr<Selection> SelectViewpoints(const Visible& visible, size_t target
       }
       const Inverted inverted(visible, targets);
       std::vector<Selection> runs(o.repetitions);
-      tbb::parallel_for(uint32_t{0}, o.repetitions, [&](uint32_t r) {
+      ParallelFor(uint32_t{0}, o.repetitions, [&](uint32_t r) {
         runs[r] = ProbabilisticRun(visible, inverted, targets, o, o.seed + r);
       });
       size_t best = 0;

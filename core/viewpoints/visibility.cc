@@ -1,13 +1,13 @@
 #include "core/viewpoints/visibility.h"
 
 #include <octomap/OcTree.h>
-#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>
 
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
+#include "core/util/parallel_for.h"
 #include "core/viewpoints/target_index.h"
 
 namespace covplan {
@@ -125,7 +125,7 @@ absl::StatusOr<RewardResult> ComputeRewards(const ModelBundle& bundle,
   for (size_t begin = 0; begin < candidates.size(); begin += kChunk) {
     if (ctx.cancelled()) return ctx.CheckCancelled("reward");
     const size_t end = std::min(candidates.size(), begin + kChunk);
-    tbb::parallel_for(begin, end, [&](size_t i) {
+    ParallelFor(begin, end, [&](size_t i) {
       std::vector<uint32_t>& out = result.visible[i];
       const Candidate& cand = candidates[i];
       const Eigen::Matrix3f world_to_sensor = cand.sensor.rotation.toRotationMatrix().transpose();
