@@ -76,6 +76,10 @@ absl::StatusOr<TriangleMesh> LoadMesh(const std::string& path) {
   if (FileExtension(path) == "ply") precheck = internal::PrecheckPly(path);
   if (internal::LooksLikeGlb(path)) {
     precheck = internal::PrecheckGlb(path);
+  } else if (FileExtension(path) == "glb") {
+    // Else assimp tries every reader on it by content sniffing: 14 bytes "glindexarray,{" made
+    // one of them read past its buffer (the glb fuzz target).
+    precheck = absl::InvalidArgumentError("a .glb file must start with \"glTF\" (binary glTF)");
   } else if (FileExtension(path) == "gltf") {
     auto json = ReadFile(path);
     precheck = json.ok() ? internal::CheckGltfPrimitives(*json, {}) : json.status();

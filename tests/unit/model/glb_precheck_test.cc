@@ -121,6 +121,12 @@ TEST(GlbPrecheck, CutOffAndMalformedFilesAreRefused) {
   bin_first[16] = 'B';  // the first chunk's type
   refused("bin_first.glb", bin_first, "not JSON");
   refused("short.glb", "glTF\x02", "no complete GLB header");
+  // A .glb that is no binary glTF is not handed to assimp, which would try every other reader
+  // on it (the glb fuzz target: one of them read past 14 bytes).
+  const auto not_glb = LoadMesh(std::string(COVPLAN_SOURCE_TEST_DATA_DIR) +
+                                "/fuzz/mesh/assimp-glb-without-magic-fallback-overflow.glb");
+  EXPECT_NE(not_glb.status().message().find("must start with \"glTF\""), std::string::npos)
+      << not_glb.status();
   // An OBJ is no GLB: not checked as one.
   EXPECT_FALSE(internal::LooksLikeGlb(testing_util::DataPath("artificial_building.obj")));
 }
