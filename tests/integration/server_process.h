@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 #include <netinet/in.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/resource.h>
 #include <sys/socket.h>
 #include <sys/wait.h>
@@ -58,8 +59,13 @@ class Server {
   // Starts the server (again, after Stop) on the same port and data folder; returns once it
   // is SERVING.
   void Start() {
+    const pid_t test_pid = getpid();
     pid_ = fork();
     if (pid_ == 0) {
+      // Dies with the test: a test process that aborts (a sanitizer report, a crash) must not
+      // leave its server running, holding CTest's output pipe open until the timeout.
+      prctl(PR_SET_PDEATHSIG, SIGKILL);
+      if (getppid() != test_pid) _exit(127);
       if (max_file_bytes_ > 0) {
         signal(SIGXFSZ, SIG_IGN);
         const rlimit limit{max_file_bytes_, RLIM_INFINITY};  // the test may lift it again
