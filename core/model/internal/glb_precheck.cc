@@ -43,6 +43,10 @@ absl::Status PrecheckGlb(const std::string& path) {
         absl::StrFormat("its GLB header announces %u bytes, the file has %zu: it is cut off",
                         length, bytes.size()));
   }
+  if (length < 20) {  // the header and a chunk header (version 2), or version 1's header
+    return absl::InvalidArgumentError(
+        absl::StrFormat("its GLB header announces %u bytes, fewer than the header itself", length));
+  }
   if (version == 1) {  // KHR_binary_glTF: contentLength, contentFormat 0 (JSON), then the body
     const uint32_t content = U32(bytes, 12), format = U32(bytes, 16);
     if (format != 0 || content > length - 20) {

@@ -121,6 +121,10 @@ TEST(GlbPrecheck, CutOffAndMalformedFilesAreRefused) {
   bin_first[16] = 'B';  // the first chunk's type
   refused("bin_first.glb", bin_first, "not JSON");
   refused("short.glb", "glTF\x02", "no complete GLB header");
+  // The glb fuzz target: a GLB 1 header of length 0 announcing 4 GB of content (assimp
+  // allocated it; the length check had wrapped around below 20).
+  refused("glb1-length-0.glb", std::string("glTF\x01\0\0\0\0\0\0\0\0\0\0\xfa\0\0\0\0vt \0", 24),
+          "announces 0 bytes, fewer than the header");
   // A .glb that is no binary glTF is not handed to assimp, which would try every other reader
   // on it (the glb fuzz target: one of them read past 14 bytes).
   const auto not_glb = LoadMesh(std::string(COVPLAN_SOURCE_TEST_DATA_DIR) +
