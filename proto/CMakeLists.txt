@@ -7,6 +7,7 @@ set(COVPLAN_PROTOS
   ${CMAKE_CURRENT_SOURCE_DIR}/covplan/v1/bundle.proto
   ${CMAKE_CURRENT_SOURCE_DIR}/covplan/v1/plan.proto
   ${CMAKE_CURRENT_SOURCE_DIR}/covplan/v1/execution.proto
+  ${CMAKE_CURRENT_SOURCE_DIR}/covplan/internal/gltf_subset.proto
 )
 add_library(covplan_proto STATIC ${COVPLAN_PROTOS})
 protobuf_generate(TARGET covplan_proto LANGUAGE cpp

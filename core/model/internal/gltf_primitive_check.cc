@@ -1,10 +1,8 @@
 #include "core/model/internal/gltf_primitive_check.h"
 
-#include <google/protobuf/struct.pb.h>
 #include <google/protobuf/util/json_util.h>
 
 #include <algorithm>
-#include <cmath>
 #include <cstdint>
 #include <map>
 #include <optional>
@@ -15,60 +13,38 @@
 #include "absl/strings/escaping.h"
 #include "absl/strings/match.h"
 #include "absl/strings/str_format.h"
+#include "covplan/internal/gltf_subset.pb.h"
 
 namespace covplan::internal {
 namespace {
 
-using google::protobuf::Struct;
-using google::protobuf::Value;
+using Asset = GltfAsset;
 
-// glTF 2.0 primitive modes (spec, "meshes.primitives.mode").
-constexpr int64_t kLineLoop = 2, kLineStrip = 3, kTriangleStrip = 5, kTriangleFan = 6;
+// glTF 2.0 primitive modes (spec, "meshes.primitives.mode"); 4 (TRIANGLES) when absent.
+constexpr int64_t kLineLoop = 2, kLineStrip = 3, kTriangles = 4, kTriangleStrip = 5,
+                  kTriangleFan = 6;
 
-const Value* Field(const Struct& s, const char* key) {
-  const auto it = s.fields().find(key);
-  return it == s.fields().end() ? nullptr : &it->second;
+template <typename T>
+const T* Item(const google::protobuf::RepeatedPtrField<T>& list, int64_t i) {
+  return i >= 0 && i < list.size() ? &list.Get(static_cast<int>(i)) : nullptr;
 }
 
-// A non-negative integer (JSON has only doubles), or nullopt.
-std::optional<int64_t> Integer(const Value* v) {
-  if (v == nullptr || v->kind_case() != Value::kNumberValue) return std::nullopt;
-  const double d = v->number_value();
-  if (!(d >= 0 && d < 9.0e15) || std::floor(d) != d) return std::nullopt;
-  return static_cast<int64_t>(d);
-}
-
-int64_t IntegerOr(const Struct& s, const char* key, int64_t fallback) {
-  return Integer(Field(s, key)).value_or(fallback);
-}
-
-// Element `i` of the top-level array `key` when it is an object, else null.
-const Struct* Item(const Struct& root, const char* key, int64_t i) {
-  const Value* list = Field(root, key);
-  if (list == nullptr || list->kind_case() != Value::kListValue) return nullptr;
-  if (i < 0 || i >= list->list_value().values_size()) return nullptr;
-  const Value& item = list->list_value().values(static_cast<int>(i));
-  return item.kind_case() == Value::kStructValue ? &item.struct_value() : nullptr;
-}
-
-// The bytes of the file's buffers, decoded once each: the GLB's BIN chunk (the buffer without
+// The bytes of the asset's buffers, decoded once each: the GLB's BIN chunk (the buffer without
 // a uri) or a base64 data URI; nullopt for anything else (an external file, which one uploaded
 // file cannot bring).
 class Buffers {
  public:
-  Buffers(const Struct& root, std::string_view glb_bin) : root_(root), glb_bin_(glb_bin) {}
+  Buffers(const Asset& asset, std::string_view glb_bin) : asset_(asset), glb_bin_(glb_bin) {}
 
   std::optional<std::string_view> Get(int64_t index) {
     if (const auto it = decoded_.find(index); it != decoded_.end()) return it->second;
-    const Struct* buffer = Item(root_, "buffers", index);
+    const Asset::Buffer* buffer = Item(asset_.buffers(), index);
     if (buffer == nullptr) return std::nullopt;
-    const Value* uri = Field(*buffer, "uri");
-    if (uri == nullptr) {
+    if (!buffer->has_uri()) {
       if (glb_bin_.empty()) return std::nullopt;
       return glb_bin_;
     }
-    if (uri->kind_case() != Value::kStringValue) return std::nullopt;
-    const absl::string_view text = uri->string_value();
+    const absl::string_view text = buffer->uri();
     const size_t comma = text.find(',');
     if (!absl::StartsWith(text, "data:") || comma == absl::string_view::npos ||
         !absl::EndsWith(text.substr(0, comma), ";base64")) {
@@ -79,25 +55,23 @@ class Buffers {
     return decoded_.emplace(index, std::move(bytes)).first->second;
   }
 
-  const Struct& root() const { return root_; }
+  const Asset& asset() const { return asset_; }
 
  private:
-  const Struct& root_;
+  const Asset& asset_;
   std::string_view glb_bin_;
   std::map<int64_t, std::string> decoded_;
 };
 
 // Index `i` of an index accessor, read as assimp does (bufferView offset + accessor offset,
 // the view's byteStride if it has one); nullopt when it cannot be read from this file.
-std::optional<int64_t> ReadIndex(Buffers& buffers, const Struct& accessor, int64_t i) {
-  const Struct& root = buffers.root();
-  if (Field(accessor, "sparse") != nullptr) return std::nullopt;
-  const Value* view_field = Field(accessor, "bufferView");
-  if (view_field == nullptr) return 0;  // no buffer view: all zeros (spec, "accessors")
-  const Struct* view = Item(root, "bufferViews", Integer(view_field).value_or(-1));
+std::optional<int64_t> ReadIndex(Buffers& buffers, const Asset::Accessor& accessor, int64_t i) {
+  if (accessor.has_sparse()) return std::nullopt;
+  if (!accessor.has_buffer_view()) return 0;  // no buffer view: all zeros (spec, "accessors")
+  const Asset::BufferView* view = Item(buffers.asset().buffer_views(), accessor.buffer_view());
   if (view == nullptr) return std::nullopt;
   int64_t size = 0;
-  switch (IntegerOr(accessor, "componentType", 0)) {
+  switch (accessor.component_type()) {
     case 5121:
       size = 1;
       break;  // UNSIGNED_BYTE
@@ -110,11 +84,16 @@ std::optional<int64_t> ReadIndex(Buffers& buffers, const Struct& accessor, int64
     default:
       return std::nullopt;
   }
-  const auto bytes = buffers.Get(IntegerOr(*view, "buffer", -1));
+  const auto bytes = buffers.Get(view->buffer());
   if (!bytes) return std::nullopt;
-  const int64_t stride = std::max(IntegerOr(*view, "byteStride", 0), size);
-  const int64_t at =
-      IntegerOr(*view, "byteOffset", 0) + IntegerOr(accessor, "byteOffset", 0) + i * stride;
+  // Offsets beyond 2^40 cannot be in an upload: refused before the sums could overflow.
+  constexpr int64_t kMaxOffset = int64_t{1} << 40;
+  if (view->byte_offset() < 0 || view->byte_offset() > kMaxOffset || accessor.byte_offset() < 0 ||
+      accessor.byte_offset() > kMaxOffset || view->byte_stride() > kMaxOffset) {
+    return std::nullopt;
+  }
+  const int64_t stride = std::max(view->byte_stride(), size);
+  const int64_t at = view->byte_offset() + accessor.byte_offset() + i * stride;
   if (at + size > static_cast<int64_t>(bytes->size())) return std::nullopt;
   int64_t value = 0;
   for (int64_t b = size - 1; b >= 0; --b) {  // little-endian (spec, "Binary Data Storage")
@@ -123,51 +102,41 @@ std::optional<int64_t> ReadIndex(Buffers& buffers, const Struct& accessor, int64
   return value;
 }
 
-absl::Status CheckPrimitive(Buffers& buffers, const Struct& primitive, int64_t m, int64_t p) {
-  const Struct& root = buffers.root();
+absl::Status CheckPrimitive(Buffers& buffers, const Asset::Primitive& primitive, int m, int p) {
   auto refuse = [&](const std::string& why) {
     return absl::InvalidArgumentError(absl::StrFormat("glTF mesh %d primitive %d: %s", m, p, why));
   };
-  const Value* mode_field = Field(primitive, "mode");
-  const auto mode = mode_field == nullptr ? std::optional<int64_t>(4) : Integer(mode_field);
-  if (!mode || *mode > 6) return refuse("its mode is not one of glTF's 0-6");
-  // The accessors it names, which must exist.
-  const Struct* attributes = nullptr;
-  if (const Value* a = Field(primitive, "attributes");
-      a != nullptr && a->kind_case() == Value::kStructValue) {
-    attributes = &a->struct_value();
-  }
-  const Struct* position = nullptr;
-  if (attributes != nullptr) {
-    for (const auto& [name, value] : attributes->fields()) {
-      const Struct* accessor = Item(root, "accessors", Integer(&value).value_or(-1));
-      if (accessor == nullptr) {
-        return refuse("its attribute " + name + " names an accessor the file does not have");
-      }
-      if (name == "POSITION") position = accessor;
+  const Asset& asset = buffers.asset();
+  const int64_t mode = primitive.has_mode() ? primitive.mode() : kTriangles;
+  if (mode < 0 || mode > 6) return refuse("its mode is not one of glTF's 0-6");
+  const Asset::Accessor* position = nullptr;
+  if (primitive.attributes().has_position()) {
+    position = Item(asset.accessors(), primitive.attributes().position());
+    if (position == nullptr) {
+      return refuse("its attribute POSITION names an accessor the file does not have");
     }
   }
-  const Struct* indices = nullptr;
-  if (const Value* i = Field(primitive, "indices"); i != nullptr) {
-    indices = Item(root, "accessors", Integer(i).value_or(-1));
+  const Asset::Accessor* indices = nullptr;
+  if (primitive.has_indices()) {
+    indices = Item(asset.accessors(), primitive.indices());
     if (indices == nullptr) return refuse("its indices name an accessor the file does not have");
   }
-  const int64_t vertices = position == nullptr ? 0 : IntegerOr(*position, "count", 0);
-  const int64_t elements = indices == nullptr ? vertices : IntegerOr(*indices, "count", 0);
-  const bool lines = *mode == kLineLoop || *mode == kLineStrip;
-  const bool strip_or_fan = *mode == kTriangleStrip || *mode == kTriangleFan;
+  // Used by assimp as unsigned counts: a negative one is refused like a short one.
+  const int64_t vertices = position == nullptr ? 0 : std::max<int64_t>(position->count(), 0);
+  const int64_t elements = indices == nullptr ? vertices : std::max<int64_t>(indices->count(), 0);
+  const bool lines = mode == kLineLoop || mode == kLineStrip;
+  const bool strip_or_fan = mode == kTriangleStrip || mode == kTriangleFan;
   if ((lines && elements < 2) || (strip_or_fan && elements < 3)) {
     return refuse(absl::StrFormat("a %s of %d %s",
                                   lines ? "line loop or strip" : "triangle strip or fan", elements,
                                   indices != nullptr ? "indices" : "vertices"));
   }
-  if (*mode == kLineLoop && indices != nullptr) {
+  if (mode == kLineLoop && indices != nullptr) {
     // Usually the first segment settles it; a loop of only bad segments is read to its end.
     std::optional<int64_t> previous = ReadIndex(buffers, *indices, 0);
     bool closes = false;
     for (int64_t i = 1; previous && i < elements && !closes; ++i) {
       const auto index = ReadIndex(buffers, *indices, i);
-      if (!index) previous.reset();
       closes = index && *previous < vertices && *index < vertices;
       previous = index;
     }
@@ -187,36 +156,25 @@ absl::Status CheckPrimitive(Buffers& buffers, const Struct& primitive, int64_t m
 }  // namespace
 
 absl::Status CheckGltfPrimitives(std::string_view json, std::string_view glb_bin) {
-  Struct root;
-  const auto parsed = google::protobuf::util::JsonStringToMessage(json, &root);
-  if (!parsed.ok()) {
+  google::protobuf::util::JsonParseOptions options;
+  options.ignore_unknown_fields = true;  // extensions, materials, nodes, ...: not read here
+  auto parse = [&](google::protobuf::Message* message) -> absl::Status {
+    const auto parsed = google::protobuf::util::JsonStringToMessage(json, message, options);
+    if (parsed.ok()) return absl::OkStatus();
     return absl::InvalidArgumentError("its glTF JSON does not parse: " +
                                       std::string(parsed.message()));
-  }
-  const Struct* asset = nullptr;
-  if (const Value* a = Field(root, "asset");
-      a != nullptr && a->kind_case() == Value::kStructValue) {
-    asset = &a->struct_value();
-  }
-  const Value* version = asset == nullptr ? nullptr : Field(*asset, "version");
-  if (version == nullptr || version->kind_case() != Value::kStringValue ||
-      !absl::StartsWith(version->string_value(), "2")) {
+  };
+  GltfVersion version;
+  if (auto s = parse(&version); !s.ok()) return s;
+  if (!absl::StartsWith(version.asset().version(), "2")) {
     return absl::OkStatus();  // glTF 1.0 (or no asset at all: assimp refuses that itself)
   }
-  Buffers buffers(root, glb_bin);
-  const Value* meshes = Field(root, "meshes");
-  if (meshes == nullptr || meshes->kind_case() != Value::kListValue) return absl::OkStatus();
-  for (int m = 0; m < meshes->list_value().values_size(); ++m) {
-    const Value& mesh = meshes->list_value().values(m);
-    if (mesh.kind_case() != Value::kStructValue) continue;
-    const Value* primitives = Field(mesh.struct_value(), "primitives");
-    if (primitives == nullptr || primitives->kind_case() != Value::kListValue) continue;
-    for (int p = 0; p < primitives->list_value().values_size(); ++p) {
-      const Value& primitive = primitives->list_value().values(p);
-      if (primitive.kind_case() != Value::kStructValue) continue;
-      if (auto s = CheckPrimitive(buffers, primitive.struct_value(), m, p); !s.ok()) {
-        return s;
-      }
+  Asset asset;
+  if (auto s = parse(&asset); !s.ok()) return s;
+  Buffers buffers(asset, glb_bin);
+  for (int m = 0; m < asset.meshes_size(); ++m) {
+    for (int p = 0; p < asset.meshes(m).primitives_size(); ++p) {
+      if (auto s = CheckPrimitive(buffers, asset.meshes(m).primitives(p), m, p); !s.ok()) return s;
     }
   }
   return absl::OkStatus();

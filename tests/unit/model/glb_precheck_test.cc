@@ -8,6 +8,7 @@
 
 #include "absl/strings/escaping.h"
 #include "absl/strings/str_format.h"
+#include "core/model/internal/gltf_primitive_check.h"
 #include "core/model/mesh_loader.h"
 #include "tests/unit/model/test_meshes.h"
 
@@ -157,7 +158,6 @@ TEST(GltfPrimitiveCheck, PrimitivesAssimpCannotImportAreRefused) {
       {"mode 7",
        {R"({"attributes":{"POSITION":0},"mode":7})"},
        "its mode is not one of glTF's 0-6"},
-      {"mode 2.5", {R"({"attributes":{"POSITION":0},"mode":2.5})"}, "its mode is not one of"},
       {"line strip of 1 index",
        {R"({"attributes":{"POSITION":0},"indices":1,"mode":3})", {0}, 1},
        "a line loop or strip of 1 indices"},
@@ -220,10 +220,24 @@ TEST(GltfPrimitiveCheck, ValidLinesStripsAndFansLoad) {
   }
 }
 
-TEST(GltfPrimitiveCheck, TextThatIsNoJsonIsRefused) {
-  const auto s = LoadMesh(Write("broken.gltf", R"({"asset":{"version":"2.0"},"meshes":[)"));
-  EXPECT_EQ(s.status().code(), absl::StatusCode::kInvalidArgument);
-  EXPECT_NE(s.status().message().find("glTF JSON does not parse"), std::string::npos) << s.status();
+TEST(GltfPrimitiveCheck, TextThatIsNoGltfJsonIsRefused) {
+  for (const std::string& text : {
+           std::string(R"({"asset":{"version":"2.0"},"meshes":[)"),  // cut off
+           AsGltf({R"({"attributes":{"POSITION":0},"mode":2.5})"}),  // a mode that is no integer
+       }) {
+    const auto s = LoadMesh(Write("broken.gltf", text));
+    EXPECT_EQ(s.status().code(), absl::StatusCode::kInvalidArgument);
+    EXPECT_NE(s.status().message().find("glTF JSON does not parse"), std::string::npos)
+        << s.status();
+  }
+}
+
+// glTF 1.0 has objects where 2.0 has arrays: it is not read as 2.0 (assimp's glTF 1 reader
+// takes it).
+TEST(GltfPrimitiveCheck, Gltf1IsLeftToItsReader) {
+  EXPECT_TRUE(internal::CheckGltfPrimitives(
+                  R"({"asset":{"version":"1.0"},"meshes":{"m":{"primitives":[{"mode":9}]}}})", {})
+                  .ok());
 }
 
 }  // namespace

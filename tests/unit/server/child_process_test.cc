@@ -13,8 +13,14 @@
 namespace covplan::server {
 namespace {
 
+// A folder per test: CTest runs the tests of this file in parallel processes.
+std::string ScratchDir() {
+  return testing_util::FreshDir(std::string("child_process_") +
+                                testing::UnitTest::GetInstance()->current_test_info()->name());
+}
+
 ChildResult Sh(const std::string& script, double timeout_s = 30) {
-  return RunChild({"/bin/sh", "-c", script}, testing_util::FreshDir("child_process"), timeout_s);
+  return RunChild({"/bin/sh", "-c", script}, ScratchDir(), timeout_s);
 }
 
 TEST(ChildProcess, OutputAndExitCodeComeBack) {
@@ -46,8 +52,7 @@ TEST(ChildProcess, AHangIsKilledAtItsTimeLimit) {
 }
 
 TEST(ChildProcess, AMissingProgramIsAnExitCode) {
-  const ChildResult r =
-      RunChild({"/nonexistent/covplan"}, testing_util::FreshDir("child_process_missing"), 30);
+  const ChildResult r = RunChild({"/nonexistent/covplan"}, ScratchDir(), 30);
   ASSERT_TRUE(r.started);  // fork worked; exec did not
   EXPECT_EQ(r.exit_code, 127);
   EXPECT_EQ(DescribeFailure(r, 30), "the converter exited with code 127");
