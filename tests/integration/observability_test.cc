@@ -2,8 +2,6 @@
 // exposition format here, and by the Prometheus Python client's own parser), its counters move
 // when a job runs, and --log-format json writes one JSON object per line with the fields the
 // log shippers key on.
-#include <google/protobuf/struct.pb.h>
-#include <google/protobuf/util/json_util.h>
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -121,30 +119,30 @@ TEST(Observability, JsonLogsAreOneObjectPerLineWithProjectAndJob) {
     auto planned = PlanSampleBuilding(client, "logs");
     ASSERT_TRUE(planned.ok()) << planned.status();
   }  // SIGTERM: the shutdown is logged too
-  std::ifstream in(log);
-  int lines = 0, with_job = 0;
-  bool shutdown = false;
-  for (std::string line; std::getline(in, line);) {
-    ++lines;
-    google::protobuf::Struct object;
-    ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(line, &object).ok())
-        << "not a JSON object: " << line;
-    const auto& f = object.fields();
-    for (const char* key : {"timestamp", "level", "project", "job", "message"}) {
-      EXPECT_TRUE(f.count(key)) << key << " missing in " << line;
-    }
-    EXPECT_TRUE(std::regex_match(f.at("timestamp").string_value(),
-                                 std::regex(R"(\d{4}-\d\d-\d\dT\d\d:\d\d:\d\d\.\d{3}Z)")))
-        << line;
-    if (!f.at("job").string_value().empty()) {
-      ++with_job;
-      EXPECT_EQ(f.at("project").string_value(), "logs") << line;
-    }
-    shutdown |= f.at("message").string_value().find("shutting down") != std::string::npos;
-  }
-  EXPECT_GE(lines, 4);
-  EXPECT_GE(with_job, 2) << "job RUNNING and SUCCEEDED";
-  EXPECT_TRUE(shutdown);
+  // Read by Python's json module, not google.protobuf.Struct: Struct is a map field, which
+  // Debian's libprotobuf lays out differently from ThreadSanitizer-built code.
+  const std::string cmd = "/usr/bin/python3 - '" + log + R"(' <<'EOF'
+import json, re, sys
+lines = with_job = 0
+shutdown = False
+for line in open(sys.argv[1]):
+    o = json.loads(line)
+    assert isinstance(o, dict), "not a JSON object: " + line
+    for key in ("timestamp", "level", "project", "job", "message"):
+        assert key in o, key + " missing in " + line
+    assert re.fullmatch(r"\d{4}-\d\d-\d\dT\d\d:\d\d:\d\d\.\d{3}Z", o["timestamp"]), line
+    if o["job"]:
+        with_job += 1
+        assert o["project"] == "logs", line
+    shutdown |= "shutting down" in o["message"]
+    lines += 1
+print(lines, "lines,", with_job, "with a job, shutdown logged:", shutdown)
+sys.exit(0 if lines >= 4 and with_job >= 2 and shutdown else 1)
+EOF
+)";
+  EXPECT_EQ(std::system(cmd.c_str()), 0)
+      << "wanted: at least 4 JSON lines, 2 with the job (RUNNING, SUCCEEDED), the shutdown; log: "
+      << log;
 }
 
 }  // namespace
