@@ -370,8 +370,15 @@ class ImmutableTree {
   bool ok_ = false;
 };
 
+// A fresh folder even after a run that was killed while its tree was immutable.
+std::string FreshMutableDir(const std::string& name) {
+  const std::string dir = std::string(COVPLAN_TEST_TMP_DIR) + "/covplan_" + name;
+  std::system(("chattr -R -i " + dir + " 2>/dev/null").c_str());
+  return testing_util::FreshDir(name);
+}
+
 TEST(Server, ReadOnlyDataDirFailsWritesClearlyAndTheServerStaysUp) {
-  const std::string data = testing_util::FreshDir("srv_read_only");
+  const std::string data = FreshMutableDir("srv_read_only");
   Server server(data);
   RemoteClient client(server.address(), 30);
   auto planned = PlanSampleBuilding(client, "alpha");
@@ -412,7 +419,7 @@ TEST(Server, ReadOnlyDataDirFailsWritesClearlyAndTheServerStaysUp) {
 }
 
 TEST(Server, ReadOnlyDataDirAtStartIsSaidClearly) {
-  const std::string data = testing_util::FreshDir("srv_read_only_start");
+  const std::string data = FreshMutableDir("srv_read_only_start");
   ImmutableTree read_only(data);
   if (!read_only.ok()) GTEST_SKIP() << "chattr +i is not permitted here (a container?)";
   const std::string cmd = std::string(COVPLAN_SERVER_BIN) +

@@ -166,9 +166,9 @@ absl::Status CheckGltfPrimitives(std::string_view json, std::string_view glb_bin
   };
   GltfVersion version;
   if (auto s = parse(&version); !s.ok()) return s;
-  if (!absl::StartsWith(version.asset().version(), "2")) {
-    return absl::OkStatus();  // glTF 1.0 (or no asset at all: assimp refuses that itself)
-  }
+  // Only a declared 1.x is left to assimp's glTF 1 reader: its glTF 2 reader also takes an
+  // asset without "asset" (the glb fuzz target renamed the key and crashed it again).
+  if (absl::StartsWith(version.asset().version(), "1")) return absl::OkStatus();
   Asset asset;
   if (auto s = parse(&asset); !s.ok()) return s;
   Buffers buffers(asset, glb_bin);

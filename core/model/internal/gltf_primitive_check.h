@@ -10,7 +10,8 @@
 //    such face and then closes the loop through the first face's null index array (checked by
 //    experiment on Debian's 5.2.4: one good segment anywhere is enough). Its indices are read
 //    from the GLB's BIN chunk or a base64 data URI (an upload is one file: nothing else exists).
-// Every accessor a primitive names must exist. glTF 1.0 assets (another schema) pass unchecked.
+// Every accessor a primitive names must exist. Assets that declare glTF 1.x (another schema)
+// pass unchecked; one without a version is checked as 2.0, as assimp reads it.
 #ifndef COVPLAN_CORE_MODEL_INTERNAL_GLTF_PRIMITIVE_CHECK_H_
 #define COVPLAN_CORE_MODEL_INTERNAL_GLTF_PRIMITIVE_CHECK_H_
 

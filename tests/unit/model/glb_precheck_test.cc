@@ -234,6 +234,17 @@ TEST(GltfPrimitiveCheck, TextThatIsNoGltfJsonIsRefused) {
 
 // glTF 1.0 has objects where 2.0 has arrays: it is not read as 2.0 (assimp's glTF 1 reader
 // takes it).
+// The glb fuzz target's second line loop: the same shape in an asset whose "asset" key was
+// renamed; assimp's glTF 2 reader took it all the same.
+TEST(GltfPrimitiveCheck, AnAssetWithoutVersionIsCheckedAs2) {
+  const auto s = LoadMesh(std::string(COVPLAN_SOURCE_TEST_DATA_DIR) +
+                          "/fuzz/mesh/assimp-glb-line-loop-without-asset.glb");
+  EXPECT_EQ(s.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(s.status().message().find("mesh 5 primitive 0: a line loop without a segment"),
+            std::string::npos)
+      << s.status();
+}
+
 TEST(GltfPrimitiveCheck, Gltf1IsLeftToItsReader) {
   EXPECT_TRUE(internal::CheckGltfPrimitives(
                   R"({"asset":{"version":"1.0"},"meshes":{"m":{"primitives":[{"mode":9}]}}})", {})
