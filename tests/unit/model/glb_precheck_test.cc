@@ -136,15 +136,23 @@ TEST(GlbPrecheck, CutOffAndMalformedFilesAreRefused) {
   EXPECT_FALSE(internal::LooksLikeGlb(testing_util::DataPath("artificial_building.obj")));
 }
 
-// The CI fuzz run's GLB: a LINE_LOOP primitive whose indices are bytes of text, far past its 8
-// vertices; assimp dropped every segment and closed the loop through a null pointer.
-TEST(GltfPrimitiveCheck, TheLineLoopThatCrashedAssimpIsRefused) {
-  const auto s = LoadMesh(std::string(COVPLAN_SOURCE_TEST_DATA_DIR) +
-                          "/fuzz/mesh/assimp-glb-line-loop-null-read.glb");
-  EXPECT_EQ(s.status().code(), absl::StatusCode::kInvalidArgument);
-  EXPECT_NE(s.status().message().find("mesh 21 primitive 0: a line loop without a segment"),
-            std::string::npos)
-      << s.status();
+// The fuzz targets' line loops: indices that are bytes of text, far past the vertices; assimp
+// dropped every segment and closed the loop through a null pointer. The second came with its
+// "asset" key renamed, which assimp's glTF 2 reader took all the same.
+TEST(GltfPrimitiveCheck, TheLineLoopsThatCrashedAssimpAreRefused) {
+  const struct {
+    const char* file;
+    const char* why;
+  } rows[] = {
+      {"assimp-glb-line-loop-null-read.glb", "mesh 21 primitive 0: a line loop without a segment"},
+      {"assimp-glb-line-loop-without-asset.glb",
+       "mesh 5 primitive 0: a line loop without a segment"},
+  };
+  for (const auto& row : rows) {
+    const auto s = LoadMesh(std::string(COVPLAN_SOURCE_TEST_DATA_DIR) + "/fuzz/mesh/" + row.file);
+    EXPECT_EQ(s.status().code(), absl::StatusCode::kInvalidArgument) << row.file;
+    EXPECT_NE(s.status().message().find(row.why), std::string::npos) << s.status();
+  }
 }
 
 // Each shape assimp 5.2 faults on is refused with its mesh, primitive and reason, in a GLB and
@@ -234,17 +242,6 @@ TEST(GltfPrimitiveCheck, TextThatIsNoGltfJsonIsRefused) {
 
 // glTF 1.0 has objects where 2.0 has arrays: it is not read as 2.0 (assimp's glTF 1 reader
 // takes it).
-// The glb fuzz target's second line loop: the same shape in an asset whose "asset" key was
-// renamed; assimp's glTF 2 reader took it all the same.
-TEST(GltfPrimitiveCheck, AnAssetWithoutVersionIsCheckedAs2) {
-  const auto s = LoadMesh(std::string(COVPLAN_SOURCE_TEST_DATA_DIR) +
-                          "/fuzz/mesh/assimp-glb-line-loop-without-asset.glb");
-  EXPECT_EQ(s.status().code(), absl::StatusCode::kInvalidArgument);
-  EXPECT_NE(s.status().message().find("mesh 5 primitive 0: a line loop without a segment"),
-            std::string::npos)
-      << s.status();
-}
-
 TEST(GltfPrimitiveCheck, Gltf1IsLeftToItsReader) {
   EXPECT_TRUE(internal::CheckGltfPrimitives(
                   R"({"asset":{"version":"1.0"},"meshes":{"m":{"primitives":[{"mode":9}]}}})", {})
