@@ -63,43 +63,49 @@ class Buffers {
   std::map<int64_t, std::string> decoded_;
 };
 
-// Index `i` of an index accessor, read as assimp does (bufferView offset + accessor offset,
-// the view's byteStride if it has one); nullopt when it cannot be read from this file.
-std::optional<int64_t> ReadIndex(Buffers& buffers, const Asset::Accessor& accessor, int64_t i) {
+// The indices of an index accessor, located once (bufferView offset + accessor offset, the
+// view's byteStride if it has one, as assimp reads them) and then read one by one.
+struct IndexReader {
+  std::string_view bytes;  // empty for an accessor without buffer view: all zeros (spec)
+  int64_t at = 0, stride = 0, size = 0;
+
+  // Index `i`, or nullopt past the end of its buffer.
+  std::optional<int64_t> Read(int64_t i) const {
+    if (size == 0) return 0;
+    const int64_t from = at + i * stride;
+    if (from + size > static_cast<int64_t>(bytes.size())) return std::nullopt;
+    int64_t value = 0;
+    for (int64_t b = size - 1; b >= 0; --b) {  // little-endian (spec, "Binary Data Storage")
+      value = (value << 8) | static_cast<unsigned char>(bytes[from + b]);
+    }
+    return value;
+  }
+};
+
+// nullopt when the indices cannot be read from this file (sparse, not unsigned, an external
+// buffer, offsets past any upload).
+std::optional<IndexReader> LocateIndices(Buffers& buffers, const Asset::Accessor& accessor) {
   if (accessor.has_sparse()) return std::nullopt;
-  if (!accessor.has_buffer_view()) return 0;  // no buffer view: all zeros (spec, "accessors")
+  if (!accessor.has_buffer_view()) return IndexReader{};
   const Asset::BufferView* view = Item(buffers.asset().buffer_views(), accessor.buffer_view());
   if (view == nullptr) return std::nullopt;
-  int64_t size = 0;
-  switch (accessor.component_type()) {
-    case 5121:
-      size = 1;
-      break;  // UNSIGNED_BYTE
-    case 5123:
-      size = 2;
-      break;  // UNSIGNED_SHORT
-    case 5125:
-      size = 4;
-      break;  // UNSIGNED_INT
-    default:
-      return std::nullopt;
-  }
+  IndexReader r;
+  // UNSIGNED_BYTE, UNSIGNED_SHORT, UNSIGNED_INT (spec, "accessor.componentType").
+  const int64_t type = accessor.component_type();
+  r.size = type == 5121 ? 1 : type == 5123 ? 2 : type == 5125 ? 4 : 0;
+  if (r.size == 0) return std::nullopt;
   const auto bytes = buffers.Get(view->buffer());
-  if (!bytes) return std::nullopt;
   // Offsets beyond 2^40 cannot be in an upload: refused before the sums could overflow.
   constexpr int64_t kMaxOffset = int64_t{1} << 40;
-  if (view->byte_offset() < 0 || view->byte_offset() > kMaxOffset || accessor.byte_offset() < 0 ||
-      accessor.byte_offset() > kMaxOffset || view->byte_stride() > kMaxOffset) {
+  if (!bytes || view->byte_offset() < 0 || view->byte_offset() > kMaxOffset ||
+      accessor.byte_offset() < 0 || accessor.byte_offset() > kMaxOffset ||
+      view->byte_stride() > kMaxOffset) {
     return std::nullopt;
   }
-  const int64_t stride = std::max(view->byte_stride(), size);
-  const int64_t at = view->byte_offset() + accessor.byte_offset() + i * stride;
-  if (at + size > static_cast<int64_t>(bytes->size())) return std::nullopt;
-  int64_t value = 0;
-  for (int64_t b = size - 1; b >= 0; --b) {  // little-endian (spec, "Binary Data Storage")
-    value = (value << 8) | static_cast<unsigned char>((*bytes)[at + b]);
-  }
-  return value;
+  r.bytes = *bytes;
+  r.at = view->byte_offset() + accessor.byte_offset();
+  r.stride = std::max(view->byte_stride(), r.size);
+  return r;
 }
 
 absl::Status CheckPrimitive(Buffers& buffers, const Asset::Primitive& primitive, int m, int p) {
@@ -133,10 +139,11 @@ absl::Status CheckPrimitive(Buffers& buffers, const Asset::Primitive& primitive,
   }
   if (mode == kLineLoop && indices != nullptr) {
     // Usually the first segment settles it; a loop of only bad segments is read to its end.
-    std::optional<int64_t> previous = ReadIndex(buffers, *indices, 0);
+    const auto reader = LocateIndices(buffers, *indices);
+    std::optional<int64_t> previous = reader ? reader->Read(0) : std::nullopt;
     bool closes = false;
     for (int64_t i = 1; previous && i < elements && !closes; ++i) {
-      const auto index = ReadIndex(buffers, *indices, i);
+      const auto index = reader->Read(i);
       closes = index && *previous < vertices && *index < vertices;
       previous = index;
     }
@@ -164,13 +171,19 @@ absl::Status CheckGltfPrimitives(std::string_view json, std::string_view glb_bin
     return absl::InvalidArgumentError("its glTF JSON does not parse: " +
                                       std::string(parsed.message()));
   };
-  GltfVersion version;
-  if (auto s = parse(&version); !s.ok()) return s;
   // Only a declared 1.x is left to assimp's glTF 1 reader: its glTF 2 reader also takes an
-  // asset without "asset" (the glb fuzz target renamed the key and crashed it again).
-  if (absl::StartsWith(version.asset().version(), "1")) return absl::OkStatus();
+  // asset without "asset" (the glb fuzz target renamed the key and crashed it again). A 1.x
+  // asset mostly does not parse as 2.0 (objects where 2.0 has arrays): then only its version
+  // is read.
   Asset asset;
-  if (auto s = parse(&asset); !s.ok()) return s;
+  if (auto s = parse(&asset); !s.ok()) {
+    GltfVersion version;
+    if (parse(&version).ok() && absl::StartsWith(version.asset().version(), "1")) {
+      return absl::OkStatus();
+    }
+    return s;
+  }
+  if (absl::StartsWith(asset.asset().version(), "1")) return absl::OkStatus();
   Buffers buffers(asset, glb_bin);
   for (int m = 0; m < asset.meshes_size(); ++m) {
     for (int p = 0; p < asset.meshes(m).primitives_size(); ++p) {
