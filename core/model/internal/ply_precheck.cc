@@ -1,9 +1,11 @@
 #include "core/model/internal/ply_precheck.h"
 
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <vector>
 
 #include "absl/strings/str_format.h"
 
@@ -20,8 +22,95 @@ int TypeSize(const std::string& t) {
   return it == kSizes.end() ? 0 : it->second;
 }
 
+// The largest list length a count of this type holds (PLY's list counts are unsigned in
+// practice; the signed types' positive range is what a reader can take).
+uint64_t MaxCount(const std::string& t) {
+  static const std::map<std::string, uint64_t> kMax = {
+      {"char", 127},      {"int8", 127},        {"uchar", 255},       {"uint8", 255},
+      {"short", 32767},   {"int16", 32767},     {"ushort", 65535},    {"uint16", 65535},
+      {"int", INT32_MAX}, {"int32", INT32_MAX}, {"uint", UINT32_MAX}, {"uint32", UINT32_MAX}};
+  auto it = kMax.find(t);
+  return it == kMax.end() ? 0 : it->second;
+}
+
 absl::Status Bad(const std::string& why) {
   return absl::InvalidArgumentError("not a readable PLY file: " + why);
+}
+
+struct Property {
+  bool list = false;
+  uint64_t max_count = 0;  // for a list: what its count type holds
+};
+
+struct Element {
+  std::string name;
+  double count = 0;
+  std::vector<Property> properties;
+};
+
+// An unsigned decimal integer, nothing else.
+bool ParseCount(const std::string& word, uint64_t* value) {
+  if (word.empty() || word.size() > 19) return false;
+  *value = 0;
+  for (char c : word) {
+    if (c < '0' || c > '9') return false;
+    *value = *value * 10 + static_cast<uint64_t>(c - '0');
+  }
+  return true;
+}
+
+// ASCII PLY has one element per line. Assimp 5.2 reads on past the end of such a body, giving
+// the missing elements the last line's words again, and takes a list's count as it is, beyond
+// its count type: 135 bytes (2 lines for 1,088 elements, the first "079999925") made it allocate
+// 7.7 GB (the ply fuzz target). So every element must have its line, every list count must fit
+// its type, and the line must hold the values its properties name.
+absl::Status CheckAsciiBody(std::istream& in, const std::vector<Element>& elements) {
+  std::string line, word;
+  int64_t line_number = 0;
+  for (const Element& e : elements) {
+    for (double i = 0; i < e.count; ++i) {
+      bool got = false;
+      while (std::getline(in, line)) {
+        ++line_number;
+        if (line.find_first_not_of(" \t\r") != std::string::npos) {
+          got = true;
+          break;
+        }
+      }
+      if (!got) {
+        return Bad(absl::StrFormat(
+            "its header announces %.0f '%s' elements, the data ends after %.0f of them: it is "
+            "cut off",
+            e.count, e.name, i));
+      }
+      std::istringstream words(line);
+      for (const Property& p : e.properties) {
+        if (!(words >> word)) {
+          return Bad(
+              absl::StrFormat("data line %d ('%s' %.0f) has fewer values than its "
+                              "properties",
+                              line_number, e.name, i));
+        }
+        if (!p.list) continue;
+        uint64_t n = 0;
+        if (!ParseCount(word, &n) || n > p.max_count) {
+          return Bad(
+              absl::StrFormat("data line %d ('%s' %.0f): a list length '%s' its count "
+                              "type cannot hold (at most %d)",
+                              line_number, e.name, i, word.substr(0, 24), p.max_count));
+        }
+        for (uint64_t k = 0; k < n; ++k) {
+          if (!(words >> word)) {
+            return Bad(
+                absl::StrFormat("data line %d ('%s' %.0f): a list of %d values has "
+                                "only %d",
+                                line_number, e.name, i, n, k));
+          }
+        }
+      }
+    }
+  }
+  return absl::OkStatus();
 }
 
 }  // namespace
@@ -32,6 +121,7 @@ absl::Status PrecheckPly(const std::string& path) {
   if (!std::getline(in, line) || line.rfind("ply", 0) != 0) return Bad("no 'ply' magic line");
   bool binary = false, have_format = false, ended = false;
   double min_body_bytes = 0, element_count = 0, element_bytes = 0;
+  std::vector<Element> elements;
   auto close_element = [&] { min_body_bytes += element_count * element_bytes; };
   for (int lines = 0; lines < 10000 && std::getline(in, line); ++lines) {
     if (!line.empty() && line.back() == '\r') line.pop_back();
@@ -53,17 +143,22 @@ absl::Status PrecheckPly(const std::string& path) {
       f >> name >> element_count;
       if (element_count < 0) return Bad("an element without a count");
       element_bytes = 0;
+      elements.push_back({name, element_count, {}});
     } else if (key == "property") {
       std::string type;
       f >> type;
       if (type == "list") {
         std::string count_type, item_type;
         f >> count_type >> item_type;
-        if (TypeSize(count_type) == 0 || TypeSize(item_type) == 0) return Bad("a bad list type");
+        if (TypeSize(count_type) == 0 || TypeSize(item_type) == 0 || MaxCount(count_type) == 0) {
+          return Bad("a bad list type");
+        }
         element_bytes += TypeSize(count_type);
+        if (!elements.empty()) elements.back().properties.push_back({true, MaxCount(count_type)});
       } else {
         if (TypeSize(type) == 0) return Bad("unknown property type '" + type + "'");
         element_bytes += TypeSize(type);
+        if (!elements.empty()) elements.back().properties.push_back({});
       }
       // "property TYPE NAME" or "property list COUNT ITEM NAME", nothing more: a line with words
       // of the next one run into it sent assimp into minutes and gigabytes (CI's fuzz run).
@@ -79,7 +174,7 @@ absl::Status PrecheckPly(const std::string& path) {
   }
   if (!have_format) return Bad("no format line");
   if (!ended) return Bad("the header does not end (no end_header): the file is cut off");
-  if (!binary) return absl::OkStatus();
+  if (!binary) return CheckAsciiBody(in, elements);
   std::error_code ec;
   const auto size = std::filesystem::file_size(path, ec);
   const auto header = static_cast<uintmax_t>(in.tellg());

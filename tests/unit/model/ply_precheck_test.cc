@@ -52,6 +52,45 @@ TEST(PlyPrecheck, AHeaderWithoutEndIsRefused) {
   EXPECT_NE(s.message().find("end_header"), std::string::npos) << s;
 }
 
+const char kAsciiHeader[] =
+    "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+    "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n";
+
+TEST(PlyPrecheck, ACompleteAsciiFilePassesAndLoads) {
+  // Blank lines and extra words are taken as assimp takes them.
+  const std::string path =
+      Write("ascii.ply", std::string(kAsciiHeader) + "0 0 0\n\n1 0 0 7\n0 1 0\r\n3 0 1 2\n");
+  EXPECT_TRUE(internal::PrecheckPly(path).ok()) << internal::PrecheckPly(path);
+  auto mesh = LoadMesh(path);
+  ASSERT_TRUE(mesh.ok()) << mesh.status();
+  EXPECT_EQ(mesh->triangles.size(), 1u);
+}
+
+// Each gave assimp 5.2 lines it does not have or a list it cannot hold: the 135-byte fuzz input
+// (a cut-off body whose first value is 079999925) made it allocate 7.7 GB.
+TEST(PlyPrecheck, AnAsciiBodyThatDoesNotMatchItsHeaderIsRefused) {
+  const struct {
+    const char* name;
+    std::string body;
+    const char* message;
+  } kCases[] = {
+      {"cut.ply", "0 0 0\n1 0 0\n", "announces 3 'vertex' elements, the data ends after 2"},
+      {"no-face.ply", "0 0 0\n1 0 0\n0 1 0\n", "announces 1 'face' elements"},
+      {"short.ply", "0 0 0\n1 0\n0 1 0\n3 0 1 2\n", "data line 2 ('vertex' 1) has fewer values"},
+      {"long-list.ply", "0 0 0\n1 0 0\n0 1 0\n79999925 0 1 2\n",
+       "a list length '79999925' its count type cannot hold (at most 255)"},
+      {"negative.ply", "0 0 0\n1 0 0\n0 1 0\n-3 0 1 2\n", "a list length '-3'"},
+      {"few-items.ply", "0 0 0\n1 0 0\n0 1 0\n4 0 1 2\n", "a list of 4 values has only 3"},
+  };
+  for (const auto& c : kCases) {
+    const std::string path = Write(c.name, kAsciiHeader + c.body);
+    const auto s = internal::PrecheckPly(path);
+    EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << c.name;
+    EXPECT_NE(s.message().find(c.message), std::string::npos) << c.name << ": " << s;
+    EXPECT_EQ(LoadMesh(path).status().code(), absl::StatusCode::kInvalidArgument) << c.name;
+  }
+}
+
 TEST(PlyPrecheck, UnknownTypesAndFormatsAreRefused) {
   EXPECT_FALSE(internal::PrecheckPly(Write("t.ply",
                                            "ply\nformat ascii 1.0\nelement vertex 1\n"
