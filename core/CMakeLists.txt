@@ -25,8 +25,10 @@ add_library(covplan_model STATIC
   model/bundle_store.cc
   model/internal/bundle_codec.cc
   model/internal/detour_tile_check.cc
+  model/internal/fbx_precheck.cc
   model/internal/glb_precheck.cc
   model/internal/gltf_primitive_check.cc
+  model/internal/ifc_precheck.cc
   model/internal/ply_precheck.cc
   model/distance_field.cc
   model/distance_field_builder.cc

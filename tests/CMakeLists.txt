@@ -36,6 +36,8 @@ covplan_test(covplan_model_tests
     unit/model/test_meshes.cc
     unit/model/mesh_loader_test.cc
     unit/model/ply_precheck_test.cc
+    unit/model/fbx_precheck_test.cc
+    unit/model/ifc_precheck_test.cc
     unit/model/mesh_formats_test.cc
     unit/model/mesh_validate_test.cc
     unit/model/mesh_transform_test.cc

@@ -10,8 +10,10 @@
 #include <unordered_map>
 
 #include "absl/strings/str_format.h"
+#include "core/model/internal/fbx_precheck.h"
 #include "core/model/internal/glb_precheck.h"
 #include "core/model/internal/gltf_primitive_check.h"
+#include "core/model/internal/ifc_precheck.h"
 #include "core/model/internal/ply_precheck.h"
 #include "core/util/file_io.h"
 
@@ -83,6 +85,11 @@ absl::StatusOr<TriangleMesh> LoadMesh(const std::string& path) {
   } else if (FileExtension(path) == "gltf") {
     auto json = ReadFile(path);
     precheck = json.ok() ? internal::CheckGltfPrimitives(*json, {}) : json.status();
+  } else if (FileExtension(path) == "ifc") {
+    precheck = internal::PrecheckIfc(path);
+  } else if (FileExtension(path) == "fbx") {
+    auto bytes = ReadFile(path);
+    precheck = bytes.ok() ? internal::PrecheckFbx(*bytes) : bytes.status();
   }
   if (!precheck.ok()) {
     return absl::InvalidArgumentError("cannot read model " + path + ": " +
