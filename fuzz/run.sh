@@ -5,6 +5,8 @@
 #   COVPLAN_FUZZ_RUNS=N: stop each target after N executions, e.g. 1000000, or at the time limit;
 #   COVPLAN_FUZZ_CHUNK=N: a fresh fuzzer process every N executions (seed + 1 each), since
 #   assimp's leaks pile up in one long run (fbx: 43 KB per input, past the 4 GB limit in 10^5);
+#   COVPLAN_FUZZ_WORKER=NAME: a second run of the same target beside the first (its own log;
+#   give it another COVPLAN_FUZZ_SEED), sharing the corpus at each restart;
 #   COVPLAN_FUZZ_LEAKS=0: no leak check after each input, for long runs of the importer targets;
 #   COVPLAN_FUZZ_REPLAY=1: no fuzzing, run every input of each target's corpus once, leaks checked)
 # Why COVPLAN_FUZZ_LEAKS=0: libFuzzer scans the whole heap for leaks after every input that
@@ -39,7 +41,7 @@ for t in "${targets[@]}"; do
   seed_dir=$seeds/$t
   [ "$t" = bundle_codec ] && seed_dir=$seeds/bundle
   mkdir -p "$corpus"
-  log=$build/fuzz-artifacts/$t.log
+  log=$build/fuzz-artifacts/$t${COVPLAN_FUZZ_WORKER:+-$COVPLAN_FUZZ_WORKER}.log
   # -timeout: an input that takes longer is a finding too (the server's conversion time limit
   # covers hangs, but they are reported). Leaks are checked, but for assimp's (lsan.supp).
   want=${COVPLAN_FUZZ_RUNS:--1} chunk=${COVPLAN_FUZZ_CHUNK:-0}

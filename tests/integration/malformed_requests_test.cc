@@ -165,6 +165,15 @@ TEST(MalformedRequests, EachGetsItsStatusAndTheServerKeepsServing) {
       ReadFile(COVPLAN_SOURCE_TEST_DATA_DIR "/fuzz/mesh/assimp-glb-line-loop-null-read.glb");
   v1::UploadHeader line_loop_header = Header("p", line_loop_glb);
   line_loop_header.set_file_name("line_loop.glb");
+  // Found by the 10^6 fuzz runs: a stack overflow (FBX) and a wild read (IFC) inside assimp.
+  const std::string cyclic_fbx = ReadFile(
+      COVPLAN_SOURCE_TEST_DATA_DIR "/fuzz/mesh/assimp-fbx-model-its-own-parent-stack-overflow.fbx");
+  v1::UploadHeader cyclic_header = Header("p", cyclic_fbx);
+  cyclic_header.set_file_name("cyclic.fbx");
+  const std::string schemaless_ifc = ReadFile(
+      COVPLAN_SOURCE_TEST_DATA_DIR "/fuzz/mesh/assimp-ifc-empty-file-schema-wild-read.ifc");
+  v1::UploadHeader schemaless_header = Header("p", schemaless_ifc);
+  schemaless_header.set_file_name("schemaless.ifc");
   v1::SensorProfile inverted_range;
   inverted_range.set_name("inverted");
   inverted_range.set_horizontal_fov_deg(360);
@@ -226,6 +235,11 @@ TEST(MalformedRequests, EachGetsItsStatusAndTheServerKeepsServing) {
       {"a GLB whose line loop crashed assimp (fuzz finding)",
        failed_model(line_loop_header, line_loop_glb), C::kFailedPrecondition,
        "a line loop without a segment"},
+      {"an FBX Model that is its own parent (fuzz finding)",
+       failed_model(cyclic_header, cyclic_fbx), C::kFailedPrecondition, "is its own ancestor"},
+      {"an IFC header with an empty FILE_SCHEMA (fuzz finding)",
+       failed_model(schemaless_header, schemaless_ifc), C::kFailedPrecondition,
+       "FILE_SCHEMA names no schema"},
       {"a COLLADA file asking for 19 GB (fuzz finding)", failed_model(hungry_header, hungry_dae),
        C::kFailedPrecondition, kHungryMessage},
       {"upload larger than --max-upload-bytes",
