@@ -83,7 +83,10 @@ bool ReadAscii(std::string_view text, ObjectGraph* graph) {
       i = close + 1;
     } else {
       size_t j = i;
-      while (j < text.size() && std::strchr(" \t\r\n,{};\"", text[j]) == nullptr) ++j;
+      // (Not strchr: it finds the terminating NUL, and a NUL byte in the file then ended
+      // no word, so the loop never moved on: a 4-byte fuzz input hung it.)
+      static constexpr std::string_view kDelimiters = " \t\r\n,{};\"";
+      while (j < text.size() && kDelimiters.find(text[j]) == std::string_view::npos) ++j;
       std::string_view word = text.substr(i, j - i);
       i = j;
       if (word.size() > 1 && word.back() == ':') {

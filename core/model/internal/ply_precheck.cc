@@ -125,6 +125,14 @@ absl::Status PrecheckPly(const std::string& path) {
   auto close_element = [&] { min_body_bytes += element_count * element_bytes; };
   for (int lines = 0; lines < 10000 && std::getline(in, line); ++lines) {
     if (!line.empty() && line.back() == '\r') line.pop_back();
+    // Assimp splits header words at spaces and tabs only: "end_header" followed by a vertical
+    // tab was a header line to this check's stream but not to assimp, which then read on for
+    // ever (the ply fuzz target). A header is text: control characters are refused.
+    for (unsigned char c : line) {
+      if ((c < 0x20 && c != '\t') || c == 0x7f) {
+        return Bad(absl::StrFormat("a header line with a control character (byte 0x%02x)", c));
+      }
+    }
     std::istringstream f(line);
     std::string key;
     f >> key;
@@ -145,6 +153,7 @@ absl::Status PrecheckPly(const std::string& path) {
       element_bytes = 0;
       elements.push_back({name, element_count, {}});
     } else if (key == "property") {
+      if (elements.empty()) return Bad("a property before any element");
       std::string type;
       f >> type;
       if (type == "list") {
@@ -154,11 +163,11 @@ absl::Status PrecheckPly(const std::string& path) {
           return Bad("a bad list type");
         }
         element_bytes += TypeSize(count_type);
-        if (!elements.empty()) elements.back().properties.push_back({true, MaxCount(count_type)});
+        elements.back().properties.push_back({true, MaxCount(count_type)});
       } else {
         if (TypeSize(type) == 0) return Bad("unknown property type '" + type + "'");
         element_bytes += TypeSize(type);
-        if (!elements.empty()) elements.back().properties.push_back({});
+        elements.back().properties.push_back({});
       }
       // "property TYPE NAME" or "property list COUNT ITEM NAME", nothing more: a line with words
       // of the next one run into it sent assimp into minutes and gigabytes (CI's fuzz run).

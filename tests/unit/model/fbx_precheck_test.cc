@@ -19,6 +19,8 @@
 namespace covplan {
 namespace {
 
+using namespace std::string_literals;
+
 // A binary FBX (version 7400: 32-bit record fields) built by hand, as the format is laid out.
 struct Node {
   std::string name;
@@ -102,6 +104,10 @@ TEST(FbxPrecheck, UnparsableFilesAreLeftToTheImporter) {
   }
   EXPECT_TRUE(internal::PrecheckFbx("Objects: { Model: 1 { } } }").ok());
   EXPECT_TRUE(internal::PrecheckFbx("Connections: { C: \"OO\", 1, 1").ok());
+  // A NUL byte once stopped the tokeniser from moving on (the fbx fuzz target's 4-byte hang).
+  EXPECT_TRUE(internal::PrecheckFbx("\0nL\n"s).ok());
+  EXPECT_FALSE(
+      internal::PrecheckFbx("Objects: { Model: 7 {\0} }\0\nConnections: { C: \"OO\", 7, 7 }"s).ok());
 }
 
 // The fuzz finding's shape, on a file assimp wrote: a Model connected to itself made assimp 5.2

@@ -98,6 +98,26 @@ TEST(PlyPrecheck, UnknownTypesAndFormatsAreRefused) {
                    .ok());
   EXPECT_FALSE(internal::PrecheckPly(Write("f.ply", "ply\nformat utf16 1.0\nend_header\n")).ok());
   EXPECT_FALSE(internal::PrecheckPly(Write("m.ply", "not a ply\n")).ok());
+  EXPECT_FALSE(internal::PrecheckPly(Write("p.ply",
+                                           "ply\nformat ascii 1.0\nproperty float x\n"
+                                           "element vertex 1\nend_header\n1\n"))
+                   .ok());
+}
+
+// "end_header" and a vertical tab: the end of the header to a whitespace-splitting reader, not to
+// assimp, which read on for ever (the ply fuzz target's hang).
+TEST(PlyPrecheck, ControlCharactersInTheHeaderAreRefused) {
+  const auto s =
+      internal::PrecheckPly(Write("vt.ply",
+                                  "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n"
+                                  "end_header\v0\n1\n"));
+  EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(s.message().find("control character (byte 0x0b)"), std::string::npos) << s;
+  EXPECT_TRUE(internal::PrecheckPly(Write("tab.ply",
+                                          "ply\r\nformat ascii 1.0\r\ncomment caf\xc3\xa9\r\n"
+                                          "element vertex 1\r\nproperty\tfloat x\r\n"
+                                          "end_header\r\n1\r\n"))
+                  .ok());
 }
 
 }  // namespace
