@@ -17,6 +17,9 @@ namespace {
 struct ObjectGraph {
   std::set<int64_t> models;
   std::vector<std::pair<int64_t, int64_t>> connections;
+  // A Geometry's "Layer" element without a value: assimp reads the layer's index as its first
+  // token without looking whether there is one (a null read, the fbx fuzz target).
+  bool layer_without_index = false;
 };
 
 bool ParseId(std::string_view text, int64_t* id) {
@@ -47,6 +50,10 @@ bool ReadAscii(std::string_view text, ObjectGraph* graph) {
   auto finish = [&] {
     if (!in_element) return;
     in_element = false;
+    if (scopes.size() == 2 && scopes[0] == "Objects" && scopes[1] == "Geometry" && key == "Layer" &&
+        values.empty()) {
+      graph->layer_without_index = true;
+    }
     if (scopes.size() != 1) return;
     int64_t a = 0, b = 0;
     if (scopes[0] == "Objects" && key == "Model" && !values.empty() && ParseId(values[0], &a)) {
@@ -86,7 +93,9 @@ bool ReadAscii(std::string_view text, ObjectGraph* graph) {
       // (Not strchr: it finds the terminating NUL, and a NUL byte in the file then ended
       // no word, so the loop never moved on: a 4-byte fuzz input hung it.)
       static constexpr std::string_view kDelimiters = " \t\r\n,{};\"";
-      while (j < text.size() && kDelimiters.find(text[j]) == std::string_view::npos) ++j;
+      while (j < text.size() && kDelimiters.find(text[j]) == std::string_view::npos) {
+        if (text[j++] == ':') break;  // a key ends at its colon, as in assimp: "Layer:Vertices:"
+      }
       std::string_view word = text.substr(i, j - i);
       i = j;
       if (word.size() > 1 && word.back() == ':') {
@@ -127,6 +136,15 @@ class BinaryReader {
           } else if (r.name == "Connections" && c.name == "C" && props.size() >= 3 &&
                      props[1].first == 'L' && props[2].first == 'L') {
             graph->connections.emplace_back(props[1].second, props[2].second);
+          } else if (r.name == "Objects" && c.name == "Geometry") {
+            size_t layer_at = c.children;
+            Record layer;
+            while (Next(layer_at, c.end, &layer)) {
+              if (layer.name == "Layer" && layer.property_count == 0) {
+                graph->layer_without_index = true;
+              }
+              layer_at = layer.end;
+            }
           }
           child_at = c.end;
         }
@@ -270,6 +288,10 @@ absl::Status PrecheckFbx(const std::string& bytes) {
                           ? BinaryReader(bytes).Read(&graph)
                           : ReadAscii(bytes, &graph);
   int64_t model = 0;
+  if (parsed && graph.layer_without_index) {
+    return absl::InvalidArgumentError(
+        "not a readable FBX file: a Geometry has a Layer without its index (no value)");
+  }
   if (parsed && FindCycle(graph, &model)) {
     return absl::InvalidArgumentError(absl::StrFormat(
         "not a readable FBX file: Model %d is its own ancestor (its connections form a cycle)",

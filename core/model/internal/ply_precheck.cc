@@ -150,6 +150,11 @@ absl::Status PrecheckPly(const std::string& path) {
       element_count = -1;
       f >> name >> element_count;
       if (element_count < 0) return Bad("an element without a count");
+      // Assimp takes the leading digits of a name it does not know as the element's count:
+      // "element 5555555555face 272" made it allocate 92 GB (the ply fuzz target).
+      if (name.empty() || (name[0] >= '0' && name[0] <= '9')) {
+        return Bad("an element name starting with a digit ('" + name.substr(0, 24) + "')");
+      }
       element_bytes = 0;
       elements.push_back({name, element_count, {}});
     } else if (key == "property") {

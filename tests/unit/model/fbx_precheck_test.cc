@@ -45,6 +45,11 @@ std::string L(int64_t v) {
   s += Le(static_cast<uint64_t>(v), 8);
   return s;
 }
+std::string I(int32_t v) {
+  std::string s = "I";
+  s += Le(static_cast<uint32_t>(v), 4);
+  return s;
+}
 std::string S(const std::string& v) {
   std::string s = "S";
   s += Le(v.size(), 4);
@@ -95,6 +100,33 @@ TEST(FbxPrecheck, BinaryModelTreesPassAndCyclesAreRefused) {
   EXPECT_NE(loop.message().find("its connections form a cycle"), std::string::npos) << loop;
 }
 
+// A Geometry's Layer without its index: assimp 5.2 read the index from a token that is not there
+// (a null read; the first case is the fbx fuzz target's input, minimised).
+TEST(FbxPrecheck, AGeometryLayerWithoutItsIndexIsRefused) {
+  const std::string ascii =
+      "FBXHeaderExtension:{FBXVersion:7500}Objects:{Geometry:1000001,\"\",\"Mesh\"{Vertices: *0{a: "
+      "}Layer:PolygonVertexIndex:*4{a:}}Model:1000025,\"\",\"\"{}}Connections:{C:\"\",1000025 0\n"
+      "C:\"\",1000001,1000025}";
+  const auto s = internal::PrecheckFbx(ascii);
+  EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(s.message().find("a Layer without its index"), std::string::npos) << s;
+  std::string indexed = ascii;
+  indexed.replace(indexed.find("Layer:"), 6, "Layer: 0 {}");
+  EXPECT_TRUE(internal::PrecheckFbx(indexed).ok());
+
+  auto binary = [](int layer_properties) {
+    std::string out =
+        std::string("Kaydara FBX Binary  ", 20) + std::string("\0\x1a\0", 3) + Le(7400, 4);
+    Node layer{"Layer", layer_properties, layer_properties > 0 ? I(0) : "", {}};
+    Node geometry{"Geometry", 3, L(20) + S("Geometry::g") + S("Mesh"), {layer}};
+    Emit({"Objects", 0, "", {geometry}}, &out);
+    out.append(13, '\0');
+    return out;
+  };
+  EXPECT_FALSE(internal::PrecheckFbx(binary(0)).ok());
+  EXPECT_TRUE(internal::PrecheckFbx(binary(1)).ok());
+}
+
 // A file the check cannot parse is assimp's to refuse: the check does not guess.
 TEST(FbxPrecheck, UnparsableFilesAreLeftToTheImporter) {
   const std::string cyclic = BinaryFbx({{10, 0}, {10, 10}});
@@ -107,7 +139,8 @@ TEST(FbxPrecheck, UnparsableFilesAreLeftToTheImporter) {
   // A NUL byte once stopped the tokeniser from moving on (the fbx fuzz target's 4-byte hang).
   EXPECT_TRUE(internal::PrecheckFbx("\0nL\n"s).ok());
   EXPECT_FALSE(
-      internal::PrecheckFbx("Objects: { Model: 7 {\0} }\0\nConnections: { C: \"OO\", 7, 7 }"s).ok());
+      internal::PrecheckFbx("Objects: { Model: 7 {\0} }\0\nConnections: { C: \"OO\", 7, 7 }"s)
+          .ok());
 }
 
 // The fuzz finding's shape, on a file assimp wrote: a Model connected to itself made assimp 5.2

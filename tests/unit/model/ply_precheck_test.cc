@@ -98,6 +98,13 @@ TEST(PlyPrecheck, UnknownTypesAndFormatsAreRefused) {
                    .ok());
   EXPECT_FALSE(internal::PrecheckPly(Write("f.ply", "ply\nformat utf16 1.0\nend_header\n")).ok());
   EXPECT_FALSE(internal::PrecheckPly(Write("m.ply", "not a ply\n")).ok());
+  // Assimp read this unknown element's count from its name: 92 GB (the ply fuzz target).
+  const auto digits = internal::PrecheckPly(Write("d.ply",
+                                                  "ply\nformat ascii 1.0\n"
+                                                  "element 5555555555face 1\nproperty float x\n"
+                                                  "end_header\n1\n"));
+  EXPECT_NE(digits.message().find("an element name starting with a digit"), std::string::npos)
+      << digits;
   EXPECT_FALSE(internal::PrecheckPly(Write("p.ply",
                                            "ply\nformat ascii 1.0\nproperty float x\n"
                                            "element vertex 1\nend_header\n1\n"))
