@@ -79,7 +79,8 @@ bool ReadAscii(std::string_view text, ObjectGraph* graph) {
       ++i;
     } else if (c == '}') {
       finish();
-      if (scopes.empty()) return false;
+      // A '}' at the top level ends assimp's root scope: it reads no further, nor does this.
+      if (scopes.empty()) return true;
       scopes.pop_back();
       key = {};
       ++i;
@@ -109,7 +110,7 @@ bool ReadAscii(std::string_view text, ObjectGraph* graph) {
     }
   }
   finish();
-  return true;
+  return scopes.empty();  // else assimp stops at "unexpected end of file"
 }
 
 // Binary FBX: a 27-byte header (magic, 0x1A 0x00, version), then node records: end offset,

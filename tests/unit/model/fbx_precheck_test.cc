@@ -134,7 +134,15 @@ TEST(FbxPrecheck, UnparsableFilesAreLeftToTheImporter) {
   for (size_t cut : {size_t{10}, size_t{30}, cyclic.size() / 2, cyclic.size() - 20}) {
     EXPECT_TRUE(internal::PrecheckFbx(cyclic.substr(0, cut)).ok()) << cut;
   }
-  EXPECT_TRUE(internal::PrecheckFbx("Objects: { Model: 1 { } } }").ok());
+  EXPECT_TRUE(
+      internal::PrecheckFbx("Objects: { Model: 1 { } } Connections: { C: \"OO\", 1, 1 ").ok());
+  // A stray '}' ends assimp's reading at the top level, not the check's (a fuzz input had its
+  // cycle before one).
+  EXPECT_FALSE(
+      internal::PrecheckFbx("Objects: { Model: 1 { } } Connections: { C: \"OO\", 1, 1 } } X: {")
+          .ok());
+  EXPECT_TRUE(
+      internal::PrecheckFbx("Objects: { Model: 1 { } } } Connections: { C: \"OO\", 1, 1 }").ok());
   EXPECT_TRUE(internal::PrecheckFbx("Connections: { C: \"OO\", 1, 1").ok());
   // A NUL byte once stopped the tokeniser from moving on (the fbx fuzz target's 4-byte hang).
   EXPECT_TRUE(internal::PrecheckFbx("\0nL\n"s).ok());
