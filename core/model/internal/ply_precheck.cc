@@ -137,6 +137,10 @@ absl::Status PrecheckPly(const std::string& path) {
     std::string key;
     f >> key;
     if (key == "format") {
+      // Assimp goes by the first format line and this check would by the last: a fuzz input
+      // with "ascii" first and "binary" later had its ASCII body unchecked, with faces of 19,995
+      // vertices that kept assimp's triangulation busy for 2 minutes. One format line, then.
+      if (have_format) return Bad("a second format line");
       std::string format;
       f >> format;
       if (format != "ascii" && format != "binary_little_endian" && format != "binary_big_endian") {

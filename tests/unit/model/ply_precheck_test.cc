@@ -105,6 +105,11 @@ TEST(PlyPrecheck, UnknownTypesAndFormatsAreRefused) {
                                                   "end_header\n1\n"));
   EXPECT_NE(digits.message().find("an element name starting with a digit"), std::string::npos)
       << digits;
+  const auto formats = internal::PrecheckPly(Write("two.ply",
+                                                   "ply\nformat ascii 1.0\nelement vertex 1\n"
+                                                   "property float x\nformat binary_little_endian "
+                                                   "1.0\nend_header\nxxxx"));
+  EXPECT_NE(formats.message().find("a second format line"), std::string::npos) << formats;
   EXPECT_FALSE(internal::PrecheckPly(Write("p.ply",
                                            "ply\nformat ascii 1.0\nproperty float x\n"
                                            "element vertex 1\nend_header\n1\n"))
