@@ -4,6 +4,7 @@
 #include <cstring>
 #include <map>
 #include <set>
+#include <string>
 #include <string_view>
 #include <utility>
 #include <vector>
@@ -20,7 +21,19 @@ struct ObjectGraph {
   // A Geometry's "Layer" element without a value: assimp reads the layer's index as its first
   // token without looking whether there is one (a null read, the fbx fuzz target).
   bool layer_without_index = false;
+  // A Model property of a type assimp's node metadata has no case for: it ends in ai_assert(false)
+  // and aborts (SetupNodeMetadata in FBXConverter.cpp; "KTime" found by the fbx fuzz target).
+  std::string unreadable_property;
 };
+
+bool TypeAssimpCannotKeep(std::string_view type) {
+  return type == "KTime" || type == "ColorAndAlpha";
+}
+
+std::string_view Unquoted(std::string_view v) {
+  if (v.size() >= 2 && v.front() == '"' && v.back() == '"') return v.substr(1, v.size() - 2);
+  return v;
+}
 
 bool ParseId(std::string_view text, int64_t* id) {
   if (!text.empty() && text.front() == '"') return false;
@@ -53,6 +66,12 @@ bool ReadAscii(std::string_view text, ObjectGraph* graph) {
     if (scopes.size() == 2 && scopes[0] == "Objects" && scopes[1] == "Geometry" && key == "Layer" &&
         values.empty()) {
       graph->layer_without_index = true;
+    }
+    if (scopes.size() == 3 && scopes[0] == "Objects" && scopes[1] == "Model" &&
+        scopes[2] == "Properties70" && key == "P" && values.size() >= 2 &&
+        TypeAssimpCannotKeep(Unquoted(values[1]))) {
+      graph->unreadable_property =
+          std::string(Unquoted(values[0])) + "' of type " + std::string(Unquoted(values[1]));
     }
     if (scopes.size() != 1) return;
     int64_t a = 0, b = 0;
@@ -130,13 +149,14 @@ class BinaryReader {
         size_t child_at = r.children;
         Record c;
         while (Next(child_at, r.end, &c)) {
-          std::vector<std::pair<char, int64_t>> props;  // type, value (ids; strings: 0)
+          std::vector<Prop> props;
           if (!Properties(c, 3, &props)) return false;
-          if (r.name == "Objects" && c.name == "Model" && !props.empty() && props[0].first == 'L') {
-            graph->models.insert(props[0].second);
+          if (r.name == "Objects" && c.name == "Model" && !props.empty() && props[0].type == 'L') {
+            graph->models.insert(props[0].value);
+            if (!ReadModelProperties(c, graph)) return false;
           } else if (r.name == "Connections" && c.name == "C" && props.size() >= 3 &&
-                     props[1].first == 'L' && props[2].first == 'L') {
-            graph->connections.emplace_back(props[1].second, props[2].second);
+                     props[1].type == 'L' && props[2].type == 'L') {
+            graph->connections.emplace_back(props[1].value, props[2].value);
           } else if (r.name == "Objects" && c.name == "Geometry") {
             size_t layer_at = c.children;
             Record layer;
@@ -156,6 +176,12 @@ class BinaryReader {
   }
 
  private:
+  struct Prop {
+    char type = 0;
+    int64_t value = 0;      // for 'L' and 'I'
+    std::string_view text;  // for 'S'
+  };
+
   struct Record {
     size_t end = 0, properties = 0, property_count = 0, children = 0;
     std::string_view name;
@@ -191,15 +217,38 @@ class BinaryReader {
     return true;
   }
 
-  // The first `want` properties of `r`: integers as they are, anything else as 0.
-  bool Properties(const Record& r, size_t want, std::vector<std::pair<char, int64_t>>* out) const {
+  // A Model's Properties70: each "P" record's name and type strings.
+  bool ReadModelProperties(const Record& model, ObjectGraph* graph) const {
+    size_t at = model.children;
+    Record table;
+    while (Next(at, model.end, &table)) {
+      if (table.name == "Properties70") {
+        size_t p_at = table.children;
+        Record p;
+        while (Next(p_at, table.end, &p)) {
+          std::vector<Prop> props;
+          if (!Properties(p, 2, &props)) return false;
+          if (p.name == "P" && props.size() == 2 && props[1].type == 'S' &&
+              TypeAssimpCannotKeep(props[1].text)) {
+            graph->unreadable_property =
+                std::string(props[0].text) + "' of type " + std::string(props[1].text);
+          }
+          p_at = p.end;
+        }
+      }
+      at = table.end;
+    }
+    return true;
+  }
+
+  // The first `want` properties of `r`: integers and strings as they are, anything else as 0.
+  bool Properties(const Record& r, size_t want, std::vector<Prop>* out) const {
     size_t at = r.properties;
     const size_t end = r.children;
     for (size_t k = 0; k < r.property_count && out->size() < want; ++k) {
       if (at >= end) return false;
       const char type = b_[at++];
       size_t size = 0;
-      int64_t value = 0;
       switch (type) {
         case 'C':
           size = 1;
@@ -232,9 +281,12 @@ class BinaryReader {
           return false;
       }
       if (size > end - at) return false;
-      if (type == 'L') value = static_cast<int64_t>(U64(at));
-      if (type == 'I') value = static_cast<int32_t>(U32(at));
-      out->emplace_back(type, value);
+      Prop prop;
+      prop.type = type;
+      if (type == 'L') prop.value = static_cast<int64_t>(U64(at));
+      if (type == 'I') prop.value = static_cast<int32_t>(U32(at));
+      if (type == 'S') prop.text = b_.substr(at + 4, size - 4);
+      out->push_back(prop);
       at += size;
     }
     return true;
@@ -289,6 +341,11 @@ absl::Status PrecheckFbx(const std::string& bytes) {
                           ? BinaryReader(bytes).Read(&graph)
                           : ReadAscii(bytes, &graph);
   int64_t model = 0;
+  if (parsed && !graph.unreadable_property.empty()) {
+    return absl::InvalidArgumentError("not a readable FBX file: a Model has a property '" +
+                                      graph.unreadable_property +
+                                      ", which assimp 5.2 cannot convert (it aborts)");
+  }
   if (parsed && graph.layer_without_index) {
     return absl::InvalidArgumentError(
         "not a readable FBX file: a Geometry has a Layer without its index (no value)");

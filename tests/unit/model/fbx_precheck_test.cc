@@ -127,6 +127,32 @@ TEST(FbxPrecheck, AGeometryLayerWithoutItsIndexIsRefused) {
   EXPECT_TRUE(internal::PrecheckFbx(binary(1)).ok());
 }
 
+// A Model property of a type assimp 5.2's node metadata cannot hold: it aborted on an assertion
+// (the fbx fuzz target's input, minimised, first).
+TEST(FbxPrecheck, AModelPropertyAssimpCannotConvertIsRefused) {
+  const std::string ascii =
+      "FBXHeaderExtension:{FBXVersion:7500}\nObjects:{Model:1000031,\"\",\"\"{Properties70:{P: "
+      "\"p\",\"KTime\",\"\",\"\",4}}}Connections:{C:\"\",1000031,0}";
+  const auto s = internal::PrecheckFbx(ascii);
+  EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(s.message().find("a property 'p' of type KTime"), std::string::npos) << s;
+  std::string readable = ascii;
+  readable.replace(readable.find("KTime"), 5, "int");
+  EXPECT_TRUE(internal::PrecheckFbx(readable).ok());
+
+  auto binary = [](const std::string& type) {
+    std::string out =
+        std::string("Kaydara FBX Binary  ", 20) + std::string("\0\x1a\0", 3) + Le(7400, 4);
+    Node p{"P", 5, S("Color") + S(type) + S("") + S("A") + I(1), {}};
+    Node model{"Model", 3, L(10) + S("Model::m") + S("Null"), {{"Properties70", 0, "", {p}}}};
+    Emit({"Objects", 0, "", {model}}, &out);
+    out.append(13, '\0');
+    return out;
+  };
+  EXPECT_FALSE(internal::PrecheckFbx(binary("ColorAndAlpha")).ok());
+  EXPECT_TRUE(internal::PrecheckFbx(binary("ColorRGB")).ok());
+}
+
 // A file the check cannot parse is assimp's to refuse: the check does not guess.
 TEST(FbxPrecheck, UnparsableFilesAreLeftToTheImporter) {
   const std::string cyclic = BinaryFbx({{10, 0}, {10, 10}});
