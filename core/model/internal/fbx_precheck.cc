@@ -14,7 +14,8 @@
 namespace covplan::internal {
 namespace {
 
-// What the check needs of a file: its Model ids and its connections (child, parent).
+// What the check needs of a file: its Model ids, its connections (child, parent), and the element
+// shapes assimp trips over.
 struct ObjectGraph {
   std::set<int64_t> models;
   std::vector<std::pair<int64_t, int64_t>> connections;

@@ -5,9 +5,10 @@
 // reads the Model ids of the top-level Objects section and the connections of the Connections
 // section, for ASCII (FBX 7 text) and binary ("Kaydara FBX Binary", node records as documented
 // by Blender's FBX notes and assimp's FBXBinaryTokenizer.cpp) files, and refuses a cycle among
-// Models, and a Geometry's Layer element without a value (assimp reads its index from a token
-// that is not there: a null read, 193 bytes minimised). A file it cannot parse is left to
-// assimp, which reports its own error.
+// Models, a Geometry's Layer element without a value (assimp reads its index from a token that is
+// not there: a null read, 193 bytes minimised), and a Model property of type KTime or
+// ColorAndAlpha (assimp's node metadata has no case for them: ai_assert(false), an abort). A
+// file it cannot parse is left to assimp, which reports its own error.
 #ifndef COVPLAN_CORE_MODEL_INTERNAL_FBX_PRECHECK_H_
 #define COVPLAN_CORE_MODEL_INTERNAL_FBX_PRECHECK_H_
 
