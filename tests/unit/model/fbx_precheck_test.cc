@@ -69,9 +69,16 @@ void Emit(const Node& n, std::string* out) {
   Put32(out, start + 8, static_cast<uint32_t>(n.properties.size()));
 }
 
-std::string BinaryFbx(const std::vector<std::pair<int64_t, int64_t>>& connections) {
+// A whole file: the header, the top-level records, the closing all-zero record.
+std::string File(const std::vector<Node>& top) {
   std::string out =
       std::string("Kaydara FBX Binary  ", 20) + std::string("\0\x1a\0", 3) + Le(7400, 4);
+  for (const Node& n : top) Emit(n, &out);
+  out.append(13, '\0');
+  return out;
+}
+
+std::string BinaryFbx(const std::vector<std::pair<int64_t, int64_t>>& connections) {
   Node objects{"Objects", 0, "", {}};
   for (int64_t id : {10, 11, 12}) {
     objects.children.push_back({"Model", 3, L(id) + S("Model::m") + S("Null"), {}});
@@ -81,10 +88,7 @@ std::string BinaryFbx(const std::vector<std::pair<int64_t, int64_t>>& connection
   for (const auto& [child, parent] : connections) {
     links.children.push_back({"C", 3, S("OO") + L(child) + L(parent), {}});
   }
-  Emit(objects, &out);
-  Emit(links, &out);
-  out.append(13, '\0');
-  return out;
+  return File({objects, links});
 }
 
 TEST(FbxPrecheck, BinaryModelTreesPassAndCyclesAreRefused) {
@@ -115,13 +119,9 @@ TEST(FbxPrecheck, AGeometryLayerWithoutItsIndexIsRefused) {
   EXPECT_TRUE(internal::PrecheckFbx(indexed).ok());
 
   auto binary = [](int layer_properties) {
-    std::string out =
-        std::string("Kaydara FBX Binary  ", 20) + std::string("\0\x1a\0", 3) + Le(7400, 4);
     Node layer{"Layer", layer_properties, layer_properties > 0 ? I(0) : "", {}};
     Node geometry{"Geometry", 3, L(20) + S("Geometry::g") + S("Mesh"), {layer}};
-    Emit({"Objects", 0, "", {geometry}}, &out);
-    out.append(13, '\0');
-    return out;
+    return File({{"Objects", 0, "", {geometry}}});
   };
   EXPECT_FALSE(internal::PrecheckFbx(binary(0)).ok());
   EXPECT_TRUE(internal::PrecheckFbx(binary(1)).ok());
@@ -141,13 +141,9 @@ TEST(FbxPrecheck, AModelPropertyAssimpCannotConvertIsRefused) {
   EXPECT_TRUE(internal::PrecheckFbx(readable).ok());
 
   auto binary = [](const std::string& type) {
-    std::string out =
-        std::string("Kaydara FBX Binary  ", 20) + std::string("\0\x1a\0", 3) + Le(7400, 4);
     Node p{"P", 5, S("Color") + S(type) + S("") + S("A") + I(1), {}};
     Node model{"Model", 3, L(10) + S("Model::m") + S("Null"), {{"Properties70", 0, "", {p}}}};
-    Emit({"Objects", 0, "", {model}}, &out);
-    out.append(13, '\0');
-    return out;
+    return File({{"Objects", 0, "", {model}}});
   };
   EXPECT_FALSE(internal::PrecheckFbx(binary("ColorAndAlpha")).ok());
   EXPECT_TRUE(internal::PrecheckFbx(binary("ColorRGB")).ok());
