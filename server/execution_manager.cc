@@ -46,9 +46,11 @@ absl::StatusOr<std::string> ExecutionManager::Open(const v1::RobotUpdate& first)
   Log(LogLevel::kInfo,
       absl::StrFormat("execution session %s opened for robot '%s'", (*s)->id, (*s)->robot), "",
       (*s)->job);
-  std::lock_guard<std::mutex> lock(mu_);
-  EvictIdleLocked();
-  sessions_[(*s)->id] = *s;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    sessions_[(*s)->id] = *s;
+  }
+  EvictIdle();
   return (*s)->id;
 }
 
@@ -66,24 +68,36 @@ absl::StatusOr<std::shared_ptr<ExecutionManager::Session>> ExecutionManager::Fin
   return sessions_.emplace((*s)->id, *s).first->second;  // another stream may have resumed it
 }
 
-void ExecutionManager::EvictIdleLocked() {
-  const int64_t now = NowMs();
-  for (auto it = sessions_.begin(); it != sessions_.end();) {
-    Session& s = *it->second;
-    std::unique_lock<std::mutex> session_lock(s.mu, std::try_to_lock);  // busy: not idle
-    if (!session_lock.owns_lock() || now - s.active_unix_ms < idle_eviction_ms_) {
-      ++it;
-      continue;
+void ExecutionManager::EvictIdle() {
+  std::vector<std::shared_ptr<Session>> idle;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    const int64_t now = NowMs();
+    for (const auto& [id, s] : sessions_) {
+      std::unique_lock<std::mutex> session_lock(s->mu, std::try_to_lock);  // busy: not idle
+      if (session_lock.owns_lock() && now - s->active_unix_ms >= idle_eviction_ms_) {
+        idle.push_back(s);
+      }
     }
-    if (auto st = Save(s, nullptr); !st.ok()) {  // kept in memory: nothing may be lost
-      Log(LogLevel::kWarning,
-          "execution session " + s.id + " not evicted: " + std::string(st.message()), "", s.job);
-      ++it;
-      continue;
-    }
-    session_lock.unlock();
-    it = sessions_.erase(it);
   }
+  for (const auto& s : idle) {
+    std::lock_guard<std::mutex> session_lock(s->mu);
+    if (s->evicted || NowMs() - s->active_unix_ms < idle_eviction_ms_) continue;  // woke up
+    if (auto st = Save(*s, nullptr); !st.ok()) {  // kept in memory: nothing may be lost
+      Log(LogLevel::kWarning,
+          "execution session " + s->id + " not evicted: " + std::string(st.message()), "", s->job);
+      continue;
+    }
+    Drop(*s);
+  }
+}
+
+void ExecutionManager::Drop(Session& s) {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (auto it = sessions_.find(s.id); it != sessions_.end() && it->second.get() == &s) {
+    sessions_.erase(it);
+  }
+  s.evicted = true;
 }
 
 size_t ExecutionManager::session_count() {
@@ -241,12 +255,21 @@ absl::Status ExecutionManager::Save(Session& s, const std::vector<v1::ExecutionE
 
 absl::StatusOr<std::vector<v1::ExecutionEvent>> ExecutionManager::Handle(const std::string& id,
                                                                          const v1::RobotUpdate& u) {
-  auto found = Find(id);  // evicted (done or idle): resumed from the job store
-  if (!found.ok()) return found.status();
-  const std::shared_ptr<Session> s = *std::move(found);
   const Eigen::Vector3f p = V(u.position());
   if (!p.allFinite() || !std::isfinite(u.yaw_deg())) {
     return absl::InvalidArgumentError("position and yaw_deg must be finite");
+  }
+  std::shared_ptr<Session> s;
+  std::unique_lock<std::mutex> lock;
+  // Evicted (done or idle) before or while this update waited for it: resumed from the job
+  // store, where it was saved; the evicted copy would lose the update.
+  for (;;) {
+    auto found = Find(id);
+    if (!found.ok()) return found.status();
+    s = *std::move(found);
+    lock = std::unique_lock<std::mutex>(s->mu);
+    if (!s->evicted) break;
+    lock.unlock();
   }
   if (u.event() == v1::RobotUpdate::DATA_RECORDED &&
       (u.recorded_waypoint() < 0 || u.recorded_waypoint() >= s->view->plan.viewpoints_size())) {
@@ -254,7 +277,6 @@ absl::StatusOr<std::vector<v1::ExecutionEvent>> ExecutionManager::Handle(const s
         absl::StrFormat("recorded_waypoint %d is not a waypoint of this plan (0..%d)",
                         u.recorded_waypoint(), s->view->plan.viewpoints_size() - 1));
   }
-  std::unique_lock<std::mutex> lock(s->mu);
   s->active_unix_ms = NowMs();
   std::vector<v1::ExecutionEvent> out;
   RouteMonitor& m = *s->monitor;
@@ -380,10 +402,7 @@ absl::StatusOr<std::vector<v1::ExecutionEvent>> ExecutionManager::Handle(const s
       s->last_answer.back() = progress.SerializeAsString();
     } else if (s->done) {
       // Saved with its DONE answer: out of memory (a resent update resumes it from the store).
-      const std::string done_id = s->id;
-      lock.unlock();
-      std::lock_guard<std::mutex> sessions_lock(mu_);
-      sessions_.erase(done_id);
+      Drop(*s);
     }
   } else {
     s->last_answer.clear();

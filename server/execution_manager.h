@@ -55,8 +55,12 @@ class ExecutionManager {
   absl::StatusOr<std::shared_ptr<Session>> Find(const std::string& id);
   // Saves `s` with `answer` as its last answer (null: the one it has).
   absl::Status Save(Session& s, const std::vector<v1::ExecutionEvent>* answer);
-  // Saves and drops the sessions no update reached for idle_eviction_ms_ (mu_ held).
-  void EvictIdleLocked();
+  // Saves and drops the sessions no update reached for idle_eviction_ms_. The saves run
+  // without mu_, so other streams' lookups do not wait on the job store.
+  void EvictIdle();
+  // Drops `s` from memory; its mu must be held and it must have been saved since its last
+  // update. An update that found `s` before sees `evicted` and resumes it from the job store.
+  void Drop(Session& s);
 
   struct JobView {
     std::shared_ptr<const ModelBundle> bundle;
@@ -85,10 +89,12 @@ class ExecutionManager {
     std::vector<char> confirmed;  // DATA_RECORDED per waypoint
     size_t confirmed_count = 0;
     bool announced = false;
+    bool evicted = false;  // out of sessions_: an update must look the session up again
   };
   JobStore* store_;
   ModelManager* models_;
   const double idle_eviction_ms_;
+  // Lock order: a session's mu, then mu_; under mu_ a session's mu is only try-locked.
   std::mutex mu_;
   std::map<std::string, std::shared_ptr<Session>> sessions_;
   std::mutex views_mu_;

@@ -2,6 +2,7 @@
 #include <grpcpp/grpcpp.h>
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -60,6 +61,18 @@ struct Driver {
     return r;
   }
 };
+
+// How often the server's log says `session` was resumed from the job store.
+int TimesResumed(const std::string& log, const std::string& session) {
+  std::ifstream in(log);
+  const std::string text((std::istreambuf_iterator<char>(in)), {});
+  int n = 0;
+  for (size_t at = text.find(session + " resumed"); at != std::string::npos;
+       at = text.find(session + " resumed", at + 1)) {
+    ++n;
+  }
+  return n;
+}
 
 TEST(Execution, CleanRunWithAWifiDropRecordsEveryViewpointOnce) {
   Server server(testing_util::FreshDir("exec_clean"));
@@ -121,14 +134,54 @@ TEST(Execution, IdleAndDoneSessionsLeaveMemoryAndResume) {
   ASSERT_TRUE(answer.ok()) << answer.status();
   ASSERT_FALSE(answer->empty());
   EXPECT_EQ(answer->back().waypoints_done(), static_cast<uint32_t>(plan->viewpoints_size()));
-  std::ifstream in(log);
-  const std::string text((std::istreambuf_iterator<char>(in)), {});
-  size_t resumed = 0;
-  for (size_t at = text.find(a.session_id() + " resumed"); at != std::string::npos;
-       at = text.find(a.session_id() + " resumed", at + 1)) {
-    ++resumed;
+  EXPECT_EQ(TimesResumed(log, a.session_id()), 2) << "resumed once after idling, once after DONE";
+}
+
+// With no idle time, every session opened evicts every other one that is not busy: a robot
+// driving while other robots open sessions is evicted and resumed between (and while waiting
+// for) its updates, and still records every waypoint once, in order, with no update lost.
+TEST(Execution, SessionEvictedWhileItsRobotDrivesLosesNothing) {
+  const std::string dir = testing_util::FreshDir("exec_evict_race");
+  const std::string log = dir + "/server.log";
+  Server server(dir + "/data", {"--session-idle-seconds", "0"}, log);
+  remote::RemoteClient client(server.address());
+  const std::string job = PlannedJob(client);
+  const auto plan = client.GetPlan(job);
+  ASSERT_TRUE(plan.ok());
+  std::atomic<bool> driving{true};
+  std::atomic<int> opened{0};
+  std::thread others([&] {
+    while (driving.load()) {
+      RobotSession c(server.address(), job);
+      Driver dc(c);
+      dc.Step();
+      ++opened;
+    }
+  });
+  RobotSession a(server.address(), job);
+  Driver da(a);
+  int waits = 0;
+  for (int i = 0; i < 5000 && !da.done; ++i) {
+    // Now and then two other sessions open between two updates: the second began opening
+    // after the first was counted, so while this robot's session was idle, and evicted it.
+    if (i % 20 == 10) {
+      const int seen = opened.load();
+      for (int ms = 0; ms < 30000 && opened.load() < seen + 2; ++ms) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      }
+      ++waits;
+    }
+    da.Step();
   }
-  EXPECT_EQ(resumed, 2u) << "resumed once after idling, once after DONE\n" << text;
+  driving = false;
+  others.join();
+  ASSERT_TRUE(da.done);
+  std::vector<int> expected(plan->viewpoints_size());
+  for (int k = 0; k < plan->viewpoints_size(); ++k) expected[k] = k;
+  EXPECT_EQ(da.Recorded(), expected) << "every waypoint once, in order";
+  EXPECT_GE(TimesResumed(log, a.session_id()), waits)
+      << "evicted at least once per wait, resumed on the next update";
+  EXPECT_GT(waits, 3);
 }
 
 TEST(Execution, TwoRobotsOnTwoPlansAtOnce) {
