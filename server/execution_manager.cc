@@ -107,12 +107,39 @@ size_t ExecutionManager::session_count() {
 
 absl::StatusOr<std::shared_ptr<const ExecutionManager::JobView>> ExecutionManager::View(
     const std::string& job_name) {
-  {
-    std::lock_guard<std::mutex> lock(views_mu_);
+  std::unique_lock<std::mutex> lock(views_mu_);
+  for (;;) {
     if (auto it = views_.find(job_name); it != views_.end()) {
       if (auto view = it->second.lock()) return view;
     }
+    if (computing_.insert(job_name).second) break;
+    views_computed_.wait(lock);  // the first session of this job computes it
   }
+  lock.unlock();
+  const auto started = std::chrono::steady_clock::now();
+  auto view = ComputeView(job_name);
+  lock.lock();
+  computing_.erase(job_name);
+  views_computed_.notify_all();  // on failure, each waiting session tries (and reports) itself
+  if (!view.ok()) return view.status();
+  for (auto it = views_.begin(); it != views_.end();) {  // forget views no session uses
+    it = it->second.expired() ? views_.erase(it) : std::next(it);
+  }
+  views_[job_name] = *view;
+  recent_views_.push_back(*view);
+  if (recent_views_.size() > 4) recent_views_.erase(recent_views_.begin());
+  lock.unlock();
+  Log(LogLevel::kInfo,
+      absl::StrFormat(
+          "execution view computed: %d viewpoints in %.0f ms", (*view)->plan.viewpoints_size(),
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started)
+              .count()),
+      "", job_name);
+  return view;
+}
+
+absl::StatusOr<std::shared_ptr<const ExecutionManager::JobView>> ExecutionManager::ComputeView(
+    const std::string& job_name) {
   auto job = store_->GetJob(job_name);
   if (!job.ok()) return job.status();
   if (job->state() != v1::Job::SUCCEEDED || job->has_sweep_axes()) {
@@ -159,15 +186,7 @@ absl::StatusOr<std::shared_ptr<const ExecutionManager::JobView>> ExecutionManage
     for (uint32_t t : vis) v->cover_count[t]++;
   }
   for (uint32_t c : v->cover_count) v->plan_covered += c > 0;
-  std::shared_ptr<const JobView> view = std::move(v);
-  std::lock_guard<std::mutex> lock(views_mu_);
-  for (auto it = views_.begin(); it != views_.end();) {  // forget views no session uses
-    it = it->second.expired() ? views_.erase(it) : std::next(it);
-  }
-  views_[job_name] = view;
-  recent_views_.push_back(view);
-  if (recent_views_.size() > 4) recent_views_.erase(recent_views_.begin());
-  return view;
+  return std::shared_ptr<const JobView>(std::move(v));
 }
 
 absl::StatusOr<std::shared_ptr<ExecutionManager::Session>> ExecutionManager::Build(

@@ -15,9 +15,11 @@
 #ifndef COVPLAN_SERVER_EXECUTION_MANAGER_H_
 #define COVPLAN_SERVER_EXECUTION_MANAGER_H_
 
+#include <condition_variable>
 #include <map>
 #include <memory>
 #include <mutex>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -44,9 +46,11 @@ class ExecutionManager {
  private:
   struct Session;
   struct JobView;
-  // The shared, read-only part of a job's sessions (computed on first use, kept while a
-  // session uses it and for the last few jobs).
+  // The shared, read-only part of a job's sessions (computed on first use, once however many
+  // sessions open at the same time; kept while a session uses it and for the last few jobs).
   absl::StatusOr<std::shared_ptr<const JobView>> View(const std::string& job);
+  // Reads the job's plan and bundle and computes what each viewpoint sees (no cache).
+  absl::StatusOr<std::shared_ptr<const JobView>> ComputeView(const std::string& job);
   // A session for a SUCCEEDED plan job, with its monitor and per-viewpoint visibility.
   absl::StatusOr<std::shared_ptr<Session>> Build(const std::string& job);
   // A session saved by this or an earlier server process.
@@ -98,6 +102,8 @@ class ExecutionManager {
   std::mutex mu_;
   std::map<std::string, std::shared_ptr<Session>> sessions_;
   std::mutex views_mu_;
+  std::condition_variable views_computed_;
+  std::set<std::string> computing_;  // jobs whose view a session is computing
   std::map<std::string, std::weak_ptr<const JobView>> views_;
   std::vector<std::shared_ptr<const JobView>> recent_views_;  // the last few, kept alive
 };

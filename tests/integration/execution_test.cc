@@ -62,15 +62,12 @@ struct Driver {
   }
 };
 
-// How often the server's log says `session` was resumed from the job store.
-int TimesResumed(const std::string& log, const std::string& session) {
+// How often the server's log has `words`.
+int TimesLogged(const std::string& log, const std::string& words) {
   std::ifstream in(log);
   const std::string text((std::istreambuf_iterator<char>(in)), {});
   int n = 0;
-  for (size_t at = text.find(session + " resumed"); at != std::string::npos;
-       at = text.find(session + " resumed", at + 1)) {
-    ++n;
-  }
+  for (size_t at = text.find(words); at != std::string::npos; at = text.find(words, at + 1)) ++n;
   return n;
 }
 
@@ -134,7 +131,8 @@ TEST(Execution, IdleAndDoneSessionsLeaveMemoryAndResume) {
   ASSERT_TRUE(answer.ok()) << answer.status();
   ASSERT_FALSE(answer->empty());
   EXPECT_EQ(answer->back().waypoints_done(), static_cast<uint32_t>(plan->viewpoints_size()));
-  EXPECT_EQ(TimesResumed(log, a.session_id()), 2) << "resumed once after idling, once after DONE";
+  EXPECT_EQ(TimesLogged(log, a.session_id() + " resumed"), 2)
+      << "resumed once after idling, once after DONE";
 }
 
 // With no idle time, every session opened evicts every other one that is not busy: a robot
@@ -179,9 +177,32 @@ TEST(Execution, SessionEvictedWhileItsRobotDrivesLosesNothing) {
   std::vector<int> expected(plan->viewpoints_size());
   for (int k = 0; k < plan->viewpoints_size(); ++k) expected[k] = k;
   EXPECT_EQ(da.Recorded(), expected) << "every waypoint once, in order";
-  EXPECT_GE(TimesResumed(log, a.session_id()), waits)
+  EXPECT_GE(TimesLogged(log, a.session_id() + " resumed"), waits)
       << "evicted at least once per wait, resumed on the next update";
   EXPECT_GT(waits, 3);
+}
+
+// A fleet starting one plan at once: what each viewpoint sees is computed by the first session
+// and shared, not once per robot (each would take the view's whole time, and its memory).
+TEST(Execution, RobotsStartingTogetherShareOneView) {
+  const std::string dir = testing_util::FreshDir("exec_start_together");
+  const std::string log = dir + "/server.log";
+  Server server(dir + "/data", {}, log);
+  remote::RemoteClient client(server.address());
+  const std::string job = PlannedJob(client);
+  std::vector<std::thread> robots;
+  std::atomic<int> answered{0};
+  for (int r = 0; r < 4; ++r) {
+    robots.emplace_back([&] {
+      RobotSession session(server.address(), job);
+      Driver d(session);
+      d.Step();
+      answered += !d.events.empty();
+    });
+  }
+  for (auto& r : robots) r.join();
+  EXPECT_EQ(answered.load(), 4);
+  EXPECT_EQ(TimesLogged(log, "execution view computed"), 1);
 }
 
 TEST(Execution, TwoRobotsOnTwoPlansAtOnce) {
