@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <numeric>
 #include <thread>
 
 #include "client/robot/path_follower.h"
@@ -62,6 +63,13 @@ struct Driver {
   }
 };
 
+// 0, 1, ... : what a robot records when it drives the whole plan.
+std::vector<int> EveryWaypointInOrder(const v1::Plan& plan) {
+  std::vector<int> all(plan.viewpoints_size());
+  std::iota(all.begin(), all.end(), 0);
+  return all;
+}
+
 // How often the server's log has `words`.
 int TimesLogged(const std::string& log, const std::string& words) {
   std::ifstream in(log);
@@ -84,8 +92,7 @@ TEST(Execution, CleanRunWithAWifiDropRecordsEveryViewpointOnce) {
     d.Step();
   }
   EXPECT_TRUE(d.done);
-  std::vector<int> expected(plan->viewpoints_size());
-  for (int k = 0; k < plan->viewpoints_size(); ++k) expected[k] = k;
+  const std::vector<int> expected = EveryWaypointInOrder(*plan);
   EXPECT_EQ(d.Recorded(), expected) << "every waypoint once, in order";
   EXPECT_FALSE(session.session_id().empty());
   // All the plan's coverage was recorded.
@@ -121,8 +128,7 @@ TEST(Execution, IdleAndDoneSessionsLeaveMemoryAndResume) {
   db.Step();
   for (int i = 0; i < 5000 && !da.done; ++i) da.Step();
   ASSERT_TRUE(da.done);
-  std::vector<int> expected(plan->viewpoints_size());
-  for (int k = 0; k < plan->viewpoints_size(); ++k) expected[k] = k;
+  const std::vector<int> expected = EveryWaypointInOrder(*plan);
   EXPECT_EQ(da.Recorded(), expected) << "every waypoint once, in order, across the eviction";
   // DONE: out of memory too; one more update resumes it, and it is still done.
   v1::RobotUpdate after;
@@ -174,8 +180,7 @@ TEST(Execution, SessionEvictedWhileItsRobotDrivesLosesNothing) {
   driving = false;
   others.join();
   ASSERT_TRUE(da.done);
-  std::vector<int> expected(plan->viewpoints_size());
-  for (int k = 0; k < plan->viewpoints_size(); ++k) expected[k] = k;
+  const std::vector<int> expected = EveryWaypointInOrder(*plan);
   EXPECT_EQ(da.Recorded(), expected) << "every waypoint once, in order";
   EXPECT_GE(TimesLogged(log, a.session_id() + " resumed"), waits)
       << "evicted at least once per wait, resumed on the next update";
@@ -335,8 +340,7 @@ TEST(Execution, SessionSurvivesAServerKill) {
   for (int i = 0; i < 5000 && !d.done; ++i) d.Step();
   EXPECT_TRUE(d.done);
   EXPECT_EQ(session.session_id(), id) << "the same session, resumed";
-  std::vector<int> expected(plan->viewpoints_size());
-  for (int k = 0; k < plan->viewpoints_size(); ++k) expected[k] = k;
+  const std::vector<int> expected = EveryWaypointInOrder(*plan);
   EXPECT_EQ(d.Recorded(), expected) << "every waypoint once, in order, across the restart";
   double coverage = 0;
   for (const auto& e : d.events) {
