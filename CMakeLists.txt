@@ -48,6 +48,7 @@ endif()
 # --- dependencies (Debian 12 packages; scripts/install-deps.sh installs them) ----------------
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(assimp REQUIRED)
+find_package(EXPAT REQUIRED)
 find_package(octomap REQUIRED)
 find_package(embree 3 REQUIRED)
 find_package(TBB REQUIRED)

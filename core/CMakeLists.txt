@@ -24,6 +24,7 @@ add_library(covplan_model STATIC
   model/building_generator.cc
   model/bundle_store.cc
   model/internal/bundle_codec.cc
+  model/internal/collada_precheck.cc
   model/internal/detour_tile_check.cc
   model/internal/fbx_precheck.cc
   model/internal/glb_precheck.cc
@@ -57,7 +58,7 @@ target_compile_definitions(covplan_model PRIVATE
   COVPLAN_VERSION="${PROJECT_VERSION}")
 target_link_libraries(covplan_model
   PUBLIC covplan_util covplan_proto Eigen3::Eigen absl::status absl::statusor
-  PRIVATE assimp::assimp octomap_lib embree recast_detour TBB::tbb ${PCL_LIBRARIES} absl::str_format)
+  PRIVATE assimp::assimp EXPAT::EXPAT octomap_lib embree recast_detour TBB::tbb ${PCL_LIBRARIES} absl::str_format)
 # octomap headers appear in users of the bundle (occupancy checks), so expose them.
 target_link_libraries(covplan_model PUBLIC octomap_lib)
 

@@ -6,7 +6,7 @@ set -euo pipefail
 
 PACKAGES=(
   build-essential cmake ninja-build pkg-config git
-  libeigen3-dev libassimp-dev liboctomap-dev libembree-dev librecast-dev libtbb-dev
+  libeigen3-dev libassimp-dev libexpat1-dev liboctomap-dev libembree-dev librecast-dev libtbb-dev
   libpcl-dev libcli11-dev libspdlog-dev libfmt-dev libpng-dev libssl-dev libsqlite3-dev libcpp-httplib-dev
   libprotobuf-dev protobuf-compiler libgrpc++-dev protobuf-compiler-grpc libabsl-dev
   libgtest-dev libgmock-dev libbenchmark-dev

@@ -38,6 +38,7 @@ covplan_test(covplan_model_tests
     unit/model/ply_precheck_test.cc
     unit/model/fbx_precheck_test.cc
     unit/model/ifc_precheck_test.cc
+    unit/model/collada_precheck_test.cc
     unit/model/mesh_formats_test.cc
     unit/model/mesh_validate_test.cc
     unit/model/mesh_transform_test.cc

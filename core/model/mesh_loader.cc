@@ -10,6 +10,7 @@
 #include <unordered_map>
 
 #include "absl/strings/str_format.h"
+#include "core/model/internal/collada_precheck.h"
 #include "core/model/internal/fbx_precheck.h"
 #include "core/model/internal/glb_precheck.h"
 #include "core/model/internal/gltf_primitive_check.h"
@@ -87,6 +88,8 @@ absl::StatusOr<TriangleMesh> LoadMesh(const std::string& path) {
     precheck = json.ok() ? internal::CheckGltfPrimitives(*json, {}) : json.status();
   } else if (FileExtension(path) == "ifc") {
     precheck = internal::PrecheckIfc(path);
+  } else if (FileExtension(path) == "dae") {
+    precheck = internal::PrecheckCollada(path);
   } else if (FileExtension(path) == "fbx") {
     auto bytes = ReadFile(path);
     precheck = bytes.ok() ? internal::PrecheckFbx(*bytes) : bytes.status();
