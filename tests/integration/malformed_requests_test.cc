@@ -18,15 +18,6 @@
 namespace covplan {
 namespace {
 
-#ifdef COVPLAN_SANITIZED
-// Sanitized builds run the converter without its address-space limit (the shadow memory needs
-// terabytes of it); ASan stops the huge allocation itself (its operator new cannot throw
-// bad_alloc), so only the model's failure is checked there.
-constexpr char kHungryMessage[] = "is FAILED";
-#else
-constexpr char kHungryMessage[] = "--conversion-memory-bytes";
-#endif
-
 using remote::RemoteClient;
 
 const std::string kModel = testing_util::DataPath("artificial_building.obj");
@@ -154,11 +145,17 @@ TEST(MalformedRequests, EachGetsItsStatusAndTheServerKeepsServing) {
       ReadFile(COVPLAN_SOURCE_TEST_DATA_DIR "/fuzz/mesh/assimp-ply-face-index-out-of-range.ply");
   v1::UploadHeader crash_header = Header("p", crash_ply);
   crash_header.set_file_name("crash.ply");
-  // Found by fuzz/run.sh: 8 KB of COLLADA that make assimp allocate 19 GB.
-  const std::string hungry_dae =
-      ReadFile(COVPLAN_SOURCE_TEST_DATA_DIR "/fuzz/importer_oom/assimp-collada-19gb.dae");
+  // Found by fuzz/run.sh: 8 KB of COLLADA that made assimp allocate 19 GB (a '%' in an index
+  // list, which assimp's parser never moves past), and the COLLADA of a null read in assimp (an
+  // array whose count attribute is garbled); the loader's COLLADA precheck refuses both first.
+  const std::string hungry_dae = ReadFile(COVPLAN_SOURCE_TEST_DATA_DIR
+                                          "/fuzz/mesh/assimp-dae-polylist-index-percent-19gb.dae");
   v1::UploadHeader hungry_header = Header("p", hungry_dae);
   hungry_header.set_file_name("hungry.dae");
+  const std::string null_read_dae = ReadFile(
+      COVPLAN_SOURCE_TEST_DATA_DIR "/fuzz/mesh/assimp-dae-array-count-garbled-null-read.dae");
+  v1::UploadHeader null_read_header = Header("p", null_read_dae);
+  null_read_header.set_file_name("null_read.dae");
   // Found by CI's fuzz run: a GLB on which assimp read through a null pointer (a line loop of
   // out-of-range indices); refused before assimp reads it.
   const std::string line_loop_glb =
@@ -240,8 +237,12 @@ TEST(MalformedRequests, EachGetsItsStatusAndTheServerKeepsServing) {
       {"an IFC header with an empty FILE_SCHEMA (fuzz finding)",
        failed_model(schemaless_header, schemaless_ifc), C::kFailedPrecondition,
        "FILE_SCHEMA names no schema"},
-      {"a COLLADA file asking for 19 GB (fuzz finding)", failed_model(hungry_header, hungry_dae),
-       C::kFailedPrecondition, kHungryMessage},
+      {"a COLLADA file that made assimp allocate 19 GB (fuzz finding)",
+       failed_model(hungry_header, hungry_dae), C::kFailedPrecondition,
+       "line 425: <p> of <polylist> holds '%'"},
+      {"a COLLADA file assimp read through a null pointer (fuzz finding)",
+       failed_model(null_read_header, null_read_dae), C::kFailedPrecondition,
+       "line 146: not well-formed XML"},
       {"upload larger than --max-upload-bytes",
        [&] {
          v1::UploadHeader h = Header("p", obj);

@@ -51,6 +51,27 @@ TEST(ChildProcess, AHangIsKilledAtItsTimeLimit) {
   EXPECT_EQ(DescribeFailure(r, 1), "conversion timed out after 1 s");
 }
 
+// The converter's address-space limit (--conversion-memory-bytes): an allocation past it fails in
+// the child, which reports it; the parent goes on. Sanitized builds do not set the limit (their
+// shadow memory needs terabytes of address space), so there is nothing to see there.
+TEST(ChildProcess, AnAllocationPastTheMemoryLimitFailsInTheChild) {
+#ifdef COVPLAN_SANITIZED
+  GTEST_SKIP() << "sanitized builds run the converter without its address-space limit";
+#endif
+  const ChildResult r =
+      RunChild({"/usr/bin/python3", "-c", "bytearray(1 << 28); print('allocated')"}, ScratchDir(),
+               30, uint64_t{128} << 20);
+  ASSERT_TRUE(r.started);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.out, "");
+  EXPECT_EQ(DescribeFailure(r, 30), "MemoryError");
+  // The same allocation without the limit goes through.
+  const ChildResult unlimited = RunChild(
+      {"/usr/bin/python3", "-c", "bytearray(1 << 28); print('allocated')"}, ScratchDir(), 30);
+  EXPECT_EQ(unlimited.exit_code, 0);
+  EXPECT_EQ(unlimited.out, "allocated\n");
+}
+
 TEST(ChildProcess, AMissingProgramIsAnExitCode) {
   const ChildResult r = RunChild({"/nonexistent/covplan"}, ScratchDir(), 30);
   ASSERT_TRUE(r.started);  // fork worked; exec did not
