@@ -7,6 +7,7 @@
 #include <assimp/Importer.hpp>
 #include <cctype>
 #include <filesystem>
+#include <string_view>
 #include <unordered_map>
 
 #include "absl/strings/str_format.h"
@@ -73,6 +74,16 @@ absl::StatusOr<TriangleMesh> LoadMesh(const std::string& path) {
   }
   if (std::filesystem::file_size(path, ec) == 0) {
     return absl::InvalidArgumentError("model file is empty: " + path);
+  }
+  // Only the formats the fuzz targets cover (fuzz/CMakeLists.txt) reach assimp: it has readers
+  // for forty more, and picks one by content for an extension it does not know.
+  static constexpr std::string_view kSupported[] = {"obj", "ply", "stl", "gltf",  "glb",
+                                                    "dae", "fbx", "ifc", "ifczip"};
+  const std::string ext = FileExtension(path);
+  if (std::find(std::begin(kSupported), std::end(kSupported), ext) == std::end(kSupported)) {
+    return absl::InvalidArgumentError(
+        "cannot read model " + path + ": unsupported format '." + ext +
+        "' (supported: .obj, .ply, .stl, .gltf, .glb, .dae, .fbx, .ifc, .ifczip)");
   }
   // Formats whose header assimp trusts too far: checked first.
   absl::Status precheck;

@@ -96,6 +96,10 @@ TEST(MeshLoader, UnreadableFiles) {
       {"bad_magic.ply", "this is not a ply file at all\n1 2 3\n"},
       {"truncated.stl", "solid x\nfacet normal 0 0 1\n outer loop\n vertex 0 0"},
       {"garbage.fbx", "garbage"},
+      // Formats outside the fuzzed ones are refused before assimp picks a reader for them.
+      {"model.3ds", "MM\x10\0\0\0"},
+      {"collada.xml", "<COLLADA version=\"1.4.1\"></COLLADA>"},
+      {"no_extension", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"},
   };
   for (const auto& [name, text] : files) {
     testing_util::WriteText(dir + "/" + name, text);
@@ -103,6 +107,11 @@ TEST(MeshLoader, UnreadableFiles) {
     EXPECT_EQ(mesh.status().code(), absl::StatusCode::kInvalidArgument) << name;
     EXPECT_NE(mesh.status().message().find("cannot read model"), std::string::npos)
         << mesh.status();
+    if (std::string(name).find('.') == std::string::npos || std::string(name).ends_with(".3ds") ||
+        std::string(name).ends_with(".xml")) {
+      EXPECT_NE(mesh.status().message().find("unsupported format"), std::string::npos)
+          << mesh.status();
+    }
   }
 }
 
