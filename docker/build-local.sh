@@ -21,9 +21,11 @@ for a in "$@"; do
 done
 image=${COVPLAN_IMAGE:-localhost/covplan:dev}
 
-# podman, its OCI runtime and debootstrap from Debian, if missing.
+# podman, its OCI runtime and debootstrap from Debian, if missing; catatonit is the init of the
+# pod's infra container that `podman kube play` builds (a Recommends, which --no-install-recommends
+# leaves out: without it kube play fails "finding pause binary").
 need=()
-for p in podman runc debootstrap uidmap podman-compose; do
+for p in podman runc catatonit debootstrap uidmap podman-compose; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || need+=("$p")
 done
 if [ ${#need[@]} -gt 0 ]; then
