@@ -10,6 +10,7 @@
 #include <string_view>
 #include <unordered_map>
 
+#include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "core/model/internal/collada_precheck.h"
 #include "core/model/internal/fbx_precheck.h"
@@ -81,27 +82,31 @@ absl::StatusOr<TriangleMesh> LoadMesh(const std::string& path) {
                                                     "dae", "fbx", "ifc", "ifczip"};
   const std::string ext = FileExtension(path);
   if (std::find(std::begin(kSupported), std::end(kSupported), ext) == std::end(kSupported)) {
-    return absl::InvalidArgumentError(
-        "cannot read model " + path + ": unsupported format '." + ext +
-        "' (supported: .obj, .ply, .stl, .gltf, .glb, .dae, .fbx, .ifc, .ifczip)");
+    std::string supported;
+    for (std::string_view e : kSupported) {
+      absl::StrAppend(&supported, supported.empty() ? "" : ", ", ".", std::string(e));
+    }
+    return absl::InvalidArgumentError("cannot read model " + path + ": unsupported format " +
+                                      (ext.empty() ? "(no file extension)" : "'." + ext + "'") +
+                                      " (supported: " + supported + ")");
   }
   // Formats whose header assimp trusts too far: checked first.
   absl::Status precheck;
-  if (FileExtension(path) == "ply") precheck = internal::PrecheckPly(path);
+  if (ext == "ply") precheck = internal::PrecheckPly(path);
   if (internal::LooksLikeGlb(path)) {
     precheck = internal::PrecheckGlb(path);
-  } else if (FileExtension(path) == "glb") {
+  } else if (ext == "glb") {
     // Else assimp tries every reader on it by content sniffing: 14 bytes "glindexarray,{" made
     // one of them read past its buffer (the glb fuzz target).
     precheck = absl::InvalidArgumentError("a .glb file must start with \"glTF\" (binary glTF)");
-  } else if (FileExtension(path) == "gltf") {
+  } else if (ext == "gltf") {
     auto json = ReadFile(path);
     precheck = json.ok() ? internal::CheckGltfPrimitives(*json, {}) : json.status();
-  } else if (FileExtension(path) == "ifc") {
+  } else if (ext == "ifc") {
     precheck = internal::PrecheckIfc(path);
-  } else if (FileExtension(path) == "dae") {
+  } else if (ext == "dae") {
     precheck = internal::PrecheckCollada(path);
-  } else if (FileExtension(path) == "fbx") {
+  } else if (ext == "fbx") {
     auto bytes = ReadFile(path);
     precheck = bytes.ok() ? internal::PrecheckFbx(*bytes) : bytes.status();
   }

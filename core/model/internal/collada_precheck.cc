@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <fstream>
 #include <limits>
+#include <optional>
 #include <string_view>
 #include <unordered_map>
 #include <vector>
@@ -138,7 +139,7 @@ class Checker {
     return XML_STATUS_OK;
   }
   static void XMLCALL OnStart(void* self, const XML_Char* name, const XML_Char** attributes) {
-    static_cast<Checker*>(self)->Start(std::string(name), attributes);
+    static_cast<Checker*>(self)->Start(name, attributes);
   }
   static void XMLCALL OnEnd(void* self, const XML_Char*) { static_cast<Checker*>(self)->End(); }
   static void XMLCALL OnText(void* self, const XML_Char* text, int length) {
@@ -194,28 +195,31 @@ class Checker {
     }
   }
 
-  void Start(const std::string& name, const XML_Char** attributes) {
-    const std::string parent = open_.empty() ? std::string() : open_.back();
-    open_.push_back(name);
+  void Start(const char* element, const XML_Char** attributes) {
+    // What the parent is matters twice; asked before the name joins the open ones.
+    const bool in_controllers = !open_.empty() && open_.back() == "library_controllers";
+    const bool in_vertices = !open_.empty() && open_.back() == "vertices";
+    open_.emplace_back(element);
+    const std::string& name = open_.back();
     text_ = TextKind::kNone;
     if (open_.size() > kMaxDepth) {
       return Fail(absl::StrCat("elements nested more than ", kMaxDepth, " deep"));
     }
-    if (name == "controller" && parent == "library_controllers") {
+    if (name == "controller" && in_controllers) {
       return Fail(
           "controllers (skins, morphs) are not supported: covplan reads static geometry; export "
           "the model without them");
     }
+    const char* id = Attribute(attributes, "id");
     if (name == "source") {
-      RegisterId(Attribute(attributes, "id"));
-      const char* id = Attribute(attributes, "id");
+      RegisterId(id);
       sources_.push_back({id == nullptr ? "" : id, open_.size()});
     } else if (IsReadArray(name)) {
-      RegisterId(Attribute(attributes, "id"));
+      RegisterId(id);
       Array array;
       array.floats = name == "float_array";
       if (!Number(attributes, "count", name, array.count)) return;
-      if (const char* id = Attribute(attributes, "id")) arrays_[id] = array;
+      if (id != nullptr) arrays_[id] = array;
     } else if (name == "accessor" && !sources_.empty()) {
       Accessor a;
       a.array_id = LocalId(Attribute(attributes, "source"));
@@ -227,11 +231,10 @@ class Checker {
         return;
       }
       accessor_ = a;
-      has_accessor_ = true;
-    } else if (name == "param" && has_accessor_) {
-      ++accessor_.params;
+    } else if (name == "param" && accessor_) {
+      ++accessor_->params;
       if (const char* type = Attribute(attributes, "type")) {
-        accessor_.typed_size += std::string_view(type) == "float4x4" ? 16 : 1;
+        accessor_->typed_size += std::string_view(type) == "float4x4" ? 16 : 1;
       }
     } else if (name == "mesh") {
       meshes_.push_back({false, open_.size()});
@@ -242,7 +245,7 @@ class Checker {
       if (!Number(attributes, "count", name, p.count)) return;
       primitives_.push_back(p);
     } else if (name == "input" && !meshes_.empty()) {
-      StartInput(parent, attributes);
+      StartInput(in_vertices, attributes);
     } else if (name == "vcount" && !primitives_.empty()) {
       text_ = TextKind::kVcount;
       number_ = 0;
@@ -253,10 +256,9 @@ class Checker {
     }
   }
 
-  void StartInput(const std::string& parent, const XML_Char** attributes) {
+  void StartInput(bool in_vertices, const XML_Char** attributes) {
     const char* semantic_attribute = Attribute(attributes, "semantic");
     const std::string semantic = semantic_attribute == nullptr ? "" : semantic_attribute;
-    const bool in_vertices = parent == "vertices";
     if (!in_vertices && primitives_.empty()) return;
     if (semantic != "VERTEX") {
       mesh_inputs_.push_back({semantic, LocalId(Attribute(attributes, "source")), Line()});
@@ -308,18 +310,20 @@ class Checker {
     const size_t depth = open_.size();
     if (text_ == TextKind::kVcount) EndVcountNumber();
     text_ = TextKind::kNone;
-    if (has_accessor_ && accessor_.depth == depth) {
-      has_accessor_ = false;
+    if (accessor_ && accessor_->depth == depth) {
+      Accessor a = std::move(*accessor_);
+      accessor_.reset();
       // COLLADA 1.4.1, <accessor>: "The stride attribute must have a value equal to or greater
       // than the number of <param> elements": assimp reads each param at its position in the
       // stride, and a stride of 0 reads past the last value.
-      if (accessor_.stride < std::max<uint64_t>(1, accessor_.params)) {
-        return Fail(absl::StrCat("<accessor> stride ", accessor_.stride, " is less than its ",
-                                 std::max<uint64_t>(1, accessor_.params), " values (<param>)"));
+      const uint64_t values = std::max<uint64_t>(1, a.params);
+      if (a.stride < values) {
+        return Fail(absl::StrCat("<accessor> stride ", a.stride, " is less than its ", values,
+                                 " values (<param>)"));
       }
-      accessor_.source_id = sources_.back().id;
-      accessors_.push_back(accessor_);
-      accessors_by_source_[accessor_.source_id].push_back(accessors_.size() - 1);
+      a.source_id = sources_.back().id;
+      accessors_by_source_[a.source_id].push_back(accessors_.size());
+      accessors_.push_back(std::move(a));
     }
     if (!sources_.empty() && sources_.back().depth == depth) sources_.pop_back();
     if (!primitives_.empty() && primitives_.back().depth == depth) primitives_.pop_back();
@@ -414,8 +418,7 @@ class Checker {
   std::vector<Mesh> meshes_;
   std::vector<Primitive> primitives_;
   std::vector<Source> sources_;
-  Accessor accessor_;
-  bool has_accessor_ = false;
+  std::optional<Accessor> accessor_;  // the open <accessor>, if any
   TextKind text_ = TextKind::kNone;
   uint64_t number_ = 0;
   bool in_number_ = false;

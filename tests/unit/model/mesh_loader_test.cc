@@ -92,26 +92,28 @@ TEST(MeshLoader, EmptyFile) {
 // why conversions run in a child process with a time limit, see docs/model-formats.md.)
 TEST(MeshLoader, UnreadableFiles) {
   const std::string dir = testing_util::FreshDir("garbage");
-  const std::pair<const char*, const char*> files[] = {
-      {"bad_magic.ply", "this is not a ply file at all\n1 2 3\n"},
-      {"truncated.stl", "solid x\nfacet normal 0 0 1\n outer loop\n vertex 0 0"},
-      {"garbage.fbx", "garbage"},
-      // Formats outside the fuzzed ones are refused before assimp picks a reader for them.
-      {"model.3ds", "MM\x10\0\0\0"},
-      {"collada.xml", "<COLLADA version=\"1.4.1\"></COLLADA>"},
-      {"no_extension", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"},
+  struct File {
+    const char* name;
+    const char* text;
+    const char* says;  // besides "cannot read model"
   };
-  for (const auto& [name, text] : files) {
+  const File files[] = {
+      {"bad_magic.ply", "this is not a ply file at all\n1 2 3\n", ""},
+      {"truncated.stl", "solid x\nfacet normal 0 0 1\n outer loop\n vertex 0 0", ""},
+      {"garbage.fbx", "garbage", ""},
+      // Formats outside the fuzzed ones are refused before assimp picks a reader for them.
+      {"model.3ds", "MM\x10", "unsupported format '.3ds'"},
+      {"collada.xml", "<COLLADA version=\"1.4.1\"></COLLADA>", "unsupported format '.xml'"},
+      {"no_extension", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
+       "unsupported format (no file extension)"},
+  };
+  for (const auto& [name, text, says] : files) {
     testing_util::WriteText(dir + "/" + name, text);
     auto mesh = LoadMesh(dir + "/" + name);
     EXPECT_EQ(mesh.status().code(), absl::StatusCode::kInvalidArgument) << name;
     EXPECT_NE(mesh.status().message().find("cannot read model"), std::string::npos)
         << mesh.status();
-    if (std::string(name).find('.') == std::string::npos || std::string(name).ends_with(".3ds") ||
-        std::string(name).ends_with(".xml")) {
-      EXPECT_NE(mesh.status().message().find("unsupported format"), std::string::npos)
-          << mesh.status();
-    }
+    EXPECT_NE(mesh.status().message().find(says), std::string::npos) << mesh.status();
   }
 }
 

@@ -58,16 +58,15 @@ TEST(ChildProcess, AnAllocationPastTheMemoryLimitFailsInTheChild) {
 #ifdef COVPLAN_SANITIZED
   GTEST_SKIP() << "sanitized builds run the converter without its address-space limit";
 #endif
-  const ChildResult r =
-      RunChild({"/usr/bin/python3", "-c", "bytearray(1 << 28); print('allocated')"}, ScratchDir(),
-               30, uint64_t{128} << 20);
+  const std::vector<std::string> allocate_256_mb = {"/usr/bin/python3", "-c",
+                                                    "bytearray(1 << 28); print('allocated')"};
+  const ChildResult r = RunChild(allocate_256_mb, ScratchDir(), 30, uint64_t{128} << 20);
   ASSERT_TRUE(r.started);
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_EQ(r.out, "");
   EXPECT_EQ(DescribeFailure(r, 30), "MemoryError");
   // The same allocation without the limit goes through.
-  const ChildResult unlimited = RunChild(
-      {"/usr/bin/python3", "-c", "bytearray(1 << 28); print('allocated')"}, ScratchDir(), 30);
+  const ChildResult unlimited = RunChild(allocate_256_mb, ScratchDir(), 30);
   EXPECT_EQ(unlimited.exit_code, 0);
   EXPECT_EQ(unlimited.out, "allocated\n");
 }
