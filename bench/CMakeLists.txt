@@ -11,8 +11,10 @@ target_link_libraries(covplan_visibility_bench PRIVATE covplan_viewpoints embree
 add_executable(covplan_paper_scenarios paper_scenarios.cc)
 target_include_directories(covplan_paper_scenarios PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_options(covplan_paper_scenarios PRIVATE ${COVPLAN_WARNINGS})
+get_filename_component(COVPLAN_SHARED_MODELS_DIR "${PROJECT_SOURCE_DIR}/../shared/models" ABSOLUTE)
 target_compile_definitions(covplan_paper_scenarios PRIVATE
-  COVPLAN_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+  COVPLAN_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
+  COVPLAN_SHARED_MODELS_DIR="${COVPLAN_SHARED_MODELS_DIR}")
 target_link_libraries(covplan_paper_scenarios PRIVATE covplan_plan)
 
 # Benchmarks of the service: they start the real server (bench_server.h) and talk to it.

@@ -9,6 +9,7 @@
 // bundle (load + plan), and the route length and order time of ils versus mst_sa.
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <map>
 #include <optional>
@@ -54,13 +55,17 @@ int main(int argc, char** argv) {
     if (std::string(argv[i]) == "--cache-dir") cache = argv[++i];
   }
   const std::string data = covplan::DataDir();
+  // Third-party buildings are read where they are kept, never copied into the repository.
+  const char* shared_env = std::getenv("COVPLAN_SHARED_MODELS");
+  const std::string shared =
+      shared_env != nullptr && *shared_env != '\0' ? shared_env : COVPLAN_SHARED_MODELS_DIR;
   const Scenario scenarios[] = {
       {"artificial",
        data + "/artificial_building.obj",
        Eigen::Vector3f(1.5f, 1.5f, 0),
        {71.7, 0.2, 43.8, 1.8, 107.0, 19.7, 249.4, 62, 155.9}},
       {"willow_office",
-       data + "/models/willowgarage_office/willowgarage_visual.ply",
+       shared + "/willowgarage_office/willowgarage_visual.ply",
        std::nullopt,
        {396.1, 0.3, 75.3, 7.7, 355.9, 25.4, 877.2, 111, 456.3}},
   };

@@ -1,5 +1,6 @@
 # core: the planner library. No gRPC here; every stage is a function of data.
 add_library(covplan_util STATIC
+  util/child_process.cc
   util/context.cc
   util/file_io.cc
   util/image.cc
@@ -22,6 +23,7 @@ target_link_libraries(covplan_pcl PRIVATE Eigen3::Eigen)
 
 add_library(covplan_model STATIC
   model/building_generator.cc
+  model/bim_semantics.cc
   model/bundle_store.cc
   model/internal/bundle_codec.cc
   model/internal/collada_precheck.cc
@@ -29,12 +31,12 @@ add_library(covplan_model STATIC
   model/internal/fbx_precheck.cc
   model/internal/glb_precheck.cc
   model/internal/gltf_primitive_check.cc
-  model/internal/ifc_precheck.cc
   model/internal/ply_precheck.cc
   model/distance_field.cc
   model/distance_field_builder.cc
   model/internal/flood_fill.cc
   model/internal/triangle_box_overlap.cc
+  model/ifc_loader.cc
   model/mesh_loader.cc
   model/mesh_transform.cc
   model/mesh_validate.cc
@@ -55,6 +57,7 @@ add_library(covplan_model STATIC
 target_compile_options(covplan_model PRIVATE ${COVPLAN_WARNINGS})
 target_compile_definitions(covplan_model PRIVATE
   COVPLAN_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
+  COVPLAN_IFC_EXPORTER="${PROJECT_SOURCE_DIR}/core/model/ifc/ifc_export.js"
   COVPLAN_VERSION="${PROJECT_VERSION}")
 target_link_libraries(covplan_model
   PUBLIC covplan_util covplan_proto Eigen3::Eigen absl::status absl::statusor

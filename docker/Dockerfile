@@ -4,9 +4,11 @@
 #   --build-arg BASE_IMAGE=localhost/covplan-base:bookworm           where no registry is reached
 #   --build-arg RUN_TESTS=1                                           build and run the tests too
 #
-# Build stage: Debian 12 with the project's own scripts/install-deps.sh, Release build with
-# Ninja. Runtime stage: the same base with only the shared libraries the binaries link (found
-# by ldd + dpkg in the build stage, so the list never goes stale), a non-root user and /data.
+# Build stage: Debian 12 with the project's own scripts/install-deps.sh (Debian packages, then
+# web-ifc from npm), Release build with Ninja. Runtime stage: the same base with only the shared
+# libraries the binaries link (found by ldd + dpkg in the build stage, so the list never goes
+# stale), Node.js and the IFC reader (share/covplan/ifc/, found by the binaries beside it), a
+# non-root user and /data.
 ARG BASE_IMAGE=debian:bookworm-slim
 
 FROM ${BASE_IMAGE} AS build
@@ -16,7 +18,8 @@ COPY scripts/install-deps.sh /src/scripts/install-deps.sh
 RUN bash /src/scripts/install-deps.sh && rm -rf /var/lib/apt/lists/*
 COPY . /src
 WORKDIR /src
-RUN rm -rf build \
+# Again with the checkout in place: npm ci installs web-ifc (the IFC reader) from package-lock.json.
+RUN bash scripts/install-deps.sh && rm -rf build \
  && if [ "$RUN_TESTS" = 1 ]; then tests=ON; else tests=OFF; fi \
  && cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release \
       -DCOVPLAN_BUILD_TESTS=$tests -DCOVPLAN_BUILD_BENCH=OFF \
@@ -26,7 +29,11 @@ RUN mkdir -p /out/bin \
  && cp build/server/covplan-server build/client/covplan build/client/covplan-robot /out/bin/ \
  && mkdir -p /out/share/covplan/data \
  && cp -r data/robots data/sensors data/artificial_building.obj /out/share/covplan/data/ \
+ && mkdir -p /out/share/covplan/ifc/node_modules \
+ && cp core/model/ifc/ifc_export.js /out/share/covplan/ifc/ \
+ && cp -r node_modules/web-ifc /out/share/covplan/ifc/node_modules/ \
  && bash docker/runtime-packages.sh /out/bin/* > /out/runtime-packages.txt \
+ && echo nodejs >> /out/runtime-packages.txt \
  && echo "runtime packages: $(tr '\n' ' ' < /out/runtime-packages.txt)"
 
 FROM ${BASE_IMAGE} AS runtime

@@ -1,7 +1,7 @@
 # libFuzzer targets (clang only; configure with -DCOVPLAN_BUILD_FUZZERS=ON, which also builds
 # all our code with -fsanitize=fuzzer-no-link,address,undefined). fuzz/run.sh builds and runs
 # them; docs/reliability.md has the numbers.
-set(COVPLAN_FUZZ_FORMATS obj ply stl gltf glb dae fbx ifc)
+set(COVPLAN_FUZZ_FORMATS obj ply stl gltf glb dae fbx)
 foreach(ext ${COVPLAN_FUZZ_FORMATS})
   add_executable(covplan_fuzz_mesh_${ext} mesh_loader_fuzzer.cc)
   target_compile_definitions(covplan_fuzz_mesh_${ext} PRIVATE COVPLAN_FUZZ_EXTENSION="${ext}")

@@ -23,7 +23,7 @@ seconds=${1:-60}
 shift || true
 build=$root/build-fuzz
 bash "$root/scripts/install-deps.sh" clang libclang-rt-14-dev
-all=(obj ply stl gltf glb dae fbx ifc bundle_codec)
+all=(obj ply stl gltf glb dae fbx bundle_codec)
 targets=("${@:-${all[@]}}")
 exe() { [ "$1" = bundle_codec ] && echo covplan_fuzz_bundle_codec || echo "covplan_fuzz_mesh_$1"; }
 CC=clang CXX=clang++ cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \

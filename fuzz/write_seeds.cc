@@ -55,9 +55,6 @@ int main(int argc, char** argv) {
       return 1;
     }
   }
-  fs::create_directories(out / "ifc", ec);
-  fs::copy_file(data / "models" / "duplex_apartment" / "Duplex_A_20110907.ifc",
-                out / "ifc" / "duplex.ifc", fs::copy_options::overwrite_existing, ec);
 
   // A small bundle: one storey, 6 m x 6 m, coarse targets, so the seeds stay small.
   covplan::StoreyBuildingOptions small;

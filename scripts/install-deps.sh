@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages covplan needs to build, test and run, and any packages given
-# as arguments (fuzz/run.sh adds clang's). Idempotent: does nothing (and prints nothing) when
-# every package is present.
+# as arguments (fuzz/run.sh adds clang's), then the npm packages pinned in package-lock.json
+# (web-ifc, the IFC reader) with `npm ci` when the checkout has a package.json. Idempotent: does
+# nothing (and prints nothing) when every package is present.
 set -euo pipefail
 
 PACKAGES=(
@@ -15,12 +16,33 @@ PACKAGES=(
 )
 
 missing=()
+# Node.js runs the IFC reader: Debian's nodejs and npm, unless the machine has node and npm
+# already (a NodeSource nodejs bundles npm and conflicts with Debian's npm package).
+command -v node >/dev/null || missing+=(nodejs)
+command -v npm >/dev/null || missing+=(npm)
 for p in "${PACKAGES[@]}"; do
   if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
     missing+=("$p")
   fi
 done
-[ ${#missing[@]} -eq 0 ] && exit 0
+npm_packages() {
+  # web-ifc as pinned in package.json and package-lock.json (npm ci installs exactly the lock).
+  local root
+  root=$(cd "$(dirname "$0")/.." && pwd)
+  [ -f "$root/package.json" ] || return 0
+  local want have
+  want=$(sed -n 's/.*"web-ifc": *"\([^"]*\)".*/\1/p' "$root/package.json" | head -1)
+  have=$(sed -n 's/.*"version": *"\([^"]*\)".*/\1/p' "$root/node_modules/web-ifc/package.json" \
+    2>/dev/null | head -1 || true)
+  [ -n "$want" ] && [ "$want" = "$have" ] && return 0
+  echo "install-deps: npm ci (web-ifc $want)"
+  (cd "$root" && npm ci --no-audit --no-fund --loglevel=error >/dev/null)
+}
+
+if [ ${#missing[@]} -eq 0 ]; then
+  npm_packages
+  exit 0
+fi
 
 echo "install-deps: installing ${#missing[@]} missing package(s): ${missing[*]}"
 SUDO=""
@@ -29,3 +51,4 @@ export DEBIAN_FRONTEND=noninteractive
 $SUDO apt-get update -qq
 $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
 echo "install-deps: done"
+npm_packages

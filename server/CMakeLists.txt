@@ -2,7 +2,6 @@
 # services.cc and main.cc only.
 add_library(covplan_server_lib STATIC
   auth.cc
-  child_process.cc
   execution_manager.cc
   job_manager.cc
   job_store.cc

@@ -79,7 +79,7 @@ int main(int argc, char** argv) {
                  "largest target (points) a conversion accepts")
       ->capture_default_str();
   app.add_option("--conversion-memory-bytes", mo.conversion_memory_bytes,
-                 "address space one conversion may use (RLIMIT_AS of the converter)")
+                 "memory one conversion may write to (RLIMIT_DATA of the converter)")
       ->capture_default_str();
   covplan::server::JobLimits job_limits;
   app.add_option("--max-jobs-per-project", job_limits.max_jobs_per_project,

@@ -9,8 +9,8 @@
 #include "absl/strings/str_format.h"
 #include "core/model/bundle_store.h"
 #include "core/model/profile_loader.h"
+#include "core/util/child_process.h"
 #include "core/util/file_io.h"
-#include "server/child_process.h"
 #include "server/log.h"
 #include "server/metrics.h"
 

@@ -1,4 +1,6 @@
 find_package(GTest REQUIRED)
+# Third-party buildings stay outside the repository, in ../shared/models beside the checkout.
+get_filename_component(COVPLAN_SHARED_MODELS_DIR "${PROJECT_SOURCE_DIR}/../shared/models" ABSOLUTE)
 file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp)
 include(GoogleTest)
 
@@ -13,6 +15,7 @@ function(covplan_test name)
   # Each build tree has its own scratch folder for FreshDir, so two builds testing at once (a
   # sanitizer build beside the normal one) never share one.
   target_compile_definitions(${name} PRIVATE COVPLAN_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
+    COVPLAN_SHARED_MODELS_DIR="${COVPLAN_SHARED_MODELS_DIR}"
     COVPLAN_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/tmp")
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main)
   if(T_SERVER)
@@ -35,9 +38,9 @@ covplan_test(covplan_model_tests
   SOURCES
     unit/model/test_meshes.cc
     unit/model/mesh_loader_test.cc
+    unit/model/ifc_loader_test.cc
     unit/model/ply_precheck_test.cc
     unit/model/fbx_precheck_test.cc
-    unit/model/ifc_precheck_test.cc
     unit/model/collada_precheck_test.cc
     unit/model/mesh_formats_test.cc
     unit/model/mesh_validate_test.cc
@@ -88,8 +91,8 @@ covplan_test(covplan_execution_tests
 
 # The converter's process boundary (crash, hang, exit code), with /bin/sh children.
 covplan_test(covplan_child_process_tests
-  SOURCES unit/model/test_meshes.cc unit/server/child_process_test.cc
-  LIBS covplan_server_lib covplan_model)
+  SOURCES unit/model/test_meshes.cc unit/util/child_process_test.cc
+  LIBS covplan_util covplan_model)
 
 # The service and the robots: the real server binary and the real client libraries over
 # loopback.

@@ -31,14 +31,24 @@ void PrintSummary(const CachedBundle& cached, const Context& ctx, const std::str
               static_cast<unsigned long long>(s.merged_vertex_count()),
               static_cast<unsigned long long>(s.removed_degenerate_count()));
   std::printf("  %-22s %llu\n", "elements", static_cast<unsigned long long>(s.element_count()));
+  if (!m.ifc_schema().empty()) {
+    std::string left_out;
+    for (const auto& [cls, n] : m.excluded_triangles_by_class()) {
+      left_out += absl::StrFormat("%s%s %llu", left_out.empty() ? "" : ", ", cls,
+                                  static_cast<unsigned long long>(n));
+    }
+    std::printf("  %-22s %s, %d IfcBuildingStoreys; triangles left out: %s\n", "IFC",
+                m.ifc_schema().c_str(), m.ifc_storeys_size(),
+                left_out.empty() ? "none" : left_out.c_str());
+  }
   std::printf("  %-22s %.2f x %.2f x %.2f m  (min %.2f, %.2f, %.2f)\n", "extent",
               s.bbox().max().x() - s.bbox().min().x(), s.bbox().max().y() - s.bbox().min().y(),
               s.bbox().max().z() - s.bbox().min().z(), s.bbox().min().x(), s.bbox().min().y(),
               s.bbox().min().z());
   std::printf("  %-22s %d\n", "storeys", s.storeys_size());
   for (const auto& st : s.storeys()) {
-    std::printf("    #%d  z = %6.2f m   floor %8.1f m²   walkable %8.1f m²\n", st.index(),
-                st.height_m(), st.floor_area_m2(), st.walkable_area_m2());
+    std::printf("    #%d  z = %6.2f m   floor %8.1f m²   walkable %8.1f m²   %s\n", st.index(),
+                st.height_m(), st.floor_area_m2(), st.walkable_area_m2(), st.name().c_str());
   }
   std::printf("  %-22s %.1f m² (%llu navmesh polygons, %llu tiles), robot '%s'\n", "walkable",
               s.walkable_area_m2(), static_cast<unsigned long long>(s.navmesh_polygon_count()),

@@ -6,6 +6,8 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "absl/strings/ascii.h"
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_split.h"
 #include "core/model/profile_loader.h"
@@ -35,6 +37,27 @@ void SetVec(v1::Vec3* v, const std::vector<double>& d) {
 
 }  // namespace
 
+std::vector<std::string> ExtractGlobalIds(const std::string& text) {
+  // An IFC GlobalId is 22 characters of the base-64 alphabet 0-9 A-Z a-z _ $ (IFC's
+  // IfcGloballyUniqueId); anything else separates them.
+  auto in_alphabet = [](char c) {
+    return absl::ascii_isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '$';
+  };
+  std::vector<std::string> ids;
+  size_t i = 0;
+  while (i < text.size()) {
+    if (!in_alphabet(text[i])) {
+      ++i;
+      continue;
+    }
+    size_t j = i;
+    while (j < text.size() && in_alphabet(text[j])) ++j;
+    if (j - i == 22) ids.push_back(text.substr(i, 22));
+    i = j;
+  }
+  return ids;
+}
+
 bool ParseDoubles(const std::string& text, size_t count, std::vector<double>& out) {
   out.clear();
   for (auto part : absl::StrSplit(text, ',')) {
@@ -49,13 +72,32 @@ bool ParseDoubles(const std::string& text, size_t count, std::vector<double>& ou
 
 std::shared_ptr<ModelFlags> AddModelFlags(CLI::App& app) {
   auto o = std::make_shared<ModelFlags>();
-  app.add_option("model", o->model, "building model: OBJ, PLY, STL, glTF/GLB, DAE, FBX or IFC2x3")
+  app.add_option("model", o->model,
+                 "building model: IFC (IFC2X3, IFC4, IFC4X3), OBJ, PLY, STL, glTF/GLB, DAE or FBX")
       ->required();
   app.add_option("--target", o->target_file,
                  "separate mesh of the surfaces to cover (default: the complete model)");
   app.add_option("--target-elements", o->element_patterns,
                  "cover only elements whose name matches this regex (repeatable)");
-  app.add_option("--target-storeys", o->storeys, "cover only these storey indices")->delimiter(',');
+  app.add_option("--target-storeys", o->storeys,
+                 "cover only these storeys: names (IFC: the IfcBuildingStorey, e.g. \"Level 2\") "
+                 "or indices as `convert` lists them")
+      ->delimiter(',');
+  app.add_option("--target-class", o->ifc_classes,
+                 "IFC: cover only elements of these classes (IfcWall also takes "
+                 "IfcWallStandardCase; case does not matter)")
+      ->delimiter(',');
+  app.add_option("--target-ids", o->target_ids_file,
+                 "IFC: cover only the elements whose GlobalIds this file lists (any text, CSV or "
+                 "JSON list; every 22-character IFC GlobalId in it counts)");
+  app.add_option("--doors", o->doors,
+                 "IFC: open (door leaves left out: the robot passes) or closed (as modelled)")
+      ->check(CLI::IsMember({"open", "closed"}))
+      ->capture_default_str();
+  app.add_flag("--furniture-targets", o->furniture_targets,
+               "IFC: furniture is a target too (by default an obstacle only)");
+  app.add_flag("--site-terrain", o->site_terrain,
+               "IFC: keep IfcSite geometry (terrain) as ground and obstacle (an outside plan)");
   app.add_option("--target-box", o->boxes,
                  "cover only triangles inside xmin,ymin,zmin,xmax,ymax,zmax (repeatable)");
   app.add_option("--robot", o->robot, "robot profile name (data/robots/) or JSON file")
@@ -63,8 +105,9 @@ std::shared_ptr<ModelFlags> AddModelFlags(CLI::App& app) {
   app.add_option("--cache", o->cache,
                  "bundle cache folder (default: $COVPLAN_CACHE_DIR, $XDG_CACHE_HOME/covplan or "
                  "~/.cache/covplan)");
-  app.add_option("--scale", o->scale, "scale factor applied first (0.001 for millimetres)")
-      ->capture_default_str();
+  app.add_option("--scale", o->scale,
+                 "scale factor applied first (0.001 for millimetres; default 1, and a model "
+                 "whose size suggests another unit is refused until --scale is given)");
   app.add_option("--rotate", o->rotate, "rotation rx,ry,rz in degrees (R = Rz Ry Rx)");
   app.add_option("--translate", o->translate, "translation x,y,z in metres, applied last");
   app.add_option("--up-axis", o->up_axis,
@@ -126,7 +169,28 @@ absl::StatusOr<v1::ConversionParams> ToConversionParams(const ModelFlags& o) {
   auto* sel = params.mutable_target();
   sel->set_target_file(o.target_file);
   for (const auto& p : o.element_patterns) sel->add_element_patterns(p);
-  for (int s : o.storeys) sel->add_storeys(s);
+  for (const auto& s : o.storeys) {
+    int index = 0;
+    if (absl::SimpleAtoi(s, &index)) {
+      sel->add_storeys(index);
+    } else {
+      sel->add_storey_names(s);
+    }
+  }
+  for (const auto& c : o.ifc_classes) sel->add_ifc_classes(c);
+  if (!o.target_ids_file.empty()) {
+    auto text = ReadFile(o.target_ids_file);
+    if (!text.ok()) return text.status();
+    for (const auto& id : ExtractGlobalIds(*text)) sel->add_global_ids(id);
+    if (sel->global_ids().empty()) {
+      return absl::InvalidArgumentError("--target-ids " + o.target_ids_file +
+                                        " holds no IFC GlobalId (22 characters of 0-9, A-Z, "
+                                        "a-z, _ and $)");
+    }
+  }
+  params.set_doors(o.doors == "closed" ? v1::DOORS_CLOSED : v1::DOORS_OPEN);
+  params.set_furniture_targets(o.furniture_targets);
+  params.set_site_terrain(o.site_terrain);
   for (const auto& b : o.boxes) {
     if (!ParseDoubles(b, 6, v)) {
       return absl::InvalidArgumentError("--target-box needs xmin,ymin,zmin,xmax,ymax,zmax");

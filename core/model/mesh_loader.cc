@@ -12,11 +12,11 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "core/model/ifc_loader.h"
 #include "core/model/internal/collada_precheck.h"
 #include "core/model/internal/fbx_precheck.h"
 #include "core/model/internal/glb_precheck.h"
 #include "core/model/internal/gltf_primitive_check.h"
-#include "core/model/internal/ifc_precheck.h"
 #include "core/model/internal/ply_precheck.h"
 #include "core/util/file_io.h"
 
@@ -64,8 +64,7 @@ std::string FileExtension(const std::string& path) {
 
 bool FormatIsYUp(const std::string& path) {
   const std::string ext = FileExtension(path);
-  return ext == "ifc" || ext == "ifczip" || ext == "gltf" || ext == "glb" || ext == "dae" ||
-         ext == "fbx";
+  return ext == "gltf" || ext == "glb" || ext == "dae" || ext == "fbx";
 }
 
 absl::StatusOr<TriangleMesh> LoadMesh(const std::string& path) {
@@ -78,17 +77,23 @@ absl::StatusOr<TriangleMesh> LoadMesh(const std::string& path) {
   }
   // Only the formats the fuzz targets cover (fuzz/CMakeLists.txt) reach assimp: it has readers
   // for forty more, and picks one by content for an extension it does not know.
-  static constexpr std::string_view kSupported[] = {"obj", "ply", "stl", "gltf",  "glb",
-                                                    "dae", "fbx", "ifc", "ifczip"};
+  static constexpr std::string_view kSupported[] = {"obj", "ply", "stl", "gltf",
+                                                    "glb", "dae", "fbx", "ifc"};
   const std::string ext = FileExtension(path);
   if (std::find(std::begin(kSupported), std::end(kSupported), ext) == std::end(kSupported)) {
     std::string supported;
     for (std::string_view e : kSupported) {
       absl::StrAppend(&supported, supported.empty() ? "" : ", ", ".", std::string(e));
     }
-    return absl::InvalidArgumentError("cannot read model " + path + ": unsupported format " +
-                                      (ext.empty() ? "(no file extension)" : "'." + ext + "'") +
-                                      " (supported: " + supported + ")");
+    return absl::InvalidArgumentError(
+        "cannot read model " + path + ": unsupported format " +
+        (ext.empty() ? "(no file extension)" : "'." + ext + "'") + " (supported: " + supported +
+        (ext == "ifczip" ? "; an .ifczip is a zip archive of one .ifc: unpack it)" : ")"));
+  }
+  if (ext == "ifc") {  // web-ifc, in a child process (ifc_loader.h); assimp reads meshes only
+    auto ifc = LoadIfc(path);
+    if (!ifc.ok()) return ifc.status();
+    return std::move(ifc->mesh);
   }
   // Formats whose header assimp trusts too far: checked first.
   absl::Status precheck;
@@ -102,8 +107,6 @@ absl::StatusOr<TriangleMesh> LoadMesh(const std::string& path) {
   } else if (ext == "gltf") {
     auto json = ReadFile(path);
     precheck = json.ok() ? internal::CheckGltfPrimitives(*json, {}) : json.status();
-  } else if (ext == "ifc") {
-    precheck = internal::PrecheckIfc(path);
   } else if (ext == "dae") {
     precheck = internal::PrecheckCollada(path);
   } else if (ext == "fbx") {
@@ -122,8 +125,9 @@ absl::StatusOr<TriangleMesh> LoadMesh(const std::string& path) {
   // missing vertex crashed the later steps; found by fuzz/mesh_loader_fuzzer.cc).
   const aiScene* scene = importer.ReadFile(path, aiProcess_ValidateDataStructure);
   auto unreadable = [&](const std::string& why) {
-    return absl::InvalidArgumentError("cannot read model " + path + ": " + why +
-                                      " (supported: OBJ, PLY, STL, glTF/GLB, DAE, FBX, IFC2x3)");
+    return absl::InvalidArgumentError(
+        "cannot read model " + path + ": " + why +
+        " (supported: OBJ, PLY, STL, glTF/GLB, DAE, FBX; IFC through web-ifc)");
   };
   if (scene == nullptr || scene->mRootNode == nullptr) return unreadable(importer.GetErrorString());
   // A face without vertices passes that check but aborts the triangulation (an ai_assert in

@@ -4,11 +4,14 @@
 #include <google/protobuf/io/zero_copy_stream_impl_lite.h>
 #include <octomap/OcTree.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
 #include "absl/strings/str_format.h"
+#include "core/model/bim_semantics.h"
 #include "core/model/distance_field_builder.h"
+#include "core/model/ifc_loader.h"
 #include "core/model/mesh_loader.h"
 #include "core/model/mesh_transform.h"
 #include "core/model/mesh_validate.h"
@@ -166,11 +169,50 @@ absl::StatusOr<ModelBundle> ConvertModel(const std::string& model_path,
   }
 
   ValidateReport report;
+  // Floors the robot may drive on that are not solid (IfcSpace floors): navmesh input only.
+  TriangleMesh nav_only;
+  const bool ifc = IsIfcPath(model_path);
   {
     ScopedStage stage(ctx, "load");
-    auto mesh = LoadInModelFrame(model_path, params.transform(), &report);
-    if (!mesh.ok()) return mesh.status();
-    b.mesh = std::move(*mesh);
+    if (ifc) {
+      auto loaded = LoadIfc(model_path);
+      if (!loaded.ok()) return loaded.status();
+      BimGeometry g = ApplyBimSemantics(*loaded, params);
+      const Eigen::Affine3d transform = ToTransform(params.transform()).Matrix(model_path);
+      ApplyTransform(transform, g.solid);
+      if (auto s = ValidateAndClean(ValidateOptions(), g.solid, &report); !s.ok()) {
+        return absl::Status(s.code(), model_path + ": " + std::string(s.message()));
+      }
+      if (!g.space_floors.triangles.empty()) {
+        ApplyTransform(transform, g.space_floors);
+        ValidateReport ignored;
+        if (ValidateAndClean(ValidateOptions(), g.space_floors, &ignored).ok()) {
+          nav_only = std::move(g.space_floors);
+        }
+      }
+      b.mesh = std::move(g.solid);
+      report.input_triangles = loaded->mesh.triangles.size();  // before the semantics
+      const v1::IfcImportHeader& h = loaded->header;
+      m.set_ifc_schema(h.schema());
+      *m.mutable_elements() = h.elements();
+      *m.mutable_ifc_storeys() = h.storeys();
+      *m.mutable_origin_offset_m() = h.origin_offset_m();
+      for (const auto& [cls, n] : g.excluded_triangles_by_class) {
+        (*m.mutable_excluded_triangles_by_class())[cls] = n;
+      }
+      const Eigen::Vector3d o(h.origin_offset_m().x(), h.origin_offset_m().y(),
+                              h.origin_offset_m().z());
+      if (o.norm() > 0) {
+        ctx.Warn(absl::StrFormat(
+            "the model lies far from its origin: it is planned %.0f, %.0f, %.0f m closer to it "
+            "(in double precision) and every output is moved back to the IFC's frame",
+            o.x(), o.y(), o.z()));
+      }
+    } else {
+      auto mesh = LoadInModelFrame(model_path, params.transform(), &report);
+      if (!mesh.ok()) return mesh.status();
+      b.mesh = std::move(*mesh);
+    }
   }
   for (const auto& w : report.warnings) ctx.Warn(w);
   if (limits.max_triangles > 0 && b.mesh.triangles.size() > limits.max_triangles) {
@@ -196,7 +238,15 @@ absl::StatusOr<ModelBundle> ConvertModel(const std::string& model_path,
     StoreyOptions so;
     so.min_area_m2 = params.storey_min_area_m2();
     so.min_separation_m = params.storey_merge_m();
-    b.storeys = DetectStoreys(b.mesh, so);
+    if (!ifc) {
+      b.storeys = DetectStoreys(b.mesh, so);
+    } else {
+      // Floors of IfcSpaces count, roofs and ceilings do not (bim_semantics.h).
+      TriangleMesh floors = WithoutRoofsAndCeilings(b.mesh, m.elements());
+      floors.Append(nav_only);
+      b.storeys = DetectStoreys(floors, so);
+      NameStoreysFromIfc(floors, m.elements(), m.ifc_storeys(), b.storeys);
+    }
   }
 
   {
@@ -207,7 +257,12 @@ absl::StatusOr<ModelBundle> ConvertModel(const std::string& model_path,
     no.cell_m = params.navmesh_cell_m();
     no.cell_height_m = params.navmesh_cell_height_m();
     no.double_sided_floors = params.double_sided_floors();
-    auto nav = BuildNavMesh(b.mesh, no, ctx);
+    TriangleMesh with_floors;
+    if (!nav_only.triangles.empty()) {
+      with_floors = b.mesh;
+      with_floors.Append(nav_only);
+    }
+    auto nav = BuildNavMesh(nav_only.triangles.empty() ? b.mesh : with_floors, no, ctx);
     if (!nav.ok()) return nav.status();
     b.navmesh = std::move(*nav);
     double walkable = 0.0;
@@ -232,6 +287,8 @@ absl::StatusOr<ModelBundle> ConvertModel(const std::string& model_path,
     s->set_height_m(b.storeys[i].height_m);
     s->set_floor_area_m2(b.storeys[i].floor_area_m2);
     s->set_walkable_area_m2(b.storeys[i].walkable_area_m2);
+    s->set_name(b.storeys[i].name);
+    s->set_global_id(b.storeys[i].global_id);
   }
   if (auto s = ctx.CheckCancelled("navmesh"); !s.ok()) return s;
 
@@ -249,6 +306,28 @@ absl::StatusOr<ModelBundle> ConvertModel(const std::string& model_path,
       criteria.element_patterns.assign(sel.element_patterns().begin(),
                                        sel.element_patterns().end());
       criteria.storeys.assign(sel.storeys().begin(), sel.storeys().end());
+      if (ifc) {
+        auto mask = BimTargetMask(m.elements(), m.ifc_storeys(), sel, params.furniture_targets());
+        if (!mask.ok()) return mask.status();
+        criteria.element_mask = std::move(*mask);
+      } else {
+        if (!sel.ifc_classes().empty() || !sel.global_ids().empty()) {
+          return absl::InvalidArgumentError(
+              "targets by IFC class or GlobalId need an IFC model; this one is a mesh (select "
+              "by element name pattern, storey or box)");
+        }
+        for (const auto& name : sel.storey_names()) {
+          const auto it = std::find_if(b.storeys.begin(), b.storeys.end(),
+                                       [&](const StoreyLevel& l) { return l.name == name; });
+          if (it == b.storeys.end()) {
+            return absl::InvalidArgumentError(absl::StrFormat(
+                "target storey '%s' does not exist: the model's storeys are named 'storey 0' to "
+                "'storey %d'",
+                name, static_cast<int>(b.storeys.size()) - 1));
+          }
+          criteria.storeys.push_back(static_cast<int>(it - b.storeys.begin()));
+        }
+      }
       for (const auto& box : sel.boxes()) {
         criteria.boxes.emplace_back(Eigen::Vector3d(box.min().x(), box.min().y(), box.min().z()),
                                     Eigen::Vector3d(box.max().x(), box.max().y(), box.max().z()));

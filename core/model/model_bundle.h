@@ -37,7 +37,7 @@ class OcTree;
 
 namespace covplan {
 
-inline constexpr uint32_t kBundleFormatVersion = 2;
+inline constexpr uint32_t kBundleFormatVersion = 3;
 
 struct ModelBundle {
   ModelBundle();

@@ -44,16 +44,17 @@ std::vector<StoreyLevel> DetectStoreys(const TriangleMesh& mesh, const StoreyOpt
     const bool separate = std::all_of(levels.begin(), levels.end(), [&](const StoreyLevel& l) {
       return std::abs(l.height_m - z) >= options.min_separation_m;
     });
-    if (separate) levels.push_back({z, sum_area, 0.0});
+    if (separate) levels.push_back({z, sum_area, 0.0, {}, {}});
     if (area < min_area) break;  // the fallback level for a tiny model
   }
   if (levels.empty()) {
     Eigen::Vector3f lo, hi;
     mesh.Bounds(lo, hi);
-    levels.push_back({lo.z(), 0.0, 0.0});
+    levels.push_back({lo.z(), 0.0, 0.0, {}, {}});
   }
   std::sort(levels.begin(), levels.end(),
             [](const StoreyLevel& a, const StoreyLevel& b) { return a.height_m < b.height_m; });
+  for (size_t i = 0; i < levels.size(); ++i) levels[i].name = "storey " + std::to_string(i);
   return levels;
 }
 

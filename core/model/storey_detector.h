@@ -10,6 +10,7 @@
 #ifndef COVPLAN_CORE_MODEL_STOREY_DETECTOR_H_
 #define COVPLAN_CORE_MODEL_STOREY_DETECTOR_H_
 
+#include <string>
 #include <vector>
 
 #include "core/model/triangle_mesh.h"
@@ -28,6 +29,8 @@ struct StoreyLevel {
   double height_m = 0.0;
   double floor_area_m2 = 0.0;
   double walkable_area_m2 = 0.0;  // filled in by the navmesh stage
+  std::string name;               // the IfcBuildingStorey's (bim_semantics.h), else "storey N"
+  std::string global_id;          // the IfcBuildingStorey's GlobalId (IFC input)
 };
 
 // Levels sorted by height; never empty for a valid mesh (falls back to the lowest surface).

@@ -34,6 +34,12 @@ absl::StatusOr<TriangleMesh> SelectTargetMesh(const TriangleMesh& mesh,
       return std::regex_match(mesh.element_names[e], r);
     });
   }
+  if (!criteria.element_mask.empty()) {
+    if (criteria.element_mask.size() != element_ok.size()) {
+      return absl::InvalidArgumentError("the target element mask does not fit the model");
+    }
+    for (size_t e = 0; e < element_ok.size(); ++e) element_ok[e] &= criteria.element_mask[e];
+  }
   TriangleMesh out;
   out.vertices = mesh.vertices;
   out.element_names = mesh.element_names;

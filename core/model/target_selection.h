@@ -1,7 +1,8 @@
 // Selects the target part of the complete model (paper §III-A: "a subset of the complete
 // model ... e.g. only single rooms"): triangles whose element name matches any of the
-// patterns (ECMAScript regex, whole-name match), whose storey is listed, and whose centroid
-// lies in any of the boxes. An empty criterion matches everything; criteria combine with AND.
+// patterns (ECMAScript regex, whole-name match), whose storey is listed, whose centroid lies in
+// any of the boxes, and whose element the mask allows. An empty criterion matches everything;
+// criteria combine with AND.
 #ifndef COVPLAN_CORE_MODEL_TARGET_SELECTION_H_
 #define COVPLAN_CORE_MODEL_TARGET_SELECTION_H_
 
@@ -19,7 +20,12 @@ struct TargetCriteria {
   std::vector<std::string> element_patterns;
   std::vector<int> storeys;
   std::vector<Eigen::AlignedBox3d> boxes;
-  bool empty() const { return element_patterns.empty() && storeys.empty() && boxes.empty(); }
+  // Per element name of the mesh (when not empty): 0 = never a target (BimTargetMask's IFC
+  // criteria and the furniture rule).
+  std::vector<char> element_mask;
+  bool empty() const {
+    return element_patterns.empty() && storeys.empty() && boxes.empty() && element_mask.empty();
+  }
 };
 
 // The selected sub-mesh; InvalidArgument for a bad regex or an empty selection (naming the

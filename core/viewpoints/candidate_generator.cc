@@ -69,10 +69,31 @@ absl::StatusOr<CandidateSet> GenerateCandidates(const ModelBundle& bundle,
 
 absl::StatusOr<Eigen::Vector3f> DefaultStart(const ModelBundle& bundle) {
   const auto polygons = bundle.navmesh->Polygons();
+  // Share of a polygon under a roof: its centroid and the points halfway to its corners, each
+  // with geometry straight above within kRoofSearch_m.
+  constexpr float kRoofSearch_m = 30.0f;
+  std::vector<double> indoor(polygons.size(), 1.0);
+  if (bundle.rays != nullptr) {
+    for (size_t i = 0; i < polygons.size(); ++i) {
+      const NavPolygon& poly = polygons[i];
+      int covered = 0, samples = 0;
+      auto probe = [&](const Eigen::Vector3f& p) {
+        ++samples;
+        if (bundle.rays->FirstHit(p + Eigen::Vector3f(0, 0, 0.1f), Eigen::Vector3f::UnitZ(),
+                                  kRoofSearch_m) >= 0) {
+          ++covered;
+        }
+      };
+      probe(poly.centroid);
+      for (const auto& v : poly.vertices) probe(0.5f * (poly.centroid + v));
+      indoor[i] = static_cast<double>(covered) / samples;
+    }
+  }
   for (size_t storey = 0; storey < bundle.storeys.size(); ++storey) {
-    // Connected components of this storey's polygons, by walkable area.
+    // Connected components of this storey's polygons, by walkable area under a roof (a site
+    // slab or a patio is no place to start an inside plan), then by walkable area.
     std::set<uint64_t> done;
-    double best_area = 0;
+    std::pair<double, double> best_score{0, 0};
     std::vector<uint64_t> best_component;
     for (const auto& poly : polygons) {
       if (StoreyOf(bundle.storeys, poly.centroid.z()) != static_cast<int>(storey) ||
@@ -81,24 +102,34 @@ absl::StatusOr<Eigen::Vector3f> DefaultStart(const ModelBundle& bundle) {
       }
       const auto component = bundle.navmesh->ReachableFrom(poly.ref);
       done.insert(component.begin(), component.end());
-      const double area = bundle.navmesh->Area(component);
-      if (area > best_area) {
-        best_area = area;
+      std::pair<double, double> score{0, 0};
+      for (size_t i = 0; i < polygons.size(); ++i) {
+        if (!std::binary_search(component.begin(), component.end(), polygons[i].ref)) continue;
+        score.first += indoor[i] * polygons[i].area_m2;
+        score.second += polygons[i].area_m2;
+      }
+      if (score > best_score) {
+        best_score = score;
         best_component = component;
       }
     }
-    if (best_area <= 0) continue;
-    // The component's area-weighted centre, then the polygon centre nearest to it.
+    if (best_score.second <= 0) continue;
+    // The component's area-weighted centre (of its part under a roof, where it has one), then
+    // the polygon centre nearest to it among those mostly under a roof.
+    const bool under_roof = best_score.first > 0;
     Eigen::Vector3d centre = Eigen::Vector3d::Zero();
     double total = 0;
     std::vector<const NavPolygon*> members;
-    for (const auto& poly : polygons) {
+    for (size_t i = 0; i < polygons.size(); ++i) {
+      const NavPolygon& poly = polygons[i];
       if (!std::binary_search(best_component.begin(), best_component.end(), poly.ref)) continue;
-      centre += poly.area_m2 * poly.centroid.cast<double>();
-      total += poly.area_m2;
-      members.push_back(&poly);
+      const double w = under_roof ? indoor[i] * poly.area_m2 : poly.area_m2;
+      centre += w * poly.centroid.cast<double>();
+      total += w;
+      if (!under_roof || indoor[i] >= 0.5) members.push_back(&poly);
     }
     centre /= std::max(total, 1e-12);
+    if (members.empty()) continue;
     const NavPolygon* nearest = *std::min_element(
         members.begin(), members.end(), [&](const NavPolygon* a, const NavPolygon* b) {
           return (a->centroid.cast<double>() - centre).squaredNorm() <

@@ -59,8 +59,10 @@ absl::StatusOr<CandidateSet> GenerateCandidates(const ModelBundle& bundle,
                                                 const CandidateOptions& options,
                                                 const SensorModel& sensor, const Pose3& mount);
 
-// Picks a start when the caller has none: the navmesh point nearest to the centre of the
-// largest connected walkable region of the lowest storey that has one.
+// Picks a start when the caller has none: on the lowest storey with walkable floor, the
+// connected region with the most walkable area under a roof (a ray straight up hits the model
+// within 30 m), and in it the polygon centre nearest to that area's centre. A model without
+// any roof falls back to the largest region.
 absl::StatusOr<Eigen::Vector3f> DefaultStart(const ModelBundle& bundle);
 
 }  // namespace covplan

@@ -162,7 +162,8 @@ TEST(MalformedRequests, EachGetsItsStatusAndTheServerKeepsServing) {
       ReadFile(COVPLAN_SOURCE_TEST_DATA_DIR "/fuzz/mesh/assimp-glb-line-loop-null-read.glb");
   v1::UploadHeader line_loop_header = Header("p", line_loop_glb);
   line_loop_header.set_file_name("line_loop.glb");
-  // Found by the 10^6 fuzz runs: a stack overflow (FBX) and a wild read (IFC) inside assimp.
+  // Found by the 10^6 fuzz runs: a stack overflow (FBX) and a wild read (IFC) inside assimp;
+  // the IFC now goes to web-ifc, which refuses it.
   const std::string cyclic_fbx = ReadFile(
       COVPLAN_SOURCE_TEST_DATA_DIR "/fuzz/mesh/assimp-fbx-model-its-own-parent-stack-overflow.fbx");
   v1::UploadHeader cyclic_header = Header("p", cyclic_fbx);
@@ -236,7 +237,7 @@ TEST(MalformedRequests, EachGetsItsStatusAndTheServerKeepsServing) {
        failed_model(cyclic_header, cyclic_fbx), C::kFailedPrecondition, "is its own ancestor"},
       {"an IFC header with an empty FILE_SCHEMA (fuzz finding)",
        failed_model(schemaless_header, schemaless_ifc), C::kFailedPrecondition,
-       "FILE_SCHEMA names no schema"},
+       "web-ifc could not open it"},
       {"a COLLADA file that made assimp allocate 19 GB (fuzz finding)",
        failed_model(hungry_header, hungry_dae), C::kFailedPrecondition,
        "line 425: <p> of <polylist> holds '%'"},

@@ -59,7 +59,14 @@ std::string SerializeTargets(const ModelBundle& b) {
   w.Put(kTargetMagic);
   w.Put(kBundleFormatVersion);
   w.PutVector(b.targets);
-  w.PutVector(b.storeys);
+  w.Put<uint64_t>(b.storeys.size());
+  for (const StoreyLevel& s : b.storeys) {
+    w.Put(s.height_m);
+    w.Put(s.floor_area_m2);
+    w.Put(s.walkable_area_m2);
+    w.PutString(s.name);
+    w.PutString(s.global_id);
+  }
   w.Put<uint64_t>(b.target_element_names.size());
   for (const auto& n : b.target_element_names) w.PutString(n);
   return std::move(w.bytes());
@@ -68,12 +75,23 @@ std::string SerializeTargets(const ModelBundle& b) {
 absl::Status DeserializeTargets(const std::string& bytes, ModelBundle& b) {
   ByteReader r(bytes);
   uint32_t magic = 0, version = 0;
-  uint64_t names = 0;
-  if (!r.Get(magic) || magic != kTargetMagic || !r.Get(version) ||
-      version != kBundleFormatVersion || !r.GetVector(b.targets) || !r.GetVector(b.storeys) ||
-      !r.Get(names) || names > bytes.size()) {
+  uint64_t names = 0, storeys = 0;
+  const auto damaged = [] {
     return absl::DataLossError("targets.bin is truncated or not a covplan target set");
+  };
+  if (!r.Get(magic) || magic != kTargetMagic || !r.Get(version) ||
+      version != kBundleFormatVersion || !r.GetVector(b.targets) || !r.Get(storeys) ||
+      storeys > bytes.size()) {
+    return damaged();
   }
+  b.storeys.resize(storeys);
+  for (StoreyLevel& s : b.storeys) {
+    if (!r.Get(s.height_m) || !r.Get(s.floor_area_m2) || !r.Get(s.walkable_area_m2) ||
+        !r.GetString(s.name) || !r.GetString(s.global_id)) {
+      return damaged();
+    }
+  }
+  if (!r.Get(names) || names > bytes.size()) return damaged();
   b.target_element_names.resize(names);
   for (auto& n : b.target_element_names) {
     if (!r.GetString(n)) return absl::DataLossError("targets.bin is truncated");

@@ -13,7 +13,7 @@ using testing_util::DataPath;
 
 struct Sample {
   const char* name;
-  const char* path;
+  const char* path;  // under ../shared/models, or data/ for the generated sample
   size_t min_triangles;
   double extent_x, extent_y, extent_z;  // after the automatic up-axis fix
 };
@@ -22,10 +22,15 @@ void PrintTo(const Sample& s, std::ostream* os) { *os << s.name; }
 
 class LoadSample : public ::testing::TestWithParam<Sample> {};
 
-// Every bundled sample loads, converts to Z up and has the size its PROVENANCE states.
+// Every sample loads, converts to Z up and has the size its PROVENANCE states.
 TEST_P(LoadSample, LoadsWithExpectedExtent) {
   const Sample& s = GetParam();
-  auto mesh = LoadMesh(DataPath(s.path));
+  std::string path = DataPath(s.path);
+  if (std::string(s.name) != "artificial") {
+    COVPLAN_SHARED_MODEL_OR_SKIP(shared, s.path);
+    path = shared;
+  }
+  auto mesh = LoadMesh(path);
   ASSERT_TRUE(mesh.ok()) << mesh.status();
   ApplyTransform(MeshTransform().Matrix(s.path), *mesh);
   ASSERT_TRUE(ValidateAndClean(ValidateOptions(), *mesh, nullptr).ok());
@@ -41,18 +46,17 @@ INSTANTIATE_TEST_SUITE_P(
     Samples, LoadSample,
     ::testing::Values(
         Sample{"artificial", "artificial_building.obj", 200, 16.0, 11.5, 3.0},
-        Sample{"duplex_ifc", "models/duplex_apartment/Duplex_A_20110907.ifc", 20000, 9.28, 26.57,
-               8.18},
-        Sample{"duplex_ply", "models/duplex_apartment/duplex_apartment.ply", 27000, 9.28, 26.57,
-               8.18},
-        Sample{"duplex_nodoors", "models/duplex_apartment/duplex_apartment_nodoors.ply", 26000,
-               9.28, 26.57, 8.18},
-        Sample{"small_house_visual", "models/aws_small_house/aws_small_house_visual.ply", 140000,
-               19.0, 11.4, 3.0},
-        Sample{"small_house_collision", "models/aws_small_house/aws_small_house_collision.ply",
-               4000, 19.0, 11.4, 3.0},
-        Sample{"willow_visual", "models/willowgarage_office/willowgarage_visual.ply", 13000, 58.6,
-               48.6, 2.84}),
+        // Every IFC element, IfcSpace volumes included (ApplyBimSemantics leaves them out).
+        Sample{"duplex_ifc", "duplex_apartment/Duplex_A_20110907.ifc", 28000, 9.28, 26.57, 10.55},
+        Sample{"duplex_ply", "duplex_apartment/duplex_apartment.ply", 27000, 9.28, 26.57, 8.18},
+        Sample{"duplex_nodoors", "duplex_apartment/duplex_apartment_nodoors.ply", 26000, 9.28,
+               26.57, 8.18},
+        Sample{"small_house_visual", "aws_small_house/aws_small_house_visual.ply", 140000, 19.0,
+               11.4, 3.0},
+        Sample{"small_house_collision", "aws_small_house/aws_small_house_collision.ply", 4000, 19.0,
+               11.4, 3.0},
+        Sample{"willow_visual", "willowgarage_office/willowgarage_visual.ply", 13000, 58.6, 48.6,
+               2.84}),
     [](const ::testing::TestParamInfo<Sample>& info) { return std::string(info.param.name); });
 
 TEST(MeshLoader, KeepsElementNamesPerTriangle) {
@@ -66,12 +70,6 @@ TEST(MeshLoader, KeepsElementNamesPerTriangle) {
   }
   EXPECT_TRUE(ramp);
   EXPECT_TRUE(slab);
-}
-
-TEST(MeshLoader, IfcKeepsElementNames) {
-  auto mesh = LoadMesh(DataPath("models/duplex_apartment/Duplex_A_20110907.ifc"));
-  ASSERT_TRUE(mesh.ok());
-  EXPECT_GT(mesh->element_names.size(), 50u);
 }
 
 TEST(MeshLoader, MissingFile) {
@@ -125,7 +123,7 @@ TEST(MeshLoader, PointsOnlyHasNoTriangles) {
 }
 
 TEST(MeshLoader, FormatUpAxis) {
-  EXPECT_TRUE(FormatIsYUp("a/b.IFC"));
+  EXPECT_FALSE(FormatIsYUp("a/b.IFC"));  // the web-ifc reader returns IFC Z up
   EXPECT_TRUE(FormatIsYUp("b.glb"));
   EXPECT_FALSE(FormatIsYUp("b.ply"));
   EXPECT_FALSE(FormatIsYUp("b.obj"));

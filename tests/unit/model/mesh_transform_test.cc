@@ -8,16 +8,17 @@ namespace covplan {
 namespace {
 
 TEST(MeshTransform, YUpBecomesZUpAndKeepsWinding) {
-  // assimp's IFC reader returns (x, z, -y); the up-axis fix must undo exactly that.
-  const Eigen::Vector3f ifc_z_up(1, 2, 3);
-  const Eigen::Vector3f assimp(ifc_z_up.x(), ifc_z_up.z(), -ifc_z_up.y());
+  // glTF is Y up: (x, y, z)_gltf = (x, z, -y)_z-up; the up-axis fix must undo exactly that.
+  const Eigen::Vector3f z_up(1, 2, 3);
+  const Eigen::Vector3f y_up(z_up.x(), z_up.z(), -z_up.y());
   MeshTransform t;
-  const Eigen::Vector3d back = t.Matrix("x.ifc") * assimp.cast<double>();
-  EXPECT_TRUE(back.isApprox(ifc_z_up.cast<double>())) << back.transpose();
-  EXPECT_NEAR(t.Matrix("x.ifc").linear().determinant(), 1.0, 1e-12);  // a rotation
+  const Eigen::Vector3d back = t.Matrix("x.gltf") * y_up.cast<double>();
+  EXPECT_TRUE(back.isApprox(z_up.cast<double>())) << back.transpose();
+  EXPECT_NEAR(t.Matrix("x.gltf").linear().determinant(), 1.0, 1e-12);  // a rotation
   EXPECT_TRUE(t.Matrix("x.ply").matrix().isIdentity());
+  EXPECT_TRUE(t.Matrix("x.ifc").matrix().isIdentity());  // web-ifc's reader returns Z up
   t.up_axis = UpAxis::kZ;
-  EXPECT_TRUE(t.Matrix("x.ifc").matrix().isIdentity());
+  EXPECT_TRUE(t.Matrix("x.gltf").matrix().isIdentity());
 }
 
 TEST(MeshTransform, ScaleRotateTranslateInThatOrder) {

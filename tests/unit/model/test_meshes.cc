@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 
@@ -29,6 +30,19 @@ TriangleMesh MakeBox(const Eigen::Vector3f& lo, const Eigen::Vector3f& hi,
 
 std::string DataPath(const std::string& relative) {
   return std::string(COVPLAN_SOURCE_DATA_DIR) + "/" + relative;
+}
+
+std::string SharedModelsDir() {
+  if (const char* env = std::getenv("COVPLAN_SHARED_MODELS"); env != nullptr && *env != '\0') {
+    return env;
+  }
+  return COVPLAN_SHARED_MODELS_DIR;
+}
+
+std::string SharedModelPath(const std::string& relative) {
+  const std::string path = SharedModelsDir() + "/" + relative;
+  std::error_code ec;
+  return std::filesystem::is_regular_file(path, ec) ? path : std::string();
 }
 
 std::string FreshDir(const std::string& name) {

@@ -18,6 +18,23 @@ TriangleMesh MakeBox(const Eigen::Vector3f& lo, const Eigen::Vector3f& hi,
 // A file under the repository's data/ folder.
 std::string DataPath(const std::string& relative);
 
+// A third-party building under ../shared/models beside the checkout (or $COVPLAN_SHARED_MODELS):
+// they are never copied into the repository. Empty when the file is not there.
+std::string SharedModelPath(const std::string& relative);
+
+// In a test: `path` = the shared model's path, or the test is skipped saying which file is
+// missing and where it was looked for.
+#define COVPLAN_SHARED_MODEL_OR_SKIP(path, relative)                                        \
+  const std::string path = ::covplan::testing_util::SharedModelPath(relative);              \
+  if (path.empty()) {                                                                       \
+    GTEST_SKIP() << "shared model " << (relative) << " is not in "                          \
+                 << ::covplan::testing_util::SharedModelsDir()                              \
+                 << " (CI has ../shared beside the checkout; COVPLAN_SHARED_MODELS points " \
+                    "elsewhere)";                                                           \
+  }
+
+std::string SharedModelsDir();
+
 // A fresh empty folder for one test.
 std::string FreshDir(const std::string& name);
 

@@ -1,0 +1,231 @@
+#include "core/model/bim_semantics.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <set>
+#include <unordered_map>
+#include <unordered_set>
+
+#include "absl/strings/ascii.h"
+#include "absl/strings/match.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
+
+namespace covplan {
+namespace {
+
+enum class Role { kSolid, kSpace, kExcluded };
+
+bool IsFurniture(const std::string& ifc_class) {
+  return IfcClassMatches(ifc_class, "IfcFurnishingElement") ||
+         IfcClassMatches(ifc_class, "IfcFurniture") ||
+         IfcClassMatches(ifc_class, "IfcSystemFurnitureElement");
+}
+
+Role RoleOf(const v1::BimElement& e, const v1::ConversionParams& params) {
+  const std::string& c = e.ifc_class();
+  if (IfcClassMatches(c, "IfcSpace")) return Role::kSpace;
+  for (const char* never : {"IfcOpeningElement", "IfcOpeningStandardCase", "IfcVirtualElement",
+                            "IfcAnnotation", "IfcGrid"}) {
+    if (IfcClassMatches(c, never)) return Role::kExcluded;
+  }
+  if (IfcClassMatches(c, "IfcSite") && !params.site_terrain()) return Role::kExcluded;
+  if (IfcClassMatches(c, "IfcDoor") && params.doors() == v1::DOORS_OPEN) return Role::kExcluded;
+  return Role::kSolid;
+}
+
+bool IsRoof(const v1::BimElement& e) {
+  const std::string type = absl::AsciiStrToUpper(e.predefined_type());
+  return IfcClassMatches(e.ifc_class(), "IfcRoof") ||
+         (IfcClassMatches(e.ifc_class(), "IfcSlab") && type == "ROOF") ||
+         (IfcClassMatches(e.ifc_class(), "IfcCovering") && type == "ROOFING");
+}
+
+bool IsCeiling(const v1::BimElement& e) {
+  return IfcClassMatches(e.ifc_class(), "IfcCovering") &&
+         absl::AsciiStrToUpper(e.predefined_type()) == "CEILING";
+}
+
+}  // namespace
+
+bool IfcClassMatches(const std::string& ifc_class, const std::string& query) {
+  const std::string c = absl::AsciiStrToLower(ifc_class), q = absl::AsciiStrToLower(query);
+  return c == q || c == q + "standardcase" || c == q + "elementedcase";
+}
+
+BimGeometry ApplyBimSemantics(const IfcModel& model, const v1::ConversionParams& params) {
+  const TriangleMesh& in = model.mesh;
+  std::vector<Role> roles;
+  roles.reserve(model.header.elements_size());
+  for (const auto& e : model.header.elements()) roles.push_back(RoleOf(e, params));
+  // A storey with slabs of its own (floor or roof) has its floors modelled: its spaces' floors
+  // would only add floor where there is none (the roof storey's spaces, a shaft).
+  std::vector<char> storey_has_slabs(model.header.storeys_size() + 1, 0);
+  for (const auto& e : model.header.elements()) {
+    const bool slab = IsRoof(e) || (IfcClassMatches(e.ifc_class(), "IfcSlab") &&
+                                    absl::AsciiStrToUpper(e.predefined_type()) != "LANDING");
+    if (slab && e.storey() >= 0) storey_has_slabs[e.storey()] = 1;
+  }
+  BimGeometry g;
+  for (TriangleMesh* m : {&g.solid, &g.space_floors}) {
+    m->vertices = in.vertices;
+    m->element_names = in.element_names;
+  }
+  for (size_t t = 0; t < in.triangles.size(); ++t) {
+    const uint32_t e = in.triangle_element[t];
+    switch (roles[e]) {
+      case Role::kSolid:
+        g.solid.triangles.push_back(in.triangles[t]);
+        g.solid.triangle_element.push_back(e);
+        break;
+      case Role::kSpace: {
+        // A space is a closed volume: its floor is the faces whose outward normal points down.
+        const Eigen::Vector3d n = in.area_normal(t).cast<double>();
+        const double len = n.norm();
+        const int storey = model.header.elements(e).storey();
+        if (len > 0 && n.z() / len < -0.9 && (storey < 0 || !storey_has_slabs[storey])) {
+          const auto& tri = in.triangles[t];
+          g.space_floors.triangles.push_back({tri[0], tri[2], tri[1]});
+          g.space_floors.triangle_element.push_back(e);
+        }
+        ++g.excluded_triangles_by_class[model.header.elements(e).ifc_class()];
+        break;
+      }
+      case Role::kExcluded:
+        ++g.excluded_triangles_by_class[model.header.elements(e).ifc_class()];
+        break;
+    }
+  }
+  return g;
+}
+
+absl::StatusOr<std::vector<char>> BimTargetMask(
+    const google::protobuf::RepeatedPtrField<v1::BimElement>& elements,
+    const google::protobuf::RepeatedPtrField<v1::IfcStorey>& storeys,
+    const v1::TargetSelection& selection, bool furniture_targets) {
+  std::set<std::string> classes_present;
+  for (const auto& e : elements) classes_present.insert(e.ifc_class());
+  for (const auto& q : selection.ifc_classes()) {
+    if (std::none_of(classes_present.begin(), classes_present.end(),
+                     [&](const std::string& c) { return IfcClassMatches(c, q); })) {
+      return absl::InvalidArgumentError(
+          absl::StrFormat("target class '%s' is not in the model (its classes: %s)", q,
+                          absl::StrJoin(classes_present, ", ")));
+    }
+  }
+  std::unordered_map<std::string, int> element_by_guid;
+  for (int i = 0; i < elements.size(); ++i) element_by_guid.emplace(elements[i].global_id(), i);
+  std::vector<std::string> unknown;
+  for (const auto& id : selection.global_ids()) {
+    if (!element_by_guid.contains(id)) unknown.push_back(id);
+  }
+  if (!unknown.empty()) {
+    const size_t unknown_count = unknown.size();
+    if (unknown.size() > 5) unknown.resize(5);
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "%d of the %d target GlobalIds are not elements with geometry in the model (e.g. %s)",
+        unknown_count, selection.global_ids_size(), absl::StrJoin(unknown, ", ")));
+  }
+  std::vector<char> storey_ok(storeys.size(), selection.storey_names().empty());
+  for (const auto& name : selection.storey_names()) {
+    bool found = false;
+    for (int s = 0; s < storeys.size(); ++s) {
+      if (absl::EqualsIgnoreCase(storeys[s].name(), name)) storey_ok[s] = found = true;
+    }
+    if (!found) {
+      std::vector<std::string> names;
+      for (const auto& s : storeys) names.push_back("'" + s.name() + "'");
+      return absl::InvalidArgumentError(absl::StrFormat(
+          "target storey '%s' is not an IfcBuildingStorey of the model (its storeys: %s)", name,
+          absl::StrJoin(names, ", ")));
+    }
+  }
+  const std::unordered_set<std::string> guids(selection.global_ids().begin(),
+                                              selection.global_ids().end());
+  std::vector<char> ok(elements.size(), 1);
+  for (int i = 0; i < elements.size(); ++i) {
+    const v1::BimElement& e = elements[i];
+    if (!selection.ifc_classes().empty() &&
+        std::none_of(selection.ifc_classes().begin(), selection.ifc_classes().end(),
+                     [&](const std::string& q) { return IfcClassMatches(e.ifc_class(), q); })) {
+      ok[i] = 0;
+    }
+    if (!guids.empty() && !guids.contains(e.global_id())) ok[i] = 0;
+    if (!selection.storey_names().empty() && (e.storey() < 0 || !storey_ok[e.storey()])) ok[i] = 0;
+    // Furniture is left out by default, not when the user asked for it by class or GlobalId.
+    const bool asked = !selection.ifc_classes().empty() || !guids.empty();
+    if (IsFurniture(e.ifc_class()) && !furniture_targets && !asked) ok[i] = 0;
+  }
+  return ok;
+}
+
+TriangleMesh WithoutRoofsAndCeilings(
+    const TriangleMesh& mesh, const google::protobuf::RepeatedPtrField<v1::BimElement>& elements) {
+  TriangleMesh out;
+  out.vertices = mesh.vertices;
+  out.element_names = mesh.element_names;
+  for (size_t t = 0; t < mesh.triangles.size(); ++t) {
+    const uint32_t e = mesh.triangle_element[t];
+    if (e < static_cast<uint32_t>(elements.size()) &&
+        (IsRoof(elements[e]) || IsCeiling(elements[e]))) {
+      continue;
+    }
+    out.triangles.push_back(mesh.triangles[t]);
+    out.triangle_element.push_back(e);
+  }
+  return out;
+}
+
+void NameStoreysFromIfc(const TriangleMesh& mesh,
+                        const google::protobuf::RepeatedPtrField<v1::BimElement>& elements,
+                        const google::protobuf::RepeatedPtrField<v1::IfcStorey>& storeys,
+                        std::vector<StoreyLevel>& levels, double tolerance_m) {
+  if (levels.empty() || storeys.empty()) return;
+  // Upward-facing area near each level, by containing storey and by roof / not roof.
+  const size_t n = levels.size();
+  std::vector<std::vector<double>> by_storey(n, std::vector<double>(storeys.size() + 1, 0.0));
+  std::vector<double> roof(n, 0.0), total(n, 0.0);
+  for (size_t t = 0; t < mesh.triangles.size(); ++t) {
+    const Eigen::Vector3d an = mesh.area_normal(t).cast<double>();
+    const double len = an.norm();
+    if (len <= 0.0 || an.z() / len < 0.9) continue;
+    const double z = mesh.centroid(t).z();
+    size_t best = n;
+    double best_d = tolerance_m;
+    for (size_t l = 0; l < n; ++l) {
+      const double d = std::abs(levels[l].height_m - z);
+      if (d <= best_d) best = l, best_d = d;
+    }
+    if (best == n) continue;
+    const uint32_t e = mesh.triangle_element[t];
+    if (e >= static_cast<uint32_t>(elements.size())) continue;
+    const double area = 0.5 * len;
+    const int s = elements[e].storey();
+    by_storey[best][s < 0 ? storeys.size() : static_cast<size_t>(s)] += area;
+    total[best] += area;
+    if (IsRoof(elements[e])) roof[best] += area;
+  }
+  std::vector<StoreyLevel> kept;
+  std::unordered_map<std::string, int> uses;
+  for (size_t l = 0; l < n; ++l) {
+    // A roof is not a storey, but the lowest level always stays (there must be one).
+    if (total[l] > 0 && roof[l] > 0.5 * total[l] && !(kept.empty() && l + 1 == n)) continue;
+    StoreyLevel level = levels[l];
+    const auto& areas = by_storey[l];
+    const size_t s = std::max_element(areas.begin(), areas.end() - 1) - areas.begin();
+    if (areas[s] > 0) {
+      level.global_id = storeys[s].global_id();
+      level.name = storeys[s].name().empty() ? level.name : storeys[s].name();
+    }
+    kept.push_back(std::move(level));
+  }
+  for (size_t i = 0; i < kept.size(); ++i) {
+    if (kept[i].global_id.empty()) kept[i].name = "storey " + std::to_string(i);
+    const int k = ++uses[kept[i].name];
+    if (k > 1) kept[i].name += " (" + std::to_string(k) + ")";
+  }
+  levels = std::move(kept);
+}
+
+}  // namespace covplan

@@ -1,0 +1,215 @@
+// IFC through web-ifc (ifc_loader.h) and what the elements are for the robot (bim_semantics.h),
+// on the real IFC2X3 and IFC4 files in ../shared/models.
+#include "core/model/ifc_loader.h"
+
+#include <gtest/gtest.h>
+#include <stdlib.h>
+
+#include <map>
+#include <set>
+
+#include "core/model/bim_semantics.h"
+#include "core/model/profile_loader.h"
+#include "tests/unit/model/test_meshes.h"
+
+namespace covplan {
+namespace {
+
+constexpr char kHouse[] = "ifcopenhouse_ifc4/IfcOpenHouse_IFC4.ifc";
+constexpr char kDuplex[] = "duplex_apartment/Duplex_A_20110907.ifc";
+
+std::map<std::string, size_t> TrianglesByClass(const IfcModel& m) {
+  std::map<std::string, size_t> n;
+  for (uint32_t e : m.mesh.triangle_element) ++n[m.header.elements(e).ifc_class()];
+  return n;
+}
+
+TEST(IfcLoader, Ifc4HouseLoadsWholeWithItsElements) {
+  COVPLAN_SHARED_MODEL_OR_SKIP(path, kHouse);
+  auto m = LoadIfc(path);
+  ASSERT_TRUE(m.ok()) << m.status();
+  EXPECT_EQ(m->header.schema(), "IFC4");
+  EXPECT_EQ(m->mesh.triangle_count(), 1098u);  // all of web-ifc's triangles (assimp: 780)
+  EXPECT_EQ(m->mesh.element_names.size(), static_cast<size_t>(m->header.elements_size()));
+  const auto by_class = TrianglesByClass(*m);
+  for (const char* c : {"IfcWallStandardCase", "IfcSlab", "IfcDoor", "IfcStairFlight", "IfcSite"}) {
+    EXPECT_GT(by_class.count(c), 0u) << c;
+  }
+  std::set<std::string> ids;
+  for (const auto& e : m->header.elements()) {
+    EXPECT_EQ(e.global_id().size(), 22u) << e.ifc_class();
+    ids.insert(e.global_id());
+    // The house's one IfcBuildingStorey holds every element but the site, which holds it.
+    EXPECT_EQ(e.storey(), e.ifc_class() == "IfcSite" ? -1 : 0) << e.ifc_class();
+  }
+  EXPECT_EQ(ids.size(), static_cast<size_t>(m->header.elements_size()));
+  // Z up, metres: the house stands on z = 0 and is a few metres tall.
+  Eigen::Vector3f lo, hi;
+  m->mesh.Bounds(lo, hi);
+  EXPECT_GT(hi.z(), 3.0f);
+  EXPECT_LT(hi.z(), 10.0f);
+}
+
+TEST(IfcLoader, Ifc2x3StoreysAndContainment) {
+  COVPLAN_SHARED_MODEL_OR_SKIP(path, kDuplex);
+  auto m = LoadIfc(path);
+  ASSERT_TRUE(m.ok()) << m.status();
+  EXPECT_EQ(m->header.schema(), "IFC2X3");
+  std::map<std::string, double> elevation;
+  for (const auto& s : m->header.storeys()) elevation[s.name()] = s.elevation_m();
+  ASSERT_EQ(elevation.count("Level 1"), 1u);
+  ASSERT_EQ(elevation.count("Level 2"), 1u);
+  EXPECT_NEAR(elevation["Level 1"], 0.0, 1e-6);
+  EXPECT_NEAR(elevation["Level 2"], 3.1, 1e-6);
+  // Every door is contained in a storey; the stair flights through their stair.
+  for (const auto& e : m->header.elements()) {
+    if (e.ifc_class() == "IfcDoor" || e.ifc_class() == "IfcStairFlight") {
+      EXPECT_GE(e.storey(), 0) << e.global_id();
+    }
+  }
+}
+
+TEST(IfcLoader, NotAnIfcFileIsRefusedClearly) {
+  const std::string path = testing_util::WriteInFreshDir("ifc_garbage", "model.ifc", "solid x\n");
+  auto m = LoadIfc(path);
+  ASSERT_EQ(m.status().code(), absl::StatusCode::kInvalidArgument) << m.status();
+  EXPECT_NE(m.status().message().find("not an IFC file"), std::string::npos) << m.status();
+}
+
+TEST(IfcLoader, MissingNodeSaysWhatToInstall) {
+  COVPLAN_SHARED_MODEL_OR_SKIP(path, kHouse);
+  ::setenv("COVPLAN_NODE", "/nonexistent/node", 1);
+  auto m = LoadIfc(path);
+  ::unsetenv("COVPLAN_NODE");
+  ASSERT_EQ(m.status().code(), absl::StatusCode::kFailedPrecondition) << m.status();
+  EXPECT_NE(m.status().message().find("Node.js"), std::string::npos) << m.status();
+}
+
+TEST(IfcLoader, DamagedReaderOutputIsDataLoss) {
+  EXPECT_EQ(DecodeIfcExport("").status().code(), absl::StatusCode::kDataLoss);
+  EXPECT_EQ(DecodeIfcExport("CPIFC001").status().code(), absl::StatusCode::kDataLoss);
+  std::string bytes = "CPIFC001";
+  const std::string json = R"({"elements":[{"global_id":"a"}]})";
+  const uint64_t n = json.size();
+  bytes.append(reinterpret_cast<const char*>(&n), 8).append(json);
+  const uint64_t one = 1, zero = 0;
+  bytes.append(reinterpret_cast<const char*>(&zero), 8);  // no vertices
+  bytes.append(reinterpret_cast<const char*>(&one), 8);   // one triangle
+  const uint32_t tri[3] = {0, 1, 2};
+  bytes.append(reinterpret_cast<const char*>(tri), 12);
+  bytes.append(reinterpret_cast<const char*>(&one), 8);
+  const uint32_t element = 0;
+  bytes.append(reinterpret_cast<const char*>(&element), 4);
+  auto m = DecodeIfcExport(bytes);
+  ASSERT_EQ(m.status().code(), absl::StatusCode::kDataLoss);  // vertex indices out of range
+  EXPECT_NE(m.status().message().find("bad vertex"), std::string::npos) << m.status();
+}
+
+TEST(BimSemantics, DoorsOpenByDefaultClosedOnRequest) {
+  COVPLAN_SHARED_MODEL_OR_SKIP(path, kDuplex);
+  auto m = LoadIfc(path);
+  ASSERT_TRUE(m.ok()) << m.status();
+  v1::ConversionParams params;
+  const BimGeometry open = ApplyBimSemantics(*m, params);
+  params.set_doors(v1::DOORS_CLOSED);
+  const BimGeometry closed = ApplyBimSemantics(*m, params);
+  const size_t doors = TrianglesByClass(*m).at("IfcDoor");
+  EXPECT_EQ(open.excluded_triangles_by_class.at("IfcDoor"), doors);
+  EXPECT_EQ(closed.excluded_triangles_by_class.count("IfcDoor"), 0u);
+  EXPECT_EQ(closed.solid.triangle_count(), open.solid.triangle_count() + doors);
+  // Spaces never occlude; this model has slabs on every storey, so no space floors either.
+  EXPECT_GT(open.excluded_triangles_by_class.at("IfcSpace"), 0u);
+  EXPECT_EQ(open.space_floors.triangle_count(), 0u);
+}
+
+TEST(BimSemantics, ClassesMatchTheirStandardCases) {
+  EXPECT_TRUE(IfcClassMatches("IfcWallStandardCase", "IfcWall"));
+  EXPECT_TRUE(IfcClassMatches("IfcWall", "ifcwall"));
+  EXPECT_TRUE(IfcClassMatches("IfcSlabElementedCase", "IfcSlab"));
+  EXPECT_FALSE(IfcClassMatches("IfcWall", "IfcWallStandardCase"));
+  EXPECT_FALSE(IfcClassMatches("IfcStairFlight", "IfcStair"));
+}
+
+TEST(BimSemantics, TargetMaskByClassGlobalIdStoreyAndFurniture) {
+  google::protobuf::RepeatedPtrField<v1::BimElement> elements;
+  google::protobuf::RepeatedPtrField<v1::IfcStorey> storeys;
+  storeys.Add()->set_name("Level 1");
+  storeys.Add()->set_name("Level 2");
+  auto add = [&](const char* id, const char* cls, int storey) {
+    auto* e = elements.Add();
+    e->set_global_id(id);
+    e->set_ifc_class(cls);
+    e->set_storey(storey);
+  };
+  add("wall1", "IfcWallStandardCase", 0);
+  add("wall2", "IfcWall", 1);
+  add("chair", "IfcFurnishingElement", 0);
+  add("slab", "IfcSlab", 1);
+  v1::TargetSelection sel;
+  auto mask = BimTargetMask(elements, storeys, sel, false);
+  ASSERT_TRUE(mask.ok());
+  EXPECT_EQ(*mask, (std::vector<char>{1, 1, 0, 1}));  // furniture is not a target by default
+  EXPECT_EQ(*BimTargetMask(elements, storeys, sel, true), (std::vector<char>{1, 1, 1, 1}));
+  sel.add_ifc_classes("IfcWall");
+  EXPECT_EQ(*BimTargetMask(elements, storeys, sel, false), (std::vector<char>{1, 1, 0, 0}));
+  sel.add_storey_names("level 2");
+  EXPECT_EQ(*BimTargetMask(elements, storeys, sel, false), (std::vector<char>{0, 1, 0, 0}));
+  v1::TargetSelection by_id;
+  by_id.add_global_ids("chair");  // asked for by id: furniture too
+  EXPECT_EQ(*BimTargetMask(elements, storeys, by_id, false), (std::vector<char>{0, 0, 1, 0}));
+
+  v1::TargetSelection bad;
+  bad.add_ifc_classes("IfcWal");
+  auto s = BimTargetMask(elements, storeys, bad, false).status();
+  EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(s.message().find("IfcWallStandardCase"), std::string::npos) << s;  // lists classes
+  bad.Clear();
+  bad.add_storey_names("Level 3");
+  s = BimTargetMask(elements, storeys, bad, false).status();
+  EXPECT_NE(s.message().find("'Level 1', 'Level 2'"), std::string::npos) << s;
+  bad.Clear();
+  bad.add_global_ids("nope");
+  s = BimTargetMask(elements, storeys, bad, false).status();
+  EXPECT_NE(s.message().find("nope"), std::string::npos) << s;
+}
+
+// The whole model stage on the duplex: storeys named after IfcBuildingStorey, the roof is not
+// one, doors are left out, furniture is no target, and selection by storey name works.
+TEST(BimSemantics, DuplexConvertsWithNamedStoreys) {
+  COVPLAN_SHARED_MODEL_OR_SKIP(path, kDuplex);
+  v1::ConversionParams params;
+  *params.mutable_robot() = *LoadRobotProfile("spot");
+  params.set_target_leaf_m(0.3);
+  params.set_octomap_resolution_m(0.2);
+  params.set_sdf_voxel_m(0.2);
+  Context ctx;
+  auto b = ConvertModel(path, params, ctx);
+  ASSERT_TRUE(b.ok()) << b.status();
+  ASSERT_EQ(b->storeys.size(), 2u);  // Level 1 and Level 2; no roof storey
+  EXPECT_EQ(b->storeys[0].name, "Level 1");
+  EXPECT_EQ(b->storeys[1].name, "Level 2");
+  EXPECT_NEAR(b->storeys[1].height_m, 3.1, 0.1);
+  EXPECT_EQ(b->manifest.ifc_schema(), "IFC2X3");
+  EXPECT_GT(b->manifest.excluded_triangles_by_class().at("IfcDoor"), 0u);
+  Eigen::Vector3f lo, hi;
+  b->mesh.Bounds(lo, hi);
+  EXPECT_NEAR(hi.z() - lo.z(), 8.18, 0.1);  // the building without its spaces
+  for (const auto& t : b->targets) {
+    const std::string& id = b->target_element_names[t.element];
+    for (const auto& e : b->manifest.elements()) {
+      if (e.global_id() == id) {
+        EXPECT_NE(e.ifc_class(), "IfcFurnishingElement");
+      }
+    }
+  }
+  const size_t all_targets = b->targets.size();
+  params.mutable_target()->add_storey_names("Level 2");
+  Context ctx2;
+  auto upper = ConvertModel(path, params, ctx2);
+  ASSERT_TRUE(upper.ok()) << upper.status();
+  EXPECT_LT(upper->targets.size(), all_targets / 2);
+  for (const auto& t : upper->targets) EXPECT_GT(t.position.z(), 2.5f);
+}
+
+}  // namespace
+}  // namespace covplan
