@@ -36,6 +36,7 @@ add_library(covplan_model STATIC
   model/distance_field_builder.cc
   model/internal/flood_fill.cc
   model/internal/triangle_box_overlap.cc
+  model/frame_check.cc
   model/ifc_loader.cc
   model/mesh_loader.cc
   model/mesh_transform.cc
@@ -73,6 +74,7 @@ add_library(covplan_viewpoints STATIC
   viewpoints/sensor_model.cc
   viewpoints/set_cover.cc
   viewpoints/target_index.cc
+  viewpoints/unreachable_parts.cc
   viewpoints/viewpoint_stage.cc
   viewpoints/visibility.cc
 )
@@ -80,7 +82,7 @@ target_compile_options(covplan_viewpoints PRIVATE ${COVPLAN_WARNINGS})
 target_link_libraries(covplan_viewpoints PUBLIC covplan_model PRIVATE TBB::tbb absl::str_format)
 
 # Exports of plans (JSON, PLY).
-add_library(covplan_plan STATIC plan/plan_builder.cc plan/plan_export.cc plan/plan_map.cc
+add_library(covplan_plan STATIC plan/coverage_report.cc plan/plan_builder.cc plan/plan_export.cc plan/plan_map.cc
   plan/plan_options.cc plan/sweep.cc)
 target_compile_options(covplan_plan PRIVATE ${COVPLAN_WARNINGS})
 target_link_libraries(covplan_plan PUBLIC covplan_viewpoints covplan_route PRIVATE absl::str_format)

@@ -150,6 +150,12 @@ absl::StatusOr<std::shared_ptr<const ExecutionManager::JobView>> ExecutionManage
   if (!plan.ok()) return plan.status();
   auto bundle = models_->Bundle(job->model());
   if (!bundle.ok()) return bundle.status();
+  if (!OriginOffset(**bundle).isZero()) {
+    // Robot poses come in the model frame, the monitor works on the navmesh's: not joined yet.
+    return absl::UnimplementedError(
+        "this model lies far from its origin and was planned recentred; executing its plans "
+        "through the service is not supported yet (export the model in local coordinates)");
+  }
   auto v = std::make_shared<JobView>();
   v->bundle = *bundle;
   v->plan = *std::move(plan);

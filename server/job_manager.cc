@@ -7,8 +7,8 @@
 #include "core/plan/plan_options.h"
 #include "core/plan/sweep.h"
 #include "server/log.h"
-#include "server/resource_names.h"
 #include "server/metrics.h"
+#include "server/resource_names.h"
 
 namespace covplan::server {
 namespace {
@@ -283,9 +283,9 @@ void JobManager::Run(const std::string& name) {
   // Progress: the stage and its fraction, weighted roughly by the stages' usual cost.
   Context ctx(nullptr, [this, live](std::string_view stage, double fraction) {
     static const std::map<std::string, std::pair<double, double>> kSpan = {
-        {"candidates", {0.0, 0.05}}, {"reward", {0.05, 0.85}},    {"selection", {0.85, 0.9}},
-        {"tsp_costs", {0.9, 0.93}},  {"tsp_order", {0.93, 0.98}}, {"route", {0.98, 1.0}},
-        {"sweep", {0.0, 1.0}}};
+        {"candidates", {0.0, 0.05}}, {"reward", {0.05, 0.75}},   {"reachability", {0.75, 0.85}},
+        {"selection", {0.85, 0.9}},  {"tsp_costs", {0.9, 0.93}}, {"tsp_order", {0.93, 0.98}},
+        {"route", {0.98, 1.0}},      {"sweep", {0.0, 1.0}}};
     auto it = kSpan.find(std::string(stage));
     const double done = it == kSpan.end()
                             ? 0.0

@@ -1,7 +1,7 @@
 // `covplan plan MODEL`: the whole planner (paper §III) from a mesh in one command: the model
 // stage (cached), viewpoints, path costs, waypoint order, route. Writes plan.json (the Plan
-// message, ../shared/design/plan-json.md), route.ply, plan_storey_N.png, uncovered.ply, and
-// prints a summary; exit code 1 with a message on bad input.
+// message, ../shared/design/plan-json.md), route.ply, plan_storey_N.png, uncovered.ply,
+// elements.json and elements.csv, and prints a summary; exit code 1 with a message on bad input.
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -36,9 +36,24 @@ void PrintSummary(const v1::Plan& plan, const CachedBundle& cached, const std::s
               plan.request().start_defaulted() ? "  (no --start given: chosen automatically)" : "");
   std::printf("  %-22s %u\n", "candidates", m.candidate_count());
   std::printf("  %-22s %u\n", "viewpoints", m.viewpoint_count());
-  std::printf("  %-22s %.2f %% (%u of %u targets; %u seen by no candidate, %u below min reward)\n",
-              "coverage", 100 * m.coverage_ratio(), m.covered_target_count(),
-              m.target_point_count(), m.unseen_target_count(), m.below_min_reward_target_count());
+  const v1::CoverageReport& c = plan.coverage();
+  std::printf("  %-22s %.2f %% of what the robot can see (%u of %u observable targets)\n",
+              "coverage", 100 * m.observable_coverage_ratio(), m.covered_target_count(),
+              m.observable_target_count());
+  std::printf(
+      "  %-22s %u targets, %.0f m²: covered %.0f m², below min reward %.0f m², only in "
+      "unreachable parts %.0f m², seen from no floor %.0f m² (%.2f %% of all covered)\n",
+      "target", c.target_count(), c.target_area_m2(), c.covered().area_m2(),
+      c.below_min_reward().area_m2(), c.in_unreachable_parts().area_m2(),
+      c.not_observable().area_m2(), 100 * m.coverage_ratio());
+  for (const auto& s : c.storeys()) {
+    std::printf(
+        "    %-20s %.2f m: %5.1f %% of its observable target covered, %.0f of %.0f m² "
+        "walkable reached\n",
+        s.name().c_str(), s.elevation_m(),
+        s.observable_count() == 0 ? 0.0 : 100.0 * s.covered_count() / s.observable_count(),
+        s.reachable_area_m2(), s.walkable_area_m2());
+  }
   std::printf("  %-22s %.1f m\n", "path length", m.path_length_m());
   std::printf("  seconds per stage:\n");
   double total = 0;

@@ -83,7 +83,8 @@ Runner AddViewpointsCommand(CLI::App& app) {
     const ViewpointRequest* request = &plan_request->viewpoints;
     auto result = ComputeViewpoints(bundle, *request, ctx);
     if (!result.ok()) return Fail(std::string(result.status().message()));
-    const v1::Plan plan = ViewpointsToPlan(bundle, request->sensor, *result, ctx);
+    v1::Plan plan = ViewpointsToPlan(bundle, request->sensor, *result, ctx);
+    ToModelFrame(bundle, plan);
 
     const std::string out = o->out.empty()
                                 ? (fs::path("covplan-out") / fs::path(model->model).stem()).string()

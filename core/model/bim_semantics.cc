@@ -97,6 +97,30 @@ BimGeometry ApplyBimSemantics(const IfcModel& model, const v1::ConversionParams&
         break;
     }
   }
+  // An open door's threshold: the floor of its opening, which the spaces on either side do not
+  // cover (they end at the wall faces). The door's footprint at its lowest point, facing up.
+  if (params.doors() == v1::DOORS_OPEN) {
+    std::vector<Eigen::AlignedBox3f> door_boxes(model.header.elements_size());
+    for (size_t t = 0; t < in.triangles.size(); ++t) {
+      const uint32_t e = in.triangle_element[t];
+      if (!IfcClassMatches(model.header.elements(e).ifc_class(), "IfcDoor")) continue;
+      for (int k = 0; k < 3; ++k) door_boxes[e].extend(in.corner(t, k));
+    }
+    for (size_t e = 0; e < door_boxes.size(); ++e) {
+      const Eigen::AlignedBox3f& box = door_boxes[e];
+      if (box.isEmpty()) continue;
+      const float z = box.min().z();
+      const auto base = static_cast<uint32_t>(g.space_floors.vertices.size());
+      g.space_floors.vertices.emplace_back(box.min().x(), box.min().y(), z);
+      g.space_floors.vertices.emplace_back(box.max().x(), box.min().y(), z);
+      g.space_floors.vertices.emplace_back(box.max().x(), box.max().y(), z);
+      g.space_floors.vertices.emplace_back(box.min().x(), box.max().y(), z);
+      g.space_floors.triangles.push_back({base, base + 1, base + 2});
+      g.space_floors.triangles.push_back({base, base + 2, base + 3});
+      g.space_floors.triangle_element.insert(g.space_floors.triangle_element.end(), 2,
+                                             static_cast<uint32_t>(e));
+    }
+  }
   return g;
 }
 

@@ -4,7 +4,9 @@
 //
 // Defaults, as a site engineer expects of an inside plan (each with a switch in
 // ConversionParams):
-//   - IfcDoor leaves are left out (doors open; DOORS_CLOSED keeps them as modelled);
+//   - IfcDoor leaves are left out (doors open; DOORS_CLOSED keeps them as modelled), and the
+//     door's footprint at its lowest point becomes navigation-only floor (the threshold, which
+//     the floors on either side of the wall do not cover);
 //   - IfcSpace, IfcOpeningElement, IfcVirtualElement, IfcAnnotation and IfcGrid are never solid;
 //     the floors of IfcSpaces (their downward faces, turned up) are navigation-only floor on
 //     storeys without slabs of their own, so a model whose slabs live in another discipline's
@@ -33,7 +35,7 @@ namespace covplan {
 
 struct BimGeometry {
   TriangleMesh solid;         // navigation, occlusion and targets (all element names kept)
-  TriangleMesh space_floors;  // navigation only
+  TriangleMesh space_floors;  // navigation only: IfcSpace floors and open doors' thresholds
   std::map<std::string, uint64_t> excluded_triangles_by_class;
 };
 

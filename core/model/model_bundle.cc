@@ -7,10 +7,12 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <optional>
 
 #include "absl/strings/str_format.h"
 #include "core/model/bim_semantics.h"
 #include "core/model/distance_field_builder.h"
+#include "core/model/frame_check.h"
 #include "core/model/ifc_loader.h"
 #include "core/model/mesh_loader.h"
 #include "core/model/mesh_transform.h"
@@ -44,12 +46,24 @@ MeshTransform ToTransform(const v1::MeshTransform& t) {
   return m;
 }
 
+// The mesh at `path` in the model frame, less `*offset`: when `*offset` is unset it is found
+// here (RecentreFarModel), else applied as given (a target file shares its model's offset).
 absl::StatusOr<TriangleMesh> LoadInModelFrame(const std::string& path,
                                               const v1::MeshTransform& transform,
-                                              ValidateReport* report) {
+                                              ValidateReport* report,
+                                              std::optional<Eigen::Vector3d>* offset) {
   auto mesh = LoadMesh(path);
   if (!mesh.ok()) return mesh.status();
   ApplyTransform(ToTransform(transform).Matrix(path), *mesh);
+  if (!offset->has_value()) {
+    auto moved = RecentreFarModel(*mesh);
+    if (!moved.ok())
+      return absl::Status(moved.status().code(),
+                          path + ": " + std::string(moved.status().message()));
+    *offset = *moved;
+  } else if (!(*offset)->isZero()) {
+    for (auto& v : mesh->vertices) v = (v.cast<double>() - **offset).cast<float>();
+  }
   if (auto s = ValidateAndClean(ValidateOptions(), *mesh, report); !s.ok()) {
     return absl::Status(s.code(), path + ": " + std::string(s.message()));
   }
@@ -172,6 +186,7 @@ absl::StatusOr<ModelBundle> ConvertModel(const std::string& model_path,
   // Floors the robot may drive on that are not solid (IfcSpace floors): navmesh input only.
   TriangleMesh nav_only;
   const bool ifc = IsIfcPath(model_path);
+  std::optional<Eigen::Vector3d> offset;  // model frame = internal frame + offset
   {
     ScopedStage stage(ctx, "load");
     if (ifc) {
@@ -202,6 +217,7 @@ absl::StatusOr<ModelBundle> ConvertModel(const std::string& model_path,
       }
       const Eigen::Vector3d o(h.origin_offset_m().x(), h.origin_offset_m().y(),
                               h.origin_offset_m().z());
+      offset = o;
       if (o.norm() > 0) {
         ctx.Warn(absl::StrFormat(
             "the model lies far from its origin: it is planned %.0f, %.0f, %.0f m closer to it "
@@ -209,9 +225,21 @@ absl::StatusOr<ModelBundle> ConvertModel(const std::string& model_path,
             o.x(), o.y(), o.z()));
       }
     } else {
-      auto mesh = LoadInModelFrame(model_path, params.transform(), &report);
+      auto mesh = LoadInModelFrame(model_path, params.transform(), &report, &offset);
       if (!mesh.ok()) return mesh.status();
       b.mesh = std::move(*mesh);
+      if (!offset->isZero()) {
+        m.mutable_origin_offset_m()->set_x(offset->x());
+        m.mutable_origin_offset_m()->set_y(offset->y());
+        m.mutable_origin_offset_m()->set_z(offset->z());
+        ctx.Warn(absl::StrFormat(
+            "the model lies far from its origin: it is planned %.0f, %.0f, %.0f m closer to it "
+            "and every output is moved back to the model's frame",
+            offset->x(), offset->y(), offset->z()));
+      }
+      if (params.transform().up_axis() == v1::UP_AXIS_AUTO && !FormatIsYUp(model_path)) {
+        if (auto w = LikelyWrongUpAxis(b.mesh)) ctx.Warn(*w);
+      }
     }
   }
   for (const auto& w : report.warnings) ctx.Warn(w);
@@ -246,6 +274,10 @@ absl::StatusOr<ModelBundle> ConvertModel(const std::string& model_path,
       floors.Append(nav_only);
       b.storeys = DetectStoreys(floors, so);
       NameStoreysFromIfc(floors, m.elements(), m.ifc_storeys(), b.storeys);
+    }
+    // A scale given explicitly (even 1) is taken as the user's word on the unit.
+    if (raw_params.transform().scale() == 0) {
+      if (auto s = CheckLikelyUnit(b.mesh, b.storeys); !s.ok()) return s;
     }
   }
 
@@ -298,7 +330,7 @@ absl::StatusOr<ModelBundle> ConvertModel(const std::string& model_path,
     const auto& sel = params.target();
     if (!sel.target_file().empty()) {
       ValidateReport target_report;
-      auto t = LoadInModelFrame(sel.target_file(), params.transform(), &target_report);
+      auto t = LoadInModelFrame(sel.target_file(), params.transform(), &target_report, &offset);
       if (!t.ok()) return t.status();
       target_mesh = std::move(*t);
     } else {
@@ -328,9 +360,10 @@ absl::StatusOr<ModelBundle> ConvertModel(const std::string& model_path,
           criteria.storeys.push_back(static_cast<int>(it - b.storeys.begin()));
         }
       }
-      for (const auto& box : sel.boxes()) {
-        criteria.boxes.emplace_back(Eigen::Vector3d(box.min().x(), box.min().y(), box.min().z()),
-                                    Eigen::Vector3d(box.max().x(), box.max().y(), box.max().z()));
+      for (const auto& box : sel.boxes()) {  // given in the model frame
+        criteria.boxes.emplace_back(
+            Eigen::Vector3d(box.min().x(), box.min().y(), box.min().z()) - *offset,
+            Eigen::Vector3d(box.max().x(), box.max().y(), box.max().z()) - *offset);
       }
       auto t = SelectTargetMesh(b.mesh, b.storeys, criteria);
       if (!t.ok()) return t.status();

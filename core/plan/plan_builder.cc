@@ -1,6 +1,7 @@
 #include "core/plan/plan_builder.h"
 
 #include "absl/strings/str_format.h"
+#include "core/plan/coverage_report.h"
 #include "core/plan/plan_export.h"
 #include "core/route/path_costs.h"
 
@@ -75,8 +76,12 @@ absl::StatusOr<PlanResult> BuildPlanFromRewards(const ModelBundle& bundle,
     in_order.selection.chosen.push_back(chosen[s]);
     in_order.selection.rewards.push_back(v.selection.rewards[s]);
   }
+  v1::CoverageReport coverage = BuildCoverageReport(bundle, v, ctx);
   out.plan = ViewpointsToPlan(bundle, request.viewpoints.sensor, in_order, ctx);
   v1::Plan& plan = out.plan;
+  plan.mutable_metrics()->set_observable_target_count(coverage.observable_target_count());
+  plan.mutable_metrics()->set_observable_coverage_ratio(coverage.observable_coverage_ratio());
+  *plan.mutable_coverage() = std::move(coverage);
   plan.set_project_id(request.project_id);
   double driven = 0;
   for (int k = 0; k < plan.viewpoints_size(); ++k) {
@@ -101,6 +106,7 @@ absl::StatusOr<PlanResult> BuildPlanFromRewards(const ModelBundle& bundle,
   r->set_tsp(TspSolverName(request.tsp.solver));
   r->set_return_to_start(request.tsp.return_to_start);
   r->set_seed(vr.seed);
+  ToModelFrame(bundle, plan);
   return out;
 }
 

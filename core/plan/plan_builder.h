@@ -6,7 +6,8 @@
 //     --ComputePathCosts (one Dijkstra per stop, parallel)--> cost matrix     "tsp_costs"
 //     --SolveTsp (open path from the start)--> visiting order                   "tsp_order"
 //     --BuildRoute (Detour straight paths)--> route polyline and length         "route"
-//     --> v1::Plan (viewpoints in visiting order, route, metrics, warnings)
+//     --BuildCoverageReport--> what is covered, what is not and why (coverage_report.h)
+//     --> v1::Plan (viewpoints in visiting order, route, metrics, coverage, warnings)
 //
 // The same request on the same bundle gives the same plan (every random choice is seeded).
 #ifndef COVPLAN_CORE_PLAN_PLAN_BUILDER_H_

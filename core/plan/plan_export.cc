@@ -9,11 +9,42 @@
 #include "core/util/file_io.h"
 
 namespace covplan {
+Eigen::Vector3d OriginOffset(const ModelBundle& bundle) {
+  const v1::Vec3& o = bundle.manifest.origin_offset_m();
+  return Eigen::Vector3d(o.x(), o.y(), o.z());
+}
+
+void ToModelFrame(const ModelBundle& bundle, v1::Plan& plan) {
+  const Eigen::Vector3d o = OriginOffset(bundle);
+  if (o.isZero()) return;
+  auto move = [&](v1::Vec3* v) {
+    v->set_x(v->x() + o.x());
+    v->set_y(v->y() + o.y());
+    v->set_z(v->z() + o.z());
+  };
+  move(plan.mutable_start());
+  move(plan.mutable_request()->mutable_start_requested());
+  for (auto& v : *plan.mutable_viewpoints()) {
+    move(v.mutable_position());
+    move(v.mutable_base_position());
+  }
+  for (auto& p : *plan.mutable_route()) move(&p);
+  for (auto& u : *plan.mutable_coverage()->mutable_unreachable_parts()) move(u.mutable_location());
+  for (auto& s : *plan.mutable_coverage()->mutable_storeys())
+    s.set_elevation_m(s.elevation_m() + o.z());
+  for (auto& u : *plan.mutable_coverage()->mutable_unreachable_parts()) {
+    u.set_elevation_m(u.elevation_m() + o.z());
+  }
+}
+
 v1::Plan ViewpointsToPlan(const ModelBundle& bundle, const v1::SensorProfile& sensor,
                           const ViewpointResult& r, const Context& ctx) {
   v1::Plan plan;
   plan.set_robot(bundle.manifest.params().robot().name());
   plan.set_model_key(bundle.manifest.key());
+  plan.set_frame_id(bundle.manifest.ifc_schema().empty() ? "model" : "ifc_project");
+  plan.set_length_unit("m");
+  plan.set_up_axis("z");
   SetVec(plan.mutable_start(), r.candidates.start.position);
   auto* s = plan.mutable_sensor();
   s->set_name(sensor.name());

@@ -21,6 +21,13 @@ inline void SetVec(v1::Vec3* out, const Eigen::Vector3f& v) {
 }
 
 // The Plan message without a route: start, sensor, viewpoints in selection order, metrics.
+// The bundle's origin offset (model frame = internal frame + offset; non-zero for a model far
+// from its origin, bundle.proto) as a vector, and the plan's coordinates moved back into the
+// model frame: start, viewpoints, route and unreachable parts. Plans are built in the internal
+// frame and moved once, at the end.
+Eigen::Vector3d OriginOffset(const ModelBundle& bundle);
+void ToModelFrame(const ModelBundle& bundle, v1::Plan& plan);
+
 v1::Plan ViewpointsToPlan(const ModelBundle& bundle, const v1::SensorProfile& sensor,
                           const ViewpointResult& result, const Context& ctx);
 

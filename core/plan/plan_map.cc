@@ -1,9 +1,12 @@
 #include "core/plan/plan_map.h"
 
+#include <google/protobuf/util/json_util.h>
+
 #include <cmath>
 #include <string>
 #include <vector>
 
+#include "core/plan/coverage_report.h"
 #include "core/plan/plan_export.h"
 
 namespace covplan {
@@ -91,10 +94,11 @@ Image RenderPlanMap(const ModelBundle& bundle, int storey, const PlanResult& pla
   }
   const int r = std::max(2, static_cast<int>(0.15 / f.pixel_m));
   const int scale = std::max(1, static_cast<int>(0.06 / f.pixel_m));
+  const Eigen::Vector3d offset = OriginOffset(bundle);  // the plan is in the model frame
   for (int k = 0; k < plan.plan.viewpoints_size(); ++k) {
     const auto& b = plan.plan.viewpoints(k).base_position();
     if (plan.plan.viewpoints(k).storey() != storey) continue;
-    const int x = f.ToPixelX(b.x()), y = f.ToPixelY(b.y());
+    const int x = f.ToPixelX(b.x() - offset.x()), y = f.ToPixelY(b.y() - offset.y());
     for (int dy = -r; dy <= r; ++dy) {
       for (int dx = -r; dx <= r; ++dx) {
         if (dx * dx + dy * dy <= r * r) img.Set(x + dx, y + dy, kViewpoint);
@@ -118,10 +122,21 @@ std::vector<std::pair<std::string, std::string>> PlanFiles(const ModelBundle& bu
   std::vector<std::array<uint8_t, 3>> colours;
   for (size_t t = 0; t < bundle.targets.size(); ++t) {
     if (plan.viewpoints.selection.covered_mask[t]) continue;
-    uncovered.push_back(bundle.targets[t].position);
+    uncovered.push_back(
+        (bundle.targets[t].position.cast<double>() + OriginOffset(bundle)).cast<float>());
     colours.push_back({230, 20, 20});
   }
   files.emplace_back("uncovered.ply", EncodePointsPly(uncovered, colours));
+  // Per element: what a BIM platform colours its model by.
+  v1::CoverageReport elements;
+  *elements.mutable_elements() = plan.plan.coverage().elements();
+  std::string json;
+  google::protobuf::util::JsonPrintOptions options;
+  options.preserve_proto_field_names = true;
+  options.always_print_primitive_fields = true;
+  (void)google::protobuf::util::MessageToJsonString(elements, &json, options);
+  files.emplace_back("elements.json", json + "\n");
+  files.emplace_back("elements.csv", ElementCoverageCsv(plan.plan.coverage()));
   if (with_png) {
     for (size_t i = 0; i < bundle.storeys.size(); ++i) {
       files.emplace_back("plan_storey_" + std::to_string(i) + ".png",

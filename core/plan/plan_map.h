@@ -12,7 +12,8 @@ namespace covplan {
 Image RenderPlanMap(const ModelBundle& bundle, int storey, const PlanResult& plan);
 
 // Every file `covplan plan` writes, as (file name, bytes): plan.json (always first), route.ply,
-// uncovered.ply and plan_storey_N.png (without the PNGs when with_png is false). The service
+// uncovered.ply, elements.json and elements.csv (coverage per element, IFC: per GlobalId) and
+// plan_storey_N.png (without the PNGs when with_png is false). The service
 // stores the same set per job, so a remote plan writes exactly what a local one does.
 std::vector<std::pair<std::string, std::string>> PlanFiles(const ModelBundle& bundle,
                                                            const PlanResult& plan, bool with_png);

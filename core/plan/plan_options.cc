@@ -4,6 +4,7 @@
 
 #include "absl/strings/str_format.h"
 #include "core/model/profile_loader.h"
+#include "core/plan/plan_export.h"
 #include "core/viewpoints/candidate_generator.h"
 
 namespace covplan {
@@ -15,7 +16,8 @@ absl::StatusOr<PlanRequest> ToPlanRequest(const v1::PlanOptions& o, const ModelB
   if (o.has_start()) {
     const Eigen::Vector3d s(o.start().x(), o.start().y(), o.start().z());
     if (!s.allFinite()) return absl::InvalidArgumentError("options.start must be finite");
-    v.start = s.cast<float>();
+    // Given in the model frame; planned in the bundle's (plan_export.h, OriginOffset).
+    v.start = (s - OriginOffset(bundle)).cast<float>();
   }
   if (o.has_custom_sensor()) {
     if (auto s = ValidateSensorProfile(o.custom_sensor()); !s.ok()) {

@@ -50,8 +50,15 @@ absl::StatusOr<CandidateSet> GenerateCandidates(const ModelBundle& bundle,
   set.position_count = count->position_count;
   const std::vector<NavPoint> positions =
       bundle.navmesh->SampleByArea(count->reachable, set.position_count, o.seed);
-  const int yaws = count->yaws;
-  set.candidates.reserve(positions.size() * yaws);
+  set.candidates = CandidatesAt(bundle, positions, count->yaws, mount);
+  return set;
+}
+
+std::vector<Candidate> CandidatesAt(const ModelBundle& bundle,
+                                    const std::vector<NavPoint>& positions, int yaws,
+                                    const Pose3& mount) {
+  std::vector<Candidate> out;
+  out.reserve(positions.size() * yaws);
   for (uint32_t i = 0; i < positions.size(); ++i) {
     for (int y = 0; y < yaws; ++y) {
       Candidate c;
@@ -61,34 +68,33 @@ absl::StatusOr<CandidateSet> GenerateCandidates(const ModelBundle& bundle,
       c.position_index = i;
       c.polygon = positions[i].polygon;
       c.storey = StoreyOf(bundle.storeys, c.base.position.z());
-      set.candidates.push_back(c);
+      out.push_back(c);
     }
   }
-  return set;
+  return out;
+}
+
+double UnderRoofShare(const ModelBundle& bundle, const NavPolygon& poly) {
+  constexpr float kRoofSearch_m = 30.0f;
+  if (bundle.rays == nullptr) return 1.0;
+  int covered = 0, samples = 0;
+  auto probe = [&](const Eigen::Vector3f& p) {
+    ++samples;
+    if (bundle.rays->FirstHit(p + Eigen::Vector3f(0, 0, 0.1f), Eigen::Vector3f::UnitZ(),
+                              kRoofSearch_m) >= 0) {
+      ++covered;
+    }
+  };
+  probe(poly.centroid);
+  for (const auto& v : poly.vertices) probe(0.5f * (poly.centroid + v));
+  return static_cast<double>(covered) / samples;
 }
 
 absl::StatusOr<Eigen::Vector3f> DefaultStart(const ModelBundle& bundle) {
   const auto polygons = bundle.navmesh->Polygons();
-  // Share of a polygon under a roof: its centroid and the points halfway to its corners, each
-  // with geometry straight above within kRoofSearch_m.
-  constexpr float kRoofSearch_m = 30.0f;
-  std::vector<double> indoor(polygons.size(), 1.0);
-  if (bundle.rays != nullptr) {
-    for (size_t i = 0; i < polygons.size(); ++i) {
-      const NavPolygon& poly = polygons[i];
-      int covered = 0, samples = 0;
-      auto probe = [&](const Eigen::Vector3f& p) {
-        ++samples;
-        if (bundle.rays->FirstHit(p + Eigen::Vector3f(0, 0, 0.1f), Eigen::Vector3f::UnitZ(),
-                                  kRoofSearch_m) >= 0) {
-          ++covered;
-        }
-      };
-      probe(poly.centroid);
-      for (const auto& v : poly.vertices) probe(0.5f * (poly.centroid + v));
-      indoor[i] = static_cast<double>(covered) / samples;
-    }
-  }
+  constexpr double kMinIndoor_m2 = 2.0;
+  std::vector<double> indoor(polygons.size());
+  for (size_t i = 0; i < polygons.size(); ++i) indoor[i] = UnderRoofShare(bundle, polygons[i]);
   for (size_t storey = 0; storey < bundle.storeys.size(); ++storey) {
     // Connected components of this storey's polygons, by walkable area under a roof (a site
     // slab or a patio is no place to start an inside plan), then by walkable area.
@@ -108,6 +114,8 @@ absl::StatusOr<Eigen::Vector3f> DefaultStart(const ModelBundle& bundle) {
         score.first += indoor[i] * polygons[i].area_m2;
         score.second += polygons[i].area_m2;
       }
+      // A strip under a lintel or a canopy is not an inside.
+      if (score.first < kMinIndoor_m2) score.first = 0;
       if (score > best_score) {
         best_score = score;
         best_component = component;
@@ -119,17 +127,18 @@ absl::StatusOr<Eigen::Vector3f> DefaultStart(const ModelBundle& bundle) {
     const bool under_roof = best_score.first > 0;
     Eigen::Vector3d centre = Eigen::Vector3d::Zero();
     double total = 0;
-    std::vector<const NavPolygon*> members;
+    std::vector<const NavPolygon*> members, inside;
     for (size_t i = 0; i < polygons.size(); ++i) {
       const NavPolygon& poly = polygons[i];
       if (!std::binary_search(best_component.begin(), best_component.end(), poly.ref)) continue;
       const double w = under_roof ? indoor[i] * poly.area_m2 : poly.area_m2;
       centre += w * poly.centroid.cast<double>();
       total += w;
-      if (!under_roof || indoor[i] >= 0.5) members.push_back(&poly);
+      members.push_back(&poly);
+      if (indoor[i] >= 0.5) inside.push_back(&poly);
     }
     centre /= std::max(total, 1e-12);
-    if (members.empty()) continue;
+    if (under_roof && !inside.empty()) members = std::move(inside);
     const NavPolygon* nearest = *std::min_element(
         members.begin(), members.end(), [&](const NavPolygon* a, const NavPolygon* b) {
           return (a->centroid.cast<double>() - centre).squaredNorm() <

@@ -59,6 +59,15 @@ absl::StatusOr<CandidateSet> GenerateCandidates(const ModelBundle& bundle,
                                                 const CandidateOptions& options,
                                                 const SensorModel& sensor, const Pose3& mount);
 
+// Candidates at the given floor points: `yaws` evenly spaced base yaws each, sensor = base ∘ mount.
+std::vector<Candidate> CandidatesAt(const ModelBundle& bundle,
+                                    const std::vector<NavPoint>& positions, int yaws,
+                                    const Pose3& mount);
+
+// Share of a navmesh polygon under a roof: of its centroid and the points halfway to its
+// corners, those with model geometry straight above within 30 m (1 when the bundle has no rays).
+double UnderRoofShare(const ModelBundle& bundle, const NavPolygon& polygon);
+
 // Picks a start when the caller has none: on the lowest storey with walkable floor, the
 // connected region with the most walkable area under a roof (a ray straight up hits the model
 // within 30 m), and in it the polygon centre nearest to that area's centre. A model without

@@ -1,5 +1,7 @@
 #include "core/viewpoints/viewpoint_stage.h"
 
+#include <algorithm>
+
 #include "absl/strings/str_format.h"
 #include "core/model/profile_loader.h"
 
@@ -73,6 +75,22 @@ absl::StatusOr<ViewpointResult> ComputeRewardsOnly(const ModelBundle& bundle,
     r.rewards = std::move(*rewards);
   }
   if (auto s = ctx.CheckCancelled("reward"); !s.ok()) return s;
+  {
+    ScopedStage stage(ctx, "reachability");
+    r.reachable = bundle.navmesh->ReachableFrom(r.candidates.start.polygon);
+    const int yaws =
+        r.candidates.position_count == 0
+            ? 1
+            : static_cast<int>(r.candidates.candidates.size() / r.candidates.position_count);
+    UnreachablePartOptions uo;
+    uo.spacing_m = std::max(uo.spacing_m, request.candidates.spacing_m);
+    auto parts =
+        FindUnreachableParts(bundle, r.reachable, sensor, mount, std::max(yaws, 1),
+                             mask ? &*mask : nullptr, request.visibility, uo, request.seed, ctx);
+    if (!parts.ok()) return parts.status();
+    r.unreachable = std::move(*parts);
+  }
+  if (auto s = ctx.CheckCancelled("reachability"); !s.ok()) return s;
   return r;
 }
 

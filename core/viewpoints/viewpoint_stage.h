@@ -2,6 +2,7 @@
 //
 //   ModelBundle + start --GenerateCandidates--> candidates (reachable navmesh, seeded, N yaws)
 //     --ComputeRewards (check chain, parallel)--> visible target set per candidate
+//     --FindUnreachableParts--> cut-off floor and what it would see (the coverage report)
 //     --SelectViewpoints (set cover, min reward)--> viewpoints in selection order
 //
 // Every random choice takes request.seed; the same request on the same bundle gives the same
@@ -13,6 +14,7 @@
 
 #include "core/viewpoints/candidate_generator.h"
 #include "core/viewpoints/set_cover.h"
+#include "core/viewpoints/unreachable_parts.h"
 #include "core/viewpoints/visibility.h"
 #include "covplan/v1/profiles.pb.h"
 
@@ -33,6 +35,8 @@ struct ViewpointResult {
   bool start_defaulted = false;
   CandidateSet candidates;
   RewardResult rewards;
+  std::vector<uint64_t> reachable;           // navmesh polygons reachable from the start
+  std::vector<UnreachablePart> unreachable;  // walkable parts cut off from it, largest first
   Selection selection;
   double self_mask_blocked_fraction = 0;
 };

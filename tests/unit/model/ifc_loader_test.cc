@@ -117,9 +117,20 @@ TEST(BimSemantics, DoorsOpenByDefaultClosedOnRequest) {
   EXPECT_EQ(open.excluded_triangles_by_class.at("IfcDoor"), doors);
   EXPECT_EQ(closed.excluded_triangles_by_class.count("IfcDoor"), 0u);
   EXPECT_EQ(closed.solid.triangle_count(), open.solid.triangle_count() + doors);
-  // Spaces never occlude; this model has slabs on every storey, so no space floors either.
+  // Spaces never occlude; this model has slabs on every storey, so the navigation-only floor
+  // is the thresholds of the open doors alone: two triangles each, facing up.
   EXPECT_GT(open.excluded_triangles_by_class.at("IfcSpace"), 0u);
-  EXPECT_EQ(open.space_floors.triangle_count(), 0u);
+  std::set<uint32_t> door_elements;
+  for (size_t t = 0; t < m->mesh.triangle_count(); ++t) {
+    const uint32_t e = m->mesh.triangle_element[t];
+    if (m->header.elements(e).ifc_class() == "IfcDoor") door_elements.insert(e);
+  }
+  ASSERT_EQ(open.space_floors.triangle_count(), 2 * door_elements.size());
+  for (size_t t = 0; t < open.space_floors.triangle_count(); ++t) {
+    EXPECT_GT(open.space_floors.area_normal(t).z(), 0.0f);
+    EXPECT_TRUE(door_elements.count(open.space_floors.triangle_element[t]));
+  }
+  EXPECT_EQ(closed.space_floors.triangle_count(), 0u);
 }
 
 TEST(BimSemantics, ClassesMatchTheirStandardCases) {
