@@ -80,6 +80,9 @@ absl::StatusOr<v1::Model> ModelManager::AcceptUpload(const v1::UploadHeader& hea
   *params.mutable_robot() = *robot;
   *params.mutable_transform() = header.transform();
   *params.mutable_target() = header.target();
+  params.set_doors(header.doors());
+  params.set_furniture_targets(header.furniture_targets());
+  params.set_site_terrain(header.site_terrain());
   params.mutable_target()->clear_target_file();  // a path on the client means nothing here
   std::string params_json;
   (void)google::protobuf::util::MessageToJsonString(params, &params_json);

@@ -39,6 +39,7 @@ covplan_test(covplan_model_tests
     unit/model/test_meshes.cc
     unit/model/mesh_loader_test.cc
     unit/model/ifc_loader_test.cc
+    unit/model/frame_check_test.cc
     unit/model/ply_precheck_test.cc
     unit/model/fbx_precheck_test.cc
     unit/model/collada_precheck_test.cc
@@ -84,6 +85,12 @@ covplan_test(covplan_route_tests
     unit/route/route_test.cc
     unit/route/tsp_test.cc
   LIBS covplan_route covplan_plan)
+
+# Whole plans on the real buildings of ../shared/models (label "buildings": the sanitizer step
+# leaves them out, they take about a minute in a Release build).
+covplan_test(covplan_building_tests LABEL buildings
+  SOURCES unit/model/test_meshes.cc unit/plan/building_plan_test.cc
+  LIBS covplan_plan)
 
 covplan_test(covplan_execution_tests
   SOURCES unit/model/test_meshes.cc unit/execution/route_monitor_test.cc

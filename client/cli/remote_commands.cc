@@ -3,8 +3,10 @@
 #include <filesystem>
 #include <memory>
 
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_format.h"
 #include "client/cli/commands.h"
+#include "client/cli/model_flags.h"
 #include "client/cli/viewpoint_flags.h"
 #include "client/remote/connection_flags.h"
 #include "client/remote/remote_client.h"
@@ -52,18 +54,58 @@ int WritePlanFiles(const std::string& out,
 Runner AddUploadCommand(CLI::App& app) {
   struct Options {
     ServerFlags server;
-    std::string project, file, robot;
-    bool wait = false;
+    std::string project, file, robot, target_ids_file, doors = "open";
+    std::vector<std::string> element_patterns, storeys, ifc_classes;
+    bool wait = false, furniture_targets = false, site_terrain = false;
   };
   auto o = std::make_shared<Options>();
   AddServer(app, o->server);
   app.add_option("--project", o->project, "project id")->required();
   app.add_option("file", o->file, "model file")->required();
   app.add_option("--robot", o->robot, "robot profile the bundle is built for (default spot)");
+  app.add_option("--target-elements", o->element_patterns,
+                 "cover only elements whose name matches this regex (repeatable)");
+  app.add_option("--target-storeys", o->storeys,
+                 "cover only these storeys: names (IFC: the IfcBuildingStorey) or indices")
+      ->delimiter(',');
+  app.add_option("--target-class", o->ifc_classes,
+                 "IFC: cover only elements of these classes (IfcWall also takes its standard case)")
+      ->delimiter(',');
+  app.add_option("--target-ids", o->target_ids_file,
+                 "IFC: cover only the elements whose GlobalIds this file lists");
+  app.add_option("--doors", o->doors, "IFC: open (door leaves left out) or closed")
+      ->check(CLI::IsMember({"open", "closed"}))
+      ->capture_default_str();
+  app.add_flag("--furniture-targets", o->furniture_targets, "IFC: furniture is a target too");
+  app.add_flag("--site-terrain", o->site_terrain, "IFC: keep the IfcSite terrain");
   app.add_flag("--wait", o->wait, "wait until the conversion has finished");
   return [o]() {
+    v1::UploadHeader conversion;
+    conversion.set_robot(o->robot);
+    auto* target = conversion.mutable_target();
+    for (const auto& p : o->element_patterns) target->add_element_patterns(p);
+    for (const auto& s : o->storeys) {
+      int index = 0;
+      if (absl::SimpleAtoi(s, &index)) {
+        target->add_storeys(index);
+      } else {
+        target->add_storey_names(s);
+      }
+    }
+    for (const auto& c : o->ifc_classes) target->add_ifc_classes(c);
+    if (!o->target_ids_file.empty()) {
+      auto text = ReadFile(o->target_ids_file);
+      if (!text.ok()) return Fail(std::string(text.status().message()));
+      for (const auto& id : ExtractGlobalIds(*text)) target->add_global_ids(id);
+      if (target->global_ids().empty()) {
+        return Fail("--target-ids " + o->target_ids_file + " holds no IFC GlobalId");
+      }
+    }
+    conversion.set_doors(o->doors == "closed" ? v1::DOORS_CLOSED : v1::DOORS_OPEN);
+    conversion.set_furniture_targets(o->furniture_targets);
+    conversion.set_site_terrain(o->site_terrain);
     remote::RemoteClient client(o->server.address, o->server.connection);
-    auto m = client.Upload(o->project, o->file, o->robot);
+    auto m = client.Upload(o->project, o->file, conversion);
     if (!m.ok()) return Fail(std::string(m.status().message()));
     if (o->wait) {
       m = client.WaitForModel(m->name(), 1800);

@@ -70,6 +70,13 @@ absl::Status RemoteClient::status() const { return impl_->init; }
 
 absl::StatusOr<v1::Model> RemoteClient::Upload(const std::string& project, const std::string& path,
                                                const std::string& robot) {
+  v1::UploadHeader conversion;
+  conversion.set_robot(robot);
+  return Upload(project, path, conversion);
+}
+
+absl::StatusOr<v1::Model> RemoteClient::Upload(const std::string& project, const std::string& path,
+                                               const v1::UploadHeader& conversion) {
   if (!impl_->init.ok()) return impl_->init;
   auto sha = Sha256File(path);
   if (!sha.ok()) return sha.status();
@@ -82,11 +89,11 @@ absl::StatusOr<v1::Model> RemoteClient::Upload(const std::string& project, const
   auto writer = impl_->models->UploadModel(&ctx, &model);
   v1::UploadModelRequest header;
   auto* h = header.mutable_header();
+  *h = conversion;
   h->set_project_id(project);
   h->set_file_name(std::filesystem::path(path).filename().string());
   h->set_size_bytes(size);
   h->set_sha256(*sha);
-  h->set_robot(robot);
   writer->Write(header);
   std::ifstream in(path, std::ios::binary);
   std::string buffer(1 << 20, '\0');

@@ -13,6 +13,7 @@
 #include "absl/status/statusor.h"
 #include "client/remote/connection.h"
 #include "covplan/v1/plan.pb.h"
+#include "covplan/v1/service.pb.h"
 
 namespace covplan::v1 {
 class Model;
@@ -38,6 +39,10 @@ class RemoteClient {
   // Streams the file in 1 MiB chunks with its size and sha256.
   absl::StatusOr<v1::Model> Upload(const std::string& project, const std::string& path,
                                    const std::string& robot = "");
+  // The same with the conversion fields of `conversion` (robot, transform, target selection,
+  // IFC semantics); its project, file name, size and sha256 are filled in here.
+  absl::StatusOr<v1::Model> Upload(const std::string& project, const std::string& path,
+                                   const v1::UploadHeader& conversion);
   absl::StatusOr<v1::Model> GetModel(const std::string& name);
   // Polls until the model is READY or FAILED (FAILED is returned as a model, not an error).
   absl::StatusOr<v1::Model> WaitForModel(const std::string& name, double timeout_s);

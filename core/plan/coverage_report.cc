@@ -272,6 +272,11 @@ v1::CoverageReport BuildCoverageReport(const ModelBundle& b, const ViewpointResu
 
   // Unreachable parts and why.
   const int start_storey = StoreyOf(b.storeys, r.candidates.start.position.z());
+  // A warning each for the largest parts; the rest in one line (all are in the report).
+  constexpr int kMaxPartWarnings = 5;
+  int warned_parts = 0;
+  double rest_m2 = 0;
+  int rest = 0;
   for (size_t k = 0; k < r.unreachable.size(); ++k) {
     const UnreachablePart& part = r.unreachable[k];
     auto* u = report.add_unreachable_parts();
@@ -286,7 +291,12 @@ v1::CoverageReport BuildCoverageReport(const ModelBundle& b, const ViewpointResu
     auto [reason, limit] = Diagnose(b, part, start_storey);
     u->set_reason(reason);
     u->set_limit(limit);
-    if (part_targets[k] > 0) {
+    if (part_targets[k] > 0 && warned_parts >= kMaxPartWarnings) {
+      ++rest;
+      rest_m2 += part.area_m2;
+    }
+    if (part_targets[k] > 0 && warned_parts < kMaxPartWarnings) {
+      ++warned_parts;
       ctx.Warn(absl::StrFormat(
           "%.0f m² of walkable floor on %s around (%.1f, %.1f) is not reachable from the start "
           "(%.0f m² of target seen only from there): %s",
@@ -295,6 +305,12 @@ v1::CoverageReport BuildCoverageReport(const ModelBundle& b, const ViewpointResu
     }
   }
 
+  if (rest > 0) {
+    ctx.Warn(absl::StrFormat(
+        "%d smaller parts (%.0f m² of walkable floor) are not reachable either: see "
+        "coverage.unreachable_parts in plan.json",
+        rest, rest_m2));
+  }
   // Only for a model with a roof somewhere (a model of walls alone has no inside to miss).
   if (start_under_roof < 0.5 && roofed_m2 >= 10.0) {
     const Eigen::Vector3d s = r.candidates.start.position.cast<double>() + offset;

@@ -111,6 +111,54 @@ TEST(Server, UploadPlanWatchAndTheSamePlanAsLocally) {
   EXPECT_EQ(by_name["route.ply"].substr(0, 3), "ply");
 }
 
+// A BIM backend's upload: an IFC, targets by IFC class and storey name, planned without a start;
+// the coverage per element comes back in the plan and as elements.csv.
+TEST(Server, IfcTargetsByClassAndStoreyName) {
+  COVPLAN_SHARED_MODEL_OR_SKIP(path, "duplex_apartment/Duplex_A_20110907.ifc");
+  Server server(testing_util::FreshDir("srv_ifc"));
+  RemoteClient client(server.address());
+  v1::UploadHeader conversion;
+  conversion.mutable_target()->add_ifc_classes("IfcWall");
+  conversion.mutable_target()->add_storey_names("Level 1");
+  auto m = client.Upload("bim", path, conversion);
+  ASSERT_TRUE(m.ok()) << m.status();
+  auto ready = client.WaitForModel(m->name(), 300);
+  ASSERT_TRUE(ready.ok()) << ready.status();
+  ASSERT_EQ(ready->state(), v1::Model::READY) << ready->failure_reason();
+  auto job = client.CreatePlanJob(ready->name(), v1::PlanOptions(), "ifc-walls-level-1");
+  ASSERT_TRUE(job.ok()) << job.status();
+  auto done = client.Watch(
+      job->name(), [](const v1::Job&) {}, 300);
+  ASSERT_TRUE(done.ok()) << done.status();
+  ASSERT_EQ(done->state(), v1::Job::SUCCEEDED) << done->error();
+  auto plan = client.GetPlan(job->name());
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  EXPECT_EQ(plan->frame_id(), "ifc_project");
+  ASSERT_GT(plan->coverage().elements_size(), 5);
+  for (const auto& e : plan->coverage().elements()) {
+    EXPECT_TRUE(e.ifc_class() == "IfcWall" || e.ifc_class() == "IfcWallStandardCase")
+        << e.ifc_class();
+    EXPECT_EQ(e.storey(), "Level 1") << e.global_id();
+  }
+  EXPECT_GT(plan->metrics().observable_coverage_ratio(), 0.9);
+  auto files = client.GetPlanFiles(job->name());
+  ASSERT_TRUE(files.ok()) << files.status();
+  std::map<std::string, std::string> by_name(files->begin(), files->end());
+  ASSERT_TRUE(by_name.count("elements.csv") && by_name.count("elements.json"));
+  EXPECT_NE(by_name["elements.csv"].find("IfcWallStandardCase"), std::string::npos);
+
+  // A class the model does not have: the model fails, saying which classes it has.
+  v1::UploadHeader bad;
+  bad.mutable_target()->add_ifc_classes("IfcCurtainWall");
+  auto failed = client.Upload("bim", path, bad);
+  ASSERT_TRUE(failed.ok()) << failed.status();
+  auto reason = client.WaitForModel(failed->name(), 300);
+  ASSERT_TRUE(reason.ok());
+  EXPECT_EQ(reason->state(), v1::Model::FAILED);
+  EXPECT_NE(reason->failure_reason().find("IfcWallStandardCase"), std::string::npos)
+      << reason->failure_reason();
+}
+
 TEST(Server, ErrorsProjectsAndBadUploads) {
   Server server(testing_util::FreshDir("srv_errors"));
   RemoteClient client(server.address());
