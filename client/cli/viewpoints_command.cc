@@ -98,8 +98,13 @@ Runner AddViewpointsCommand(CLI::App& app) {
     }
     std::vector<Eigen::Vector3f> points;
     std::vector<std::array<uint8_t, 3>> colours;
+    // The PLY files too are in the model frame.
+    const Eigen::Vector3d offset = OriginOffset(bundle);
+    auto in_model_frame = [&](const Eigen::Vector3f& p) {
+      return (p.cast<double>() + offset).cast<float>();
+    };
     for (uint32_t c : result->selection.chosen) {
-      points.push_back(result->candidates.candidates[c].sensor.position);
+      points.push_back(in_model_frame(result->candidates.candidates[c].sensor.position));
       colours.push_back({40, 90, 255});
     }
     if (auto s = WritePointsPly((fs::path(out) / "viewpoints.ply").string(), points, colours);
@@ -114,7 +119,7 @@ Runner AddViewpointsCommand(CLI::App& app) {
     }
     for (size_t t = 0; t < bundle.targets.size(); ++t) {
       if (result->selection.covered_mask[t]) continue;
-      points.push_back(bundle.targets[t].position);
+      points.push_back(in_model_frame(bundle.targets[t].position));
       colours.push_back(seen[t] ? std::array<uint8_t, 3>{255, 160, 0}
                                 : std::array<uint8_t, 3>{230, 20, 20});
     }

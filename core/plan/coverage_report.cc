@@ -101,13 +101,16 @@ std::vector<Flight> MeasureFlights(const ModelBundle& b, double z_lo, double z_h
 }
 
 // Why the robot cannot reach `part` from a start on `start_storey`: the reason and the limit.
+// `storey_reached`: the robot reaches some floor of the part's storey (then no stair is to
+// blame).
 std::pair<std::string, std::string> Diagnose(const ModelBundle& b, const UnreachablePart& part,
-                                             int start_storey) {
+                                             int start_storey, bool storey_reached) {
   const v1::RobotProfile& r = b.manifest.params().robot();
-  if (part.storey == start_storey) {
+  if (part.storey == start_storey || storey_reached) {
     return {
         absl::StrFormat(
-            "no walkable connection on the start's storey: a closed door%s, an opening "
+            "no walkable connection to the reached floor of its storey: a closed door%s, an "
+            "opening "
             "narrower than the robot (2 x radius_m = %.2f m), or a step higher than "
             "max_step_m %.2f m",
             b.manifest.params().doors() == v1::DOORS_CLOSED ? " (--doors closed keeps them)" : "",
@@ -146,7 +149,8 @@ std::pair<std::string, std::string> Diagnose(const ModelBundle& b, const Unreach
                                     "max_step_m %.2f m of robot '%s', too high for the navmesh "
                                     "(a profile with max_step_m %.2f m climbs it)",
                                     f.label, shape, cell_m, r.max_step_m(), r.name(),
-                                    f.riser_m + cell_m),
+                                    // A riser spans its cells plus one more once voxelised.
+                                    (std::ceil(f.riser_m / cell_m - 1e-9) + 1) * cell_m),
               "max_step_m"};
     }
     if (f.width_m < 2 * r.radius_m()) {
@@ -288,7 +292,7 @@ v1::CoverageReport BuildCoverageReport(const ModelBundle& b, const ViewpointResu
     u->mutable_location()->set_y(part.centre.y());
     u->mutable_location()->set_z(part.centre.z());
     SetShare(u->mutable_targets(), part_targets[k], m2_per_target);
-    auto [reason, limit] = Diagnose(b, part, start_storey);
+    auto [reason, limit] = Diagnose(b, part, start_storey, reached[part.storey] > 0);
     u->set_reason(reason);
     u->set_limit(limit);
     if (part_targets[k] > 0 && warned_parts >= kMaxPartWarnings) {

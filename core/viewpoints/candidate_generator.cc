@@ -95,7 +95,20 @@ absl::StatusOr<Eigen::Vector3f> DefaultStart(const ModelBundle& bundle) {
   constexpr double kMinIndoor_m2 = 2.0;
   std::vector<double> indoor(polygons.size());
   for (size_t i = 0; i < polygons.size(); ++i) indoor[i] = UnderRoofShare(bundle, polygons[i]);
-  for (size_t storey = 0; storey < bundle.storeys.size(); ++storey) {
+  // The storeys holding much of the target first (a plan of Level 2 starts on Level 2; the
+  // underside of its floor slab, on Level 1, does not count), lowest first.
+  std::vector<size_t> targets_on(bundle.storeys.size(), 0), order;
+  for (const TargetPoint& t : bundle.targets) {
+    if (t.storey >= 0 && t.storey < static_cast<int>(targets_on.size())) ++targets_on[t.storey];
+  }
+  const size_t most =
+      targets_on.empty() ? 0 : *std::max_element(targets_on.begin(), targets_on.end());
+  for (int pass = 0; pass < 2; ++pass) {
+    for (size_t s = 0; s < bundle.storeys.size(); ++s) {
+      if ((4 * targets_on[s] >= most && most > 0) == (pass == 0)) order.push_back(s);
+    }
+  }
+  for (size_t storey : order) {
     // Connected components of this storey's polygons, by walkable area under a roof (a site
     // slab or a patio is no place to start an inside plan), then by walkable area.
     std::set<uint64_t> done;
@@ -130,7 +143,10 @@ absl::StatusOr<Eigen::Vector3f> DefaultStart(const ModelBundle& bundle) {
     std::vector<const NavPolygon*> members, inside;
     for (size_t i = 0; i < polygons.size(); ++i) {
       const NavPolygon& poly = polygons[i];
-      if (!std::binary_search(best_component.begin(), best_component.end(), poly.ref)) continue;
+      if (!std::binary_search(best_component.begin(), best_component.end(), poly.ref) ||
+          StoreyOf(bundle.storeys, poly.centroid.z()) != static_cast<int>(storey)) {
+        continue;  // the region may reach other storeys: the start is on this one
+      }
       const double w = under_roof ? indoor[i] * poly.area_m2 : poly.area_m2;
       centre += w * poly.centroid.cast<double>();
       total += w;

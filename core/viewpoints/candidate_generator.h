@@ -68,8 +68,9 @@ std::vector<Candidate> CandidatesAt(const ModelBundle& bundle,
 // corners, those with model geometry straight above within 30 m (1 when the bundle has no rays).
 double UnderRoofShare(const ModelBundle& bundle, const NavPolygon& polygon);
 
-// Picks a start when the caller has none: on the lowest storey with walkable floor, the
-// connected region with the most walkable area under a roof (a ray straight up hits the model
+// Picks a start when the caller has none: on the lowest storey with walkable floor among those
+// holding at least a quarter as many targets as the storey with most (else any), the connected
+// region with the most walkable area under a roof (a ray straight up hits the model
 // within 30 m), and in it the polygon centre nearest to that area's centre. A model without
 // any roof falls back to the largest region.
 absl::StatusOr<Eigen::Vector3f> DefaultStart(const ModelBundle& bundle);

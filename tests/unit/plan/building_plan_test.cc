@@ -185,6 +185,8 @@ TEST_F(DuplexPlan, WholeBuildingSaysWhatIsCutOffAndWhy) {
     if (u.storey_name() == "Level 2" && u.limit() == "max_step_m") {
       upper = true;
       EXPECT_NE(u.reason().find("IfcStairFlight"), std::string::npos) << u.reason();
+      // The profile the next test shows to climb it.
+      EXPECT_NE(u.reason().find("max_step_m 0.22 m climbs it"), std::string::npos) << u.reason();
     }
     if (u.storey_name() == "Level 1" && u.walkable_area_m2() > 30) other_flat = true;
   }
