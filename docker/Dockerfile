@@ -18,7 +18,8 @@ COPY scripts/install-deps.sh /src/scripts/install-deps.sh
 RUN bash /src/scripts/install-deps.sh && rm -rf /var/lib/apt/lists/*
 COPY . /src
 WORKDIR /src
-# Again with the checkout in place: npm ci installs web-ifc (the IFC reader) from package-lock.json.
+# Again with the checkout in place: web-ifc (the IFC reader) from the context's node_modules
+# when it is there at the locked version (docker/build-local.sh puts it there), else npm ci.
 RUN bash scripts/install-deps.sh && rm -rf build \
  && if [ "$RUN_TESTS" = 1 ]; then tests=ON; else tests=OFF; fi \
  && cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release \

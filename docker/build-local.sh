@@ -36,6 +36,13 @@ if [ ${#need[@]} -gt 0 ]; then
 fi
 source "$root/docker/podman-env.sh"
 
+# web-ifc (the IFC reader) comes into the image from the checkout's node_modules: npm inside the
+# build may not trust this machine's registry certificates, the host's npm does.
+if [ ! -f "$root/node_modules/web-ifc/package.json" ]; then
+  echo "build-local: npm ci (web-ifc for the image)"
+  (cd "$root" && npm ci --no-audit --no-fund --loglevel=error >/dev/null)
+fi
+
 bash "$root/docker/base-image.sh"
 echo "build-local: podman build -> $image"
 start=$(date +%s)

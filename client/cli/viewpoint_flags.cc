@@ -16,6 +16,11 @@ std::shared_ptr<ViewpointFlags> AddViewpointFlags(CLI::App& app, bool with_route
   app.add_option("--min-reward", o->min_reward,
                  "stop when no candidate covers this many new targets (paper: 100)")
       ->capture_default_str();
+  app.add_option("--coverage-target", o->coverage_target,
+                 "then add viewpoints until this share of what the robot can see is covered "
+                 "(0: stop at the minimum reward, as the paper)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
   app.add_option("--max-lost", o->max_lost,
                  "greedy_no_redundancy: drop a viewpoint covering at most this many targets alone")
       ->capture_default_str();
@@ -51,6 +56,7 @@ absl::StatusOr<v1::PlanOptions> ToPlanOptions(const ViewpointFlags& f) {
   o.set_sensor(f.sensor);
   o.set_selector(f.selector);
   o.set_min_reward(f.min_reward);
+  o.set_coverage_target(f.coverage_target);
   o.set_max_lost(f.max_lost);
   o.set_overlap_factor(f.overlap);
   o.set_candidate_spacing_m(f.spacing);

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "absl/status/statusor.h"
+#include "core/plan/plan_options.h"
 #include "covplan/v1/plan.pb.h"
 
 namespace covplan::cli {
@@ -17,6 +18,7 @@ namespace covplan::cli {
 struct ViewpointFlags {
   std::string start, sensor, selector = "greedy", checks, tsp = "ils";
   uint32_t min_reward = 100, max_lost = 99;
+  double coverage_target = kDefaultCoverageTarget;
   double overlap = 0, spacing = 0.6;
   uint64_t seed = 0;
   bool return_to_start = false;

@@ -99,6 +99,7 @@ absl::StatusOr<PlanResult> BuildPlanFromRewards(const ModelBundle& bundle,
   r->set_start_defaulted(v.start_defaulted);
   r->set_selector(SelectorName(vr.selection.selector));
   r->set_min_reward(vr.selection.min_reward);
+  r->set_coverage_target(vr.selection.coverage_target);
   r->set_max_lost(vr.selection.max_lost);
   r->set_overlap_factor(vr.candidates.overlap_factor);
   r->set_candidate_spacing_m(vr.candidates.spacing_m);

@@ -49,6 +49,13 @@ absl::StatusOr<PlanRequest> ToPlanRequest(const v1::PlanOptions& o, const ModelB
     v.selection.selector = *s;
   }
   if (o.has_min_reward()) v.selection.min_reward = o.min_reward();
+  v.selection.coverage_target = kDefaultCoverageTarget;
+  if (o.has_coverage_target()) {
+    if (!(o.coverage_target() >= 0 && o.coverage_target() <= 1)) {
+      return absl::InvalidArgumentError("options.coverage_target must be in [0, 1]");
+    }
+    v.selection.coverage_target = o.coverage_target();
+  }
   if (o.max_lost() != 0) v.selection.max_lost = o.max_lost();
   if (!std::isfinite(o.overlap_factor()) || o.overlap_factor() < 0) {
     return absl::InvalidArgumentError("options.overlap_factor must be >= 0");

@@ -10,6 +10,10 @@
 
 namespace covplan {
 
+// A request covers at least this share of what the robot can see unless it says otherwise
+// (PlanOptions.coverage_target; 0 is the paper's selection, stopping at min_reward alone).
+inline constexpr double kDefaultCoverageTarget = 0.99;
+
 // The sensor defaults to the bundle's robot's (then vlp16). With profile_names_only (a
 // service), `sensor` must be a data-directory profile name, never a path.
 absl::StatusOr<PlanRequest> ToPlanRequest(const v1::PlanOptions& options, const ModelBundle& bundle,

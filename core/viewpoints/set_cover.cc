@@ -48,6 +48,47 @@ void Finish(const Visible& visible, size_t targets, Selection& s) {
   }
 }
 
+// Lazy greedy on from `s` until `fraction` of the observable targets is covered (or no
+// candidate adds any): the coverage target, the same for every selector.
+void TopUp(const Visible& visible, size_t targets, double fraction, Selection& s) {
+  std::vector<char> observable(targets, 0);
+  for (const auto& v : visible) {
+    for (uint32_t t : v) observable[t] = 1;
+  }
+  const size_t n_observable = std::count(observable.begin(), observable.end(), 1);
+  size_t covered = 0;
+  for (size_t t = 0; t < targets; ++t) covered += s.covered_mask[t];
+  const auto wanted = static_cast<size_t>(std::ceil(fraction * n_observable - 1e-9));
+  if (fraction <= 0 || covered >= wanted) return;
+  std::vector<char> chosen(visible.size(), 0);
+  for (uint32_t c : s.chosen) chosen[c] = 1;
+  auto gain = [&](uint32_t c) {
+    uint32_t g = 0;
+    for (uint32_t t : visible[c]) g += !s.covered_mask[t];
+    return g;
+  };
+  using Entry = std::pair<uint32_t, int64_t>;  // (gain, -index): the lowest index on ties
+  std::priority_queue<Entry> heap;
+  for (uint32_t c = 0; c < visible.size(); ++c) {
+    if (!chosen[c]) heap.push({gain(c), -int64_t{c}});
+  }
+  while (covered < wanted && !heap.empty()) {
+    const auto [stale, neg] = heap.top();
+    heap.pop();
+    const auto c = static_cast<uint32_t>(-neg);
+    const uint32_t g = gain(c);
+    if (g == 0) break;
+    if (g != stale) {
+      heap.push({g, neg});
+      continue;
+    }
+    s.chosen.push_back(c);
+    s.rewards.push_back(g);
+    for (uint32_t t : visible[c]) s.covered_mask[t] = 1;
+    covered += g;
+  }
+}
+
 uint32_t Gain(const std::vector<uint32_t>& v, const std::vector<uint32_t>& cover_count) {
   uint32_t g = 0;
   for (uint32_t t : v) g += cover_count[t] == 0;
@@ -225,6 +266,7 @@ absl::StatusOr<Selection> SelectViewpoints(const Visible& visible, size_t target
       break;
     }
   }
+  TopUp(visible, targets, o.coverage_target, s);
   Finish(visible, targets, s);
   return s;
 }

@@ -37,6 +37,10 @@ struct SelectionOptions {
   double lambda = 0.8;         // original (hard-coded there)
   uint32_t repetitions = 100;  // original config
   uint64_t seed = 0;
+  // After the selector stops (min_reward), viewpoints are added greedily, whatever their gain,
+  // until this share of the observable target (what some candidate sees) is covered; 0: off,
+  // the paper's selection (a request's default is 0.99: plan_options.h).
+  double coverage_target = 0.0;
 };
 
 struct Selection {

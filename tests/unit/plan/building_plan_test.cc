@@ -30,13 +30,19 @@ absl::StatusOr<ModelBundle> Convert(const std::string& path, v1::ConversionParam
   return ConvertModel(path, params, ctx);
 }
 
+// As `covplan plan` does: PlanOptions with its defaults (the coverage target among them).
 absl::StatusOr<PlanResult> Plan(const ModelBundle& b, std::optional<Eigen::Vector3f> start = {}) {
-  PlanRequest r;
-  r.viewpoints.sensor = *LoadSensorProfile("vlp16");
-  r.viewpoints.start = start;
-  r.viewpoints.seed = 1;
+  v1::PlanOptions options;
+  if (start) {
+    options.mutable_start()->set_x(start->x());
+    options.mutable_start()->set_y(start->y());
+    options.mutable_start()->set_z(start->z());
+  }
+  options.set_seed(1);
+  auto r = ToPlanRequest(options, b);
+  if (!r.ok()) return r.status();
   Context ctx;
-  return BuildPlan(b, r, ctx);
+  return BuildPlan(b, *r, ctx);
 }
 
 // The generated sample shifted, rotated or scaled: (x, y, z) -> f(x, y, z), written as OBJ.
@@ -176,7 +182,7 @@ TEST_F(DuplexPlan, WholeBuildingSaysWhatIsCutOffAndWhy) {
   const v1::Plan& p = r->plan;
   EXPECT_EQ(p.frame_id(), "ifc_project");
   EXPECT_GT(p.viewpoints_size(), 5);
-  EXPECT_GE(p.metrics().observable_coverage_ratio(), 0.97);
+  EXPECT_GE(p.metrics().observable_coverage_ratio(), 0.99);
   const v1::CoverageReport& c = p.coverage();
   // Level 2 is cut off by the stair's risers (0.19 m against spot's 0.20 m step at a 0.02 m
   // navmesh cell); the other apartment's ground floor by its own front door, from outside.
@@ -225,7 +231,7 @@ TEST_F(DuplexPlan, AProfileThatClimbsTheStairCoversBothLevels) {
   for (const auto& v : r->plan.viewpoints()) storeys.insert(v.storey());
   EXPECT_EQ(storeys, (std::set<int>{0, 1}));
   for (const auto& s : r->plan.coverage().storeys()) EXPECT_GT(s.covered_count(), 1000u);
-  EXPECT_GE(r->plan.metrics().observable_coverage_ratio(), 0.97);
+  EXPECT_GE(r->plan.metrics().observable_coverage_ratio(), 0.99);
 }
 
 // IFC4: the robot starts outside on the site's terrain and must pass the door to get in.
@@ -290,7 +296,7 @@ TEST(OfficePlan, TheRoutePassesThroughManyDoors) {
     }
   }
   EXPECT_GE(passed.size(), 20u);
-  EXPECT_GE(r->plan.metrics().observable_coverage_ratio(), 0.97);
+  EXPECT_GE(r->plan.metrics().observable_coverage_ratio(), 0.99);
 }
 
 }  // namespace

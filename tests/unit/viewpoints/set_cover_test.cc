@@ -34,6 +34,31 @@ TEST(SetCover, GreedyOnTheHandMadeInstance) {
   EXPECT_EQ(s2.below_min_reward, 2u);  // targets 1 and 6 are seen, but only for a gain of 1
 }
 
+// The coverage target tops the selection up past min_reward, for every selector, until the
+// share of what some candidate sees is reached: 8 targets are observable here.
+TEST(SetCover, CoverageTargetAddsViewpointsPastTheMinimumReward) {
+  SelectionOptions o;
+  o.min_reward = 2;         // alone: {1, 3}, 6 of the 8 observable targets
+  o.coverage_target = 0.8;  // 7 of 8: one more viewpoint
+  Selection s = Select(kInstance, 10, o);
+  EXPECT_EQ(s.chosen, (std::vector<uint32_t>{1, 3, 0}));
+  EXPECT_EQ(s.rewards, (std::vector<uint32_t>{4, 2, 1}));
+  EXPECT_EQ(s.covered, 7u);
+  EXPECT_EQ(s.below_min_reward, 1u);
+  o.coverage_target = 1.0;
+  s = Select(kInstance, 10, o);
+  EXPECT_EQ(s.covered, 8u);
+  EXPECT_EQ(s.unseen, 2u);  // never reachable: no candidate sees them
+  for (Selector sel : {Selector::kGreedyNoRedundancy, Selector::kProbabilistic}) {
+    o.selector = sel;
+    o.max_lost = 1;
+    EXPECT_EQ(Select(kInstance, 10, o).covered, 8u) << SelectorName(sel);
+  }
+  o.selector = Selector::kGreedy;
+  o.coverage_target = 0.5;  // already met: nothing added
+  EXPECT_EQ(Select(kInstance, 10, o).chosen, (std::vector<uint32_t>{1, 3}));
+}
+
 TEST(SetCover, NoRedundancyDropsTheCoveredViewpoint) {
   SelectionOptions o;
   o.selector = Selector::kGreedyNoRedundancy;
