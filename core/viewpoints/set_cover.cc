@@ -77,7 +77,7 @@ void TopUp(const Visible& visible, size_t targets, double fraction, Selection& s
     heap.pop();
     const auto c = static_cast<uint32_t>(-neg);
     const uint32_t g = gain(c);
-    if (g == 0) break;
+    if (g == 0) continue;  // adds nothing now; others still may
     if (g != stale) {
       heap.push({g, neg});
       continue;

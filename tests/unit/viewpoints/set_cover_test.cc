@@ -54,6 +54,13 @@ TEST(SetCover, CoverageTargetAddsViewpointsPastTheMinimumReward) {
     o.max_lost = 1;
     EXPECT_EQ(Select(kInstance, 10, o).covered, 8u) << SelectorName(sel);
   }
+  // A candidate that has nothing left to add does not end the top-up while another has.
+  SelectionOptions none;
+  none.min_reward = 5;  // the greedy picks nothing
+  none.coverage_target = 1.0;
+  const Selection all = Select({{0, 1}, {0, 1}, {2}}, 3, none);
+  EXPECT_EQ(all.chosen, (std::vector<uint32_t>{0, 2}));
+  EXPECT_EQ(all.covered, 3u);
   o.selector = Selector::kGreedy;
   o.coverage_target = 0.5;  // already met: nothing added
   EXPECT_EQ(Select(kInstance, 10, o).chosen, (std::vector<uint32_t>{1, 3}));
