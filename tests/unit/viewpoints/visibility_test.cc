@@ -23,7 +23,10 @@ ModelBundle ConvertRoom(bool inner_wall) {
   room.Append(MakeBox({0, -0.2f, 0}, {6, 0, 3}, "wall_s"));
   room.Append(MakeBox({0, 6, 0}, {6, 6.2f, 3}, "wall_n"));
   if (inner_wall) room.Append(MakeBox({4, 1, 0}, {4.2f, 5, 3}, "inner"));
-  const std::string dir = testing_util::FreshDir(inner_wall ? "room_inner" : "room");
+  // A folder per test: CTest runs this file's tests in parallel processes.
+  const std::string dir = testing_util::FreshDir(
+      std::string(inner_wall ? "room_inner_" : "room_") +
+      ::testing::UnitTest::GetInstance()->current_test_info()->name());
   EXPECT_TRUE(WriteObj(room, dir + "/room.obj").ok());
   v1::ConversionParams p;
   *p.mutable_robot() = testing_util::Robot(0.3);
