@@ -145,7 +145,11 @@ void ModelManager::Convert(const std::string& name) {
   m.set_update_time_unix_ms(NowMs());
   (void)store_->PutModel(m, files->first, files->second);
 
-  const fs::path work = fs::path(work_dir_) / m.name().substr(m.name().rfind('/') + 1);
+  // A folder per attempt: a converter orphaned by a kill -9 of the previous server may still be
+  // writing into the last one (its output must not mix with this attempt's).
+  const fs::path work =
+      fs::path(work_dir_) / absl::StrFormat("%s.%d", m.name().substr(m.name().rfind('/') + 1),
+                                            static_cast<long long>(NowMs()));
   std::error_code ec;
   fs::create_directories(work, ec);
   const std::string params_path = (work / "params.json").string();
@@ -202,6 +206,7 @@ void ModelManager::Convert(const std::string& name) {
   }
   m.set_update_time_unix_ms(NowMs());
   (void)store_->PutModel(m, files->first, files->second);
+  fs::remove_all(work, ec);
 }
 
 uint64_t ModelManager::cache_bytes() {
