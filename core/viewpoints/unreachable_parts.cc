@@ -15,6 +15,14 @@ absl::StatusOr<std::vector<UnreachablePart>> FindUnreachableParts(
   const std::vector<NavPolygon> polygons = bundle.navmesh->Polygons();
   std::unordered_map<uint64_t, size_t> index;
   for (size_t i = 0; i < polygons.size(); ++i) index.emplace(polygons[i].ref, i);
+  std::vector<double> under_roof_share(polygons.size());
+  double roofed_m2 = 0;
+  for (size_t i = 0; i < polygons.size(); ++i) {
+    under_roof_share[i] = UnderRoofShare(bundle, polygons[i]);
+    roofed_m2 += under_roof_share[i] * polygons[i].area_m2;
+  }
+  // A model without roofs or ceilings (walls and floors only) has no outside to tell apart.
+  const double min_under_roof = roofed_m2 < 10.0 ? 0.0 : options.min_under_roof;
   std::unordered_set<uint64_t> done(reachable.begin(), reachable.end());
   std::vector<UnreachablePart> parts;
   for (const NavPolygon& poly : polygons) {
@@ -25,12 +33,13 @@ absl::StatusOr<std::vector<UnreachablePart>> FindUnreachableParts(
     double under_roof = 0;
     Eigen::Vector3d middle = Eigen::Vector3d::Zero();
     for (uint64_t ref : part.polygons) {
-      const NavPolygon& p = polygons[index.at(ref)];
+      const size_t i = index.at(ref);
+      const NavPolygon& p = polygons[i];
       part.area_m2 += p.area_m2;
-      under_roof += p.area_m2 * UnderRoofShare(bundle, p);
+      under_roof += p.area_m2 * under_roof_share[i];
       middle += p.area_m2 * p.centroid.cast<double>();
     }
-    if (part.area_m2 < options.min_area_m2 || under_roof < options.min_under_roof * part.area_m2) {
+    if (part.area_m2 < options.min_area_m2 || under_roof < min_under_roof * part.area_m2) {
       continue;
     }
     middle /= part.area_m2;

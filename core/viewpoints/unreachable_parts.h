@@ -5,7 +5,8 @@
 //
 // A part is a connected set of navmesh polygons not reachable from the start, of at least
 // min_area_m2 and mostly under a roof (UnderRoofShare >= min_under_roof), so the top of a flat
-// roof, of a suspended ceiling without a slab above, or of a table is not one. The largest
+// roof, of a suspended ceiling without a slab above, or of a table is not one (a model with no
+// roof at all, under 10 m² of floor under anything, needs no roof over a part). The largest
 // max_parts parts get candidates (spacing_m apart, at most max_candidates each, the request's
 // yaws) and the request's visibility chain.
 // Thread safety: as ComputeRewards; cancellation is checked between parts.

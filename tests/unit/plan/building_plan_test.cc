@@ -84,6 +84,16 @@ TEST(SamplePlan, HeadlineIsTheCoverageOfWhatTheRobotCanSee) {
               c.target_area_m2(), 1e-6 * c.target_area_m2());
   ASSERT_EQ(c.storeys_size(), 1);
   EXPECT_GT(c.storeys(0).reachable_area_m2(), 100.0);
+  // The doorless room (x 12.1..15.8, y 8.6..11.3) is a part the robot cannot reach, with the
+  // inside of its walls seen only from there.
+  bool doorless = false;
+  for (const auto& u : c.unreachable_parts()) {
+    if (u.location().x() > 12.1 && u.location().y() > 8.6 && u.targets().area_m2() > 20) {
+      doorless = true;
+      EXPECT_NE(u.reason().find("closed door"), std::string::npos) << u.reason();
+    }
+  }
+  EXPECT_TRUE(doorless);
   EXPECT_EQ(p.frame_id(), "model");
   EXPECT_EQ(p.length_unit(), "m");
   // Per element, by the mesh's element names (OBJ groups here).
