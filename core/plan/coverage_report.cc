@@ -4,7 +4,6 @@
 #include <climits>
 #include <cmath>
 #include <map>
-#include <unordered_map>
 
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
@@ -34,16 +33,14 @@ struct Flight {
 };
 
 std::vector<Flight> MeasureFlights(const ModelBundle& b, double z_lo, double z_hi) {
+  // The bundle mesh's element names are the manifest's elements, index for index (IFC input).
   const auto& elements = b.manifest.elements();
-  std::unordered_map<std::string, int> by_name;
-  for (int i = 0; i < elements.size(); ++i) by_name.emplace(elements[i].global_id(), i);
   // Per element: its box, and its upward-facing area by height (1 cm bins).
   std::map<uint32_t, std::pair<Eigen::AlignedBox3f, std::map<int, double>>> shape;
   for (size_t t = 0; t < b.mesh.triangles.size(); ++t) {
     const uint32_t e = b.mesh.triangle_element[t];
-    auto it = by_name.find(b.mesh.element_names[e]);
-    if (it == by_name.end()) continue;
-    const std::string& c = elements[it->second].ifc_class();
+    if (e >= static_cast<uint32_t>(elements.size())) continue;
+    const std::string& c = elements[e].ifc_class();
     if (!IfcClassMatches(c, "IfcStair") && !IfcClassMatches(c, "IfcStairFlight") &&
         !IfcClassMatches(c, "IfcRamp") && !IfcClassMatches(c, "IfcRampFlight")) {
       continue;
@@ -62,7 +59,7 @@ std::vector<Flight> MeasureFlights(const ModelBundle& b, double z_lo, double z_h
     if (std::min<double>(box.max().z(), z_hi) - std::max<double>(box.min().z(), z_lo) < 0.5) {
       continue;
     }
-    const v1::BimElement& el = elements[by_name.at(b.mesh.element_names[e])];
+    const v1::BimElement& el = elements[e];
     Flight f;
     f.box = box;
     f.label = absl::StrFormat("%s '%s' (%s)", el.ifc_class(), el.name(), el.global_id());
@@ -234,10 +231,10 @@ v1::CoverageReport BuildCoverageReport(const ModelBundle& b, const ViewpointResu
     storeys.push_back(sc);
   }
   // Elements: by the target mesh's element names; IFC semantics where the model has them.
-  std::unordered_map<std::string, int> bim;
-  for (int i = 0; i < b.manifest.elements_size(); ++i) {
-    bim.emplace(b.manifest.elements(i).global_id(), i);
-  }
+  // The target mesh keeps the model's element list (target_selection.h), which for IFC is
+  // aligned with the manifest's elements; a separate target file has elements of its own.
+  const bool bim = b.manifest.params().target().target_file().empty() &&
+                   b.target_element_names.size() == static_cast<size_t>(b.manifest.elements_size());
   std::vector<v1::ElementCoverage> elements(b.target_element_names.size());
   for (size_t t = 0; t < n; ++t) {
     const TargetPoint& p = b.targets[t];
@@ -254,8 +251,8 @@ v1::CoverageReport BuildCoverageReport(const ModelBundle& b, const ViewpointResu
       e.set_storey(p.storey >= 0 && p.storey < static_cast<int>(b.storeys.size())
                        ? b.storeys[p.storey].name
                        : "");
-      if (auto it = bim.find(e.element()); it != bim.end()) {
-        const v1::BimElement& el = b.manifest.elements(it->second);
+      if (bim) {
+        const v1::BimElement& el = b.manifest.elements(p.element);
         e.set_global_id(el.global_id());
         e.set_ifc_class(el.ifc_class());
         e.set_name(el.name());
