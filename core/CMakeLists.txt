@@ -27,6 +27,7 @@ add_library(covplan_model STATIC
   model/bundle_store.cc
   model/internal/bundle_codec.cc
   model/internal/collada_precheck.cc
+  model/internal/convex_cut.cc
   model/internal/detour_tile_check.cc
   model/internal/fbx_precheck.cc
   model/internal/glb_precheck.cc

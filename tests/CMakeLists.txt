@@ -51,6 +51,7 @@ covplan_test(covplan_model_tests
     unit/model/target_test.cc
     unit/model/triangle_box_overlap_test.cc
     unit/model/flood_fill_test.cc
+    unit/model/convex_cut_test.cc
     unit/model/occupancy_builder_test.cc
     unit/model/distance_field_test.cc
     unit/model/navmesh_test.cc

@@ -11,6 +11,7 @@
 #include "absl/strings/match.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
+#include "core/model/internal/convex_cut.h"
 
 namespace covplan {
 namespace {
@@ -40,6 +41,127 @@ bool IsRoof(const v1::BimElement& e) {
   return IfcClassMatches(e.ifc_class(), "IfcRoof") ||
          (IfcClassMatches(e.ifc_class(), "IfcSlab") && type == "ROOF") ||
          (IfcClassMatches(e.ifc_class(), "IfcCovering") && type == "ROOFING");
+}
+
+bool IsStairOrRampPart(const v1::BimElement& e) {
+  const std::string& c = e.ifc_class();
+  return IfcClassMatches(c, "IfcStair") || IfcClassMatches(c, "IfcStairFlight") ||
+         IfcClassMatches(c, "IfcRamp") || IfcClassMatches(c, "IfcRampFlight") ||
+         (IfcClassMatches(c, "IfcSlab") && absl::AsciiStrToUpper(e.predefined_type()) == "LANDING");
+}
+
+// One stair or ramp: the x-y hull of its flights and landings and its height range.
+struct Stairwell {
+  internal::Polygon2d hull;
+  Eigen::AlignedBox2d box;
+  double bottom_z = 0.0, top_z = 0.0;
+};
+
+// Flights and landings whose footprints come within kJoinM of each other and whose heights
+// meet (within kJoinM) are one stair; a stair must rise at least kMinRiseM.
+std::vector<Stairwell> FindStairwells(const IfcModel& model) {
+  constexpr double kJoinM = 0.5, kMinRiseM = 0.3;
+  const TriangleMesh& in = model.mesh;
+  const int ne = model.header.elements_size();
+  std::vector<Eigen::AlignedBox3d> box(ne);
+  std::vector<std::vector<Eigen::Vector2d>> points(ne);
+  for (size_t t = 0; t < in.triangles.size(); ++t) {
+    const uint32_t e = in.triangle_element[t];
+    if (!IsStairOrRampPart(model.header.elements(e))) continue;
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector3d p = in.corner(t, k).cast<double>();
+      box[e].extend(p);
+      points[e].push_back(p.head<2>());
+    }
+  }
+  std::vector<int> parts;
+  for (int e = 0; e < ne; ++e) {
+    if (!box[e].isEmpty()) parts.push_back(e);
+  }
+  // Union-find over the parts (a building has tens of them, so pairs are cheap).
+  std::vector<int> parent(parts.size());
+  for (size_t i = 0; i < parts.size(); ++i) parent[i] = static_cast<int>(i);
+  const auto find = [&](int i) {
+    while (parent[i] != i) i = parent[i] = parent[parent[i]];
+    return i;
+  };
+  for (size_t i = 0; i < parts.size(); ++i) {
+    for (size_t j = i + 1; j < parts.size(); ++j) {
+      Eigen::AlignedBox3d a = box[parts[i]];
+      a.min().array() -= kJoinM;
+      a.max().array() += kJoinM;
+      if (a.intersects(box[parts[j]]))
+        parent[find(static_cast<int>(i))] = find(static_cast<int>(j));
+    }
+  }
+  std::map<int, std::vector<int>> groups;
+  for (size_t i = 0; i < parts.size(); ++i) groups[find(static_cast<int>(i))].push_back(parts[i]);
+  std::vector<Stairwell> wells;
+  for (const auto& [root, members] : groups) {
+    std::vector<Eigen::Vector2d> all;
+    Eigen::AlignedBox3d b;
+    for (int e : members) {
+      all.insert(all.end(), points[e].begin(), points[e].end());
+      b.extend(box[e]);
+    }
+    if (b.max().z() - b.min().z() < kMinRiseM) continue;
+    Stairwell w;
+    w.hull = internal::ConvexHull(all);
+    if (w.hull.size() < 3) continue;
+    for (const auto& p : w.hull) w.box.extend(p);
+    w.bottom_z = b.min().z();
+    w.top_z = b.max().z();
+    wells.push_back(std::move(w));
+  }
+  return wells;
+}
+
+// A space on the storey a stair arrives at spans its well, so its floor would be a lid over
+// the flights (no headroom under it) and a floor over the void: space floors higher than
+// kAboveFootM over a stair's foot and at most kAboveHeadM over its head are cut open over
+// the stair's hull. The floors at its foot and on the storeys above stay.
+void CutStairwells(const std::vector<Stairwell>& wells, TriangleMesh& floors) {
+  constexpr double kAboveFootM = 0.5, kAboveHeadM = 0.5;
+  for (const Stairwell& w : wells) {
+    std::vector<std::array<uint32_t, 3>> kept;
+    std::vector<uint32_t> kept_element;
+    for (size_t t = 0; t < floors.triangles.size(); ++t) {
+      const auto& tri = floors.triangles[t];
+      const uint32_t e = floors.triangle_element[t];
+      const Eigen::Vector3d p0 = floors.vertices[tri[0]].cast<double>();
+      const Eigen::Vector3d p1 = floors.vertices[tri[1]].cast<double>();
+      const Eigen::Vector3d p2 = floors.vertices[tri[2]].cast<double>();
+      const double z = (p0.z() + p1.z() + p2.z()) / 3.0;
+      Eigen::AlignedBox2d tb(p0.head<2>());
+      tb.extend(p1.head<2>());
+      tb.extend(p2.head<2>());
+      const Eigen::Vector3d n = (p1 - p0).cross(p2 - p0);
+      if (z <= w.bottom_z + kAboveFootM || z > w.top_z + kAboveHeadM || !tb.intersects(w.box) ||
+          n.z() <= 0) {
+        kept.push_back(tri);
+        kept_element.push_back(e);
+        continue;
+      }
+      // Heights of the pieces' corners from the triangle's plane.
+      const auto height = [&](const Eigen::Vector2d& q) {
+        return p0.z() - (n.x() * (q.x() - p0.x()) + n.y() * (q.y() - p0.y())) / n.z();
+      };
+      for (const auto& piece :
+           internal::SubtractConvex({p0.head<2>(), p1.head<2>(), p2.head<2>()}, w.hull)) {
+        const auto base = static_cast<uint32_t>(floors.vertices.size());
+        for (const auto& q : piece) {
+          floors.vertices.emplace_back(static_cast<float>(q.x()), static_cast<float>(q.y()),
+                                       static_cast<float>(height(q)));
+        }
+        for (uint32_t k = 1; k + 1 < piece.size(); ++k) {
+          kept.push_back({base, base + k, base + k + 1});
+          kept_element.push_back(e);
+        }
+      }
+    }
+    floors.triangles = std::move(kept);
+    floors.triangle_element = std::move(kept_element);
+  }
 }
 
 bool IsCeiling(const v1::BimElement& e) {
@@ -97,6 +219,7 @@ BimGeometry ApplyBimSemantics(const IfcModel& model, const v1::ConversionParams&
         break;
     }
   }
+  CutStairwells(FindStairwells(model), g.space_floors);
   // An open door's threshold: the floor of its opening, which the spaces on either side do not
   // cover (they end at the wall faces). The door's footprint at its lowest point, facing up.
   if (params.doors() == v1::DOORS_OPEN) {

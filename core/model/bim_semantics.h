@@ -10,7 +10,10 @@
 //   - IfcSpace, IfcOpeningElement, IfcVirtualElement, IfcAnnotation and IfcGrid are never solid;
 //     the floors of IfcSpaces (their downward faces, turned up) are navigation-only floor on
 //     storeys without slabs of their own, so a model whose slabs live in another discipline's
-//     file still has floors to drive on;
+//     file still has floors to drive on; where such a floor spans a stairwell (the space of
+//     the storey a stair arrives at), it is cut open over the stair's flights and landings
+//     (the convex hull of each stair's IfcStair/IfcStairFlight/IfcRamp/IfcRampFlight and
+//     LANDING slabs), or it would be a lid without headroom over the flights;
 //   - IfcSite (terrain) is left out unless site_terrain is set (an outside plan);
 //   - windows, railings, curtain walls, stairs, ramps and furniture stay solid; stairs and ramps
 //     are walkable as far as the robot profile allows (the navmesh decides);

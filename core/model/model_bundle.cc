@@ -153,7 +153,7 @@ absl::StatusOr<std::string> BundleKey(const std::string& model_path,
     canonical.SerializeToCodedStream(&out);
   }
   Sha256 h;
-  h.Update(absl::StrFormat("covplan-bundle-v%d\n", kBundleFormatVersion));
+  h.Update(absl::StrFormat("covplan-bundle-v%d-r%d\n", kBundleFormatVersion, kModelStageRevision));
   h.Update(*mesh_sha);
   h.Update("\n");
   h.Update(target_sha);

@@ -9,6 +9,7 @@
 #include <set>
 
 #include "core/model/bim_semantics.h"
+#include "core/model/navmesh_builder.h"
 #include "core/model/profile_loader.h"
 #include "tests/unit/model/test_meshes.h"
 
@@ -182,6 +183,67 @@ TEST(BimSemantics, TargetMaskByClassGlobalIdStoreyAndFurniture) {
   bad.add_global_ids("nope");
   s = BimTargetMask(elements, storeys, bad, false).status();
   EXPECT_NE(s.message().find("nope"), std::string::npos) << s;
+}
+
+// A slab-less model (floors only as IfcSpaces): the upper space spans the stairwell, so its
+// floor would be a lid 0 m to 3 m over the flight. It is cut open over the flight; the floor
+// at the flight's foot and the rest of the upper floor stay, and the robot climbs to it.
+TEST(BimSemantics, SpaceFloorsAreOpenOverStairs) {
+  IfcModel m;
+  auto* lower = m.header.add_elements();
+  lower->set_ifc_class("IfcSpace");
+  lower->set_storey(0);
+  auto* upper = m.header.add_elements();
+  upper->set_ifc_class("IfcSpace");
+  upper->set_storey(1);
+  auto* flight = m.header.add_elements();
+  flight->set_ifc_class("IfcStairFlight");
+  flight->set_storey(0);
+  m.header.add_storeys()->set_name("Level 1");
+  m.header.add_storeys()->set_name("Level 2");
+  m.mesh.element_names = {"lower", "upper", "flight"};
+  const auto quad = [&](std::array<Eigen::Vector3f, 4> c, uint32_t element) {
+    const auto base = static_cast<uint32_t>(m.mesh.vertices.size());
+    m.mesh.vertices.insert(m.mesh.vertices.end(), c.begin(), c.end());
+    m.mesh.triangles.push_back({base, base + 1, base + 2});
+    m.mesh.triangles.push_back({base, base + 2, base + 3});
+    m.mesh.triangle_element.insert(m.mesh.triangle_element.end(), 2, element);
+  };
+  // The spaces' bottom faces (outward normals down), 10 x 10 m at z 0 and 3.
+  for (uint32_t e : {0u, 1u}) {
+    const float z = e == 0 ? 0.0f : 3.0f;
+    quad({Eigen::Vector3f(0, 0, z), {0, 10, z}, {10, 10, z}, {10, 0, z}}, e);
+  }
+  // The flight: 1.2 m wide, rising 3 m over 8 m (21 degrees), from y = 1 to y = 9.
+  quad({Eigen::Vector3f(4, 1, 0), {5.2f, 1, 0}, {5.2f, 9, 3}, {4, 9, 3}}, 2);
+
+  v1::ConversionParams params;
+  const BimGeometry g = ApplyBimSemantics(m, params);
+  double lower_m2 = 0, upper_m2 = 0;
+  for (size_t t = 0; t < g.space_floors.triangle_count(); ++t) {
+    ASSERT_GT(g.space_floors.area_normal(t).z(), 0.0f);
+    const Eigen::Vector3f c = g.space_floors.centroid(t);
+    const double a = 0.5 * g.space_floors.area_normal(t).norm();
+    (c.z() < 1 ? lower_m2 : upper_m2) += a;
+    if (c.z() > 1) {
+      EXPECT_FALSE(c.x() > 4 && c.x() < 5.2f && c.y() > 1 && c.y() < 9) << c.transpose();
+    }
+  }
+  EXPECT_NEAR(lower_m2, 100.0, 1e-3);
+  EXPECT_NEAR(upper_m2, 100.0 - 1.2 * 8, 1e-3);
+
+  TriangleMesh nav = g.solid;
+  nav.Append(g.space_floors);
+  NavMeshOptions options;
+  options.agent = {0.3, 1.0, 0.2, 30.0};
+  Context ctx;
+  auto navmesh = BuildNavMesh(nav, options, ctx);
+  ASSERT_TRUE(navmesh.ok()) << navmesh.status();
+  auto below = (*navmesh)->Snap({2, 2, 0}, 0.5);
+  auto above = (*navmesh)->Snap({8, 8, 3}, 0.5);
+  ASSERT_TRUE(below.ok() && above.ok());
+  EXPECT_GT(above->position.z(), 2.5f);
+  EXPECT_TRUE((*navmesh)->Connected(below->polygon, above->polygon));
 }
 
 // The whole model stage on the duplex: storeys named after IfcBuildingStorey, the roof is not

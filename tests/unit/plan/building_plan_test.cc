@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <iostream>
 #include <set>
 #include <sstream>
 
@@ -274,8 +275,9 @@ TEST(HousePlan, TheRobotPassesTheIfc4DoorToReachTheRoom) {
 }
 
 // The office's floors are its IfcSpaces' (no slabs in the architectural model): the robot
-// drives from the corridor into the offices through their open doors.
-TEST(OfficePlan, TheRoutePassesThroughManyDoors) {
+// drives from the corridor into the offices through their open doors, and up the stairs
+// (whose well the upper storey's space spans, bim_semantics.h) to do the same on Level 2.
+TEST(OfficePlan, TheRoutePassesThroughDoorsOnBothLevels) {
   COVPLAN_SHARED_MODEL_OR_SKIP(path, "office_a/Office_A_20110811.ifc");
   auto b = Convert(path, {});
   ASSERT_TRUE(b.ok()) << b.status();
@@ -291,7 +293,7 @@ TEST(OfficePlan, TheRoutePassesThroughManyDoors) {
     for (int k = 0; k < 3; ++k) doors[e].extend(ifc->mesh.corner(t, k));
   }
   ASSERT_GT(doors.size(), 50u);
-  std::set<uint32_t> passed;
+  std::map<std::string, std::set<uint32_t>> passed;  // by the door's IfcBuildingStorey
   const auto& route = r->plan.route();
   for (int i = 1; i < route.size(); ++i) {
     const Eigen::Vector3f a(route[i - 1].x(), route[i - 1].y(), route[i - 1].z());
@@ -301,11 +303,23 @@ TEST(OfficePlan, TheRoutePassesThroughManyDoors) {
       const Eigen::Vector3f q =
           a + d * (static_cast<float>(s) / steps) + Eigen::Vector3f(0, 0, 0.5f);
       for (const auto& [e, box] : doors) {
-        if (box.contains(q)) passed.insert(e);
+        const int storey = ifc->header.elements(e).storey();
+        if (box.contains(q) && storey >= 0) passed[ifc->header.storeys(storey).name()].insert(e);
       }
     }
   }
-  EXPECT_GE(passed.size(), 20u);
+  for (const auto& [storey, ids] : passed) std::cout << storey << ": " << ids.size() << " doors\n";
+  EXPECT_GE(passed["Level 1"].size(), 20u);
+  EXPECT_GE(passed["Level 2"].size(), 20u);
+  size_t upper_stops = 0;
+  for (const auto& v : r->plan.viewpoints()) upper_stops += v.base_position().z() > 4.0;
+  EXPECT_GT(upper_stops, 50u);
+  const v1::CoverageReport& c = r->plan.coverage();
+  ASSERT_EQ(c.storeys_size(), 2);
+  for (const auto& s : c.storeys()) {
+    EXPECT_GE(s.covered_count(), 0.98 * s.observable_count()) << s.name();
+    EXPECT_GT(s.reachable_area_m2(), 1000.0) << s.name();
+  }
   EXPECT_GE(r->plan.metrics().observable_coverage_ratio(), 0.99);
 }
 
