@@ -83,7 +83,8 @@ target_compile_options(covplan_viewpoints PRIVATE ${COVPLAN_WARNINGS})
 target_link_libraries(covplan_viewpoints PUBLIC covplan_model PRIVATE TBB::tbb absl::str_format)
 
 # Exports of plans (JSON, PLY).
-add_library(covplan_plan STATIC plan/coverage_report.cc plan/plan_builder.cc plan/plan_export.cc plan/plan_map.cc
+add_library(covplan_plan STATIC plan/coverage_report.cc plan/internal/unreachable_diagnosis.cc
+  plan/plan_builder.cc plan/plan_export.cc plan/plan_map.cc
   plan/plan_options.cc plan/sweep.cc)
 target_compile_options(covplan_plan PRIVATE ${COVPLAN_WARNINGS})
 target_link_libraries(covplan_plan PUBLIC covplan_viewpoints covplan_route PRIVATE absl::str_format)

@@ -83,6 +83,7 @@ covplan_test(covplan_route_tests
   SOURCES
     unit/model/test_meshes.cc
     unit/plan/plan_builder_test.cc
+    unit/plan/unreachable_diagnosis_test.cc
     unit/route/route_test.cc
     unit/route/tsp_test.cc
   LIBS covplan_route covplan_plan)

@@ -8,7 +8,8 @@
 // Observable = covered + below_min_reward; the headline is covered / observable. Areas are
 // points × (target surface / target points). Per storey and per element as well; for each
 // unreachable part, the robot-profile limit that keeps the robot off it where the IFC's stairs
-// and ramps tell (riser vs max_step_m, slope vs max_slope_deg, clear width vs 2 × radius_m).
+// and ramps tell (riser vs max_step_m, slope vs max_slope_deg, clear width vs 2 × radius_m,
+// headroom vs height_m; internal/unreachable_diagnosis.h).
 // Warnings (added to ctx): observable coverage below 95 %, a start outside the building (no roof
 // above it), the start's storey reached on less than half of its floor, each unreachable part.
 #ifndef COVPLAN_CORE_PLAN_COVERAGE_REPORT_H_
