@@ -8,9 +8,11 @@
 #include <map>
 #include <set>
 
+#include "absl/strings/str_replace.h"
 #include "core/model/bim_semantics.h"
 #include "core/model/navmesh_builder.h"
 #include "core/model/profile_loader.h"
+#include "core/util/file_io.h"
 #include "tests/unit/model/test_meshes.h"
 
 namespace covplan {
@@ -49,6 +51,27 @@ TEST(IfcLoader, Ifc4HouseLoadsWholeWithItsElements) {
   m->mesh.Bounds(lo, hi);
   EXPECT_GT(hi.z(), 3.0f);
   EXPECT_LT(hi.z(), 10.0f);
+}
+
+// IFC4X3 (the schema of IFC 4.3 exporters): the IFC4 house as an IFC4X3_ADD2 file, its
+// IfcWallStandardCase (gone in IFC4X3) written as IfcWall, made here from the shared file.
+TEST(IfcLoader, Ifc4x3LoadsWhole) {
+  COVPLAN_SHARED_MODEL_OR_SKIP(path, kHouse);
+  auto text = ReadFile(path);
+  ASSERT_TRUE(text.ok()) << text.status();
+  std::string ifc =
+      absl::StrReplaceAll(*text, {{"FILE_SCHEMA(('IFC4'));", "FILE_SCHEMA(('IFC4X3_ADD2'));"},
+                                  {"IFCWALLSTANDARDCASE(", "IFCWALL("}});
+  ASSERT_NE(ifc, *text);
+  auto m = LoadIfc(testing_util::WriteInFreshDir("ifc4x3", "house.ifc", ifc));
+  ASSERT_TRUE(m.ok()) << m.status();
+  EXPECT_EQ(m->header.schema(), "IFC4X3_ADD2");
+  EXPECT_EQ(m->mesh.triangle_count(), 1098u);
+  const auto by_class = TrianglesByClass(*m);
+  EXPECT_EQ(by_class.count("IfcWallStandardCase"), 0u);
+  for (const char* c : {"IfcWall", "IfcSlab", "IfcDoor", "IfcStairFlight"}) {
+    EXPECT_GT(by_class.count(c), 0u) << c;
+  }
 }
 
 TEST(IfcLoader, Ifc2x3StoreysAndContainment) {
