@@ -307,6 +307,16 @@ absl::StatusOr<std::vector<char>> BimTargetMask(
   return ok;
 }
 
+std::vector<char> NeverWalkable(
+    const TriangleMesh& mesh, const google::protobuf::RepeatedPtrField<v1::BimElement>& elements) {
+  std::vector<char> never(mesh.triangles.size(), 0);
+  for (size_t t = 0; t < mesh.triangles.size(); ++t) {
+    const uint32_t e = mesh.triangle_element[t];
+    never[t] = e < static_cast<uint32_t>(elements.size()) && IsCeiling(elements[e]);
+  }
+  return never;
+}
+
 TriangleMesh WithoutRoofsAndCeilings(
     const TriangleMesh& mesh, const google::protobuf::RepeatedPtrField<v1::BimElement>& elements) {
   TriangleMesh out;

@@ -15,6 +15,8 @@
 //     (the convex hull of each stair's IfcStair/IfcStairFlight/IfcRamp/IfcRampFlight and
 //     LANDING slabs), or it would be a lid without headroom over the flights;
 //   - IfcSite (terrain) is left out unless site_terrain is set (an outside plan);
+//   - suspended ceilings (IfcCovering CEILING) are solid but never walkable: their tops are
+//     not floors (NeverWalkable);
 //   - windows, railings, curtain walls, stairs, ramps and furniture stay solid; stairs and ramps
 //     are walkable as far as the robot profile allows (the navmesh decides);
 //   - furniture (IfcFurnishingElement, IfcFurniture, IfcSystemFurnitureElement) is not a target
@@ -56,6 +58,11 @@ absl::StatusOr<std::vector<char>> BimTargetMask(
     const google::protobuf::RepeatedPtrField<v1::BimElement>& elements,
     const google::protobuf::RepeatedPtrField<v1::IfcStorey>& storeys,
     const v1::TargetSelection& selection, bool furniture_targets);
+
+// Per triangle of `mesh`: 1 where the robot never drives although the face may point up, the
+// top of a suspended ceiling (IfcCovering CEILING); the navmesh keeps it solid.
+std::vector<char> NeverWalkable(const TriangleMesh& mesh,
+                                const google::protobuf::RepeatedPtrField<v1::BimElement>& elements);
 
 // The mesh without the triangles of roofs (IfcRoof, IfcSlab ROOF, IfcCovering ROOFING) and
 // ceilings (IfcCovering CEILING): the input of storey detection, so the top of a roof or of a

@@ -289,6 +289,8 @@ absl::StatusOr<ModelBundle> ConvertModel(const std::string& model_path,
     no.cell_m = params.navmesh_cell_m();
     no.cell_height_m = params.navmesh_cell_height_m();
     no.double_sided_floors = params.double_sided_floors();
+    // The bundle mesh first, then the navigation-only floors (walkable wherever they face up).
+    if (ifc) no.never_walkable = NeverWalkable(b.mesh, m.elements());
     TriangleMesh with_floors;
     if (!nav_only.triangles.empty()) {
       with_floors = b.mesh;

@@ -186,7 +186,8 @@ absl::StatusOr<std::unique_ptr<NavMesh>> BuildNavMesh(const TriangleMesh& mesh,
     for (int i = 0; i < 3; ++i) tris[t * 3 + i] = static_cast<int>(mesh.triangles[t][i]);
     const Eigen::Vector3d n = mesh.area_normal(t).cast<double>().normalized();
     const double nz = o.double_sided_floors ? std::abs(n.z()) : n.z();
-    if (nz > min_nz) areas[t] = RC_WALKABLE_AREA;
+    const bool never = t < o.never_walkable.size() && o.never_walkable[t];
+    if (nz > min_nz && !never) areas[t] = RC_WALKABLE_AREA;
     float* b = &tri_bounds[t * 4];
     b[0] = b[1] = 1e30f;
     b[2] = b[3] = -1e30f;

@@ -8,6 +8,8 @@
 
 #include <memory>
 
+#include <vector>
+
 #include "absl/status/statusor.h"
 #include "core/model/navmesh.h"
 #include "core/model/triangle_mesh.h"
@@ -23,6 +25,9 @@ struct NavMeshOptions {
   // Treat downward-wound near-horizontal triangles as floors too (for exports that wind
   // floors the wrong way); off by default, since it also turns ceilings into floors.
   bool double_sided_floors = false;
+  // Per triangle of the input mesh (empty: none): never walkable, however it faces (the top of
+  // a suspended ceiling); still solid for headroom and clearance.
+  std::vector<char> never_walkable;
 };
 
 absl::StatusOr<std::unique_ptr<NavMesh>> BuildNavMesh(const TriangleMesh& mesh,

@@ -269,6 +269,37 @@ TEST(BimSemantics, SpaceFloorsAreOpenOverStairs) {
   EXPECT_TRUE((*navmesh)->Connected(below->polygon, above->polygon));
 }
 
+// A suspended ceiling's top faces up but is no floor: the navmesh keeps it solid, never walkable.
+TEST(BimSemantics, CeilingTopsAreNeverWalkable) {
+  TriangleMesh mesh = testing_util::MakeBox({0, 0, -0.2f}, {8, 8, 0}, "slab");
+  mesh.Append(testing_util::MakeBox({0, 0, 2.5f}, {8, 8, 2.55f}, "ceiling"));
+  google::protobuf::RepeatedPtrField<v1::BimElement> elements;
+  for (const auto& name : mesh.element_names) {
+    auto* e = elements.Add();
+    e->set_global_id(name);
+    e->set_ifc_class(name == "slab" ? "IfcSlab" : "IfcCovering");
+    e->set_predefined_type(name == "slab" ? "FLOOR" : "CEILING");
+  }
+  const std::vector<char> never = NeverWalkable(mesh, elements);
+  ASSERT_EQ(never.size(), mesh.triangle_count());
+  for (size_t t = 0; t < never.size(); ++t) {
+    EXPECT_EQ(never[t] != 0, mesh.element_names[mesh.triangle_element[t]] == "ceiling");
+  }
+  NavMeshOptions options;
+  options.agent = {0.3, 1.0, 0.2, 30.0};
+  const auto highest = [&](const NavMeshOptions& o) {
+    Context ctx;
+    auto navmesh = BuildNavMesh(mesh, o, ctx);
+    EXPECT_TRUE(navmesh.ok()) << navmesh.status();
+    float z = -1;
+    for (const auto& p : (*navmesh)->Polygons()) z = std::max(z, p.centroid.z());
+    return z;
+  };
+  EXPECT_GT(highest(options), 2.5f);  // without the mask, the robot would drive on it
+  options.never_walkable = never;
+  EXPECT_LT(highest(options), 0.1f);
+}
+
 // The whole model stage on the duplex: storeys named after IfcBuildingStorey, the roof is not
 // one, doors are left out, furniture is no target, and selection by storey name works.
 TEST(BimSemantics, DuplexConvertsWithNamedStoreys) {

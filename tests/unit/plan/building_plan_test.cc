@@ -320,6 +320,10 @@ TEST(OfficePlan, TheRoutePassesThroughDoorsOnBothLevels) {
     EXPECT_GE(s.covered_count(), 0.98 * s.observable_count()) << s.name();
     EXPECT_GT(s.reachable_area_m2(), 1000.0) << s.name();
   }
+  // Unreachable parts are floors (not the tops of the suspended ceilings at 2.6 m).
+  for (const auto& u : c.unreachable_parts()) {
+    EXPECT_NEAR(u.location().z(), u.elevation_m(), 0.3) << u.reason();
+  }
   EXPECT_GE(r->plan.metrics().observable_coverage_ratio(), 0.99);
 }
 
