@@ -63,7 +63,8 @@ target_compile_definitions(covplan_model PRIVATE
   COVPLAN_VERSION="${PROJECT_VERSION}")
 target_link_libraries(covplan_model
   PUBLIC covplan_util covplan_proto Eigen3::Eigen absl::status absl::statusor
-  PRIVATE assimp::assimp EXPAT::EXPAT octomap_lib embree recast_detour TBB::tbb ${PCL_LIBRARIES} absl::str_format)
+  PRIVATE assimp::assimp EXPAT::EXPAT octomap_lib embree recast_detour TBB::tbb ${PCL_LIBRARIES} absl::str_format
+  PkgConfig::RE2)
 # octomap headers appear in users of the bundle (occupancy checks), so expose them.
 target_link_libraries(covplan_model PUBLIC octomap_lib)
 

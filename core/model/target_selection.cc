@@ -1,7 +1,9 @@
 #include "core/model/target_selection.h"
 
 #include <algorithm>
-#include <regex>
+#include <memory>
+
+#include <re2/re2.h>
 
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
@@ -12,14 +14,19 @@ absl::StatusOr<TriangleMesh> SelectTargetMesh(const TriangleMesh& mesh,
                                               const std::vector<StoreyLevel>& storeys,
                                               const TargetCriteria& criteria) {
   if (criteria.empty()) return mesh;
-  std::vector<std::regex> patterns;
+  // RE2: matching time is linear in the name whatever the pattern (a user's `^(a+)+$` cannot
+  // hold a converter); no backreferences or lookaround, which RE2 refuses with its reason.
+  std::vector<std::unique_ptr<re2::RE2>> patterns;
   for (const auto& p : criteria.element_patterns) {
-    try {
-      patterns.emplace_back(p, std::regex::ECMAScript | std::regex::optimize);
-    } catch (const std::regex_error& e) {
+    re2::RE2::Options options;
+    options.set_log_errors(false);
+    options.set_max_mem(int64_t{8} << 20);
+    auto re = std::make_unique<re2::RE2>(p, options);
+    if (!re->ok()) {
       return absl::InvalidArgumentError(
-          absl::StrFormat("bad target element pattern '%s': %s", p, e.what()));
+          absl::StrFormat("bad target element pattern '%s': %s", p, re->error()));
     }
+    patterns.push_back(std::move(re));
   }
   for (int s : criteria.storeys) {
     if (s < 0 || s >= static_cast<int>(storeys.size())) {
@@ -30,8 +37,8 @@ absl::StatusOr<TriangleMesh> SelectTargetMesh(const TriangleMesh& mesh,
   }
   std::vector<char> element_ok(mesh.element_names.size(), patterns.empty());
   for (size_t e = 0; e < mesh.element_names.size() && !patterns.empty(); ++e) {
-    element_ok[e] = std::any_of(patterns.begin(), patterns.end(), [&](const std::regex& r) {
-      return std::regex_match(mesh.element_names[e], r);
+    element_ok[e] = std::any_of(patterns.begin(), patterns.end(), [&](const auto& r) {
+      return re2::RE2::FullMatch(mesh.element_names[e], *r);
     });
   }
   if (!criteria.element_mask.empty()) {

@@ -1,6 +1,6 @@
 // Selects the target part of the complete model (paper §III-A: "a subset of the complete
 // model ... e.g. only single rooms"): triangles whose element name matches any of the
-// patterns (ECMAScript regex, whole-name match), whose storey is listed, whose centroid lies in
+// patterns (RE2 syntax, whole-name match), whose storey is listed, whose centroid lies in
 // any of the boxes, and whose element the mask allows. An empty criterion matches everything;
 // criteria combine with AND.
 #ifndef COVPLAN_CORE_MODEL_TARGET_SELECTION_H_

@@ -38,6 +38,7 @@ absl::StatusOr<PlanResult> BuildPlanFromRewards(const ModelBundle& bundle,
   {
     ScopedStage stage(ctx, "tsp_costs");
     costs = ComputePathCosts(*bundle.navmesh, stops, ctx);
+    if (auto s = ctx.CheckCancelled("tsp_costs"); !s.ok()) return s;
   }
   for (const auto& [i, j] : costs.unreachable) {
     ctx.Warn(absl::StrFormat("stops %d and %d are not connected on the navmesh", i, j));
@@ -47,6 +48,7 @@ absl::StatusOr<PlanResult> BuildPlanFromRewards(const ModelBundle& bundle,
     ScopedStage stage(ctx, "tsp_order");
     TspOptions o = request.tsp;
     o.seed = request.viewpoints.seed;
+    o.cancel = ctx.cancel_token();
     if (o.solver == TspSolver::kExact && stops.size() > 13) o.solver = TspSolver::kIls;
     auto t = SolveTsp(costs.costs, o);
     if (!t.ok()) return t.status();
@@ -62,6 +64,7 @@ absl::StatusOr<PlanResult> BuildPlanFromRewards(const ModelBundle& bundle,
     for (uint32_t k : tour.order) ordered.push_back(stops[k]);
     if (request.tsp.return_to_start) ordered.push_back(stops[0]);
     auto route = BuildRoute(*bundle.navmesh, ordered);
+    if (auto s = ctx.CheckCancelled("route"); !s.ok()) return s;
     if (!route.ok()) return route.status();
     out.route = std::move(*route);
   }

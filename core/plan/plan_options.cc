@@ -1,5 +1,6 @@
 #include "core/plan/plan_options.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "absl/strings/str_format.h"
@@ -69,10 +70,20 @@ absl::StatusOr<PlanRequest> ToPlanRequest(const v1::PlanOptions& o, const ModelB
   }
   if (o.checks_size() > 0) {
     v.visibility.checks.clear();
+    if (o.checks_size() > kCheckCount) {
+      return absl::InvalidArgumentError(
+          absl::StrFormat("options.checks lists %d checks; there are %d, each at most once",
+                          o.checks_size(), kCheckCount));
+    }
     for (const auto& name : o.checks()) {
       auto c = ParseCheck(name);
       if (!c.ok())
         return absl::InvalidArgumentError("options.checks: " + std::string(c.status().message()));
+      if (std::find(v.visibility.checks.begin(), v.visibility.checks.end(), *c) !=
+          v.visibility.checks.end()) {
+        return absl::InvalidArgumentError("options.checks: '" + name +
+                                          "' is listed twice (each check at most once)");
+      }
       v.visibility.checks.push_back(*c);
     }
   }
@@ -84,6 +95,20 @@ absl::StatusOr<PlanRequest> ToPlanRequest(const v1::PlanOptions& o, const ModelB
     r.tsp.solver = *t;
   }
   r.tsp.return_to_start = o.return_to_start();
+  // Checked here, not when selecting: a job that is queued can run.
+  if (o.has_min_reward() && v.selection.min_reward > bundle.targets.size()) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "options.min_reward %d is more than the model's %d target points: no viewpoint could be "
+        "chosen",
+        v.selection.min_reward, bundle.targets.size()));
+  }
+  if (v.selection.selector == Selector::kGreedyNoRedundancy &&
+      v.selection.max_lost >= v.selection.min_reward) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "options.max_lost (%d) must be below options.min_reward (%d) for greedy_no_redundancy, "
+        "or every new viewpoint would be dropped as redundant at once",
+        v.selection.max_lost, v.selection.min_reward));
+  }
   return r;
 }
 

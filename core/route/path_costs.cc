@@ -14,6 +14,7 @@ PathCosts ComputePathCosts(const NavMesh& navmesh, const std::vector<NavPoint>& 
   out.costs = CostMatrix(n);
   ctx.Progress("tsp_costs", 0.1);
   ParallelFor(size_t{0}, n, [&](size_t s) {
+    if (ctx.cancelled()) return;  // the caller checks once all sources are done
     std::vector<double> dist(g.nodes.size(), kInfinity);
     using Item = std::pair<double, uint32_t>;
     std::priority_queue<Item, std::vector<Item>, std::greater<>> heap;

@@ -14,6 +14,10 @@ namespace {
 using Path = std::vector<uint32_t>;
 
 // 53 random bits to [0, 1); std distributions are implementation-defined.
+bool Cancelled(const TspOptions& o) {
+  return o.cancel != nullptr && o.cancel->load(std::memory_order_relaxed);
+}
+
 double Uniform(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
 size_t Below(std::mt19937_64& rng, size_t n) { return static_cast<size_t>(Uniform(rng) * n); }
 
@@ -190,7 +194,7 @@ TspResult Ils(const Problem& c, const TspOptions& o) {
     Path p = r == 0 ? start : DoubleBridge(start, rng);
     search.Run(p);
     double cost = Cost(c, p);
-    for (int k = 0; k < o.kicks_per_restart; ++k) {
+    for (int k = 0; k < o.kicks_per_restart && !Cancelled(o); ++k) {
       Path q = DoubleBridge(p, rng);
       search.Run(q);
       const double qc = Cost(c, q);
@@ -251,7 +255,7 @@ TspResult MstSa(const Problem& c, const TspOptions& o) {
   std::mt19937_64 rng(o.seed);
   double t = o.sa_initial_temperature;
   auto pick = [&] { return 1 + Below(rng, n - 1); };  // never position 0 (the start)
-  for (int step = 0; step < o.sa_steps; ++step) {
+  for (int step = 0; step < o.sa_steps && !Cancelled(o); ++step) {
     Path candidates[4] = {current, current, current, current};
     {  // move one node
       const size_t a = pick(), b = pick();
@@ -400,6 +404,7 @@ absl::StatusOr<TspResult> SolveTsp(const CostMatrix& costs, const TspOptions& o)
       r = Ils(problem, o);
       break;
   }
+  if (Cancelled(o)) return absl::CancelledError("cancelled during tsp_order");
   r.cost = PathCost(costs, r.order, o.return_to_start);  // in real costs (may be infinite)
   r.start_cost = std::min(r.start_cost, kInfinity);
   return r;

@@ -19,6 +19,7 @@
 #ifndef COVPLAN_CORE_ROUTE_TSP_H_
 #define COVPLAN_CORE_ROUTE_TSP_H_
 
+#include <atomic>
 #include <cstdint>
 #include <limits>
 #include <string>
@@ -58,6 +59,9 @@ struct TspOptions {
   int sa_steps = 100000;
   double sa_initial_temperature = 5.0;
   double sa_cooling = 0.99;
+  // Set (by another thread) to stop: the iterative solvers look at it every kick or step and
+  // SolveTsp returns Cancelled. Null: never. Not owned.
+  const std::atomic<bool>* cancel = nullptr;
 };
 
 struct TspResult {

@@ -109,7 +109,7 @@ Selection Greedy(const Visible& visible, size_t targets, const SelectionOptions&
   const Inverted inverted = drop_redundant ? Inverted(visible, targets) : Inverted({}, 0);
   Selection s;
   std::vector<uint32_t> picked_gain(n, 0);
-  while (!heap.empty()) {
+  while (!heap.empty() && !ctx.cancelled()) {
     const auto [stale, neg] = heap.top();
     heap.pop();
     const auto c = static_cast<uint32_t>(-neg);
@@ -164,7 +164,7 @@ Selection Greedy(const Visible& visible, size_t targets, const SelectionOptions&
 
 // One probabilistic run with incremental gains.
 Selection ProbabilisticRun(const Visible& visible, const Inverted& inverted, size_t targets,
-                           const SelectionOptions& o, uint64_t seed) {
+                           const SelectionOptions& o, uint64_t seed, const Context& ctx) {
   const uint32_t n = static_cast<uint32_t>(visible.size());
   std::mt19937_64 rng(seed);
   auto uniform = [&] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
@@ -173,7 +173,7 @@ Selection ProbabilisticRun(const Visible& visible, const Inverted& inverted, siz
   std::vector<char> covered(targets, 0), selected(n, 0);
   Selection s;
   std::vector<uint32_t> eligible;
-  for (;;) {
+  while (!ctx.cancelled()) {
     eligible.clear();
     for (uint32_t c = 0; c < n; ++c) {
       if (!selected[c] && gain[c] >= o.min_reward && gain[c] > 0) eligible.push_back(c);
@@ -251,7 +251,7 @@ absl::StatusOr<Selection> SelectViewpoints(const Visible& visible, size_t target
       const Inverted inverted(visible, targets);
       std::vector<Selection> runs(o.repetitions);
       ParallelFor(uint32_t{0}, o.repetitions, [&](uint32_t r) {
-        runs[r] = ProbabilisticRun(visible, inverted, targets, o, o.seed + r);
+        runs[r] = ProbabilisticRun(visible, inverted, targets, o, o.seed + r, ctx);
       });
       size_t best = 0;
       std::vector<size_t> uncovered(runs.size());
@@ -266,6 +266,7 @@ absl::StatusOr<Selection> SelectViewpoints(const Visible& visible, size_t target
       break;
     }
   }
+  if (auto st = ctx.CheckCancelled("selection"); !st.ok()) return st;
   TopUp(visible, targets, o.coverage_target, s);
   Finish(visible, targets, s);
   return s;

@@ -69,6 +69,7 @@ absl::StatusOr<std::vector<UnreachablePart>> FindUnreachableParts(
     const std::vector<Candidate> candidates = CandidatesAt(
         bundle, bundle.navmesh->SampleByArea(part.polygons, count, seed + k), yaws, mount);
     auto rewards = ComputeRewards(bundle, candidates, sensor, mask, visibility, quiet);
+    if (auto s = ctx.CheckCancelled("reachability"); !s.ok()) return s;
     if (!rewards.ok()) return rewards.status();
     for (const auto& v : rewards->visible)
       part.visible.insert(part.visible.end(), v.begin(), v.end());

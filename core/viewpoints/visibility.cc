@@ -120,12 +120,14 @@ absl::StatusOr<RewardResult> ComputeRewards(const ModelBundle& bundle,
   if (batch_embree) pre_options.checks.pop_back();
   const std::vector<Check>& pre_checks = pre_options.checks;
 
-  // Chunks of candidates in parallel; progress and cancellation between chunks.
+  // Chunks of candidates in parallel, progress between chunks; cancellation is looked at before
+  // each candidate.
   constexpr size_t kChunk = 64;
   for (size_t begin = 0; begin < candidates.size(); begin += kChunk) {
     if (ctx.cancelled()) return ctx.CheckCancelled("reward");
     const size_t end = std::min(candidates.size(), begin + kChunk);
     ParallelFor(begin, end, [&](size_t i) {
+      if (ctx.cancelled()) return;  // a candidate at most runs on after a cancel
       std::vector<uint32_t>& out = result.visible[i];
       const Candidate& cand = candidates[i];
       const Eigen::Matrix3f world_to_sensor = cand.sensor.rotation.toRotationMatrix().transpose();
@@ -158,6 +160,7 @@ absl::StatusOr<RewardResult> ComputeRewards(const ModelBundle& bundle,
     });
     ctx.Progress("reward", static_cast<double>(end) / candidates.size() * 0.999);
   }
+  if (ctx.cancelled()) return ctx.CheckCancelled("reward");
   for (const auto& st : per_candidate) {
     for (int k = 0; k < kCheckCount; ++k) {
       result.stats.tested[k] += st.tested[k];

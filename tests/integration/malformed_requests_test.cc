@@ -132,6 +132,11 @@ TEST(MalformedRequests, EachGetsItsStatusAndTheServerKeepsServing) {
   box->mutable_max()->set_z(101);
   v1::UploadHeader bad_regex = Header("p", obj);
   bad_regex.mutable_target()->add_element_patterns("([unclosed");
+  // ^(a+)+$ against a name of 40 a's and a '!': exponential for a backtracking engine.
+  const std::string redos_obj =
+      obj + "\no " + std::string(40, 'a') + "!\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf -3 -2 -1\n";
+  v1::UploadHeader redos = Header("p", redos_obj);
+  redos.mutable_target()->add_element_patterns("^(a+)+$");
   v1::UploadHeader robot_path = Header("p", obj);
   robot_path.set_robot("../../etc/passwd");
   v1::UploadHeader wrong_sha = Header("p", obj);
@@ -214,6 +219,23 @@ TEST(MalformedRequests, EachGetsItsStatusAndTheServerKeepsServing) {
        "sensor"},
       {"unknown selector", plan_with([](auto& o) { o.set_selector("best"); }), C::kInvalidArgument,
        "selector"},
+      {"range_fov listed 100,000 times", plan_with([](auto& o) {
+         for (int i = 0; i < 100000; ++i) o.add_checks("range_fov");
+       }),
+       C::kInvalidArgument, "each at most once"},
+      {"a check listed twice", plan_with([](auto& o) {
+         o.add_checks("range_fov");
+         o.add_checks("range_fov");
+       }),
+       C::kInvalidArgument, "listed twice"},
+      {"min_reward above the model's target count",
+       plan_with([](auto& o) { o.set_min_reward(4294967295u); }), C::kInvalidArgument,
+       "no viewpoint could be chosen"},
+      {"greedy_no_redundancy with min_reward 0", plan_with([](auto& o) {
+         o.set_selector("greedy_no_redundancy");
+         o.set_min_reward(0);
+       }),
+       C::kInvalidArgument, "max_lost"},
       {"unknown visibility check", plan_with([](auto& o) { o.add_checks("xray"); }),
        C::kInvalidArgument, "checks"},
       {"unknown TSP solver", plan_with([](auto& o) { o.set_tsp("quantum"); }), C::kInvalidArgument,
@@ -226,6 +248,8 @@ TEST(MalformedRequests, EachGetsItsStatusAndTheServerKeepsServing) {
       {"zero-area target (a box around nothing)", failed_model(empty_box, obj),
        C::kFailedPrecondition, "target"},
       {"bad target regex", failed_model(bad_regex, obj), C::kFailedPrecondition, "pattern"},
+      {"target pattern ^(a+)+$ on a 41-character name (RE2: linear time)",
+       failed_model(redos, redos_obj), C::kFailedPrecondition, "matches no triangle"},
       {"more triangles than --max-triangles", failed_model(Header("p", grid), grid),
        C::kFailedPrecondition, "--max-triangles"},
       {"a binary PLY shorter than its header says (fuzz finding)",

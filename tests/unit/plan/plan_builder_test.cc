@@ -4,6 +4,8 @@
 #include <google/protobuf/util/message_differencer.h>
 #include <gtest/gtest.h>
 
+#include <atomic>
+
 #include "core/model/profile_loader.h"
 #include "core/plan/plan_export.h"
 #include "tests/unit/model/test_meshes.h"
@@ -25,6 +27,23 @@ class PlanOnArtificial : public ::testing::Test {
   static const ModelBundle* bundle_;
 };
 const ModelBundle* PlanOnArtificial::bundle_ = nullptr;
+
+// A cancel is noticed in the stage it arrives in, not at the next stage boundary: a job's
+// cancel and a server's SIGTERM end a plan within the stage's current unit of work.
+TEST_F(PlanOnArtificial, CancelIsNoticedInEveryStage) {
+  for (const std::string stage :
+       {"candidates", "reward", "reachability", "selection", "tsp_costs", "tsp_order", "route"}) {
+    std::atomic<bool> cancel{false};
+    Context ctx([](LogLevel, std::string_view) {},
+                [&](std::string_view s, double fraction) {
+                  if (s == stage && fraction == 0.0) cancel = true;
+                });
+    ctx.set_cancel_token(&cancel);
+    auto r = BuildPlan(*bundle_, Request(), ctx);
+    ASSERT_EQ(r.status().code(), absl::StatusCode::kCancelled) << stage << ": " << r.status();
+    EXPECT_EQ(r.status().message(), "cancelled during " + stage);
+  }
+}
 
 TEST_F(PlanOnArtificial, EndToEnd) {
   Context ctx;
