@@ -6,6 +6,7 @@
 #include <chrono>
 
 #include "core/util/sha256.h"
+#include "server/log.h"
 
 namespace covplan::server {
 namespace {
@@ -59,17 +60,31 @@ absl::StatusOr<IssuedToken> IssueToken(JobStore* store, const std::string& proje
 
 grpc::Status Authorizer::Check(const grpc::ServerContext& ctx, const std::string& project) const {
   if (!required_) return grpc::Status::OK;
+  // Each refusal leaves an audit line: what failed, the peer, the token's id (never its secret).
+  const auto deny = [&](grpc::StatusCode code, const std::string& message,
+                        const std::string& token_id) {
+    Log(LogLevel::kWarning,
+        "authentication failed (" +
+            std::string(code == grpc::StatusCode::PERMISSION_DENIED ? "PERMISSION_DENIED"
+                                                                    : "UNAUTHENTICATED") +
+            "): " + message + "; peer " + ctx.peer() +
+            (token_id.empty() ? "" : ", token id " + token_id),
+        project);
+    return grpc::Status(code, message);
+  };
   const auto& metadata = ctx.client_metadata();
   const auto it = metadata.find("authorization");
   if (it == metadata.end()) {
-    return {grpc::StatusCode::UNAUTHENTICATED,
-            "this server needs 'authorization: Bearer <token>' metadata (a project token from "
-            "`covplan-server token create`)"};
+    return deny(grpc::StatusCode::UNAUTHENTICATED,
+                "this server needs 'authorization: Bearer <token>' metadata (a project token "
+                "from `covplan-server token create`)",
+                "");
   }
   const std::string value(it->second.data(), it->second.size());
   std::string id, secret;
   if (value.rfind("Bearer ", 0) != 0 || !ParseToken(value.substr(7), &id, &secret)) {
-    return {grpc::StatusCode::UNAUTHENTICATED, "the authorization metadata is not a covplan token"};
+    return deny(grpc::StatusCode::UNAUTHENTICATED,
+                "the authorization metadata is not a covplan token", "");
   }
   auto record = store_->GetToken(id);
   const std::string hash = Sha256Hex(secret);
@@ -78,11 +93,11 @@ grpc::Status Authorizer::Check(const grpc::ServerContext& ctx, const std::string
   const bool match = expected.size() == hash.size() &&
                      CRYPTO_memcmp(expected.data(), hash.data(), hash.size()) == 0;
   if (!record.ok() || !match || record->revoked) {
-    return {grpc::StatusCode::UNAUTHENTICATED, "the token is unknown or revoked"};
+    return deny(grpc::StatusCode::UNAUTHENTICATED, "the token is unknown or revoked", id);
   }
   if (record->project != project) {
-    return {grpc::StatusCode::PERMISSION_DENIED,
-            "the token is not for project '" + project + "'"};
+    return deny(grpc::StatusCode::PERMISSION_DENIED,
+                "the token is not for project '" + project + "'", id);
   }
   return grpc::Status::OK;
 }

@@ -6,6 +6,7 @@
 
 #include "absl/strings/str_format.h"
 #include "core/plan/plan_export.h"
+#include "core/util/utf8.h"
 #include "core/viewpoints/viewpoint_stage.h"
 #include "server/log.h"
 
@@ -37,6 +38,13 @@ absl::StatusOr<std::string> ExecutionManager::Open(const v1::RobotUpdate& first)
     auto s = Find(first.session_id());
     if (!s.ok()) return s.status();
     return (*s)->id;
+  }
+  if (first.robot().size() > kMaxRobotNameBytes || !IsValidUtf8(first.robot()) ||
+      std::any_of(first.robot().begin(), first.robot().end(),
+                  [](char c) { return static_cast<unsigned char>(c) < 0x20 || c == 0x7F; })) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "robot must be a name of at most %d bytes of UTF-8 without control characters",
+        kMaxRobotNameBytes));
   }
   auto s = Build(first.job());
   if (!s.ok()) return s.status();

@@ -30,6 +30,9 @@
 
 namespace covplan::server {
 
+// A robot session's robot name: logged and stored, so bounded.
+inline constexpr size_t kMaxRobotNameBytes = 128;
+
 class ExecutionManager {
  public:
   ExecutionManager(JobStore* store, ModelManager* models, double idle_eviction_s = 600)

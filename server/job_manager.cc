@@ -6,6 +6,7 @@
 #include "core/plan/plan_map.h"
 #include "core/plan/plan_options.h"
 #include "core/plan/sweep.h"
+#include "core/util/utf8.h"
 #include "server/log.h"
 #include "server/metrics.h"
 #include "server/resource_names.h"
@@ -125,6 +126,11 @@ absl::StatusOr<v1::Job> JobManager::Create(const v1::CreatePlanJobRequest& r,
     return absl::InvalidArgumentError("model must be projects/{project}/models/{model}, got '" +
                                       r.model() + "'");
   }
+  if (r.request_id().size() > kMaxRequestIdBytes) {
+    return absl::InvalidArgumentError(
+        absl::StrFormat("request_id is %d bytes; at most %d (a UUID is 36)", r.request_id().size(),
+                        kMaxRequestIdBytes));
+  }
   if (!r.request_id().empty()) {  // idempotent retries
     auto existing = store_->FindJobByRequestId(project, r.request_id());
     if (existing.ok()) return Get(existing->name());
@@ -150,8 +156,17 @@ absl::StatusOr<v1::Job> JobManager::Create(const v1::CreatePlanJobRequest& r,
   *job.mutable_options() = r.options();
   job.set_request_id(r.request_id());
   if (sweep != nullptr) *job.mutable_sweep_axes() = *sweep;
-  std::lock_guard<std::mutex> lock(mu_);
+  std::unique_lock<std::mutex> lock(mu_);
   if (stopping_) return absl::UnavailableError("the server is shutting down");
+  // Concurrent retries with one request_id all got past the lookup above: the first to get
+  // here creates the job, the others answer with it (creation is serialised by mu_).
+  if (!r.request_id().empty()) {
+    auto existing = store_->FindJobByRequestId(project, r.request_id());
+    if (existing.ok()) {
+      lock.unlock();
+      return Get(existing->name());
+    }
+  }
   size_t active = 0;  // the project's queued and running jobs
   for (const auto& [other, l] : live_) active += l->job.project_id() == project;
   if (active >= limits_.max_jobs_per_project) {
@@ -261,7 +276,7 @@ void JobManager::Run(const std::string& name) {
     live->job.set_end_time_unix_ms(NowMs());
     if (state == v1::Job::SUCCEEDED) live->job.set_fraction_done(1.0);
     if (!status.ok()) {
-      live->job.set_error(std::string(status.message()));
+      live->job.set_error(ToValidUtf8(std::string(status.message()), 4096));
       live->job.set_error_code(static_cast<int>(status.code()));
     }
     if (metrics != nullptr) *live->job.mutable_metrics() = *metrics;

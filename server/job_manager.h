@@ -21,6 +21,9 @@
 
 namespace covplan::server {
 
+// CreatePlanJobRequest.request_id / CreateSweepRequest.request_id: stored, so bounded.
+inline constexpr size_t kMaxRequestIdBytes = 128;
+
 struct JobLimits {
   int workers = 2;
   size_t queue_capacity = 64;        // jobs waiting, all projects

@@ -123,6 +123,14 @@ absl::Status JobStore::PutModel(const v1::Model& m, const std::string& upload_pa
   return st.Step() == SQLITE_DONE ? absl::OkStatus() : Error(db_, "store model");
 }
 
+absl::Status JobStore::UpdateModel(const v1::Model& m) {
+  std::lock_guard<std::mutex> lock(mu_);
+  Statement st(db_, "UPDATE models SET message = ? WHERE name = ?");
+  st.Blob(1, m.SerializeAsString()).Text(2, m.name());
+  if (st.Step() != SQLITE_DONE) return Error(db_, "update model");
+  return sqlite3_changes(db_) > 0 ? absl::OkStatus() : absl::NotFoundError("no model " + m.name());
+}
+
 absl::StatusOr<v1::Model> JobStore::GetModel(const std::string& name) {
   std::lock_guard<std::mutex> lock(mu_);
   Statement st(db_, "SELECT message FROM models WHERE name = ?");

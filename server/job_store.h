@@ -34,6 +34,9 @@ class JobStore {
 
   absl::Status PutModel(const v1::Model& model, const std::string& upload_path,
                         const std::string& params_json);
+  // Updates a model that is still stored (NotFound once it was deleted: a conversion that
+  // ends after DeleteModel must not bring it back).
+  absl::Status UpdateModel(const v1::Model& model);
   absl::StatusOr<v1::Model> GetModel(const std::string& name);
   absl::StatusOr<std::pair<std::string, std::string>> ModelFiles(const std::string& name);
   std::vector<v1::Model> ListModels(const std::string& project);

@@ -6,6 +6,8 @@
 #include <atomic>
 #include <cstdio>
 
+#include "core/util/utf8.h"
+
 namespace covplan::server {
 namespace {
 
@@ -76,17 +78,20 @@ void Log(LogLevel level, std::string_view message, std::string_view project, std
   const auto spd = level == LogLevel::kInfo      ? spdlog::level::info
                    : level == LogLevel::kWarning ? spdlog::level::warn
                                                  : spdlog::level::err;
+  // One line per call, whatever the values hold: valid UTF-8, cut to a length, and (human
+  // format) control characters escaped so a robot name cannot forge a line.
   std::string line;
   if (g_format == LogFormat::kJson) {
-    line = "\"project\":" + JsonString(project) + ",\"job\":" + JsonString(job) +
-           ",\"message\":" + JsonString(message);
+    line = "\"project\":" + JsonString(ToValidUtf8(project, kMaxLogFieldBytes)) +
+           ",\"job\":" + JsonString(ToValidUtf8(job, kMaxLogFieldBytes)) +
+           ",\"message\":" + JsonString(ToValidUtf8(message, kMaxLogMessageBytes));
   } else {
     if (!job.empty()) {
-      line = std::string(job) + ": ";
+      line = EscapeForLog(job, kMaxLogFieldBytes) + ": ";
     } else if (!project.empty()) {
-      line = "projects/" + std::string(project) + ": ";
+      line = "projects/" + EscapeForLog(project, kMaxLogFieldBytes) + ": ";
     }
-    line += message;
+    line += EscapeForLog(message, kMaxLogMessageBytes);
   }
   Logger()->log(spd, "{}", line);
 }

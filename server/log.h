@@ -18,6 +18,11 @@ absl::StatusOr<LogFormat> ParseLogFormat(const std::string& name);
 // Sets the process's logger; before it is called, logs go to stderr in the human format.
 void InitLogging(LogFormat format);
 
+// Every message is logged as one line of valid UTF-8 of at most kMaxLogMessageBytes (project
+// and job: kMaxLogFieldBytes), cut with "…"; in the human format control characters and
+// backslashes are escaped ("\n", "\x1B"), in JSON they are JSON escapes.
+inline constexpr size_t kMaxLogMessageBytes = 4096, kMaxLogFieldBytes = 256;
+
 enum class LogLevel { kInfo, kWarning, kError };
 void Log(LogLevel level, std::string_view message, std::string_view project = {},
          std::string_view job = {});

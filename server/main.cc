@@ -284,12 +284,18 @@ int main(int argc, char** argv) {
 
   signal(SIGTERM, OnSignal);
   signal(SIGINT, OnSignal);
-  while (!g_stop) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  while (!g_stop) std::this_thread::sleep_for(std::chrono::milliseconds(20));
   Log(LogLevel::kInfo, "shutting down: draining for up to 5 s");
   server->GetHealthCheckService()->SetServingStatus(false);
   stopping = true;
   jobs.Shutdown();
-  server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(5));
+  // Calls in flight get up to 5 s to finish; idle connections do not hold the exit (gRPC's
+  // Shutdown would wait on them until its deadline).
+  const auto drain_until = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (covplan::server::InFlightRpcs() > 0 && std::chrono::steady_clock::now() < drain_until) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  server->Shutdown(std::chrono::system_clock::now() + std::chrono::milliseconds(100));
   models.Shutdown();
   metrics_http.Stop();
   return 0;

@@ -11,6 +11,7 @@
 #include "core/model/profile_loader.h"
 #include "core/util/child_process.h"
 #include "core/util/file_io.h"
+#include "core/util/utf8.h"
 #include "server/log.h"
 #include "server/metrics.h"
 
@@ -29,6 +30,8 @@ std::string NewId(const char* prefix) {
   static std::atomic<uint64_t> counter{0};
   return absl::StrFormat("%s%x%03x", prefix, NowMs(), counter.fetch_add(1) & 0xfff);
 }
+
+constexpr size_t kMaxFailureReasonBytes = 4096;
 
 bool SafeFileName(const std::string& f) {
   return !f.empty() && f.size() < 200 && f.find('/') == std::string::npos && f != "." &&
@@ -143,7 +146,7 @@ void ModelManager::Convert(const std::string& name) {
   v1::Model m = *model;
   m.set_state(v1::Model::CONVERTING);
   m.set_update_time_unix_ms(NowMs());
-  (void)store_->PutModel(m, files->first, files->second);
+  if (!store_->UpdateModel(m).ok()) return;  // deleted meanwhile
 
   // A folder per attempt: a converter orphaned by a kill -9 of the previous server may still be
   // writing into the last one (its output must not mix with this attempt's).
@@ -201,11 +204,17 @@ void ModelManager::Convert(const std::string& name) {
         reason.replace(at, path.size(), name);
       }
     }
-    m.set_failure_reason(reason);
+    // Converter output may echo the file's bytes: stored as valid UTF-8 (protobuf strings must
+    // be, or the stored Model could not be read back), cut to a length.
+    m.set_failure_reason(ToValidUtf8(reason, kMaxFailureReasonBytes));
     Log(LogLevel::kWarning, "model " + m.name() + " FAILED: " + m.failure_reason(), m.project_id());
   }
   m.set_update_time_unix_ms(NowMs());
-  (void)store_->PutModel(m, files->first, files->second);
+  // Deleted while converting: the result is dropped and the model stays deleted.
+  if (!store_->UpdateModel(m).ok()) {
+    Log(LogLevel::kInfo, "model " + m.name() + " was deleted during its conversion",
+        m.project_id());
+  }
   fs::remove_all(work, ec);
 }
 

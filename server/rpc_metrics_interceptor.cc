@@ -1,11 +1,14 @@
 #include "server/rpc_metrics_interceptor.h"
 
+#include <atomic>
 #include <string>
 
 #include "server/metrics.h"
 
 namespace covplan::server {
 namespace {
+
+std::atomic<int64_t> g_in_flight{0};
 
 const char* CodeName(grpc::StatusCode code) {
   static const char* kNames[] = {"OK",
@@ -31,10 +34,13 @@ const char* CodeName(grpc::StatusCode code) {
 
 class RpcMetricsInterceptor : public grpc::experimental::Interceptor {
  public:
+  // gRPC makes one interceptor per call and destroys it when the call is done.
   explicit RpcMetricsInterceptor(grpc::experimental::ServerRpcInfo* info) {
+    g_in_flight.fetch_add(1, std::memory_order_relaxed);
     method_ = info->method() != nullptr ? info->method() : "";
     if (!method_.empty() && method_[0] == '/') method_.erase(0, 1);
   }
+  ~RpcMetricsInterceptor() override { g_in_flight.fetch_sub(1, std::memory_order_relaxed); }
   void Intercept(grpc::experimental::InterceptorBatchMethods* methods) override {
     if (methods->QueryInterceptionHookPoint(
             grpc::experimental::InterceptionHookPoints::PRE_SEND_STATUS)) {
@@ -52,6 +58,8 @@ class RpcMetricsInterceptor : public grpc::experimental::Interceptor {
 };
 
 }  // namespace
+
+int64_t InFlightRpcs() { return g_in_flight.load(std::memory_order_relaxed); }
 
 grpc::experimental::Interceptor* RpcMetricsInterceptorFactory::CreateServerInterceptor(
     grpc::experimental::ServerRpcInfo* info) {

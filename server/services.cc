@@ -5,6 +5,7 @@
 
 #include "absl/strings/str_format.h"
 #include "core/util/sha256.h"
+#include "core/util/utf8.h"
 #include "server/resource_names.h"
 
 namespace covplan::server {
@@ -30,7 +31,10 @@ std::string Page(const std::vector<T>& all, int page_size, const std::string& to
 
 grpc::Status ToGrpc(const absl::Status& s) {
   if (s.ok()) return grpc::Status::OK;
-  return grpc::Status(static_cast<grpc::StatusCode>(s.code()), std::string(s.message()));
+  // A message may echo a request's names; gRPC sends it as metadata, whose size is limited.
+  constexpr size_t kMaxMessageBytes = 1024;
+  return grpc::Status(static_cast<grpc::StatusCode>(s.code()),
+                      ToValidUtf8(std::string(s.message()), kMaxMessageBytes));
 }
 
 grpc::Status ModelServiceImpl::UploadModel(grpc::ServerContext* ctx,
@@ -121,7 +125,8 @@ grpc::Status ModelServiceImpl::ListModels(grpc::ServerContext* ctx,
   return grpc::Status::OK;
 }
 
-grpc::Status ModelServiceImpl::DeleteModel(grpc::ServerContext* ctx, const v1::DeleteModelRequest* req,
+grpc::Status ModelServiceImpl::DeleteModel(grpc::ServerContext* ctx,
+                                           const v1::DeleteModelRequest* req,
                                            v1::DeleteModelResponse*) {
   if (auto denied = auth_->Check(*ctx, ProjectOf(req->name())); !denied.ok()) return denied;
   return ToGrpc(models_->Delete(req->name()));
@@ -145,8 +150,7 @@ grpc::Status PlanningServiceImpl::GetJob(grpc::ServerContext* ctx, const v1::Get
   return grpc::Status::OK;
 }
 
-grpc::Status PlanningServiceImpl::ListJobs(grpc::ServerContext* ctx,
-                                           const v1::ListJobsRequest* req,
+grpc::Status PlanningServiceImpl::ListJobs(grpc::ServerContext* ctx, const v1::ListJobsRequest* req,
                                            v1::ListJobsResponse* out) {
   if (!ValidProjectId(req->project_id())) {
     return {grpc::StatusCode::INVALID_ARGUMENT,
@@ -163,8 +167,8 @@ grpc::Status PlanningServiceImpl::ListJobs(grpc::ServerContext* ctx,
   return grpc::Status::OK;
 }
 
-grpc::Status PlanningServiceImpl::CancelJob(grpc::ServerContext* ctx, const v1::CancelJobRequest* req,
-                                            v1::Job* out) {
+grpc::Status PlanningServiceImpl::CancelJob(grpc::ServerContext* ctx,
+                                            const v1::CancelJobRequest* req, v1::Job* out) {
   if (auto denied = auth_->Check(*ctx, ProjectOf(req->name())); !denied.ok()) return denied;
   auto job = jobs_->Cancel(req->name());
   if (!job.ok()) return ToGrpc(job.status());

@@ -19,9 +19,12 @@
 #include "core/model/internal/gltf_primitive_check.h"
 #include "core/model/internal/ply_precheck.h"
 #include "core/util/file_io.h"
+#include "core/util/utf8.h"
 
 namespace covplan {
 namespace {
+
+constexpr size_t kMaxElementNameBytes = 512;
 
 void CollectNode(const aiScene& scene, const aiNode& node, const aiMatrix4x4& parent,
                  std::unordered_map<std::string, uint32_t>& element_ids, TriangleMesh& mesh) {
@@ -29,7 +32,9 @@ void CollectNode(const aiScene& scene, const aiNode& node, const aiMatrix4x4& pa
   for (unsigned m = 0; m < node.mNumMeshes; ++m) {
     const aiMesh& in = *scene.mMeshes[node.mMeshes[m]];
     if (!(in.mPrimitiveTypes & aiPrimitiveType_TRIANGLE)) continue;
-    std::string name = node.mName.length > 0 ? node.mName.C_Str() : in.mName.C_Str();
+    // Names end up in protobuf strings (plans, element reports): valid UTF-8 only.
+    std::string name = ToValidUtf8(node.mName.length > 0 ? node.mName.C_Str() : in.mName.C_Str(),
+                                   kMaxElementNameBytes);
     if (name.empty()) name = "mesh_" + std::to_string(node.mMeshes[m]);
     auto [it, inserted] =
         element_ids.emplace(name, static_cast<uint32_t>(mesh.element_names.size()));

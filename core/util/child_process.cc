@@ -87,13 +87,21 @@ std::string DescribeFailure(const ChildResult& r, double timeout_s) {
   if (r.signal != 0) {
     return absl::StrFormat("the importer crashed (signal %d, %s)", r.signal, strsignal(r.signal));
   }
+  // The converter's error: from its last "covplan: error: " to the end (a message may hold
+  // newlines of its own, from the request), else its last non-empty line.
+  const std::string prefix = "covplan: error: ";
+  if (const size_t at = r.err.rfind(prefix); at != std::string::npos) {
+    std::string message = r.err.substr(at + prefix.size());
+    while (!message.empty() && (message.back() == '\n' || message.back() == '\r')) {
+      message.pop_back();
+    }
+    if (!message.empty()) return message;
+  }
   std::string last;
   std::istringstream lines(r.err);
   for (std::string line; std::getline(lines, line);) {
     if (!line.empty()) last = line;
   }
-  const std::string prefix = "covplan: error: ";
-  if (last.rfind(prefix, 0) == 0) last = last.substr(prefix.size());
   return last.empty() ? absl::StrFormat("the converter exited with code %d", r.exit_code) : last;
 }
 

@@ -1,0 +1,231 @@
+// The red team's findings (issue 25) against the real server: each test names its item.
+// The malformed-request rows of the same findings are in malformed_requests_test.cc.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+
+#include <chrono>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "client/remote/remote_client.h"
+#include "client/robot/robot_session.h"
+#include "core/util/utf8.h"
+#include "tests/integration/server_process.h"
+#include "tests/unit/model/test_meshes.h"
+
+namespace covplan {
+namespace {
+
+using remote::RemoteClient;
+using Clock = std::chrono::steady_clock;
+
+const std::string kModel = testing_util::DataPath("artificial_building.obj");
+
+double SecondsSince(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+std::string ReadAll(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+v1::PlanOptions Options(double spacing_m = 0) {
+  v1::PlanOptions o;
+  o.mutable_start()->set_x(1.5);
+  o.mutable_start()->set_y(1.5);
+  if (spacing_m > 0) o.set_candidate_spacing_m(spacing_m);
+  return o;
+}
+
+v1::Model UploadReady(RemoteClient& client, const std::string& project) {
+  auto m = client.Upload(project, kModel);
+  EXPECT_TRUE(m.ok()) << m.status();
+  auto ready = client.WaitForModel(m->name(), 120);
+  EXPECT_TRUE(ready.ok() && ready->state() == v1::Model::READY);
+  return *ready;
+}
+
+bool WaitForState(RemoteClient& client, const std::string& job, v1::Job::State state) {
+  for (int i = 0; i < 500; ++i) {
+    auto j = client.GetJob(job);
+    if (j.ok() && j->state() == state) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return false;
+}
+
+// Item 1: a job in the reward stage ends CANCELLED promptly, and SIGTERM with a job running
+// ends the server promptly (its workers stop in the stage they are in).
+TEST(Hardening, CancelAndSigtermArePrompt) {
+  Server server(testing_util::FreshDir("hard_cancel"), {"--workers", "1"});
+  auto owned = std::make_unique<RemoteClient>(server.address());
+  RemoteClient& client = *owned;
+  const std::string model = UploadReady(client, "p").name();
+  auto job = client.CreatePlanJob(model, Options(0.2));
+  ASSERT_TRUE(job.ok()) << job.status();
+  ASSERT_TRUE(WaitForState(client, job->name(), v1::Job::RUNNING));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // into the reward stage
+  auto t0 = Clock::now();
+  ASSERT_TRUE(client.CancelJob(job->name()).ok());
+  ASSERT_TRUE(WaitForState(client, job->name(), v1::Job::CANCELLED));
+  const double cancel_s = SecondsSince(t0);
+  std::cout << "cancel latency " << cancel_s << " s\n";
+  EXPECT_LT(cancel_s, 0.5);
+
+  auto again = client.CreatePlanJob(model, Options(0.2));
+  ASSERT_TRUE(again.ok()) << again.status();
+  ASSERT_TRUE(WaitForState(client, again->name(), v1::Job::RUNNING));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  if (getenv("DBG_DROP")) owned.reset();
+  t0 = Clock::now();
+  server.Stop(SIGTERM);
+  const double stop_s = SecondsSince(t0);
+  std::cout << "SIGTERM to exit " << stop_s << " s\n";
+  EXPECT_TRUE(WIFEXITED(server.exit_status()) && WEXITSTATUS(server.exit_status()) == 0);
+  EXPECT_LT(stop_s, 2.0);
+}
+
+// Item 4: a failure reason holding bytes that are not UTF-8 (element names of the file) is
+// stored as valid UTF-8, so the model can still be read and listed.
+TEST(Hardening, FailureReasonsStayReadable) {
+  Server server(testing_util::FreshDir("hard_utf8"));
+  RemoteClient client(server.address());
+  const std::string obj =
+      "o bad\xFF\xFEname\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n" + ReadAll(kModel);
+  const std::string path = testing_util::WriteInFreshDir("hard_utf8_in", "latin1.obj", obj);
+  v1::UploadHeader header;
+  header.mutable_target()->add_element_patterns("no element is called this");
+  auto m = client.Upload("p", path, header);
+  ASSERT_TRUE(m.ok()) << m.status();
+  auto done = client.WaitForModel(m->name(), 120);
+  ASSERT_TRUE(done.ok()) << done.status();
+  EXPECT_EQ(done->state(), v1::Model::FAILED);
+  EXPECT_TRUE(IsValidUtf8(done->failure_reason()));
+  EXPECT_NE(done->failure_reason().find("bad\\xFF\\xFEname"), std::string::npos)
+      << done->failure_reason();
+  auto got = client.GetModel(m->name());
+  ASSERT_TRUE(got.ok()) << got.status();
+  auto list = client.ListModels("p");
+  ASSERT_TRUE(list.ok());
+  ASSERT_EQ(list->size(), 1u);
+}
+
+// Item 5: a model deleted while it converts stays deleted.
+TEST(Hardening, DeleteDuringConversionIsFinal) {
+  Server server(testing_util::FreshDir("hard_delete"));
+  RemoteClient client(server.address());
+  v1::UploadHeader header;
+  header.mutable_transform()->set_scale(3);  // nine times the floor: a conversion of seconds
+  auto m = client.Upload("p", kModel, header);
+  ASSERT_TRUE(m.ok()) << m.status();
+  for (int i = 0; i < 500 && client.GetModel(m->name())->state() != v1::Model::CONVERTING; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_EQ(client.GetModel(m->name())->state(), v1::Model::CONVERTING);
+  ASSERT_TRUE(client.DeleteModel(m->name()).ok());
+  // Long enough for the conversion to end (a model READY again would show here).
+  auto other = client.Upload("p", kModel);  // queued behind it on the one converter
+  ASSERT_TRUE(other.ok());
+  ASSERT_EQ(client.WaitForModel(other->name(), 120)->state(), v1::Model::READY);
+  EXPECT_EQ(client.GetModel(m->name()).status().code(), absl::StatusCode::kNotFound);
+  auto list = client.ListModels("p");
+  ASSERT_TRUE(list.ok());
+  ASSERT_EQ(list->size(), 1u);
+  EXPECT_EQ((*list)[0].name(), other->name());
+  EXPECT_EQ(client.CreatePlanJob(m->name(), Options()).status().code(),
+            absl::StatusCode::kNotFound);
+}
+
+// Item 6: concurrent retries with one request_id create one job; item 12: a request_id of
+// 1 MB and a resource name of 10 KB get INVALID_ARGUMENT / NOT_FOUND with a short message.
+TEST(Hardening, OneJobPerRequestIdAndBoundedNames) {
+  Server server(testing_util::FreshDir("hard_request_id"), {"--max-jobs-per-project", "16"});
+  RemoteClient client(server.address());
+  const std::string model = UploadReady(client, "p").name();
+  std::vector<std::string> names(8);
+  std::vector<std::thread> threads;
+  for (int i = 0; i < 8; ++i) {
+    threads.emplace_back([&, i] {
+      RemoteClient own(server.address());
+      auto job = own.CreatePlanJob(model, Options(), "retry-42");
+      names[i] = job.ok() ? job->name() : job.status().ToString();
+    });
+  }
+  for (auto& t : threads) t.join();
+  EXPECT_EQ(std::set<std::string>(names.begin(), names.end()).size(), 1u) << names[0];
+  auto jobs = client.ListJobs("p");
+  ASSERT_TRUE(jobs.ok());
+  EXPECT_EQ(jobs->size(), 1u);
+
+  auto huge_id = client.CreatePlanJob(model, Options(), std::string(1 << 20, 'r'));
+  EXPECT_EQ(huge_id.status().code(), absl::StatusCode::kInvalidArgument) << huge_id.status();
+  EXPECT_NE(huge_id.status().message().find("request_id"), std::string::npos);
+  auto long_name = client.GetModel("projects/p/models/" + std::string(10240, 'x'));
+  EXPECT_EQ(long_name.status().code(), absl::StatusCode::kNotFound) << long_name.status();
+  EXPECT_LE(long_name.status().message().size(), 1100u);
+}
+
+// Item 9: values cannot forge log lines, a robot name is bounded, and every failed
+// authentication leaves an audit line (without the secret).
+TEST(Hardening, LogsAreEscapedAndFailedAuthIsAudited) {
+  const std::string dir = testing_util::FreshDir("hard_log");
+  const std::string log = dir + "/server.log";
+  Server server(dir + "/data", {}, log);
+  RemoteClient client(server.address());
+  v1::UploadHeader forged;
+  forged.mutable_target()->add_element_patterns("x\nFORGED: model READY");
+  auto m = client.Upload("p", kModel, forged);
+  ASSERT_TRUE(m.ok()) << m.status();
+  ASSERT_EQ(client.WaitForModel(m->name(), 120)->state(), v1::Model::FAILED);
+
+  const std::string model = UploadReady(client, "p").name();
+  auto job = client.CreatePlanJob(model, Options());
+  ASSERT_TRUE(job.ok());
+  ASSERT_EQ(client.Watch(job->name(), nullptr, 120)->state(), v1::Job::SUCCEEDED);
+  for (const std::string& name :
+       {std::string("evil\nFORGED: session"), std::string(4 << 20, 'n')}) {
+    robot::RobotSession session(server.address(), job->name(), 0);
+    v1::RobotUpdate u;
+    u.set_robot(name);
+    *u.mutable_position() = v1::Vec3();
+    auto r = session.Send(u);
+    EXPECT_EQ(r.status().code(), absl::StatusCode::kInvalidArgument) << r.status();
+  }
+  server.Stop(SIGTERM);
+  std::istringstream lines(ReadAll(log));
+  size_t longest = 0;
+  for (std::string line; std::getline(lines, line);) {
+    EXPECT_NE(line.rfind("FORGED", 0), 0u) << line;
+    longest = std::max(longest, line.size());
+  }
+  EXPECT_LT(longest, 8192u);
+  EXPECT_NE(ReadAll(log).find("x\\nFORGED"), std::string::npos);  // logged, escaped
+}
+
+TEST(Hardening, FailedAuthenticationIsAudited) {
+  const std::string dir = testing_util::FreshDir("hard_audit");
+  const std::string log = dir + "/server.log";
+  Server server(dir + "/data", {"--require-auth"}, log);
+  RemoteClient anonymous(server.address());
+  EXPECT_EQ(anonymous.ListModels("p").status().code(), absl::StatusCode::kUnauthenticated);
+  remote::ConnectionOptions wrong;
+  wrong.token = "cvp_0123456789abcdef_" + std::string(64, 'a');
+  RemoteClient forged(server.address(), wrong);
+  EXPECT_EQ(forged.ListModels("p").status().code(), absl::StatusCode::kUnauthenticated);
+  server.Stop(SIGTERM);
+  const std::string text = ReadAll(log);
+  size_t audits = 0;
+  for (size_t at = 0; (at = text.find("authentication failed", at)) != std::string::npos; ++at) {
+    ++audits;
+  }
+  EXPECT_GE(audits, 2u) << text;
+  EXPECT_NE(text.find("token id 0123456789abcdef"), std::string::npos);
+  EXPECT_EQ(text.find(std::string(64, 'a')), std::string::npos);  // never the secret
+}
+
+}  // namespace
+}  // namespace covplan
