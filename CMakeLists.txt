@@ -62,6 +62,8 @@ find_package(SQLite3 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+# User-supplied target patterns: linear-time matching (no backtracking blow-up).
+pkg_check_modules(RE2 REQUIRED IMPORTED_TARGET re2)
 # PCL: only the components the voxel filter needs ('io' would pull in VTK).
 find_package(PCL 1.13 REQUIRED COMPONENTS common filters)
 

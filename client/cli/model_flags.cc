@@ -78,7 +78,7 @@ std::shared_ptr<ModelFlags> AddModelFlags(CLI::App& app) {
   app.add_option("--target", o->target_file,
                  "separate mesh of the surfaces to cover (default: the complete model)");
   app.add_option("--target-elements", o->element_patterns,
-                 "cover only elements whose name matches this regex (repeatable)");
+                 "cover only elements whose whole name matches this RE2 regex (repeatable)");
   app.add_option("--target-storeys", o->storeys,
                  "cover only these storeys: names (IFC: the IfcBuildingStorey, e.g. \"Level 2\") "
                  "or indices as `convert` lists them")

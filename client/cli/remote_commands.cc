@@ -64,7 +64,7 @@ Runner AddUploadCommand(CLI::App& app) {
   app.add_option("file", o->file, "model file")->required();
   app.add_option("--robot", o->robot, "robot profile the bundle is built for (default spot)");
   app.add_option("--target-elements", o->element_patterns,
-                 "cover only elements whose name matches this regex (repeatable)");
+                 "cover only elements whose whole name matches this RE2 regex (repeatable)");
   app.add_option("--target-storeys", o->storeys,
                  "cover only these storeys: names (IFC: the IfcBuildingStorey) or indices")
       ->delimiter(',');
