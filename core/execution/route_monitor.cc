@@ -237,6 +237,8 @@ std::vector<MonitorEvent> RouteMonitor::Replan() {
     }
     for (const auto& [k, i] : new_index) waypoint_index_[k] = base + i - 1;
     route_ = std::move(route);
+    // Stops skipped inside a stretch cut off the route's end keep an index on the route.
+    for (size_t& index : waypoint_index_) index = std::min(index, route_.size() - 1);
     double replanned_m = 0;
     for (size_t i = base; i < tail; ++i) replanned_m += (route_[i] - route_[i - 1]).norm();
     events.push_back({MonitorEvent::kReplanned, next_waypoint(),
@@ -345,15 +347,17 @@ absl::Status RouteMonitor::Restore(const v1::MonitorState& st) {
       return absl::InvalidArgumentError("the saved execution state has a broken waypoint order");
     }
   }
-  for (uint64_t i : st.waypoint_route_index()) {
-    if (i >= static_cast<uint64_t>(st.route_size())) {
+  for (int k = 0; k < n; ++k) {
+    // A skipped stop is never driven to (states saved before the fix above may hold one past
+    // the route's end); any other must be on the route.
+    if (!st.skipped(k) && st.waypoint_route_index(k) >= static_cast<uint64_t>(st.route_size())) {
       return absl::InvalidArgumentError("the saved execution state has a waypoint off its route");
     }
   }
   route_.clear();
   for (const auto& p : st.route()) route_.push_back(V(p));
   for (int k = 0; k < n; ++k) {
-    waypoint_index_[k] = st.waypoint_route_index(k);
+    waypoint_index_[k] = std::min<uint64_t>(st.waypoint_route_index(k), route_.size() - 1);
     skipped_[k] = st.skipped(k) ? 1 : 0;
     order_[k] = st.order(k);
   }

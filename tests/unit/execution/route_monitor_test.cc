@@ -110,6 +110,12 @@ TEST(RouteMonitor, TheOnlyWayBlockedSkipsTheWaypoint) {
   for (const auto& e : events) skipped += e.kind == MonitorEvent::kSkipped;
   EXPECT_EQ(skipped, 2) << "both stops are outside the closed room";
   EXPECT_EQ(m.skipped()[0] + m.skipped()[1], 2);
+  // Every stop skipped: the saved state still restores (a resumed session), and says DONE.
+  RouteMonitor resumed(nav, HandPlan(nav, {{1.5f, 9, 0}, {9, 9, 0}, kHall}), MonitorOptions());
+  ASSERT_TRUE(resumed.Restore(m.State()).ok()) << resumed.Restore(m.State());
+  const auto done = resumed.UpdatePose({1.5f, 9, 0});
+  ASSERT_EQ(done.size(), 1u);
+  EXPECT_EQ(done[0].kind, MonitorEvent::kDone);
 }
 
 // A session persisted mid-mission (after a replan) and restored onto a fresh monitor goes on
