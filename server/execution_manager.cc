@@ -292,6 +292,14 @@ absl::StatusOr<std::vector<v1::ExecutionEvent>> ExecutionManager::Handle(const s
   if (!p.allFinite() || !std::isfinite(u.yaw_deg())) {
     return absl::InvalidArgumentError("position and yaw_deg must be finite");
   }
+  if (u.obstacle_points_size() > kMaxObstaclePointsPerUpdate) {
+    return absl::InvalidArgumentError(
+        absl::StrFormat("an update carries at most %d obstacle_points (got %d)",
+                        kMaxObstaclePointsPerUpdate, u.obstacle_points_size()));
+  }
+  for (const auto& q : u.obstacle_points()) {
+    if (!V(q).allFinite()) return absl::InvalidArgumentError("obstacle_points must be finite");
+  }
   std::shared_ptr<Session> s;
   std::unique_lock<std::mutex> lock;
   // Evicted (done or idle) before or while this update waited for it: resumed from the job
@@ -357,6 +365,7 @@ absl::StatusOr<std::vector<v1::ExecutionEvent>> ExecutionManager::Handle(const s
   s->last_sequence = u.sequence();
   std::vector<Eigen::Vector3f> obstacles;
   for (const auto& q : u.obstacle_points()) obstacles.push_back(V(q));
+
   std::vector<MonitorEvent> events;
   if (u.has_position()) {
     s->pose = p;

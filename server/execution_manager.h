@@ -32,6 +32,8 @@ namespace covplan::server {
 
 // A robot session's robot name: logged and stored, so bounded.
 inline constexpr size_t kMaxRobotNameBytes = 128;
+// Obstacle points one RobotUpdate may carry (a lidar scan's worth, downsampled).
+inline constexpr int kMaxObstaclePointsPerUpdate = 20000;
 
 class ExecutionManager {
  public:

@@ -12,6 +12,7 @@
 #include <grpcpp/grpcpp.h>
 #include <grpcpp/health_check_service_interface.h>
 #include <signal.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -51,6 +52,9 @@ std::string DefaultCovplanBinary() {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // The data folder holds other projects' models, plans and token hashes: files 0600, folders
+  // 0700, whatever umask the server was started with.
+  umask(077);
   CLI::App app{"covplan-server: the covplan planning service (gRPC)"};
   std::string listen = "127.0.0.1:50051", data_dir;
   int workers = 2;

@@ -46,6 +46,17 @@ ModelManager::ModelManager(JobStore* store, ModelManagerOptions options)
   bundle_dir_ = (fs::path(options_.data_dir) / "bundles").string();
   work_dir_ = (fs::path(options_.data_dir) / "conversions").string();
   for (const auto& d : {upload_dir_, bundle_dir_, work_dir_}) fs::create_directories(d);
+  // Uploads a previous process was receiving when it died, and its conversions' work
+  // folders: nothing refers to them any more.
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(upload_dir_, ec)) {
+    if (entry.path().filename().string().rfind("receiving-", 0) == 0) {
+      Log(LogLevel::kInfo,
+          "removing the partial upload " + entry.path().filename().string() + " of a previous run");
+      fs::remove(entry.path(), ec);
+    }
+  }
+  for (const auto& entry : fs::directory_iterator(work_dir_, ec)) fs::remove_all(entry.path(), ec);
   // Conversions interrupted by a restart are queued again (their uploads are on disk).
   for (const auto& m : store_->ListModels("")) {
     if (m.state() == v1::Model::PENDING || m.state() == v1::Model::CONVERTING) {

@@ -2,9 +2,12 @@
 // The malformed-request rows of the same findings are in malformed_requests_test.cc.
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 
 #include <chrono>
+#include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -195,6 +198,21 @@ TEST(Hardening, LogsAreEscapedAndFailedAuthIsAudited) {
     auto r = session.Send(u);
     EXPECT_EQ(r.status().code(), absl::StatusCode::kInvalidArgument) << r.status();
   }
+  {  // item 12: obstacle points must be finite
+    robot::RobotSession session(server.address(), job->name(), 0);
+    v1::RobotUpdate u;
+    u.set_robot("spot-1");
+    u.mutable_position()->set_x(1.5);
+    u.mutable_position()->set_y(1.5);
+    u.add_obstacle_points()->set_x(std::nan(""));
+    auto r = session.Send(u);  // answered, the session stays usable (docs/reliability.md)
+    ASSERT_TRUE(r.ok()) << r.status();
+    bool rejected = false;
+    for (const auto& e : *r) {
+      rejected |= e.reason() == "update rejected: obstacle_points must be finite";
+    }
+    EXPECT_TRUE(rejected);
+  }
   server.Stop(SIGTERM);
   std::istringstream lines(ReadAll(log));
   size_t longest = 0;
@@ -225,6 +243,54 @@ TEST(Hardening, FailedAuthenticationIsAudited) {
   EXPECT_GE(audits, 2u) << text;
   EXPECT_NE(text.find("token id 0123456789abcdef"), std::string::npos);
   EXPECT_EQ(text.find(std::string(64, 'a')), std::string::npos);  // never the secret
+}
+
+// Item 7: a kill -9 leaves no converter running and the restart removes the partial upload;
+// item 12: the data files are private to the server's user.
+TEST(Hardening, KillLeavesNoConverterAndNoPartialUpload) {
+  COVPLAN_SHARED_MODEL_OR_SKIP(office, "office_a/Office_A_20110811.ifc");
+  const std::string data = testing_util::FreshDir("hard_kill");
+  Server server(data);
+  RemoteClient client(server.address());
+  auto m = client.Upload("p", office);  // a conversion of about 15 s
+  ASSERT_TRUE(m.ok()) << m.status();
+  for (int i = 0; i < 500 && client.GetModel(m->name())->state() != v1::Model::CONVERTING; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_EQ(client.GetModel(m->name())->state(), v1::Model::CONVERTING);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the converter is running
+  // A converter is a child of the server: its command line names the bundle cache in `data`.
+  const auto converters = [&] {
+    int n = 0;
+    for (const auto& p : std::filesystem::directory_iterator("/proc")) {
+      const std::string cmdline = ReadAll(p.path().string() + "/cmdline");
+      n += cmdline.find("convert") != std::string::npos &&
+           cmdline.find(data + "/bundles") != std::string::npos;
+    }
+    return n;
+  };
+  EXPECT_EQ(converters(), 1);
+  { std::ofstream(data + "/uploads/receiving-0x1-1") << std::string(1 << 20, 'x'); }
+  server.Stop(SIGKILL);
+  for (int i = 0; i < 100 && converters() > 0; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  EXPECT_EQ(converters(), 0) << "the converter outlived its server";
+  server.Start();
+  EXPECT_FALSE(std::filesystem::exists(data + "/uploads/receiving-0x1-1"));
+  // The interrupted conversion runs again, alone.
+  for (int i = 0; i < 500 && converters() == 0; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  EXPECT_EQ(converters(), 1);
+  struct stat st {};
+  ASSERT_EQ(stat((data + "/covplan.sqlite").c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 077, 0u) << std::oct << st.st_mode;
+  auto files = std::filesystem::recursive_directory_iterator(data + "/uploads");
+  for (const auto& f : files) {
+    ASSERT_EQ(stat(f.path().c_str(), &st), 0);
+    EXPECT_EQ(st.st_mode & 077, 0u) << f.path() << " " << std::oct << st.st_mode;
+  }
 }
 
 }  // namespace
