@@ -82,6 +82,9 @@ int main(int argc, char** argv) {
   app.add_option("--max-target-points", mo.max_target_points,
                  "largest target (points) a conversion accepts")
       ->capture_default_str();
+  app.add_option("--converters", mo.converters,
+                 "conversions that run at once (each a child process); projects take turns")
+      ->check(CLI::Range(1, 64));
   app.add_option("--conversion-memory-bytes", mo.conversion_memory_bytes,
                  "memory one conversion may write to (RLIMIT_DATA of the converter)")
       ->capture_default_str();

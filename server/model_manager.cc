@@ -2,6 +2,7 @@
 
 #include <google/protobuf/util/json_util.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <filesystem>
@@ -14,6 +15,7 @@
 #include "core/util/utf8.h"
 #include "server/log.h"
 #include "server/metrics.h"
+#include "server/resource_names.h"
 
 namespace covplan::server {
 namespace {
@@ -63,7 +65,9 @@ ModelManager::ModelManager(JobStore* store, ModelManagerOptions options)
       queue_.push_back(m.name());
     }
   }
-  converter_ = std::thread([this] { ConverterLoop(); });
+  for (int i = 0; i < std::max(1, options_.converters); ++i) {
+    converters_.emplace_back([this] { ConverterLoop(); });
+  }
 }
 
 ModelManager::~ModelManager() { Shutdown(); }
@@ -73,8 +77,11 @@ void ModelManager::Shutdown() {
     std::lock_guard<std::mutex> lock(mu_);
     stopping_ = true;
   }
+  stop_children_ = true;
   cv_.notify_all();
-  if (converter_.joinable()) converter_.join();
+  for (auto& c : converters_) {
+    if (c.joinable()) c.join();
+  }
 }
 
 absl::StatusOr<v1::Model> ModelManager::AcceptUpload(const v1::UploadHeader& header,
@@ -143,10 +150,27 @@ void ModelManager::ConverterLoop() {
       std::unique_lock<std::mutex> lock(mu_);
       cv_.wait(lock, [&] { return stopping_ || !queue_.empty(); });
       if (stopping_) return;
-      name = queue_.front();
-      queue_.pop_front();
+      // Projects take turns: fewest conversions running first, then the project that started
+      // one longest ago (never: first), then the oldest upload.
+      auto turn = [&](const std::string& n) {
+        const std::string project = ProjectOf(n);
+        const auto running = converting_.find(project);
+        const auto started = last_started_.find(project);
+        return std::make_pair(running == converting_.end() ? 0 : running->second,
+                              started == last_started_.end() ? 0 : started->second);
+      };
+      auto pick = queue_.begin();
+      for (auto it = queue_.begin(); it != queue_.end(); ++it) {
+        if (turn(*it) < turn(*pick)) pick = it;
+      }
+      name = *pick;
+      queue_.erase(pick);
+      ++converting_[ProjectOf(name)];
+      last_started_[ProjectOf(name)] = ++starts_;
     }
     Convert(name);
+    std::lock_guard<std::mutex> lock(mu_);
+    if (--converting_[ProjectOf(name)] == 0) converting_.erase(ProjectOf(name));
   }
 }
 
@@ -185,7 +209,11 @@ void ModelManager::Convert(const std::string& name) {
                                          "--max-target-points",
                                          std::to_string(options_.max_target_points)};
   const ChildResult r = RunChild(argv, work.string(), options_.conversion_timeout_s,
-                                 options_.conversion_memory_bytes);
+                                 options_.conversion_memory_bytes, &stop_children_);
+  if (r.cancelled) {  // the server is stopping: the model stays CONVERTING, redone at start
+    fs::remove_all(work, ec);
+    return;
+  }
   v1::BundleManifest manifest;
   if (r.exit_code == 0 && !r.timed_out &&
       google::protobuf::util::JsonStringToMessage(r.out, &manifest).ok()) {

@@ -1,11 +1,15 @@
 // ModelManager: a project's models. Uploads are stored under <data>/uploads, converted
-// asynchronously by one converter thread that runs `covplan convert` as a child process into
+// asynchronously by `converters` threads, each running `covplan convert` as a child process into
 // the shared bundle cache <data>/bundles (so the same bytes and parameters are converted once,
 // across projects too), and loaded for jobs through an in-memory LRU charged by bundle bytes.
-// A crashed, hung or failed conversion marks the model FAILED with the reason.
+// A crashed, hung or failed conversion marks the model FAILED with the reason. Projects take
+// turns: a free converter takes a model of the project with the fewest conversions running,
+// among those the one whose last conversion started longest ago, so one project's uploads
+// cannot hold the converters while another's wait.
 #ifndef COVPLAN_SERVER_MODEL_MANAGER_H_
 #define COVPLAN_SERVER_MODEL_MANAGER_H_
 
+#include <atomic>
 #include <condition_variable>
 #include <deque>
 #include <list>
@@ -14,6 +18,7 @@
 #include <mutex>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "core/model/model_bundle.h"
 #include "server/job_store.h"
@@ -30,6 +35,7 @@ struct ModelManagerOptions {
   uint64_t max_target_points = 5'000'000;
   // Address space of one conversion (the 15,000 m² benchmark building peaks at 2.7 GB).
   uint64_t conversion_memory_bytes = 8ull << 30;
+  int converters = 2;
 };
 
 class ModelManager {
@@ -63,7 +69,11 @@ class ModelManager {
   std::condition_variable cv_;
   std::deque<std::string> queue_;
   bool stopping_ = false;
-  std::thread converter_;
+  std::atomic<bool> stop_children_{false};  // Shutdown: running conversions are killed
+  std::vector<std::thread> converters_;
+  std::map<std::string, int> converting_;         // conversions running, by project
+  std::map<std::string, uint64_t> last_started_;  // by project: the value of starts_ then
+  uint64_t starts_ = 0;
   // LRU of loaded bundles by key.
   struct Cached {
     std::shared_ptr<const ModelBundle> bundle;

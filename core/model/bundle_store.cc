@@ -130,8 +130,18 @@ absl::StatusOr<CachedBundle> LoadOrConvert(const std::string& model_path,
   const std::string tmp = out.dir + ".tmp." + std::to_string(::getpid());
   fs::remove_all(tmp, ec);
   if (auto s = SaveBundle(out.bundle, tmp); !s.ok()) return s;
-  fs::remove_all(out.dir, ec);
   fs::rename(tmp, out.dir, ec);
+  if (ec) {
+    // Another converter (the server runs several) may have put the same bundle there
+    // meanwhile: keep a usable one, replace an unusable one.
+    if (fs::exists(fs::path(out.dir) / kManifest, ec) && LoadBundle(out.dir, *key).ok()) {
+      fs::remove_all(tmp, ec);
+      return out;
+    }
+    fs::remove_all(out.dir, ec);
+    ec.clear();
+    fs::rename(tmp, out.dir, ec);
+  }
   if (ec) return absl::UnavailableError("cannot move bundle into " + out.dir + ": " + ec.message());
   return out;
 }

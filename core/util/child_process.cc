@@ -34,7 +34,8 @@ std::string Slurp(const std::string& path) {
 }  // namespace
 
 ChildResult RunChild(const std::vector<std::string>& argv, const std::string& scratch_dir,
-                     double timeout_s, uint64_t memory_limit_bytes) {
+                     double timeout_s, uint64_t memory_limit_bytes,
+                     const std::atomic<bool>* cancel) {
   ChildResult r;
   const std::string out_path = scratch_dir + "/stdout.txt", err_path = scratch_dir + "/stderr.txt";
   std::vector<char*> args;
@@ -72,6 +73,12 @@ ChildResult RunChild(const std::vector<std::string>& argv, const std::string& sc
   for (;;) {
     const pid_t done = waitpid(pid, &status, WNOHANG);
     if (done == pid) break;
+    if (cancel != nullptr && cancel->load()) {
+      kill(pid, SIGKILL);
+      waitpid(pid, &status, 0);
+      r.cancelled = true;
+      break;
+    }
     if (std::chrono::steady_clock::now() > deadline) {
       kill(pid, SIGKILL);
       waitpid(pid, &status, 0);

@@ -245,6 +245,28 @@ TEST(Hardening, FailedAuthenticationIsAudited) {
   EXPECT_EQ(text.find(std::string(64, 'a')), std::string::npos);  // never the secret
 }
 
+// Item 3: projects take turns on the converters: with one converter busy on project A's first
+// building and A's second queued before B's upload, B's model is converted next.
+TEST(Hardening, ProjectsTakeTurnsOnTheConverters) {
+  COVPLAN_SHARED_MODEL_OR_SKIP(office, "office_a/Office_A_20110811.ifc");
+  Server server(testing_util::FreshDir("hard_fair"), {"--converters", "1"});
+  RemoteClient client(server.address());
+  auto a1 = client.Upload("a", office);
+  ASSERT_TRUE(a1.ok()) << a1.status();
+  v1::UploadHeader other;  // another bundle key: a second conversion of the office
+  other.set_doors(v1::DOORS_CLOSED);
+  auto a2 = client.Upload("a", office, other);
+  ASSERT_TRUE(a2.ok()) << a2.status();
+  auto b = client.Upload("b", kModel);
+  ASSERT_TRUE(b.ok()) << b.status();
+  auto ready = client.WaitForModel(b->name(), 120);
+  ASSERT_TRUE(ready.ok());
+  EXPECT_EQ(ready->state(), v1::Model::READY);
+  EXPECT_EQ(client.GetModel(a1->name())->state(), v1::Model::READY);
+  EXPECT_EQ(client.GetModel(a2->name())->state(), v1::Model::CONVERTING)
+      << "project b's upload went before project a's second one";
+}
+
 // Item 7: a kill -9 leaves no converter running and the restart removes the partial upload;
 // item 12: the data files are private to the server's user.
 TEST(Hardening, KillLeavesNoConverterAndNoPartialUpload) {
