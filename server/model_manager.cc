@@ -95,8 +95,10 @@ absl::StatusOr<v1::Model> ModelManager::AcceptUpload(const v1::UploadHeader& hea
         "header.robot must be a profile name like spot or asterix, not a path");
   }
   auto robot = LoadRobotProfile(header.robot().empty() ? "spot" : header.robot());
-  if (!robot.ok())
-    return absl::InvalidArgumentError("header.robot: " + std::string(robot.status().message()));
+  if (!robot.ok()) {  // a service names no server paths in its answers
+    return absl::InvalidArgumentError("header.robot: no robot profile '" + header.robot() +
+                                      "' on this server");
+  }
   v1::ConversionParams params;
   *params.mutable_robot() = *robot;
   *params.mutable_transform() = header.transform();

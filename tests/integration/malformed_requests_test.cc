@@ -297,6 +297,15 @@ TEST(MalformedRequests, EachGetsItsStatusAndTheServerKeepsServing) {
        C::kInvalidArgument, "file_name"},
       {"robot given as a server path", [&] { return RawUpload(server.address(), robot_path, obj); },
        C::kInvalidArgument, "profile name"},
+      {"unknown robot (the answer names no server path)",
+       [&] {
+         v1::UploadHeader h = Header("p", obj);
+         h.set_robot("walker9000");
+         auto s = RawUpload(server.address(), h, obj);
+         if (s.message().find('/') != std::string::npos) return absl::InternalError(s.ToString());
+         return s;
+       },
+       C::kInvalidArgument, "no robot profile 'walker9000' on this server"},
       {"project id with a path", [&] { return client.ListModels("../p").status(); },
        C::kInvalidArgument, "project_id"},
       {"unknown model",
