@@ -9,6 +9,7 @@
 #include "core/util/utf8.h"
 #include "core/viewpoints/viewpoint_stage.h"
 #include "server/log.h"
+#include "server/resource_names.h"
 
 namespace covplan::server {
 namespace {
@@ -46,6 +47,10 @@ absl::StatusOr<std::string> ExecutionManager::Open(const v1::RobotUpdate& first)
         "robot must be a name of at most %d bytes of UTF-8 without control characters",
         kMaxRobotNameBytes));
   }
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (auto room = CheckRoomLocked(ProjectOf(first.job())); !room.ok()) return room;
+  }
   auto s = Build(first.job());
   if (!s.ok()) return s.status();
   (*s)->id = NewSessionId(first.job());
@@ -62,11 +67,28 @@ absl::StatusOr<std::string> ExecutionManager::Open(const v1::RobotUpdate& first)
   return (*s)->id;
 }
 
+absl::Status ExecutionManager::CheckRoomLocked(const std::string& project) const {
+  if (sessions_.size() >= limits_.max_sessions) {
+    return absl::ResourceExhaustedError(absl::StrFormat(
+        "this server holds %d robot sessions, its limit (--max-sessions); retry later",
+        sessions_.size()));
+  }
+  size_t mine = 0;
+  for (const auto& [id, s] : sessions_) mine += ProjectOf(id) == project;
+  if (mine >= limits_.max_sessions_per_project) {
+    return absl::ResourceExhaustedError(absl::StrFormat(
+        "project %s has %d robot sessions open, its quota (--max-sessions-per-project)", project,
+        mine));
+  }
+  return absl::OkStatus();
+}
+
 absl::StatusOr<std::shared_ptr<ExecutionManager::Session>> ExecutionManager::Find(
     const std::string& id) {
   {
     std::lock_guard<std::mutex> lock(mu_);
     if (auto it = sessions_.find(id); it != sessions_.end()) return it->second;
+    if (auto room = CheckRoomLocked(ProjectOf(id)); !room.ok()) return room;
   }
   auto s = Resume(id);
   if (!s.ok()) return s.status();
@@ -217,8 +239,7 @@ absl::StatusOr<std::shared_ptr<ExecutionManager::Session>> ExecutionManager::Bui
   o.robot_height_m = static_cast<float>(robot.height_m());
   s->monitor = std::make_unique<RouteMonitor>(*s->view->bundle->navmesh, s->view->plan, o);
   s->confirmed.assign(s->view->plan.viewpoints_size(), 0);
-  s->cover_count = s->view->cover_count;
-  s->recorded_target.assign(s->view->bundle->targets.size(), 0);
+  s->recorded_target.assign(s->view->bundle->targets.size(), false);
   s->active_unix_ms = NowMs();
   return s;
 }
@@ -241,7 +262,7 @@ absl::StatusOr<std::shared_ptr<ExecutionManager::Session>> ExecutionManager::Res
   r.last_answer.assign(saved->last_answer().begin(), saved->last_answer().end());
   for (uint32_t t : saved->recorded_targets()) {
     if (t < r.recorded_target.size() && !r.recorded_target[t]) {
-      r.recorded_target[t] = 1;
+      r.recorded_target[t] = true;
       ++r.recorded;
     }
   }
@@ -253,7 +274,7 @@ absl::StatusOr<std::shared_ptr<ExecutionManager::Session>> ExecutionManager::Res
   }
   for (int k = 0; k < r.monitor->waypoint_count(); ++k) {  // skipped stops cover nothing now
     if (!r.monitor->skipped()[k]) continue;
-    for (uint32_t t : r.view->visible[k]) --r.cover_count[t];
+    for (uint32_t t : r.view->visible[k]) ++r.uncovered[t];
   }
   r.saved_unix_ms = NowMs();
   return s;
@@ -389,7 +410,7 @@ absl::StatusOr<std::vector<v1::ExecutionEvent>> ExecutionManager::Handle(const s
         r.set_waypoint(e.waypoint);
         for (uint32_t t : s->view->visible[e.waypoint]) {
           if (!s->recorded_target[t]) {
-            s->recorded_target[t] = 1;
+            s->recorded_target[t] = true;
             ++s->recorded;
           }
         }
@@ -411,7 +432,7 @@ absl::StatusOr<std::vector<v1::ExecutionEvent>> ExecutionManager::Handle(const s
         r.set_reason(e.reason);
         uint32_t lost = 0;
         for (uint32_t t : s->view->visible[e.waypoint]) {
-          if (--s->cover_count[t] == 0 && !s->recorded_target[t]) ++lost;
+          if (s->view->cover_count[t] == ++s->uncovered[t] && !s->recorded_target[t]) ++lost;
         }
         r.set_lost_target_count(lost);
         break;

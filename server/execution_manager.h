@@ -21,6 +21,7 @@
 #include <mutex>
 #include <set>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "core/execution/route_monitor.h"
@@ -35,10 +36,21 @@ inline constexpr size_t kMaxRobotNameBytes = 128;
 // Obstacle points one RobotUpdate may carry (a lidar scan's worth, downsampled).
 inline constexpr int kMaxObstaclePointsPerUpdate = 20000;
 
+// Robot sessions a server holds in memory (those only in the job store do not count): a new
+// session beyond either is RESOURCE_EXHAUSTED. Resuming a saved session counts as opening one.
+struct SessionLimits {
+  size_t max_sessions = 20000;
+  size_t max_sessions_per_project = 5000;
+};
+
 class ExecutionManager {
  public:
-  ExecutionManager(JobStore* store, ModelManager* models, double idle_eviction_s = 600)
-      : store_(store), models_(models), idle_eviction_ms_(idle_eviction_s * 1000) {}
+  ExecutionManager(JobStore* store, ModelManager* models, double idle_eviction_s = 600,
+                   SessionLimits limits = {})
+      : store_(store),
+        models_(models),
+        idle_eviction_ms_(idle_eviction_s * 1000),
+        limits_(limits) {}
 
   // Opens a session for a job (FailedPrecondition unless it SUCCEEDED) or finds one by id.
   absl::StatusOr<std::string> Open(const v1::RobotUpdate& first);
@@ -91,9 +103,11 @@ class ExecutionManager {
     uint64_t last_sequence = 0;
     Eigen::Vector3f pose = Eigen::Vector3f::Zero();
     bool have_pose = false;
-    // How many viewpoints still to come or recorded cover each target.
-    std::vector<uint32_t> cover_count;
-    std::vector<char> recorded_target;
+    // Viewpoints still to come or recorded that cover target t: view->cover_count[t] less
+    // uncovered[t], the skipped viewpoints that covered it (few: kept sparse, so a session
+    // costs kilobytes, not 5 bytes a target).
+    std::unordered_map<uint32_t, uint32_t> uncovered;
+    std::vector<bool> recorded_target;  // a bit a target
     size_t recorded = 0;
     std::vector<char> confirmed;  // DATA_RECORDED per waypoint
     size_t confirmed_count = 0;
@@ -103,6 +117,9 @@ class ExecutionManager {
   JobStore* store_;
   ModelManager* models_;
   const double idle_eviction_ms_;
+  const SessionLimits limits_;
+  // RESOURCE_EXHAUSTED when one more session of `project` would pass a limit; needs mu_.
+  absl::Status CheckRoomLocked(const std::string& project) const;
   // Lock order: a session's mu, then mu_; under mu_ a session's mu is only try-locked.
   std::mutex mu_;
   std::map<std::string, std::shared_ptr<Session>> sessions_;

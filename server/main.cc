@@ -95,6 +95,13 @@ int main(int argc, char** argv) {
   app.add_option("--max-candidate-target-pairs", job_limits.max_candidate_target_pairs,
                  "largest plan: candidates x target points; larger are RESOURCE_EXHAUSTED")
       ->capture_default_str();
+  covplan::server::SessionLimits session_limits;
+  app.add_option("--max-sessions", session_limits.max_sessions,
+                 "robot sessions held in memory at once; more are RESOURCE_EXHAUSTED")
+      ->capture_default_str();
+  app.add_option("--max-sessions-per-project", session_limits.max_sessions_per_project,
+                 "robot sessions one project may hold in memory")
+      ->capture_default_str();
   double session_idle_s = 600;
   app.add_option("--session-idle-seconds", session_idle_s,
                  "a robot session without updates this long leaves memory (saved; resumed from "
@@ -231,7 +238,7 @@ int main(int argc, char** argv) {
   }
   covplan::server::ModelServiceImpl model_service(&models, {max_upload}, &auth);
   covplan::server::PlanningServiceImpl planning_service(&jobs, store->get(), &stopping, &auth);
-  covplan::server::ExecutionManager sessions(store->get(), &models, session_idle_s);
+  covplan::server::ExecutionManager sessions(store->get(), &models, session_idle_s, session_limits);
   covplan::server::ExecutionServiceImpl execution_service(&sessions, &auth);
 
   grpc::EnableDefaultHealthCheckService(true);

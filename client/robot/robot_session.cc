@@ -90,6 +90,10 @@ absl::StatusOr<std::vector<v1::ExecutionEvent>> RobotSession::Send(v1::RobotUpda
       return absl::Status(static_cast<absl::StatusCode>(code), status.error_message());
     }
     if (attempt >= max_retries_) {
+      // A server at its session limit said so; anything else is a lost server.
+      if (code == grpc::StatusCode::RESOURCE_EXHAUSTED) {
+        return absl::ResourceExhaustedError(status.error_message());
+      }
       return absl::UnavailableError("lost the server: " + status.error_message());
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -243,6 +244,37 @@ TEST(Hardening, FailedAuthenticationIsAudited) {
   EXPECT_GE(audits, 2u) << text;
   EXPECT_NE(text.find("token id 0123456789abcdef"), std::string::npos);
   EXPECT_EQ(text.find(std::string(64, 'a')), std::string::npos);  // never the secret
+}
+
+// Item 2: robot sessions are capped per project and overall; a cap is RESOURCE_EXHAUSTED.
+TEST(Hardening, RobotSessionsAreCapped) {
+  Server server(testing_util::FreshDir("hard_sessions"),
+                {"--max-sessions-per-project", "2", "--max-sessions", "3"});
+  RemoteClient client(server.address());
+  std::vector<std::string> jobs;
+  for (const char* project : {"a", "b"}) {
+    const std::string model = UploadReady(client, project).name();
+    auto job = client.CreatePlanJob(model, Options());
+    ASSERT_TRUE(job.ok());
+    ASSERT_EQ(client.Watch(job->name(), nullptr, 120)->state(), v1::Job::SUCCEEDED);
+    jobs.push_back(job->name());
+  }
+  std::vector<std::unique_ptr<robot::RobotSession>> open;
+  auto start = [&](const std::string& job) {
+    open.push_back(std::make_unique<robot::RobotSession>(server.address(), job, 0));
+    v1::RobotUpdate u;
+    u.set_robot("r" + std::to_string(open.size()));
+    return open.back()->Send(u).status();
+  };
+  EXPECT_TRUE(start(jobs[0]).ok());
+  EXPECT_TRUE(start(jobs[0]).ok());
+  const absl::Status third = start(jobs[0]);
+  EXPECT_EQ(third.code(), absl::StatusCode::kResourceExhausted) << third;
+  EXPECT_NE(third.message().find("--max-sessions-per-project"), std::string::npos) << third;
+  EXPECT_TRUE(start(jobs[1]).ok());          // another project still has room...
+  const absl::Status full = start(jobs[1]);  // ...until the server's limit
+  EXPECT_EQ(full.code(), absl::StatusCode::kResourceExhausted) << full;
+  EXPECT_NE(full.message().find("--max-sessions)"), std::string::npos) << full;
 }
 
 // Item 3: projects take turns on the converters: with one converter busy on project A's first
