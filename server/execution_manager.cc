@@ -179,6 +179,9 @@ absl::StatusOr<std::shared_ptr<const ExecutionManager::JobView>> ExecutionManage
   auto plan = store_->GetPlan(job_name);
   if (!plan.ok()) return plan.status();
   auto bundle = models_->Bundle(job->model());
+  if (bundle.status().code() == absl::StatusCode::kNotFound && !plan->model_key().empty()) {
+    bundle = models_->BundleByKey(plan->model_key(), job->model());  // the model was deleted
+  }
   if (!bundle.ok()) return bundle.status();
   if (!OriginOffset(**bundle).isZero()) {
     // Robot poses come in the model frame, the monitor works on the navmesh's: not joined yet.

@@ -272,7 +272,15 @@ absl::StatusOr<std::shared_ptr<const ModelBundle>> ModelManager::Bundle(const st
         absl::StrFormat("model %s is %s, not READY%s", name, v1::Model::State_Name(m->state()),
                         m->failure_reason().empty() ? "" : " (" + m->failure_reason() + ")"));
   }
-  const std::string key = m->version();
+  return BundleByKey(m->version(), name);
+}
+
+absl::StatusOr<std::shared_ptr<const ModelBundle>> ModelManager::BundleByKey(
+    const std::string& key, const std::string& name) {
+  // A key names a folder of the bundle cache: 64 hex digits, never a path.
+  if (key.size() != 64 || key.find_first_not_of("0123456789abcdef") != std::string::npos) {
+    return absl::NotFoundError("no bundle for " + name);
+  }
   {
     std::lock_guard<std::mutex> lock(mu_);
     auto it = loaded_.find(key);
@@ -285,6 +293,10 @@ absl::StatusOr<std::shared_ptr<const ModelBundle>> ModelManager::Bundle(const st
   }
   Metrics::Global().Increment("covplan_model_cache_misses_total");
   const std::string dir = (fs::path(bundle_dir_) / key).string();
+  std::error_code ec;
+  if (!fs::exists(fs::path(dir) / "manifest.json", ec)) {
+    return absl::NotFoundError("the bundle of " + name + " is no longer stored");
+  }
   auto bundle = LoadBundle(dir, key);
   if (!bundle.ok())
     return absl::DataLossError("bundle of " + name + ": " + std::string(bundle.status().message()));

@@ -53,6 +53,11 @@ class ModelManager {
   absl::Status Delete(const std::string& name);
   // The READY model's bundle (FailedPrecondition while it is not READY).
   absl::StatusOr<std::shared_ptr<const ModelBundle>> Bundle(const std::string& name);
+  // The bundle with this key (a Model's version, a Plan's model_key) from the shared cache,
+  // whether or not a model still names it: a deleted model's plans stay executable. `name`
+  // is for messages. NotFound when the cache has no such bundle.
+  absl::StatusOr<std::shared_ptr<const ModelBundle>> BundleByKey(const std::string& key,
+                                                                 const std::string& name);
 
   const std::string& upload_dir() const { return upload_dir_; }
   uint64_t cache_bytes();  // bundles held in memory now

@@ -14,6 +14,7 @@
 #include <sstream>
 #include <thread>
 
+#include "absl/strings/str_cat.h"
 #include "client/remote/remote_client.h"
 #include "client/robot/robot_session.h"
 #include "core/util/utf8.h"
@@ -263,7 +264,7 @@ TEST(Hardening, RobotSessionsAreCapped) {
   auto start = [&](const std::string& job) {
     open.push_back(std::make_unique<robot::RobotSession>(server.address(), job, 0));
     v1::RobotUpdate u;
-    u.set_robot("r" + std::to_string(open.size()));
+    u.set_robot(absl::StrCat("r", open.size()));
     return open.back()->Send(u).status();
   };
   EXPECT_TRUE(start(jobs[0]).ok());
@@ -275,6 +276,38 @@ TEST(Hardening, RobotSessionsAreCapped) {
   const absl::Status full = start(jobs[1]);  // ...until the server's limit
   EXPECT_EQ(full.code(), absl::StatusCode::kResourceExhausted) << full;
   EXPECT_NE(full.message().find("--max-sessions)"), std::string::npos) << full;
+}
+
+// Item 10: a deleted model's plans stay executable, across a restart: their sessions find the
+// bundle by the plan's model key.
+TEST(Hardening, DeletingAModelKeepsItsPlansExecutable) {
+  Server server(testing_util::FreshDir("hard_delete_sessions"));
+  RemoteClient client(server.address());
+  const std::string model = UploadReady(client, "p").name();
+  auto job = client.CreatePlanJob(model, Options());
+  ASSERT_TRUE(job.ok());
+  ASSERT_EQ(client.Watch(job->name(), nullptr, 120)->state(), v1::Job::SUCCEEDED);
+  std::string session_id;
+  {
+    robot::RobotSession session(server.address(), job->name(), 0);
+    v1::RobotUpdate u;
+    u.set_robot("spot-1");
+    ASSERT_TRUE(session.Send(u).ok());
+    session_id = session.session_id();
+  }
+  ASSERT_TRUE(client.DeleteModel(model).ok());
+  server.Stop(SIGTERM);
+  server.Start();
+  RemoteClient again(server.address());
+  robot::RobotSession fresh(server.address(), job->name(), 0);
+  v1::RobotUpdate u;
+  u.set_robot("spot-2");
+  auto events = fresh.Send(u);
+  ASSERT_TRUE(events.ok()) << events.status();
+  bool next = false;
+  for (const auto& e : *events) next |= e.kind() == v1::ExecutionEvent::NEXT_WAYPOINT;
+  EXPECT_TRUE(next);
+  EXPECT_FALSE(session_id.empty());
 }
 
 // Item 3: projects take turns on the converters: with one converter busy on project A's first
