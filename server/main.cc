@@ -72,6 +72,13 @@ int main(int argc, char** argv) {
   app.add_option("--cache-bytes", cache_bytes, "in-memory bundle cache size")
       ->capture_default_str();
   app.add_option("--max-upload-bytes", max_upload, "largest model upload")->capture_default_str();
+  covplan::server::ServiceLimits service_limits;
+  app.add_option("--max-project-bytes", service_limits.max_project_bytes,
+                 "bytes of uploads one project may store (0: no limit)")
+      ->capture_default_str();
+  app.add_option("--max-models-per-project", service_limits.max_models_per_project,
+                 "models one project may keep (0: no limit)")
+      ->capture_default_str();
   app.add_option("--conversion-timeout", conversion_timeout, "seconds a conversion may take")
       ->capture_default_str();
   app.add_option("--covplan-bin", mo.covplan_binary, "the covplan executable for conversions")
@@ -174,7 +181,17 @@ int main(int argc, char** argv) {
   // open database file" or a first upload's failure.
   if (!token_list->parsed()) {
     const std::string probe = data_dir + "/.covplan-write-check";
-    if (auto written = covplan::WriteFileAtomic(probe, "ok\n"); !written.ok()) {
+    auto written = covplan::WriteFileAtomic(probe, "ok\n");
+    // Writable by its permissions, with a store already, yet the probe fails: a full disk.
+    // The server serves what it has (models, plans, sessions' reads); writes fail clearly
+    // until there is room.
+    if (!written.ok() && access(data_dir.c_str(), W_OK) == 0 &&
+        std::filesystem::exists(data_dir + "/covplan.sqlite", ec)) {
+      Log(LogLevel::kWarning,
+          "the data directory " + data_dir + " cannot be written now (" +
+              std::string(written.message()) +
+              "): serving reads; uploads and jobs fail until the disk has room");
+    } else if (!written.ok()) {
       std::fprintf(stderr,
                    "covplan-server: the data directory %s is not writable (%s); the server keeps "
                    "its job store, uploads and bundles there\n",
@@ -236,7 +253,8 @@ int main(int argc, char** argv) {
         "--insecure-no-auth: no access tokens are checked, every caller may read and change every "
         "project; for local development only");
   }
-  covplan::server::ModelServiceImpl model_service(&models, {max_upload}, &auth);
+  service_limits.max_upload_bytes = max_upload;
+  covplan::server::ModelServiceImpl model_service(&models, service_limits, &auth);
   covplan::server::PlanningServiceImpl planning_service(&jobs, store->get(), &stopping, &auth);
   covplan::server::ExecutionManager sessions(store->get(), &models, session_idle_s, session_limits);
   covplan::server::ExecutionServiceImpl execution_service(&sessions, &auth);

@@ -55,6 +55,25 @@ grpc::Status ModelServiceImpl::UploadModel(grpc::ServerContext* ctx,
             absl::StrFormat("header.size_bytes %d exceeds the limit of %d bytes",
                             header.size_bytes(), limits_.max_upload_bytes)};
   }
+  {  // the project's quotas, from what it stores now
+    const auto stored = models_->List(header.project_id());
+    uint64_t stored_bytes = 0;
+    for (const auto& m : stored) stored_bytes += m.size_bytes();
+    if (limits_.max_models_per_project > 0 && stored.size() >= limits_.max_models_per_project) {
+      return {grpc::StatusCode::RESOURCE_EXHAUSTED,
+              absl::StrFormat("project %s has %d models, its quota (--max-models-per-project); "
+                              "delete one first",
+                              header.project_id(), stored.size())};
+    }
+    if (limits_.max_project_bytes > 0 &&
+        stored_bytes + header.size_bytes() > limits_.max_project_bytes) {
+      return {grpc::StatusCode::RESOURCE_EXHAUSTED,
+              absl::StrFormat("project %s stores %d bytes of uploads; %d more would pass its "
+                              "quota of %d (--max-project-bytes); delete a model first",
+                              header.project_id(), stored_bytes, header.size_bytes(),
+                              limits_.max_project_bytes)};
+    }
+  }
   const std::string tmp = (fs::path(models_->upload_dir()) /
                            absl::StrFormat("receiving-%p-%d", static_cast<void*>(&msg), ::getpid()))
                               .string();

@@ -17,6 +17,10 @@ namespace covplan::server {
 
 struct ServiceLimits {
   uint64_t max_upload_bytes = 512ull << 20;
+  // A project's stored uploads, all models together, and how many models it keeps: an upload
+  // past either is RESOURCE_EXHAUSTED before a byte is stored (0: no limit).
+  uint64_t max_project_bytes = 20ull << 30;
+  uint64_t max_models_per_project = 1000;
 };
 
 class ModelServiceImpl final : public v1::ModelService::Service {

@@ -310,6 +310,55 @@ TEST(Hardening, DeletingAModelKeepsItsPlansExecutable) {
   EXPECT_FALSE(session_id.empty());
 }
 
+// Item 11: a server started on a full disk serves what it has; writes fail clearly.
+TEST(Hardening, AFullDiskAtStartStillServesReads) {
+  const std::string data = testing_util::FreshDir("hard_full_start");
+  std::string model, job;
+  {
+    Server server(data);
+    RemoteClient client(server.address());
+    model = UploadReady(client, "p").name();
+    auto j = client.CreatePlanJob(model, Options());
+    ASSERT_TRUE(j.ok());
+    ASSERT_EQ(client.Watch(j->name(), nullptr, 120)->state(), v1::Job::SUCCEEDED);
+    job = j->name();
+  }
+  Server full(data, {}, "", /*max_file_bytes=*/1);  // no file may grow: a full disk
+  RemoteClient client(full.address());
+  auto serving = client.Serving();
+  ASSERT_TRUE(serving.ok() && *serving);
+  EXPECT_EQ(client.GetModel(model)->state(), v1::Model::READY);
+  auto plan = client.GetPlan(job);
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  EXPECT_GT(plan->viewpoints_size(), 0);
+  auto upload = client.Upload("p", kModel);
+  EXPECT_EQ(upload.status().code(), absl::StatusCode::kUnavailable) << upload.status();
+}
+
+// Item 11: per-project quotas on stored bytes and models; another project is not affected.
+TEST(Hardening, ProjectQuotasOnBytesAndModels) {
+  const uint64_t size = std::filesystem::file_size(kModel);
+  {
+    Server server(testing_util::FreshDir("hard_quota_bytes"),
+                  {"--max-project-bytes", std::to_string(size * 3 / 2)});
+    RemoteClient client(server.address());
+    ASSERT_TRUE(client.Upload("a", kModel).ok());
+    auto second = client.Upload("a", kModel);
+    EXPECT_EQ(second.status().code(), absl::StatusCode::kResourceExhausted) << second.status();
+    EXPECT_NE(second.status().message().find("--max-project-bytes"), std::string::npos);
+    EXPECT_TRUE(client.Upload("b", kModel).ok()) << "another project has its own quota";
+  }
+  Server server(testing_util::FreshDir("hard_quota_models"), {"--max-models-per-project", "1"});
+  RemoteClient client(server.address());
+  auto first = client.Upload("a", kModel);
+  ASSERT_TRUE(first.ok());
+  auto second = client.Upload("a", kModel);
+  EXPECT_EQ(second.status().code(), absl::StatusCode::kResourceExhausted) << second.status();
+  EXPECT_NE(second.status().message().find("--max-models-per-project"), std::string::npos);
+  ASSERT_TRUE(client.DeleteModel(first->name()).ok());
+  EXPECT_TRUE(client.Upload("a", kModel).ok()) << "room again after a delete";
+}
+
 // Item 3: projects take turns on the converters: with one converter busy on project A's first
 // building and A's second queued before B's upload, B's model is converted next.
 TEST(Hardening, ProjectsTakeTurnsOnTheConverters) {
