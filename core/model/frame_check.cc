@@ -36,6 +36,15 @@ absl::Status CheckLikelyUnit(const TriangleMesh& mesh, const std::vector<StoreyL
   mesh.Bounds(lo, hi);
   const double height = hi.z() - lo.z();
   const size_t levels = std::max<size_t>(storeys.size(), 1);
+  // Too small for any building a robot drives in: no side reaches a metre.
+  const double largest = (hi - lo).cast<double>().maxCoeff();
+  if (largest < 1.0) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "the model is %.3f x %.3f x %.3f m: far too small for a building; if its unit is not "
+        "the metre, give --scale (1000 for kilometres, or the factor it was scaled down by); if "
+        "it is in metres, pass --scale 1",
+        hi.x() - lo.x(), hi.y() - lo.y(), height));
+  }
   if (height <= 100.0 || height / levels <= 20.0) return absl::OkStatus();
   return absl::InvalidArgumentError(absl::StrFormat(
       "the model is %.0f m tall with %d floor level%s (one every %.0f m) and %.0f x %.0f m wide: "

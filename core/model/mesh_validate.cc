@@ -36,9 +36,9 @@ absl::Status ValidateAndClean(const ValidateOptions& options, TriangleMesh& mesh
           "vertex %d has a non-finite coordinate (NaN or Inf); repair the export", i));
     }
     if (mesh.vertices[i].cwiseAbs().maxCoeff() > kMaxCoordinate) {
-      return absl::InvalidArgumentError(absl::StrFormat(
-          "vertex %d lies %.3g m from the origin: not a building model in metres", i,
-          mesh.vertices[i].cwiseAbs().maxCoeff()));
+      return absl::InvalidArgumentError(
+          absl::StrFormat("vertex %d lies %.3g m from the origin: not a building model in metres",
+                          i, mesh.vertices[i].cwiseAbs().maxCoeff()));
     }
   }
   for (const auto& t : mesh.triangles) {

@@ -388,7 +388,17 @@ absl::StatusOr<ModelBundle> ConvertModel(const std::string& model_path,
           b.targets.size(), limits.max_target_points));
     }
     if (b.targets.empty()) {
-      return absl::InvalidArgumentError("the target surfaces have zero area: nothing to cover");
+      Eigen::Vector3f lo, hi;
+      b.mesh.Bounds(lo, hi);
+      const Eigen::Vector3f size = hi - lo;
+      return absl::InvalidArgumentError(absl::StrFormat(
+          "the target surfaces have no sample point (target leaf %.3f m): nothing to cover%s",
+          params.target_leaf_m(),
+          size.maxCoeff() < 1.0f
+              ? absl::StrFormat("; the model is %.3f x %.3f x %.3f m, far too small for a "
+                                "building: check --scale and the export's units",
+                                size.x(), size.y(), size.z())
+              : ""));
     }
   }
   if (auto s = ctx.CheckCancelled("targets"); !s.ok()) return s;

@@ -1,9 +1,9 @@
 #include "core/model/target_selection.h"
 
+#include <re2/re2.h>
+
 #include <algorithm>
 #include <memory>
-
-#include <re2/re2.h>
 
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"

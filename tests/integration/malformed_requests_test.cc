@@ -8,6 +8,7 @@
 #include <fstream>
 #include <functional>
 #include <limits>
+#include <random>
 
 #include "client/remote/remote_client.h"
 #include "core/util/sha256.h"
@@ -137,6 +138,13 @@ TEST(MalformedRequests, EachGetsItsStatusAndTheServerKeepsServing) {
       obj + "\no " + std::string(40, 'a') + "!\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf -3 -2 -1\n";
   v1::UploadHeader redos = Header("p", redos_obj);
   redos.mutable_target()->add_element_patterns("^(a+)+$");
+  std::string noise(3000, '\0');  // random bytes named .gltf (seeded)
+  std::mt19937 random_bytes(1);
+  for (char& c : noise) c = static_cast<char>(random_bytes());
+  v1::UploadHeader noise_header = Header("p", noise);
+  noise_header.set_file_name("noise.gltf");
+  v1::UploadHeader tiny = Header("p", obj);  // the 16 m sample at 16 mm
+  tiny.mutable_transform()->set_scale(0.001);
   v1::UploadHeader robot_path = Header("p", obj);
   robot_path.set_robot("../../etc/passwd");
   v1::UploadHeader wrong_sha = Header("p", obj);
@@ -248,6 +256,11 @@ TEST(MalformedRequests, EachGetsItsStatusAndTheServerKeepsServing) {
       {"zero-area target (a box around nothing)", failed_model(empty_box, obj),
        C::kFailedPrecondition, "target"},
       {"bad target regex", failed_model(bad_regex, obj), C::kFailedPrecondition, "pattern"},
+      {"random bytes as .gltf (the reason was '^', the parser's caret line)",
+       failed_model(noise_header, noise), C::kFailedPrecondition,
+       "its glTF JSON does not parse: Encountered non UTF-8 code points."},
+      {"the building scaled to 16 mm", failed_model(tiny, obj), C::kFailedPrecondition,
+       "far too small for a building: check --scale"},
       {"target pattern ^(a+)+$ on a 41-character name (RE2: linear time)",
        failed_model(redos, redos_obj), C::kFailedPrecondition, "matches no triangle"},
       {"more triangles than --max-triangles", failed_model(Header("p", grid), grid),

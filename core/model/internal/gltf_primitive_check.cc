@@ -168,8 +168,11 @@ absl::Status CheckGltfPrimitives(std::string_view json, std::string_view glb_bin
   auto parse = [&](google::protobuf::Message* message) -> absl::Status {
     const auto parsed = google::protobuf::util::JsonStringToMessage(json, message, options);
     if (parsed.ok()) return absl::OkStatus();
-    return absl::InvalidArgumentError("its glTF JSON does not parse: " +
-                                      std::string(parsed.message()));
+    // The parser's first line says what is wrong; the next ones quote the file's bytes and
+    // point a caret at them (binary garbage in a failure reason).
+    std::string why(parsed.message());
+    why = why.substr(0, why.find('\n'));
+    return absl::InvalidArgumentError("its glTF JSON does not parse: " + why);
   };
   // Only a declared 1.x is left to assimp's glTF 1 reader: its glTF 2 reader also takes an
   // asset without "asset" (the glb fuzz target renamed the key and crashed it again). A 1.x

@@ -50,6 +50,15 @@ TEST(FrameCheck, CentimetresAreRefusedNamingTheScale) {
   EXPECT_TRUE(CheckLikelyUnit(MakeBox({0, 0, 0}, {16, 11, 3}), one).ok());
 }
 
+// The sample scaled to 16 mm (issue 25): said as a unit problem, not "zero target area".
+TEST(FrameCheck, ABuildingOfMillimetresIsRefusedNamingTheScale) {
+  std::vector<StoreyLevel> one(1);
+  const absl::Status s = CheckLikelyUnit(MakeBox({0, 0, 0}, {0.016f, 0.0115f, 0.003f}), one);
+  ASSERT_EQ(s.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(s.message().find("far too small"), std::string::npos) << s;
+  EXPECT_NE(s.message().find("--scale"), std::string::npos) << s;
+}
+
 TEST(FrameCheck, YUpReadAsZUpIsWarnedNamingTheOption) {
   const auto w = LikelyWrongUpAxis(MakeBox({0, 0, 0}, {16, 3, 11.5}));
   ASSERT_TRUE(w.has_value());
