@@ -10,6 +10,7 @@
 // the server drains for up to 5 s and exits 0.
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/grpcpp.h>
+#include <grpcpp/resource_quota.h>
 #include <grpcpp/health_check_service_interface.h>
 #include <signal.h>
 #include <sys/stat.h>
@@ -101,6 +102,12 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--max-candidate-target-pairs", job_limits.max_candidate_target_pairs,
                  "largest plan: candidates x target points; larger are RESOURCE_EXHAUSTED")
+      ->capture_default_str();
+  int max_rpc_threads = 2000;
+  app.add_option("--max-rpc-threads", max_rpc_threads,
+                 "threads for calls in flight (each upload and robot stream holds one); more "
+                 "calls are RESOURCE_EXHAUSTED")
+      ->check(CLI::Range(16, 100000))
       ->capture_default_str();
   covplan::server::SessionLimits session_limits;
   app.add_option("--max-sessions", session_limits.max_sessions,
@@ -269,6 +276,11 @@ int main(int argc, char** argv) {
   // Robots ping every 20 s to keep streams alive through NAT; accept that.
   builder.AddChannelArgument(GRPC_ARG_HTTP2_MIN_RECV_PING_INTERVAL_WITHOUT_DATA_MS, 10000);
   builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_PERMIT_WITHOUT_CALLS, 1);
+  // The synchronous server holds a thread per call in flight (an upload, a robot's stream):
+  // past the quota, new calls are RESOURCE_EXHAUSTED instead of new threads.
+  grpc::ResourceQuota quota("covplan-server");
+  quota.SetMaxThreads(max_rpc_threads);
+  builder.SetResourceQuota(quota);
   builder.RegisterService(&model_service);
   builder.RegisterService(&planning_service);
   builder.RegisterService(&execution_service);

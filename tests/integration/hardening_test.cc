@@ -1,5 +1,6 @@
 // The red team's findings (issue 25) against the real server: each test names its item.
 // The malformed-request rows of the same findings are in malformed_requests_test.cc.
+#include <grpcpp/grpcpp.h>
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/stat.h>
@@ -18,6 +19,7 @@
 #include "client/remote/remote_client.h"
 #include "client/robot/robot_session.h"
 #include "core/util/utf8.h"
+#include "covplan/v1/service.grpc.pb.h"
 #include "tests/integration/server_process.h"
 #include "tests/unit/model/test_meshes.h"
 
@@ -357,6 +359,46 @@ TEST(Hardening, ProjectQuotasOnBytesAndModels) {
   EXPECT_NE(second.status().message().find("--max-models-per-project"), std::string::npos);
   ASSERT_TRUE(client.DeleteModel(first->name()).ok());
   EXPECT_TRUE(client.Upload("a", kModel).ok()) << "room again after a delete";
+}
+
+// Item 12: idle upload streams cannot make a thread each without bound.
+TEST(Hardening, IdleUploadStreamsAreBoundedByTheThreadQuota) {
+  Server server(testing_util::FreshDir("hard_threads"), {"--max-rpc-threads", "32"});
+  const auto threads = [&] {
+    std::istringstream status(ReadAll("/proc/" + std::to_string(server.pid()) + "/status"));
+    for (std::string line; std::getline(status, line);) {
+      if (line.rfind("Threads:", 0) == 0) return std::atoi(line.c_str() + 8);
+    }
+    return -1;
+  };
+  auto channel = grpc::CreateChannel(server.address(), grpc::InsecureChannelCredentials());
+  auto stub = v1::ModelService::NewStub(channel);
+  struct Open {
+    grpc::ClientContext ctx;
+    v1::Model model;
+    std::unique_ptr<grpc::ClientWriter<v1::UploadModelRequest>> writer;
+  };
+  std::vector<std::unique_ptr<Open>> open;
+  for (int i = 0; i < 200; ++i) {
+    open.push_back(std::make_unique<Open>());
+    open.back()->ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(20));
+    open.back()->writer = stub->UploadModel(&open.back()->ctx, &open.back()->model);
+    v1::UploadModelRequest header;
+    header.mutable_header()->set_project_id("p");
+    header.mutable_header()->set_file_name("idle.obj");
+    header.mutable_header()->set_size_bytes(1000);
+    open.back()->writer->Write(header);
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  const int held = threads();
+  std::cout << "server threads with 200 idle uploads: " << held << "\n";
+  EXPECT_LT(held, 100);
+  for (auto& o : open) o->ctx.TryCancel();
+  open.clear();
+  RemoteClient client(server.address());
+  auto serving = client.Serving();
+  EXPECT_TRUE(serving.ok() && *serving);
+  EXPECT_TRUE(UploadReady(client, "p").state() == v1::Model::READY);
 }
 
 // Item 3: projects take turns on the converters: with one converter busy on project A's first
