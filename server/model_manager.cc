@@ -76,8 +76,8 @@ void ModelManager::Shutdown() {
   {
     std::lock_guard<std::mutex> lock(mu_);
     stopping_ = true;
+    for (auto& [name, cancel] : running_) *cancel = true;
   }
-  stop_children_ = true;
   cv_.notify_all();
   for (auto& c : converters_) {
     if (c.joinable()) c.join();
@@ -140,6 +140,10 @@ absl::Status ModelManager::Delete(const std::string& name) {
   auto files = store_->ModelFiles(name);
   if (!files.ok()) return files.status();
   if (auto s = store_->DeleteModel(name); !s.ok()) return s;
+  {  // a conversion of it that is running is stopped
+    std::lock_guard<std::mutex> lock(mu_);
+    if (auto it = running_.find(name); it != running_.end()) *it->second = true;
+  }
   std::error_code ec;
   fs::remove_all(fs::path(files->first).parent_path(), ec);
   return absl::OkStatus();  // the bundle stays in the shared cache for identical uploads
@@ -210,9 +214,20 @@ void ModelManager::Convert(const std::string& name) {
                                          std::to_string(options_.max_triangles),
                                          "--max-target-points",
                                          std::to_string(options_.max_target_points)};
+  std::atomic<bool> cancel{false};
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    cancel = stopping_;
+    running_[m.name()] = &cancel;
+  }
   const ChildResult r = RunChild(argv, work.string(), options_.conversion_timeout_s,
-                                 options_.conversion_memory_bytes, &stop_children_);
-  if (r.cancelled) {  // the server is stopping: the model stays CONVERTING, redone at start
+                                 options_.conversion_memory_bytes, &cancel);
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    running_.erase(m.name());
+  }
+  // Stopping: the model stays CONVERTING and is redone at the next start. Deleted: gone.
+  if (r.cancelled) {
     fs::remove_all(work, ec);
     return;
   }

@@ -74,7 +74,9 @@ class ModelManager {
   std::condition_variable cv_;
   std::deque<std::string> queue_;
   bool stopping_ = false;
-  std::atomic<bool> stop_children_{false};  // Shutdown: running conversions are killed
+  // The cancel flag of each conversion running, by model name: set by Shutdown (the model
+  // stays CONVERTING, redone at the next start) and by Delete (its result is not wanted).
+  std::map<std::string, std::atomic<bool>*> running_;
   std::vector<std::thread> converters_;
   std::map<std::string, int> converting_;         // conversions running, by project
   std::map<std::string, uint64_t> last_started_;  // by project: the value of starts_ then

@@ -56,6 +56,18 @@ v1::Model UploadReady(RemoteClient& client, const std::string& project) {
   return *ready;
 }
 
+// Converter processes of the server whose data folder is `data` (their command line names
+// its bundle cache).
+int Converters(const std::string& data) {
+  int n = 0;
+  for (const auto& p : std::filesystem::directory_iterator("/proc")) {
+    const std::string cmdline = ReadAll(p.path().string() + "/cmdline");
+    n += cmdline.find("convert") != std::string::npos &&
+         cmdline.find(data + "/bundles") != std::string::npos;
+  }
+  return n;
+}
+
 bool WaitForState(RemoteClient& client, const std::string& job, v1::Job::State state) {
   for (int i = 0; i < 500; ++i) {
     auto j = client.GetJob(job);
@@ -123,17 +135,23 @@ TEST(Hardening, FailureReasonsStayReadable) {
 
 // Item 5: a model deleted while it converts stays deleted.
 TEST(Hardening, DeleteDuringConversionIsFinal) {
-  Server server(testing_util::FreshDir("hard_delete"));
+  COVPLAN_SHARED_MODEL_OR_SKIP(office, "office_a/Office_A_20110811.ifc");
+  const std::string data = testing_util::FreshDir("hard_delete");
+  Server server(data);
   RemoteClient client(server.address());
-  v1::UploadHeader header;
-  header.mutable_transform()->set_scale(3);  // nine times the floor: a conversion of seconds
-  auto m = client.Upload("p", kModel, header);
+  auto m = client.Upload("p", office);  // a conversion of about 15 s
   ASSERT_TRUE(m.ok()) << m.status();
   for (int i = 0; i < 500 && client.GetModel(m->name())->state() != v1::Model::CONVERTING; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   ASSERT_EQ(client.GetModel(m->name())->state(), v1::Model::CONVERTING);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the converter is running
+  ASSERT_EQ(Converters(data), 1);
   ASSERT_TRUE(client.DeleteModel(m->name()).ok());
+  for (int i = 0; i < 100 && Converters(data) > 0; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  EXPECT_EQ(Converters(data), 0) << "the deleted model's conversion runs on";
   // Long enough for the conversion to end (a model READY again would show here).
   auto other = client.Upload("p", kModel);  // queued behind it on the one converter
   ASSERT_TRUE(other.ok());
@@ -437,16 +455,7 @@ TEST(Hardening, KillLeavesNoConverterAndNoPartialUpload) {
   }
   ASSERT_EQ(client.GetModel(m->name())->state(), v1::Model::CONVERTING);
   std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the converter is running
-  // A converter is a child of the server: its command line names the bundle cache in `data`.
-  const auto converters = [&] {
-    int n = 0;
-    for (const auto& p : std::filesystem::directory_iterator("/proc")) {
-      const std::string cmdline = ReadAll(p.path().string() + "/cmdline");
-      n += cmdline.find("convert") != std::string::npos &&
-           cmdline.find(data + "/bundles") != std::string::npos;
-    }
-    return n;
-  };
+  const auto converters = [&] { return Converters(data); };
   EXPECT_EQ(converters(), 1);
   { std::ofstream(data + "/uploads/receiving-0x1-1") << std::string(1 << 20, 'x'); }
   server.Stop(SIGKILL);
