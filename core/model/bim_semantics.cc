@@ -44,10 +44,8 @@ bool IsRoof(const v1::BimElement& e) {
 }
 
 bool IsStairOrRampPart(const v1::BimElement& e) {
-  const std::string& c = e.ifc_class();
-  return IfcClassMatches(c, "IfcStair") || IfcClassMatches(c, "IfcStairFlight") ||
-         IfcClassMatches(c, "IfcRamp") || IfcClassMatches(c, "IfcRampFlight") ||
-         (IfcClassMatches(c, "IfcSlab") && absl::AsciiStrToUpper(e.predefined_type()) == "LANDING");
+  return IsStairOrRamp(e.ifc_class()) || (IfcClassMatches(e.ifc_class(), "IfcSlab") &&
+                                          absl::AsciiStrToUpper(e.predefined_type()) == "LANDING");
 }
 
 // One stair or ramp: the x-y hull of its flights and landings and its height range.
@@ -174,6 +172,11 @@ bool IsCeiling(const v1::BimElement& e) {
 bool IfcClassMatches(const std::string& ifc_class, const std::string& query) {
   const std::string c = absl::AsciiStrToLower(ifc_class), q = absl::AsciiStrToLower(query);
   return c == q || c == q + "standardcase" || c == q + "elementedcase";
+}
+
+bool IsStairOrRamp(const std::string& ifc_class) {
+  return IfcClassMatches(ifc_class, "IfcStair") || IfcClassMatches(ifc_class, "IfcStairFlight") ||
+         IfcClassMatches(ifc_class, "IfcRamp") || IfcClassMatches(ifc_class, "IfcRampFlight");
 }
 
 BimGeometry ApplyBimSemantics(const IfcModel& model, const v1::ConversionParams& params) {

@@ -50,6 +50,9 @@ BimGeometry ApplyBimSemantics(const IfcModel& model, const v1::ConversionParams&
 // IfcWall, IfcWallStandardCase and IfcWallElementedCase); case-insensitive.
 bool IfcClassMatches(const std::string& ifc_class, const std::string& query);
 
+// IfcStair, IfcStairFlight, IfcRamp or IfcRampFlight (with their standard cases).
+bool IsStairOrRamp(const std::string& ifc_class);
+
 // Per element of `elements` (aligned with the mesh's element names): may it be a target under
 // the selection's IFC criteria (classes, GlobalIds, storey names of the containing
 // IfcBuildingStorey) and the furniture rule? InvalidArgument names a class, GlobalId or storey

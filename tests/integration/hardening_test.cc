@@ -68,6 +68,21 @@ int Converters(const std::string& data) {
   return n;
 }
 
+// Uploads `path` (a conversion of seconds, like Office_A's 15 s) and returns once its
+// converter has been running for a moment.
+absl::StatusOr<v1::Model> UploadConverting(RemoteClient& client, const std::string& path) {
+  auto m = client.Upload("p", path);
+  if (!m.ok()) return m.status();
+  for (int i = 0; i < 500 && client.GetModel(m->name())->state() != v1::Model::CONVERTING; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  if (client.GetModel(m->name())->state() != v1::Model::CONVERTING) {
+    return absl::DeadlineExceededError("the model did not start converting within 5 s");
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the converter is running
+  return m;
+}
+
 bool WaitForState(RemoteClient& client, const std::string& job, v1::Job::State state) {
   for (int i = 0; i < 500; ++i) {
     auto j = client.GetJob(job);
@@ -139,13 +154,8 @@ TEST(Hardening, DeleteDuringConversionIsFinal) {
   const std::string data = testing_util::FreshDir("hard_delete");
   Server server(data);
   RemoteClient client(server.address());
-  auto m = client.Upload("p", office);  // a conversion of about 15 s
+  auto m = UploadConverting(client, office);
   ASSERT_TRUE(m.ok()) << m.status();
-  for (int i = 0; i < 500 && client.GetModel(m->name())->state() != v1::Model::CONVERTING; ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  ASSERT_EQ(client.GetModel(m->name())->state(), v1::Model::CONVERTING);
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the converter is running
   ASSERT_EQ(Converters(data), 1);
   ASSERT_TRUE(client.DeleteModel(m->name()).ok());
   for (int i = 0; i < 100 && Converters(data) > 0; ++i) {
@@ -448,28 +458,22 @@ TEST(Hardening, KillLeavesNoConverterAndNoPartialUpload) {
   const std::string data = testing_util::FreshDir("hard_kill");
   Server server(data);
   RemoteClient client(server.address());
-  auto m = client.Upload("p", office);  // a conversion of about 15 s
+  auto m = UploadConverting(client, office);
   ASSERT_TRUE(m.ok()) << m.status();
-  for (int i = 0; i < 500 && client.GetModel(m->name())->state() != v1::Model::CONVERTING; ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  ASSERT_EQ(client.GetModel(m->name())->state(), v1::Model::CONVERTING);
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the converter is running
-  const auto converters = [&] { return Converters(data); };
-  EXPECT_EQ(converters(), 1);
+  EXPECT_EQ(Converters(data), 1);
   { std::ofstream(data + "/uploads/receiving-0x1-1") << std::string(1 << 20, 'x'); }
   server.Stop(SIGKILL);
-  for (int i = 0; i < 100 && converters() > 0; ++i) {
+  for (int i = 0; i < 100 && Converters(data) > 0; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
-  EXPECT_EQ(converters(), 0) << "the converter outlived its server";
+  EXPECT_EQ(Converters(data), 0) << "the converter outlived its server";
   server.Start();
   EXPECT_FALSE(std::filesystem::exists(data + "/uploads/receiving-0x1-1"));
   // The interrupted conversion runs again, alone.
-  for (int i = 0; i < 500 && converters() == 0; ++i) {
+  for (int i = 0; i < 500 && Converters(data) == 0; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
-  EXPECT_EQ(converters(), 1);
+  EXPECT_EQ(Converters(data), 1);
   struct stat st {};
   ASSERT_EQ(stat((data + "/covplan.sqlite").c_str(), &st), 0);
   EXPECT_EQ(st.st_mode & 077, 0u) << std::oct << st.st_mode;

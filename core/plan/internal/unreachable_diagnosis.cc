@@ -35,11 +35,7 @@ std::vector<Flight> MeasureFlights(const ModelBundle& b, double z_lo, double z_h
   for (size_t t = 0; t < b.mesh.triangles.size(); ++t) {
     const uint32_t e = b.mesh.triangle_element[t];
     if (e >= static_cast<uint32_t>(elements.size())) continue;
-    const std::string& c = elements[e].ifc_class();
-    if (!IfcClassMatches(c, "IfcStair") && !IfcClassMatches(c, "IfcStairFlight") &&
-        !IfcClassMatches(c, "IfcRamp") && !IfcClassMatches(c, "IfcRampFlight")) {
-      continue;
-    }
+    if (!IsStairOrRamp(elements[e].ifc_class())) continue;
     auto& [box, treads] = shape[e];
     for (int k = 0; k < 3; ++k) box.extend(b.mesh.corner(t, k));
     const Eigen::Vector3f n = b.mesh.area_normal(t);
