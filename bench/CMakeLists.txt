@@ -34,3 +34,11 @@ covplan_service_bench(covplan_service_bench service_bench.cc covplan_remote covp
 covplan_service_bench(covplan_execution_bench execution_bench.cc
   covplan_robot covplan_remote covplan_model)
 covplan_service_bench(covplan_load_bench load_bench.cc covplan_robot covplan_remote covplan_model)
+
+add_executable(covplan_obstacle_scenarios obstacle_scenarios.cc)
+target_include_directories(covplan_obstacle_scenarios PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_options(covplan_obstacle_scenarios PRIVATE ${COVPLAN_WARNINGS})
+target_compile_definitions(covplan_obstacle_scenarios PRIVATE
+  COVPLAN_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
+  COVPLAN_SHARED_MODELS_DIR="${COVPLAN_SHARED_MODELS_DIR}")
+target_link_libraries(covplan_obstacle_scenarios PRIVATE covplan_execution covplan_plan)

@@ -34,6 +34,7 @@ add_library(covplan_model STATIC
   model/internal/glb_precheck.cc
   model/internal/gltf_primitive_check.cc
   model/internal/ply_precheck.cc
+  model/internal/recast_tile.cc
   model/distance_field.cc
   model/distance_field_builder.cc
   model/internal/flood_fill.cc
@@ -44,6 +45,7 @@ add_library(covplan_model STATIC
   model/mesh_transform.cc
   model/mesh_validate.cc
   model/model_bundle.cc
+  model/nav_layers.cc
   model/navmesh.cc
   model/navmesh_builder.cc
   model/occupancy_builder.cc
@@ -103,7 +105,10 @@ target_link_libraries(covplan_route PUBLIC covplan_model PRIVATE TBB::tbb absl::
 # Execution monitoring (paper §III-F).
 add_library(covplan_execution STATIC
   execution/obstacle_map.cc
+  execution/obstacle_navmesh.cc
+  execution/plan_visibility.cc
   execution/route_monitor.cc
 )
 target_compile_options(covplan_execution PRIVATE ${COVPLAN_WARNINGS})
-target_link_libraries(covplan_execution PUBLIC covplan_model PRIVATE covplan_route absl::str_format)
+target_link_libraries(covplan_execution PUBLIC covplan_model covplan_viewpoints
+  PRIVATE covplan_route recast_detour absl::str_format)

@@ -6,6 +6,7 @@
 
 #include "absl/strings/str_format.h"
 #include "core/plan/plan_export.h"
+#include "core/util/vec3_proto.h"
 #include "core/util/utf8.h"
 #include "core/viewpoints/viewpoint_stage.h"
 #include "server/log.h"
@@ -13,10 +14,6 @@
 
 namespace covplan::server {
 namespace {
-
-Eigen::Vector3f V(const v1::Vec3& v) {
-  return {static_cast<float>(v.x()), static_cast<float>(v.y()), static_cast<float>(v.z())};
-}
 
 int64_t NowMs() {
   return std::chrono::duration_cast<std::chrono::milliseconds>(
@@ -192,39 +189,12 @@ absl::StatusOr<std::shared_ptr<const ExecutionManager::JobView>> ExecutionManage
   auto v = std::make_shared<JobView>();
   v->bundle = *bundle;
   v->plan = *std::move(plan);
-  // What each viewpoint sees, with the plan's sensor and visibility chain, for the coverage
-  // lost when a waypoint must be skipped and the coverage recorded so far.
-  std::vector<Candidate> cands;
-  for (const auto& vp : v->plan.viewpoints()) {
-    Candidate c;
-    c.sensor.position = V(vp.position());
-    c.sensor.rotation = Eigen::Quaternionf(
-        static_cast<float>(vp.orientation().w()), static_cast<float>(vp.orientation().x()),
-        static_cast<float>(vp.orientation().y()), static_cast<float>(vp.orientation().z()));
-    c.base.position = V(vp.base_position());
-    cands.push_back(c);
-  }
-  const auto& sp = v->plan.sensor();
-  const SensorModel sensor{sp.horizontal_fov_deg(), sp.vertical_min_deg(), sp.vertical_max_deg(),
-                           sp.min_range_m(), sp.max_range_m()};
-  VisibilityOptions vo;
-  if (v->plan.request().checks_size() > 0) {
-    vo.checks.clear();
-    for (const auto& name : v->plan.request().checks()) {
-      if (auto c = ParseCheck(name); c.ok()) vo.checks.push_back(*c);
-    }
-  }
-  const auto& robot = v->bundle->manifest.params().robot();
-  const SelfOcclusionMask mask(robot, MountPose(robot));
+  // What each viewpoint sees, with the plan's sensor and visibility chain: the coverage lost
+  // when a waypoint is skipped, recorded so far, and kept by a stop that must move.
   Context quiet;
-  auto rewards = ComputeRewards(*v->bundle, cands, sensor, &mask, vo, quiet);
-  if (rewards.ok()) v->visible = std::move(rewards->visible);
-  v->visible.resize(cands.size());
-  v->cover_count.assign(v->bundle->targets.size(), 0);
-  for (const auto& vis : v->visible) {
-    for (uint32_t t : vis) v->cover_count[t]++;
-  }
-  for (uint32_t c : v->cover_count) v->plan_covered += c > 0;
+  auto visibility = PlanVisibility::Compute(*v->bundle, v->plan, quiet);
+  if (!visibility.ok()) return visibility.status();
+  v->visibility = *std::move(visibility);
   return std::shared_ptr<const JobView>(std::move(v));
 }
 
@@ -237,10 +207,10 @@ absl::StatusOr<std::shared_ptr<ExecutionManager::Session>> ExecutionManager::Bui
   s->view = *view;
   MonitorOptions o;
   const auto& robot = s->view->bundle->manifest.params().robot();
-  o.footprint_length_m = static_cast<float>(robot.footprint_length_m());
   o.footprint_width_m = static_cast<float>(robot.footprint_width_m());
-  o.robot_height_m = static_cast<float>(robot.height_m());
-  s->monitor = std::make_unique<RouteMonitor>(*s->view->bundle->navmesh, s->view->plan, o);
+  o.obstacle_ttl_s = limits_.obstacle_ttl_s;
+  s->monitor = std::make_unique<RouteMonitor>(s->view->bundle->nav_layers, s->view->plan, o,
+                                              s->view->visibility->Relocation());
   s->confirmed.assign(s->view->plan.viewpoints_size(), 0);
   s->recorded_target.assign(s->view->bundle->targets.size(), false);
   s->active_unix_ms = NowMs();
@@ -258,7 +228,7 @@ absl::StatusOr<std::shared_ptr<ExecutionManager::Session>> ExecutionManager::Res
   r.id = saved->session_id();
   r.robot = saved->robot();
   r.last_sequence = saved->last_sequence();
-  r.pose = V(saved->pose());
+  r.pose = ToVector3f(saved->pose());
   r.have_pose = saved->have_pose();
   r.announced = saved->announced();
   r.done = saved->done();
@@ -277,7 +247,7 @@ absl::StatusOr<std::shared_ptr<ExecutionManager::Session>> ExecutionManager::Res
   }
   for (int k = 0; k < r.monitor->waypoint_count(); ++k) {  // skipped stops cover nothing now
     if (!r.monitor->skipped()[k]) continue;
-    for (uint32_t t : r.view->visible[k]) ++r.uncovered[t];
+    for (uint32_t t : r.view->visibility->visible(k)) ++r.uncovered[t];
   }
   r.saved_unix_ms = NowMs();
   return s;
@@ -312,9 +282,9 @@ absl::Status ExecutionManager::Save(Session& s, const std::vector<v1::ExecutionE
 
 absl::StatusOr<std::vector<v1::ExecutionEvent>> ExecutionManager::Handle(const std::string& id,
                                                                          const v1::RobotUpdate& u) {
-  const Eigen::Vector3f p = V(u.position());
-  if (!p.allFinite() || !std::isfinite(u.yaw_deg())) {
-    return absl::InvalidArgumentError("position and yaw_deg must be finite");
+  const Eigen::Vector3f p = ToVector3f(u.position());
+  if (!p.allFinite() || !std::isfinite(u.yaw_deg()) || !std::isfinite(u.observed_radius_m())) {
+    return absl::InvalidArgumentError("position, yaw_deg and observed_radius_m must be finite");
   }
   if (u.obstacle_points_size() > kMaxObstaclePointsPerUpdate) {
     return absl::InvalidArgumentError(
@@ -322,7 +292,7 @@ absl::StatusOr<std::vector<v1::ExecutionEvent>> ExecutionManager::Handle(const s
                         kMaxObstaclePointsPerUpdate, u.obstacle_points_size()));
   }
   for (const auto& q : u.obstacle_points()) {
-    if (!V(q).allFinite()) return absl::InvalidArgumentError("obstacle_points must be finite");
+    if (!ToVector3f(q).allFinite()) return absl::InvalidArgumentError("obstacle_points must be finite");
   }
   std::shared_ptr<Session> s;
   std::unique_lock<std::mutex> lock;
@@ -368,7 +338,7 @@ absl::StatusOr<std::vector<v1::ExecutionEvent>> ExecutionManager::Handle(const s
   if (!s->announced) {
     s->announced = true;
     event(v1::ExecutionEvent::SESSION);
-    next_path(event(v1::ExecutionEvent::NEXT_WAYPOINT));
+    if (m.next_waypoint() < m.waypoint_count()) next_path(event(v1::ExecutionEvent::NEXT_WAYPOINT));
   }
   if (u.sequence() == s->last_sequence && !s->last_answer.empty() && out.empty()) {
     // The last update again: its answer was lost on the way, so send that answer again.
@@ -387,40 +357,47 @@ absl::StatusOr<std::vector<v1::ExecutionEvent>> ExecutionManager::Handle(const s
     return out;
   }
   s->last_sequence = u.sequence();
-  std::vector<Eigen::Vector3f> obstacles;
-  for (const auto& q : u.obstacle_points()) obstacles.push_back(V(q));
-
-  std::vector<MonitorEvent> events;
+  RobotReport report;
   if (u.has_position()) {
     s->pose = p;
     s->have_pose = true;
+    report.position = p;
   }
-  if (!obstacles.empty()) events = m.ObserveObstacles(obstacles);
-  if (u.has_position()) {
-    for (auto& e : m.UpdatePose(p)) events.push_back(e);
-  }
-  if (u.event() == v1::RobotUpdate::STUCK) {
-    for (auto& e : m.ReportStuck()) events.push_back(e);
-  }
+  for (const auto& q : u.obstacle_points()) report.obstacle_points.push_back(ToVector3f(q));
+  report.observed_radius_m = static_cast<float>(std::max(0.0, u.observed_radius_m()));
+  report.stuck = u.event() == v1::RobotUpdate::STUCK;
+  report.time_s = 1e-3 * static_cast<double>(u.timestamp_unix_ms() > 0 ? u.timestamp_unix_ms()
+                                                                         : NowMs());
+  const bool obstacles = !report.obstacle_points.empty();
+  const std::vector<MonitorEvent> events = m.Apply(report);
   if (u.event() == v1::RobotUpdate::DATA_RECORDED && !s->confirmed[u.recorded_waypoint()]) {
     s->confirmed[u.recorded_waypoint()] = 1;
     ++s->confirmed_count;
   }
+  const PlanVisibility& vis = *s->view->visibility;
+  // Where the sensor of stop k is: the plan's pose, carried along when the stop moved.
+  auto sensor_position = [&](int k) -> Eigen::Vector3f {
+    const auto& vp = s->view->plan.viewpoints(k);
+    if (!m.moved()[k]) return ToVector3f(vp.position());
+    return ToVector3f(vp.position()) + m.route()[m.waypoint_route_index()[k]] -
+           ToVector3f(vp.base_position());
+  };
   for (const auto& e : events) {
     switch (e.kind) {
       case MonitorEvent::kRecord: {
         auto& r = event(v1::ExecutionEvent::RECORD);
         r.set_waypoint(e.waypoint);
-        for (uint32_t t : s->view->visible[e.waypoint]) {
+        for (uint32_t t : vis.visible(e.waypoint)) {
           if (!s->recorded_target[t]) {
             s->recorded_target[t] = true;
             ++s->recorded;
           }
         }
-        const auto& vp = s->view->plan.viewpoints(e.waypoint);
-        *r.mutable_sensor_position() = vp.position();
-        *r.mutable_sensor_orientation() = vp.orientation();
-        next_path(event(v1::ExecutionEvent::NEXT_WAYPOINT));
+        SetVec(r.mutable_sensor_position(), sensor_position(e.waypoint));
+        *r.mutable_sensor_orientation() = s->view->plan.viewpoints(e.waypoint).orientation();
+        if (m.next_waypoint() < m.waypoint_count()) {
+          next_path(event(v1::ExecutionEvent::NEXT_WAYPOINT));
+        }
         break;
       }
       case MonitorEvent::kReplanned: {
@@ -429,13 +406,21 @@ absl::StatusOr<std::vector<v1::ExecutionEvent>> ExecutionManager::Handle(const s
         next_path(r);
         break;
       }
+      case MonitorEvent::kMoved: {
+        auto& r = event(v1::ExecutionEvent::WAYPOINT_MOVED);
+        r.set_waypoint(e.waypoint);
+        r.set_reason(e.reason);
+        SetVec(r.mutable_sensor_position(), sensor_position(e.waypoint));
+        *r.mutable_sensor_orientation() = s->view->plan.viewpoints(e.waypoint).orientation();
+        break;
+      }
       case MonitorEvent::kSkipped: {
         auto& r = event(v1::ExecutionEvent::WAYPOINT_SKIPPED);
         r.set_waypoint(e.waypoint);
         r.set_reason(e.reason);
         uint32_t lost = 0;
-        for (uint32_t t : s->view->visible[e.waypoint]) {
-          if (s->view->cover_count[t] == ++s->uncovered[t] && !s->recorded_target[t]) ++lost;
+        for (uint32_t t : vis.visible(e.waypoint)) {
+          if (vis.cover_count(t) == ++s->uncovered[t] && !s->recorded_target[t]) ++lost;
         }
         r.set_lost_target_count(lost);
         break;
@@ -458,10 +443,10 @@ absl::StatusOr<std::vector<v1::ExecutionEvent>> ExecutionManager::Handle(const s
   progress.set_distance_left_m(m.distance_left_m());
   progress.set_waypoint(m.next_waypoint());
   progress.set_coverage_recorded(
-      s->view->plan_covered == 0 ? 0.0 : static_cast<double>(s->recorded) / s->view->plan_covered);
+      vis.covered() == 0 ? 0.0 : static_cast<double>(s->recorded) / vis.covered());
   progress.set_waypoints_confirmed(static_cast<uint32_t>(s->confirmed_count));
   // Saved when the robot's task changed; a pose-only update at most once a second.
-  if (!events.empty() || !obstacles.empty() || u.event() != v1::RobotUpdate::EVENT_UNSPECIFIED ||
+  if (!events.empty() || obstacles || u.event() != v1::RobotUpdate::EVENT_UNSPECIFIED ||
       u.sequence() == 1 || NowMs() - s->saved_unix_ms >= 1000) {
     if (auto st = Save(*s, &out); !st.ok()) {
       progress.set_reason("session state not saved: " + std::string(st.message()));

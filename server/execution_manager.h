@@ -24,6 +24,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "core/execution/plan_visibility.h"
 #include "core/execution/route_monitor.h"
 #include "covplan/v1/service.pb.h"
 #include "server/job_store.h"
@@ -41,6 +42,7 @@ inline constexpr int kMaxObstaclePointsPerUpdate = 20000;
 struct SessionLimits {
   size_t max_sessions = 20000;
   size_t max_sessions_per_project = 5000;
+  double obstacle_ttl_s = 600;  // MonitorOptions::obstacle_ttl_s
 };
 
 class ExecutionManager {
@@ -87,10 +89,8 @@ class ExecutionManager {
     std::shared_ptr<const ModelBundle> bundle;
     v1::Plan plan;
     // Targets each viewpoint of the plan sees (recomputed from its sensor pose), and how many
-    // viewpoints cover each target.
-    std::vector<std::vector<uint32_t>> visible;
-    std::vector<uint32_t> cover_count;
-    size_t plan_covered = 0;
+    // viewpoints cover each target; kept after the bundle, which it points into.
+    std::shared_ptr<const PlanVisibility> visibility;
   };
   struct Session {
     std::mutex mu;

@@ -116,6 +116,11 @@ int main(int argc, char** argv) {
   app.add_option("--max-sessions-per-project", session_limits.max_sessions_per_project,
                  "robot sessions one project may hold in memory")
       ->capture_default_str();
+  app.add_option("--obstacle-ttl-seconds", session_limits.obstacle_ttl_s,
+                 "an obstacle a robot reported and did not see again for this long is dropped "
+                 "(0: never)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   double session_idle_s = 600;
   app.add_option("--session-idle-seconds", session_idle_s,
                  "a robot session without updates this long leaves memory (saved; resumed from "

@@ -1,51 +1,69 @@
 #include "core/execution/obstacle_map.h"
 
-#include <cmath>
+#include <algorithm>
 
 namespace covplan {
 
-void ObstacleMap::Add(const Eigen::Vector3f& p) {
-  const auto x = static_cast<int64_t>(std::floor(p.x() / cell_m_));
-  const auto y = static_cast<int64_t>(std::floor(p.y() / cell_m_));
-  cells_[Key(x, y)].push_back(p);
+std::pair<ObstaclePoint*, bool> ObstacleMap::Add(const Eigen::Vector3f& p, double seen_s,
+                                                 uint64_t seen_in) {
+  auto& column = cells_[Key(Cell(p.x()), Cell(p.y()))];
+  for (auto& o : column) {
+    if (Cell(o.point.z()) == Cell(p.z())) {
+      o.seen_s = std::max(o.seen_s, seen_s);
+      o.seen_in = seen_in;
+      return {&o, false};
+    }
+  }
+  column.push_back({p, seen_s, 0, true, seen_in});
   ++count_;
+  return {&column.back(), true};
 }
 
 std::vector<Eigen::Vector3f> ObstacleMap::All() const {
   std::vector<Eigen::Vector3f> out;
   out.reserve(count_);
-  for (const auto& [key, points] : cells_) out.insert(out.end(), points.begin(), points.end());
-  return out;
-}
-
-std::vector<Eigen::Vector3f> ObstacleMap::Near(const Eigen::Vector3f& p, float radius_m,
-                                               float height_m) const {
-  std::vector<Eigen::Vector3f> out;
-  const auto x0 = static_cast<int64_t>(std::floor((p.x() - radius_m) / cell_m_));
-  const auto x1 = static_cast<int64_t>(std::floor((p.x() + radius_m) / cell_m_));
-  const auto y0 = static_cast<int64_t>(std::floor((p.y() - radius_m) / cell_m_));
-  const auto y1 = static_cast<int64_t>(std::floor((p.y() + radius_m) / cell_m_));
-  for (int64_t x = x0; x <= x1; ++x) {
-    for (int64_t y = y0; y <= y1; ++y) {
-      auto it = cells_.find(Key(x, y));
-      if (it == cells_.end()) continue;
-      for (const auto& q : it->second) {
-        if (q.z() < p.z() - 0.3f || q.z() > p.z() + height_m) continue;  // another storey
-        if (std::hypot(q.x() - p.x(), q.y() - p.y()) <= radius_m) out.push_back(q);
-      }
-    }
+  for (const auto& [key, column] : cells_) {
+    for (const auto& o : column) out.push_back(o.point);
   }
   return out;
 }
 
-bool ObstacleMap::Blocks(const Eigen::Vector3f& c, float yaw, float length, float width,
-                         float height) const {
-  const float reach = 0.5f * std::hypot(length, width);
-  const float cs = std::cos(yaw), sn = std::sin(yaw);
-  for (const auto& q : Near(c, reach, height)) {
-    const float dx = q.x() - c.x(), dy = q.y() - c.y();
-    const float along = cs * dx + sn * dy, across = -sn * dx + cs * dy;
-    if (std::abs(along) <= 0.5f * length && std::abs(across) <= 0.5f * width) return true;
+void ObstacleMap::ForEach(const std::function<void(ObstaclePoint&)>& f) {
+  for (auto& [key, column] : cells_) {
+    for (auto& o : column) f(o);
+  }
+}
+
+void ObstacleMap::RemoveIf(const std::function<bool(const ObstaclePoint&)>& drop,
+                           const std::function<void(const ObstaclePoint&)>& removed) {
+  for (auto it = cells_.begin(); it != cells_.end();) {
+    auto& column = it->second;
+    for (size_t i = 0; i < column.size();) {
+      if (drop(column[i])) {
+        removed(column[i]);
+        column[i] = column.back();
+        column.pop_back();
+        --count_;
+      } else {
+        ++i;
+      }
+    }
+    it = column.empty() ? cells_.erase(it) : std::next(it);
+  }
+}
+
+bool ObstacleMap::Blocks(const Eigen::Vector3f& p, float radius_m, float height_m) const {
+  for (int64_t x = Cell(p.x() - radius_m); x <= Cell(p.x() + radius_m); ++x) {
+    for (int64_t y = Cell(p.y() - radius_m); y <= Cell(p.y() + radius_m); ++y) {
+      auto it = cells_.find(Key(x, y));
+      if (it == cells_.end()) continue;
+      for (const auto& o : it->second) {
+        const Eigen::Vector3f& q = o.point;
+        if (!o.blocks) continue;
+        if (q.z() < p.z() || q.z() > p.z() + height_m) continue;  // another storey
+        if (std::hypot(q.x() - p.x(), q.y() - p.y()) < radius_m) return true;
+      }
+    }
   }
   return false;
 }

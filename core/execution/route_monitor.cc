@@ -4,27 +4,33 @@
 #include <cmath>
 
 #include "absl/strings/str_format.h"
-#include "core/plan/plan_export.h"
 #include "core/route/tsp.h"
+#include "core/util/vec3_proto.h"
 
 namespace covplan {
 namespace {
-
-Eigen::Vector3f V(const v1::Vec3& v) {
-  return {static_cast<float>(v.x()), static_cast<float>(v.y()), static_cast<float>(v.z())};
-}
 
 float Flat(const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
   return std::hypot(a.x() - b.x(), a.y() - b.y());
 }
 
+// The robot's centre may come this close to an obstacle point's cut (Detour's paths run along
+// the cut's edge, which the cell grid puts up to a cell inside the radius).
+constexpr float kClearanceToleranceM = 0.06f;
+constexpr int kMaxObstacles = 4096;
+
 }  // namespace
 
-RouteMonitor::RouteMonitor(const NavMesh& navmesh, const v1::Plan& plan, MonitorOptions o)
-    : navmesh_(navmesh), o_(o) {
-  for (const auto& p : plan.route()) route_.push_back(V(p));
+RouteMonitor::RouteMonitor(std::shared_ptr<const NavLayers> layers, const v1::Plan& plan,
+                           MonitorOptions o, StopRelocation relocation)
+    : layers_(std::move(layers)),
+      o_(o),
+      relocation_(std::move(relocation)),
+      obstacles_(o.obstacle_cell_m) {
+  for (const auto& p : plan.route()) route_.push_back(ToVector3f(p));
   for (const auto& v : plan.viewpoints()) waypoint_index_.push_back(v.route_index());
   skipped_.assign(waypoint_index_.size(), 0);
+  moved_.assign(waypoint_index_.size(), 0);
   order_.resize(waypoint_index_.size());
   for (size_t k = 0; k < order_.size(); ++k) order_[k] = static_cast<int>(k);
   if (!route_.empty()) robot_ = route_[0];
@@ -39,8 +45,66 @@ double RouteMonitor::distance_left_m() const {
 }
 
 std::vector<MonitorEvent> RouteMonitor::UpdatePose(const Eigen::Vector3f& position) {
+  RobotReport r;
+  r.position = position;
+  return Apply(r);
+}
+
+std::vector<MonitorEvent> RouteMonitor::ObserveObstacles(const std::vector<Eigen::Vector3f>& points,
+                                                         double time_s) {
+  RobotReport r;
+  r.obstacle_points = points;
+  r.time_s = time_s;
+  return Apply(r);
+}
+
+std::vector<MonitorEvent> RouteMonitor::ReportStuck() {
+  RobotReport r;
+  r.stuck = true;
+  return Apply(r);
+}
+
+std::vector<MonitorEvent> RouteMonitor::Apply(const RobotReport& report) {
+  ++serial_;
   std::vector<MonitorEvent> events;
-  robot_ = position;
+  if (route_.empty()) return events;
+  if (report.position && report.position->allFinite()) {
+    robot_ = *report.position;
+    Progress(robot_, events);
+  }
+  Box changed;
+  std::string why;
+  absl::Status st = AddObstacles(report.obstacle_points, report.time_s, changed);
+  if (st.ok() && report.stuck) {
+    Box bar;
+    st = AddObstacles(StuckBar(), report.time_s, bar);
+    if (st.ok() && bar.empty()) {
+      why = "STUCK where an obstacle is already known: the route stays";
+    }
+    changed.lo = changed.lo.cwiseMin(bar.lo);
+    changed.hi = changed.hi.cwiseMax(bar.hi);
+  }
+  if (st.ok()) st = Forget(report);
+  if (st.ok() && !changed.empty()) {
+    std::string replan_why;
+    if (Replan(changed, events, replan_why)) {
+      events.push_back({MonitorEvent::kReplanned, next_waypoint(), replan_why});
+    }
+  }
+  if (!st.ok()) {
+    events.push_back({MonitorEvent::kReplanned, next_waypoint(),
+                      "obstacles not taken into account: " + std::string(st.message())});
+  }
+  const int n = waypoint_count();
+  while (pos_ < n && skipped_[order_[pos_]]) ++pos_;
+  if (pos_ >= n && !done_) {
+    done_ = true;
+    events.push_back({MonitorEvent::kDone, -1, "every waypoint handled"});
+  }
+  return events;
+}
+
+void RouteMonitor::Progress(const Eigen::Vector3f& position, std::vector<MonitorEvent>& events) {
   const int n = waypoint_count();
   while (pos_ < n && skipped_[order_[pos_]]) ++pos_;
   // Progress: the route point nearest to the robot, never going back nor past the next stop.
@@ -71,53 +135,81 @@ std::vector<MonitorEvent> RouteMonitor::UpdatePose(const Eigen::Vector3f& positi
     progress_ = std::max(progress_, waypoint_index_[k]);
     ++pos_;
   }
-  // DONE once the last stop is handled, whether it was reached now or skipped while the robot
-  // was on its way (then this pose, which reached nothing, ends the mission).
-  if (pos_ >= n && !done_) {
-    done_ = true;
-    events.push_back({MonitorEvent::kDone, -1, "every waypoint handled"});
-  }
-  return events;
 }
 
-bool RouteMonitor::PoseBlocked(const Eigen::Vector3f& p, const Eigen::Vector3f& heading) const {
-  const float yaw = std::atan2(heading.y(), heading.x());
-  return obstacles_.Blocks(p, yaw, o_.footprint_length_m, o_.footprint_width_m, o_.robot_height_m);
-}
-
-bool RouteMonitor::FindBlocked(size_t from, size_t* first, size_t* last) const {
-  bool found = false;
-  for (size_t i = from; i + 1 < route_.size(); ++i) {
-    const Eigen::Vector3f d = route_[i + 1] - route_[i];
-    const float len = d.norm();
-    const int steps = std::max(1, static_cast<int>(len / o_.check_step_m));
-    bool blocked = false;
-    for (int s = 0; s <= steps && !blocked; ++s) {
-      blocked = PoseBlocked(route_[i] + d * (static_cast<float>(s) / steps), d);
-    }
-    if (blocked && !found) {
-      found = true;
-      *first = i;
-    }
-    if (found && !blocked) {
-      *last = i;  // the first free route point after the stretch
-      return true;
+absl::Status RouteMonitor::EnsureNavMesh() {
+  if (nav_) return absl::OkStatus();
+  if (!layers_) return absl::FailedPreconditionError("no execution navmesh for this plan");
+  auto nav = ObstacleNavMesh::Create(layers_, kMaxObstacles);
+  if (!nav.ok()) return nav.status();
+  nav_ = *std::move(nav);
+  if (!restored_.empty()) {
+    Box ignored;
+    auto restored = std::move(restored_);
+    restored_.clear();
+    for (const auto& [p, seen_s] : restored) {
+      if (auto st = AddObstacles({p}, seen_s, ignored); !st.ok()) return st;
     }
   }
-  if (found) *last = route_.size() - 1;
-  return found;
+  return nav_->Update();
 }
 
-std::vector<MonitorEvent> RouteMonitor::ObserveObstacles(
-    const std::vector<Eigen::Vector3f>& points) {
-  for (const auto& p : points) obstacles_.Add(p);
-  return Replan();
+absl::Status RouteMonitor::AddObstacles(const std::vector<Eigen::Vector3f>& points, double time_s,
+                                        Box& changed) {
+  if (points.empty()) return absl::OkStatus();
+  if (auto st = EnsureNavMesh(); !st.ok()) return st;
+  const NavMesh& nav = nav_->navmesh();
+  const float r = radius(), h = height();
+  const float step = static_cast<float>(layers_->agent().max_step_m);
+  for (const auto& p : points) {
+    if (!p.allFinite()) continue;
+    auto [o, added] = obstacles_.Add(p, time_s, serial_);
+    if (!added) continue;
+    // The floor under the point: an obstacle only if the robot can neither step over it nor
+    // pass under it. A point over no floor (in a wall, outside) is kept but cuts nothing.
+    auto floor = nav.Snap(p - Eigen::Vector3f(0, 0, 0.5f * h), 0.5f * h + r + 0.2f);
+    const float above = floor.ok() ? p.z() - floor->position.z() : -1;
+    o->blocks = floor.ok() && Flat(floor->position, p) <= r + 0.6f && above > step && above <= h;
+    if (!o->blocks) continue;
+    auto cut = nav_->AddCylinder(p, r, p.z() - h, p.z());
+    if (!cut.ok()) {
+      o->blocks = false;
+      return cut.status();
+    }
+    o->cut = *cut;
+    changed.lo = changed.lo.cwiseMin(Eigen::Vector3f(p.x() - r, p.y() - r, p.z() - h));
+    changed.hi = changed.hi.cwiseMax(Eigen::Vector3f(p.x() + r, p.y() + r, p.z()));
+  }
+  return nav_->Update();
 }
 
-std::vector<MonitorEvent> RouteMonitor::ReportStuck(float ahead_m) {
-  // The point ahead_m along the route from the robot, and the route's direction there.
+absl::Status RouteMonitor::Forget(const RobotReport& report) {
+  const bool expire = o_.obstacle_ttl_s > 0 && report.time_s > 0;
+  const bool observed = report.observed_radius_m > 0 && report.position.has_value();
+  if (!expire && !observed) return absl::OkStatus();
+  absl::Status st;
+  bool any = false;
+  obstacles_.RemoveIf(
+      [&](const ObstaclePoint& o) {
+        if (expire && o.seen_s > 0 && o.seen_s < report.time_s - o_.obstacle_ttl_s) return true;
+        return observed && o.seen_in != serial_ &&
+               Flat(o.point, *report.position) < report.observed_radius_m &&
+               std::abs(o.point.z() - report.position->z()) < 2.0f;
+      },
+      [&](const ObstaclePoint& o) {
+        if (o.cut != 0 && nav_ && st.ok()) {
+          st = nav_->Remove(o.cut);
+          any = true;
+        }
+      });
+  if (st.ok() && any) st = nav_->Update();
+  return st;
+}
+
+std::vector<Eigen::Vector3f> RouteMonitor::StuckBar() const {
+  // The point stuck_ahead_m along the route from the robot, and the route's direction there.
   Eigen::Vector3f at = robot_, dir = Eigen::Vector3f::UnitX();
-  float left = ahead_m;
+  float left = o_.stuck_ahead_m;
   Eigen::Vector3f p = robot_;
   for (size_t i = progress_ + 1; i < route_.size(); ++i) {
     Eigen::Vector3f d = route_[i] - p;
@@ -137,148 +229,195 @@ std::vector<MonitorEvent> RouteMonitor::ReportStuck(float ahead_m) {
   const Eigen::Vector3f across(-dir.y(), dir.x(), 0);
   std::vector<Eigen::Vector3f> bar;
   const float half = 0.5f * o_.footprint_width_m;
-  for (float t = -half; t <= half + 1e-4f; t += 0.1f) {
-    bar.push_back(at + t * across + Eigen::Vector3f(0, 0, 0.5f * o_.robot_height_m));
+  for (float t = -half; t <= half + 1e-4f; t += 0.5f * o_.obstacle_cell_m) {
+    bar.push_back(at + t * across + Eigen::Vector3f(0, 0, 0.5f * height()));
   }
-  return ObserveObstacles(bar);
+  return bar;
 }
 
-std::vector<MonitorEvent> RouteMonitor::Replan() {
-  std::vector<MonitorEvent> events;
-  // Avoid every polygon holding a known obstacle, not only this stretch's: a detour must not
-  // run into an obstacle seen elsewhere. One closed copy of the navmesh serves every leg.
-  const std::vector<uint64_t> closed = navmesh_.PolygonsNear(obstacles_.All(), 0.05f);
-  std::unique_ptr<NavMesh> avoiding;
-  auto snap = [&](const Eigen::Vector3f& p) { return navmesh_.Snap(p, 0.5); };
-  bool skipped_any = false;
-  size_t from = progress_;
-  for (int guard = 0; guard < 32; ++guard) {
-    size_t first = 0, last = 0;
-    if (!FindBlocked(from, &first, &last)) break;
-    if (!avoiding) {
-      auto copy = navmesh_.WithClosedPolygons(closed);
-      if (!copy.ok()) break;
-      avoiding = std::move(*copy);
+bool RouteMonitor::Blocked(const Eigen::Vector3f& floor_point) const {
+  return obstacles_.Blocks(floor_point, radius() - kClearanceToleranceM, height());
+}
+
+bool RouteMonitor::LegBlocked(size_t from, size_t to, const Box& changed) const {
+  const bool current = from == progress_;
+  std::vector<Eigen::Vector3f> leg;
+  if (current) leg.push_back(robot_);
+  for (size_t i = current ? from + 1 : from; i <= to && i < route_.size(); ++i) {
+    leg.push_back(route_[i]);
+  }
+  if (leg.empty()) return false;
+  Eigen::Vector3f lo = leg[0], hi = leg[0];
+  for (const auto& p : leg) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  if (hi.x() < changed.lo.x() || lo.x() > changed.hi.x() || hi.y() < changed.lo.y() ||
+      lo.y() > changed.hi.y() || hi.z() < changed.lo.z() - 0.5f || lo.z() > changed.hi.z() + 0.5f) {
+    return false;
+  }
+  if (Blocked(leg[0])) return true;
+  for (size_t i = 0; i + 1 < leg.size(); ++i) {
+    const Eigen::Vector3f d = leg[i + 1] - leg[i];
+    const int steps = std::max(1, static_cast<int>(std::ceil(d.norm() / 0.05f)));
+    for (int s = 1; s <= steps; ++s) {
+      if (Blocked(leg[i] + d * (static_cast<float>(s) / steps))) return true;
     }
-    // The polygons a stretch starts or ends on stay open while it is replanned (the robot, or
-    // a stop, stands on them), and are closed again after.
-    std::vector<uint64_t> opened;
-    auto open = [&](uint64_t ref) {
-      if (std::find(closed.begin(), closed.end(), ref) == closed.end()) return;
-      avoiding->SetPolygonOpen(ref, true);
-      opened.push_back(ref);
-    };
-    // Anchors: the free point before the stretch, the waypoints inside it, the point after.
-    std::vector<int> inside;
-    for (int j = pos_; j < waypoint_count(); ++j) {
-      const int k = order_[j];
-      if (!skipped_[k] && waypoint_index_[k] > first && waypoint_index_[k] <= last)
-        inside.push_back(k);
+  }
+  return false;
+}
+
+std::optional<Eigen::Vector3f> RouteMonitor::Relocate(int k, const Eigen::Vector3f& base) {
+  const NavMesh& nav = nav_->navmesh();
+  // Free floor within the reach tolerance: the robot standing there is at the stop anyway.
+  if (auto near = nav.Snap(base, o_.reach_tolerance_m); near.ok()) {
+    if (Flat(near->position, base) <= o_.reach_tolerance_m - 0.05f &&
+        std::abs(near->position.z() - base.z()) < 0.3f && !Blocked(near->position)) {
+      return near->position;
     }
-    auto a = snap(first == progress_ ? robot_ : route_[first]);
-    if (!a.ok()) break;
-    open(a->polygon);
-    std::vector<Eigen::Vector3f> spliced{a->position};
-    std::vector<std::pair<int, size_t>> new_index;  // waypoint -> index into spliced
-    NavPoint from_point = *a;
-    auto leg = [&](const Eigen::Vector3f& to) -> bool {
-      auto b = snap(to);
-      if (!b.ok()) return false;
-      open(b->polygon);
-      auto path = avoiding->StraightPath(from_point, *b);
-      if (!path.ok()) return false;
-      for (size_t i = 1; i < path->size(); ++i) spliced.push_back((*path)[i]);
-      if (path->size() < 2) spliced.push_back(b->position);
-      from_point = *b;
-      return true;
-    };
-    auto skip = [&](int k, const char* reason) {
-      skipped_[k] = 1;
-      skipped_any = true;
-      events.push_back({MonitorEvent::kSkipped, k, reason});
-    };
-    for (int k : inside) {
-      if (PoseBlocked(route_[waypoint_index_[k]], Eigen::Vector3f::UnitX()) ||
-          !leg(route_[waypoint_index_[k]])) {
-        skip(k, "unreachable: an obstacle blocks every way to this waypoint");
+  }
+  std::vector<Eigen::Vector3f> candidates;
+  for (float r = o_.relocate_step_m; r <= o_.relocate_radius_m + 1e-3f; r += o_.relocate_step_m) {
+    const int count = std::max(8, static_cast<int>(std::round(2 * M_PI * r / o_.relocate_step_m)));
+    for (int i = 0; i < count; ++i) {
+      const double a = 2 * M_PI * i / count;
+      const Eigen::Vector3f q = base + Eigen::Vector3f(static_cast<float>(r * std::cos(a)),
+                                                       static_cast<float>(r * std::sin(a)), 0);
+      auto s = nav.Snap(q, 0.3);
+      if (!s.ok() || Flat(s->position, q) > 0.1f || std::abs(s->position.z() - base.z()) > 0.3f ||
+          Blocked(s->position)) {
         continue;
       }
-      new_index.emplace_back(k, spliced.size() - 1);
+      candidates.push_back(s->position);
     }
-    if (!leg(route_[last])) {
-      // The far end cannot be reached: skip the waypoints after the stretch until one can be
-      // reached again from the last anchor (or none is left, and the route ends there). The
-      // waypoints inside the stretch were handled above.
-      bool reached = false;
-      for (int j = pos_; j < waypoint_count(); ++j) {
-        const int k = order_[j];
-        if (skipped_[k] || waypoint_index_[k] <= last) continue;
-        if (leg(route_[waypoint_index_[k]])) {
-          last = waypoint_index_[k];
-          new_index.emplace_back(k, spliced.size() - 1);
-          reached = true;
-          break;
-        }
-        skip(k, "unreachable: the way there is blocked");
-      }
-      if (!reached) last = route_.size() - 1;  // the route ends at the last anchor reached
-    }
-    for (uint64_t ref : opened) avoiding->SetPolygonOpen(ref, false);
-    // Splice: route_[0..first] + spliced[1..] + route_[last+1..].
-    std::vector<Eigen::Vector3f> route(route_.begin(), route_.begin() + first + 1);
-    if (first == progress_) route.back() = spliced.front();
-    const size_t base = route.size();
-    route.insert(route.end(), spliced.begin() + 1, spliced.end());
-    const size_t tail = route.size();
-    route.insert(route.end(), route_.begin() + last + 1, route_.end());
-    const long shift = static_cast<long>(tail) - static_cast<long>(last + 1);
-    for (int k = 0; k < waypoint_count(); ++k) {
-      if (waypoint_index_[k] > last) waypoint_index_[k] += shift;
-    }
-    for (const auto& [k, i] : new_index) waypoint_index_[k] = base + i - 1;
-    route_ = std::move(route);
-    // Stops skipped inside a stretch cut off the route's end keep an index on the route.
-    for (size_t& index : waypoint_index_) index = std::min(index, route_.size() - 1);
-    double replanned_m = 0;
-    for (size_t i = base; i < tail; ++i) replanned_m += (route_[i] - route_[i - 1]).norm();
-    events.push_back({MonitorEvent::kReplanned, next_waypoint(),
-                      absl::StrFormat("obstacle on the route near (%.2f, %.2f); %.1f m replanned",
-                                      route_[first].x(), route_[first].y(), replanned_m)});
-    from = first;  // check the new stretch too
   }
-  if (skipped_any && avoiding) {
-    for (auto& e : Reorder(*avoiding)) events.push_back(e);
-  }
-  return events;
+  if (candidates.empty()) return std::nullopt;
+  const int pick = relocation_ ? relocation_(k, candidates) : 0;
+  if (pick < 0 || pick >= static_cast<int>(candidates.size())) return std::nullopt;
+  return candidates[pick];
 }
 
-std::vector<MonitorEvent> RouteMonitor::Reorder(NavMesh& avoiding) {
+void RouteMonitor::Splice(size_t from, size_t to, const std::vector<Eigen::Vector3f>& path) {
+  std::vector<Eigen::Vector3f> route(route_.begin(), route_.begin() + from);
+  route.insert(route.end(), path.begin(), path.end());
+  const size_t end = route.size() - 1;
+  route.insert(route.end(), route_.begin() + to + 1, route_.end());
+  const long shift = static_cast<long>(end) - static_cast<long>(to);
+  for (size_t& index : waypoint_index_) {
+    if (index > to) {
+      index += shift;
+    } else if (index == to) {
+      index = end;
+    } else if (index > from) {
+      index = from;  // a stop skipped on this leg: never driven to
+    }
+  }
+  route_ = std::move(route);
+}
+
+bool RouteMonitor::Replan(const Box& changed, std::vector<MonitorEvent>& events,
+                          std::string& why) {
+  const NavMesh& nav = nav_->navmesh();
+  bool route_changed = false, skipped_any = false, force = false;
+  int detours = 0;
+  int prev = -1;  // the stop before the leg; -1: the robot
+  double replanned_m = 0;
+  auto skip = [&](int k, std::string reason) {
+    skipped_[k] = 1;
+    skipped_any = true;
+    force = true;  // the next leg starts where this one did
+    events.push_back({MonitorEvent::kSkipped, k, std::move(reason)});
+  };
+  for (int j = pos_; j < waypoint_count(); ++j) {
+    const int k = order_[j];
+    if (skipped_[k]) continue;
+    const size_t from = prev < 0 ? progress_ : waypoint_index_[prev];
+    const size_t to = waypoint_index_[k];
+    if (!force && !LegBlocked(from, to, changed)) {
+      prev = k;
+      continue;
+    }
+    const Eigen::Vector3f start = prev < 0 ? robot_ : route_[from];
+    Eigen::Vector3f base = route_[to];
+    auto on_floor = nav.Snap(base, 0.3);
+    if (Blocked(base) || !on_floor.ok() || Flat(on_floor->position, base) > 0.1f) {
+      auto moved = Relocate(k, base);
+      if (!moved) {
+        skip(k, absl::StrFormat("unreachable: an obstacle stands on its base pose, and no free "
+                                "pose within %.1f m sees its targets",
+                                o_.relocate_radius_m));
+        continue;
+      }
+      events.push_back(
+          {MonitorEvent::kMoved, k,
+           absl::StrFormat("an obstacle stands on its base pose: moved %.2f m to (%.2f, %.2f)",
+                           Flat(*moved, base), moved->x(), moved->y()),
+           *moved});
+      moved_[k] = 1;
+      base = *moved;
+    }
+    auto a = nav.Snap(start, 1.0);
+    auto b = nav.Snap(base, 0.3);
+    absl::StatusOr<std::vector<Eigen::Vector3f>> path =
+        a.ok() && b.ok() ? nav.StraightPath(*a, *b) : absl::NotFoundError("off the floor");
+    if (!path.ok() || path->empty()) {
+      skip(k, "unreachable: no way around the obstacles reaches it (searched with every obstacle "
+              "at its size)");
+      continue;
+    }
+    if (prev >= 0) path->front() = route_[from];  // the stop before stays where it is
+    for (size_t i = 1; i < path->size(); ++i) replanned_m += ((*path)[i] - (*path)[i - 1]).norm();
+    Splice(from, to, *path);
+    route_changed = true;
+    force = false;
+    ++detours;
+    prev = k;
+  }
+  if (detours > 0) {
+    why = absl::StrFormat("obstacles near (%.2f, %.2f): %d leg%s replanned, %.1f m",
+                          0.5f * (changed.lo.x() + changed.hi.x()),
+                          0.5f * (changed.lo.y() + changed.hi.y()), detours,
+                          detours == 1 ? "" : "s", replanned_m);
+  }
+  if (skipped_any) {
+    std::string reorder;
+    if (Reorder(reorder)) {
+      route_changed = true;
+      why = why.empty() ? reorder : why + "; " + reorder;
+    } else if (why.empty()) {
+      why = "a stop was skipped; the route goes on to the next";
+      route_changed = true;
+    }
+  }
+  return route_changed;
+}
+
+bool RouteMonitor::Reorder(std::string& why) {
+  const NavMesh& nav = nav_->navmesh();
   std::vector<int> rest;  // the waypoints left, in the current order
   std::vector<int> handled(order_.begin(), order_.begin() + pos_);
   for (int j = pos_; j < waypoint_count(); ++j) {
     (skipped_[order_[j]] ? handled : rest).push_back(order_[j]);
   }
   const size_t m = rest.size();
-  if (m < 2 || static_cast<int>(m) > o_.max_reorder_waypoints) return {};
-  // Node 0 is the robot; node i is rest[i - 1]. Costs are the lengths of the Detour paths
-  // around the known obstacles (the route stage's costs, on the closed navmesh).
+  if (m < 2 || static_cast<int>(m) > o_.max_reorder_waypoints) return false;
+  // Node 0 is the robot; node i is rest[i - 1]. Costs are the lengths of Detour's paths
+  // around the known obstacles (the route stage's costs, on the execution navmesh).
   std::vector<NavPoint> nodes;
-  auto robot = navmesh_.Snap(robot_, 0.5);
-  if (!robot.ok()) return {};
+  auto robot = nav.Snap(robot_, 1.0);
+  if (!robot.ok()) return false;
   nodes.push_back(*robot);
   for (int k : rest) {
-    auto p = navmesh_.Snap(route_[waypoint_index_[k]], 0.5);
-    if (!p.ok()) return {};
+    auto p = nav.Snap(route_[waypoint_index_[k]], 0.3);
+    if (!p.ok()) return false;
     nodes.push_back(*p);
   }
-  // The robot and the stops stand on their polygons: open (the copy is dropped after this).
-  for (const auto& p : nodes) avoiding.SetPolygonOpen(p.polygon, true);
   std::vector<std::vector<std::vector<Eigen::Vector3f>>> paths(
       m + 1, std::vector<std::vector<Eigen::Vector3f>>(m + 1));
   CostMatrix costs(m + 1);
   for (size_t i = 0; i <= m; ++i) {
     for (size_t j = i + 1; j <= m; ++j) {
-      auto path = avoiding.StraightPath(nodes[i], nodes[j]);
+      auto path = nav.StraightPath(nodes[i], nodes[j]);
       double len = kInfinity;
       if (path.ok()) {
         len = 0;
@@ -297,7 +436,7 @@ std::vector<MonitorEvent> RouteMonitor::Reorder(NavMesh& avoiding) {
   auto best = SolveTsp(costs, t);
   if (!best.ok() || !std::isfinite(best->cost) ||
       !(best->cost < current_m - o_.min_reorder_gain_m)) {
-    return {};
+    return false;
   }
   // The route so far, then the legs in the new order; the skipped waypoints count as handled.
   std::vector<Eigen::Vector3f> route(route_.begin(), route_.begin() + progress_ + 1);
@@ -314,10 +453,9 @@ std::vector<MonitorEvent> RouteMonitor::Reorder(NavMesh& avoiding) {
   }
   for (int k : handled) waypoint_index_[k] = std::min(waypoint_index_[k], progress_);
   route_ = std::move(route);
-  return {{MonitorEvent::kReplanned, next_waypoint(),
-           absl::StrFormat("re-ordered the %zu waypoints left after a skip: %.1f m instead of "
-                           "%.1f m",
-                           m, best->cost, current_m)}};
+  why = absl::StrFormat("re-ordered the %d waypoints left after a skip: %.1f m instead of %.1f m",
+                        m, best->cost, current_m);
+  return true;
 }
 
 v1::MonitorState RouteMonitor::State() const {
@@ -325,12 +463,20 @@ v1::MonitorState RouteMonitor::State() const {
   for (const auto& p : route_) SetVec(st.add_route(), p);
   for (size_t i : waypoint_index_) st.add_waypoint_route_index(i);
   for (char k : skipped_) st.add_skipped(k != 0);
+  for (char k : moved_) st.add_moved(k != 0);
   st.set_handled(pos_);
   for (int k : order_) st.add_order(k);
   st.set_progress_index(progress_);
   st.set_done(done_);
   SetVec(st.mutable_robot(), robot_);
-  for (const auto& p : obstacles_.All()) SetVec(st.add_obstacles(), p);
+  const_cast<ObstacleMap&>(obstacles_).ForEach([&](ObstaclePoint& o) {
+    SetVec(st.add_obstacles(), o.point);
+    st.add_obstacle_seen_s(o.seen_s);
+  });
+  for (const auto& [p, seen_s] : restored_) {
+    SetVec(st.add_obstacles(), p);
+    st.add_obstacle_seen_s(seen_s);
+  }
   return st;
 }
 
@@ -338,7 +484,8 @@ absl::Status RouteMonitor::Restore(const v1::MonitorState& st) {
   const int n = waypoint_count();
   if (st.route_size() == 0 || st.waypoint_route_index_size() != n || st.skipped_size() != n ||
       st.order_size() != n || st.handled() < 0 || st.handled() > n ||
-      st.progress_index() >= static_cast<uint64_t>(st.route_size())) {
+      st.progress_index() >= static_cast<uint64_t>(st.route_size()) ||
+      (st.moved_size() != 0 && st.moved_size() != n)) {
     return absl::InvalidArgumentError("the saved execution state does not fit this plan");
   }
   std::vector<char> seen(n, 0);
@@ -348,25 +495,31 @@ absl::Status RouteMonitor::Restore(const v1::MonitorState& st) {
     }
   }
   for (int k = 0; k < n; ++k) {
-    // A skipped stop is never driven to (states saved before the fix above may hold one past
-    // the route's end); any other must be on the route.
+    // A skipped stop is never driven to (states saved by older servers may hold one past the
+    // route's end); any other must be on the route.
     if (!st.skipped(k) && st.waypoint_route_index(k) >= static_cast<uint64_t>(st.route_size())) {
       return absl::InvalidArgumentError("the saved execution state has a waypoint off its route");
     }
   }
   route_.clear();
-  for (const auto& p : st.route()) route_.push_back(V(p));
+  for (const auto& p : st.route()) route_.push_back(ToVector3f(p));
   for (int k = 0; k < n; ++k) {
     waypoint_index_[k] = std::min<uint64_t>(st.waypoint_route_index(k), route_.size() - 1);
     skipped_[k] = st.skipped(k) ? 1 : 0;
+    moved_[k] = st.moved_size() == n && st.moved(k) ? 1 : 0;
     order_[k] = st.order(k);
   }
   pos_ = st.handled();
   progress_ = st.progress_index();
   done_ = st.done();
-  robot_ = V(st.robot());
-  obstacles_ = ObstacleMap();
-  for (const auto& p : st.obstacles()) obstacles_.Add(V(p));
+  robot_ = ToVector3f(st.robot());
+  nav_.reset();
+  obstacles_ = ObstacleMap(o_.obstacle_cell_m);
+  restored_.clear();
+  for (int i = 0; i < st.obstacles_size(); ++i) {
+    restored_.emplace_back(ToVector3f(st.obstacles(i)),
+                           i < st.obstacle_seen_s_size() ? st.obstacle_seen_s(i) : 0.0);
+  }
   return absl::OkStatus();
 }
 

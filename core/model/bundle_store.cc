@@ -42,6 +42,8 @@ absl::Status SaveBundle(ModelBundle& b, const std::string& dir) {
       {"occupancy.bt", internal::SerializeOctree(*b.occupancy)},
       {"distance_field.bin", b.distance_field.Serialize()},
       {"navmesh.bin", b.navmesh->Serialize()},
+      {"nav_layers.bin", b.nav_layers->Serialize()},
+      {"nav_floors.bin", internal::SerializeMesh(b.nav_floors)},
   };
   b.manifest.clear_files();
   for (const auto& [name, bytes] : files) {
@@ -82,10 +84,14 @@ absl::StatusOr<ModelBundle> LoadBundle(const std::string& dir, const std::string
     contents[f.name()] = std::move(*bytes);
   }
   for (const char* name :
-       {"mesh.bin", "targets.bin", "occupancy.bt", "distance_field.bin", "navmesh.bin"}) {
+       {"mesh.bin", "targets.bin", "occupancy.bt", "distance_field.bin", "navmesh.bin",
+        "nav_layers.bin", "nav_floors.bin"}) {
     if (!contents.count(name)) return absl::DataLossError(std::string("bundle lacks ") + name);
   }
   if (auto s = internal::DeserializeMesh(contents["mesh.bin"], b.mesh); !s.ok()) return s;
+  if (auto s = internal::DeserializeMesh(contents["nav_floors.bin"], b.nav_floors); !s.ok()) {
+    return s;
+  }
   if (auto s = internal::DeserializeTargets(contents["targets.bin"], b); !s.ok()) return s;
   auto octree = internal::DeserializeOctree(contents["occupancy.bt"]);
   if (!octree.ok()) return octree.status();
@@ -96,6 +102,9 @@ absl::StatusOr<ModelBundle> LoadBundle(const std::string& dir, const std::string
   auto nav = NavMesh::Deserialize(contents["navmesh.bin"]);
   if (!nav.ok()) return nav.status();
   b.navmesh = std::move(*nav);
+  auto layers = NavLayers::Deserialize(contents["nav_layers.bin"]);
+  if (!layers.ok()) return layers.status();
+  b.nav_layers = *std::move(layers);
   auto rays = RayScene::Build(b.mesh);
   if (!rays.ok()) return rays.status();
   b.rays = std::move(*rays);

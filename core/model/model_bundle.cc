@@ -296,9 +296,14 @@ absl::StatusOr<ModelBundle> ConvertModel(const std::string& model_path,
       with_floors = b.mesh;
       with_floors.Append(nav_only);
     }
-    auto nav = BuildNavMesh(nav_only.triangles.empty() ? b.mesh : with_floors, no, ctx);
+    const TriangleMesh& nav_input = nav_only.triangles.empty() ? b.mesh : with_floors;
+    auto nav = BuildNavMesh(nav_input, no, ctx);
     if (!nav.ok()) return nav.status();
     b.navmesh = std::move(*nav);
+    auto layers = NavLayers::Build(nav_input, no, ctx);
+    if (!layers.ok()) return layers.status();
+    b.nav_layers = *std::move(layers);
+    b.nav_floors = nav_only;
     double walkable = 0.0;
     for (const auto& poly : b.navmesh->Polygons()) {
       b.storeys[StoreyOf(b.storeys, poly.centroid.z())].walkable_area_m2 += poly.area_m2;

@@ -5,6 +5,7 @@
 //     --ValidateAndClean (NaN, empty, extent; weld, drop degenerate)--> complete model
 //     --DetectStoreys--> floor levels
 //     --BuildNavMesh (robot radius/height/step/slope)--> NavMesh, walkable area per storey
+//        and NavLayers::Build--> the same floor as tile-cache layers (execution replanning)
 //     --SelectTargetMesh | target file--> target mesh
 //        --SampleSurface (seeded) --VoxelFilter (0.1 m)--> TargetPoints (+ normal, element, storey)
 //     --BuildOccupancy (triangle-box voxelisation)--> OctoMap OcTree (0.075 m)
@@ -23,6 +24,7 @@
 
 #include "absl/status/statusor.h"
 #include "core/model/distance_field.h"
+#include "core/model/nav_layers.h"
 #include "core/model/navmesh.h"
 #include "core/model/ray_scene.h"
 #include "core/model/storey_detector.h"
@@ -41,7 +43,7 @@ inline constexpr uint32_t kBundleFormatVersion = 3;
 // Bumped when the model stage makes another bundle from the same file and parameters (the BIM
 // semantics, the pinned web-ifc): part of the bundle key, so bundles cached by an older
 // covplan are converted again instead of reused.
-inline constexpr uint32_t kModelStageRevision = 3;
+inline constexpr uint32_t kModelStageRevision = 4;
 
 struct ModelBundle {
   ModelBundle();
@@ -51,12 +53,16 @@ struct ModelBundle {
 
   v1::BundleManifest manifest;
   TriangleMesh mesh;  // the complete model
+  // Floors only the navmesh walks on (IfcSpace floors of IFC models without slabs; empty for
+  // others): navmesh input = mesh + nav_floors.
+  TriangleMesh nav_floors;
   std::vector<std::string> target_element_names;
   std::vector<StoreyLevel> storeys;
   std::vector<TargetPoint> targets;
   std::unique_ptr<octomap::OcTree> occupancy;
   DistanceField distance_field;
   std::unique_ptr<NavMesh> navmesh;
+  std::shared_ptr<const NavLayers> nav_layers;  // the same floor, for execution replanning
   std::unique_ptr<RayScene> rays;  // rebuilt from `mesh` on load, not stored
 };
 

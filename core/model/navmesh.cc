@@ -26,7 +26,17 @@ unsigned NextPow2(unsigned v) {
 }
 }  // namespace
 
-NavMesh::~NavMesh() { dtFreeNavMesh(mesh_); }
+NavMesh::~NavMesh() {
+  if (owns_mesh_) dtFreeNavMesh(mesh_);
+}
+
+std::unique_ptr<NavMesh> NavMesh::Over(const NavAgent& agent, dtNavMesh* mesh) {
+  std::unique_ptr<NavMesh> nav(new NavMesh());
+  nav->agent_ = agent;
+  nav->mesh_ = mesh;
+  nav->owns_mesh_ = false;
+  return nav;
+}
 
 absl::StatusOr<std::unique_ptr<NavMesh>> NavMesh::FromTiles(const NavAgent& agent,
                                                             const float origin_rc[3],
@@ -325,38 +335,6 @@ absl::StatusOr<std::vector<Eigen::Vector3f>> NavMesh::StraightPath(const NavPoin
   std::vector<Eigen::Vector3f> out;
   for (int i = 0; i < points; ++i) out.push_back(FromRecast(&straight[3 * i]));
   return out;
-}
-
-std::vector<uint64_t> NavMesh::PolygonsNear(const std::vector<Eigen::Vector3f>& points,
-                                            float radius_m) const {
-  dtNavMeshQuery query;
-  if (dtStatusFailed(query.init(mesh_, 64))) return {};
-  dtQueryFilter filter;
-  std::vector<uint64_t> out;
-  std::vector<dtPolyRef> found(256);
-  for (const auto& p : points) {
-    const Eigen::Vector3f rc = ToRecast(p);
-    const float extents[3] = {radius_m, 1.0f, radius_m};
-    int count = 0;
-    query.queryPolygons(rc.data(), extents, &filter, found.data(), &count,
-                        static_cast<int>(found.size()));
-    out.insert(out.end(), found.begin(), found.begin() + count);
-  }
-  std::sort(out.begin(), out.end());
-  out.erase(std::unique(out.begin(), out.end()), out.end());
-  return out;
-}
-
-absl::StatusOr<std::unique_ptr<NavMesh>> NavMesh::WithClosedPolygons(
-    const std::vector<uint64_t>& closed) const {
-  auto copy = Deserialize(Serialize());
-  if (!copy.ok()) return copy.status();
-  for (uint64_t ref : closed) (*copy)->SetPolygonOpen(ref, false);
-  return copy;
-}
-
-void NavMesh::SetPolygonOpen(uint64_t polygon, bool open) {
-  mesh_->setPolyFlags(static_cast<dtPolyRef>(polygon), open ? kNavWalkableFlag : 0);
 }
 
 size_t NavMesh::polygon_count() const {

@@ -74,6 +74,10 @@ class NavMesh {
                                                             float tile_width_m,
                                                             std::vector<std::string> tiles);
 
+  // Queries over a Detour mesh that someone else owns and changes (the execution stage's tile
+  // cache, core/execution/obstacle_navmesh.h); it must outlive the view. Not serialisable.
+  static std::unique_ptr<NavMesh> Over(const NavAgent& agent, dtNavMesh* mesh);
+
   // Nearest navmesh point within tolerance_m (horizontally and vertically); NotFound naming
   // the point and its distance to the nearest traversable floor otherwise.
   absl::StatusOr<NavPoint> Snap(const Eigen::Vector3f& p, double tolerance_m) const;
@@ -99,18 +103,6 @@ class NavMesh {
   const NavAgent& agent() const { return agent_; }
   const dtNavMesh* detour() const { return mesh_; }
 
-  // Polygons whose x-y bounds meet a disc of radius_m around any of the points (within
-  // 1 m vertically): the polygons an obstacle observation closes.
-  std::vector<uint64_t> PolygonsNear(const std::vector<Eigen::Vector3f>& points,
-                                     float radius_m) const;
-  // A copy of this navmesh with the given polygons closed (their flags cleared, so Detour's
-  // queries pass over them): paths around obstacles, while this mesh stays read-only for
-  // other threads. Made once per replanning, then queried for every leg.
-  absl::StatusOr<std::unique_ptr<NavMesh>> WithClosedPolygons(
-      const std::vector<uint64_t>& closed) const;
-  // Opens or closes one polygon; only on a copy the caller owns (WithClosedPolygons).
-  void SetPolygonOpen(uint64_t polygon, bool open);
-
   std::string Serialize() const;
   static absl::StatusOr<std::unique_ptr<NavMesh>> Deserialize(const std::string& bytes);
 
@@ -121,6 +113,7 @@ class NavMesh {
   float tile_width_m_ = 0;
   std::vector<std::string> tiles_;  // owned copies; Detour references them (no DT_TILE_FREE_DATA)
   dtNavMesh* mesh_ = nullptr;
+  bool owns_mesh_ = true;
 };
 
 }  // namespace covplan

@@ -9,16 +9,11 @@
 
 #include "absl/status/status.h"
 #include "core/model/model_bundle.h"
+#include "core/util/vec3_proto.h"
 #include "core/viewpoints/viewpoint_stage.h"
 #include "covplan/v1/plan.pb.h"
 
 namespace covplan {
-
-inline void SetVec(v1::Vec3* out, const Eigen::Vector3f& v) {
-  out->set_x(v.x());
-  out->set_y(v.y());
-  out->set_z(v.z());
-}
 
 // The Plan message without a route: start, sensor, viewpoints in selection order, metrics.
 // The bundle's origin offset (model frame = internal frame + offset; non-zero for a model far

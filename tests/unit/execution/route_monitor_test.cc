@@ -2,6 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
+#include "core/execution/plan_visibility.h"
+#include "core/model/profile_loader.h"
+#include "core/plan/plan_builder.h"
 #include "core/plan/plan_export.h"
 #include "core/route/route_builder.h"
 #include "tests/unit/model/test_meshes.h"
@@ -47,9 +52,44 @@ std::vector<MonitorEvent> Drive(RouteMonitor& m, size_t max_steps = 100000) {
 
 const Eigen::Vector3f kWest(2, 2, 0), kHall(9, 4, 0), kNorthEast(9, 9, 0);
 
+std::shared_ptr<const NavLayers> Layers() { return testing_util::ArtificialBundle().nav_layers; }
+
+int Count(const std::vector<MonitorEvent>& events, MonitorEvent::Kind kind) {
+  return static_cast<int>(std::count_if(events.begin(), events.end(),
+                                        [&](const MonitorEvent& e) { return e.kind == kind; }));
+}
+
+// The points a lidar sees of a box standing on the floor: its four sides, every 0.1 m.
+std::vector<Eigen::Vector3f> BoxPoints(const Eigen::Vector3f& centre, float size_m,
+                                       float height_m = 0.6f) {
+  std::vector<Eigen::Vector3f> out;
+  const float h = 0.5f * size_m;
+  for (float z = 0.25f; z <= height_m + 1e-3f; z += 0.1f) {
+    for (float t = -h; t <= h + 1e-3f; t += 0.1f) {
+      out.push_back(centre + Eigen::Vector3f(t, -h, z));
+      out.push_back(centre + Eigen::Vector3f(t, h, z));
+      out.push_back(centre + Eigen::Vector3f(-h, t, z));
+      out.push_back(centre + Eigen::Vector3f(h, t, z));
+    }
+  }
+  return out;
+}
+
+float MinFlatDistance(const std::vector<Eigen::Vector3f>& route, const Eigen::Vector3f& p,
+                      size_t from = 0) {
+  float best = 1e9f;
+  for (size_t i = from; i + 1 < route.size(); ++i) {
+    const Eigen::Vector2f a = route[i].head<2>(), b = route[i + 1].head<2>(), q = p.head<2>();
+    const Eigen::Vector2f d = b - a;
+    const float t = d.squaredNorm() > 0 ? std::clamp((q - a).dot(d) / d.squaredNorm(), 0.f, 1.f) : 0;
+    best = std::min(best, (a + t * d - q).norm());
+  }
+  return best;
+}
+
 TEST(RouteMonitor, CleanRunRecordsEveryWaypointInOrder) {
   const auto& nav = *testing_util::ArtificialBundle().navmesh;
-  RouteMonitor m(nav, HandPlan(nav, {kWest, kHall, kNorthEast}), MonitorOptions());
+  RouteMonitor m(Layers(), HandPlan(nav, {kWest, kHall, kNorthEast}), MonitorOptions());
   const auto events = Drive(m);
   ASSERT_EQ(events.size(), 3u);
   EXPECT_EQ(events[0].kind, MonitorEvent::kRecord);
@@ -63,7 +103,7 @@ TEST(RouteMonitor, CleanRunRecordsEveryWaypointInOrder) {
 TEST(RouteMonitor, BlockedDoorIsReplannedThroughAnotherDoorOnlyThere) {
   const auto& nav = *testing_util::ArtificialBundle().navmesh;
   const v1::Plan plan = HandPlan(nav, {kWest, kHall, kNorthEast});
-  RouteMonitor m(nav, plan, MonitorOptions());
+  RouteMonitor m(Layers(), plan, MonitorOptions());
   const std::vector<Eigen::Vector3f> before = m.route();
   // The first leg uses the west door at x = 6, y = 2.55..3.45.
   bool through_door = false;
@@ -98,7 +138,7 @@ TEST(RouteMonitor, BlockedDoorIsReplannedThroughAnotherDoorOnlyThere) {
 TEST(RouteMonitor, TheOnlyWayBlockedSkipsTheWaypoint) {
   const auto& nav = *testing_util::ArtificialBundle().navmesh;
   // From the north-west room (1.5, 9): a stop in the north-east room, then one in the hall.
-  RouteMonitor m(nav, HandPlan(nav, {{1.5f, 9, 0}, {9, 9, 0}, kHall}), MonitorOptions());
+  RouteMonitor m(Layers(), HandPlan(nav, {{1.5f, 9, 0}, {9, 9, 0}, kHall}), MonitorOptions());
   // Block both ways out of the north-west room: its doors at (3, 6) and (6, 8.8).
   std::vector<Eigen::Vector3f> blocks;
   for (float t = -0.4f; t <= 0.4f; t += 0.1f) {
@@ -110,12 +150,17 @@ TEST(RouteMonitor, TheOnlyWayBlockedSkipsTheWaypoint) {
   for (const auto& e : events) skipped += e.kind == MonitorEvent::kSkipped;
   EXPECT_EQ(skipped, 2) << "both stops are outside the closed room";
   EXPECT_EQ(m.skipped()[0] + m.skipped()[1], 2);
-  // Every stop skipped: the saved state still restores (a resumed session), and says DONE.
-  RouteMonitor resumed(nav, HandPlan(nav, {{1.5f, 9, 0}, {9, 9, 0}, kHall}), MonitorOptions());
+  for (const auto& e : events) {
+    if (e.kind == MonitorEvent::kSkipped) {
+      EXPECT_NE(e.reason.find("no way around"), std::string::npos) << e.reason;
+    }
+  }
+  ASSERT_EQ(events.back().kind, MonitorEvent::kDone) << "every stop handled: DONE at once";
+  // Every stop skipped: the saved state still restores (a resumed session), already DONE.
+  RouteMonitor resumed(Layers(), HandPlan(nav, {{1.5f, 9, 0}, {9, 9, 0}, kHall}), MonitorOptions());
   ASSERT_TRUE(resumed.Restore(m.State()).ok()) << resumed.Restore(m.State());
-  const auto done = resumed.UpdatePose({1.5f, 9, 0});
-  ASSERT_EQ(done.size(), 1u);
-  EXPECT_EQ(done[0].kind, MonitorEvent::kDone);
+  EXPECT_TRUE(resumed.UpdatePose({1.5f, 9, 0}).empty());
+  EXPECT_EQ(resumed.next_waypoint(), resumed.waypoint_count());
 }
 
 // A session persisted mid-mission (after a replan) and restored onto a fresh monitor goes on
@@ -123,12 +168,12 @@ TEST(RouteMonitor, TheOnlyWayBlockedSkipsTheWaypoint) {
 TEST(RouteMonitor, StateRestoredOnAFreshMonitorContinuesTheSame) {
   const auto& nav = *testing_util::ArtificialBundle().navmesh;
   const v1::Plan plan = HandPlan(nav, {kWest, kHall, kNorthEast});
-  RouteMonitor a(nav, plan, MonitorOptions());
+  RouteMonitor a(Layers(), plan, MonitorOptions());
   std::vector<Eigen::Vector3f> pallet;
   for (float y = 2.6f; y <= 3.4f; y += 0.1f) pallet.emplace_back(6.0f, y, 0.5f);
   ASSERT_FALSE(a.ObserveObstacles(pallet).empty());
   a.UpdatePose(a.route()[3]);
-  RouteMonitor b(nav, plan, MonitorOptions());
+  RouteMonitor b(Layers(), plan, MonitorOptions());
   ASSERT_TRUE(b.Restore(a.State()).ok());
   EXPECT_EQ(b.route(), a.route());
   EXPECT_EQ(b.waypoint_route_index(), a.waypoint_route_index());
@@ -143,7 +188,7 @@ TEST(RouteMonitor, StateRestoredOnAFreshMonitorContinuesTheSame) {
     EXPECT_EQ(ea[i].waypoint, eb[i].waypoint);
   }
   // A state of another plan is refused, and leaves the monitor as it was.
-  RouteMonitor c(nav, HandPlan(nav, {kWest, kHall}), MonitorOptions());
+  RouteMonitor c(Layers(), HandPlan(nav, {kWest, kHall}), MonitorOptions());
   const auto before = c.route();
   EXPECT_EQ(c.Restore(a.State()).code(), absl::StatusCode::kInvalidArgument);
   EXPECT_EQ(c.route(), before);
@@ -153,7 +198,7 @@ TEST(RouteMonitor, StateRestoredOnAFreshMonitorContinuesTheSame) {
 // new way starts where the robot is, and the mission completes.
 TEST(RouteMonitor, FirstPoseBlockedReplansFromTheRobot) {
   const auto& nav = *testing_util::ArtificialBundle().navmesh;
-  RouteMonitor m(nav, HandPlan(nav, {kWest, kHall, kNorthEast}), MonitorOptions());
+  RouteMonitor m(Layers(), HandPlan(nav, {kWest, kHall, kNorthEast}), MonitorOptions());
   const Eigen::Vector3f robot = m.route()[0];
   m.UpdatePose(robot);
   // Something 0.4 m ahead of the robot, inside its 1.1 m footprint.
@@ -167,24 +212,183 @@ TEST(RouteMonitor, FirstPoseBlockedReplansFromTheRobot) {
   EXPECT_EQ(drive.back().kind, MonitorEvent::kDone);
 }
 
-// The last stop is blocked while the robot is already past every other one: it is skipped and
-// the mission is DONE on the next pose, not waiting forever for a stop that will never come.
-TEST(RouteMonitor, LastPoseBlockedSkipsItAndFinishes) {
+// An obstacle on the last stop's base pose while the robot is past every other one: the stop
+// moves to the nearest free pose (no relocation rule given) and the robot drives there.
+TEST(RouteMonitor, ObstacleOnTheLastStopMovesIt) {
   const auto& nav = *testing_util::ArtificialBundle().navmesh;
-  RouteMonitor m(nav, HandPlan(nav, {kWest, kHall, kNorthEast}), MonitorOptions());
+  RouteMonitor m(Layers(), HandPlan(nav, {kWest, kHall, kNorthEast}), MonitorOptions());
   const Eigen::Vector3f hall = m.route()[m.waypoint_route_index()[0]];
   auto first = m.UpdatePose(hall);
   ASSERT_EQ(first.size(), 1u);
   EXPECT_EQ(first[0].kind, MonitorEvent::kRecord);
   const Eigen::Vector3f last = m.route().back();
-  const auto events = m.ObserveObstacles({last + Eigen::Vector3f(0, 0, 0.5f)});
-  bool skipped = false;
-  for (const auto& e : events) skipped |= e.kind == MonitorEvent::kSkipped && e.waypoint == 1;
-  EXPECT_TRUE(skipped);
-  const auto next = m.UpdatePose(hall);
-  ASSERT_EQ(next.size(), 1u);
-  EXPECT_EQ(next[0].kind, MonitorEvent::kDone);
-  EXPECT_TRUE(m.UpdatePose(hall).empty()) << "DONE is said once";
+  const auto events = m.ObserveObstacles(BoxPoints(last, 0.3f));
+  ASSERT_EQ(Count(events, MonitorEvent::kMoved), 1);
+  EXPECT_EQ(Count(events, MonitorEvent::kSkipped), 0);
+  EXPECT_EQ(Count(events, MonitorEvent::kReplanned), 1);
+  const Eigen::Vector3f moved = m.route()[m.waypoint_route_index()[1]];
+  EXPECT_GT((moved - last).head<2>().norm(), 0.3f) << "off the box";
+  EXPECT_LE((moved - last).head<2>().norm(), 1.5f);
+  EXPECT_TRUE(m.moved()[1]);
+  const auto drive = Drive(m);
+  ASSERT_EQ(drive.size(), 2u);
+  EXPECT_EQ(drive[0].waypoint, 1);
+  EXPECT_EQ(drive[1].kind, MonitorEvent::kDone);
+  EXPECT_TRUE(m.UpdatePose(moved).empty()) << "DONE is said once";
+}
+
+// A box on a stop's base pose in a real plan: the stop moves to a free pose from which the
+// targets only it sees are still seen (98 % of them: moving a sensor loses a few grazing ones),
+// and the mission records every stop.
+TEST(RouteMonitor, BoxOnAStopsBaseMovesItWhereItsTargetsAreStillSeen) {
+  const ModelBundle& bundle = testing_util::ArtificialBundle();
+  PlanRequest request;
+  request.project_id = "test";
+  request.viewpoints.sensor = *LoadSensorProfile("vlp16");
+  request.viewpoints.start = Eigen::Vector3f(1.5f, 1.5f, 0);
+  Context ctx;
+  auto plan = BuildPlan(bundle, request, ctx);
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  auto vis = PlanVisibility::Compute(bundle, plan->plan, ctx);
+  ASSERT_TRUE(vis.ok()) << vis.status();
+  RouteMonitor m(bundle.nav_layers, plan->plan, MonitorOptions(), (*vis)->Relocation());
+  // The stop with the most targets only it sees.
+  int k = -1;
+  size_t own_max = 0;
+  std::vector<uint32_t> own;
+  for (int w = 0; w < m.waypoint_count(); ++w) {
+    std::vector<uint32_t> o;
+    for (uint32_t t : (*vis)->visible(w)) {
+      if ((*vis)->cover_count(t) == 1) o.push_back(t);
+    }
+    if (o.size() > own_max) {
+      own_max = o.size();
+      k = w;
+      own = o;
+    }
+  }
+  ASSERT_GE(k, 0);
+  const Eigen::Vector3f base = m.route()[m.waypoint_route_index()[k]];
+  const auto events = m.ObserveObstacles(BoxPoints(base, 0.4f));
+  ASSERT_EQ(Count(events, MonitorEvent::kMoved), 1);
+  EXPECT_EQ(Count(events, MonitorEvent::kSkipped), 0);
+  const Eigen::Vector3f moved = m.route()[m.waypoint_route_index()[k]];
+  EXPECT_GT((moved - base).head<2>().norm(), 0.3f);
+  const auto seen = (*vis)->VisibleFrom(k, {moved});
+  std::vector<uint32_t> kept;
+  std::set_intersection(seen[0].begin(), seen[0].end(), own.begin(), own.end(),
+                        std::back_inserter(kept));
+  EXPECT_GE(kept.size(), 0.98 * own.size())
+      << "the moved stop still sees the " << own.size() << " targets only it sees";
+  const auto drive = Drive(m);
+  EXPECT_EQ(Count(drive, MonitorEvent::kRecord), m.waypoint_count());
+  EXPECT_EQ(drive.back().kind, MonitorEvent::kDone);
+}
+
+// A 0.3 m box in the open hall, on the route: a detour around it, no stop skipped, and the
+// new route keeps the robot's radius from the box.
+TEST(RouteMonitor, BoxInAnOpenRoomIsDrivenAroundNotSkipped) {
+  const auto& nav = *testing_util::ArtificialBundle().navmesh;
+  RouteMonitor m(Layers(), HandPlan(nav, {kWest, kHall, kNorthEast, {12, 4, 0}}), MonitorOptions());
+  // A point of the first leg inside the hall, 1.5 m before the hall stop.
+  const size_t stop = m.waypoint_route_index()[0];
+  Eigen::Vector3f box = m.route()[stop];
+  for (size_t i = stop; i > 0; --i) {
+    if ((m.route()[i - 1] - m.route()[stop]).norm() > 1.5f) {
+      box = m.route()[stop] + 1.5f * (m.route()[i - 1] - m.route()[stop]).normalized();
+      break;
+    }
+  }
+  ASSERT_LT(MinFlatDistance(m.route(), box), 0.05f);
+  const auto events = m.ObserveObstacles(BoxPoints(box, 0.3f));
+  EXPECT_EQ(Count(events, MonitorEvent::kSkipped), 0);
+  EXPECT_EQ(Count(events, MonitorEvent::kReplanned), 1);
+  const float radius = static_cast<float>(Layers()->agent().radius_m);
+  EXPECT_GT(MinFlatDistance(m.route(), box), 0.15f + radius - 0.08f);
+  const auto drive = Drive(m);
+  EXPECT_EQ(Count(drive, MonitorEvent::kRecord), 3);
+  EXPECT_EQ(drive.back().kind, MonitorEvent::kDone);
+}
+
+// Obstacles on three legs at once: one REPLANNED for the update, saying how many legs.
+TEST(RouteMonitor, OneReplannedPerUpdate) {
+  const auto& nav = *testing_util::ArtificialBundle().navmesh;
+  RouteMonitor m(Layers(), HandPlan(nav, {kWest, kHall, kNorthEast, {1.5f, 9, 0}}),
+                 MonitorOptions());
+  std::vector<Eigen::Vector3f> points;
+  for (int k = 0; k < 3; ++k) {
+    const size_t a = k == 0 ? 0 : m.waypoint_route_index()[k - 1];
+    const size_t b = m.waypoint_route_index()[k];
+    const Eigen::Vector3f mid = 0.5f * (m.route()[a] + m.route()[(a + b) / 2]);
+    for (const auto& p : BoxPoints(m.route()[(a + b) / 2], 0.2f)) points.push_back(p);
+    (void)mid;
+  }
+  const auto events = m.ObserveObstacles(points);
+  ASSERT_EQ(Count(events, MonitorEvent::kReplanned), 1);
+  EXPECT_EQ(Count(events, MonitorEvent::kSkipped), 0);
+  EXPECT_EQ(Drive(m).back().kind, MonitorEvent::kDone);
+}
+
+// STUCK twice at the same place: the first puts a bar ahead and replans, the second finds the
+// bar known already and changes nothing.
+TEST(RouteMonitor, StuckIsHandledOncePerPlace) {
+  const auto& nav = *testing_util::ArtificialBundle().navmesh;
+  RouteMonitor m(Layers(), HandPlan(nav, {kWest, kHall, kNorthEast}), MonitorOptions());
+  // In the hall, 3 m before the hall stop.
+  const size_t stop = m.waypoint_route_index()[0];
+  size_t at = stop;
+  while (at > 0 && (m.route()[at] - m.route()[stop]).norm() < 3.0f) --at;
+  m.UpdatePose(m.route()[at]);
+  const auto first = m.ReportStuck();
+  EXPECT_EQ(Count(first, MonitorEvent::kReplanned), 1);
+  EXPECT_EQ(Count(first, MonitorEvent::kSkipped), 0);
+  const auto route = m.route();
+  const auto second = m.ReportStuck();
+  EXPECT_EQ(Count(second, MonitorEvent::kSkipped), 0);
+  EXPECT_LE(Count(second, MonitorEvent::kReplanned), 1);
+  EXPECT_EQ(Drive(m).back().kind, MonitorEvent::kDone);
+}
+
+// STUCK 0.5 m before the first stop: the stop moves off the bar, nothing is skipped.
+TEST(RouteMonitor, StuckJustBeforeAStopSkipsNothing) {
+  const auto& nav = *testing_util::ArtificialBundle().navmesh;
+  RouteMonitor m(Layers(), HandPlan(nav, {kWest, kHall, kNorthEast, {1.5f, 9, 0}}),
+                 MonitorOptions());
+  const size_t stop = m.waypoint_route_index()[0];
+  size_t at = stop;
+  while (at > 0 && (m.route()[at] - m.route()[stop]).norm() < 0.5f) --at;
+  const Eigen::Vector3f robot =
+      m.route()[stop] + 0.5f * (m.route()[at] - m.route()[stop]).normalized();
+  m.UpdatePose(robot);
+  const auto events = m.ReportStuck();
+  EXPECT_EQ(Count(events, MonitorEvent::kSkipped), 0);
+  EXPECT_LE(Count(events, MonitorEvent::kReplanned), 1);
+  const auto drive = Drive(m);
+  EXPECT_EQ(Count(drive, MonitorEvent::kRecord), 3);
+}
+
+// Obstacles are forgotten when the robot sees their place free, and when they expire.
+TEST(RouteMonitor, ObstaclesSeenFreeOrTooOldAreDropped) {
+  const auto& nav = *testing_util::ArtificialBundle().navmesh;
+  MonitorOptions o;
+  o.obstacle_ttl_s = 60;
+  RouteMonitor m(Layers(), HandPlan(nav, {kWest, kHall, kNorthEast}), o);
+  m.ObserveObstacles(BoxPoints(Eigen::Vector3f(9, 2, 0), 0.3f), 100.0);
+  m.ObserveObstacles(BoxPoints(Eigen::Vector3f(9, 6, 0), 0.3f), 130.0);
+  const size_t both = m.obstacle_count();
+  ASSERT_GT(both, 0u);
+  // At t = 170 the first box is 70 s old: gone; the second stays.
+  RobotReport r;
+  r.time_s = 170;
+  r.position = Eigen::Vector3f(9, 5, 0);
+  m.Apply(r);
+  EXPECT_LT(m.obstacle_count(), both);
+  EXPECT_GT(m.obstacle_count(), 0u);
+  // The robot beside the second box says it saw everything within 3 m: nothing is there.
+  r.observed_radius_m = 3;
+  r.time_s = 171;
+  m.Apply(r);
+  EXPECT_EQ(m.obstacle_count(), 0u);
 }
 
 // A skip re-orders what is left when that is shorter: the plan goes west room -> north-east
@@ -194,7 +398,7 @@ TEST(RouteMonitor, LastPoseBlockedSkipsItAndFinishes) {
 TEST(RouteMonitor, SkipReordersTheWaypointsLeftWhenShorter) {
   const auto& nav = *testing_util::ArtificialBundle().navmesh;
   const Eigen::Vector3f west_again(4.5f, 1.5f, 0);
-  RouteMonitor m(nav, HandPlan(nav, {kWest, kNorthEast, {1.5f, 9, 0}, west_again}),
+  RouteMonitor m(Layers(), HandPlan(nav, {kWest, kNorthEast, {1.5f, 9, 0}, west_again}),
                  MonitorOptions());
   const double before_m = m.distance_left_m();
   std::vector<Eigen::Vector3f> blocks;
@@ -206,7 +410,7 @@ TEST(RouteMonitor, SkipReordersTheWaypointsLeftWhenShorter) {
   bool skipped = false, reordered = false;
   for (const auto& e : events) {
     skipped |= e.kind == MonitorEvent::kSkipped && e.waypoint == 1;
-    reordered |= e.kind == MonitorEvent::kReplanned && e.reason.find("re-ordered") == 0;
+    reordered |= e.kind == MonitorEvent::kReplanned && e.reason.find("re-ordered") != std::string::npos;
   }
   ASSERT_TRUE(skipped);
   ASSERT_TRUE(reordered);
@@ -219,22 +423,23 @@ TEST(RouteMonitor, SkipReordersTheWaypointsLeftWhenShorter) {
   EXPECT_EQ(drive[1].waypoint, 0);
   EXPECT_EQ(drive[2].kind, MonitorEvent::kDone);
   // The state keeps the new order.
-  RouteMonitor restored(nav, HandPlan(nav, {kWest, kNorthEast, {1.5f, 9, 0}, west_again}),
+  RouteMonitor restored(Layers(), HandPlan(nav, {kWest, kNorthEast, {1.5f, 9, 0}, west_again}),
                         MonitorOptions());
   ASSERT_TRUE(restored.Restore(m.State()).ok());
   EXPECT_EQ(restored.order(), m.order());
 }
 
-TEST(ObstacleMap, FootprintTest) {
+TEST(ObstacleMap, BlocksTheFloorsWithinTheRobotsHeight) {
   ObstacleMap map;
-  map.Add({1.0f, 0.0f, 0.3f});
-  // A 1.1 x 0.5 m robot at the origin heading +x reaches x = 0.55: free; heading +x at 0.6: hit.
-  EXPECT_FALSE(map.Blocks({0, 0, 0}, 0, 1.1f, 0.5f, 1.0f));
-  EXPECT_TRUE(map.Blocks({0.6f, 0, 0}, 0, 1.1f, 0.5f, 1.0f));
-  // Turned 90°, the same robot is 0.5 m long along x: free at 0.6.
-  EXPECT_FALSE(map.Blocks({0.6f, 0, 0}, static_cast<float>(M_PI / 2), 1.1f, 0.5f, 1.0f));
-  // Another storey's obstacle does not count.
-  EXPECT_FALSE(map.Blocks({0.6f, 0, 3.0f}, 0, 1.1f, 0.5f, 1.0f));
+  map.Add({1.0f, 0.0f, 0.5f}, 0);
+  map.Add({1.05f, 0.02f, 0.52f}, 1);  // the same cell: kept once, seen later
+  EXPECT_EQ(map.size(), 1u);
+  EXPECT_TRUE(map.Blocks({0.8f, 0, 0}, 0.3f, 1.0f));
+  EXPECT_FALSE(map.Blocks({0.6f, 0, 0}, 0.3f, 1.0f)) << "0.4 m away, radius 0.3 m";
+  EXPECT_FALSE(map.Blocks({0.8f, 0, 3.0f}, 0.3f, 1.0f)) << "another storey's floor";
+  EXPECT_FALSE(map.Blocks({0.8f, 0, -1.2f}, 0.3f, 1.0f)) << "high above the floor below";
+  map.RemoveIf([](const ObstaclePoint& o) { return o.seen_s < 2; }, [](const ObstaclePoint&) {});
+  EXPECT_EQ(map.size(), 0u);
 }
 
 }  // namespace

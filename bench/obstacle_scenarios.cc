@@ -1,0 +1,379 @@
+// obstacle_scenarios: execution monitoring with obstacles, against an independent truth.
+// For each building (the generated artificial building and the shared models: the duplex
+// without doors, the small house, the Willow Garage office) the plan of the spot robot with the
+// vlp16 lidar, then seeded scenarios of 1 to 3 boxes (0.2-1.0 m a side, 0.3-1.0 m high) put on
+// the route or beside it (up to 1.2 m off). For each scenario:
+//   truth: a fresh navmesh of the building (its mesh and navigation floors) with the boxes
+//     added as solids, built by the model stage's BuildNavMesh for a robot one navmesh cell
+//     (5 cm) wider than the plan's (passages narrower than that are within the discretisation
+//     of either navmesh): a stop is reachable when its base lies on that floor, within the
+//     reach tolerance, in the start's part;
+//   run: a simulated robot drives the RouteMonitor's route in 0.1 m steps and reports the box
+//     surface points within its sensor range (4 m) as obstacles, as a lidar would; it reports
+//     STUCK where its next step would enter a box.
+// Printed per building and overall: stops recorded / reachable, the scenarios where a
+// reachable stop was not recorded, detour length, replan latency (Apply calls that carried
+// obstacles or STUCK) p50/p99, and the most events and REPLANNED in one update.
+//
+//   covplan_obstacle_scenarios [--scenarios 200] [--seed 1] [--cache-dir DIR] [--only NAME]
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "core/execution/plan_visibility.h"
+#include "core/execution/route_monitor.h"
+#include "core/model/bundle_store.h"
+#include "core/model/navmesh_builder.h"
+#include "core/model/profile_loader.h"
+#include "core/plan/plan_builder.h"
+#include "core/util/vec3_proto.h"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using covplan::MonitorEvent;
+
+struct Box {
+  Eigen::Vector3f lo, hi;
+  bool Inside(const Eigen::Vector3f& p) const {
+    return p.x() > lo.x() && p.x() < hi.x() && p.y() > lo.y() && p.y() < hi.y() &&
+           p.z() > lo.z() - 0.5f && p.z() < hi.z();
+  }
+};
+
+void AppendBox(covplan::TriangleMesh& m, const Box& b) {
+  const uint32_t base = static_cast<uint32_t>(m.vertices.size());
+  for (int i = 0; i < 8; ++i) {
+    m.vertices.emplace_back(i & 1 ? b.hi.x() : b.lo.x(), i & 2 ? b.hi.y() : b.lo.y(),
+                            i & 4 ? b.hi.z() : b.lo.z());
+  }
+  // Outward winding: bottom, top, then the four sides.
+  const uint32_t faces[12][3] = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
+                                 {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
+  const uint32_t element = static_cast<uint32_t>(m.element_names.size());
+  m.element_names.push_back("box");
+  for (const auto& f : faces) {
+    m.triangles.push_back({base + f[0], base + f[1], base + f[2]});
+    m.triangle_element.push_back(element);
+  }
+}
+
+// A lidar's view of a box: its sides every 0.1 m, from 0.25 m up.
+std::vector<Eigen::Vector3f> Surface(const Box& b) {
+  std::vector<Eigen::Vector3f> out;
+  for (float z = b.lo.z() + 0.25f; z <= b.hi.z() + 1e-3f; z += 0.1f) {
+    for (float x = b.lo.x(); x <= b.hi.x() + 1e-3f; x += 0.1f) {
+      out.emplace_back(x, b.lo.y(), z);
+      out.emplace_back(x, b.hi.y(), z);
+    }
+    for (float y = b.lo.y(); y <= b.hi.y() + 1e-3f; y += 0.1f) {
+      out.emplace_back(b.lo.x(), y, z);
+      out.emplace_back(b.hi.x(), y, z);
+    }
+  }
+  return out;
+}
+
+double Percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1) + 0.5))];
+}
+
+struct Totals {
+  int scenarios = 0, failed = 0, reachable = 0, recorded_reachable = 0, recorded = 0,
+      skipped = 0, moved = 0, collisions = 0, max_events = 0, max_replanned = 0;
+  double detour_m = 0;
+  std::vector<double> latency_ms;
+  void Add(const Totals& o) {
+    scenarios += o.scenarios;
+    failed += o.failed;
+    reachable += o.reachable;
+    recorded_reachable += o.recorded_reachable;
+    recorded += o.recorded;
+    skipped += o.skipped;
+    moved += o.moved;
+    collisions += o.collisions;
+    max_events = std::max(max_events, o.max_events);
+    max_replanned = std::max(max_replanned, o.max_replanned);
+    detour_m += o.detour_m;
+    latency_ms.insert(latency_ms.end(), o.latency_ms.begin(), o.latency_ms.end());
+  }
+  void Print(const char* name) const {
+    std::printf(
+        "%-14s %4d scenarios: recorded %d of %d reachable stops (%.2f %%), %d scenario%s short; "
+        "%d recorded in all, %d skipped, %d moved, %d collisions; detour %.1f m a scenario; "
+        "replan p50 %.2f ms, p99 %.2f ms (%zu replans); at most %d events, %d REPLANNED an "
+        "update\n",
+        name, scenarios, recorded_reachable, reachable,
+        reachable ? 100.0 * recorded_reachable / reachable : 100.0, failed,
+        failed == 1 ? "" : "s", recorded, skipped, moved, collisions,
+        scenarios ? detour_m / scenarios : 0.0, Percentile(latency_ms, 0.5),
+        Percentile(latency_ms, 0.99), latency_ms.size(), max_events, max_replanned);
+  }
+};
+
+double Length(const std::vector<Eigen::Vector3f>& r, size_t from = 0) {
+  double d = 0;
+  for (size_t i = from + 1; i < r.size(); ++i) d += (r[i] - r[i - 1]).norm();
+  return d;
+}
+
+Totals RunBuilding(const std::string& name, const covplan::ModelBundle& bundle,
+                   const covplan::v1::Plan& plan, const covplan::PlanVisibility& vis,
+                   int scenarios, uint64_t seed) {
+  Totals t;
+  const auto& robot = bundle.manifest.params().robot();
+  covplan::NavMeshOptions no;
+  no.agent = bundle.navmesh->agent();
+  // The truth's robot is one navmesh cell wider: a passage narrower than that is within the
+  // discretisation of either navmesh (both erode by the radius on a 5 cm grid).
+  no.agent.radius_m += bundle.manifest.params().navmesh_cell_m();
+  no.cell_m = bundle.manifest.params().navmesh_cell_m();
+  no.cell_height_m = bundle.manifest.params().navmesh_cell_height_m();
+  no.double_sided_floors = bundle.manifest.params().double_sided_floors();
+  covplan::TriangleMesh base_mesh = bundle.mesh;
+  base_mesh.Append(bundle.nav_floors);
+  std::vector<Eigen::Vector3f> planned;
+  for (const auto& p : plan.route()) planned.push_back(covplan::ToVector3f(p));
+  const double planned_m = Length(planned);
+  const Eigen::Vector3f start = planned.front();
+  const char* one = std::getenv("SCENARIO_ONLY");
+  for (int s = 0; s < scenarios; ++s) {
+    std::mt19937_64 rng(seed * 1000003 + s);
+    if (one != nullptr && std::atoi(one) != s) continue;
+    std::uniform_real_distribution<float> u(0, 1);
+    // The boxes: on or beside a random point of the route, away from the start.
+    std::vector<Box> boxes;
+    const int count = 1 + static_cast<int>(u(rng) * 3) % 3;
+    for (int b = 0; b < count; ++b) {
+      for (int attempt = 0; attempt < 50; ++attempt) {
+        const size_t i = 1 + static_cast<size_t>(u(rng) * (planned.size() - 2));
+        const Eigen::Vector3f at = planned[i];
+        const Eigen::Vector3f dir = (planned[i + 1] - planned[i - 1]).normalized();
+        const Eigen::Vector3f across(-dir.y(), dir.x(), 0);
+        const float off = u(rng) < 0.5f ? 0.0f : (u(rng) < 0.5f ? -1 : 1) * 1.2f * u(rng);
+        const float size = 0.2f + 0.8f * u(rng), height = 0.3f + 0.7f * u(rng);
+        const Eigen::Vector3f c = at + off * across;
+        if ((c - start).head<2>().norm() < 1.5f) continue;
+        boxes.push_back({c - Eigen::Vector3f(size / 2, size / 2, 0),
+                         c + Eigen::Vector3f(size / 2, size / 2, height)});
+        break;
+      }
+    }
+    // Truth: a fresh navmesh with the boxes.
+    covplan::TriangleMesh with_boxes = base_mesh;
+    for (const auto& b : boxes) AppendBox(with_boxes, b);
+    covplan::Context quiet;
+    auto truth = covplan::BuildNavMesh(with_boxes, no, quiet);
+    if (!truth.ok()) {
+      std::fprintf(stderr, "%s: %s\n", name.c_str(), std::string(truth.status().message()).c_str());
+      continue;
+    }
+    std::vector<char> reachable(plan.viewpoints_size(), 0);
+    auto from = (*truth)->Snap(start, 0.5);
+    if (from.ok()) {
+      const auto part = (*truth)->ReachableFrom(from->polygon);
+      for (int k = 0; k < plan.viewpoints_size(); ++k) {
+        const Eigen::Vector3f b = planned[plan.viewpoints(k).route_index()];
+        auto on = (*truth)->Snap(b, 0.3);
+        // The robot records a stop within the reach tolerance (0.3 m, MonitorOptions) of it.
+        reachable[k] = on.ok() && (on->position - b).head<2>().norm() <= 0.3f &&
+                       std::binary_search(part.begin(), part.end(), on->polygon);
+      }
+    }
+    // Run.
+    covplan::MonitorOptions mo;
+    mo.footprint_width_m = static_cast<float>(robot.footprint_width_m());
+    covplan::RouteMonitor m(bundle.nav_layers, plan, mo, vis.Relocation());
+    std::vector<char> recorded(plan.viewpoints_size(), 0);
+    std::vector<char> reported;
+    std::vector<std::vector<Eigen::Vector3f>> surfaces;
+    for (const auto& b : boxes) {
+      surfaces.push_back(Surface(b));
+      reported.resize(reported.size() + surfaces.back().size(), 0);
+    }
+    Eigen::Vector3f robot_at = start;
+    size_t target = 1;
+    size_t route_version = m.route().size();
+    double driven_m = 0;
+    bool done = false;
+    int stuck_here = 0;
+    for (int step = 0; step < 200000 && !done; ++step) {
+      covplan::RobotReport r;
+      r.position = robot_at;
+      r.time_s = 0.1 * step;
+      size_t q = 0;
+      for (const auto& surface : surfaces) {
+        for (const auto& p : surface) {
+          if (!reported[q] && (p - robot_at).head<2>().norm() < 4.0f &&
+              std::abs(p.z() - robot_at.z()) < 2.0f) {
+            r.obstacle_points.push_back(p);
+            reported[q] = 1;
+          }
+          ++q;
+        }
+      }
+      // The next step along the route: STUCK when it would enter a box.
+      const auto& route = m.route();
+      if (target >= route.size()) target = route.size() - 1;
+      Eigen::Vector3f next = robot_at;
+      if (target < route.size()) {
+        const Eigen::Vector3f d = route[target] - robot_at;
+        next = d.norm() <= 0.1f ? route[target] : Eigen::Vector3f(robot_at + 0.1f * d.normalized());
+      }
+      bool blocked = false;
+      for (const auto& b : boxes) blocked |= b.Inside(next);
+      if (blocked) {
+        r.stuck = stuck_here++ == 0;
+        ++t.collisions;
+      }
+      const bool measure = !r.obstacle_points.empty() || r.stuck;
+      const auto t0 = Clock::now();
+      const auto events = m.Apply(r);
+      if (measure) {
+        t.latency_ms.push_back(
+            std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+      }
+      int replanned = 0;
+      static const bool debug = std::getenv("SCENARIO_DEBUG") != nullptr;
+      for (const auto& e : events) {
+        if (debug) {
+          std::printf("    step %d at (%.2f %.2f %.2f) event %d wp %d %s\n", step, robot_at.x(),
+                      robot_at.y(), robot_at.z(), e.kind, e.waypoint, e.reason.c_str());
+        }
+        if (e.kind == MonitorEvent::kRecord) recorded[e.waypoint] = 1;
+        if (e.kind == MonitorEvent::kSkipped) ++t.skipped;
+        if (e.kind == MonitorEvent::kMoved) ++t.moved;
+        if (e.kind == MonitorEvent::kReplanned) ++replanned;
+        if (e.kind == MonitorEvent::kDone) done = true;
+      }
+      t.max_events = std::max(t.max_events, static_cast<int>(events.size()));
+      t.max_replanned = std::max(t.max_replanned, replanned);
+      // A new route from the robot (the current leg replanned, or re-ordered) starts at the
+      // route point the monitor puts under the robot.
+      if (replanned > 0 || m.route().size() != route_version) {
+        const size_t p = m.progress_index();
+        if ((m.route()[p] - robot_at).head<2>().norm() < 0.5f) target = p + 1;
+      }
+      route_version = m.route().size();
+      if (!blocked) {
+        driven_m += (next - robot_at).norm();
+        robot_at = next;
+        stuck_here = 0;
+        if (target < m.route().size() && (m.route()[target] - robot_at).norm() < 1e-4f) ++target;
+      } else if (stuck_here > 50) {
+        break;  // stuck for good
+      }
+      if (target >= m.route().size() && !done && events.empty() && step > 0) {
+        // At the route's end with stops left: the monitor is asked once more with the pose.
+        if (++stuck_here > 50) break;
+      }
+    }
+    if (std::getenv("SCENARIO_DEBUG") != nullptr) {
+      std::printf("    end at (%.2f %.2f) next %d progress %zu target %zu route %zu:", robot_at.x(),
+                  robot_at.y(), m.next_waypoint(), m.progress_index(), target, m.route().size());
+      for (size_t i : m.waypoint_route_index()) std::printf(" %zu", i);
+      std::printf("\n");
+    }
+    int rec = 0, reach = 0, rec_reach = 0;
+    for (int k = 0; k < plan.viewpoints_size(); ++k) {
+      rec += recorded[k];
+      reach += reachable[k];
+      rec_reach += recorded[k] && reachable[k];
+    }
+    ++t.scenarios;
+    t.reachable += reach;
+    t.recorded += rec;
+    t.recorded_reachable += rec_reach;
+    t.detour_m += driven_m - planned_m;
+    if (rec_reach < reach || !done) {
+      ++t.failed;
+      std::printf("  %s scenario %d: recorded %d of %d reachable stops%s (boxes:", name.c_str(), s,
+                  rec_reach, reach, done ? "" : ", not DONE");
+      for (const auto& b : boxes) {
+        std::printf(" [%.2f %.2f %.2f .. %.2f %.2f %.2f]", b.lo.x(), b.lo.y(), b.lo.z(), b.hi.x(),
+                    b.hi.y(), b.hi.z());
+      }
+      std::printf(")\n");
+    }
+  }
+  return t;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  namespace fs = std::filesystem;
+  std::string cache = (fs::temp_directory_path() / "covplan_obstacle_scenarios").string();
+  int total_scenarios = 200;
+  uint64_t seed = 1;
+  std::string only;
+  for (int i = 1; i + 1 < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--cache-dir") cache = argv[++i];
+    if (a == "--scenarios") total_scenarios = std::atoi(argv[++i]);
+    if (a == "--seed") seed = std::strtoull(argv[++i], nullptr, 10);
+    if (a == "--only") only = argv[++i];
+  }
+  const char* shared_env = std::getenv("COVPLAN_SHARED_MODELS");
+  const std::string shared =
+      shared_env != nullptr && *shared_env != '\0' ? shared_env : COVPLAN_SHARED_MODELS_DIR;
+  struct Building {
+    const char* name;
+    std::string path;
+    std::optional<Eigen::Vector3f> start;
+    double share;  // of the scenarios (the fresh navmesh of a large building takes seconds)
+  };
+  const Building buildings[] = {
+      {"artificial", std::string(COVPLAN_SOURCE_DATA_DIR) + "/artificial_building.obj",
+       Eigen::Vector3f(1.5f, 1.5f, 0), 0.4},
+      {"duplex", shared + "/duplex_apartment/duplex_apartment_nodoors.ply", std::nullopt, 0.25},
+      {"small_house", shared + "/aws_small_house/aws_small_house_visual.ply", std::nullopt, 0.2},
+      {"willow_office", shared + "/willowgarage_office/willowgarage_visual.ply", std::nullopt,
+       0.15},
+  };
+  Totals all;
+  for (const auto& b : buildings) {
+    if (!only.empty() && only != b.name) continue;
+    if (!fs::exists(b.path)) {
+      std::printf("%-14s skipped: %s is not there\n", b.name, b.path.c_str());
+      continue;
+    }
+    covplan::v1::ConversionParams params;
+    *params.mutable_robot() = *covplan::LoadRobotProfile("spot");
+    covplan::Context ctx;
+    auto cached = covplan::LoadOrConvert(b.path, params, cache, ctx);
+    if (!cached.ok()) {
+      std::fprintf(stderr, "%s: %s\n", b.name, std::string(cached.status().message()).c_str());
+      return 1;
+    }
+    covplan::PlanRequest request;
+    request.viewpoints.sensor = *covplan::LoadSensorProfile("vlp16");
+    request.viewpoints.start = b.start;
+    auto plan = covplan::BuildPlan(cached->bundle, request, ctx);
+    if (!plan.ok()) {
+      std::fprintf(stderr, "%s: %s\n", b.name, std::string(plan.status().message()).c_str());
+      return 1;
+    }
+    auto vis = covplan::PlanVisibility::Compute(cached->bundle, plan->plan, ctx);
+    if (!vis.ok()) return 1;
+    const int n = std::max(1, static_cast<int>(std::lround(b.share * total_scenarios)));
+    std::printf("%s: %d stops, %.1f m route; %d scenarios\n", b.name,
+                plan->plan.viewpoints_size(), plan->plan.metrics().path_length_m(), n);
+    std::fflush(stdout);
+    const Totals t = RunBuilding(b.name, cached->bundle, plan->plan, **vis, n, seed);
+    t.Print(b.name);
+    std::fflush(stdout);
+    all.Add(t);
+  }
+  all.Print("all");
+  return all.failed == 0 ? 0 : 1;
+}
