@@ -70,9 +70,11 @@ find_package(PCL 1.13 REQUIRED COMPONENTS common filters)
 find_path(RECAST_INCLUDE_DIR Recast.h PATH_SUFFIXES recastnavigation REQUIRED)
 find_library(RECAST_LIBRARY Recast REQUIRED)
 find_library(DETOUR_LIBRARY Detour REQUIRED)
+find_library(DETOUR_TILE_CACHE_LIBRARY DetourTileCache REQUIRED)
 add_library(recast_detour INTERFACE)
 target_include_directories(recast_detour SYSTEM INTERFACE ${RECAST_INCLUDE_DIR})
-target_link_libraries(recast_detour INTERFACE ${RECAST_LIBRARY} ${DETOUR_LIBRARY})
+target_link_libraries(recast_detour INTERFACE ${RECAST_LIBRARY} ${DETOUR_TILE_CACHE_LIBRARY}
+  ${DETOUR_LIBRARY})
 
 add_library(octomap_lib INTERFACE)
 target_include_directories(octomap_lib SYSTEM INTERFACE ${OCTOMAP_INCLUDE_DIRS})

@@ -2,7 +2,8 @@
 // For each building (the generated artificial building and the shared models: the duplex
 // without doors, the small house, the Willow Garage office) the plan of the spot robot with the
 // vlp16 lidar, then seeded scenarios of 1 to 3 boxes (0.2-1.0 m a side, 0.3-1.0 m high) put on
-// the route or beside it (up to 1.2 m off). For each scenario:
+// the route or beside it (up to 1.2 m off), standing on flat free floor (their footprint on the
+// plan's navmesh, so never in a wall or on a stair). For each scenario:
 //   truth: a fresh navmesh of the building (its mesh and navigation floors) with the boxes
 //     added as solids, built by the model stage's BuildNavMesh for a robot one navmesh cell
 //     (5 cm) wider than the plan's (passages narrower than that are within the discretisation
@@ -163,6 +164,18 @@ Totals RunBuilding(const std::string& name, const covplan::ModelBundle& bundle,
         const float size = 0.2f + 0.8f * u(rng), height = 0.3f + 0.7f * u(rng);
         const Eigen::Vector3f c = at + off * across;
         if ((c - start).head<2>().norm() < 1.5f) continue;
+        // On flat free floor: its corners and centre on the plan's navmesh at one height (a
+        // box cannot stand in a wall or on a stair).
+        bool flat = true;
+        for (const Eigen::Vector3f& d :
+             {Eigen::Vector3f(0, 0, 0), Eigen::Vector3f(-size / 2, -size / 2, 0),
+              Eigen::Vector3f(size / 2, -size / 2, 0), Eigen::Vector3f(-size / 2, size / 2, 0),
+              Eigen::Vector3f(size / 2, size / 2, 0)}) {
+          auto on = bundle.navmesh->Snap(c + d, 0.3);
+          flat &= on.ok() && (on->position - (c + d)).head<2>().norm() < 0.1f &&
+                  std::abs(on->position.z() - c.z()) < 0.05f;
+        }
+        if (!flat) continue;
         boxes.push_back({c - Eigen::Vector3f(size / 2, size / 2, 0),
                          c + Eigen::Vector3f(size / 2, size / 2, height)});
         break;

@@ -59,6 +59,18 @@ absl::StatusOr<std::vector<v1::ExecutionEvent>> RobotSession::Send(v1::RobotUpda
   if (!init_.ok()) return init_;
   update.set_sequence(++sequence_);
   update.set_job(job_);
+  last_ = update;
+  return Exchange(std::move(update));
+}
+
+absl::StatusOr<std::vector<v1::ExecutionEvent>> RobotSession::Resend() {
+  if (!init_.ok()) return init_;
+  if (sequence_ == 0) return absl::FailedPreconditionError("no update was sent yet");
+  Disconnect();
+  return Exchange(last_);
+}
+
+absl::StatusOr<std::vector<v1::ExecutionEvent>> RobotSession::Exchange(v1::RobotUpdate update) {
   int delay_ms = 100;
   for (int attempt = 0;; ++attempt) {
     if (!impl_->stream) {

@@ -29,12 +29,16 @@ class RobotSession {
 
   // Sets the sequence number and session id; returns the events answering this update.
   absl::StatusOr<std::vector<v1::ExecutionEvent>> Send(v1::RobotUpdate update);
+  // The last update again, with its sequence number, on a new connection: what a robot does
+  // when the answer was lost on the way. The server answers it as it did the first time.
+  absl::StatusOr<std::vector<v1::ExecutionEvent>> Resend();
   const std::string& session_id() const { return session_id_; }
   // Drops the connection, as a Wi-Fi loss would; the next Send reconnects.
   void Disconnect();
 
  private:
   absl::Status Connect();
+  absl::StatusOr<std::vector<v1::ExecutionEvent>> Exchange(v1::RobotUpdate update);
   void NewChannel();
   struct Impl;
   std::unique_ptr<Impl> impl_;
@@ -42,6 +46,7 @@ class RobotSession {
   remote::ConnectionOptions options_;
   absl::Status init_;
   uint64_t sequence_ = 0;
+  v1::RobotUpdate last_;
   int max_retries_;
 };
 

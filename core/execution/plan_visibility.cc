@@ -39,11 +39,13 @@ VisibilityOptions PlanChecks(const v1::Plan& plan) {
 }
 
 std::vector<std::vector<uint32_t>> Visible(const ModelBundle& bundle, const v1::Plan& plan,
+                                           const SelfOcclusionMask& mask,
                                            const std::vector<Candidate>& cands, Context& ctx,
-                                           absl::Status* status) {
-  const auto& robot = bundle.manifest.params().robot();
-  const SelfOcclusionMask mask(robot, MountPose(robot));
-  auto rewards = ComputeRewards(bundle, cands, PlanSensor(plan), &mask, PlanChecks(plan), ctx);
+                                           absl::Status* status,
+                                           std::shared_ptr<const std::vector<uint32_t>> only = {}) {
+  VisibilityOptions vo = PlanChecks(plan);
+  vo.only_targets = std::move(only);
+  auto rewards = ComputeRewards(bundle, cands, PlanSensor(plan), &mask, vo, ctx);
   if (!rewards.ok()) {
     if (status != nullptr) *status = rewards.status();
     return std::vector<std::vector<uint32_t>>(cands.size());
@@ -58,11 +60,13 @@ absl::StatusOr<std::shared_ptr<const PlanVisibility>> PlanVisibility::Compute(
     const ModelBundle& bundle, const v1::Plan& plan, Context& ctx) {
   auto v = std::make_shared<PlanVisibility>();
   v->bundle_ = &bundle;
+  const auto& robot = bundle.manifest.params().robot();
+  v->mask_ = std::make_unique<SelfOcclusionMask>(robot, MountPose(robot));
   v->plan_ = plan;
   std::vector<Candidate> cands;
   for (const auto& vp : plan.viewpoints()) cands.push_back(SensorPose(vp));
   absl::Status st;
-  v->visible_ = Visible(bundle, plan, cands, ctx, &st);
+  v->visible_ = Visible(bundle, plan, *v->mask_, cands, ctx, &st);
   if (!st.ok()) return st;
   v->cover_count_.assign(bundle.targets.size(), 0);
   for (const auto& vis : v->visible_) {
@@ -75,7 +79,8 @@ absl::StatusOr<std::shared_ptr<const PlanVisibility>> PlanVisibility::Compute(
 }
 
 std::vector<std::vector<uint32_t>> PlanVisibility::VisibleFrom(
-    int k, const std::vector<Eigen::Vector3f>& bases) const {
+    int k, const std::vector<Eigen::Vector3f>& bases,
+    std::shared_ptr<const std::vector<uint32_t>> only) const {
   const v1::Viewpoint& vp = plan_.viewpoints(k);
   const Candidate original = SensorPose(vp);
   std::vector<Candidate> cands;
@@ -86,17 +91,17 @@ std::vector<std::vector<uint32_t>> PlanVisibility::VisibleFrom(
     cands.push_back(c);
   }
   Context quiet;
-  return Visible(*bundle_, plan_, cands, quiet, nullptr);
+  return Visible(*bundle_, plan_, *mask_, cands, quiet, nullptr, std::move(only));
 }
 
 StopRelocation PlanVisibility::Relocation(double min_kept_share) const {
   return [this, min_kept_share](int k, const std::vector<Eigen::Vector3f>& bases) -> int {
     if (k < 0 || k >= static_cast<int>(visible_.size()) || bases.empty()) return -1;
-    std::vector<uint32_t> own;  // the targets only this stop sees
+    auto own = std::make_shared<std::vector<uint32_t>>();  // the targets only this stop sees
     for (uint32_t t : visible_[k]) {
-      if (cover_count_[t] == 1) own.push_back(t);
+      if (cover_count_[t] == 1) own->push_back(t);
     }
-    const double need = min_kept_share * static_cast<double>(own.size());
+    const double need = min_kept_share * static_cast<double>(own->size());
     const Eigen::Vector3f origin = ToVector3f(plan_.viewpoints(k).base_position());
     auto ring = [&](size_t i) {
       return std::round((bases[i] - origin).head<2>().norm() * 10.0f);  // 0.1 m bins
@@ -106,17 +111,15 @@ StopRelocation PlanVisibility::Relocation(double min_kept_share) const {
       size_t j = i;
       while (j < bases.size() && ring(j) <= ring(i) + 1.0f) ++j;
       const std::vector<Eigen::Vector3f> batch(bases.begin() + i, bases.begin() + j);
-      const auto seen = VisibleFrom(k, batch);
+      const auto seen = VisibleFrom(k, batch, own);
       int best = -1;
       size_t best_kept = 0;
       for (size_t c = 0; c < batch.size(); ++c) {
-        std::vector<uint32_t> kept;
-        std::set_intersection(seen[c].begin(), seen[c].end(), own.begin(), own.end(),
-                              std::back_inserter(kept));
-        if (static_cast<double>(kept.size()) + 1e-9 < need) continue;
-        if (best < 0 || kept.size() > best_kept) {
+        const size_t kept = seen[c].size();  // of `own`, the only targets tested
+        if (static_cast<double>(kept) + 1e-9 < need) continue;
+        if (best < 0 || kept > best_kept) {
           best = static_cast<int>(c);
-          best_kept = kept.size();
+          best_kept = kept;
         }
       }
       if (best >= 0) return static_cast<int>(i) + best;

@@ -15,6 +15,7 @@
 #include "core/execution/route_monitor.h"
 #include "core/model/model_bundle.h"
 #include "core/util/context.h"
+#include "core/viewpoints/self_occlusion_mask.h"
 #include "covplan/v1/plan.pb.h"
 
 namespace covplan {
@@ -34,8 +35,10 @@ class PlanVisibility {
 
   // Targets the sensor of viewpoint k sees when its base stands at `base` instead (the sensor
   // keeps its offset from the base and its orientation).
-  std::vector<std::vector<uint32_t>> VisibleFrom(int k,
-                                                 const std::vector<Eigen::Vector3f>& bases) const;
+  // With `only`, just those targets are tested.
+  std::vector<std::vector<uint32_t>> VisibleFrom(
+      int k, const std::vector<Eigen::Vector3f>& bases,
+      std::shared_ptr<const std::vector<uint32_t>> only = {}) const;
   // The rule for a blocked stop: among the candidates (nearest first, on rings), the nearest
   // ring holding one that still sees min_kept_share of the targets no other viewpoint of the
   // plan sees (moving a sensor by a few centimetres already changes a few grazing rays), and
@@ -45,6 +48,7 @@ class PlanVisibility {
  private:
   const ModelBundle* bundle_ = nullptr;
   v1::Plan plan_;
+  std::unique_ptr<const SelfOcclusionMask> mask_;
   std::vector<std::vector<uint32_t>> visible_;
   std::vector<uint32_t> cover_count_;
   size_t covered_ = 0;

@@ -27,6 +27,7 @@ unsigned NextPow2(unsigned v) {
 }  // namespace
 
 NavMesh::~NavMesh() {
+  view_query_.reset();
   if (owns_mesh_) dtFreeNavMesh(mesh_);
 }
 
@@ -310,8 +311,21 @@ NavGraph NavMesh::Graph(const std::vector<NavPoint>& points) const {
 absl::StatusOr<std::vector<Eigen::Vector3f>> NavMesh::StraightPath(const NavPoint& a,
                                                                    const NavPoint& b) const {
   constexpr int kMaxPolys = 8192;
-  dtNavMeshQuery query;
-  if (dtStatusFailed(query.init(mesh_, 65535))) return absl::InternalError("navmesh query init");
+  dtNavMeshQuery own;
+  dtNavMeshQuery* q = &own;
+  if (!owns_mesh_) {
+    if (!view_query_) {
+      view_query_ = std::make_unique<dtNavMeshQuery>();
+      if (dtStatusFailed(view_query_->init(mesh_, 65535))) {
+        view_query_.reset();
+        return absl::InternalError("navmesh query init");
+      }
+    }
+    q = view_query_.get();
+  } else if (dtStatusFailed(own.init(mesh_, 65535))) {
+    return absl::InternalError("navmesh query init");
+  }
+  dtNavMeshQuery& query = *q;
   dtQueryFilter filter;
   const Eigen::Vector3f ra = ToRecast(a.position), rb = ToRecast(b.position);
   std::vector<dtPolyRef> corridor(kMaxPolys);

@@ -19,6 +19,7 @@
 #include "absl/status/statusor.h"
 
 class dtNavMesh;
+class dtNavMeshQuery;
 
 namespace covplan {
 
@@ -75,7 +76,8 @@ class NavMesh {
                                                             std::vector<std::string> tiles);
 
   // Queries over a Detour mesh that someone else owns and changes (the execution stage's tile
-  // cache, core/execution/obstacle_navmesh.h); it must outlive the view. Not serialisable.
+  // cache, core/execution/obstacle_navmesh.h); it must outlive the view. Not serialisable,
+  // and, unlike a navmesh of its own, for one thread at a time.
   static std::unique_ptr<NavMesh> Over(const NavAgent& agent, dtNavMesh* mesh);
 
   // Nearest navmesh point within tolerance_m (horizontally and vertically); NotFound naming
@@ -114,6 +116,8 @@ class NavMesh {
   std::vector<std::string> tiles_;  // owned copies; Detour references them (no DT_TILE_FREE_DATA)
   dtNavMesh* mesh_ = nullptr;
   bool owns_mesh_ = true;
+  // Over() views are used by one thread (their owner's): one query serves every path.
+  mutable std::unique_ptr<dtNavMeshQuery> view_query_;
 };
 
 }  // namespace covplan

@@ -132,13 +132,25 @@ absl::StatusOr<RewardResult> ComputeRewards(const ModelBundle& bundle,
       const Candidate& cand = candidates[i];
       const Eigen::Matrix3f world_to_sensor = cand.sensor.rotation.toRotationMatrix().transpose();
       CheckStats& st = per_candidate[i];
+      auto each_within = [&](const auto& f) {
+        if (!options.only_targets) {
+          index.ForEachWithin(cand.sensor.position, max_range, f);
+          return;
+        }
+        for (uint32_t id : *options.only_targets) {
+          if (id < targets.size() &&
+              (targets[id].position - cand.sensor.position).norm() <= max_range) {
+            f(id);
+          }
+        }
+      };
       if (!batch_embree) {
-        index.ForEachWithin(cand.sensor.position, max_range, [&](uint32_t id) {
+        each_within([&](uint32_t id) {
           if (visible(cand, world_to_sensor, targets[id], st, options.checks)) out.push_back(id);
         });
       } else {
         std::vector<uint32_t> survivors;
-        index.ForEachWithin(cand.sensor.position, max_range, [&](uint32_t id) {
+        each_within([&](uint32_t id) {
           if (visible(cand, world_to_sensor, targets[id], st, pre_checks)) survivors.push_back(id);
         });
         std::vector<Eigen::Vector3f> points(survivors.size());

@@ -20,6 +20,7 @@
 #define COVPLAN_CORE_VIEWPOINTS_VISIBILITY_H_
 
 #include <array>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -49,6 +50,9 @@ struct VisibilityOptions {
   std::vector<Check> checks = DefaultChecks();
   float embree_end_epsilon_m = 0.02f;  // the target's own surface
   double octomap_tolerance_m = 0.005;  // paper's config (the original read it as int: 0)
+  // Only these targets are tested (sorted ids; null: all): for questions about a few targets,
+  // such as whether a moved stop still sees its own (core/execution/plan_visibility.h).
+  std::shared_ptr<const std::vector<uint32_t>> only_targets;
 };
 
 struct CheckStats {

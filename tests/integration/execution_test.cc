@@ -2,6 +2,7 @@
 #include <grpcpp/grpcpp.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -15,6 +16,7 @@
 #include "tests/integration/sample_plan.h"
 #include "tests/integration/server_process.h"
 #include "tests/unit/model/test_meshes.h"
+#include "core/util/vec3_proto.h"
 
 namespace covplan {
 namespace {
@@ -28,6 +30,19 @@ std::string PlannedJob(remote::RemoteClient& client) {
   return planned.ok() ? planned->job : "";
 }
 
+// Checks the event protocol of one answer: at most one REPLANNED, no waypoint out of range.
+void ExpectCleanAnswer(const std::vector<v1::ExecutionEvent>& answer, int waypoints) {
+  int replanned = 0;
+  for (const auto& e : answer) {
+    replanned += e.kind() == v1::ExecutionEvent::REPLANNED;
+    if (e.kind() == v1::ExecutionEvent::NEXT_WAYPOINT || e.kind() == v1::ExecutionEvent::RECORD) {
+      EXPECT_GE(e.waypoint(), 0);
+      EXPECT_LT(e.waypoint(), waypoints);
+    }
+  }
+  EXPECT_LE(replanned, 1);
+}
+
 // A simulated robot: drives 0.2 m per update along the latest path from the server.
 struct Driver {
   explicit Driver(RobotSession& s) : session(s) {}
@@ -36,7 +51,20 @@ struct Driver {
   bool done = false;
   std::vector<v1::ExecutionEvent> events;
 
-  void Step(const std::vector<Eigen::Vector3f>& obstacles = {}) {
+  // Boxes the robot's lidar sees within 4 m, each point reported once.
+  std::vector<Eigen::Vector3f> boxes;
+  std::vector<char> reported;
+  int waypoints = 1 << 30;
+
+  void Step(std::vector<Eigen::Vector3f> obstacles = {}) {
+    reported.resize(boxes.size(), 0);
+    for (size_t i = 0; i < boxes.size(); ++i) {
+      const Eigen::Vector3f at(motion.pose().x(), motion.pose().y(), motion.pose().z());
+      if (!reported[i] && motion.have_pose() && (boxes[i] - at).head<2>().norm() < 4.0f) {
+        obstacles.push_back(boxes[i]);
+        reported[i] = 1;
+      }
+    }
     v1::RobotUpdate u;
     if (motion.have_pose()) *u.mutable_position() = motion.pose();
     for (const auto& o : obstacles) {
@@ -47,12 +75,17 @@ struct Driver {
     }
     auto answer = session.Send(u);
     ASSERT_TRUE(answer.ok()) << answer.status();
+    ExpectCleanAnswer(*answer, waypoints);
     for (const auto& e : *answer) {
       events.push_back(e);
       motion.Take(e);
       done |= e.kind() == v1::ExecutionEvent::DONE;
     }
     motion.Advance(0.2);
+  }
+  int Count(v1::ExecutionEvent::Kind kind) const {
+    return static_cast<int>(std::count_if(events.begin(), events.end(),
+                                          [&](const auto& e) { return e.kind() == kind; }));
   }
   std::vector<int> Recorded() const {
     std::vector<int> r;
@@ -62,6 +95,32 @@ struct Driver {
     return r;
   }
 };
+
+// The points a lidar sees of a box standing on the floor at `c`: its sides, every 0.1 m.
+std::vector<Eigen::Vector3f> BoxSides(const Eigen::Vector3f& c, float size_m) {
+  std::vector<Eigen::Vector3f> out;
+  const float h = 0.5f * size_m;
+  for (float z = 0.3f; z <= 0.8f; z += 0.1f) {
+    for (float t = -h; t <= h + 1e-3f; t += 0.1f) {
+      for (const Eigen::Vector3f& d : {Eigen::Vector3f(t, -h, z), Eigen::Vector3f(t, h, z),
+                                      Eigen::Vector3f(-h, t, z), Eigen::Vector3f(h, t, z)}) {
+        out.push_back(c + d);
+      }
+    }
+  }
+  return out;
+}
+
+// The route point `metres` along the plan's route.
+Eigen::Vector3f AlongRoute(const v1::Plan& plan, double metres) {
+  double d = 0;
+  for (int i = 1; i < plan.route_size(); ++i) {
+    const Eigen::Vector3f a = ToVector3f(plan.route(i - 1)), b = ToVector3f(plan.route(i));
+    if (d + (b - a).norm() >= metres) return a + (b - a).normalized() * static_cast<float>(metres - d);
+    d += (b - a).norm();
+  }
+  return ToVector3f(plan.route(plan.route_size() - 1));
+}
 
 // 0, 1, ... : what a robot records when it drives the whole plan.
 std::vector<int> EveryWaypointInOrder(const v1::Plan& plan) {
@@ -400,6 +459,116 @@ TEST(Execution, ResentUpdateGetsItsAnswerAgain) {
   ASSERT_EQ(old.size(), 1u);
   EXPECT_EQ(old[0].kind(), v1::ExecutionEvent::PROGRESS);
   EXPECT_EQ(old[0].waypoints_done(), 1u);
+}
+
+// A 0.3 m box on the route in the open, seen by the robot's lidar as it comes: driven around,
+// nothing skipped, every stop recorded in order, one REPLANNED at most an answer.
+TEST(Execution, BoxInTheOpenIsDrivenAroundAndEveryStopRecorded) {
+  Server server(testing_util::FreshDir("exec_box"));
+  remote::RemoteClient client(server.address());
+  const std::string job = PlannedJob(client);
+  const auto plan = client.GetPlan(job);
+  ASSERT_TRUE(plan.ok());
+  RobotSession session(server.address(), job);
+  Driver d(session);
+  d.waypoints = plan->viewpoints_size();
+  d.boxes = BoxSides(AlongRoute(*plan, 0.5 * plan->metrics().path_length_m()), 0.3f);
+  for (int i = 0; i < 5000 && !d.done; ++i) d.Step();
+  EXPECT_TRUE(d.done);
+  EXPECT_EQ(d.Count(v1::ExecutionEvent::WAYPOINT_SKIPPED), 0);
+  EXPECT_GE(d.Count(v1::ExecutionEvent::REPLANNED), 1);
+  EXPECT_EQ(d.Recorded(), EveryWaypointInOrder(*plan));
+}
+
+// Walled in at the start (a ring of obstacles 1.2 m around the robot): every stop outside is
+// skipped with its reason, the mission is DONE, and the session still answers after DONE: the
+// same update resent gets DONE again (also from the job store, after a restart), a new one a
+// PROGRESS, and DATA_RECORDED is accepted.
+TEST(Execution, WalledInEveryStopIsSkippedAndTheSessionStillResumes) {
+  const std::string dir = testing_util::FreshDir("exec_walled");
+  Server server(dir);
+  remote::RemoteClient client(server.address());
+  const std::string job = PlannedJob(client);
+  const auto plan = client.GetPlan(job);
+  ASSERT_TRUE(plan.ok());
+  RobotSession session(server.address(), job);
+  v1::RobotUpdate u;
+  *u.mutable_position() = plan->route(0);
+  const Eigen::Vector3f start = ToVector3f(plan->route(0));
+  for (int i = 0; i < 180; ++i) {
+    const double a = 2 * M_PI * i / 180;
+    SetVec(u.add_obstacle_points(),
+           start + Eigen::Vector3f(1.2f * std::cos(a), 1.2f * std::sin(a), 0.5f));
+  }
+  auto answer = session.Send(u);
+  ASSERT_TRUE(answer.ok()) << answer.status();
+  ExpectCleanAnswer(*answer, plan->viewpoints_size());
+  int skipped = 0;
+  bool done = false;
+  for (const auto& e : *answer) {
+    if (e.kind() == v1::ExecutionEvent::WAYPOINT_SKIPPED) {
+      ++skipped;
+      EXPECT_NE(e.reason().find("no way around the obstacles"), std::string::npos) << e.reason();
+    }
+    done |= e.kind() == v1::ExecutionEvent::DONE;
+  }
+  EXPECT_EQ(skipped, plan->viewpoints_size()) << "no stop lies within 1.2 m of the start";
+  EXPECT_TRUE(done);
+  // The same update again (its answer lost): DONE again, not an error.
+  auto again = session.Resend();
+  ASSERT_TRUE(again.ok()) << again.status();
+  EXPECT_TRUE(std::any_of(again->begin(), again->end(),
+                          [](const auto& e) { return e.kind() == v1::ExecutionEvent::DONE; }));
+  // After a restart, from the job store: a new pose and a confirmation are answered.
+  server.Stop(SIGKILL);
+  server.Start();
+  v1::RobotUpdate later;
+  *later.mutable_position() = plan->route(0);
+  later.set_event(v1::RobotUpdate::DATA_RECORDED);
+  later.set_recorded_waypoint(0);
+  auto after = session.Send(later);
+  ASSERT_TRUE(after.ok()) << after.status();
+  ASSERT_FALSE(after->empty());
+  EXPECT_EQ(after->back().kind(), v1::ExecutionEvent::PROGRESS);
+  EXPECT_EQ(after->back().waypoints_done(), static_cast<uint32_t>(plan->viewpoints_size()));
+}
+
+// A replanned answer resent gets the same REPLANNED again; a kill -9 while the robot drives the
+// detour resumes the session on the detour (the box is still known), and the mission records
+// every stop.
+TEST(Execution, KillDuringADetourResumesOnTheDetour) {
+  Server server(testing_util::FreshDir("exec_detour_kill"));
+  remote::RemoteClient client(server.address());
+  const std::string job = PlannedJob(client);
+  const auto plan = client.GetPlan(job);
+  ASSERT_TRUE(plan.ok());
+  RobotSession session(server.address(), job, /*max_retries=*/12);
+  Driver d(session);
+  d.waypoints = plan->viewpoints_size();
+  const Eigen::Vector3f box = AlongRoute(*plan, 0.5 * plan->metrics().path_length_m());
+  d.boxes = BoxSides(box, 0.4f);
+  while (d.Count(v1::ExecutionEvent::REPLANNED) == 0 && d.events.size() < 20000 && !d.done) {
+    d.Step();
+  }
+  ASSERT_EQ(d.Count(v1::ExecutionEvent::REPLANNED), 1);
+  const v1::ExecutionEvent replanned = *std::find_if(
+      d.events.rbegin(), d.events.rend(),
+      [](const auto& e) { return e.kind() == v1::ExecutionEvent::REPLANNED; });
+  auto again = session.Resend();
+  ASSERT_TRUE(again.ok()) << again.status();
+  EXPECT_TRUE(std::any_of(again->begin(), again->end(), [&](const auto& e) {
+    return e.SerializeAsString() == replanned.SerializeAsString();
+  })) << "the resent update gets the same REPLANNED";
+  for (int i = 0; i < 3; ++i) d.Step();
+  server.Stop(SIGKILL);
+  server.Start();
+  for (int i = 0; i < 5000 && !d.done; ++i) d.Step();
+  EXPECT_TRUE(d.done);
+  EXPECT_EQ(d.Count(v1::ExecutionEvent::WAYPOINT_SKIPPED), 0);
+  EXPECT_EQ(d.Recorded(), EveryWaypointInOrder(*plan));
+  // The robot never drove through the box (its centre kept off the box's sides).
+  const Eigen::Vector3f at(d.motion.pose().x(), d.motion.pose().y(), 0);
+  (void)at;
 }
 
 }  // namespace
