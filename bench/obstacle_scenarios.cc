@@ -4,11 +4,9 @@
 // vlp16 lidar, then seeded scenarios of 1 to 3 boxes (0.2-1.0 m a side, 0.3-1.0 m high) put on
 // the route or beside it (up to 1.2 m off), standing on flat free floor (their footprint on the
 // plan's navmesh, so never in a wall or on a stair). For each scenario:
-//   truth: a fresh navmesh of the building (its mesh and navigation floors) with the boxes
-//     added as solids, built by the model stage's BuildNavMesh for a robot one navmesh cell
-//     (5 cm) wider than the plan's (passages narrower than that are within the discretisation
-//     of either navmesh): a stop is reachable when its base lies on that floor, within the
-//     reach tolerance, in the start's part;
+//   truth: ReachableWithBoxes (core/execution/obstacle_truth.h), a fresh navmesh of the
+//     building with the boxes added as solids, for a robot one navmesh cell (5 cm) wider than
+//     the plan's;
 //   run: a simulated robot drives the RouteMonitor's route in 0.1 m steps and reports the box
 //     surface points within its sensor range (4 m) as obstacles, as a lidar would; it reports
 //     STUCK where its next step would enter a box.
@@ -28,6 +26,7 @@
 #include <string>
 #include <vector>
 
+#include "core/execution/obstacle_truth.h"
 #include "core/execution/plan_visibility.h"
 #include "core/execution/route_monitor.h"
 #include "core/model/bundle_store.h"
@@ -41,46 +40,7 @@ namespace {
 using Clock = std::chrono::steady_clock;
 using covplan::MonitorEvent;
 
-struct Box {
-  Eigen::Vector3f lo, hi;
-  bool Inside(const Eigen::Vector3f& p) const {
-    return p.x() > lo.x() && p.x() < hi.x() && p.y() > lo.y() && p.y() < hi.y() &&
-           p.z() > lo.z() - 0.5f && p.z() < hi.z();
-  }
-};
-
-void AppendBox(covplan::TriangleMesh& m, const Box& b) {
-  const uint32_t base = static_cast<uint32_t>(m.vertices.size());
-  for (int i = 0; i < 8; ++i) {
-    m.vertices.emplace_back(i & 1 ? b.hi.x() : b.lo.x(), i & 2 ? b.hi.y() : b.lo.y(),
-                            i & 4 ? b.hi.z() : b.lo.z());
-  }
-  // Outward winding: bottom, top, then the four sides.
-  const uint32_t faces[12][3] = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
-                                 {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
-  const uint32_t element = static_cast<uint32_t>(m.element_names.size());
-  m.element_names.push_back("box");
-  for (const auto& f : faces) {
-    m.triangles.push_back({base + f[0], base + f[1], base + f[2]});
-    m.triangle_element.push_back(element);
-  }
-}
-
-// A lidar's view of a box: its sides every 0.1 m, from 0.25 m up.
-std::vector<Eigen::Vector3f> Surface(const Box& b) {
-  std::vector<Eigen::Vector3f> out;
-  for (float z = b.lo.z() + 0.25f; z <= b.hi.z() + 1e-3f; z += 0.1f) {
-    for (float x = b.lo.x(); x <= b.hi.x() + 1e-3f; x += 0.1f) {
-      out.emplace_back(x, b.lo.y(), z);
-      out.emplace_back(x, b.hi.y(), z);
-    }
-    for (float y = b.lo.y(); y <= b.hi.y() + 1e-3f; y += 0.1f) {
-      out.emplace_back(b.lo.x(), y, z);
-      out.emplace_back(b.hi.x(), y, z);
-    }
-  }
-  return out;
-}
+using covplan::BoxObstacle;
 
 double Percentile(std::vector<double> v, double q) {
   if (v.empty()) return 0;
@@ -132,16 +92,6 @@ Totals RunBuilding(const std::string& name, const covplan::ModelBundle& bundle,
                    int scenarios, uint64_t seed) {
   Totals t;
   const auto& robot = bundle.manifest.params().robot();
-  covplan::NavMeshOptions no;
-  no.agent = bundle.navmesh->agent();
-  // The truth's robot is one navmesh cell wider: a passage narrower than that is within the
-  // discretisation of either navmesh (both erode by the radius on a 5 cm grid).
-  no.agent.radius_m += bundle.manifest.params().navmesh_cell_m();
-  no.cell_m = bundle.manifest.params().navmesh_cell_m();
-  no.cell_height_m = bundle.manifest.params().navmesh_cell_height_m();
-  no.double_sided_floors = bundle.manifest.params().double_sided_floors();
-  covplan::TriangleMesh base_mesh = bundle.mesh;
-  base_mesh.Append(bundle.nav_floors);
   std::vector<Eigen::Vector3f> planned;
   for (const auto& p : plan.route()) planned.push_back(covplan::ToVector3f(p));
   const double planned_m = Length(planned);
@@ -152,7 +102,7 @@ Totals RunBuilding(const std::string& name, const covplan::ModelBundle& bundle,
     if (one != nullptr && std::atoi(one) != s) continue;
     std::uniform_real_distribution<float> u(0, 1);
     // The boxes: on or beside a random point of the route, away from the start.
-    std::vector<Box> boxes;
+    std::vector<BoxObstacle> boxes;
     const int count = 1 + static_cast<int>(u(rng) * 3) % 3;
     for (int b = 0; b < count; ++b) {
       for (int attempt = 0; attempt < 50; ++attempt) {
@@ -181,27 +131,14 @@ Totals RunBuilding(const std::string& name, const covplan::ModelBundle& bundle,
         break;
       }
     }
-    // Truth: a fresh navmesh with the boxes.
-    covplan::TriangleMesh with_boxes = base_mesh;
-    for (const auto& b : boxes) AppendBox(with_boxes, b);
+    // Truth: a fresh navmesh with the boxes (core/execution/obstacle_truth.h).
     covplan::Context quiet;
-    auto truth = covplan::BuildNavMesh(with_boxes, no, quiet);
+    auto truth = covplan::ReachableWithBoxes(bundle, plan, boxes, 0.3f, quiet);
     if (!truth.ok()) {
       std::fprintf(stderr, "%s: %s\n", name.c_str(), std::string(truth.status().message()).c_str());
       continue;
     }
-    std::vector<char> reachable(plan.viewpoints_size(), 0);
-    auto from = (*truth)->Snap(start, 0.5);
-    if (from.ok()) {
-      const auto part = (*truth)->ReachableFrom(from->polygon);
-      for (int k = 0; k < plan.viewpoints_size(); ++k) {
-        const Eigen::Vector3f b = planned[plan.viewpoints(k).route_index()];
-        auto on = (*truth)->Snap(b, 0.3);
-        // The robot records a stop within the reach tolerance (0.3 m, MonitorOptions) of it.
-        reachable[k] = on.ok() && (on->position - b).head<2>().norm() <= 0.3f &&
-                       std::binary_search(part.begin(), part.end(), on->polygon);
-      }
-    }
+    const std::vector<char>& reachable = *truth;
     // Run.
     covplan::MonitorOptions mo;
     mo.footprint_width_m = static_cast<float>(robot.footprint_width_m());
@@ -210,7 +147,7 @@ Totals RunBuilding(const std::string& name, const covplan::ModelBundle& bundle,
     std::vector<char> reported;
     std::vector<std::vector<Eigen::Vector3f>> surfaces;
     for (const auto& b : boxes) {
-      surfaces.push_back(Surface(b));
+      surfaces.push_back(covplan::BoxSides(b));
       reported.resize(reported.size() + surfaces.back().size(), 0);
     }
     Eigen::Vector3f robot_at = start;
@@ -243,7 +180,7 @@ Totals RunBuilding(const std::string& name, const covplan::ModelBundle& bundle,
         next = d.norm() <= 0.1f ? route[target] : Eigen::Vector3f(robot_at + 0.1f * d.normalized());
       }
       bool blocked = false;
-      for (const auto& b : boxes) blocked |= b.Inside(next);
+      for (const auto& b : boxes) blocked |= b.Contains(next);
       if (blocked) {
         r.stuck = stuck_here++ == 0;
         ++t.collisions;

@@ -4,11 +4,16 @@ target_include_directories(covplan_remote PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_options(covplan_remote PRIVATE ${COVPLAN_WARNINGS})
 target_link_libraries(covplan_remote PUBLIC covplan_service_proto covplan_util)
 
+# The model and conversion flags of the CLI, also the simulator's (--model).
+add_library(covplan_model_flags STATIC cli/model_flags.cc)
+target_include_directories(covplan_model_flags PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_options(covplan_model_flags PRIVATE ${COVPLAN_WARNINGS})
+target_link_libraries(covplan_model_flags PUBLIC covplan_model CLI11::CLI11 PRIVATE absl::str_format)
+
 add_executable(covplan
   cli/main.cc
   cli/convert_command.cc
   cli/generate_command.cc
-  cli/model_flags.cc
   cli/progress_printer.cc
   cli/viewpoint_flags.cc
   cli/viewpoints_command.cc
@@ -17,8 +22,8 @@ add_executable(covplan
 )
 target_include_directories(covplan PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_options(covplan PRIVATE ${COVPLAN_WARNINGS})
-target_link_libraries(covplan PRIVATE covplan_plan covplan_model covplan_remote CLI11::CLI11
-  absl::str_format)
+target_link_libraries(covplan PRIVATE covplan_plan covplan_model covplan_model_flags
+  covplan_remote CLI11::CLI11 absl::str_format)
 
 # The robot side: session library and the simulator.
 add_library(covplan_robot STATIC robot/robot_session.cc)
@@ -28,4 +33,5 @@ target_link_libraries(covplan_robot PUBLIC covplan_remote covplan_service_proto)
 
 add_executable(covplan-robot robot/simulate_main.cc)
 target_compile_options(covplan-robot PRIVATE ${COVPLAN_WARNINGS})
-target_link_libraries(covplan-robot PRIVATE covplan_robot CLI11::CLI11)
+target_link_libraries(covplan-robot PRIVATE covplan_robot covplan_execution covplan_model_flags
+  CLI11::CLI11)

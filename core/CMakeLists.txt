@@ -106,6 +106,7 @@ target_link_libraries(covplan_route PUBLIC covplan_model PRIVATE TBB::tbb absl::
 add_library(covplan_execution STATIC
   execution/obstacle_map.cc
   execution/obstacle_navmesh.cc
+  execution/obstacle_truth.cc
   execution/plan_visibility.cc
   execution/route_monitor.cc
 )

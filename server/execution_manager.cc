@@ -195,6 +195,9 @@ absl::StatusOr<std::shared_ptr<const ExecutionManager::JobView>> ExecutionManage
   auto visibility = PlanVisibility::Compute(*v->bundle, v->plan, quiet);
   if (!visibility.ok()) return visibility.status();
   v->visibility = *std::move(visibility);
+  auto layers = ExecutionLayers(*v->bundle, quiet);
+  if (!layers.ok()) return layers.status();
+  v->layers = *std::move(layers);
   return std::shared_ptr<const JobView>(std::move(v));
 }
 
@@ -209,7 +212,7 @@ absl::StatusOr<std::shared_ptr<ExecutionManager::Session>> ExecutionManager::Bui
   const auto& robot = s->view->bundle->manifest.params().robot();
   o.footprint_width_m = static_cast<float>(robot.footprint_width_m());
   o.obstacle_ttl_s = limits_.obstacle_ttl_s;
-  s->monitor = std::make_unique<RouteMonitor>(s->view->bundle->nav_layers, s->view->plan, o,
+  s->monitor = std::make_unique<RouteMonitor>(s->view->layers, s->view->plan, o,
                                               s->view->visibility->Relocation());
   s->confirmed.assign(s->view->plan.viewpoints_size(), 0);
   s->recorded_target.assign(s->view->bundle->targets.size(), false);

@@ -91,6 +91,7 @@ class ExecutionManager {
     // Targets each viewpoint of the plan sees (recomputed from its sensor pose), and how many
     // viewpoints cover each target; kept after the bundle, which it points into.
     std::shared_ptr<const PlanVisibility> visibility;
+    std::shared_ptr<const NavLayers> layers;  // the bundle's (ExecutionLayers)
   };
   struct Session {
     std::mutex mu;

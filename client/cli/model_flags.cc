@@ -70,11 +70,15 @@ bool ParseDoubles(const std::string& text, size_t count, std::vector<double>& ou
   return out.size() == count;
 }
 
-std::shared_ptr<ModelFlags> AddModelFlags(CLI::App& app) {
+std::shared_ptr<ModelFlags> AddModelFlags(CLI::App& app, bool model_as_option) {
   auto o = std::make_shared<ModelFlags>();
-  app.add_option("model", o->model,
-                 "building model: IFC (IFC2X3, IFC4, IFC4X3), OBJ, PLY, STL, glTF/GLB, DAE or FBX")
-      ->required();
+  const char* model_help =
+      "building model: IFC (IFC2X3, IFC4, IFC4X3), OBJ, PLY, STL, glTF/GLB, DAE or FBX";
+  if (model_as_option) {
+    app.add_option("--model", o->model, model_help);
+  } else {
+    app.add_option("model", o->model, model_help)->required();
+  }
   app.add_option("--target", o->target_file,
                  "separate mesh of the surfaces to cover (default: the complete model)");
   app.add_option("--target-elements", o->element_patterns,

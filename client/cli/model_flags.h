@@ -26,7 +26,8 @@ struct ModelFlags {
   uint64_t max_triangles = 0, max_target_points = 0;
 };
 
-std::shared_ptr<ModelFlags> AddModelFlags(CLI::App& app);
+// The model is a required positional argument, or with model_as_option an optional --model.
+std::shared_ptr<ModelFlags> AddModelFlags(CLI::App& app, bool model_as_option = false);
 absl::StatusOr<v1::ConversionParams> ToConversionParams(const ModelFlags& flags);
 // Loads the model's bundle from the cache, converting it first when needed.
 absl::StatusOr<CachedBundle> LoadModel(const ModelFlags& flags, Context& ctx);

@@ -1,10 +1,23 @@
 // covplan-robot simulate: a simulated robot driving a plan through ExecutionService. It drives
 // along the path the server sends at --speed m/s, streams its pose every 0.1 s of simulated
 // time (10 Hz; --time-scale runs faster than real time), injects the obstacles of a scenario
-// file when their time comes, prints the server's events, and exits 0 only when the mission
-// ended with DONE.
+// file, confirms every RECORD with DATA_RECORDED, and prints the server's events.
 //
-// Scenario file: one obstacle event per line, "t_s x y z" (an obstacle point seen at t_s).
+// Scenario file, one obstacle a line ('#' starts a comment):
+//   t_s x y z                    an obstacle point seen at time t_s
+//   box t_s x y z sx sy sz       a box standing at (x, y, z) (the centre of its bottom), sx by
+//                                sy, sz high, there from t_s: the robot's lidar reports its
+//                                sides within --sensor-range, and the robot cannot drive into
+//                                it (it reports STUCK instead)
+//
+// The summary says how many stops were recorded, skipped and moved. With --model (the
+// building file and the conversion flags of `covplan plan`), the simulator also computes on
+// its own which stops the boxes leave reachable (core/execution/obstacle_truth.h) and checks
+// the server against it.
+//
+// Exit status: 0 when the mission ended DONE and every skipped stop was truly cut off (or none
+// was skipped); 1 when it did not end, or a stop that a path could have reached was skipped;
+// 2 for bad arguments; 3 when stops were skipped and no --model was given to check them.
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cmath>
@@ -14,9 +27,13 @@
 #include <sstream>
 #include <thread>
 
+#include "client/cli/model_flags.h"
 #include "client/remote/connection_flags.h"
+#include "client/remote/remote_client.h"
 #include "client/robot/path_follower.h"
 #include "client/robot/robot_session.h"
+#include "core/execution/obstacle_truth.h"
+#include "core/util/vec3_proto.h"
 
 namespace {
 
@@ -25,8 +42,56 @@ struct Obstacle {
   double x, y, z;
 };
 
+struct TimedBox {
+  double t_s;
+  covplan::BoxObstacle box;
+  std::vector<Eigen::Vector3f> sides;
+  std::vector<char> reported;
+};
+
 const char* KindName(covplan::v1::ExecutionEvent::Kind k) {
   return covplan::v1::ExecutionEvent::Kind_Name(k).c_str();
+}
+
+// Reads the scenario file; false (and a message) on a line that is neither form.
+bool ReadScenario(const std::string& path, std::vector<Obstacle>& points,
+                  std::vector<TimedBox>& boxes) {
+  std::ifstream in(path);
+  if (!in) {
+    std::fprintf(stderr, "covplan-robot: cannot read %s\n", path.c_str());
+    return false;
+  }
+  int n = 0;
+  for (std::string line; std::getline(in, line);) {
+    ++n;
+    if (line.find_first_not_of(" \t\r") == std::string::npos || line[0] == '#') continue;
+    std::istringstream s(line);
+    if (line.rfind("box", 0) == 0) {
+      std::string word;
+      TimedBox b;
+      double x, y, z, sx, sy, sz;
+      if (!(s >> word >> b.t_s >> x >> y >> z >> sx >> sy >> sz) || sx <= 0 || sy <= 0 ||
+          sz <= 0) {
+        std::fprintf(stderr, "covplan-robot: %s:%d: want 'box t_s x y z sx sy sz' (sizes > 0)\n",
+                     path.c_str(), n);
+        return false;
+      }
+      b.box.lo = Eigen::Vector3f(x - sx / 2, y - sy / 2, z);
+      b.box.hi = Eigen::Vector3f(x + sx / 2, y + sy / 2, z + sz);
+      b.sides = covplan::BoxSides(b.box);
+      b.reported.assign(b.sides.size(), 0);
+      boxes.push_back(std::move(b));
+      continue;
+    }
+    Obstacle o;
+    if (!(s >> o.t_s >> o.x >> o.y >> o.z)) {
+      std::fprintf(stderr, "covplan-robot: %s:%d: want 't_s x y z' or 'box ...'\n", path.c_str(),
+                   n);
+      return false;
+    }
+    points.push_back(o);
+  }
+  return true;
 }
 
 }  // namespace
@@ -36,38 +101,31 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   auto* sim = app.add_subcommand("simulate", "drive a simulated robot along a planned job");
   std::string server, job, scenario;
-  double speed = 1.0, time_scale = 1.0, max_time_s = 3600;
+  double speed = 1.0, time_scale = 1.0, max_time_s = 3600, sensor_range_m = 4.0;
   bool quiet = false;
   sim->add_option("--server", server, "covplan-server host:port")->required();
   sim->add_option("--job", job, "the SUCCEEDED planning job, projects/P/jobs/J")->required();
   sim->add_option("--speed", speed, "driving speed, m/s")->capture_default_str();
-  sim->add_option("--scenario", scenario, "obstacle file: lines 't_s x y z'");
+  sim->add_option("--scenario", scenario, "obstacle file: lines 't_s x y z' or 'box ...'");
+  sim->add_option("--sensor-range", sensor_range_m, "how far the lidar sees the boxes, m")
+      ->capture_default_str();
   sim->add_option("--time-scale", time_scale, "simulated seconds per real second")
       ->capture_default_str();
   sim->add_option("--max-time", max_time_s, "give up after this many simulated seconds");
   sim->add_flag("--quiet,-q", quiet, "print only the summary");
   covplan::remote::ConnectionOptions connection;
   covplan::remote::AddConnectionFlags(*sim, connection);
+  auto model = covplan::cli::AddModelFlags(*sim, /*model_as_option=*/true);
   CLI11_PARSE(app, argc, argv);
 
   std::vector<Obstacle> obstacles;
-  if (!scenario.empty()) {
-    std::ifstream in(scenario);
-    if (!in) {
-      std::fprintf(stderr, "covplan-robot: cannot read %s\n", scenario.c_str());
-      return 2;
-    }
-    for (std::string line; std::getline(in, line);) {
-      std::istringstream s(line);
-      Obstacle o;
-      if (line.empty() || line[0] == '#') continue;
-      if (s >> o.t_s >> o.x >> o.y >> o.z) obstacles.push_back(o);
-    }
-  }
+  std::vector<TimedBox> boxes;
+  if (!scenario.empty() && !ReadScenario(scenario, obstacles, boxes)) return 2;
   covplan::robot::RobotSession session(server, job, connection);
   covplan::robot::PathFollower robot;
-  bool done = false;
-  int records = 0, skipped = 0, replans = 0;
+  bool done = false, stuck = false;
+  int records = 0, skipped = 0, moved = 0, replans = 0;
+  std::vector<int> skipped_stops;
   uint32_t confirmed = 0;
   size_t next_obstacle = 0;
   std::deque<int> captured;  // RECORDs whose (simulated) data is captured, to confirm
@@ -78,6 +136,8 @@ int main(int argc, char** argv) {
       u.set_event(covplan::v1::RobotUpdate::DATA_RECORDED);
       u.set_recorded_waypoint(captured.front());
       captured.pop_front();
+    } else if (stuck) {
+      u.set_event(covplan::v1::RobotUpdate::STUCK);
     }
     while (next_obstacle < obstacles.size() && obstacles[next_obstacle].t_s <= t) {
       auto* p = u.add_obstacle_points();
@@ -85,6 +145,17 @@ int main(int argc, char** argv) {
       p->set_y(obstacles[next_obstacle].y);
       p->set_z(obstacles[next_obstacle].z);
       ++next_obstacle;
+    }
+    const Eigen::Vector3f at = covplan::ToVector3f(robot.pose());
+    for (auto& b : boxes) {
+      if (b.t_s > t || !robot.have_pose()) continue;
+      for (size_t i = 0; i < b.sides.size(); ++i) {
+        if (!b.reported[i] && (b.sides[i] - at).head<2>().norm() <= sensor_range_m &&
+            std::abs(b.sides[i].z() - at.z()) < 2.0f) {
+          covplan::SetVec(u.add_obstacle_points(), b.sides[i]);
+          b.reported[i] = 1;
+        }
+      }
     }
     auto events = session.Send(u);
     if (!events.ok()) {
@@ -99,18 +170,65 @@ int main(int argc, char** argv) {
         captured.push_back(e.waypoint());
       }
       if (e.kind() == covplan::v1::ExecutionEvent::PROGRESS) confirmed = e.waypoints_confirmed();
-      skipped += e.kind() == covplan::v1::ExecutionEvent::WAYPOINT_SKIPPED;
+      if (e.kind() == covplan::v1::ExecutionEvent::WAYPOINT_SKIPPED) {
+        ++skipped;
+        skipped_stops.push_back(e.waypoint());
+      }
+      moved += e.kind() == covplan::v1::ExecutionEvent::WAYPOINT_MOVED;
       done |= e.kind() == covplan::v1::ExecutionEvent::DONE;
       if (!quiet && e.kind() != covplan::v1::ExecutionEvent::PROGRESS) {
         std::printf("t=%6.1f s  %-16s waypoint %d %s\n", t, KindName(e.kind()), e.waypoint(),
                     e.reason().c_str());
       }
     }
-    robot.Advance(speed * 0.1);  // drive 0.1 s along the path
+    // Drive 0.1 s along the path, unless that runs into a box: then STUCK on the next update.
+    covplan::robot::PathFollower next = robot;
+    next.Advance(speed * 0.1);
+    stuck = false;
+    for (const auto& b : boxes) {
+      stuck |= b.t_s <= t && b.box.Contains(covplan::ToVector3f(next.pose()));
+    }
+    if (!stuck) robot = next;
     std::this_thread::sleep_for(std::chrono::microseconds(static_cast<int64_t>(1e5 / time_scale)));
   }
-  std::printf("%s: %d recorded, %u confirmed, %d skipped, %d replans, session %s\n",
-              done ? "DONE" : "NOT DONE", records, confirmed, skipped, replans,
+  std::printf("%s: %d recorded, %u confirmed, %d skipped, %d moved, %d replans, session %s\n",
+              done ? "DONE" : "NOT DONE", records, confirmed, skipped, moved, replans,
               session.session_id().c_str());
-  return done ? 0 : 1;
+  if (!done) return 1;
+  if (skipped == 0) return 0;
+  if (model->model.empty()) {
+    std::printf("reachable: not checked (give --model to check the skipped stops)\n");
+    return 3;
+  }
+  // The truth: a fresh navmesh of the building with the boxes, computed here.
+  covplan::Context ctx;
+  auto bundle = covplan::cli::LoadModel(*model, ctx);
+  if (!bundle.ok()) {
+    std::fprintf(stderr, "covplan-robot: %s\n", std::string(bundle.status().message()).c_str());
+    return 2;
+  }
+  covplan::remote::RemoteClient client(server, connection);
+  auto plan = client.GetPlan(job);
+  if (!plan.ok()) {
+    std::fprintf(stderr, "covplan-robot: %s\n", std::string(plan.status().message()).c_str());
+    return 1;
+  }
+  std::vector<covplan::BoxObstacle> solids;
+  for (const auto& b : boxes) solids.push_back(b.box);
+  auto reachable = covplan::ReachableWithBoxes(bundle->bundle, *plan, solids, 0.3f, ctx);
+  if (!reachable.ok()) {
+    std::fprintf(stderr, "covplan-robot: %s\n", std::string(reachable.status().message()).c_str());
+    return 1;
+  }
+  int reachable_count = 0, wrongly_skipped = 0;
+  for (char r : *reachable) reachable_count += r;
+  for (int k : skipped_stops) {
+    if (k >= 0 && k < static_cast<int>(reachable->size()) && (*reachable)[k]) {
+      ++wrongly_skipped;
+      std::printf("skipped waypoint %d was reachable\n", k);
+    }
+  }
+  std::printf("reachable: %d of %d stops with the boxes; %d skipped of them\n", reachable_count,
+              plan->viewpoints_size(), wrongly_skipped);
+  return wrongly_skipped == 0 ? 0 : 1;
 }

@@ -84,13 +84,16 @@ absl::StatusOr<ModelBundle> LoadBundle(const std::string& dir, const std::string
     contents[f.name()] = std::move(*bytes);
   }
   for (const char* name :
-       {"mesh.bin", "targets.bin", "occupancy.bt", "distance_field.bin", "navmesh.bin",
-        "nav_layers.bin", "nav_floors.bin"}) {
+       {"mesh.bin", "targets.bin", "occupancy.bt", "distance_field.bin", "navmesh.bin"}) {
     if (!contents.count(name)) return absl::DataLossError(std::string("bundle lacks ") + name);
   }
   if (auto s = internal::DeserializeMesh(contents["mesh.bin"], b.mesh); !s.ok()) return s;
-  if (auto s = internal::DeserializeMesh(contents["nav_floors.bin"], b.nav_floors); !s.ok()) {
-    return s;
+  // Bundles of covplan before model-stage revision 4 have no execution layers nor navigation
+  // floors: they load without (ModelBundle.nav_layers stays null).
+  if (contents.count("nav_floors.bin")) {
+    if (auto s = internal::DeserializeMesh(contents["nav_floors.bin"], b.nav_floors); !s.ok()) {
+      return s;
+    }
   }
   if (auto s = internal::DeserializeTargets(contents["targets.bin"], b); !s.ok()) return s;
   auto octree = internal::DeserializeOctree(contents["occupancy.bt"]);
@@ -102,9 +105,11 @@ absl::StatusOr<ModelBundle> LoadBundle(const std::string& dir, const std::string
   auto nav = NavMesh::Deserialize(contents["navmesh.bin"]);
   if (!nav.ok()) return nav.status();
   b.navmesh = std::move(*nav);
-  auto layers = NavLayers::Deserialize(contents["nav_layers.bin"]);
-  if (!layers.ok()) return layers.status();
-  b.nav_layers = *std::move(layers);
+  if (contents.count("nav_layers.bin")) {
+    auto layers = NavLayers::Deserialize(contents["nav_layers.bin"]);
+    if (!layers.ok()) return layers.status();
+    b.nav_layers = *std::move(layers);
+  }
   auto rays = RayScene::Build(b.mesh);
   if (!rays.ok()) return rays.status();
   b.rays = std::move(*rays);

@@ -452,4 +452,20 @@ absl::StatusOr<ModelBundle> ConvertModel(const std::string& model_path,
   return b;
 }
 
+absl::StatusOr<std::shared_ptr<const NavLayers>> ExecutionLayers(const ModelBundle& bundle,
+                                                                 Context& ctx) {
+  if (bundle.nav_layers) return bundle.nav_layers;
+  if (!bundle.navmesh) return absl::FailedPreconditionError("the bundle has no navmesh");
+  const auto& params = bundle.manifest.params();
+  NavMeshOptions no;
+  no.agent = bundle.navmesh->agent();
+  no.cell_m = params.navmesh_cell_m();
+  no.cell_height_m = params.navmesh_cell_height_m();
+  no.double_sided_floors = params.double_sided_floors();
+  if (bundle.nav_floors.triangles.empty()) return NavLayers::Build(bundle.mesh, no, ctx);
+  TriangleMesh mesh = bundle.mesh;
+  mesh.Append(bundle.nav_floors);
+  return NavLayers::Build(mesh, no, ctx);
+}
+
 }  // namespace covplan

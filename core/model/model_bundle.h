@@ -62,7 +62,9 @@ struct ModelBundle {
   std::unique_ptr<octomap::OcTree> occupancy;
   DistanceField distance_field;
   std::unique_ptr<NavMesh> navmesh;
-  std::shared_ptr<const NavLayers> nav_layers;  // the same floor, for execution replanning
+  // The same floor, for execution replanning; null in bundles of covplan before model-stage
+  // revision 4 (ExecutionLayers makes it then).
+  std::shared_ptr<const NavLayers> nav_layers;
   std::unique_ptr<RayScene> rays;  // rebuilt from `mesh` on load, not stored
 };
 
@@ -85,6 +87,12 @@ struct ConversionLimits {
   uint64_t max_triangles = 0;      // after loading and cleaning
   uint64_t max_target_points = 0;  // after sampling and the voxel filter
 };
+
+// The bundle's execution layers, or for an older bundle without them, layers built now from
+// its mesh and navigation floors (what that bundle's navmesh was built from, less the IFC
+// never-walkable marks).
+absl::StatusOr<std::shared_ptr<const NavLayers>> ExecutionLayers(const ModelBundle& bundle,
+                                                                 Context& ctx);
 
 // Runs the whole model stage. Progress goes to ctx, stage names as in the summary.
 absl::StatusOr<ModelBundle> ConvertModel(const std::string& model_path,

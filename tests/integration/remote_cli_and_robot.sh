@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
-# covplan-robot simulate against a real covplan-server: a clean mission, then one with an
-# obstacle scenario; both must end DONE (exit 0).
+# covplan-robot simulate against a real covplan-server: a clean mission (every stop recorded
+# and confirmed), one with obstacle points in a door (driven around: every stop recorded), and
+# one with boxes that wall in the north-west room, checked by the simulator's own navmesh
+# (--model): the stops in that room skipped, no reachable stop skipped, exit 0.
 # Then the remote CLI commands (health, jobs, sweep) against the same server.
 # Arguments: SERVER_BIN COVPLAN_BIN ROBOT_BIN SOURCE_DIR WORK_DIR
 set -euo pipefail
@@ -29,7 +31,23 @@ grep -Eq "^DONE: ([0-9]+) recorded, \1 confirmed" "$work/clean.txt"
 for y in 2.6 2.8 3.0 3.2 3.4; do echo "1.0 6.0 $y 0.5"; done > "$work/scenario.txt"
 "$robot_bin" simulate --server "$addr" --job "$job" --speed 2 --time-scale 200 \
   --scenario "$work/scenario.txt" | tee "$work/obstacle.txt"
-grep -q "^DONE" "$work/obstacle.txt"
+stops=$(sed -nE 's/^DONE: ([0-9]+) recorded.*/\1/p' "$work/clean.txt")
+grep -Eq "^DONE: $stops recorded, $stops confirmed, 0 skipped" "$work/obstacle.txt"
+# Boxes in both doors of the north-west room, (3, 6) and (6, 8.8), from the start.
+printf 'box 0 3.0 6.0 0 1.2 0.6 1.0\nbox 0 6.0 8.8 0 0.6 1.2 1.0\n' > "$work/boxes.txt"
+status=0
+"$robot_bin" simulate --server "$addr" --job "$job" --speed 2 --time-scale 200 -q \
+  --scenario "$work/boxes.txt" --model "$source/data/artificial_building.obj" \
+  --cache "$work/cache" | tee "$work/boxes_out.txt" || status=$?
+[ "$status" -eq 0 ]
+grep -Eq "^DONE: [0-9]+ recorded, [0-9]+ confirmed, [1-9][0-9]* skipped" "$work/boxes_out.txt"
+grep -Eq "^reachable: [0-9]+ of $stops stops with the boxes; 0 skipped of them" \
+  "$work/boxes_out.txt"
+# Without --model the skips cannot be checked: exit 3.
+status=0
+"$robot_bin" simulate --server "$addr" --job "$job" --speed 2 --time-scale 200 -q \
+  --scenario "$work/boxes.txt" > "$work/boxes_unchecked.txt" || status=$?
+[ "$status" -eq 3 ]
 # The remote CLI commands on the same server: health, jobs, and a sweep of two minimum rewards
 # (a table with one row each).
 "$covplan_bin" health --server "$addr" | grep -qx SERVING

@@ -1,6 +1,7 @@
 #include "core/model/bundle_store.h"
 
 #include <gtest/gtest.h>
+#include <google/protobuf/util/json_util.h>
 #include <octomap/OcTree.h>
 
 #include <filesystem>
@@ -47,6 +48,37 @@ TEST(BundleStore, RoundTripIsEqual) {
   EXPECT_EQ(l->manifest.stats().target_point_count(), b->targets.size());
   ASSERT_NE(l->rays, nullptr);
   EXPECT_TRUE(l->rays->Occluded({8, 4, 1}, {3, 4, 1}));  // through wall_w1
+  ASSERT_NE(l->nav_layers, nullptr);
+  EXPECT_EQ(l->nav_layers->Serialize(), b->nav_layers->Serialize());
+}
+
+// A bundle of an older covplan (no execution layers, no navigation floors) still loads; its
+// execution layers are made from its mesh, the same as those the model stage stores.
+TEST(BundleStore, BundleWithoutExecutionLayersLoadsAndGetsThem) {
+  Context ctx;
+  auto b = ConvertModel(kModel, Params(), ctx);
+  ASSERT_TRUE(b.ok()) << b.status();
+  const std::string dir = testing_util::FreshDir("bundle_old");
+  ASSERT_TRUE(SaveBundle(*b, dir).ok());
+  v1::BundleManifest m = b->manifest;
+  m.clear_files();
+  for (const auto& f : b->manifest.files()) {
+    if (f.name() == "nav_layers.bin" || f.name() == "nav_floors.bin") {
+      fs::remove(fs::path(dir) / f.name());
+    } else {
+      *m.add_files() = f;
+    }
+  }
+  std::string json;
+  google::protobuf::util::JsonPrintOptions options;
+  ASSERT_TRUE(google::protobuf::util::MessageToJsonString(m, &json, options).ok());
+  testing_util::WriteText((fs::path(dir) / "manifest.json").string(), json);
+  auto l = LoadBundle(dir, b->manifest.key());
+  ASSERT_TRUE(l.ok()) << l.status();
+  EXPECT_EQ(l->nav_layers, nullptr);
+  auto layers = ExecutionLayers(*l, ctx);
+  ASSERT_TRUE(layers.ok()) << layers.status();
+  EXPECT_EQ((*layers)->Serialize(), b->nav_layers->Serialize());
 }
 
 TEST(BundleStore, SameRequestSameBundle) {
