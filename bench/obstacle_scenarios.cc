@@ -15,6 +15,9 @@
 // obstacles or STUCK) p50/p99, and the most events and REPLANNED in one update.
 //
 //   covplan_obstacle_scenarios [--scenarios 200] [--seed 1] [--cache-dir DIR] [--only NAME]
+//
+// SCENARIO_ONLY=N runs scenario N alone; SCENARIO_DEBUG=1 prints every event and, for a missed
+// stop, where the plan's own path to it leaves the execution navmesh.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -96,6 +99,24 @@ Totals RunBuilding(const std::string& name, const covplan::ModelBundle& bundle,
   for (const auto& p : plan.route()) planned.push_back(covplan::ToVector3f(p));
   const double planned_m = Length(planned);
   const Eigen::Vector3f start = planned.front();
+  {
+    // The execution navmesh without obstacles reaches every stop the plan's navmesh does.
+    auto empty = covplan::ObstacleNavMesh::Create(bundle.nav_layers);
+    int unreachable = 0;
+    if (empty.ok()) {
+      const covplan::NavMesh& nav = (*empty)->navmesh();
+      auto a = nav.Snap(start, 0.5);
+      for (int k = 0; k < plan.viewpoints_size(); ++k) {
+        auto b = nav.Snap(planned[plan.viewpoints(k).route_index()], 0.3);
+        unreachable += !a.ok() || !b.ok() || !nav.StraightPath(*a, *b).ok();
+      }
+      std::printf("  %s: execution navmesh of %zu polygons in %zu layers (the plan's: %zu in "
+                  "%zu tiles); it misses %d of the %d stops\n",
+                  name.c_str(), nav.polygon_count(), bundle.nav_layers->layer_count(),
+                  bundle.navmesh->polygon_count(), bundle.navmesh->tile_count(), unreachable,
+                  plan.viewpoints_size());
+    }
+  }
   const char* one = std::getenv("SCENARIO_ONLY");
   for (int s = 0; s < scenarios; ++s) {
     std::mt19937_64 rng(seed * 1000003 + s);
@@ -211,7 +232,11 @@ Totals RunBuilding(const std::string& name, const covplan::ModelBundle& bundle,
       // route point the monitor puts under the robot.
       if (replanned > 0 || m.route().size() != route_version) {
         const size_t p = m.progress_index();
-        if ((m.route()[p] - robot_at).head<2>().norm() < 0.5f) target = p + 1;
+        const size_t stop = m.next_waypoint() < m.waypoint_count()
+                                ? m.waypoint_route_index()[m.next_waypoint()]
+                                : m.route().size() - 1;
+        // As the server's NEXT_WAYPOINT path: from the robot on along the route to the stop.
+        if ((m.route()[p] - robot_at).head<2>().norm() < 0.5f) target = std::min(p + 1, stop);
       }
       route_version = m.route().size();
       if (!blocked) {
@@ -244,6 +269,42 @@ Totals RunBuilding(const std::string& name, const covplan::ModelBundle& bundle,
     t.recorded += rec;
     t.recorded_reachable += rec_reach;
     t.detour_m += driven_m - planned_m;
+    if (rec_reach < reach && std::getenv("SCENARIO_DEBUG") != nullptr && m.obstacle_navmesh()) {
+      // Where the truth's way to the first missed stop leaves the execution navmesh.
+      int k = 0;
+      while (k < plan.viewpoints_size() && !(reachable[k] && !recorded[k])) ++k;
+      const covplan::NavMesh& dyn = m.obstacle_navmesh()->navmesh();
+      auto a = dyn.Snap(robot_at, 1.0);
+      auto bb = dyn.Snap(planned[plan.viewpoints(k).route_index()], 0.3);
+      std::printf("    missed wp %d at (%.2f %.2f); robot (%.2f %.2f) snaps %s, stop snaps %s; "
+                  "robot part %zu polygons, stop in it: %d\n",
+                  k, planned[plan.viewpoints(k).route_index()].x(),
+                  planned[plan.viewpoints(k).route_index()].y(), robot_at.x(), robot_at.y(),
+                  a.ok() ? "ok" : "no", bb.ok() ? "ok" : "no",
+                  a.ok() ? dyn.ReachableFrom(a->polygon).size() : 0,
+                  a.ok() && bb.ok() ? dyn.Connected(a->polygon, bb->polygon) : -1);
+      // Walk the plan's navmesh path from the robot to the stop; print where it leaves dyn.
+      auto sa = bundle.navmesh->Snap(robot_at, 1.0);
+      auto sb = bundle.navmesh->Snap(planned[plan.viewpoints(k).route_index()], 0.3);
+      if (sa.ok() && sb.ok()) {
+        auto path = bundle.navmesh->StraightPath(*sa, *sb);
+        if (path.ok()) {
+          for (size_t i = 0; i + 1 < path->size(); ++i) {
+            const Eigen::Vector3f d = (*path)[i + 1] - (*path)[i];
+            for (float f = 0; f < 1; f += 0.02f) {
+              const Eigen::Vector3f q = (*path)[i] + f * d;
+              auto on = dyn.Snap(q, 0.3);
+              if (!on.ok() || (on->position - q).head<2>().norm() > 0.08f) {
+                std::printf("    the plan's path leaves the execution navmesh at (%.2f %.2f %.2f)\n",
+                            q.x(), q.y(), q.z());
+                i = path->size();
+                break;
+              }
+            }
+          }
+        }
+      }
+    }
     if (rec_reach < reach || !done) {
       ++t.failed;
       std::printf("  %s scenario %d: recorded %d of %d reachable stops%s (boxes:", name.c_str(), s,

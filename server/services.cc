@@ -55,25 +55,43 @@ grpc::Status ModelServiceImpl::UploadModel(grpc::ServerContext* ctx,
             absl::StrFormat("header.size_bytes %d exceeds the limit of %d bytes",
                             header.size_bytes(), limits_.max_upload_bytes)};
   }
-  {  // the project's quotas, from what it stores now
+  {  // the project's quotas, from what it stores and is receiving now
     const auto stored = models_->List(header.project_id());
     uint64_t stored_bytes = 0;
     for (const auto& m : stored) stored_bytes += m.size_bytes();
-    if (limits_.max_models_per_project > 0 && stored.size() >= limits_.max_models_per_project) {
+    std::lock_guard<std::mutex> lock(receiving_mu_);
+    const Receiving& busy = receiving_[header.project_id()];
+    if (limits_.max_models_per_project > 0 &&
+        stored.size() + busy.count >= limits_.max_models_per_project) {
       return {grpc::StatusCode::RESOURCE_EXHAUSTED,
-              absl::StrFormat("project %s has %d models, its quota (--max-models-per-project); "
-                              "delete one first",
-                              header.project_id(), stored.size())};
+              absl::StrFormat("project %s has %d models and %d uploads arriving, its quota "
+                              "(--max-models-per-project); delete one first",
+                              header.project_id(), stored.size(), busy.count)};
     }
     if (limits_.max_project_bytes > 0 &&
-        stored_bytes + header.size_bytes() > limits_.max_project_bytes) {
+        stored_bytes + busy.bytes + header.size_bytes() > limits_.max_project_bytes) {
       return {grpc::StatusCode::RESOURCE_EXHAUSTED,
-              absl::StrFormat("project %s stores %d bytes of uploads; %d more would pass its "
-                              "quota of %d (--max-project-bytes); delete a model first",
-                              header.project_id(), stored_bytes, header.size_bytes(),
+              absl::StrFormat("project %s stores %d bytes of uploads and receives %d; %d more "
+                              "would pass its quota of %d (--max-project-bytes); delete a model "
+                              "first",
+                              header.project_id(), stored_bytes, busy.bytes, header.size_bytes(),
                               limits_.max_project_bytes)};
     }
+    receiving_[header.project_id()].bytes += header.size_bytes();
+    receiving_[header.project_id()].count += 1;
   }
+  // Released when this call returns: by then the upload is stored (and listed) or dropped.
+  struct Release {
+    ModelServiceImpl* self;
+    const v1::UploadHeader& header;
+    ~Release() {
+      std::lock_guard<std::mutex> lock(self->receiving_mu_);
+      auto it = self->receiving_.find(header.project_id());
+      if (it == self->receiving_.end()) return;
+      it->second.bytes -= header.size_bytes();
+      if (--it->second.count == 0) self->receiving_.erase(it);
+    }
+  } release{this, header};
   const std::string tmp = (fs::path(models_->upload_dir()) /
                            absl::StrFormat("receiving-%p-%d", static_cast<void*>(&msg), ::getpid()))
                               .string();

@@ -5,7 +5,9 @@
 #define COVPLAN_SERVER_SERVICES_H_
 
 #include <atomic>
+#include <map>
 #include <memory>
+#include <mutex>
 
 #include "covplan/v1/service.grpc.pb.h"
 #include "server/auth.h"
@@ -37,9 +39,17 @@ class ModelServiceImpl final : public v1::ModelService::Service {
                            v1::DeleteModelResponse* out) override;
 
  private:
+  // Uploads being received count against their project's quotas from their header on, so two
+  // uploads arriving at once cannot pass a quota together.
+  struct Receiving {
+    uint64_t bytes = 0;
+    size_t count = 0;
+  };
   ModelManager* models_;
   ServiceLimits limits_;
   const Authorizer* auth_;
+  std::mutex receiving_mu_;
+  std::map<std::string, Receiving> receiving_;  // by project
 };
 
 class PlanningServiceImpl final : public v1::PlanningService::Service {

@@ -108,7 +108,7 @@ absl::StatusOr<uint32_t> ObstacleNavMesh::AddCylinder(const Eigen::Vector3f& cen
   }
   // Each request touches up to 4 tiles; the tile cache queues at most 64 tile rebuilds and
   // drops the rest, so requests are flushed in batches small enough to fit.
-  if (queued_ >= 16) {
+  if (queued_ >= 4) {
     if (auto s = Flush(); !s.ok()) return s;
   }
   const Eigen::Vector3f bottom = ToRecast(Eigen::Vector3f(centre.x(), centre.y(), z_min));
@@ -124,7 +124,7 @@ absl::StatusOr<uint32_t> ObstacleNavMesh::AddCylinder(const Eigen::Vector3f& cen
 }
 
 absl::Status ObstacleNavMesh::Remove(uint32_t id) {
-  if (queued_ >= 16) {
+  if (queued_ >= 4) {
     if (auto s = Flush(); !s.ok()) return s;
   }
   if (dtStatusFailed(cache_->removeObstacle(id))) {

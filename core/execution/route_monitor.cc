@@ -267,18 +267,12 @@ bool RouteMonitor::LegBlocked(size_t from, size_t to, const Box& changed) const 
   return false;
 }
 
-std::optional<Eigen::Vector3f> RouteMonitor::Relocate(int k, const Eigen::Vector3f& base) {
+std::vector<NavPoint> RouteMonitor::FreeNear(const Eigen::Vector3f& base, float min_m,
+                                              float max_m, float step_m) const {
   const NavMesh& nav = nav_->navmesh();
-  // Free floor within the reach tolerance: the robot standing there is at the stop anyway.
-  if (auto near = nav.Snap(base, o_.reach_tolerance_m); near.ok()) {
-    if (Flat(near->position, base) <= o_.reach_tolerance_m - 0.05f &&
-        std::abs(near->position.z() - base.z()) < 0.3f && !Blocked(near->position)) {
-      return near->position;
-    }
-  }
-  std::vector<Eigen::Vector3f> candidates;
-  for (float r = o_.relocate_step_m; r <= o_.relocate_radius_m + 1e-3f; r += o_.relocate_step_m) {
-    const int count = std::max(8, static_cast<int>(std::round(2 * M_PI * r / o_.relocate_step_m)));
+  std::vector<NavPoint> out;
+  for (float r = min_m; r <= max_m + 1e-3f; r += step_m) {
+    const int count = r <= 0 ? 1 : std::max(8, static_cast<int>(std::round(2 * M_PI * r / step_m)));
     for (int i = 0; i < count; ++i) {
       const double a = 2 * M_PI * i / count;
       const Eigen::Vector3f q = base + Eigen::Vector3f(static_cast<float>(r * std::cos(a)),
@@ -288,13 +282,10 @@ std::optional<Eigen::Vector3f> RouteMonitor::Relocate(int k, const Eigen::Vector
           Blocked(s->position)) {
         continue;
       }
-      candidates.push_back(s->position);
+      out.push_back(*s);
     }
   }
-  if (candidates.empty()) return std::nullopt;
-  const int pick = relocation_ ? relocation_(k, candidates) : 0;
-  if (pick < 0 || pick >= static_cast<int>(candidates.size())) return std::nullopt;
-  return candidates[pick];
+  return out;
 }
 
 void RouteMonitor::Splice(size_t from, size_t to, const std::vector<Eigen::Vector3f>& path) {
@@ -338,32 +329,96 @@ bool RouteMonitor::Replan(const Box& changed, std::vector<MonitorEvent>& events,
       continue;
     }
     const Eigen::Vector3f start = prev < 0 ? robot_ : route_[from];
-    Eigen::Vector3f base = route_[to];
-    auto on_floor = nav.Snap(base, 0.3);
-    if (Blocked(base) || !on_floor.ok() || Flat(on_floor->position, base) > 0.1f) {
-      auto moved = Relocate(k, base);
-      if (!moved) {
-        skip(k, absl::StrFormat("unreachable: an obstacle stands on its base pose, and no free "
-                                "pose within %.1f m sees its targets",
-                                o_.relocate_radius_m));
-        continue;
+    const Eigen::Vector3f base = route_[to];
+    // Where the leg can start: the robot's place or the stop before; for the robot, which may
+    // stand on a sliver the obstacles cut off (close to one), also the route points it came
+    // along (it drives back to the first that has a way). Each with the part of the floor it
+    // reaches.
+    std::vector<Eigen::Vector3f> starts{start};
+    if (prev < 0) {
+      for (size_t i = progress_ + 1; i-- > 0 && starts.size() < 6;) {
+        if (!Blocked(route_[i])) starts.push_back(route_[i]);
       }
-      events.push_back(
-          {MonitorEvent::kMoved, k,
-           absl::StrFormat("an obstacle stands on its base pose: moved %.2f m to (%.2f, %.2f)",
-                           Flat(*moved, base), moved->x(), moved->y()),
-           *moved});
-      moved_[k] = 1;
-      base = *moved;
     }
-    auto a = nav.Snap(start, 1.0);
-    auto b = nav.Snap(base, 0.3);
-    absl::StatusOr<std::vector<Eigen::Vector3f>> path =
-        a.ok() && b.ok() ? nav.StraightPath(*a, *b) : absl::NotFoundError("off the floor");
+    std::vector<std::pair<NavPoint, std::vector<uint64_t>>> parts;
+    for (size_t i = 0; i < starts.size(); ++i) {
+      auto a = nav.Snap(starts[i], i == 0 ? 1.0 : 0.3);
+      if (!a.ok()) continue;
+      bool known = false;
+      for (const auto& [p, part] : parts) {
+        known |= std::binary_search(part.begin(), part.end(), a->polygon);
+      }
+      if (!known) parts.emplace_back(*a, nav.ReachableFrom(a->polygon));
+    }
+    auto part_of = [&](const NavPoint& q) -> int {
+      for (size_t i = 0; i < parts.size(); ++i) {
+        if (std::binary_search(parts[i].second.begin(), parts[i].second.end(), q.polygon)) {
+          return static_cast<int>(i);
+        }
+      }
+      return -1;
+    };
+    // The goal: the base; else free floor within the reach tolerance (the robot there is at
+    // the stop); else, when an obstacle stands on the base, the nearest free pose within
+    // relocate_radius_m that a path reaches and the relocation rule accepts.
+    std::optional<NavPoint> goal;
+    int from_part = -1;
+    const bool base_blocked = Blocked(base);
+    if (!base_blocked) {
+      auto on = nav.Snap(base, 0.3);
+      if (on.ok() && Flat(on->position, base) <= 0.1f && (from_part = part_of(*on)) >= 0) {
+        goal = *on;
+      }
+    }
+    if (!goal) {
+      for (const NavPoint& q : FreeNear(base, 0.1f, o_.reach_tolerance_m - 0.05f, 0.1f)) {
+        if ((from_part = part_of(q)) >= 0) {
+          goal = q;
+          break;
+        }
+      }
+    }
+    if (!goal && base_blocked) {
+      std::vector<NavPoint> reachable;
+      for (const NavPoint& q :
+           FreeNear(base, o_.relocate_step_m, o_.relocate_radius_m, o_.relocate_step_m)) {
+        if (part_of(q) >= 0) reachable.push_back(q);
+      }
+      std::vector<Eigen::Vector3f> bases;
+      for (const auto& q : reachable) bases.push_back(q.position);
+      const int pick = bases.empty() ? -1 : relocation_ ? relocation_(k, bases) : 0;
+      if (pick >= 0 && pick < static_cast<int>(reachable.size())) {
+        goal = reachable[pick];
+        from_part = part_of(*goal);
+      }
+    }
+    if (!goal) {
+      skip(k, base_blocked
+                  ? absl::StrFormat("unreachable: an obstacle stands on its base pose, and no "
+                                    "free pose within %.1f m that a way reaches sees its targets",
+                                    o_.relocate_radius_m)
+                  : std::string("unreachable: no way around the obstacles reaches it (searched "
+                                "with every obstacle at its size)"));
+      continue;
+    }
+    auto path = nav.StraightPath(parts[from_part].first, *goal);
     if (!path.ok() || path->empty()) {
       skip(k, "unreachable: no way around the obstacles reaches it (searched with every obstacle "
               "at its size)");
       continue;
+    }
+    if (Flat(goal->position, base) > 0.05f) {
+      events.push_back(
+          {MonitorEvent::kMoved, k,
+           absl::StrFormat("%s: moved %.2f m to (%.2f, %.2f)",
+                           base_blocked ? "an obstacle stands on its base pose"
+                                        : "its base pose is cut off, floor beside it is not",
+                           Flat(goal->position, base), goal->position.x(), goal->position.y()),
+           goal->position});
+      moved_[k] = 1;
+    }
+    if (prev < 0 && from_part >= 0 && (parts[from_part].first.position - start).norm() > 0.05f) {
+      path->insert(path->begin(), start);  // from where the robot is, back to the way
     }
     if (prev >= 0) path->front() = route_[from];  // the stop before stays where it is
     for (size_t i = 1; i < path->size(); ++i) replanned_m += ((*path)[i] - (*path)[i - 1]).norm();

@@ -100,6 +100,8 @@ class RouteMonitor {
   const std::vector<char>& skipped() const { return skipped_; }
   const std::vector<char>& moved() const { return moved_; }
   size_t obstacle_count() const { return obstacles_.size(); }
+  // The navmesh with the obstacles cut out; null until the first obstacle came.
+  const ObstacleNavMesh* obstacle_navmesh() const { return nav_.get(); }
 
   // The monitor's whole state, to persist a session, and its restoration onto a monitor built
   // from the same layers and plan (InvalidArgument when the state does not fit that plan).
@@ -123,8 +125,10 @@ class RouteMonitor {
   bool LegBlocked(size_t from, size_t to, const Box& changed) const;
   // Replans every leg that new obstacles (within `changed`) block; true when the route changed.
   bool Replan(const Box& changed, std::vector<MonitorEvent>& events, std::string& why);
-  // A free base pose for stop k near `base`, or nullopt.
-  std::optional<Eigen::Vector3f> Relocate(int k, const Eigen::Vector3f& base);
+  // Free floor (not within an obstacle's cut) on rings from min_m to max_m around `base`,
+  // nearest first.
+  std::vector<NavPoint> FreeNear(const Eigen::Vector3f& base, float min_m, float max_m,
+                                 float step_m) const;
   // Replaces route_[from..to] by `path` (its first point is route_[from]'s replacement).
   void Splice(size_t from, size_t to, const std::vector<Eigen::Vector3f>& path);
   // After a skip: the TSP order of the waypoints left, from the robot; adopted if shorter.

@@ -378,6 +378,37 @@ TEST(Hardening, ProjectQuotasOnBytesAndModels) {
     EXPECT_NE(second.status().message().find("--max-project-bytes"), std::string::npos);
     EXPECT_TRUE(client.Upload("b", kModel).ok()) << "another project has its own quota";
   }
+  {
+    // Two uploads arriving at once: the second is refused while the first is still coming in
+    // (its header counts), and the first completes.
+    Server server(testing_util::FreshDir("hard_quota_race"),
+                  {"--max-project-bytes", std::to_string(size * 3 / 2)});
+    auto channel = grpc::CreateChannel(server.address(), grpc::InsecureChannelCredentials());
+    auto stub = v1::ModelService::NewStub(channel);
+    grpc::ClientContext ctx;
+    v1::Model model;
+    auto writer = stub->UploadModel(&ctx, &model);
+    v1::UploadModelRequest header;
+    header.mutable_header()->set_project_id("a");
+    header.mutable_header()->set_file_name("artificial_building.obj");
+    header.mutable_header()->set_size_bytes(size);
+    ASSERT_TRUE(writer->Write(header));
+    // The header is on its way; the server reads it as soon as it arrives (nothing else is
+    // observable of a stream that has not ended).
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    RemoteClient client(server.address());
+    auto second = client.Upload("a", kModel);
+    EXPECT_EQ(second.status().code(), absl::StatusCode::kResourceExhausted) << second.status();
+    EXPECT_NE(second.status().message().find("receives"), std::string::npos)
+        << second.status().message();
+    const std::string bytes = ReadAll(kModel);
+    v1::UploadModelRequest chunk;
+    chunk.set_chunk(bytes);
+    ASSERT_TRUE(writer->Write(chunk));
+    writer->WritesDone();
+    const grpc::Status done = writer->Finish();
+    EXPECT_TRUE(done.ok()) << done.error_message();
+  }
   Server server(testing_util::FreshDir("hard_quota_models"), {"--max-models-per-project", "1"});
   RemoteClient client(server.address());
   auto first = client.Upload("a", kModel);
