@@ -52,8 +52,8 @@ double Percentile(std::vector<double> v, double q) {
 }
 
 struct Totals {
-  int scenarios = 0, failed = 0, reachable = 0, recorded_reachable = 0, recorded = 0,
-      skipped = 0, moved = 0, collisions = 0, max_events = 0, max_replanned = 0;
+  int scenarios = 0, failed = 0, reachable = 0, recorded_reachable = 0, recorded = 0, skipped = 0,
+      moved = 0, collisions = 0, max_events = 0, max_replanned = 0;
   double detour_m = 0;
   std::vector<double> latency_ms;
   void Add(const Totals& o) {
@@ -77,10 +77,10 @@ struct Totals {
         "replan p50 %.2f ms, p99 %.2f ms (%zu replans); at most %d events, %d REPLANNED an "
         "update\n",
         name, scenarios, recorded_reachable, reachable,
-        reachable ? 100.0 * recorded_reachable / reachable : 100.0, failed,
-        failed == 1 ? "" : "s", recorded, skipped, moved, collisions,
-        scenarios ? detour_m / scenarios : 0.0, Percentile(latency_ms, 0.5),
-        Percentile(latency_ms, 0.99), latency_ms.size(), max_events, max_replanned);
+        reachable ? 100.0 * recorded_reachable / reachable : 100.0, failed, failed == 1 ? "" : "s",
+        recorded, skipped, moved, collisions, scenarios ? detour_m / scenarios : 0.0,
+        Percentile(latency_ms, 0.5), Percentile(latency_ms, 0.99), latency_ms.size(), max_events,
+        max_replanned);
   }
 };
 
@@ -91,8 +91,8 @@ double Length(const std::vector<Eigen::Vector3f>& r, size_t from = 0) {
 }
 
 Totals RunBuilding(const std::string& name, const covplan::ModelBundle& bundle,
-                   const covplan::v1::Plan& plan, const covplan::PlanVisibility& vis,
-                   int scenarios, uint64_t seed) {
+                   const covplan::v1::Plan& plan, const covplan::PlanVisibility& vis, int scenarios,
+                   uint64_t seed) {
   Totals t;
   const auto& robot = bundle.manifest.params().robot();
   std::vector<Eigen::Vector3f> planned;
@@ -110,11 +110,12 @@ Totals RunBuilding(const std::string& name, const covplan::ModelBundle& bundle,
         auto b = nav.Snap(planned[plan.viewpoints(k).route_index()], 0.3);
         unreachable += !a.ok() || !b.ok() || !nav.StraightPath(*a, *b).ok();
       }
-      std::printf("  %s: execution navmesh of %zu polygons in %zu layers (the plan's: %zu in "
-                  "%zu tiles); it misses %d of the %d stops\n",
-                  name.c_str(), nav.polygon_count(), bundle.nav_layers->layer_count(),
-                  bundle.navmesh->polygon_count(), bundle.navmesh->tile_count(), unreachable,
-                  plan.viewpoints_size());
+      std::printf(
+          "  %s: execution navmesh of %zu polygons in %zu layers (the plan's: %zu in "
+          "%zu tiles); it misses %d of the %d stops\n",
+          name.c_str(), nav.polygon_count(), bundle.nav_layers->layer_count(),
+          bundle.navmesh->polygon_count(), bundle.navmesh->tile_count(), unreachable,
+          plan.viewpoints_size());
     }
   }
   const char* one = std::getenv("SCENARIO_ONLY");
@@ -276,18 +277,49 @@ Totals RunBuilding(const std::string& name, const covplan::ModelBundle& bundle,
       const covplan::NavMesh& dyn = m.obstacle_navmesh()->navmesh();
       auto a = dyn.Snap(robot_at, 1.0);
       auto bb = dyn.Snap(planned[plan.viewpoints(k).route_index()], 0.3);
-      std::printf("    missed wp %d at (%.2f %.2f); robot (%.2f %.2f) snaps %s, stop snaps %s; "
-                  "robot part %zu polygons, stop in it: %d\n",
-                  k, planned[plan.viewpoints(k).route_index()].x(),
-                  planned[plan.viewpoints(k).route_index()].y(), robot_at.x(), robot_at.y(),
-                  a.ok() ? "ok" : "no", bb.ok() ? "ok" : "no",
-                  a.ok() ? dyn.ReachableFrom(a->polygon).size() : 0,
-                  a.ok() && bb.ok() ? dyn.Connected(a->polygon, bb->polygon) : -1);
-      // Walk the plan's navmesh path from the robot to the stop; print where it leaves dyn.
-      auto sa = bundle.navmesh->Snap(robot_at, 1.0);
-      auto sb = bundle.navmesh->Snap(planned[plan.viewpoints(k).route_index()], 0.3);
+      std::printf(
+          "    missed wp %d at (%.2f %.2f); robot (%.2f %.2f) snaps %s, stop snaps %s; "
+          "robot part %zu polygons, stop in it: %d\n",
+          k, planned[plan.viewpoints(k).route_index()].x(),
+          planned[plan.viewpoints(k).route_index()].y(), robot_at.x(), robot_at.y(),
+          a.ok() ? "ok" : "no", bb.ok() ? "ok" : "no",
+          a.ok() ? dyn.ReachableFrom(a->polygon).size() : 0,
+          a.ok() && bb.ok() ? dyn.Connected(a->polygon, bb->polygon) : -1);
+      {
+        auto s0 = dyn.Snap(start, 0.5);
+        std::printf("    start snaps %s; start part %zu polygons, stop in it: %d\n",
+                    s0.ok() ? "ok" : "no", s0.ok() ? dyn.ReachableFrom(s0->polygon).size() : 0,
+                    s0.ok() && bb.ok() ? dyn.Connected(s0->polygon, bb->polygon) : -1);
+        // The same obstacles cut at once into a fresh execution navmesh.
+        auto fresh = covplan::ObstacleNavMesh::Create(bundle.nav_layers, 4096);
+        if (fresh.ok()) {
+          for (const auto& surface : surfaces) {
+            for (const auto& p : surface) {
+              (void)(*fresh)->AddCylinder(p, static_cast<float>(bundle.navmesh->agent().radius_m),
+                                          p.z() - 1.0f, p.z());
+            }
+          }
+          (void)(*fresh)->Update();
+          const covplan::NavMesh& f = (*fresh)->navmesh();
+          auto f0 = f.Snap(start, 0.5);
+          auto f1 = f.Snap(planned[plan.viewpoints(k).route_index()], 0.3);
+          std::printf("    fresh (all at once): start part %zu polygons, stop in it: %d\n",
+                      f0.ok() ? f.ReachableFrom(f0->polygon).size() : 0,
+                      f0.ok() && f1.ok() ? f.Connected(f0->polygon, f1->polygon) : -1);
+        }
+      }
+      // Walk the truth's path from the robot to the stop; print where it leaves dyn.
+      covplan::Context quiet_truth;
+      auto truth_nav = covplan::NavMeshWithBoxes(bundle, boxes, quiet_truth);
+      auto sa = (*truth_nav)->Snap(start, 1.0);
+      auto sb = (*truth_nav)->Snap(planned[plan.viewpoints(k).route_index()], 0.3);
       if (sa.ok() && sb.ok()) {
-        auto path = bundle.navmesh->StraightPath(*sa, *sb);
+        auto path = (*truth_nav)->StraightPath(*sa, *sb);
+        if (path.ok()) {
+          std::printf("    the truth's path:");
+          for (const auto& q : *path) std::printf(" (%.2f %.2f)", q.x(), q.y());
+          std::printf("\n");
+        }
         if (path.ok()) {
           for (size_t i = 0; i + 1 < path->size(); ++i) {
             const Eigen::Vector3f d = (*path)[i + 1] - (*path)[i];
@@ -295,8 +327,9 @@ Totals RunBuilding(const std::string& name, const covplan::ModelBundle& bundle,
               const Eigen::Vector3f q = (*path)[i] + f * d;
               auto on = dyn.Snap(q, 0.3);
               if (!on.ok() || (on->position - q).head<2>().norm() > 0.08f) {
-                std::printf("    the plan's path leaves the execution navmesh at (%.2f %.2f %.2f)\n",
-                            q.x(), q.y(), q.z());
+                std::printf(
+                    "    the plan's path leaves the execution navmesh at (%.2f %.2f %.2f)\n", q.x(),
+                    q.y(), q.z());
                 i = path->size();
                 break;
               }
@@ -377,8 +410,8 @@ int main(int argc, char** argv) {
     auto vis = covplan::PlanVisibility::Compute(cached->bundle, plan->plan, ctx);
     if (!vis.ok()) return 1;
     const int n = std::max(1, static_cast<int>(std::lround(b.share * total_scenarios)));
-    std::printf("%s: %d stops, %.1f m route; %d scenarios\n", b.name,
-                plan->plan.viewpoints_size(), plan->plan.metrics().path_length_m(), n);
+    std::printf("%s: %d stops, %.1f m route; %d scenarios\n", b.name, plan->plan.viewpoints_size(),
+                plan->plan.metrics().path_length_m(), n);
     std::fflush(stdout);
     const Totals t = RunBuilding(b.name, cached->bundle, plan->plan, **vis, n, seed);
     t.Print(b.name);

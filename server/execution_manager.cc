@@ -6,8 +6,8 @@
 
 #include "absl/strings/str_format.h"
 #include "core/plan/plan_export.h"
-#include "core/util/vec3_proto.h"
 #include "core/util/utf8.h"
+#include "core/util/vec3_proto.h"
 #include "core/viewpoints/viewpoint_stage.h"
 #include "server/log.h"
 #include "server/resource_names.h"
@@ -295,7 +295,8 @@ absl::StatusOr<std::vector<v1::ExecutionEvent>> ExecutionManager::Handle(const s
                         kMaxObstaclePointsPerUpdate, u.obstacle_points_size()));
   }
   for (const auto& q : u.obstacle_points()) {
-    if (!ToVector3f(q).allFinite()) return absl::InvalidArgumentError("obstacle_points must be finite");
+    if (!ToVector3f(q).allFinite())
+      return absl::InvalidArgumentError("obstacle_points must be finite");
   }
   std::shared_ptr<Session> s;
   std::unique_lock<std::mutex> lock;
@@ -369,8 +370,8 @@ absl::StatusOr<std::vector<v1::ExecutionEvent>> ExecutionManager::Handle(const s
   for (const auto& q : u.obstacle_points()) report.obstacle_points.push_back(ToVector3f(q));
   report.observed_radius_m = static_cast<float>(std::max(0.0, u.observed_radius_m()));
   report.stuck = u.event() == v1::RobotUpdate::STUCK;
-  report.time_s = 1e-3 * static_cast<double>(u.timestamp_unix_ms() > 0 ? u.timestamp_unix_ms()
-                                                                         : NowMs());
+  report.time_s =
+      1e-3 * static_cast<double>(u.timestamp_unix_ms() > 0 ? u.timestamp_unix_ms() : NowMs());
   const bool obstacles = !report.obstacle_points.empty();
   const std::vector<MonitorEvent> events = m.Apply(report);
   if (u.event() == v1::RobotUpdate::DATA_RECORDED && !s->confirmed[u.recorded_waypoint()]) {

@@ -70,8 +70,7 @@ bool ReadScenario(const std::string& path, std::vector<Obstacle>& points,
       std::string word;
       TimedBox b;
       double x, y, z, sx, sy, sz;
-      if (!(s >> word >> b.t_s >> x >> y >> z >> sx >> sy >> sz) || sx <= 0 || sy <= 0 ||
-          sz <= 0) {
+      if (!(s >> word >> b.t_s >> x >> y >> z >> sx >> sy >> sz) || sx <= 0 || sy <= 0 || sz <= 0) {
         std::fprintf(stderr, "covplan-robot: %s:%d: want 'box t_s x y z sx sy sz' (sizes > 0)\n",
                      path.c_str(), n);
         return false;

@@ -20,9 +20,9 @@ namespace covplan {
 struct ObstaclePoint {
   Eigen::Vector3f point;
   double seen_s = 0;
-  uint32_t cut = 0;       // ObstacleNavMesh id, 0 while not cut
-  bool blocks = true;     // false: over no floor, or low enough to step over (kept, not cut)
-  uint64_t seen_in = 0;   // the caller's update counter when last seen
+  uint32_t cut = 0;      // ObstacleNavMesh id, 0 while not cut
+  bool blocks = true;    // false: over no floor, or low enough to step over (kept, not cut)
+  uint64_t seen_in = 0;  // the caller's update counter when last seen
 };
 
 class ObstacleMap {
@@ -39,8 +39,8 @@ class ObstacleMap {
   void RemoveIf(const std::function<bool(const ObstaclePoint&)>& drop,
                 const std::function<void(const ObstaclePoint&)>& removed);
 
-  // True when a blocking obstacle point lies within radius_m (x-y) of floor point p and blocks p's floor
-  // for a robot of height_m.
+  // True when a blocking obstacle point lies within radius_m (x-y) of floor point p and blocks p's
+  // floor for a robot of height_m.
   bool Blocks(const Eigen::Vector3f& p, float radius_m, float height_m) const;
 
  private:

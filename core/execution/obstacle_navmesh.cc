@@ -69,9 +69,8 @@ absl::StatusOr<std::unique_ptr<ObstacleNavMesh>> ObstacleNavMesh::Create(
   tcp.maxTiles = 1 << tile_bits;
   tcp.maxObstacles = max_obstacles;
   m->cache_ = dtAllocTileCache();
-  if (m->cache_ == nullptr ||
-      dtStatusFailed(m->cache_->init(&tcp, &m->parts_->alloc, &m->parts_->comp,
-                                     &m->parts_->flags))) {
+  if (m->cache_ == nullptr || dtStatusFailed(m->cache_->init(
+                                  &tcp, &m->parts_->alloc, &m->parts_->comp, &m->parts_->flags))) {
     return absl::ResourceExhaustedError("detour: cannot initialise the tile cache");
   }
   dtNavMeshParams np{};
@@ -100,8 +99,8 @@ absl::StatusOr<std::unique_ptr<ObstacleNavMesh>> ObstacleNavMesh::Create(
   return m;
 }
 
-absl::StatusOr<uint32_t> ObstacleNavMesh::AddCylinder(const Eigen::Vector3f& centre,
-                                                      float radius_m, float z_min, float z_max) {
+absl::StatusOr<uint32_t> ObstacleNavMesh::AddCylinder(const Eigen::Vector3f& centre, float radius_m,
+                                                      float z_min, float z_max) {
   if (count_ >= static_cast<size_t>(cache_->getParams()->maxObstacles)) {
     return absl::ResourceExhaustedError(absl::StrFormat(
         "the execution navmesh holds %d obstacles, its limit", cache_->getParams()->maxObstacles));

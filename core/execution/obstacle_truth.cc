@@ -32,10 +32,9 @@ bool BoxObstacle::Contains(const Eigen::Vector3f& p) const {
          p.z() > lo.z() - 0.5f && p.z() < hi.z();
 }
 
-absl::StatusOr<std::vector<char>> ReachableWithBoxes(const ModelBundle& bundle,
-                                                     const v1::Plan& plan,
-                                                     const std::vector<BoxObstacle>& boxes,
-                                                     float reach_tolerance_m, Context& ctx) {
+absl::StatusOr<std::unique_ptr<NavMesh>> NavMeshWithBoxes(const ModelBundle& bundle,
+                                                         const std::vector<BoxObstacle>& boxes,
+                                                         Context& ctx) {
   const auto& params = bundle.manifest.params();
   NavMeshOptions no;
   no.agent = bundle.navmesh->agent();
@@ -46,7 +45,14 @@ absl::StatusOr<std::vector<char>> ReachableWithBoxes(const ModelBundle& bundle,
   TriangleMesh mesh = bundle.mesh;
   mesh.Append(bundle.nav_floors);
   for (const auto& b : boxes) AppendBox(mesh, b);
-  auto nav = BuildNavMesh(mesh, no, ctx);
+  return BuildNavMesh(mesh, no, ctx);
+}
+
+absl::StatusOr<std::vector<char>> ReachableWithBoxes(const ModelBundle& bundle,
+                                                     const v1::Plan& plan,
+                                                     const std::vector<BoxObstacle>& boxes,
+                                                     float reach_tolerance_m, Context& ctx) {
+  auto nav = NavMeshWithBoxes(bundle, boxes, ctx);
   if (!nav.ok()) return nav.status();
   std::vector<char> reachable(plan.viewpoints_size(), 0);
   if (plan.route_size() == 0) return reachable;

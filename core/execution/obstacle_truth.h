@@ -12,6 +12,7 @@
 #define COVPLAN_CORE_EXECUTION_OBSTACLE_TRUTH_H_
 
 #include <Eigen/Core>
+#include <memory>
 #include <vector>
 
 #include "absl/status/statusor.h"
@@ -22,9 +23,14 @@
 namespace covplan {
 
 struct BoxObstacle {
-  Eigen::Vector3f lo, hi;  // axis-aligned, model frame
+  Eigen::Vector3f lo, hi;                         // axis-aligned, model frame
   bool Contains(const Eigen::Vector3f& p) const;  // p's x-y inside, p.z within 0.5 m below..top
 };
+
+// The fresh navmesh of the building with the boxes, for the robot one cell wider.
+absl::StatusOr<std::unique_ptr<NavMesh>> NavMeshWithBoxes(const ModelBundle& bundle,
+                                                         const std::vector<BoxObstacle>& boxes,
+                                                         Context& ctx);
 
 // Per viewpoint of the plan: 1 when reachable with the boxes.
 absl::StatusOr<std::vector<char>> ReachableWithBoxes(const ModelBundle& bundle,

@@ -267,8 +267,8 @@ bool RouteMonitor::LegBlocked(size_t from, size_t to, const Box& changed) const 
   return false;
 }
 
-std::vector<NavPoint> RouteMonitor::FreeNear(const Eigen::Vector3f& base, float min_m,
-                                              float max_m, float step_m) const {
+std::vector<NavPoint> RouteMonitor::FreeNear(const Eigen::Vector3f& base, float min_m, float max_m,
+                                             float step_m) const {
   const NavMesh& nav = nav_->navmesh();
   std::vector<NavPoint> out;
   for (float r = min_m; r <= max_m + 1e-3f; r += step_m) {
@@ -306,8 +306,7 @@ void RouteMonitor::Splice(size_t from, size_t to, const std::vector<Eigen::Vecto
   route_ = std::move(route);
 }
 
-bool RouteMonitor::Replan(const Box& changed, std::vector<MonitorEvent>& events,
-                          std::string& why) {
+bool RouteMonitor::Replan(const Box& changed, std::vector<MonitorEvent>& events, std::string& why) {
   const NavMesh& nav = nav_->navmesh();
   bool route_changed = false, skipped_any = false, force = false;
   int detours = 0;
@@ -330,29 +329,52 @@ bool RouteMonitor::Replan(const Box& changed, std::vector<MonitorEvent>& events,
     }
     const Eigen::Vector3f start = prev < 0 ? robot_ : route_[from];
     const Eigen::Vector3f base = route_[to];
-    // Where the leg can start: the robot's place or the stop before; for the robot, which may
-    // stand on a sliver the obstacles cut off (close to one), also the route points it came
-    // along (it drives back to the first that has a way). Each with the part of the floor it
-    // reaches.
-    std::vector<Eigen::Vector3f> starts{start};
+    // Where the leg can start: the robot's place or the stop before. The robot may stand on a
+    // sliver of floor that obstacles (or the tile cache's layers, at a threshold) keep apart
+    // from the rest, so for it also the route points ahead of it as far as they are free, and
+    // those behind it: it drives along its route to the first from which a way goes on. Each
+    // with the route points driven to reach it and the part of the floor it reaches.
+    std::vector<std::pair<Eigen::Vector3f, std::vector<Eigen::Vector3f>>> starts{{start, {}}};
     if (prev < 0) {
-      for (size_t i = progress_ + 1; i-- > 0 && starts.size() < 6;) {
-        if (!Blocked(route_[i])) starts.push_back(route_[i]);
+      std::vector<Eigen::Vector3f> along;
+      Eigen::Vector3f last = start;
+      for (size_t i = progress_ + 1; i < to && starts.size() < 12; ++i) {
+        bool free = true;
+        const Eigen::Vector3f d = route_[i] - last;
+        const int steps = std::max(1, static_cast<int>(std::ceil(d.norm() / 0.05f)));
+        for (int q = 1; q <= steps && free; ++q) {
+          free = !Blocked(last + d * (static_cast<float>(q) / steps));
+        }
+        if (!free) break;
+        along.push_back(route_[i]);
+        starts.emplace_back(route_[i], along);
+        last = route_[i];
+      }
+      std::vector<Eigen::Vector3f> back;
+      for (size_t i = progress_ + 1; i-- > 0 && back.size() < 6;) {
+        if (Blocked(route_[i])) break;
+        back.push_back(route_[i]);
+        starts.emplace_back(route_[i], back);
       }
     }
-    std::vector<std::pair<NavPoint, std::vector<uint64_t>>> parts;
+    struct Part {
+      NavPoint from;
+      std::vector<Eigen::Vector3f> along;  // driven before `from`
+      std::vector<uint64_t> polygons;
+    };
+    std::vector<Part> parts;
     for (size_t i = 0; i < starts.size(); ++i) {
-      auto a = nav.Snap(starts[i], i == 0 ? 1.0 : 0.3);
+      auto a = nav.Snap(starts[i].first, i == 0 ? 1.0 : 0.3);
       if (!a.ok()) continue;
       bool known = false;
-      for (const auto& [p, part] : parts) {
-        known |= std::binary_search(part.begin(), part.end(), a->polygon);
+      for (const auto& p : parts) {
+        known |= std::binary_search(p.polygons.begin(), p.polygons.end(), a->polygon);
       }
-      if (!known) parts.emplace_back(*a, nav.ReachableFrom(a->polygon));
+      if (!known) parts.push_back({*a, starts[i].second, nav.ReachableFrom(a->polygon)});
     }
     auto part_of = [&](const NavPoint& q) -> int {
       for (size_t i = 0; i < parts.size(); ++i) {
-        if (std::binary_search(parts[i].second.begin(), parts[i].second.end(), q.polygon)) {
+        if (std::binary_search(parts[i].polygons.begin(), parts[i].polygons.end(), q.polygon)) {
           return static_cast<int>(i);
         }
       }
@@ -401,10 +423,11 @@ bool RouteMonitor::Replan(const Box& changed, std::vector<MonitorEvent>& events,
                                 "with every obstacle at its size)"));
       continue;
     }
-    auto path = nav.StraightPath(parts[from_part].first, *goal);
+    auto path = nav.StraightPath(parts[from_part].from, *goal);
     if (!path.ok() || path->empty()) {
-      skip(k, "unreachable: no way around the obstacles reaches it (searched with every obstacle "
-              "at its size)");
+      skip(k,
+           "unreachable: no way around the obstacles reaches it (searched with every obstacle "
+           "at its size)");
       continue;
     }
     if (Flat(goal->position, base) > 0.05f) {
@@ -417,8 +440,11 @@ bool RouteMonitor::Replan(const Box& changed, std::vector<MonitorEvent>& events,
            goal->position});
       moved_[k] = 1;
     }
-    if (prev < 0 && from_part >= 0 && (parts[from_part].first.position - start).norm() > 0.05f) {
-      path->insert(path->begin(), start);  // from where the robot is, back to the way
+    if (prev < 0 && !parts[from_part].along.empty()) {
+      // From where the robot is along its route to where the new way starts.
+      const auto& along = parts[from_part].along;
+      path->insert(path->begin(), along.begin(), along.end() - 1);
+      path->insert(path->begin(), start);
     }
     if (prev >= 0) path->front() = route_[from];  // the stop before stays where it is
     for (size_t i = 1; i < path->size(); ++i) replanned_m += ((*path)[i] - (*path)[i - 1]).norm();

@@ -5,10 +5,14 @@
 //
 //   a leg of the route (from the robot, or the stop before, to a stop) that passes within the
 //   robot's radius of an obstacle is replaced by Detour's shortest path around the obstacles;
-//   a stop whose own base pose is blocked is first moved to the nearest free pose within
-//   relocate_radius_m that the caller's StopRelocation accepts (its targets still seen);
-//   a stop is skipped only when no path reaches it with the obstacles at their size, and the
-//   stops left are then re-ordered (the route stage's TSP) when that makes the rest shorter.
+//   its goal is the stop's base pose, else free floor within reach_tolerance_m of it (the robot
+//   there records the stop anyway), else, when an obstacle stands on the base, the nearest free
+//   pose within relocate_radius_m that a path reaches and the caller's StopRelocation accepts
+//   (its targets still seen);
+//   a stop is skipped only when none of these is reachable with the obstacles at their size,
+//   and the stops left are then re-ordered (the route stage's TSP) when that is shorter.
+//   A robot standing on a sliver of floor an obstacle cut off (it stands close to one) starts
+//   its leg back on the route points it came along.
 //
 // Obstacles not seen again for obstacle_ttl_s expire, and those inside the radius a robot says
 // it observed completely, but not among its points, are removed. Unknown space is free, as in

@@ -42,8 +42,10 @@ absl::StatusOr<std::shared_ptr<const NavLayers>> NavLayers::Build(const Triangle
   const rcConfig cfg = internal::MakeRecastConfig(o, input, tile_cells);
   std::copy(input.bmin, input.bmin + 3, out->origin_rc_);
   const float tile_m = tile_cells * cfg.cs;
-  const int tiles_x = std::max(1, static_cast<int>(std::ceil((input.bmax[0] - input.bmin[0]) / tile_m)));
-  const int tiles_y = std::max(1, static_cast<int>(std::ceil((input.bmax[2] - input.bmin[2]) / tile_m)));
+  const int tiles_x =
+      std::max(1, static_cast<int>(std::ceil((input.bmax[0] - input.bmin[0]) / tile_m)));
+  const int tiles_y =
+      std::max(1, static_cast<int>(std::ceil((input.bmax[2] - input.bmin[2]) / tile_m)));
   std::vector<std::vector<std::string>> per_tile(static_cast<size_t>(tiles_x) * tiles_y);
   std::vector<absl::Status> errors(per_tile.size());
   ParallelFor(size_t{0}, per_tile.size(), [&](size_t i) {
@@ -54,7 +56,8 @@ absl::StatusOr<std::shared_ptr<const NavLayers>> NavLayers::Build(const Triangle
     rcConfig tile_cfg;
     float tile_bmin[3], tile_bmax[3];
     internal::CompactHeightfieldPtr chf;
-    errors[i] = internal::RasterizeTile(rc, cfg, tx, ty, input, tile_cfg, tile_bmin, tile_bmax, chf);
+    errors[i] =
+        internal::RasterizeTile(rc, cfg, tx, ty, input, tile_cfg, tile_bmin, tile_bmax, chf);
     if (!errors[i].ok() || !chf) return;
     rcHeightfieldLayerSet* lset = rcAllocHeightfieldLayerSet();
     if (lset == nullptr ||
@@ -133,8 +136,8 @@ absl::StatusOr<std::shared_ptr<const NavLayers>> NavLayers::Deserialize(const st
   }
   if (!r.Get(out->agent_) || !r.Get(out->origin_rc_) || !r.Get(out->cell_m_) ||
       !r.Get(out->cell_height_m_) || !r.Get(out->tile_cells_) || !r.Get(count) ||
-      count > (1u << 14) || out->tile_cells_ < 8 || out->tile_cells_ > 255 ||
-      !(out->cell_m_ > 0) || !(out->cell_height_m_ > 0)) {
+      count > (1u << 14) || out->tile_cells_ < 8 || out->tile_cells_ > 255 || !(out->cell_m_ > 0) ||
+      !(out->cell_height_m_ > 0)) {
     return absl::DataLossError("navmesh layers file is truncated or out of range");
   }
   out->layers_.resize(count);
@@ -146,7 +149,8 @@ absl::StatusOr<std::shared_ptr<const NavLayers>> NavLayers::Deserialize(const st
     std::memcpy(&header, l.data(), sizeof(header));
     if (header.magic != DT_TILECACHE_MAGIC || header.version != DT_TILECACHE_VERSION ||
         header.width != out->tile_cells_ || header.height != out->tile_cells_ ||
-        l.size() != ((sizeof(header) + 3) & ~size_t{3}) + 3 * static_cast<size_t>(header.width) * header.height) {
+        l.size() != ((sizeof(header) + 3) & ~size_t{3}) +
+                        3 * static_cast<size_t>(header.width) * header.height) {
       return absl::DataLossError("a navmesh layer is corrupt");
     }
   }

@@ -27,8 +27,7 @@ class NavLayers {
   // rebuild faster when an obstacle touches them.
   static absl::StatusOr<std::shared_ptr<const NavLayers>> Build(const TriangleMesh& mesh,
                                                                 const NavMeshOptions& options,
-                                                                Context& ctx,
-                                                                int tile_cells = 64);
+                                                                Context& ctx, int tile_cells = 64);
 
   std::string Serialize() const;
   static absl::StatusOr<std::shared_ptr<const NavLayers>> Deserialize(const std::string& bytes);

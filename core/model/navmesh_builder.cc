@@ -32,8 +32,8 @@ absl::StatusOr<std::string> BuildTile(internal::RecastLog& rc, const rcConfig& b
   rcConfig cfg;
   float tile_bmin[3], tile_bmax[3];
   Heap h;
-  if (auto s = internal::RasterizeTile(rc, base_cfg, tx, ty, input, cfg, tile_bmin, tile_bmax,
-                                       h.chf);
+  if (auto s =
+          internal::RasterizeTile(rc, base_cfg, tx, ty, input, cfg, tile_bmin, tile_bmax, h.chf);
       !s.ok()) {
     return s;
   }

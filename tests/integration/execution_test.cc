@@ -12,11 +12,11 @@
 
 #include "client/robot/path_follower.h"
 #include "client/robot/robot_session.h"
+#include "core/util/vec3_proto.h"
 #include "covplan/v1/service.grpc.pb.h"
 #include "tests/integration/sample_plan.h"
 #include "tests/integration/server_process.h"
 #include "tests/unit/model/test_meshes.h"
-#include "core/util/vec3_proto.h"
 
 namespace covplan {
 namespace {
@@ -103,7 +103,7 @@ std::vector<Eigen::Vector3f> BoxSides(const Eigen::Vector3f& c, float size_m) {
   for (float z = 0.3f; z <= 0.8f; z += 0.1f) {
     for (float t = -h; t <= h + 1e-3f; t += 0.1f) {
       for (const Eigen::Vector3f& d : {Eigen::Vector3f(t, -h, z), Eigen::Vector3f(t, h, z),
-                                      Eigen::Vector3f(-h, t, z), Eigen::Vector3f(h, t, z)}) {
+                                       Eigen::Vector3f(-h, t, z), Eigen::Vector3f(h, t, z)}) {
         out.push_back(c + d);
       }
     }
@@ -116,7 +116,8 @@ Eigen::Vector3f AlongRoute(const v1::Plan& plan, double metres) {
   double d = 0;
   for (int i = 1; i < plan.route_size(); ++i) {
     const Eigen::Vector3f a = ToVector3f(plan.route(i - 1)), b = ToVector3f(plan.route(i));
-    if (d + (b - a).norm() >= metres) return a + (b - a).normalized() * static_cast<float>(metres - d);
+    if (d + (b - a).norm() >= metres)
+      return a + (b - a).normalized() * static_cast<float>(metres - d);
     d += (b - a).norm();
   }
   return ToVector3f(plan.route(plan.route_size() - 1));
@@ -551,9 +552,9 @@ TEST(Execution, KillDuringADetourResumesOnTheDetour) {
     d.Step();
   }
   ASSERT_EQ(d.Count(v1::ExecutionEvent::REPLANNED), 1);
-  const v1::ExecutionEvent replanned = *std::find_if(
-      d.events.rbegin(), d.events.rend(),
-      [](const auto& e) { return e.kind() == v1::ExecutionEvent::REPLANNED; });
+  const v1::ExecutionEvent replanned =
+      *std::find_if(d.events.rbegin(), d.events.rend(),
+                    [](const auto& e) { return e.kind() == v1::ExecutionEvent::REPLANNED; });
   auto again = session.Resend();
   ASSERT_TRUE(again.ok()) << again.status();
   EXPECT_TRUE(std::any_of(again->begin(), again->end(), [&](const auto& e) {

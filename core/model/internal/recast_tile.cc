@@ -104,8 +104,8 @@ absl::Status RasterizeTile(rcContext& rc, const rcConfig& base, int tx, int ty,
     void operator()(rcHeightfield* hf) const { rcFreeHeightField(hf); }
   };
   std::unique_ptr<rcHeightfield, HeightfieldDeleter> hf(rcAllocHeightfield());
-  if (!hf || !rcCreateHeightfield(&rc, *hf, cfg.width, cfg.height, cfg.bmin, cfg.bmax, cfg.cs,
-                                  cfg.ch)) {
+  if (!hf ||
+      !rcCreateHeightfield(&rc, *hf, cfg.width, cfg.height, cfg.bmin, cfg.bmax, cfg.cs, cfg.ch)) {
     return absl::ResourceExhaustedError("recast: cannot allocate a heightfield tile");
   }
   if (!rcRasterizeTriangles(&rc, in.verts.data(), static_cast<int>(in.verts.size() / 3),

@@ -81,7 +81,8 @@ float MinFlatDistance(const std::vector<Eigen::Vector3f>& route, const Eigen::Ve
   for (size_t i = from; i + 1 < route.size(); ++i) {
     const Eigen::Vector2f a = route[i].head<2>(), b = route[i + 1].head<2>(), q = p.head<2>();
     const Eigen::Vector2f d = b - a;
-    const float t = d.squaredNorm() > 0 ? std::clamp((q - a).dot(d) / d.squaredNorm(), 0.f, 1.f) : 0;
+    const float t =
+        d.squaredNorm() > 0 ? std::clamp((q - a).dot(d) / d.squaredNorm(), 0.f, 1.f) : 0;
     best = std::min(best, (a + t * d - q).norm());
   }
   return best;
@@ -410,7 +411,8 @@ TEST(RouteMonitor, SkipReordersTheWaypointsLeftWhenShorter) {
   bool skipped = false, reordered = false;
   for (const auto& e : events) {
     skipped |= e.kind == MonitorEvent::kSkipped && e.waypoint == 1;
-    reordered |= e.kind == MonitorEvent::kReplanned && e.reason.find("re-ordered") != std::string::npos;
+    reordered |=
+        e.kind == MonitorEvent::kReplanned && e.reason.find("re-ordered") != std::string::npos;
   }
   ASSERT_TRUE(skipped);
   ASSERT_TRUE(reordered);

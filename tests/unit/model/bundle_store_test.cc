@@ -1,7 +1,7 @@
 #include "core/model/bundle_store.h"
 
-#include <gtest/gtest.h>
 #include <google/protobuf/util/json_util.h>
+#include <gtest/gtest.h>
 #include <octomap/OcTree.h>
 
 #include <filesystem>
