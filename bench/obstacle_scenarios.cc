@@ -207,6 +207,11 @@ Totals RunBuilding(const std::string& name, const covplan::ModelBundle& bundle,
         r.stuck = stuck_here++ == 0;
         ++t.collisions;
       }
+      if (std::getenv("SCENARIO_TRACE") != nullptr && step % 10 == 0) {
+        std::printf("      step %d at (%.2f %.2f) next %d progress %zu target %zu; %zu points\n",
+                    step, robot_at.x(), robot_at.y(), m.next_waypoint(), m.progress_index(), target,
+                    r.obstacle_points.size());
+      }
       const bool measure = !r.obstacle_points.empty() || r.stuck;
       const auto t0 = Clock::now();
       const auto events = m.Apply(r);
@@ -222,6 +227,17 @@ Totals RunBuilding(const std::string& name, const covplan::ModelBundle& bundle,
                       robot_at.y(), robot_at.z(), e.kind, e.waypoint, e.reason.c_str());
         }
         if (e.kind == MonitorEvent::kRecord) recorded[e.waypoint] = 1;
+        if (e.kind == MonitorEvent::kSkipped && debug && m.obstacle_navmesh() != nullptr &&
+            t.skipped == 0) {
+          const covplan::NavMesh& dyn = m.obstacle_navmesh()->navmesh();
+          auto a = dyn.Snap(robot_at, 1.0), b = dyn.Snap(start, 0.5);
+          std::printf(
+              "    at the first skip: robot snaps %s (%.2f %.2f %.2f), part %zu, joined to "
+              "the start: %d\n",
+              a.ok() ? "ok" : "no", a.ok() ? a->position.x() : 0.f, a.ok() ? a->position.y() : 0.f,
+              a.ok() ? a->position.z() : 0.f, a.ok() ? dyn.ReachableFrom(a->polygon).size() : 0,
+              a.ok() && b.ok() ? dyn.Connected(a->polygon, b->polygon) : -1);
+        }
         if (e.kind == MonitorEvent::kSkipped) ++t.skipped;
         if (e.kind == MonitorEvent::kMoved) ++t.moved;
         if (e.kind == MonitorEvent::kReplanned) ++replanned;

@@ -329,11 +329,11 @@ bool RouteMonitor::Replan(const Box& changed, std::vector<MonitorEvent>& events,
     }
     const Eigen::Vector3f start = prev < 0 ? robot_ : route_[from];
     const Eigen::Vector3f base = route_[to];
-    // Where the leg can start: the robot's place or the stop before. The robot may stand on a
-    // sliver of floor that obstacles (or the tile cache's layers, at a threshold) keep apart
-    // from the rest, so for it also the route points ahead of it as far as they are free, and
-    // those behind it: it drives along its route to the first from which a way goes on. Each
-    // with the route points driven to reach it and the part of the floor it reaches.
+    // Where the leg can start: the robot's place or the stop before. Either may lie on a sliver
+    // of floor that obstacles (or the tile cache's layers, at a threshold) keep apart from the
+    // rest, so also the route points ahead of the robot as far as they are free, and those
+    // behind the start (the way it came): it drives along the route to the first from which a
+    // way goes on. Each with the route points driven to reach it and the part it reaches.
     std::vector<std::pair<Eigen::Vector3f, std::vector<Eigen::Vector3f>>> starts{{start, {}}};
     if (prev < 0) {
       std::vector<Eigen::Vector3f> along;
@@ -350,12 +350,13 @@ bool RouteMonitor::Replan(const Box& changed, std::vector<MonitorEvent>& events,
         starts.emplace_back(route_[i], along);
         last = route_[i];
       }
-      std::vector<Eigen::Vector3f> back;
-      for (size_t i = progress_ + 1; i-- > 0 && back.size() < 6;) {
-        if (Blocked(route_[i])) break;
-        back.push_back(route_[i]);
-        starts.emplace_back(route_[i], back);
-      }
+    }
+    // Back along the way the robot came to the start (the route before it).
+    std::vector<Eigen::Vector3f> back;
+    for (size_t i = prev < 0 ? progress_ + 1 : from; i-- > 0 && back.size() < 12;) {
+      if (Blocked(route_[i])) break;
+      back.push_back(route_[i]);
+      starts.emplace_back(route_[i], back);
     }
     struct Part {
       NavPoint from;
@@ -440,8 +441,8 @@ bool RouteMonitor::Replan(const Box& changed, std::vector<MonitorEvent>& events,
            goal->position});
       moved_[k] = 1;
     }
-    if (prev < 0 && !parts[from_part].along.empty()) {
-      // From where the robot is along its route to where the new way starts.
+    if (!parts[from_part].along.empty()) {
+      // From the leg's start along the route to where the new way starts.
       const auto& along = parts[from_part].along;
       path->insert(path->begin(), along.begin(), along.end() - 1);
       path->insert(path->begin(), start);
