@@ -133,7 +133,7 @@ covplan_test(covplan_observability_tests SERVER LABEL integration
 
 covplan_test(covplan_execution_integration_tests SERVER LABEL integration
   SOURCES unit/model/test_meshes.cc integration/execution_test.cc
-  LIBS covplan_robot covplan_remote covplan_model)
+  LIBS covplan_robot covplan_remote covplan_execution)
 
 # The CLI end to end: generate, convert (cold, then a cache hit), bad input exits non-zero.
 add_test(NAME cli.convert_artificial

@@ -12,6 +12,7 @@
 
 #include "client/robot/path_follower.h"
 #include "client/robot/robot_session.h"
+#include "core/execution/obstacle_truth.h"
 #include "core/util/vec3_proto.h"
 #include "covplan/v1/service.grpc.pb.h"
 #include "tests/integration/sample_plan.h"
@@ -96,20 +97,26 @@ struct Driver {
   }
 };
 
-// The points a lidar sees of a box standing on the floor at `c`: its sides, every 0.1 m.
+// The points a lidar sees of a box size_m wide and 0.8 m high standing on the floor at `c`.
 std::vector<Eigen::Vector3f> BoxSides(const Eigen::Vector3f& c, float size_m) {
-  std::vector<Eigen::Vector3f> out;
-  const float h = 0.5f * size_m;
-  for (float z = 0.3f; z <= 0.8f; z += 0.1f) {
-    for (float t = -h; t <= h + 1e-3f; t += 0.1f) {
-      for (const Eigen::Vector3f& d : {Eigen::Vector3f(t, -h, z), Eigen::Vector3f(t, h, z),
-                                       Eigen::Vector3f(-h, t, z), Eigen::Vector3f(h, t, z)}) {
-        out.push_back(c + d);
-      }
-    }
-  }
-  return out;
+  const Eigen::Vector3f half(0.5f * size_m, 0.5f * size_m, 0);
+  return covplan::BoxSides({c - half, c + half + Eigen::Vector3f(0, 0, 0.8f)});
 }
+
+// A planned job on the artificial building and its plan, on a fresh server.
+struct Mission {
+  explicit Mission(const std::string& dir)
+      : server(testing_util::FreshDir(dir)), client(server.address()) {
+    job = PlannedJob(client);
+    auto p = client.GetPlan(job);
+    EXPECT_TRUE(p.ok()) << p.status();
+    if (p.ok()) plan = *std::move(p);
+  }
+  Server server;
+  remote::RemoteClient client;
+  std::string job;
+  v1::Plan plan;
+};
 
 // The route point `metres` along the plan's route.
 Eigen::Vector3f AlongRoute(const v1::Plan& plan, double metres) {
@@ -465,12 +472,10 @@ TEST(Execution, ResentUpdateGetsItsAnswerAgain) {
 // A 0.3 m box on the route in the open, seen by the robot's lidar as it comes: driven around,
 // nothing skipped, every stop recorded in order, one REPLANNED at most an answer.
 TEST(Execution, BoxInTheOpenIsDrivenAroundAndEveryStopRecorded) {
-  Server server(testing_util::FreshDir("exec_box"));
-  remote::RemoteClient client(server.address());
-  const std::string job = PlannedJob(client);
-  const auto plan = client.GetPlan(job);
-  ASSERT_TRUE(plan.ok());
-  RobotSession session(server.address(), job);
+  Mission mission("exec_box");
+  const v1::Plan* plan = &mission.plan;
+  ASSERT_GT(plan->viewpoints_size(), 0);
+  RobotSession session(mission.server.address(), mission.job);
   Driver d(session);
   d.waypoints = plan->viewpoints_size();
   d.boxes = BoxSides(AlongRoute(*plan, 0.5 * plan->metrics().path_length_m()), 0.3f);
@@ -486,13 +491,11 @@ TEST(Execution, BoxInTheOpenIsDrivenAroundAndEveryStopRecorded) {
 // same update resent gets DONE again (also from the job store, after a restart), a new one a
 // PROGRESS, and DATA_RECORDED is accepted.
 TEST(Execution, WalledInEveryStopIsSkippedAndTheSessionStillResumes) {
-  const std::string dir = testing_util::FreshDir("exec_walled");
-  Server server(dir);
-  remote::RemoteClient client(server.address());
-  const std::string job = PlannedJob(client);
-  const auto plan = client.GetPlan(job);
-  ASSERT_TRUE(plan.ok());
-  RobotSession session(server.address(), job);
+  Mission mission("exec_walled");
+  const v1::Plan* plan = &mission.plan;
+  ASSERT_GT(plan->viewpoints_size(), 0);
+  Server& server = mission.server;
+  RobotSession session(server.address(), mission.job);
   v1::RobotUpdate u;
   *u.mutable_position() = plan->route(0);
   const Eigen::Vector3f start = ToVector3f(plan->route(0));
@@ -538,12 +541,11 @@ TEST(Execution, WalledInEveryStopIsSkippedAndTheSessionStillResumes) {
 // detour resumes the session on the detour (the box is still known), and the mission records
 // every stop.
 TEST(Execution, KillDuringADetourResumesOnTheDetour) {
-  Server server(testing_util::FreshDir("exec_detour_kill"));
-  remote::RemoteClient client(server.address());
-  const std::string job = PlannedJob(client);
-  const auto plan = client.GetPlan(job);
-  ASSERT_TRUE(plan.ok());
-  RobotSession session(server.address(), job, /*max_retries=*/12);
+  Mission mission("exec_detour_kill");
+  const v1::Plan* plan = &mission.plan;
+  ASSERT_GT(plan->viewpoints_size(), 0);
+  Server& server = mission.server;
+  RobotSession session(server.address(), mission.job, /*max_retries=*/12);
   Driver d(session);
   d.waypoints = plan->viewpoints_size();
   const Eigen::Vector3f box = AlongRoute(*plan, 0.5 * plan->metrics().path_length_m());
@@ -567,9 +569,6 @@ TEST(Execution, KillDuringADetourResumesOnTheDetour) {
   EXPECT_TRUE(d.done);
   EXPECT_EQ(d.Count(v1::ExecutionEvent::WAYPOINT_SKIPPED), 0);
   EXPECT_EQ(d.Recorded(), EveryWaypointInOrder(*plan));
-  // The robot never drove through the box (its centre kept off the box's sides).
-  const Eigen::Vector3f at(d.motion.pose().x(), d.motion.pose().y(), 0);
-  (void)at;
 }
 
 }  // namespace
