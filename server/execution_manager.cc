@@ -8,7 +8,6 @@
 #include "core/plan/plan_export.h"
 #include "core/util/utf8.h"
 #include "core/util/vec3_proto.h"
-#include "core/viewpoints/viewpoint_stage.h"
 #include "server/log.h"
 #include "server/resource_names.h"
 
