@@ -55,12 +55,14 @@ grpc::Status ModelServiceImpl::UploadModel(grpc::ServerContext* ctx,
             absl::StrFormat("header.size_bytes %d exceeds the limit of %d bytes",
                             header.size_bytes(), limits_.max_upload_bytes)};
   }
-  {  // the project's quotas, from what it stores and is receiving now
+  {  // the project's quotas, from what it stores and is receiving now (listed under the lock,
+     // so an upload stored meanwhile is counted once, as stored or as arriving)
+    std::lock_guard<std::mutex> lock(receiving_mu_);
     const auto stored = models_->List(header.project_id());
     uint64_t stored_bytes = 0;
     for (const auto& m : stored) stored_bytes += m.size_bytes();
-    std::lock_guard<std::mutex> lock(receiving_mu_);
-    const Receiving& busy = receiving_[header.project_id()];
+    const auto it = receiving_.find(header.project_id());
+    const Receiving busy = it == receiving_.end() ? Receiving{} : it->second;
     if (limits_.max_models_per_project > 0 &&
         stored.size() + busy.count >= limits_.max_models_per_project) {
       return {grpc::StatusCode::RESOURCE_EXHAUSTED,

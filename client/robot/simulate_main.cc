@@ -7,8 +7,8 @@
 //   t_s x y z                    an obstacle point seen at time t_s
 //   box t_s x y z sx sy sz       a box standing at (x, y, z) (the centre of its bottom), sx by
 //                                sy, sz high, there from t_s: the robot's lidar reports its
-//                                sides within --sensor-range, and the robot cannot drive into
-//                                it (it reports STUCK instead)
+//                                sides within --sensor-range (each point again every second),
+//                                and the robot cannot drive into it (it reports STUCK instead)
 //
 // The summary says how many stops were recorded, skipped and moved. With --model (the
 // building file and the conversion flags of `covplan plan`), the simulator also computes on
@@ -46,7 +46,7 @@ struct TimedBox {
   double t_s;
   covplan::BoxObstacle box;
   std::vector<Eigen::Vector3f> sides;
-  std::vector<char> reported;
+  std::vector<double> reported_s;  // simulated time each side point was last reported; < 0: never
 };
 
 const char* KindName(covplan::v1::ExecutionEvent::Kind k) {
@@ -78,7 +78,7 @@ bool ReadScenario(const std::string& path, std::vector<Obstacle>& points,
       b.box.lo = Eigen::Vector3f(x - sx / 2, y - sy / 2, z);
       b.box.hi = Eigen::Vector3f(x + sx / 2, y + sy / 2, z + sz);
       b.sides = covplan::BoxSides(b.box);
-      b.reported.assign(b.sides.size(), 0);
+      b.reported_s.assign(b.sides.size(), -1);
       boxes.push_back(std::move(b));
       continue;
     }
@@ -128,8 +128,13 @@ int main(int argc, char** argv) {
   uint32_t confirmed = 0;
   size_t next_obstacle = 0;
   std::deque<int> captured;  // RECORDs whose (simulated) data is captured, to confirm
+  const int64_t start_ms = std::chrono::duration_cast<std::chrono::milliseconds>(
+                               std::chrono::system_clock::now().time_since_epoch())
+                               .count();
   for (double t = 0; t < max_time_s && (!done || !captured.empty()); t += 0.1) {
     covplan::v1::RobotUpdate u;
+    // Simulated time, so the server's obstacle expiry runs on the mission's clock.
+    u.set_timestamp_unix_ms(start_ms + static_cast<int64_t>(t * 1000));
     if (robot.have_pose()) *u.mutable_position() = robot.pose();
     if (!captured.empty()) {
       u.set_event(covplan::v1::RobotUpdate::DATA_RECORDED);
@@ -148,11 +153,13 @@ int main(int argc, char** argv) {
     const Eigen::Vector3f at = covplan::ToVector3f(robot.pose());
     for (auto& b : boxes) {
       if (b.t_s > t || !robot.have_pose()) continue;
+      // Each side point in range, again every second (a lidar sees it on every sweep).
       for (size_t i = 0; i < b.sides.size(); ++i) {
-        if (!b.reported[i] && (b.sides[i] - at).head<2>().norm() <= sensor_range_m &&
+        if ((b.reported_s[i] < 0 || t - b.reported_s[i] >= 1.0) &&
+            (b.sides[i] - at).head<2>().norm() <= sensor_range_m &&
             std::abs(b.sides[i].z() - at.z()) < 2.0f) {
           covplan::SetVec(u.add_obstacle_points(), b.sides[i]);
-          b.reported[i] = 1;
+          b.reported_s[i] = t;
         }
       }
     }

@@ -14,7 +14,7 @@ std::pair<ObstaclePoint*, bool> ObstacleMap::Add(const Eigen::Vector3f& p, doubl
       return {&o, false};
     }
   }
-  column.push_back({p, seen_s, 0, true, seen_in});
+  column.push_back({p, seen_s, 0, true, seen_in, false});
   ++count_;
   return {&column.back(), true};
 }
@@ -50,6 +50,15 @@ void ObstacleMap::RemoveIf(const std::function<bool(const ObstaclePoint&)>& drop
     }
     it = column.empty() ? cells_.erase(it) : std::next(it);
   }
+}
+
+const ObstaclePoint* ObstacleMap::CutNear(const Eigen::Vector3f& p, float dz_m) const {
+  auto it = cells_.find(Key(Cell(p.x()), Cell(p.y())));
+  if (it == cells_.end()) return nullptr;
+  for (const auto& o : it->second) {
+    if (o.cut != 0 && std::abs(o.point.z() - p.z()) <= dz_m) return &o;
+  }
+  return nullptr;
 }
 
 bool ObstacleMap::Blocks(const Eigen::Vector3f& p, float radius_m, float height_m) const {

@@ -23,6 +23,7 @@ struct ObstaclePoint {
   uint32_t cut = 0;      // ObstacleNavMesh id, 0 while not cut
   bool blocks = true;    // false: over no floor, or low enough to step over (kept, not cut)
   uint64_t seen_in = 0;  // the caller's update counter when last seen
+  bool judged = false;   // blocks (and cut) decided: false for a point not looked at yet
 };
 
 class ObstacleMap {
@@ -38,6 +39,9 @@ class ObstacleMap {
   // Removes the entries `drop` says so of, passing each to `removed` first.
   void RemoveIf(const std::function<bool(const ObstaclePoint&)>& drop,
                 const std::function<void(const ObstaclePoint&)>& removed);
+
+  // A cut point in p's x-y cell within dz_m of p's height, or null.
+  const ObstaclePoint* CutNear(const Eigen::Vector3f& p, float dz_m) const;
 
   // True when a blocking obstacle point lies within radius_m (x-y) of floor point p and blocks p's
   // floor for a robot of height_m.

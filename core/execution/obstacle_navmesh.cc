@@ -105,8 +105,8 @@ absl::StatusOr<uint32_t> ObstacleNavMesh::AddCylinder(const Eigen::Vector3f& cen
     return absl::ResourceExhaustedError(absl::StrFormat(
         "the execution navmesh holds %d obstacles, its limit", cache_->getParams()->maxObstacles));
   }
-  // Each request touches up to 4 tiles; the tile cache queues at most 64 tile rebuilds and
-  // drops the rest, so requests are flushed in batches small enough to fit.
+  // Each request touches up to 8 tile layers (DT_MAX_TOUCHED_TILES); the tile cache queues at
+  // most 64 tile rebuilds and drops the rest, so requests are flushed 4 at a time.
   if (queued_ >= 4) {
     if (auto s = Flush(); !s.ok()) return s;
   }

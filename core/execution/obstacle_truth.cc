@@ -33,8 +33,8 @@ bool BoxObstacle::Contains(const Eigen::Vector3f& p) const {
 }
 
 absl::StatusOr<std::unique_ptr<NavMesh>> NavMeshWithBoxes(const ModelBundle& bundle,
-                                                         const std::vector<BoxObstacle>& boxes,
-                                                         Context& ctx) {
+                                                          const std::vector<BoxObstacle>& boxes,
+                                                          Context& ctx) {
   const auto& params = bundle.manifest.params();
   NavMeshOptions no;
   no.agent = bundle.navmesh->agent();

@@ -29,8 +29,8 @@ struct BoxObstacle {
 
 // The fresh navmesh of the building with the boxes, for the robot one cell wider.
 absl::StatusOr<std::unique_ptr<NavMesh>> NavMeshWithBoxes(const ModelBundle& bundle,
-                                                         const std::vector<BoxObstacle>& boxes,
-                                                         Context& ctx);
+                                                          const std::vector<BoxObstacle>& boxes,
+                                                          Context& ctx);
 
 // Per viewpoint of the plan: 1 when reachable with the boxes.
 absl::StatusOr<std::vector<char>> ReachableWithBoxes(const ModelBundle& bundle,

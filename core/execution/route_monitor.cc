@@ -73,27 +73,23 @@ std::vector<MonitorEvent> RouteMonitor::Apply(const RobotReport& report) {
     Progress(robot_, events);
   }
   Box changed;
-  std::string why;
   absl::Status st = AddObstacles(report.obstacle_points, report.time_s, changed);
-  if (st.ok() && report.stuck) {
+  if (report.stuck) {
     Box bar;
-    st = AddObstacles(StuckBar(), report.time_s, bar);
-    if (st.ok() && bar.empty()) {
-      why = "STUCK where an obstacle is already known: the route stays";
-    }
+    if (auto s = AddObstacles(StuckBar(), report.time_s, bar); st.ok()) st = s;
     changed.lo = changed.lo.cwiseMin(bar.lo);
     changed.hi = changed.hi.cwiseMax(bar.hi);
   }
-  if (st.ok()) st = Forget(report);
-  if (st.ok() && !changed.empty()) {
-    std::string replan_why;
-    if (Replan(changed, events, replan_why)) {
-      events.push_back({MonitorEvent::kReplanned, next_waypoint(), replan_why});
+  if (auto s = Forget(report); st.ok()) st = s;
+  if (nav_ && !changed.empty()) {
+    std::string why;
+    if (Replan(changed, events, why)) {
+      events.push_back({MonitorEvent::kReplanned, next_waypoint(), why});
     }
   }
   if (!st.ok()) {
     events.push_back({MonitorEvent::kReplanned, next_waypoint(),
-                      "obstacles not taken into account: " + std::string(st.message())});
+                      "obstacles not all taken into account: " + std::string(st.message())});
   }
   const int n = waypoint_count();
   while (pos_ < n && skipped_[order_[pos_]]) ++pos_;
@@ -143,44 +139,49 @@ absl::Status RouteMonitor::EnsureNavMesh() {
   auto nav = ObstacleNavMesh::Create(layers_, kMaxObstacles);
   if (!nav.ok()) return nav.status();
   nav_ = *std::move(nav);
-  if (!restored_.empty()) {
-    Box ignored;
-    auto restored = std::move(restored_);
-    restored_.clear();
-    for (const auto& [p, seen_s] : restored) {
-      if (auto st = AddObstacles({p}, seen_s, ignored); !st.ok()) return st;
-    }
-  }
-  return nav_->Update();
+  return absl::OkStatus();
 }
 
 absl::Status RouteMonitor::AddObstacles(const std::vector<Eigen::Vector3f>& points, double time_s,
                                         Box& changed) {
-  if (points.empty()) return absl::OkStatus();
+  bool any = false;
+  for (const auto& p : points) {
+    if (!p.allFinite()) continue;
+    any |= obstacles_.Add(p, time_s, serial_).second;
+  }
+  return any ? Cut(changed) : absl::OkStatus();
+}
+
+absl::Status RouteMonitor::Cut(Box& changed) {
   if (auto st = EnsureNavMesh(); !st.ok()) return st;
   const NavMesh& nav = nav_->navmesh();
   const float r = radius(), h = height();
   const float step = static_cast<float>(layers_->agent().max_step_m);
-  for (const auto& p : points) {
-    if (!p.allFinite()) continue;
-    auto [o, added] = obstacles_.Add(p, time_s, serial_);
-    if (!added) continue;
+  absl::Status st;
+  obstacles_.ForEach([&](ObstaclePoint& o) {
+    if (o.judged || !st.ok()) return;
+    o.judged = true;
+    const Eigen::Vector3f& p = o.point;
     // The floor under the point: an obstacle only if the robot can neither step over it nor
     // pass under it. A point over no floor (in a wall, outside) is kept but cuts nothing.
     auto floor = nav.Snap(p - Eigen::Vector3f(0, 0, 0.5f * h), 0.5f * h + r + 0.2f);
     const float above = floor.ok() ? p.z() - floor->position.z() : -1;
-    o->blocks = floor.ok() && Flat(floor->position, p) <= r + 0.6f && above > step && above <= h;
-    if (!o->blocks) continue;
-    auto cut = nav_->AddCylinder(p, r, p.z() - h, p.z());
-    if (!cut.ok()) {
-      o->blocks = false;
-      return cut.status();
-    }
-    o->cut = *cut;
+    o.blocks = floor.ok() && Flat(floor->position, p) <= r + 0.6f && above > step && above <= h;
+    if (!o.blocks) return;
     changed.lo = changed.lo.cwiseMin(Eigen::Vector3f(p.x() - r, p.y() - r, p.z() - h));
     changed.hi = changed.hi.cwiseMax(Eigen::Vector3f(p.x() + r, p.y() + r, p.z()));
-  }
-  return nav_->Update();
+    // A point of a column cut already within half the robot's height blocks nearly the same
+    // floors: no second cylinder (a lidar sees an object's side every 0.1 m up).
+    if (obstacles_.CutNear(p, 0.5f * h) != nullptr) return;
+    auto cut = nav_->AddCylinder(p, r, p.z() - h, p.z());
+    if (cut.ok()) {
+      o.cut = *cut;
+    } else if (cut.status().code() != absl::StatusCode::kResourceExhausted) {
+      st = cut.status();
+    }  // past the limit: the point still blocks the route check, uncut until one expires
+  });
+  if (auto u = nav_->Update(); st.ok()) st = u;
+  return st;
 }
 
 absl::Status RouteMonitor::Forget(const RobotReport& report) {
@@ -191,18 +192,25 @@ absl::Status RouteMonitor::Forget(const RobotReport& report) {
   bool any = false;
   obstacles_.RemoveIf(
       [&](const ObstaclePoint& o) {
-        if (expire && o.seen_s > 0 && o.seen_s < report.time_s - o_.obstacle_ttl_s) return true;
-        return observed && o.seen_in != serial_ &&
-               Flat(o.point, *report.position) < report.observed_radius_m &&
-               std::abs(o.point.z() - report.position->z()) < 2.0f;
-      },
-      [&](const ObstaclePoint& o) {
-        if (o.cut != 0 && nav_ && st.ok()) {
-          st = nav_->Remove(o.cut);
-          any = true;
+        const bool drop =
+            (expire && o.seen_s > 0 && o.seen_s < report.time_s - o_.obstacle_ttl_s) ||
+            (observed && o.seen_in != serial_ &&
+             Flat(o.point, *report.position) < report.observed_radius_m &&
+             std::abs(o.point.z() - report.position->z()) < 2.0f);
+        if (!drop || o.cut == 0 || !nav_) return drop;
+        // Kept when its cut cannot be taken back, so the map and the navmesh stay alike.
+        const absl::Status removed = nav_->Remove(o.cut);
+        if (!removed.ok()) {
+          if (st.ok()) st = removed;
+          return false;
         }
-      });
-  if (st.ok() && any) st = nav_->Update();
+        any = true;
+        return true;
+      },
+      [](const ObstaclePoint&) {});
+  if (any) {
+    if (auto u = nav_->Update(); st.ok()) st = u;
+  }
   return st;
 }
 
@@ -211,7 +219,10 @@ std::vector<Eigen::Vector3f> RouteMonitor::StuckBar() const {
   Eigen::Vector3f at = robot_, dir = Eigen::Vector3f::UnitX();
   float left = o_.stuck_ahead_m;
   Eigen::Vector3f p = robot_;
-  for (size_t i = progress_ + 1; i < route_.size(); ++i) {
+  // Ahead is the route after the point the robot passed, or the next stop itself when the
+  // robot's progress is at it already (it is on its way there, not within reach yet).
+  const bool at_stop = pos_ < waypoint_count() && waypoint_index_[order_[pos_]] == progress_;
+  for (size_t i = at_stop ? progress_ : progress_ + 1; i < route_.size(); ++i) {
     Eigen::Vector3f d = route_[i] - p;
     d.z() = 0;
     const float len = d.norm();
@@ -246,6 +257,7 @@ bool RouteMonitor::LegBlocked(size_t from, size_t to, const Box& changed) const 
   for (size_t i = current ? from + 1 : from; i <= to && i < route_.size(); ++i) {
     leg.push_back(route_[i]);
   }
+  if (current && from == to && to < route_.size()) leg.push_back(route_[to]);  // at the stop
   if (leg.empty()) return false;
   Eigen::Vector3f lo = leg[0], hi = leg[0];
   for (const auto& p : leg) {
@@ -555,10 +567,6 @@ v1::MonitorState RouteMonitor::State() const {
     SetVec(st.add_obstacles(), o.point);
     st.add_obstacle_seen_s(o.seen_s);
   });
-  for (const auto& [p, seen_s] : restored_) {
-    SetVec(st.add_obstacles(), p);
-    st.add_obstacle_seen_s(seen_s);
-  }
   return st;
 }
 
@@ -597,10 +605,9 @@ absl::Status RouteMonitor::Restore(const v1::MonitorState& st) {
   robot_ = ToVector3f(st.robot());
   nav_.reset();
   obstacles_ = ObstacleMap(o_.obstacle_cell_m);
-  restored_.clear();
   for (int i = 0; i < st.obstacles_size(); ++i) {
-    restored_.emplace_back(ToVector3f(st.obstacles(i)),
-                           i < st.obstacle_seen_s_size() ? st.obstacle_seen_s(i) : 0.0);
+    obstacles_.Add(ToVector3f(st.obstacles(i)),
+                   i < st.obstacle_seen_s_size() ? st.obstacle_seen_s(i) : 0.0);
   }
   return absl::OkStatus();
 }

@@ -118,10 +118,12 @@ class RouteMonitor {
     bool empty() const { return lo.x() > hi.x(); }
   };
   void Progress(const Eigen::Vector3f& position, std::vector<MonitorEvent>& events);
-  // Adds points as obstacles (those above walkable floor the robot cannot step over); grows
-  // `changed` by the new ones.
+  // Adds points to the obstacle map, then Cut.
   absl::Status AddObstacles(const std::vector<Eigen::Vector3f>& points, double time_s,
                             Box& changed);
+  // Judges the points not looked at yet (those over walkable floor the robot can neither step
+  // over nor pass under block it) and cuts them out of the navmesh; grows `changed` by them.
+  absl::Status Cut(Box& changed);
   absl::Status Forget(const RobotReport& report);
   absl::Status EnsureNavMesh();
   std::vector<Eigen::Vector3f> StuckBar() const;
@@ -154,8 +156,6 @@ class RouteMonitor {
   Eigen::Vector3f robot_ = Eigen::Vector3f::Zero();
   ObstacleMap obstacles_;
   uint64_t serial_ = 0;  // Apply calls so far
-  // Obstacles of a restored state, cut when the navmesh is made.
-  std::vector<std::pair<Eigen::Vector3f, double>> restored_;
 };
 
 }  // namespace covplan

@@ -286,6 +286,30 @@ TEST(RouteMonitor, BoxOnAStopsBaseMovesItWhereItsTargetsAreStillSeen) {
   EXPECT_EQ(drive.back().kind, MonitorEvent::kDone);
 }
 
+// The robot nearer the next stop than the route point before it, but not yet within the reach
+// tolerance (the monitor's progress is at the stop already): a box then put on the stop still
+// moves it, and a box's column of points makes one cut per half robot height, not one a point.
+TEST(RouteMonitor, ObstacleOnTheNextStopIsSeenJustBeforeIt) {
+  const auto& nav = *testing_util::ArtificialBundle().navmesh;
+  RouteMonitor m(Layers(), HandPlan(nav, {kWest, kHall, kNorthEast}), MonitorOptions());
+  const size_t stop = m.waypoint_route_index()[0];
+  ASSERT_GT(stop, 0u);
+  const Eigen::Vector3f base = m.route()[stop];
+  const Eigen::Vector3f before = m.route()[stop - 1];
+  ASSERT_GT((base - before).norm(), 1.5f);
+  const Eigen::Vector3f robot = base + 0.8f * (before - base).normalized();
+  EXPECT_TRUE(m.UpdatePose(robot).empty());
+  ASSERT_EQ(m.progress_index(), stop) << "progress at the stop, the stop not reached";
+  const auto events = m.ObserveObstacles(BoxPoints(base, 0.3f));
+  EXPECT_EQ(Count(events, MonitorEvent::kMoved), 1);
+  EXPECT_EQ(Count(events, MonitorEvent::kSkipped), 0);
+  ASSERT_NE(m.obstacle_navmesh(), nullptr);
+  // 16 columns of 4 side points each, heights 0.25 to 0.55 m: one cut a column.
+  EXPECT_LE(m.obstacle_navmesh()->obstacle_count(), 16u);
+  const auto drive = Drive(m);
+  EXPECT_EQ(Count(drive, MonitorEvent::kRecord), 2);
+}
+
 // A 0.3 m box in the open hall, on the route: a detour around it, no stop skipped, and the
 // new route keeps the robot's radius from the box.
 TEST(RouteMonitor, BoxInAnOpenRoomIsDrivenAroundNotSkipped) {
