@@ -84,9 +84,9 @@ struct Totals {
   }
 };
 
-double Length(const std::vector<Eigen::Vector3f>& r, size_t from = 0) {
+double Length(const std::vector<Eigen::Vector3f>& r) {
   double d = 0;
-  for (size_t i = from + 1; i < r.size(); ++i) d += (r[i] - r[i - 1]).norm();
+  for (size_t i = 1; i < r.size(); ++i) d += (r[i] - r[i - 1]).norm();
   return d;
 }
 
@@ -306,29 +306,14 @@ Totals RunBuilding(const std::string& name, const covplan::ModelBundle& bundle,
         std::printf("    start snaps %s; start part %zu polygons, stop in it: %d\n",
                     s0.ok() ? "ok" : "no", s0.ok() ? dyn.ReachableFrom(s0->polygon).size() : 0,
                     s0.ok() && bb.ok() ? dyn.Connected(s0->polygon, bb->polygon) : -1);
-        // The same obstacles cut at once into a fresh execution navmesh.
-        auto fresh = covplan::ObstacleNavMesh::Create(bundle.nav_layers, 4096);
-        if (fresh.ok()) {
-          for (const auto& surface : surfaces) {
-            for (const auto& p : surface) {
-              (void)(*fresh)->AddCylinder(p, static_cast<float>(bundle.navmesh->agent().radius_m),
-                                          p.z() - 1.0f, p.z());
-            }
-          }
-          (void)(*fresh)->Update();
-          const covplan::NavMesh& f = (*fresh)->navmesh();
-          auto f0 = f.Snap(start, 0.5);
-          auto f1 = f.Snap(planned[plan.viewpoints(k).route_index()], 0.3);
-          std::printf("    fresh (all at once): start part %zu polygons, stop in it: %d\n",
-                      f0.ok() ? f.ReachableFrom(f0->polygon).size() : 0,
-                      f0.ok() && f1.ok() ? f.Connected(f0->polygon, f1->polygon) : -1);
-        }
       }
-      // Walk the truth's path from the robot to the stop; print where it leaves dyn.
+      // Walk the truth's path from the start to the stop; print where it leaves dyn.
       covplan::Context quiet_truth;
       auto truth_nav = covplan::NavMeshWithBoxes(bundle, boxes, quiet_truth);
-      auto sa = (*truth_nav)->Snap(start, 1.0);
-      auto sb = (*truth_nav)->Snap(planned[plan.viewpoints(k).route_index()], 0.3);
+      auto sa = truth_nav.ok() ? (*truth_nav)->Snap(start, 1.0)
+                               : absl::StatusOr<covplan::NavPoint>(truth_nav.status());
+      auto sb = truth_nav.ok() ? (*truth_nav)->Snap(planned[plan.viewpoints(k).route_index()], 0.3)
+                               : absl::StatusOr<covplan::NavPoint>(truth_nav.status());
       if (sa.ok() && sb.ok()) {
         auto path = (*truth_nav)->StraightPath(*sa, *sb);
         if (path.ok()) {

@@ -270,11 +270,16 @@ bool RouteMonitor::LegBlocked(size_t from, size_t to, const Box& changed) const 
   }
   if (Blocked(leg[0])) return true;
   for (size_t i = 0; i + 1 < leg.size(); ++i) {
-    const Eigen::Vector3f d = leg[i + 1] - leg[i];
-    const int steps = std::max(1, static_cast<int>(std::ceil(d.norm() / 0.05f)));
-    for (int s = 1; s <= steps; ++s) {
-      if (Blocked(leg[i] + d * (static_cast<float>(s) / steps))) return true;
-    }
+    if (SegmentBlocked(leg[i], leg[i + 1])) return true;
+  }
+  return false;
+}
+
+bool RouteMonitor::SegmentBlocked(const Eigen::Vector3f& a, const Eigen::Vector3f& b) const {
+  const Eigen::Vector3f d = b - a;
+  const int steps = std::max(1, static_cast<int>(std::ceil(d.norm() / 0.05f)));
+  for (int s = 1; s <= steps; ++s) {
+    if (Blocked(a + d * (static_cast<float>(s) / steps))) return true;
   }
   return false;
 }
@@ -351,13 +356,7 @@ bool RouteMonitor::Replan(const Box& changed, std::vector<MonitorEvent>& events,
       std::vector<Eigen::Vector3f> along;
       Eigen::Vector3f last = start;
       for (size_t i = progress_ + 1; i < to && starts.size() < 12; ++i) {
-        bool free = true;
-        const Eigen::Vector3f d = route_[i] - last;
-        const int steps = std::max(1, static_cast<int>(std::ceil(d.norm() / 0.05f)));
-        for (int q = 1; q <= steps && free; ++q) {
-          free = !Blocked(last + d * (static_cast<float>(q) / steps));
-        }
-        if (!free) break;
+        if (SegmentBlocked(last, route_[i])) break;
         along.push_back(route_[i]);
         starts.emplace_back(route_[i], along);
         last = route_[i];

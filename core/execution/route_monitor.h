@@ -129,6 +129,8 @@ class RouteMonitor {
   std::vector<Eigen::Vector3f> StuckBar() const;
   bool Blocked(const Eigen::Vector3f& floor_point) const;
   bool LegBlocked(size_t from, size_t to, const Box& changed) const;
+  // Blocked() every 5 cm from a (exclusive) to b.
+  bool SegmentBlocked(const Eigen::Vector3f& a, const Eigen::Vector3f& b) const;
   // Replans every leg that new obstacles (within `changed`) block; true when the route changed.
   bool Replan(const Box& changed, std::vector<MonitorEvent>& events, std::string& why);
   // Free floor (not within an obstacle's cut) on rings from min_m to max_m around `base`,

@@ -344,9 +344,7 @@ TEST(RouteMonitor, OneReplannedPerUpdate) {
   for (int k = 0; k < 3; ++k) {
     const size_t a = k == 0 ? 0 : m.waypoint_route_index()[k - 1];
     const size_t b = m.waypoint_route_index()[k];
-    const Eigen::Vector3f mid = 0.5f * (m.route()[a] + m.route()[(a + b) / 2]);
     for (const auto& p : BoxPoints(m.route()[(a + b) / 2], 0.2f)) points.push_back(p);
-    (void)mid;
   }
   const auto events = m.ObserveObstacles(points);
   ASSERT_EQ(Count(events, MonitorEvent::kReplanned), 1);
