@@ -18,6 +18,9 @@ namespace covplan {
 namespace {
 constexpr uint32_t kMagic = 0x564e5343;  // "CSNV"
 constexpr uint32_t kVersion = 1;
+// The detail mesh follows the floor to within its sample error (MakeRecastConfig's
+// detailSampleMaxError), so a point on the floor may lie this much off the polygon's surface.
+constexpr double kSnapHeightSlackM = 0.05;
 
 unsigned NextPow2(unsigned v) {
   unsigned p = 1;
@@ -89,8 +92,13 @@ absl::StatusOr<NavPoint> NavMesh::Snap(const Eigen::Vector3f& p, double toleranc
     dtPolyRef ref = 0;
     float nearest[3];
     query.findNearestPoly(rc.data(), extents, &filter, &ref, nearest);
-    if (ref != 0) {
-      const Eigen::Vector3f q = FromRecast(nearest);
+    // Detour returns any polygon whose bounds overlap the query box, so the nearest point of a
+    // sloped stair polygon can lie far above or below the box: not within the tolerance.
+    const Eigen::Vector3f q = FromRecast(nearest);
+    const Eigen::Vector3f off = (q - p).cwiseAbs();
+    const bool in_box =
+        off.x() <= tol + 1e-3 && off.y() <= tol + 1e-3 && off.z() <= tol + kSnapHeightSlackM;
+    if (ref != 0 && (in_box || tol != tolerance_m)) {
       const double distance = (q - p).norm();
       if (tol == tolerance_m || distance <= tolerance_m) return NavPoint{ref, q};
       return absl::NotFoundError(absl::StrFormat(
@@ -311,18 +319,22 @@ NavGraph NavMesh::Graph(const std::vector<NavPoint>& points) const {
 absl::StatusOr<std::vector<Eigen::Vector3f>> NavMesh::StraightPath(const NavPoint& a,
                                                                    const NavPoint& b) const {
   constexpr int kMaxPolys = 8192;
+  // A* keeps one search node per polygon it visits: twice the polygons never runs out, and a
+  // session's view (re-made when obstacles add polygons) stays small.
+  const int nodes = static_cast<int>(std::clamp<size_t>(2 * polygon_count() + 64, 256, 65535));
   dtNavMeshQuery own;
   dtNavMeshQuery* q = &own;
   if (!owns_mesh_) {
-    if (!view_query_) {
+    if (!view_query_ || view_query_nodes_ < nodes) {
       view_query_ = std::make_unique<dtNavMeshQuery>();
-      if (dtStatusFailed(view_query_->init(mesh_, 65535))) {
+      view_query_nodes_ = nodes;
+      if (dtStatusFailed(view_query_->init(mesh_, nodes))) {
         view_query_.reset();
         return absl::InternalError("navmesh query init");
       }
     }
     q = view_query_.get();
-  } else if (dtStatusFailed(own.init(mesh_, 65535))) {
+  } else if (dtStatusFailed(own.init(mesh_, nodes))) {
     return absl::InternalError("navmesh query init");
   }
   dtNavMeshQuery& query = *q;

@@ -118,6 +118,7 @@ class NavMesh {
   bool owns_mesh_ = true;
   // Over() views are used by one thread (their owner's): one query serves every path.
   mutable std::unique_ptr<dtNavMeshQuery> view_query_;
+  mutable int view_query_nodes_ = 0;
 };
 
 }  // namespace covplan

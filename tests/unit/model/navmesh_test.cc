@@ -62,6 +62,25 @@ TEST(NavMesh, SnapFarFromFloorNamesTheDistance) {
       << s.status();
 }
 
+// A point under a sloped ramp lies within the ramp polygon's bounds but far below its surface:
+// the tolerance holds vertically too, so it is not on the ramp.
+TEST(NavMesh, SnapUnderARampIsNotOnIt) {
+  TriangleMesh ramp;  // 6 x 3 m, rising 2 m to the east (18 degrees), nothing under it
+  ramp.vertices = {{0, 0, 0}, {6, 0, 2}, {6, 3, 2}, {0, 3, 0}};
+  ramp.triangles = {{0, 1, 2}, {0, 2, 3}};
+  ramp.triangle_element = {0, 0};
+  ramp.element_names = {"ramp"};
+  const auto nav = Build(ramp, 0.25);
+  ASSERT_NE(nav, nullptr);
+  const auto on = nav->Snap({3.0f, 1.5f, 1.0f}, 0.3);
+  ASSERT_TRUE(on.ok()) << on.status();
+  EXPECT_NEAR(on->position.z(), 1.0f, 0.06f);
+  const auto under = nav->Snap({4.5f, 1.5f, 0.0f}, 0.3);
+  EXPECT_EQ(under.status().code(), absl::StatusCode::kNotFound) << "on the ramp 1.5 m above";
+  EXPECT_NE(under.status().message().find("1.5 m from any traversable floor"), std::string::npos)
+      << under.status();
+}
+
 TEST(NavMesh, StairsClimbableOnlyWithALargeEnoughStep) {
   StoreyBuildingOptions o;
   o.storeys = 3;
