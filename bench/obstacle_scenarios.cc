@@ -12,12 +12,15 @@
 //     STUCK where its next step would enter a box.
 // Printed per building and overall: stops recorded / reachable, the scenarios where a
 // reachable stop was not recorded, detour length, replan latency (Apply calls that carried
-// obstacles or STUCK) p50/p99, and the most events and REPLANNED in one update.
+// obstacles or STUCK) p50/p99, the most events and REPLANNED in one update, and the heap a
+// session's monitor takes once obstacles came.
 //
 //   covplan_obstacle_scenarios [--scenarios 200] [--seed 1] [--cache-dir DIR] [--only NAME]
 //
 // SCENARIO_ONLY=N runs scenario N alone; SCENARIO_DEBUG=1 prints every event and, for a missed
 // stop, where the plan's own path to it leaves the execution navmesh.
+#include <malloc.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -238,6 +241,19 @@ Totals RunBuilding(const std::string& name, const covplan::ModelBundle& bundle,
               a.ok() ? a->position.z() : 0.f, a.ok() ? dyn.ReachableFrom(a->polygon).size() : 0,
               a.ok() && b.ok() ? dyn.Connected(a->polygon, b->polygon) : -1);
         }
+        if (e.kind == MonitorEvent::kSkipped && debug && m.obstacle_navmesh() != nullptr) {
+          const covplan::NavMesh& dyn = m.obstacle_navmesh()->navmesh();
+          const Eigen::Vector3f base =
+              covplan::ToVector3f(plan.viewpoints(e.waypoint).base_position());
+          auto a = dyn.Snap(robot_at, 1.0), b = dyn.Snap(base, 0.3);
+          std::printf(
+              "    skipped wp %d base (%.2f %.2f %.2f) snaps %s (%.2f %.2f %.2f), %.2f m "
+              "off; joined to the robot: %d\n",
+              e.waypoint, base.x(), base.y(), base.z(), b.ok() ? "ok" : "no",
+              b.ok() ? b->position.x() : 0.f, b.ok() ? b->position.y() : 0.f,
+              b.ok() ? b->position.z() : 0.f, b.ok() ? (b->position - base).head<2>().norm() : 0.f,
+              a.ok() && b.ok() ? dyn.Connected(a->polygon, b->polygon) : -1);
+        }
         if (e.kind == MonitorEvent::kSkipped) ++t.skipped;
         if (e.kind == MonitorEvent::kMoved) ++t.moved;
         if (e.kind == MonitorEvent::kReplanned) ++replanned;
@@ -294,10 +310,11 @@ Totals RunBuilding(const std::string& name, const covplan::ModelBundle& bundle,
       auto a = dyn.Snap(robot_at, 1.0);
       auto bb = dyn.Snap(planned[plan.viewpoints(k).route_index()], 0.3);
       std::printf(
-          "    missed wp %d at (%.2f %.2f); robot (%.2f %.2f) snaps %s, stop snaps %s; "
+          "    missed wp %d at (%.2f %.2f %.2f); robot (%.2f %.2f) snaps %s, stop snaps %s; "
           "robot part %zu polygons, stop in it: %d\n",
           k, planned[plan.viewpoints(k).route_index()].x(),
-          planned[plan.viewpoints(k).route_index()].y(), robot_at.x(), robot_at.y(),
+          planned[plan.viewpoints(k).route_index()].y(),
+          planned[plan.viewpoints(k).route_index()].z(), robot_at.x(), robot_at.y(),
           a.ok() ? "ok" : "no", bb.ok() ? "ok" : "no",
           a.ok() ? dyn.ReachableFrom(a->polygon).size() : 0,
           a.ok() && bb.ok() ? dyn.Connected(a->polygon, bb->polygon) : -1);
@@ -318,7 +335,7 @@ Totals RunBuilding(const std::string& name, const covplan::ModelBundle& bundle,
         auto path = (*truth_nav)->StraightPath(*sa, *sb);
         if (path.ok()) {
           std::printf("    the truth's path:");
-          for (const auto& q : *path) std::printf(" (%.2f %.2f)", q.x(), q.y());
+          for (const auto& q : *path) std::printf(" (%.2f %.2f %.2f)", q.x(), q.y(), q.z());
           std::printf("\n");
         }
         if (path.ok()) {
@@ -351,6 +368,35 @@ Totals RunBuilding(const std::string& name, const covplan::ModelBundle& bundle,
     }
   }
   return t;
+}
+
+// Heap bytes in use (glibc's count of what malloc handed out and was not freed).
+size_t HeapInUse() {
+  const struct mallinfo2 mi = mallinfo2();
+  return mi.uordblks + mi.hblkhd;
+}
+
+// The memory a robot session's monitor takes once obstacles came (its own tile cache and
+// navmesh over the shared layers): `count` monitors, each told of one box on the route.
+void PrintSessionMemory(const covplan::ModelBundle& bundle, const covplan::v1::Plan& plan,
+                        const covplan::PlanVisibility& vis, int count = 16) {
+  std::vector<Eigen::Vector3f> route;
+  for (const auto& p : plan.route()) route.push_back(covplan::ToVector3f(p));
+  const Eigen::Vector3f at = route[route.size() / 2];
+  const auto points = covplan::BoxSides(
+      {at - Eigen::Vector3f(0.2f, 0.2f, 0), at + Eigen::Vector3f(0.2f, 0.2f, 0.5f)});
+  covplan::MonitorOptions mo;
+  mo.footprint_width_m = bundle.manifest.params().robot().footprint_width_m();
+  const size_t before = HeapInUse();
+  std::vector<std::unique_ptr<covplan::RouteMonitor>> sessions;
+  for (int i = 0; i < count; ++i) {
+    sessions.push_back(
+        std::make_unique<covplan::RouteMonitor>(bundle.nav_layers, plan, mo, vis.Relocation()));
+    sessions.back()->ObserveObstacles(points, 1.0);
+  }
+  const size_t with = HeapInUse();
+  std::printf("  a session's monitor with obstacles: %.2f MB (the shared layers: %.2f MB)\n",
+              (with - before) / 1e6 / count, bundle.nav_layers->Serialize().size() / 1e6);
 }
 
 }  // namespace
@@ -416,6 +462,7 @@ int main(int argc, char** argv) {
     std::fflush(stdout);
     const Totals t = RunBuilding(b.name, cached->bundle, plan->plan, **vis, n, seed);
     t.Print(b.name);
+    PrintSessionMemory(cached->bundle, plan->plan, **vis);
     std::fflush(stdout);
     all.Add(t);
   }

@@ -28,7 +28,11 @@ RouteMonitor::RouteMonitor(std::shared_ptr<const NavLayers> layers, const v1::Pl
       relocation_(std::move(relocation)),
       obstacles_(o.obstacle_cell_m) {
   for (const auto& p : plan.route()) route_.push_back(ToVector3f(p));
-  for (const auto& v : plan.viewpoints()) waypoint_index_.push_back(v.route_index());
+  for (const auto& v : plan.viewpoints()) {
+    waypoint_index_.push_back(v.route_index());
+    planned_base_.push_back(v.route_index() < route_.size() ? route_[v.route_index()]
+                                                            : ToVector3f(v.base_position()));
+  }
   skipped_.assign(waypoint_index_.size(), 0);
   moved_.assign(waypoint_index_.size(), 0);
   order_.resize(waypoint_index_.size());
@@ -345,7 +349,8 @@ bool RouteMonitor::Replan(const Box& changed, std::vector<MonitorEvent>& events,
       continue;
     }
     const Eigen::Vector3f start = prev < 0 ? robot_ : route_[from];
-    const Eigen::Vector3f base = route_[to];
+    const Eigen::Vector3f base = planned_base_[k];
+    const Eigen::Vector3f goal_before = route_[to];  // the base, or where a replan moved it
     // Where the leg can start: the robot's place or the stop before. Either may lie on a sliver
     // of floor that obstacles (or the tile cache's layers, at a threshold) keep apart from the
     // rest, so also the route points ahead of the robot as far as they are free, and those
@@ -393,8 +398,8 @@ bool RouteMonitor::Replan(const Box& changed, std::vector<MonitorEvent>& events,
       return -1;
     };
     // The goal: the base; else free floor within the reach tolerance (the robot there is at
-    // the stop); else, when an obstacle stands on the base, the nearest free pose within
-    // relocate_radius_m that a path reaches and the relocation rule accepts.
+    // the stop); else the nearest free pose within relocate_radius_m that a path reaches and
+    // the relocation rule accepts.
     std::optional<NavPoint> goal;
     int from_part = -1;
     const bool base_blocked = Blocked(base);
@@ -405,14 +410,23 @@ bool RouteMonitor::Replan(const Box& changed, std::vector<MonitorEvent>& events,
       }
     }
     if (!goal) {
-      for (const NavPoint& q : FreeNear(base, 0.1f, o_.reach_tolerance_m - 0.05f, 0.1f)) {
-        if ((from_part = part_of(q)) >= 0) {
+      // The nearest free floor (obstacles are holes in the navmesh), then rings around the
+      // base: a part the nearest point is not in may still have floor within reach.
+      std::vector<NavPoint> near;
+      if (auto on = nav.Snap(base, o_.reach_tolerance_m);
+          on.ok() && std::abs(on->position.z() - base.z()) <= 0.3f && !Blocked(on->position)) {
+        near.push_back(*on);
+      }
+      for (const NavPoint& q : FreeNear(base, 0.1f, o_.reach_tolerance_m, 0.1f)) near.push_back(q);
+      for (const NavPoint& q : near) {
+        if ((q.position - base).head<2>().norm() <= o_.reach_tolerance_m &&
+            (from_part = part_of(q)) >= 0) {
           goal = q;
           break;
         }
       }
     }
-    if (!goal && base_blocked) {
+    if (!goal) {
       std::vector<NavPoint> reachable;
       for (const NavPoint& q :
            FreeNear(base, o_.relocate_step_m, o_.relocate_radius_m, o_.relocate_step_m)) {
@@ -427,12 +441,12 @@ bool RouteMonitor::Replan(const Box& changed, std::vector<MonitorEvent>& events,
       }
     }
     if (!goal) {
-      skip(k, base_blocked
-                  ? absl::StrFormat("unreachable: an obstacle stands on its base pose, and no "
-                                    "free pose within %.1f m that a way reaches sees its targets",
-                                    o_.relocate_radius_m)
-                  : std::string("unreachable: no way around the obstacles reaches it (searched "
-                                "with every obstacle at its size)"));
+      skip(k, absl::StrFormat("unreachable: %s, and no free pose within %.1f m that a way "
+                              "reaches sees its targets",
+                              base_blocked ? "an obstacle stands on its base pose"
+                                           : "no way around the obstacles reaches it (searched "
+                                             "with every obstacle at its size)",
+                              o_.relocate_radius_m));
       continue;
     }
     auto path = nav.StraightPath(parts[from_part].from, *goal);
@@ -442,16 +456,23 @@ bool RouteMonitor::Replan(const Box& changed, std::vector<MonitorEvent>& events,
            "at its size)");
       continue;
     }
-    if (Flat(goal->position, base) > 0.05f) {
+    const bool at_base = Flat(goal->position, base) <= 0.05f;
+    if (Flat(goal->position, goal_before) > 0.05f && (!at_base || moved_[k])) {
       events.push_back(
           {MonitorEvent::kMoved, k,
-           absl::StrFormat("%s: moved %.2f m to (%.2f, %.2f)",
-                           base_blocked ? "an obstacle stands on its base pose"
-                                        : "its base pose is cut off, floor beside it is not",
-                           Flat(goal->position, base), goal->position.x(), goal->position.y()),
+           at_base ? absl::StrFormat("its base pose is free again: back at (%.2f, %.2f)",
+                                     goal->position.x(), goal->position.y())
+                   : absl::StrFormat("%s: moved %.2f m to (%.2f, %.2f)",
+                                     base_blocked ? "an obstacle stands on its base pose"
+                                     : Flat(goal->position, base) <= o_.reach_tolerance_m
+                                         ? "its base pose is cut off, floor beside it is not"
+                                         : "no way reaches its base pose; this pose sees its "
+                                           "targets",
+                                     Flat(goal->position, base), goal->position.x(),
+                                     goal->position.y()),
            goal->position});
-      moved_[k] = 1;
     }
+    moved_[k] = at_base ? 0 : 1;
     if (!parts[from_part].along.empty()) {
       // From the leg's start along the route to where the new way starts.
       const auto& along = parts[from_part].along;

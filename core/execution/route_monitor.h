@@ -6,9 +6,10 @@
 //   a leg of the route (from the robot, or the stop before, to a stop) that passes within the
 //   robot's radius of an obstacle is replaced by Detour's shortest path around the obstacles;
 //   its goal is the stop's base pose, else free floor within reach_tolerance_m of it (the robot
-//   there records the stop anyway), else, when an obstacle stands on the base, the nearest free
-//   pose within relocate_radius_m that a path reaches and the caller's StopRelocation accepts
-//   (its targets still seen);
+//   there records the stop anyway), else (an obstacle stands on the base, or no way reaches it)
+//   the nearest free pose within relocate_radius_m that a path reaches and the caller's
+//   StopRelocation accepts (its targets still seen). These are searched around the plan's base
+//   pose on every replan, so a stop moved once comes back when its base is free again;
 //   a stop is skipped only when none of these is reachable with the obstacles at their size,
 //   and the stops left are then re-ordered (the route stage's TSP) when that is shorter.
 //   A robot standing on a sliver of floor an obstacle cut off (it stands close to one) starts
@@ -150,6 +151,10 @@ class RouteMonitor {
   std::unique_ptr<ObstacleNavMesh> nav_;  // made when the first obstacle comes
   std::vector<Eigen::Vector3f> route_;
   std::vector<size_t> waypoint_index_;  // route index of each waypoint's base
+  // Each waypoint's base pose in the plan: a moved stop's goal is searched around it again on
+  // every replan (free floor within reach, relocation within relocate_radius_m), never around
+  // where an earlier replan moved it.
+  std::vector<Eigen::Vector3f> planned_base_;
   std::vector<char> skipped_, moved_;
   std::vector<int> order_;  // viewpoint indices in visiting order; route indices increase along it
   int pos_ = 0;             // position in order_ of the next stop

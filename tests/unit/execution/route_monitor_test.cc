@@ -238,6 +238,50 @@ TEST(RouteMonitor, ObstacleOnTheLastStopMovesIt) {
   EXPECT_TRUE(m.UpdatePose(moved).empty()) << "DONE is said once";
 }
 
+// A moved stop's goal is searched around its planned pose on every replan, not around where the
+// last replan put it: with the box on its base gone, the next replan of its leg brings it back.
+TEST(RouteMonitor, AMovedStopGoesBackToItsPlannedPoseOnceItIsFree) {
+  const auto& nav = *testing_util::ArtificialBundle().navmesh;
+  RouteMonitor m(Layers(), HandPlan(nav, {kWest, kHall, kNorthEast}), MonitorOptions());
+  const size_t hall_index = m.waypoint_route_index()[0];
+  const Eigen::Vector3f hall = m.route()[hall_index];
+  ASSERT_EQ(Count(m.UpdatePose(hall), MonitorEvent::kRecord), 1);
+  const Eigen::Vector3f last = m.route().back();
+  ASSERT_EQ(Count(m.ObserveObstacles(BoxPoints(last, 0.3f), 10.0), MonitorEvent::kMoved), 1);
+  ASSERT_TRUE(m.moved()[1]);
+  // The robot, still in the hall, sees the box's place empty: the box is forgotten.
+  RobotReport seen;
+  seen.position = hall;
+  seen.time_s = 11;
+  seen.observed_radius_m = (last - hall).head<2>().norm() + 1;
+  m.Apply(seen);
+  ASSERT_EQ(m.obstacle_count(), 0u);
+  // A box on the leg 1.5 m on from the hall: the leg is replanned, and its goal is the base.
+  const size_t stop = m.waypoint_route_index()[1];
+  Eigen::Vector3f box = hall;
+  for (size_t i = hall_index + 1; i <= stop; ++i) {
+    if ((m.route()[i] - hall).norm() > 1.5f) {
+      box = hall + 1.5f * (m.route()[i] - hall).normalized();
+      break;
+    }
+  }
+  ASSERT_LT(MinFlatDistance(m.route(), box), 0.05f);
+  const auto events = m.ObserveObstacles(BoxPoints(box, 0.3f), 12.0);
+  ASSERT_EQ(Count(events, MonitorEvent::kMoved), 1);
+  EXPECT_EQ(Count(events, MonitorEvent::kSkipped), 0);
+  const auto moved = std::find_if(events.begin(), events.end(), [](const MonitorEvent& e) {
+    return e.kind == MonitorEvent::kMoved;
+  });
+  EXPECT_EQ(moved->waypoint, 1);
+  EXPECT_LT((moved->position - last).head<2>().norm(), 0.06f);
+  EXPECT_NE(moved->reason.find("free again"), std::string::npos) << moved->reason;
+  EXPECT_FALSE(m.moved()[1]);
+  EXPECT_LT((m.route()[m.waypoint_route_index()[1]] - last).head<2>().norm(), 0.06f);
+  const auto drive = Drive(m);
+  EXPECT_EQ(Count(drive, MonitorEvent::kRecord), 1);
+  EXPECT_EQ(drive.back().kind, MonitorEvent::kDone);
+}
+
 // A box on a stop's base pose in a real plan: the stop moves to a free pose from which the
 // targets only it sees are still seen (98 % of them: moving a sensor loses a few grazing ones),
 // and the mission records every stop.
