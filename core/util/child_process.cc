@@ -7,10 +7,15 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
+#include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <new>
 #include <sstream>
+#include <string_view>
 #include <thread>
 
 #include "absl/strings/str_format.h"
@@ -31,11 +36,64 @@ std::string Slurp(const std::string& path) {
   return s.str();
 }
 
+void SetLimit(int resource, rlim_t soft, rlim_t hard) {
+  const rlimit limit{soft, hard};
+  setrlimit(resource, &limit);
+}
+
+// Waits for `pid` until it ends, `cancel` is set or `timeout_s` (0: none) passed.
+void Wait(pid_t pid, double timeout_s, const std::atomic<bool>* cancel, ChildResult& r) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  int status = 0;
+  for (;;) {
+    const pid_t done = waitpid(pid, &status, WNOHANG);
+    if (done == pid) break;
+    if (done < 0 && errno != EINTR) return;
+    if (cancel != nullptr && cancel->load()) {
+      kill(pid, SIGKILL);
+      waitpid(pid, &status, 0);
+      r.cancelled = true;
+      break;
+    }
+    if (timeout_s > 0 && std::chrono::steady_clock::now() > deadline) {
+      kill(pid, SIGKILL);
+      waitpid(pid, &status, 0);
+      r.timed_out = true;
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  if (WIFEXITED(status)) r.exit_code = WEXITSTATUS(status);
+  if (WIFSIGNALED(status)) r.signal = WTERMSIG(status);
+}
+
 }  // namespace
+
+void ApplyChildLimits(const ChildLimits& limits) {
+  if (!kSanitizedBuild && limits.memory_bytes > 0) {
+    SetLimit(RLIMIT_DATA, limits.memory_bytes, limits.memory_bytes);
+  }
+  if (!kSanitizedBuild && limits.address_space_bytes > 0) {
+    SetLimit(RLIMIT_AS, limits.address_space_bytes, limits.address_space_bytes);
+  }
+  if (limits.cpu_s > 0) {
+    const rlim_t cpu = static_cast<rlim_t>(std::ceil(limits.cpu_s));
+    SetLimit(RLIMIT_CPU, cpu, cpu + 5);
+  }
+  if (limits.stack_bytes > 0) SetLimit(RLIMIT_STACK, limits.stack_bytes, limits.stack_bytes);
+}
 
 ChildResult RunChild(const std::vector<std::string>& argv, const std::string& scratch_dir,
                      double timeout_s, uint64_t memory_limit_bytes,
                      const std::atomic<bool>* cancel) {
+  ChildLimits limits;
+  limits.timeout_s = timeout_s;
+  limits.memory_bytes = memory_limit_bytes;
+  return RunChild(argv, scratch_dir, limits, cancel);
+}
+
+ChildResult RunChild(const std::vector<std::string>& argv, const std::string& scratch_dir,
+                     const ChildLimits& limits, const std::atomic<bool>* cancel) {
   ChildResult r;
   const std::string out_path = scratch_dir + "/stdout.txt", err_path = scratch_dir + "/stderr.txt";
   std::vector<char*> args;
@@ -56,41 +114,59 @@ ChildResult RunChild(const std::vector<std::string>& argv, const std::string& sc
     dup2(null, STDIN_FILENO);
     dup2(out, STDOUT_FILENO);
     dup2(err, STDERR_FILENO);
-    // RLIMIT_DATA counts the memory a process can write to (heap, private mappings), not
-    // address space it only reserves: Node.js reserves 10 GB of guard pages per WebAssembly
-    // memory (web-ifc), which an address-space limit refuses. Not under AddressSanitizer/
-    // ThreadSanitizer, whose shadow memory would count too.
-    if (memory_limit_bytes > 0 && !kSanitizedBuild) {
-      const rlimit limit{memory_limit_bytes, memory_limit_bytes};
-      setrlimit(RLIMIT_DATA, &limit);
-    }
+    ApplyChildLimits(limits);
     execvp(args[0], args.data());
     _exit(127);
   }
   r.started = true;
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-  int status = 0;
-  for (;;) {
-    const pid_t done = waitpid(pid, &status, WNOHANG);
-    if (done == pid) break;
-    if (cancel != nullptr && cancel->load()) {
-      kill(pid, SIGKILL);
-      waitpid(pid, &status, 0);
-      r.cancelled = true;
-      break;
-    }
-    if (std::chrono::steady_clock::now() > deadline) {
-      kill(pid, SIGKILL);
-      waitpid(pid, &status, 0);
-      r.timed_out = true;
-      break;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  if (WIFEXITED(status)) r.exit_code = WEXITSTATUS(status);
-  if (WIFSIGNALED(status)) r.signal = WTERMSIG(status);
+  Wait(pid, limits.timeout_s, cancel, r);
   r.out = Slurp(out_path);
   r.err = Slurp(err_path);
+  return r;
+}
+
+ChildResult RunForked(const std::function<int(int message_fd)>& body, const ChildLimits& limits) {
+  ChildResult r;
+  int pipe_fds[2];
+  if (pipe2(pipe_fds, O_CLOEXEC) != 0) return r;
+  std::fflush(stdout);
+  std::fflush(stderr);
+  const pid_t parent = getpid();
+  const pid_t pid = fork();
+  if (pid < 0) {
+    close(pipe_fds[0]);
+    close(pipe_fds[1]);
+    return r;
+  }
+  if (pid == 0) {
+    prctl(PR_SET_PDEATHSIG, SIGKILL);
+    if (getppid() != parent) _exit(127);
+    close(pipe_fds[0]);
+    ApplyChildLimits(limits);
+    int code = 1;
+    try {
+      code = body(pipe_fds[1]);
+    } catch (const std::bad_alloc&) {
+      code = kForkedOutOfMemoryExit;
+    }
+    std::fflush(stdout);
+    std::fflush(stderr);
+    _exit(code);
+  }
+  close(pipe_fds[1]);
+  r.started = true;
+  // The message is read as it comes: a child blocked on a full pipe would never end.
+  std::thread reader([&] {
+    char buf[4096];
+    for (ssize_t n; (n = read(pipe_fds[0], buf, sizeof buf)) != 0;) {
+      if (n < 0 && errno == EINTR) continue;
+      if (n < 0) break;
+      if (r.out.size() < (64u << 10)) r.out.append(buf, static_cast<size_t>(n));
+    }
+  });
+  Wait(pid, limits.timeout_s, nullptr, r);
+  reader.join();
+  close(pipe_fds[0]);
   return r;
 }
 
@@ -98,13 +174,23 @@ std::string DescribeFailure(const ChildResult& r, double timeout_s) {
   if (!r.started) return "could not start the converter";
   if (r.timed_out) return absl::StrFormat("conversion timed out after %.0f s", timeout_s);
   if (r.signal != 0) {
-    return absl::StrFormat("the importer crashed (signal %d, %s)", r.signal, strsignal(r.signal));
+    return absl::StrFormat(
+        "the importer crashed on the file (signal %d, %s): it is malformed, or uses what the "
+        "importer cannot read",
+        r.signal, strsignal(r.signal));
   }
-  // The converter's error: from its last "covplan: error: " to the end (a message may hold
+  // The converter's error: from its last "<program>: error: " to the end (a message may hold
   // newlines of its own, from the request), else its last non-empty line.
-  const std::string prefix = "covplan: error: ";
-  if (const size_t at = r.err.rfind(prefix); at != std::string::npos) {
-    std::string message = r.err.substr(at + prefix.size());
+  size_t at = std::string::npos, length = 0;
+  for (const std::string_view prefix : {"covplan-convert: error: ", "covplan: error: "}) {
+    const size_t found = r.err.rfind(prefix);
+    if (found != std::string::npos && (at == std::string::npos || found > at)) {
+      at = found;
+      length = prefix.size();
+    }
+  }
+  if (at != std::string::npos) {
+    std::string message = r.err.substr(at + length);
     while (!message.empty() && (message.back() == '\n' || message.back() == '\r')) {
       message.pop_back();
     }

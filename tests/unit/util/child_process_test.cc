@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <string>
@@ -37,7 +38,8 @@ TEST(ChildProcess, ACrashIsASignalThatIsSaid) {
   const ChildResult r = Sh("kill -SEGV $$");
   ASSERT_TRUE(r.started);
   EXPECT_EQ(r.signal, SIGSEGV);
-  EXPECT_NE(DescribeFailure(r, 30).find("the importer crashed (signal 11"), std::string::npos)
+  EXPECT_NE(DescribeFailure(r, 30).find("the importer crashed on the file (signal 11"),
+            std::string::npos)
       << DescribeFailure(r, 30);
 }
 
@@ -69,6 +71,87 @@ TEST(ChildProcess, AnAllocationPastTheMemoryLimitFailsInTheChild) {
   const ChildResult unlimited = RunChild(allocate_256_mb, ScratchDir(), 30);
   EXPECT_EQ(unlimited.exit_code, 0);
   EXPECT_EQ(unlimited.out, "allocated\n");
+}
+
+// The converter's CPU-time, stack and address-space limits, each ending a child the way it
+// would end an importer gone wrong; the parent reads what happened.
+TEST(ChildProcess, ABusyChildEndsAtItsCpuTimeLimit) {
+  ChildLimits limits;
+  limits.cpu_s = 1;
+  limits.timeout_s = 60;
+  const ChildResult r = RunChild({"/bin/sh", "-c", "while :; do :; done"}, ScratchDir(), limits);
+  EXPECT_FALSE(r.timed_out);
+  EXPECT_EQ(r.signal, SIGXCPU);
+}
+
+// A recursion that takes 64 KB of stack a call, 4 MB deep.
+volatile int recursion_depth = 64;
+int Recurse(int depth) {
+  volatile char frame[64 << 10];
+  frame[depth % sizeof frame] = static_cast<char>(depth);
+  if (depth >= recursion_depth) return frame[0];
+  return Recurse(depth + 1) + frame[0];
+}
+
+TEST(ChildProcess, ARunawayRecursionEndsAtItsStackLimit) {
+  ChildLimits limits;
+  limits.stack_bytes = 1 << 20;
+  limits.timeout_s = 60;
+  const ChildResult r = RunForked([](int) { return Recurse(0) > 1000 ? 1 : 0; }, limits);
+  EXPECT_FALSE(r.timed_out);
+#ifdef COVPLAN_SANITIZED
+  EXPECT_TRUE(r.signal == SIGSEGV || r.exit_code != 0);  // the sanitizer reports the overflow
+#else
+  EXPECT_EQ(r.signal, SIGSEGV);
+#endif
+  // With room for it the same recursion ends.
+  limits.stack_bytes = 64 << 20;
+  const ChildResult fits = RunForked([](int) { return Recurse(0) > 1000 ? 1 : 0; }, limits);
+  EXPECT_EQ(fits.signal, 0);
+  EXPECT_EQ(fits.exit_code, 0);
+}
+
+TEST(ChildProcess, AnAddressSpaceLimitRefusesLargeMappings) {
+#ifdef COVPLAN_SANITIZED
+  GTEST_SKIP() << "sanitized builds run the converter without its address-space limit";
+#endif
+  ChildLimits limits;
+  limits.address_space_bytes = uint64_t{512} << 20;
+  limits.timeout_s = 60;
+  // A 1 GB mapping never written to: RLIMIT_DATA would allow it, RLIMIT_AS does not.
+  const ChildResult r =
+      RunChild({"/usr/bin/python3", "-c", "import mmap; mmap.mmap(-1, 1 << 30); print('mapped')"},
+               ScratchDir(), limits);
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_EQ(r.out, "");
+}
+
+TEST(ChildProcess, AForkedBodyReportsItsExitCodeAndMessage) {
+  const ChildResult ok = RunForked(
+      [](int fd) {
+        const char text[] = "3\nno triangles";
+        return write(fd, text, sizeof text - 1) > 0 ? 7 : 8;
+      },
+      ChildLimits());
+  ASSERT_TRUE(ok.started);
+  EXPECT_EQ(ok.exit_code, 7);
+  EXPECT_EQ(ok.out, "3\nno triangles");
+  const ChildResult crash = RunForked(
+      [](int) {
+        abort();
+        return 0;
+      },
+      ChildLimits());
+  EXPECT_EQ(crash.signal, SIGABRT);
+  ChildLimits short_time;
+  short_time.timeout_s = 0.5;
+  const ChildResult hang = RunForked(
+      [](int) {
+        for (;;) pause();
+        return 0;
+      },
+      short_time);
+  EXPECT_TRUE(hang.timed_out);
 }
 
 TEST(ChildProcess, AMissingProgramIsAnExitCode) {
