@@ -28,9 +28,8 @@ class BenchServer {
         log_(data_ + ".log"),
         address_("127.0.0.1:" + std::to_string(FreePort())) {
     std::filesystem::remove_all(data_);
-    std::vector<std::string> args = {
-        COVPLAN_SERVER_BIN, "--listen",          address_, "--data-dir", data_, "--covplan-bin",
-        COVPLAN_CLI_BIN,    "--insecure-no-auth"};
+    std::vector<std::string> args = {COVPLAN_SERVER_BIN, "--listen", address_,
+                                     "--data-dir",       data_,      "--insecure-no-auth"};
     args.insert(args.end(), extra.begin(), extra.end());
     pid_ = fork();
     if (pid_ == 0) {

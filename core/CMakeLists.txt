@@ -26,14 +26,11 @@ add_library(covplan_model STATIC
   model/building_generator.cc
   model/bim_semantics.cc
   model/bundle_store.cc
+  model/sandboxed_conversion.cc
   model/internal/bundle_codec.cc
-  model/internal/collada_precheck.cc
   model/internal/convex_cut.cc
   model/internal/detour_tile_check.cc
-  model/internal/fbx_precheck.cc
-  model/internal/glb_precheck.cc
-  model/internal/gltf_primitive_check.cc
-  model/internal/ply_precheck.cc
+  model/internal/ply_header_check.cc
   model/internal/recast_tile.cc
   model/distance_field.cc
   model/distance_field_builder.cc

@@ -1,4 +1,4 @@
-# covplan image: covplan-server, covplan (CLI, also the server's converter) and covplan-robot.
+# covplan image: covplan-server with its converter covplan-convert, covplan (CLI) and covplan-robot.
 #
 #   podman build -f docker/Dockerfile -t covplan:dev .              (or docker build)
 #   --build-arg BASE_IMAGE=localhost/covplan-base:bookworm           where no registry is reached
@@ -27,7 +27,8 @@ RUN bash scripts/install-deps.sh && rm -rf build \
  && cmake --build build \
  && if [ "$RUN_TESTS" = 1 ]; then ctest --test-dir build --output-on-failure -j"$(nproc)"; fi
 RUN mkdir -p /out/bin \
- && cp build/server/covplan-server build/client/covplan build/client/covplan-robot /out/bin/ \
+ && cp build/server/covplan-server build/server/covplan-convert build/client/covplan build/client/covplan-robot \
+    /out/bin/ \
  && mkdir -p /out/share/covplan/data \
  && cp -r data/robots data/sensors data/artificial_building.obj /out/share/covplan/data/ \
  && mkdir -p /out/share/covplan/ifc/node_modules \

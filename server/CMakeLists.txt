@@ -23,3 +23,8 @@ add_executable(covplan-server main.cc)
 target_compile_options(covplan-server PRIVATE ${COVPLAN_WARNINGS})
 target_link_libraries(covplan-server PRIVATE covplan_server_lib gRPC::grpc++_reflection
   CLI11::CLI11)
+
+# The converter the server runs per model, as a child process under limits.
+add_executable(covplan-convert converter_main.cc)
+target_compile_options(covplan-convert PRIVATE ${COVPLAN_WARNINGS})
+target_link_libraries(covplan-convert PRIVATE covplan_model CLI11::CLI11)

@@ -39,15 +39,12 @@ namespace {
 std::atomic<bool> g_stop{false};
 void OnSignal(int) { g_stop = true; }
 
-std::string DefaultCovplanBinary() {
+// covplan-convert beside this executable (installed, or in the build tree), else from PATH.
+std::string DefaultConverterBinary() {
   namespace fs = std::filesystem;
   std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  for (const fs::path& p :
-       {exe.parent_path() / "covplan", exe.parent_path().parent_path() / "client" / "covplan"}) {
-    if (fs::exists(p, ec)) return p.string();
-  }
-  return "covplan";
+  const fs::path beside = fs::read_symlink("/proc/self/exe", ec).parent_path() / "covplan-convert";
+  return fs::exists(beside, ec) ? beside.string() : "covplan-convert";
 }
 
 }  // namespace
@@ -61,9 +58,8 @@ int main(int argc, char** argv) {
   int workers = 2;
   size_t queue = 64;
   uint64_t cache_bytes = 4ull << 30, max_upload = 512ull << 20;
-  double conversion_timeout = 900;
   covplan::server::ModelManagerOptions mo;
-  mo.covplan_binary = DefaultCovplanBinary();
+  mo.converter_binary = DefaultConverterBinary();
   app.add_option("--listen", listen, "address to serve on (host:port)")->capture_default_str();
   app.add_option("--data-dir", data_dir, "folder for the job store, uploads and bundles")
       ->required();
@@ -80,9 +76,17 @@ int main(int argc, char** argv) {
   app.add_option("--max-models-per-project", service_limits.max_models_per_project,
                  "models one project may keep (0: no limit)")
       ->capture_default_str();
-  app.add_option("--conversion-timeout", conversion_timeout, "seconds a conversion may take")
+  app.add_option("--conversion-timeout", mo.conversion_timeout_s,
+                 "seconds a conversion may take, plus --conversion-seconds-per-mb for each MB "
+                 "of the upload")
       ->capture_default_str();
-  app.add_option("--covplan-bin", mo.covplan_binary, "the covplan executable for conversions")
+  app.add_option("--conversion-seconds-per-mb", mo.conversion_seconds_per_mb,
+                 "seconds a conversion may take longer for each MB of the upload")
+      ->capture_default_str();
+  app.add_option("--conversion-timeout-max", mo.conversion_timeout_max_s,
+                 "seconds no conversion may take longer than")
+      ->capture_default_str();
+  app.add_option("--converter-bin", mo.converter_binary, "the covplan-convert executable")
       ->capture_default_str();
   app.add_option("--max-triangles", mo.max_triangles,
                  "largest model (triangles) a conversion accepts")
@@ -95,6 +99,13 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 64));
   app.add_option("--conversion-memory-bytes", mo.conversion_memory_bytes,
                  "memory one conversion may write to (RLIMIT_DATA of the converter)")
+      ->capture_default_str();
+  app.add_option("--conversion-address-space-bytes", mo.conversion_address_space_bytes,
+                 "address space of one conversion, reserved mappings too (RLIMIT_AS; the IFC "
+                 "reader's WebAssembly memory reserves about 10 GB)")
+      ->capture_default_str();
+  app.add_option("--conversion-stack-bytes", mo.conversion_stack_bytes,
+                 "stack of the converter's threads (RLIMIT_STACK)")
       ->capture_default_str();
   covplan::server::JobLimits job_limits;
   app.add_option("--max-jobs-per-project", job_limits.max_jobs_per_project,
@@ -255,7 +266,6 @@ int main(int argc, char** argv) {
   }
   mo.data_dir = data_dir;
   mo.cache_bytes = cache_bytes;
-  mo.conversion_timeout_s = conversion_timeout;
   covplan::server::ModelManager models(store->get(), mo);
   covplan::server::JobManager jobs(store->get(), &models, job_limits);
   std::atomic<bool> stopping{false};

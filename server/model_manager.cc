@@ -1,11 +1,13 @@
 #include "server/model_manager.h"
 
 #include <google/protobuf/util/json_util.h>
+#include <signal.h>
 
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <filesystem>
+#include <thread>
 
 #include "absl/strings/str_format.h"
 #include "core/model/bundle_store.h"
@@ -180,6 +182,17 @@ void ModelManager::ConverterLoop() {
   }
 }
 
+ChildLimits ConversionLimitsFor(const ModelManagerOptions& o, uint64_t file_bytes) {
+  ChildLimits l;
+  l.timeout_s = std::min(o.conversion_timeout_max_s,
+                         o.conversion_timeout_s + o.conversion_seconds_per_mb * file_bytes / 1e6);
+  l.cpu_s = l.timeout_s * std::max(1u, std::thread::hardware_concurrency()) + 10;
+  l.memory_bytes = o.conversion_memory_bytes;
+  l.address_space_bytes = o.conversion_address_space_bytes;
+  l.stack_bytes = o.conversion_stack_bytes;
+  return l;
+}
+
 void ModelManager::Convert(const std::string& name) {
   auto model = store_->GetModel(name);
   auto files = store_->ModelFiles(name);
@@ -198,30 +211,24 @@ void ModelManager::Convert(const std::string& name) {
   fs::create_directories(work, ec);
   const std::string params_path = (work / "params.json").string();
   (void)WriteFileAtomic(params_path, files->second);
-  const std::vector<std::string> argv = {options_.covplan_binary,
-                                         "convert",
+  const std::vector<std::string> argv = {options_.converter_binary,
                                          files->first,
                                          "--params",
                                          params_path,
                                          "--cache",
                                          bundle_dir_,
-                                         "--out",
-                                         (work / "out").string(),
-                                         "--json",
-                                         "--quiet",
-                                         "--no-png",
                                          "--max-triangles",
                                          std::to_string(options_.max_triangles),
                                          "--max-target-points",
                                          std::to_string(options_.max_target_points)};
+  const ChildLimits limits = ConversionLimitsFor(options_, fs::file_size(files->first, ec));
   std::atomic<bool> cancel{false};
   {
     std::lock_guard<std::mutex> lock(mu_);
     cancel = stopping_;
     running_[m.name()] = &cancel;
   }
-  const ChildResult r = RunChild(argv, work.string(), options_.conversion_timeout_s,
-                                 options_.conversion_memory_bytes, &cancel);
+  const ChildResult r = RunChild(argv, work.string(), limits, &cancel);
   {
     std::lock_guard<std::mutex> lock(mu_);
     running_.erase(m.name());
@@ -245,7 +252,16 @@ void ModelManager::Convert(const std::string& name) {
   } else {
     m.set_state(v1::Model::FAILED);
     // The reason names the upload by its file name, never by where it lies on the server.
-    std::string reason = DescribeFailure(r, options_.conversion_timeout_s);
+    std::string reason = DescribeFailure(r, limits.timeout_s);
+    if (r.signal == SIGXCPU) {
+      reason =
+          absl::StrFormat("the conversion used more than its %.0f s of CPU time", limits.cpu_s);
+    } else if (r.signal == SIGKILL && !r.timed_out) {
+      reason = absl::StrFormat(
+          "the converter was killed (signal 9): past its %.0f s of CPU time, or by the system's "
+          "out-of-memory killer",
+          limits.cpu_s);
+    }
     if (reason.find("bad_alloc") != std::string::npos) {
       reason = absl::StrFormat(
           "the conversion needed more memory than its limit of %d bytes "

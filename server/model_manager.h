@@ -1,5 +1,7 @@
 // ModelManager: a project's models. Uploads are stored under <data>/uploads, converted
-// asynchronously by `converters` threads, each running `covplan convert` as a child process into
+// asynchronously by `converters` threads, each running `covplan-convert` (server/converter_main.cc)
+// as a child process under limits (wall clock scaled by the file's size, CPU time, memory,
+// address space, stack: core/util/child_process.h) into
 // the shared bundle cache <data>/bundles (so the same bytes and parameters are converted once,
 // across projects too), and loaded for jobs through an in-memory LRU charged by bundle bytes.
 // A crashed, hung or failed conversion marks the model FAILED with the reason. Projects take
@@ -21,22 +23,34 @@
 #include <vector>
 
 #include "core/model/model_bundle.h"
+#include "core/util/child_process.h"
 #include "server/job_store.h"
 
 namespace covplan::server {
 
 struct ModelManagerOptions {
   std::string data_dir;
-  std::string covplan_binary;  // the `covplan` executable used for conversions
+  std::string converter_binary;  // the `covplan-convert` executable
   uint64_t cache_bytes = 4ull << 30;
-  double conversion_timeout_s = 900;
+  // A conversion may take conversion_timeout_s plus conversion_seconds_per_mb for each MB of the
+  // upload, at most conversion_timeout_max_s; its CPU time is capped at that times the
+  // machine's hardware threads (what ends a converter nobody waits on).
+  double conversion_timeout_s = 300;
+  double conversion_seconds_per_mb = 10;
+  double conversion_timeout_max_s = 3600;
   // Passed to the converter: larger models FAIL with the limit named in the reason.
   uint64_t max_triangles = 20'000'000;
   uint64_t max_target_points = 5'000'000;
-  // Address space of one conversion (the 15,000 m² benchmark building peaks at 2.7 GB).
+  // Memory one conversion may write to (the 15,000 m² benchmark building peaks at 2.7 GB).
   uint64_t conversion_memory_bytes = 8ull << 30;
+  // Its address space, reserved mappings too: web-ifc's WebAssembly memory reserves ~10 GB.
+  uint64_t conversion_address_space_bytes = 32ull << 30;
+  uint64_t conversion_stack_bytes = 64ull << 20;
   int converters = 2;
 };
+
+// The limits the converter of a file of file_bytes runs under.
+ChildLimits ConversionLimitsFor(const ModelManagerOptions& options, uint64_t file_bytes);
 
 class ModelManager {
  public:

@@ -40,9 +40,6 @@ covplan_test(covplan_model_tests
     unit/model/mesh_loader_test.cc
     unit/model/ifc_loader_test.cc
     unit/model/frame_check_test.cc
-    unit/model/ply_precheck_test.cc
-    unit/model/fbx_precheck_test.cc
-    unit/model/collada_precheck_test.cc
     unit/model/mesh_formats_test.cc
     unit/model/mesh_validate_test.cc
     unit/model/mesh_transform_test.cc
@@ -60,10 +57,9 @@ covplan_test(covplan_model_tests
     unit/model/profile_loader_test.cc
   LIBS covplan_model assimp::assimp)
 
-# Inputs the fuzz targets found faults with, through the fuzz target's own code.
+# Inputs the bundle decoders' fuzz target found faults with.
 covplan_test(covplan_fuzz_regression_tests
-  SOURCES unit/model/fuzz_regression_test.cc unit/model/glb_precheck_test.cc
-          unit/model/test_meshes.cc ${PROJECT_SOURCE_DIR}/fuzz/bundle_codec_fuzzer.cc
+  SOURCES unit/model/fuzz_regression_test.cc
   LIBS covplan_model)
 target_compile_definitions(covplan_fuzz_regression_tests PRIVATE
   COVPLAN_SOURCE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
@@ -138,7 +134,8 @@ covplan_test(covplan_execution_integration_tests SERVER LABEL integration
 # The CLI end to end: generate, convert (cold, then a cache hit), bad input exits non-zero.
 add_test(NAME cli.convert_artificial
   COMMAND ${CMAKE_COMMAND} -DCOVPLAN=$<TARGET_FILE:covplan> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli
-          -DDATA=${PROJECT_SOURCE_DIR}/data -P ${CMAKE_CURRENT_SOURCE_DIR}/integration/cli_convert.cmake)
+          -DDATA=${PROJECT_SOURCE_DIR}/data -DTEST_DATA=${CMAKE_CURRENT_SOURCE_DIR}/data
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/integration/cli_convert.cmake)
 
 if(TARGET covplan_python_stubs)
   add_test(NAME integration.python_example

@@ -11,6 +11,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_split.h"
 #include "core/model/profile_loader.h"
+#include "core/model/sandboxed_conversion.h"
 #include "core/util/file_io.h"
 
 namespace covplan::cli {
@@ -225,8 +226,10 @@ absl::StatusOr<CachedBundle> LoadModel(const ModelFlags& flags, Context& ctx) {
   ConversionLimits limits;
   limits.max_triangles = flags.max_triangles;
   limits.max_target_points = flags.max_target_points;
-  return LoadOrConvert(flags.model, *params, flags.cache.empty() ? DefaultCacheDir() : flags.cache,
-                       ctx, limits);
+  // The importers run in a child: a file one of them crashes on is an error, not a core dump.
+  return LoadOrConvertInChild(flags.model, *params,
+                              flags.cache.empty() ? DefaultCacheDir() : flags.cache, ctx, limits,
+                              ChildLimits());
 }
 
 }  // namespace covplan::cli

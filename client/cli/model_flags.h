@@ -29,7 +29,8 @@ struct ModelFlags {
 // The model is a required positional argument, or with model_as_option an optional --model.
 std::shared_ptr<ModelFlags> AddModelFlags(CLI::App& app, bool model_as_option = false);
 absl::StatusOr<v1::ConversionParams> ToConversionParams(const ModelFlags& flags);
-// Loads the model's bundle from the cache, converting it first when needed.
+// Loads the model's bundle from the cache, converting it first when needed, in a child process
+// (core/model/sandboxed_conversion.h): call it before the command starts threads.
 absl::StatusOr<CachedBundle> LoadModel(const ModelFlags& flags, Context& ctx);
 
 // The IFC GlobalIds in a text (a list, CSV or JSON a BIM platform's selection exports): every run

@@ -24,6 +24,7 @@
 #include <cstdio>
 #include <deque>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -120,6 +121,16 @@ int main(int argc, char** argv) {
   std::vector<Obstacle> obstacles;
   std::vector<TimedBox> boxes;
   if (!scenario.empty() && !ReadScenario(scenario, obstacles, boxes)) return 2;
+  // The model for the truth at the end, loaded (converted in a child) before any gRPC thread.
+  covplan::Context ctx;
+  std::optional<absl::StatusOr<covplan::CachedBundle>> bundle;
+  if (!model->model.empty()) {
+    bundle = covplan::cli::LoadModel(*model, ctx);
+    if (!bundle->ok()) {
+      std::fprintf(stderr, "covplan-robot: %s\n", std::string(bundle->status().message()).c_str());
+      return 2;
+    }
+  }
   covplan::robot::RobotSession session(server, job, connection);
   covplan::robot::PathFollower robot;
   bool done = false, stuck = false;
@@ -207,12 +218,6 @@ int main(int argc, char** argv) {
     return 3;
   }
   // The truth: a fresh navmesh of the building with the boxes, computed here.
-  covplan::Context ctx;
-  auto bundle = covplan::cli::LoadModel(*model, ctx);
-  if (!bundle.ok()) {
-    std::fprintf(stderr, "covplan-robot: %s\n", std::string(bundle.status().message()).c_str());
-    return 2;
-  }
   covplan::remote::RemoteClient client(server, connection);
   auto plan = client.GetPlan(job);
   if (!plan.ok()) {
@@ -221,7 +226,7 @@ int main(int argc, char** argv) {
   }
   std::vector<covplan::BoxObstacle> solids;
   for (const auto& b : boxes) solids.push_back(b.box);
-  auto reachable = covplan::ReachableWithBoxes(bundle->bundle, *plan, solids, 0.3f, ctx);
+  auto reachable = covplan::ReachableWithBoxes((*bundle)->bundle, *plan, solids, 0.3f, ctx);
   if (!reachable.ok()) {
     std::fprintf(stderr, "covplan-robot: %s\n", std::string(reachable.status().message()).c_str());
     return 1;

@@ -7,17 +7,14 @@
 #include <assimp/Importer.hpp>
 #include <cctype>
 #include <filesystem>
+#include <fstream>
 #include <string_view>
 #include <unordered_map>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "core/model/ifc_loader.h"
-#include "core/model/internal/collada_precheck.h"
-#include "core/model/internal/fbx_precheck.h"
-#include "core/model/internal/glb_precheck.h"
-#include "core/model/internal/gltf_primitive_check.h"
-#include "core/model/internal/ply_precheck.h"
+#include "core/model/internal/ply_header_check.h"
 #include "core/util/file_io.h"
 #include "core/util/utf8.h"
 
@@ -100,27 +97,22 @@ absl::StatusOr<TriangleMesh> LoadMesh(const std::string& path) {
     if (!ifc.ok()) return ifc.status();
     return std::move(ifc->mesh);
   }
-  // Formats whose header assimp trusts too far: checked first.
-  absl::Status precheck;
-  if (ext == "ply") precheck = internal::PrecheckPly(path);
-  if (internal::LooksLikeGlb(path)) {
-    precheck = internal::PrecheckGlb(path);
-  } else if (ext == "glb") {
-    // Else assimp tries every reader on it by content sniffing: 14 bytes "glindexarray,{" made
-    // one of them read past its buffer (the glb fuzz target).
-    precheck = absl::InvalidArgumentError("a .glb file must start with \"glTF\" (binary glTF)");
-  } else if (ext == "gltf") {
-    auto json = ReadFile(path);
-    precheck = json.ok() ? internal::CheckGltfPrimitives(*json, {}) : json.status();
-  } else if (ext == "dae") {
-    precheck = internal::PrecheckCollada(path);
-  } else if (ext == "fbx") {
-    auto bytes = ReadFile(path);
-    precheck = bytes.ok() ? internal::PrecheckFbx(*bytes) : bytes.status();
+  // Malformed files are the sandbox's to contain (sandboxed_conversion.h), but for two constant-
+  // cost checks: a PLY header assimp would read for ever, and a .glb that is not binary glTF
+  // (assimp then tries every reader on it by its content).
+  absl::Status header;
+  if (ext == "ply") header = internal::CheckPlyHeader(path);
+  if (ext == "glb") {
+    std::ifstream in(path, std::ios::binary);
+    char magic[4] = {};
+    in.read(magic, 4);
+    if (in.gcount() != 4 || std::string(magic, 4) != "glTF") {
+      header = absl::InvalidArgumentError("a .glb file must start with \"glTF\" (binary glTF)");
+    }
   }
-  if (!precheck.ok()) {
+  if (!header.ok()) {
     return absl::InvalidArgumentError("cannot read model " + path + ": " +
-                                      std::string(precheck.message()));
+                                      std::string(header.message()));
   }
   Assimp::Importer importer;
   // Points and lines carry no surface; drop them during import.

@@ -12,6 +12,7 @@ function(run expect_ok)
     message(FATAL_ERROR "should have failed: ${ARGN}\n${out}")
   endif()
   set(OUT "${out}" PARENT_SCOPE)
+  set(RC "${rc}" PARENT_SCOPE)
   set(ERR "${err}" PARENT_SCOPE)
 endfunction()
 
@@ -107,3 +108,10 @@ if(NOT defaulted STREQUAL "ON" AND NOT defaulted STREQUAL "true")
 endif()
 run(FALSE ${COVPLAN} plan ${WORK}/a.obj --cache ${WORK}/cache --tsp concorde)
 run(FALSE ${COVPLAN} plan ${WORK}/a.obj --cache ${WORK}/cache --start 1,2)
+# A file assimp crashes on (a fuzz finding): the import runs in a child process, so the CLI
+# exits 1 with the reason instead of dying by the signal.
+run(FALSE ${COVPLAN} convert ${TEST_DATA}/fuzz/mesh/assimp-glb-line-loop-null-read.glb
+    --cache ${WORK}/cache --out ${WORK}/crash)
+if(NOT RC EQUAL 1 OR NOT ERR MATCHES "the importer crashed on assimp-glb-line-loop-null-read.glb")
+  message(FATAL_ERROR "a crashing import should exit 1 with the reason (${RC}):\n${ERR}")
+endif()

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <limits>
@@ -152,35 +153,8 @@ TEST(MalformedRequests, EachGetsItsStatusAndTheServerKeepsServing) {
   v1::UploadHeader traversal = Header("p", obj);
   traversal.set_file_name("../../covplan.sqlite");
   const std::string grid = Grid(60);  // 7,200 triangles
-  // Found by fuzz/run.sh: assimp segfaulted on it (its faces index missing vertices, and its
-  // data ends early); the loader's PLY precheck refuses it first.
-  const std::string crash_ply =
-      ReadFile(COVPLAN_SOURCE_TEST_DATA_DIR "/fuzz/mesh/assimp-ply-face-index-out-of-range.ply");
-  v1::UploadHeader crash_header = Header("p", crash_ply);
-  crash_header.set_file_name("crash.ply");
-  // Found by fuzz/run.sh: 8 KB of COLLADA that made assimp allocate 19 GB (a '%' in an index
-  // list, which assimp's parser never moves past), and the COLLADA of a null read in assimp (an
-  // array whose count attribute is garbled); the loader's COLLADA precheck refuses both first.
-  const std::string hungry_dae = ReadFile(COVPLAN_SOURCE_TEST_DATA_DIR
-                                          "/fuzz/mesh/assimp-dae-polylist-index-percent-19gb.dae");
-  v1::UploadHeader hungry_header = Header("p", hungry_dae);
-  hungry_header.set_file_name("hungry.dae");
-  const std::string null_read_dae = ReadFile(
-      COVPLAN_SOURCE_TEST_DATA_DIR "/fuzz/mesh/assimp-dae-array-count-garbled-null-read.dae");
-  v1::UploadHeader null_read_header = Header("p", null_read_dae);
-  null_read_header.set_file_name("null_read.dae");
-  // Found by CI's fuzz run: a GLB on which assimp read through a null pointer (a line loop of
-  // out-of-range indices); refused before assimp reads it.
-  const std::string line_loop_glb =
-      ReadFile(COVPLAN_SOURCE_TEST_DATA_DIR "/fuzz/mesh/assimp-glb-line-loop-null-read.glb");
-  v1::UploadHeader line_loop_header = Header("p", line_loop_glb);
-  line_loop_header.set_file_name("line_loop.glb");
-  // Found by the 10^6 fuzz runs: a stack overflow (FBX) and a wild read (IFC) inside assimp;
-  // the IFC now goes to web-ifc, which refuses it.
-  const std::string cyclic_fbx = ReadFile(
-      COVPLAN_SOURCE_TEST_DATA_DIR "/fuzz/mesh/assimp-fbx-model-its-own-parent-stack-overflow.fbx");
-  v1::UploadHeader cyclic_header = Header("p", cyclic_fbx);
-  cyclic_header.set_file_name("cyclic.fbx");
+  // Found by the fuzzer: an IFC header with an empty FILE_SCHEMA (assimp read wild on it);
+  // web-ifc refuses it. (The other model files the fuzzers found: the test below.)
   const std::string schemaless_ifc = ReadFile(
       COVPLAN_SOURCE_TEST_DATA_DIR "/fuzz/mesh/assimp-ifc-empty-file-schema-wild-read.ifc");
   v1::UploadHeader schemaless_header = Header("p", schemaless_ifc);
@@ -257,30 +231,16 @@ TEST(MalformedRequests, EachGetsItsStatusAndTheServerKeepsServing) {
        C::kFailedPrecondition, "target"},
       {"bad target regex", failed_model(bad_regex, obj), C::kFailedPrecondition, "pattern"},
       {"random bytes as .gltf (the reason was '^', the parser's caret line)",
-       failed_model(noise_header, noise), C::kFailedPrecondition,
-       "its glTF JSON does not parse: Encountered non UTF-8 code points."},
+       failed_model(noise_header, noise), C::kFailedPrecondition, "No suitable reader found"},
       {"the building scaled to 16 mm", failed_model(tiny, obj), C::kFailedPrecondition,
        "far too small for a building: check --scale"},
       {"target pattern ^(a+)+$ on a 41-character name (RE2: linear time)",
        failed_model(redos, redos_obj), C::kFailedPrecondition, "matches no triangle"},
       {"more triangles than --max-triangles", failed_model(Header("p", grid), grid),
        C::kFailedPrecondition, "--max-triangles"},
-      {"a binary PLY shorter than its header says (fuzz finding)",
-       failed_model(crash_header, crash_ply), C::kFailedPrecondition, "cut off"},
-      {"a GLB whose line loop crashed assimp (fuzz finding)",
-       failed_model(line_loop_header, line_loop_glb), C::kFailedPrecondition,
-       "a line loop without a segment"},
-      {"an FBX Model that is its own parent (fuzz finding)",
-       failed_model(cyclic_header, cyclic_fbx), C::kFailedPrecondition, "is its own ancestor"},
       {"an IFC header with an empty FILE_SCHEMA (fuzz finding)",
        failed_model(schemaless_header, schemaless_ifc), C::kFailedPrecondition,
        "web-ifc could not open it"},
-      {"a COLLADA file that made assimp allocate 19 GB (fuzz finding)",
-       failed_model(hungry_header, hungry_dae), C::kFailedPrecondition,
-       "line 425: <p> of <polylist> holds '%'"},
-      {"a COLLADA file assimp read through a null pointer (fuzz finding)",
-       failed_model(null_read_header, null_read_dae), C::kFailedPrecondition,
-       "line 146: not well-formed XML"},
       {"upload larger than --max-upload-bytes",
        [&] {
          v1::UploadHeader h = Header("p", obj);
@@ -369,6 +329,38 @@ TEST(MalformedRequests, EachGetsItsStatusAndTheServerKeepsServing) {
   auto job = client.CreatePlanJob(model, Good());
   ASSERT_TRUE(job.ok()) << job.status();
   EXPECT_EQ(client.Watch(job->name(), nullptr, 120)->state(), v1::Job::SUCCEEDED);
+}
+
+// Every model file a fuzz target found assimp (or an earlier check of ours) crash, hang or
+// allocate without end on (tests/data/fuzz/mesh/): the converter's sandbox, not checks of the
+// formats, keeps the server up. Each model ends FAILED with a reason that names no server path;
+// the server serves throughout and still converts a good model after them.
+TEST(MalformedRequests, EveryModelFileTheFuzzersFoundFailsAndTheServerGoesOn) {
+  const std::string data = testing_util::FreshDir("fuzz_models");
+  Server server(data, {"--conversion-timeout", "10", "--conversion-seconds-per-mb", "0",
+                       "--conversion-memory-bytes", "2000000000", "--converters", "2"});
+  RemoteClient client(server.address());
+  std::vector<std::pair<std::string, std::string>> models;  // file, model name
+  for (const auto& entry : std::filesystem::directory_iterator(
+           std::string(COVPLAN_SOURCE_TEST_DATA_DIR) + "/fuzz/mesh")) {
+    auto m = client.Upload("fuzz", entry.path().string());
+    ASSERT_TRUE(m.ok()) << entry.path() << ": " << m.status();
+    models.emplace_back(entry.path().filename().string(), m->name());
+  }
+  ASSERT_GE(models.size(), 20u);
+  for (const auto& [file, name] : models) {
+    auto done = client.WaitForModel(name, 120);
+    ASSERT_TRUE(done.ok()) << file << ": " << done.status();
+    EXPECT_EQ(done->state(), v1::Model::FAILED) << file;
+    EXPECT_FALSE(done->failure_reason().empty()) << file;
+    EXPECT_EQ(done->failure_reason().find(data), std::string::npos) << done->failure_reason();
+    std::printf("%-62s %s\n", file.c_str(), done->failure_reason().substr(0, 150).c_str());
+    auto serving = client.Serving();
+    ASSERT_TRUE(serving.ok() && *serving) << "the server stopped serving after " << file;
+  }
+  auto good = client.Upload("fuzz", kModel);
+  ASSERT_TRUE(good.ok()) << good.status();
+  EXPECT_EQ(client.WaitForModel(good->name(), 120)->state(), v1::Model::READY);
 }
 
 }  // namespace

@@ -10,7 +10,7 @@ server_bin=$1 covplan_bin=$2 robot_bin=$3 source=$4 work=$5
 rm -rf "$work" && mkdir -p "$work"
 port=$(/usr/bin/python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
 addr="127.0.0.1:$port"
-"$server_bin" --listen "$addr" --data-dir "$work/data" --covplan-bin "$covplan_bin" \
+"$server_bin" --listen "$addr" --data-dir "$work/data" \
   > "$work/server.log" 2>&1 &
 server=$!
 trap 'kill $server 2>/dev/null || true; wait $server 2>/dev/null || true' EXIT

@@ -39,8 +39,7 @@ class Server {
         connection_(std::move(connection)) {
     port_ = FreePort();
     address_ = "127.0.0.1:" + std::to_string(port_);
-    args_ = {COVPLAN_SERVER_BIN, "--listen",      address_,       "--data-dir",
-             data_dir,           "--covplan-bin", COVPLAN_CLI_BIN};
+    args_ = {COVPLAN_SERVER_BIN, "--listen", address_, "--data-dir", data_dir};
     // Tests run without access tokens unless they ask for them with "--require-auth" (not a
     // server flag: it only keeps --insecure-no-auth off).
     bool auth = false;
