@@ -14,12 +14,6 @@
 namespace covplan::server {
 namespace {
 
-int64_t NowMs() {
-  return std::chrono::duration_cast<std::chrono::milliseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
-
 // Session ids must stay unique across server restarts (saved sessions keep theirs).
 std::string NewSessionId(const std::string& job) {
   static std::mutex mu;

@@ -2,6 +2,7 @@
 
 #include <chrono>
 
+#include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "core/plan/plan_map.h"
 #include "core/plan/plan_options.h"
@@ -12,20 +13,6 @@
 #include "server/resource_names.h"
 
 namespace covplan::server {
-namespace {
-
-int64_t NowMs() {
-  return std::chrono::duration_cast<std::chrono::milliseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
-
-bool Terminal(v1::Job::State s) {
-  return s == v1::Job::SUCCEEDED || s == v1::Job::FAILED || s == v1::Job::CANCELLED;
-}
-
-}  // namespace
-
 JobManager::JobManager(JobStore* store, ModelManager* models, JobLimits limits)
     : store_(store), models_(models), limits_(limits) {
   const int workers = limits.workers;
@@ -57,15 +44,8 @@ void JobManager::Shutdown() {
 }
 
 absl::StatusOr<v1::Job> JobManager::CreateSweep(const v1::CreateSweepRequest& r) {
-  size_t rows = 1;
-  for (int n :
-       {r.axes().min_reward_size(), r.axes().overlap_factor_size(), r.axes().selector_size(),
-        r.axes().tsp_size(), r.axes().candidate_spacing_m_size()}) {
-    rows *= std::max(1, n);
-  }
-  if (rows > kMaxSweepRows) {
-    return absl::InvalidArgumentError(absl::StrFormat(
-        "axes: the sweep has %d combinations; at most %d are allowed", rows, kMaxSweepRows));
+  if (auto s = CheckSweepSize(r.axes()); !s.ok()) {
+    return absl::InvalidArgumentError(absl::StrCat("axes: ", s.message()));
   }
   v1::CreatePlanJobRequest plan;
   plan.set_model(r.model());

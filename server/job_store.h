@@ -6,6 +6,8 @@
 #ifndef COVPLAN_SERVER_JOB_STORE_H_
 #define COVPLAN_SERVER_JOB_STORE_H_
 
+#include <chrono>
+#include <cstdint>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -19,6 +21,18 @@
 struct sqlite3;
 
 namespace covplan::server {
+
+// The wall clock in Unix milliseconds: the store's and the managers' timestamps.
+inline int64_t NowMs() {
+  return std::chrono::duration_cast<std::chrono::milliseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+// SUCCEEDED, FAILED or CANCELLED: a job in one of these never changes again.
+inline bool Terminal(v1::Job::State s) {
+  return s == v1::Job::SUCCEEDED || s == v1::Job::FAILED || s == v1::Job::CANCELLED;
+}
 
 // A project's access token as stored: never the secret itself, only its sha256.
 struct TokenRecord {

@@ -24,12 +24,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-int64_t NowMs() {
-  return std::chrono::duration_cast<std::chrono::milliseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
-
 std::string NewId(const char* prefix) {
   static std::atomic<uint64_t> counter{0};
   return absl::StrFormat("%s%x%03x", prefix, NowMs(), counter.fetch_add(1) & 0xfff);

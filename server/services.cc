@@ -13,10 +13,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-bool Terminal(v1::Job::State s) {
-  return s == v1::Job::SUCCEEDED || s == v1::Job::FAILED || s == v1::Job::CANCELLED;
-}
-
 // Pages over an already ordered list: the token is the index to start at.
 template <typename T, typename Add>
 std::string Page(const std::vector<T>& all, int page_size, const std::string& token, Add add) {

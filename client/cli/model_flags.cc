@@ -30,7 +30,7 @@ std::string DefaultCacheDir() {
   return ".covplan-cache";
 }
 
-void SetVec(v1::Vec3* v, const std::vector<double>& d) {
+void SetVecFromDoubles(v1::Vec3* v, const std::vector<double>& d) {
   v->set_x(d[0]);
   v->set_y(d[1]);
   v->set_z(d[2]);
@@ -160,13 +160,13 @@ absl::StatusOr<v1::ConversionParams> ToConversionParams(const ModelFlags& o) {
     if (!ParseDoubles(o.rotate, 3, v)) {
       return absl::InvalidArgumentError("--rotate needs rx,ry,rz (degrees)");
     }
-    SetVec(t->mutable_rotation_deg(), v);
+    SetVecFromDoubles(t->mutable_rotation_deg(), v);
   }
   if (!o.translate.empty()) {
     if (!ParseDoubles(o.translate, 3, v)) {
       return absl::InvalidArgumentError("--translate needs x,y,z (metres)");
     }
-    SetVec(t->mutable_translation_m(), v);
+    SetVecFromDoubles(t->mutable_translation_m(), v);
   }
   t->set_up_axis(o.up_axis == "z"   ? v1::UP_AXIS_Z
                  : o.up_axis == "y" ? v1::UP_AXIS_Y
@@ -201,8 +201,8 @@ absl::StatusOr<v1::ConversionParams> ToConversionParams(const ModelFlags& o) {
       return absl::InvalidArgumentError("--target-box needs xmin,ymin,zmin,xmax,ymax,zmax");
     }
     auto* box = sel->add_boxes();
-    SetVec(box->mutable_min(), {v[0], v[1], v[2]});
-    SetVec(box->mutable_max(), {v[3], v[4], v[5]});
+    SetVecFromDoubles(box->mutable_min(), {v[0], v[1], v[2]});
+    SetVecFromDoubles(box->mutable_max(), {v[3], v[4], v[5]});
   }
   for (double x : {o.scale, o.octomap_m, o.sdf_m, o.leaf_m, o.density, o.nav_cell_m}) {
     if (x < 0 || !std::isfinite(x)) {

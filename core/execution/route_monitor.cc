@@ -546,7 +546,7 @@ bool RouteMonitor::Reorder(std::string& why) {
   for (size_t i = 0; i <= m; ++i) current[i] = static_cast<uint32_t>(i);
   const double current_m = PathCost(costs, current, false);
   TspOptions t;
-  t.solver = m + 1 <= 12 ? TspSolver::kExact : TspSolver::kIls;
+  t.solver = m <= static_cast<size_t>(kMaxExactTspWaypoints) ? TspSolver::kExact : TspSolver::kIls;
   auto best = SolveTsp(costs, t);
   if (!best.ok() || !std::isfinite(best->cost) ||
       !(best->cost < current_m - o_.min_reorder_gain_m)) {

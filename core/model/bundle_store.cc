@@ -116,27 +116,38 @@ absl::StatusOr<ModelBundle> LoadBundle(const std::string& dir, const std::string
   return b;
 }
 
+absl::StatusOr<CachedBundle> LoadCached(const std::string& key, const std::string& cache_root,
+                                        Context& ctx) {
+  CachedBundle out;
+  out.dir = (fs::path(cache_root) / key).string();
+  std::error_code ec;
+  if (!fs::exists(fs::path(out.dir) / kManifest, ec)) {
+    return absl::NotFoundError("no cached bundle " + out.dir);
+  }
+  ctx.StartTimer("cache_load");
+  auto loaded = LoadBundle(out.dir, key);
+  ctx.StopTimer("cache_load");
+  if (!loaded.ok()) return loaded.status();
+  out.bundle = std::move(*loaded);
+  out.cache_hit = true;
+  return out;
+}
+
 absl::StatusOr<CachedBundle> LoadOrConvert(const std::string& model_path,
                                            const v1::ConversionParams& params,
                                            const std::string& cache_root, Context& ctx,
                                            const ConversionLimits& limits) {
   auto key = BundleKey(model_path, params);
   if (!key.ok()) return key.status();
+  auto cached = LoadCached(*key, cache_root, ctx);
+  if (cached.ok()) return cached;
+  if (!absl::IsNotFound(cached.status())) {
+    ctx.Warn("cached bundle " + (fs::path(cache_root) / *key).string() + " is unusable (" +
+             std::string(cached.status().message()) + "); converting again");
+  }
   CachedBundle out;
   out.dir = (fs::path(cache_root) / *key).string();
   std::error_code ec;
-  if (fs::exists(fs::path(out.dir) / kManifest, ec)) {
-    ctx.StartTimer("cache_load");
-    auto loaded = LoadBundle(out.dir, *key);
-    ctx.StopTimer("cache_load");
-    if (loaded.ok()) {
-      out.bundle = std::move(*loaded);
-      out.cache_hit = true;
-      return out;
-    }
-    ctx.Warn("cached bundle " + out.dir + " is unusable (" +
-             std::string(loaded.status().message()) + "); converting again");
-  }
   auto converted = ConvertModel(model_path, params, ctx, limits);
   if (!converted.ok()) return converted.status();
   out.bundle = std::move(*converted);

@@ -30,6 +30,11 @@ struct CachedBundle {
   bool cache_hit = false;
 };
 
+// The cached bundle of `key` under cache_root: NotFound when there is none, the verification's
+// error when it is unusable.
+absl::StatusOr<CachedBundle> LoadCached(const std::string& key, const std::string& cache_root,
+                                        Context& ctx);
+
 absl::StatusOr<CachedBundle> LoadOrConvert(const std::string& model_path,
                                            const v1::ConversionParams& params,
                                            const std::string& cache_root, Context& ctx,

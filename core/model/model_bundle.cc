@@ -25,6 +25,7 @@
 #include "core/model/target_selection.h"
 #include "core/model/voxel_filter.h"
 #include "core/util/sha256.h"
+#include "core/util/vec3_proto.h"
 
 namespace covplan {
 
@@ -68,13 +69,6 @@ absl::StatusOr<TriangleMesh> LoadInModelFrame(const std::string& path,
     return absl::Status(s.code(), path + ": " + std::string(s.message()));
   }
   return mesh;
-}
-
-v1::Vec3* SetVec(v1::Vec3* out, const Eigen::Vector3f& v) {
-  out->set_x(v.x());
-  out->set_y(v.y());
-  out->set_z(v.z());
-  return out;
 }
 
 }  // namespace

@@ -43,19 +43,7 @@ absl::StatusOr<CachedBundle> LoadOrConvertInChild(const std::string& model_path,
                                                   const ChildLimits& sandbox) {
   auto key = BundleKey(model_path, params);
   if (!key.ok()) return key.status();
-  CachedBundle out;
-  out.dir = (fs::path(cache_root) / *key).string();
-  std::error_code ec;
-  if (fs::exists(fs::path(out.dir) / "manifest.json", ec)) {
-    ctx.StartTimer("cache_load");
-    auto loaded = LoadBundle(out.dir, *key);
-    ctx.StopTimer("cache_load");
-    if (loaded.ok()) {
-      out.bundle = std::move(*loaded);
-      out.cache_hit = true;
-      return out;
-    }
-  }
+  if (auto cached = LoadCached(*key, cache_root, ctx); cached.ok()) return cached;
   const ChildResult r = RunForked(
       [&](int message_fd) {
         auto converted = LoadOrConvert(model_path, params, cache_root, ctx, limits);
@@ -95,10 +83,10 @@ absl::StatusOr<CachedBundle> LoadOrConvertInChild(const std::string& model_path,
         "malformed, or uses what the importer cannot read",
         file, r.exit_code));
   }
-  auto loaded = LoadBundle(out.dir, *key);
-  if (!loaded.ok()) return loaded.status();
-  out.bundle = std::move(*loaded);
-  return out;
+  auto converted = LoadCached(*key, cache_root, ctx);
+  if (!converted.ok()) return converted.status();
+  converted->cache_hit = false;
+  return converted;
 }
 
 }  // namespace covplan

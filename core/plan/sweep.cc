@@ -46,8 +46,7 @@ std::string RewardKey(v1::PlanOptions o) {
 
 }  // namespace
 
-absl::StatusOr<v1::SweepResult> RunSweep(const ModelBundle& bundle, const v1::PlanOptions& base,
-                                         const v1::SweepAxes& axes, Context& ctx) {
+absl::Status CheckSweepSize(const v1::SweepAxes& axes) {
   size_t count = 1;
   for (int n : {axes.min_reward_size(), axes.overlap_factor_size(), axes.selector_size(),
                 axes.tsp_size(), axes.candidate_spacing_m_size()}) {
@@ -57,6 +56,12 @@ absl::StatusOr<v1::SweepResult> RunSweep(const ModelBundle& bundle, const v1::Pl
     return absl::InvalidArgumentError(absl::StrFormat(
         "the sweep has %d combinations; at most %d are allowed", count, kMaxSweepRows));
   }
+  return absl::OkStatus();
+}
+
+absl::StatusOr<v1::SweepResult> RunSweep(const ModelBundle& bundle, const v1::PlanOptions& base,
+                                         const v1::SweepAxes& axes, Context& ctx) {
+  if (auto s = CheckSweepSize(axes); !s.ok()) return s;
   const std::vector<v1::PlanOptions> rows = Combinations(base, axes);
   std::map<std::string, ViewpointResult> rewards;
   v1::SweepResult result;

@@ -13,6 +13,9 @@ namespace covplan {
 
 inline constexpr size_t kMaxSweepRows = 256;
 
+// InvalidArgument when the axes' combinations are more than kMaxSweepRows.
+absl::Status CheckSweepSize(const v1::SweepAxes& axes);
+
 // A row that fails (e.g. a bad selector value) carries its error; the sweep goes on.
 absl::StatusOr<v1::SweepResult> RunSweep(const ModelBundle& bundle, const v1::PlanOptions& base,
                                          const v1::SweepAxes& axes, Context& ctx);

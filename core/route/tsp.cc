@@ -391,9 +391,10 @@ absl::StatusOr<TspResult> SolveTsp(const CostMatrix& costs, const TspOptions& o)
   TspResult r;
   switch (o.solver) {
     case TspSolver::kExact:
-      if (costs.size() > 13) {
-        return absl::InvalidArgumentError(absl::StrFormat(
-            "the exact solver takes at most 12 waypoints (got %d); use ils", costs.size() - 1));
+      if (costs.size() > kMaxExactTspWaypoints + 1) {
+        return absl::InvalidArgumentError(
+            absl::StrFormat("the exact solver takes at most %d waypoints (got %d); use ils",
+                            kMaxExactTspWaypoints, costs.size() - 1));
       }
       r = HeldKarp(problem);
       break;

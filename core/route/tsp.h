@@ -4,7 +4,8 @@
 // unless return_to_start closes it back to node 0. The original closed its tour at the best
 // viewpoint and visited that viewpoint twice; here every waypoint appears exactly once.
 //
-//   exact   Held–Karp dynamic programming, O(2^n n^2): n <= 12 waypoints (tests, tiny plans).
+//   exact   Held–Karp dynamic programming, O(2^n n^2): at most kMaxExactTspWaypoints waypoints
+//           after the start (tests, tiny plans).
 //   mst_sa  the paper's: preorder walk of a minimum spanning tree (Prim, from the start), then
 //           simulated annealing with T0 = 5, T <- 0.99 T per step, four mutators (move a node,
 //           swap two, reverse a segment, reverse two segments), the best of the four taken per
@@ -28,6 +29,9 @@
 #include "absl/status/statusor.h"
 
 namespace covplan {
+
+// The most waypoints (besides the start) the exact solver takes: 2^12 x 13^2 states.
+inline constexpr int kMaxExactTspWaypoints = 12;
 
 inline constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
