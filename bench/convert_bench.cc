@@ -21,11 +21,9 @@
 
 #include "core/model/model_bundle.h"
 #include "core/model/profile_loader.h"
+#include "core/util/stages.h"
 
 namespace {
-
-const char* kStages[] = {"load",      "storeys",        "navmesh",  "targets",
-                         "occupancy", "distance_field", "ray_scene"};
 
 struct Run {
   std::map<std::string, double> seconds;
@@ -124,7 +122,9 @@ int main(int argc, char** argv) {
   std::printf("covplan_convert_bench: robot %s, best of %d, %ld cores\n", robot.c_str(), repeat,
               sysconf(_SC_NPROCESSORS_ONLN));
   std::printf("%-28s %9s %8s", "model", "triangles", "targets");
-  for (const char* s : kStages) std::printf(" %9.9s", s);
+  for (std::string_view s : covplan::stages::kModelStages) {
+    std::printf(" %9.9s", std::string(s).c_str());
+  }
   std::printf(" %8s %8s\n", "total_s", "peak_MiB");
   int failures = 0;
   for (const auto& model : models) {
@@ -141,7 +141,9 @@ int main(int argc, char** argv) {
     if (!best.ok) continue;
     std::printf("%-28.28s %9llu %8llu", std::filesystem::path(model).filename().c_str(),
                 best.triangles, best.targets);
-    for (const char* s : kStages) std::printf(" %9.2f", best.seconds[s]);
+    for (std::string_view s : covplan::stages::kModelStages) {
+      std::printf(" %9.2f", best.seconds[std::string(s)]);
+    }
     std::printf(" %8.2f %8.0f\n", best.total, best.peak_mib);
   }
   return failures == 0 ? 0 : 1;

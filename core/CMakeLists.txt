@@ -6,6 +6,7 @@ add_library(covplan_util STATIC
   util/image.cc
   util/pem_file.cc
   util/sha256.cc
+  util/stages.cc
   util/utf8.cc
 )
 target_include_directories(covplan_util PUBLIC ${PROJECT_SOURCE_DIR})

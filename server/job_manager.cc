@@ -7,6 +7,7 @@
 #include "core/plan/plan_map.h"
 #include "core/plan/plan_options.h"
 #include "core/plan/sweep.h"
+#include "core/util/stages.h"
 #include "core/util/utf8.h"
 #include "server/log.h"
 #include "server/metrics.h"
@@ -275,16 +276,9 @@ void JobManager::Run(const std::string& name) {
   if (!request.ok()) return finish(v1::Job::FAILED, request.status(), nullptr);
   request->project_id = job.project_id();
   const bool is_sweep = job.has_sweep_axes();
-  // Progress: the stage and its fraction, weighted roughly by the stages' usual cost.
+  // Progress: the stage and its fraction, weighted by the stages' usual cost (core's table).
   Context ctx(nullptr, [this, live](std::string_view stage, double fraction) {
-    static const std::map<std::string, std::pair<double, double>> kSpan = {
-        {"candidates", {0.0, 0.05}}, {"reward", {0.05, 0.75}},   {"reachability", {0.75, 0.85}},
-        {"selection", {0.85, 0.9}},  {"tsp_costs", {0.9, 0.93}}, {"tsp_order", {0.93, 0.98}},
-        {"route", {0.98, 1.0}},      {"sweep", {0.0, 1.0}}};
-    auto it = kSpan.find(std::string(stage));
-    const double done = it == kSpan.end()
-                            ? 0.0
-                            : it->second.first + fraction * (it->second.second - it->second.first);
+    const double done = stages::PlanFractionDone(stage, fraction);
     std::lock_guard<std::mutex> lock(mu_);
     const bool new_stage = live->job.stage() != stage;
     if (!new_stage && done - live->job.fraction_done() < 0.01) return;

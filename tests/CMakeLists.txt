@@ -32,6 +32,7 @@ endfunction()
 
 covplan_test(covplan_util_tests
   SOURCES unit/util/sha256_test.cc unit/util/file_io_test.cc unit/util/byte_io_test.cc
+          unit/util/stages_test.cc
   LIBS covplan_util)
 
 covplan_test(covplan_model_tests

@@ -16,6 +16,7 @@
 #include "core/plan/plan_map.h"
 #include "core/plan/plan_options.h"
 #include "core/util/file_io.h"
+#include "core/util/stages.h"
 
 namespace covplan::cli {
 namespace {
@@ -61,11 +62,7 @@ void PrintSummary(const v1::Plan& plan, const CachedBundle& cached, const std::s
   std::printf("    %-20s %8.2f%s\n", "model (prior info)", cached.cache_hit ? 0.0 : total,
               cached.cache_hit ? "  (cached bundle)" : "");
   for (const auto& t : m.stage_seconds()) {
-    if (t.stage() == "load" || t.stage() == "storeys" || t.stage() == "navmesh" ||
-        t.stage() == "targets" || t.stage() == "occupancy" || t.stage() == "distance_field" ||
-        t.stage() == "ray_scene" || t.stage() == "cache_load") {
-      continue;
-    }
+    if (stages::IsModelStage(t.stage())) continue;
     std::printf("    %-20s %8.2f\n", t.stage().c_str(), t.seconds());
   }
   for (const auto& w : plan.warnings()) std::printf("  warning: %s\n", w.c_str());

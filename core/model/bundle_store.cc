@@ -12,6 +12,7 @@
 #include "core/model/internal/bundle_codec.h"
 #include "core/util/file_io.h"
 #include "core/util/sha256.h"
+#include "core/util/stages.h"
 
 namespace covplan {
 namespace {
@@ -124,9 +125,9 @@ absl::StatusOr<CachedBundle> LoadCached(const std::string& key, const std::strin
   if (!fs::exists(fs::path(out.dir) / kManifest, ec)) {
     return absl::NotFoundError("no cached bundle " + out.dir);
   }
-  ctx.StartTimer("cache_load");
+  ctx.StartTimer(stages::kCacheLoad);
   auto loaded = LoadBundle(out.dir, key);
-  ctx.StopTimer("cache_load");
+  ctx.StopTimer(stages::kCacheLoad);
   if (!loaded.ok()) return loaded.status();
   out.bundle = std::move(*loaded);
   out.cache_hit = true;

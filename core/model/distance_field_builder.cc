@@ -5,6 +5,7 @@
 
 #include "core/model/internal/flood_fill.h"
 #include "core/util/parallel_for.h"
+#include "core/util/stages.h"
 
 namespace covplan {
 namespace {
@@ -95,7 +96,7 @@ DistanceField BuildDistanceField(const TriangleMesh& mesh, const DistanceFieldOp
   });
   for (auto& part : parts) field.AdoptBlocks(std::move(part));
   field.SortBlocks();
-  ctx.Progress("distance_field", 0.8);
+  ctx.Progress(stages::kDistanceField, 0.8);
 
   // 2. Flood fill of free space over the whole grid (one bit per voxel).
   internal::VoxelBits blocked(dims);
@@ -110,9 +111,9 @@ DistanceField BuildDistanceField(const TriangleMesh& mesh, const DistanceFieldOp
   for (const auto& s : free_seeds) {
     seed_voxels.push_back(((s.cast<double>() - origin) / h).array().floor().cast<int>());
   }
-  ctx.Progress("distance_field", 0.85);
+  ctx.Progress(stages::kDistanceField, 0.85);
   const internal::VoxelBits outside = internal::FloodFill(blocked, seed_voxels);
-  ctx.Progress("distance_field", 0.95);
+  ctx.Progress(stages::kDistanceField, 0.95);
 
   // 3. Signs.
   struct Signed {

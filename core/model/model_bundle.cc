@@ -25,6 +25,7 @@
 #include "core/model/target_selection.h"
 #include "core/model/voxel_filter.h"
 #include "core/util/sha256.h"
+#include "core/util/stages.h"
 #include "core/util/vec3_proto.h"
 
 namespace covplan {
@@ -182,7 +183,7 @@ absl::StatusOr<ModelBundle> ConvertModel(const std::string& model_path,
   const bool ifc = IsIfcPath(model_path);
   std::optional<Eigen::Vector3d> offset;  // model frame = internal frame + offset
   {
-    ScopedStage stage(ctx, "load");
+    ScopedStage stage(ctx, stages::kLoad);
     if (ifc) {
       auto loaded = LoadIfc(model_path);
       if (!loaded.ok()) return loaded.status();
@@ -253,10 +254,10 @@ absl::StatusOr<ModelBundle> ConvertModel(const std::string& model_path,
   b.mesh.Bounds(lo, hi);
   SetVec(st.mutable_bbox()->mutable_min(), lo);
   SetVec(st.mutable_bbox()->mutable_max(), hi);
-  if (auto s = ctx.CheckCancelled("load"); !s.ok()) return s;
+  if (auto s = ctx.CheckCancelled(stages::kLoad); !s.ok()) return s;
 
   {
-    ScopedStage stage(ctx, "storeys");
+    ScopedStage stage(ctx, stages::kStoreys);
     StoreyOptions so;
     so.min_area_m2 = params.storey_min_area_m2();
     so.min_separation_m = params.storey_merge_m();
@@ -276,7 +277,7 @@ absl::StatusOr<ModelBundle> ConvertModel(const std::string& model_path,
   }
 
   {
-    ScopedStage stage(ctx, "navmesh");
+    ScopedStage stage(ctx, stages::kNavmesh);
     NavMeshOptions no;
     const auto& r = params.robot();
     no.agent = {r.radius_m(), r.height_m(), r.max_step_m(), r.max_slope_deg()};
@@ -323,10 +324,10 @@ absl::StatusOr<ModelBundle> ConvertModel(const std::string& model_path,
     s->set_name(b.storeys[i].name);
     s->set_global_id(b.storeys[i].global_id);
   }
-  if (auto s = ctx.CheckCancelled("navmesh"); !s.ok()) return s;
+  if (auto s = ctx.CheckCancelled(stages::kNavmesh); !s.ok()) return s;
 
   {
-    ScopedStage stage(ctx, "targets");
+    ScopedStage stage(ctx, stages::kTargets);
     TriangleMesh target_mesh;
     const auto& sel = params.target();
     if (!sel.target_file().empty()) {
@@ -374,7 +375,7 @@ absl::StatusOr<ModelBundle> ConvertModel(const std::string& model_path,
     st.set_target_area_m2(target_mesh.total_area());
     const SurfaceSamples samples =
         SampleSurface(target_mesh, params.target_samples_per_m2(), params.seed());
-    ctx.Progress("targets", 0.5);
+    ctx.Progress(stages::kTargets, 0.5);
     b.targets =
         MakeTargets(target_mesh, samples, VoxelFilter(samples.positions, params.target_leaf_m()));
     for (auto& t : b.targets) t.storey = StoreyOf(b.storeys, t.position.z());
@@ -400,18 +401,18 @@ absl::StatusOr<ModelBundle> ConvertModel(const std::string& model_path,
               : ""));
     }
   }
-  if (auto s = ctx.CheckCancelled("targets"); !s.ok()) return s;
+  if (auto s = ctx.CheckCancelled(stages::kTargets); !s.ok()) return s;
 
   {
-    ScopedStage stage(ctx, "occupancy");
+    ScopedStage stage(ctx, stages::kOccupancy);
     size_t occupied = 0;
     b.occupancy = BuildOccupancy(b.mesh, params.octomap_resolution_m(), ctx, &occupied);
     st.set_occupied_voxel_count(occupied);
   }
-  if (auto s = ctx.CheckCancelled("occupancy"); !s.ok()) return s;
+  if (auto s = ctx.CheckCancelled(stages::kOccupancy); !s.ok()) return s;
 
   {
-    ScopedStage stage(ctx, "distance_field");
+    ScopedStage stage(ctx, stages::kDistanceField);
     std::vector<Eigen::Vector3f> seeds;
     const float lift = static_cast<float>(0.5 * params.robot().height_m());
     for (const auto& poly : b.navmesh->Polygons()) {
@@ -427,10 +428,10 @@ absl::StatusOr<ModelBundle> ConvertModel(const std::string& model_path,
     st.set_target_flipped_count(oc.flipped);
     st.set_target_two_sided_count(oc.two_sided);
   }
-  if (auto s = ctx.CheckCancelled("distance_field"); !s.ok()) return s;
+  if (auto s = ctx.CheckCancelled(stages::kDistanceField); !s.ok()) return s;
 
   {
-    ScopedStage stage(ctx, "ray_scene");
+    ScopedStage stage(ctx, stages::kRayScene);
     auto rays = RayScene::Build(b.mesh);
     if (!rays.ok()) return rays.status();
     b.rays = std::move(*rays);

@@ -9,6 +9,7 @@
 
 #include "absl/strings/str_format.h"
 #include "core/model/internal/recast_tile.h"
+#include "core/util/stages.h"
 
 namespace covplan {
 namespace {
@@ -125,11 +126,11 @@ absl::StatusOr<std::unique_ptr<NavMesh>> BuildNavMesh(const TriangleMesh& mesh,
   std::vector<std::string> tiles;
   for (int ty = 0; ty < tiles_y; ++ty) {
     for (int tx = 0; tx < tiles_x; ++tx) {
-      if (ctx.cancelled()) return ctx.CheckCancelled("navmesh");
+      if (ctx.cancelled()) return ctx.CheckCancelled(stages::kNavmesh);
       auto tile = BuildTile(rc, cfg, tx, ty, input, o);
       if (!tile.ok()) return tile.status();
       if (!tile->empty()) tiles.push_back(std::move(*tile));
-      ctx.Progress("navmesh", static_cast<double>(ty * tiles_x + tx) / (tiles_x * tiles_y));
+      ctx.Progress(stages::kNavmesh, static_cast<double>(ty * tiles_x + tx) / (tiles_x * tiles_y));
     }
   }
   return NavMesh::FromTiles(a, bmin, tile_m, std::move(tiles));

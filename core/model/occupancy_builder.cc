@@ -6,6 +6,7 @@
 
 #include "core/model/internal/triangle_box_overlap.h"
 #include "core/util/parallel_for.h"
+#include "core/util/stages.h"
 
 namespace covplan {
 namespace {
@@ -68,7 +69,7 @@ std::unique_ptr<octomap::OcTree> BuildOccupancy(const TriangleMesh& mesh, double
       }
     }
   });
-  ctx.Progress("occupancy", 0.4);
+  ctx.Progress(stages::kOccupancy, 0.4);
   size_t total = 0;
   for (const auto& k : per_chunk) total += k.size();
   std::vector<uint64_t> keys;
@@ -79,7 +80,7 @@ std::unique_ptr<octomap::OcTree> BuildOccupancy(const TriangleMesh& mesh, double
   }
   std::sort(keys.begin(), keys.end());
   keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
-  ctx.Progress("occupancy", 0.6);
+  ctx.Progress(stages::kOccupancy, 0.6);
   for (uint64_t p : keys) tree->setNodeValue(Unpack(p), occupied, /*lazy_eval=*/true);
   tree->updateInnerOccupancy();
   tree->prune();

@@ -4,6 +4,7 @@
 #include "core/plan/coverage_report.h"
 #include "core/plan/plan_export.h"
 #include "core/route/path_costs.h"
+#include "core/util/stages.h"
 
 namespace covplan {
 absl::StatusOr<PlanResult> BuildPlan(const ModelBundle& bundle, const PlanRequest& request,
@@ -36,16 +37,16 @@ absl::StatusOr<PlanResult> BuildPlanFromRewards(const ModelBundle& bundle,
 
   PathCosts costs;
   {
-    ScopedStage stage(ctx, "tsp_costs");
+    ScopedStage stage(ctx, stages::kTspCosts);
     costs = ComputePathCosts(*bundle.navmesh, stops, ctx);
-    if (auto s = ctx.CheckCancelled("tsp_costs"); !s.ok()) return s;
+    if (auto s = ctx.CheckCancelled(stages::kTspCosts); !s.ok()) return s;
   }
   for (const auto& [i, j] : costs.unreachable) {
     ctx.Warn(absl::StrFormat("stops %d and %d are not connected on the navmesh", i, j));
   }
   TspResult tour;
   {
-    ScopedStage stage(ctx, "tsp_order");
+    ScopedStage stage(ctx, stages::kTspOrder);
     TspOptions o = request.tsp;
     o.seed = request.viewpoints.seed;
     o.cancel = ctx.cancel_token();
@@ -59,12 +60,12 @@ absl::StatusOr<PlanResult> BuildPlanFromRewards(const ModelBundle& bundle,
         "some viewpoints cannot be reached from the start on the navmesh; see the warnings");
   }
   {
-    ScopedStage stage(ctx, "route");
+    ScopedStage stage(ctx, stages::kRoute);
     std::vector<NavPoint> ordered;
     for (uint32_t k : tour.order) ordered.push_back(stops[k]);
     if (request.tsp.return_to_start) ordered.push_back(stops[0]);
     auto route = BuildRoute(*bundle.navmesh, ordered);
-    if (auto s = ctx.CheckCancelled("route"); !s.ok()) return s;
+    if (auto s = ctx.CheckCancelled(stages::kRoute); !s.ok()) return s;
     if (!route.ok()) return route.status();
     out.route = std::move(*route);
   }

@@ -5,6 +5,7 @@
 
 #include "absl/strings/str_format.h"
 #include "core/plan/plan_options.h"
+#include "core/util/stages.h"
 
 namespace covplan {
 namespace {
@@ -66,7 +67,7 @@ absl::StatusOr<v1::SweepResult> RunSweep(const ModelBundle& bundle, const v1::Pl
   std::map<std::string, ViewpointResult> rewards;
   v1::SweepResult result;
   for (size_t i = 0; i < rows.size(); ++i) {
-    if (auto s = ctx.CheckCancelled("sweep"); !s.ok()) return s;
+    if (auto s = ctx.CheckCancelled(stages::kSweep); !s.ok()) return s;
     const auto t0 = std::chrono::steady_clock::now();
     v1::SweepRow* row = result.add_rows();
     *row->mutable_options() = rows[i];
@@ -100,7 +101,7 @@ absl::StatusOr<v1::SweepResult> RunSweep(const ModelBundle& bundle, const v1::Pl
       row->set_path_length_m(m.path_length_m());
     }
     row->set_seconds(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-    ctx.Progress("sweep", static_cast<double>(i + 1) / rows.size() * 0.999);
+    ctx.Progress(stages::kSweep, static_cast<double>(i + 1) / rows.size() * 0.999);
   }
   return result;
 }

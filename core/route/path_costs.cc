@@ -3,6 +3,7 @@
 #include <queue>
 
 #include "core/util/parallel_for.h"
+#include "core/util/stages.h"
 
 namespace covplan {
 
@@ -12,7 +13,7 @@ PathCosts ComputePathCosts(const NavMesh& navmesh, const std::vector<NavPoint>& 
   const size_t n = points.size();
   PathCosts out;
   out.costs = CostMatrix(n);
-  ctx.Progress("tsp_costs", 0.1);
+  ctx.Progress(stages::kTspCosts, 0.1);
   ParallelFor(size_t{0}, n, [&](size_t s) {
     if (ctx.cancelled()) return;  // the caller checks once all sources are done
     std::vector<double> dist(g.nodes.size(), kInfinity);

@@ -7,6 +7,7 @@
 
 #include "absl/strings/str_format.h"
 #include "core/util/parallel_for.h"
+#include "core/util/stages.h"
 
 namespace covplan {
 namespace {
@@ -147,7 +148,7 @@ Selection Greedy(const Visible& visible, size_t targets, const SelectionOptions&
         }
       }
     }
-    if (s.chosen.size() % 16 == 0) ctx.Progress("selection", 0.5);
+    if (s.chosen.size() % 16 == 0) ctx.Progress(stages::kSelection, 0.5);
   }
   std::vector<uint32_t> kept;
   for (uint32_t c : s.chosen) {
@@ -266,7 +267,7 @@ absl::StatusOr<Selection> SelectViewpoints(const Visible& visible, size_t target
       break;
     }
   }
-  if (auto st = ctx.CheckCancelled("selection"); !st.ok()) return st;
+  if (auto st = ctx.CheckCancelled(stages::kSelection); !st.ok()) return st;
   TopUp(visible, targets, o.coverage_target, s);
   Finish(visible, targets, s);
   return s;

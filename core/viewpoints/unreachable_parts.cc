@@ -5,6 +5,8 @@
 #include <unordered_map>
 #include <unordered_set>
 
+#include "core/util/stages.h"
+
 namespace covplan {
 
 absl::StatusOr<std::vector<UnreachablePart>> FindUnreachableParts(
@@ -69,13 +71,13 @@ absl::StatusOr<std::vector<UnreachablePart>> FindUnreachableParts(
     const std::vector<Candidate> candidates = CandidatesAt(
         bundle, bundle.navmesh->SampleByArea(part.polygons, count, seed + k), yaws, mount);
     auto rewards = ComputeRewards(bundle, candidates, sensor, mask, visibility, quiet);
-    if (auto s = ctx.CheckCancelled("reachability"); !s.ok()) return s;
+    if (auto s = ctx.CheckCancelled(stages::kReachability); !s.ok()) return s;
     if (!rewards.ok()) return rewards.status();
     for (const auto& v : rewards->visible)
       part.visible.insert(part.visible.end(), v.begin(), v.end());
     std::sort(part.visible.begin(), part.visible.end());
     part.visible.erase(std::unique(part.visible.begin(), part.visible.end()), part.visible.end());
-    ctx.Progress("reachability", static_cast<double>(k + 1) / parts.size() * 0.999);
+    ctx.Progress(stages::kReachability, static_cast<double>(k + 1) / parts.size() * 0.999);
   }
   return parts;
 }

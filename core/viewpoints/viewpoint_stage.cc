@@ -4,6 +4,7 @@
 
 #include "absl/strings/str_format.h"
 #include "core/model/profile_loader.h"
+#include "core/util/stages.h"
 
 namespace covplan {
 
@@ -37,7 +38,7 @@ absl::StatusOr<ViewpointResult> ComputeRewardsOnly(const ModelBundle& bundle,
   ViewpointResult r;
 
   {
-    ScopedStage stage(ctx, "candidates");
+    ScopedStage stage(ctx, stages::kCandidates);
     if (request.start) {
       r.start_requested = *request.start;
     } else {
@@ -52,11 +53,11 @@ absl::StatusOr<ViewpointResult> ComputeRewardsOnly(const ModelBundle& bundle,
     if (!set.ok()) return set.status();
     r.candidates = std::move(*set);
   }
-  if (auto s = ctx.CheckCancelled("candidates"); !s.ok()) return s;
+  if (auto s = ctx.CheckCancelled(stages::kCandidates); !s.ok()) return s;
 
   std::optional<SelfOcclusionMask> mask;
   {
-    ScopedStage stage(ctx, "reward");
+    ScopedStage stage(ctx, stages::kReward);
     for (Check c : request.visibility.checks) {
       if (c == Check::kSelfMask && !mask) {
         mask.emplace(robot, mount, request.mask_points);
@@ -74,9 +75,9 @@ absl::StatusOr<ViewpointResult> ComputeRewardsOnly(const ModelBundle& bundle,
     if (!rewards.ok()) return rewards.status();
     r.rewards = std::move(*rewards);
   }
-  if (auto s = ctx.CheckCancelled("reward"); !s.ok()) return s;
+  if (auto s = ctx.CheckCancelled(stages::kReward); !s.ok()) return s;
   {
-    ScopedStage stage(ctx, "reachability");
+    ScopedStage stage(ctx, stages::kReachability);
     r.reachable = bundle.navmesh->ReachableFrom(r.candidates.start.polygon);
     const int yaws =
         r.candidates.position_count == 0
@@ -90,13 +91,13 @@ absl::StatusOr<ViewpointResult> ComputeRewardsOnly(const ModelBundle& bundle,
     if (!parts.ok()) return parts.status();
     r.unreachable = std::move(*parts);
   }
-  if (auto s = ctx.CheckCancelled("reachability"); !s.ok()) return s;
+  if (auto s = ctx.CheckCancelled(stages::kReachability); !s.ok()) return s;
   return r;
 }
 
 absl::Status SelectOnly(const ModelBundle& bundle, const ViewpointRequest& request,
                         ViewpointResult& r, Context& ctx) {
-  ScopedStage stage(ctx, "selection");
+  ScopedStage stage(ctx, stages::kSelection);
   SelectionOptions so = request.selection;
   so.seed = request.seed;
   auto selection = SelectViewpoints(r.rewards.visible, bundle.targets.size(), so, ctx);

@@ -8,6 +8,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "core/util/parallel_for.h"
+#include "core/util/stages.h"
 #include "core/viewpoints/target_index.h"
 
 namespace covplan {
@@ -124,7 +125,7 @@ absl::StatusOr<RewardResult> ComputeRewards(const ModelBundle& bundle,
   // each candidate.
   constexpr size_t kChunk = 64;
   for (size_t begin = 0; begin < candidates.size(); begin += kChunk) {
-    if (ctx.cancelled()) return ctx.CheckCancelled("reward");
+    if (ctx.cancelled()) return ctx.CheckCancelled(stages::kReward);
     const size_t end = std::min(candidates.size(), begin + kChunk);
     ParallelFor(begin, end, [&](size_t i) {
       if (ctx.cancelled()) return;  // a candidate at most runs on after a cancel
@@ -170,9 +171,9 @@ absl::StatusOr<RewardResult> ComputeRewards(const ModelBundle& bundle,
       std::sort(out.begin(), out.end());
       out.shrink_to_fit();
     });
-    ctx.Progress("reward", static_cast<double>(end) / candidates.size() * 0.999);
+    ctx.Progress(stages::kReward, static_cast<double>(end) / candidates.size() * 0.999);
   }
-  if (ctx.cancelled()) return ctx.CheckCancelled("reward");
+  if (ctx.cancelled()) return ctx.CheckCancelled(stages::kReward);
   for (const auto& st : per_candidate) {
     for (int k = 0; k < kCheckCount; ++k) {
       result.stats.tested[k] += st.tested[k];
