@@ -28,3 +28,5 @@ target_link_libraries(covplan-server PRIVATE covplan_server_lib gRPC::grpc++_ref
 add_executable(covplan-convert converter_main.cc)
 target_compile_options(covplan-convert PRIVATE ${COVPLAN_WARNINGS})
 target_link_libraries(covplan-convert PRIVATE covplan_model CLI11::CLI11)
+# The server finds its converter beside it: built with it.
+add_dependencies(covplan-server covplan-convert)

@@ -12,6 +12,7 @@
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <new>
 #include <string>
 
 #include "core/model/bundle_store.h"
@@ -49,8 +50,13 @@ int main(int argc, char** argv) {
     return Fail(std::string(s.message()));
   }
   covplan::Context ctx;
-  auto cached = covplan::LoadOrConvert(model, params, cache, ctx, limits);
-  if (!cached.ok()) return Fail(std::string(cached.status().message()));
-  std::printf("%s\n", covplan::ManifestJson(cached->bundle.manifest).c_str());
+  try {
+    auto cached = covplan::LoadOrConvert(model, params, cache, ctx, limits);
+    if (!cached.ok()) return Fail(std::string(cached.status().message()));
+    std::printf("%s\n", covplan::ManifestJson(cached->bundle.manifest).c_str());
+  } catch (const std::bad_alloc&) {
+    // Past the memory limit the server set (--conversion-memory-bytes): its reason names it.
+    return Fail("out of memory (std::bad_alloc)");
+  }
   return 0;
 }

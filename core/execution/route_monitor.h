@@ -9,7 +9,8 @@
 //   there records the stop anyway), else (an obstacle stands on the base, or no way reaches it)
 //   the nearest free pose within relocate_radius_m that a path reaches and the caller's
 //   StopRelocation accepts (its targets still seen). These are searched around the plan's base
-//   pose on every replan, so a stop moved once comes back when its base is free again;
+//   pose on every replan of the stop's leg, so a stop moved once comes back at the next one
+//   after its base is free again (an obstacle that expires starts no replan by itself);
 //   a stop is skipped only when none of these is reachable with the obstacles at their size,
 //   and the stops left are then re-ordered (the route stage's TSP) when that is shorter.
 //   A robot standing on a sliver of floor an obstacle cut off (it stands close to one) starts

@@ -90,14 +90,14 @@ absl::StatusOr<NavPoint> NavMesh::Snap(const Eigen::Vector3f& p, double toleranc
     const float extents[3] = {static_cast<float>(tol), static_cast<float>(tol),
                               static_cast<float>(tol)};
     dtPolyRef ref = 0;
-    float nearest[3];
+    float nearest[3] = {0, 0, 0};
     query.findNearestPoly(rc.data(), extents, &filter, &ref, nearest);
     // Detour returns any polygon whose bounds overlap the query box, so the nearest point of a
     // sloped stair polygon can lie far above or below the box: not within the tolerance.
     const Eigen::Vector3f q = FromRecast(nearest);
     const Eigen::Vector3f off = (q - p).cwiseAbs();
-    const bool in_box =
-        off.x() <= tol + 1e-3 && off.y() <= tol + 1e-3 && off.z() <= tol + kSnapHeightSlackM;
+    const bool in_box = ref != 0 && off.x() <= tol + 1e-3 && off.y() <= tol + 1e-3 &&
+                        off.z() <= tol + kSnapHeightSlackM;
     if (ref != 0 && (in_box || tol != tolerance_m)) {
       const double distance = (q - p).norm();
       if (tol == tolerance_m || distance <= tolerance_m) return NavPoint{ref, q};
@@ -319,9 +319,10 @@ NavGraph NavMesh::Graph(const std::vector<NavPoint>& points) const {
 absl::StatusOr<std::vector<Eigen::Vector3f>> NavMesh::StraightPath(const NavPoint& a,
                                                                    const NavPoint& b) const {
   constexpr int kMaxPolys = 8192;
-  // A* keeps one search node per polygon it visits: twice the polygons never runs out, and a
-  // session's view (re-made when obstacles add polygons) stays small.
-  const int nodes = static_cast<int>(std::clamp<size_t>(2 * polygon_count() + 64, 256, 65535));
+  // A* keeps a search node per polygon and side it enters by (DT_MAX_STATES_PER_NODE, 4): four
+  // per polygon never run out below Detour's 65,535, and a session's view (re-made when
+  // obstacles add polygons) stays small.
+  const int nodes = static_cast<int>(std::clamp<size_t>(4 * polygon_count() + 64, 256, 65535));
   dtNavMeshQuery own;
   dtNavMeshQuery* q = &own;
   if (!owns_mesh_) {

@@ -59,7 +59,7 @@ absl::StatusOr<CachedBundle> LoadOrConvertInChild(const std::string& model_path,
     return absl::DeadlineExceededError(absl::StrFormat(
         "converting %s took longer than its limit of %.0f s", file, sandbox.timeout_s));
   }
-  if (r.signal == SIGXCPU || (r.signal == SIGKILL && sandbox.cpu_s > 0)) {
+  if (r.signal == SIGXCPU) {
     return absl::DeadlineExceededError(absl::StrFormat(
         "converting %s used more than its limit of %.0f s of CPU time", file, sandbox.cpu_s));
   }
@@ -70,8 +70,17 @@ absl::StatusOr<CachedBundle> LoadOrConvertInChild(const std::string& model_path,
         file, r.signal, strsignal(r.signal)));
   }
   if (r.exit_code == kForkedOutOfMemoryExit) {
+    return absl::ResourceExhaustedError(
+        sandbox.memory_bytes > 0
+            ? absl::StrFormat("converting %s needed more memory than its limit of %d bytes", file,
+                              sandbox.memory_bytes)
+            : absl::StrFormat("converting %s ran out of memory", file));
+  }
+  if (r.signal == SIGKILL) {
     return absl::ResourceExhaustedError(absl::StrFormat(
-        "converting %s needed more memory than its limit of %d bytes", file, sandbox.memory_bytes));
+        "the conversion of %s was killed (signal 9): past its CPU time hard limit, or by the "
+        "system's out-of-memory killer",
+        file));
   }
   if (r.exit_code != 0) {
     const absl::Status s = ParseStatus(r.out);

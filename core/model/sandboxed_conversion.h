@@ -10,7 +10,10 @@
 //   InvalidArgument  the importer crashed on the file (the signal named, or an exit without
 //                    a message: a sanitizer's report);
 //   DeadlineExceeded past sandbox.timeout_s (or SIGXCPU past sandbox.cpu_s);
-//   ResourceExhausted past sandbox.memory_bytes.
+//   ResourceExhausted out of memory (std::bad_alloc in our code, past sandbox.memory_bytes
+//                    when set), or killed by SIGKILL.
+// Each limit of `sandbox` applies only when set: the CLI sets none (a user at a terminal stops
+// a long conversion; a crash is still an error, not the CLI's end).
 // Must run before the process starts threads (see RunForked).
 #ifndef COVPLAN_CORE_MODEL_SANDBOXED_CONVERSION_H_
 #define COVPLAN_CORE_MODEL_SANDBOXED_CONVERSION_H_

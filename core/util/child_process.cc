@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -36,7 +37,14 @@ std::string Slurp(const std::string& path) {
   return s.str();
 }
 
+// Lowers a limit, never above the hard limit this process inherited (an unprivileged process
+// cannot raise it: asking would fail and leave the limit unset).
 void SetLimit(int resource, rlim_t soft, rlim_t hard) {
+  rlimit now{};
+  if (getrlimit(resource, &now) == 0 && now.rlim_max != RLIM_INFINITY) {
+    soft = std::min(soft, now.rlim_max);
+    hard = std::min(hard, now.rlim_max);
+  }
   const rlimit limit{soft, hard};
   setrlimit(resource, &limit);
 }
@@ -48,7 +56,10 @@ void Wait(pid_t pid, double timeout_s, const std::atomic<bool>* cancel, ChildRes
   for (;;) {
     const pid_t done = waitpid(pid, &status, WNOHANG);
     if (done == pid) break;
-    if (done < 0 && errno != EINTR) return;
+    if (done < 0 && errno != EINTR) {
+      kill(pid, SIGKILL);  // cannot wait on it: do not leave it running
+      return;
+    }
     if (cancel != nullptr && cancel->load()) {
       kill(pid, SIGKILL);
       waitpid(pid, &status, 0);

@@ -35,8 +35,8 @@ struct ChildLimits {
   // RLIMIT_CPU, summed over its threads: SIGXCPU at the limit, SIGKILL 5 s later. Ends a child
   // nobody waits on any more (its parent killed with -9).
   double cpu_s = 0;
-  // RLIMIT_STACK: the main thread's stack, and (glibc) each new thread's: a runaway recursion
-  // ends in SIGSEGV instead of growing.
+  // RLIMIT_STACK: the main thread's stack (in a program RunChild starts, also glibc's default
+  // for the threads it makes): a runaway recursion ends in SIGSEGV at it.
   uint64_t stack_bytes = 0;
 };
 
@@ -59,7 +59,8 @@ inline constexpr int kForkedOutOfMemoryExit = 86;
 
 // Runs `body` in a forked copy of this process under `limits`; its return value is the exit
 // code. The child shares this process's stdout and stderr (out and err stay empty), and `body`
-// may report through `message` (a pipe to the parent, at most 64 KB): ChildResult.out holds it.
+// may report through `message` (a pipe to the parent): ChildResult.out holds its first 64 KB
+// (and up to one read more).
 // fork copies only the calling thread, so this must run before the process starts threads of
 // its own (a oneTBB pool made before would hang the child).
 ChildResult RunForked(const std::function<int(int message_fd)>& body, const ChildLimits& limits);

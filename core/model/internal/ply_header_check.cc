@@ -16,10 +16,16 @@ absl::Status CheckPlyHeader(const std::string& path) {
     return absl::InvalidArgumentError("its first line is not 'ply'");
   }
   for (size_t at = 0; at < head.size();) {
-    const size_t end = head.find('\n', at);
-    if (end == std::string::npos) break;
+    size_t end = head.find('\n', at);
+    if (end == std::string::npos) {
+      if (head.size() == kMaxHeaderBytes) break;
+      end = head.size();  // the file ends in its header's last line
+    }
     std::string line = head.substr(at, end - at);
-    if (!line.empty() && line.back() == '\r') line.pop_back();
+    // assimp takes "end_header" followed by spaces or tabs (and a \r) as the end too.
+    while (!line.empty() && (line.back() == '\r' || line.back() == ' ' || line.back() == '\t')) {
+      line.pop_back();
+    }
     if (line == "end_header") return absl::OkStatus();
     // A header is text: assimp splits its words at spaces and tabs only, so a control
     // character makes "end_header" another word to it.

@@ -13,7 +13,8 @@
 namespace covplan::internal {
 
 // OK when the file starts with a "ply" line and, within its first 64 KB, has a line that is
-// "end_header" alone (a trailing \r allowed) before any line with a control character.
+// "end_header" alone (trailing spaces, tabs and \r allowed) before any line with a control
+// character.
 absl::Status CheckPlyHeader(const std::string& path);
 
 }  // namespace covplan::internal

@@ -115,6 +115,30 @@ TEST(MeshLoader, UnreadableFiles) {
   }
 }
 
+// The one check before assimp reads a PLY (ply_header_check.h): a header that never ends (assimp
+// reads it for ever) is refused; "end_header" with trailing blanks, as assimp takes it, is not.
+TEST(MeshLoader, APlyHeaderMustEnd) {
+  const std::string dir = testing_util::FreshDir("ply_header");
+  const std::string body =
+      "element vertex 3\nproperty float x\nproperty float y\n"
+      "property float z\nelement face 1\nproperty list uchar int "
+      "vertex_indices\n";
+  testing_util::WriteText(dir + "/cut.ply", "ply\nformat ascii 1.0\n" + body);
+  auto cut = LoadMesh(dir + "/cut.ply");
+  EXPECT_NE(cut.status().message().find("the PLY header does not end"), std::string::npos)
+      << cut.status();
+  testing_util::WriteText(dir + "/tab.ply", "ply\nformat ascii 1.0\n" + body +
+                                                "end_header\v\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+  EXPECT_NE(LoadMesh(dir + "/tab.ply").status().message().find("control character"),
+            std::string::npos);
+  testing_util::WriteText(dir + "/blanks.ply", "ply\nformat ascii 1.0\n" + body +
+                                                   "end_header \t\r\n0 0 0\n1 0 0\n0 1 0\n"
+                                                   "3 0 1 2\n");
+  auto blanks = LoadMesh(dir + "/blanks.ply");
+  ASSERT_TRUE(blanks.ok()) << blanks.status();
+  EXPECT_EQ(blanks->triangles.size(), 1u);
+}
+
 TEST(MeshLoader, PointsOnlyHasNoTriangles) {
   const std::string path = testing_util::FreshDir("points") + "/points.obj";
   testing_util::WriteText(path, "v 0 0 0\nv 1 0 0\nv 0 1 0\np 1 2 3\n");
