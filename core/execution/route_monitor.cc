@@ -456,21 +456,23 @@ bool RouteMonitor::Replan(const Box& changed, std::vector<MonitorEvent>& events,
            "at its size)");
       continue;
     }
-    const bool at_base = Flat(goal->position, base) <= 0.05f;
+    const float moved_m = Flat(goal->position, base);
+    const bool at_base = moved_m <= 0.05f;
     if (Flat(goal->position, goal_before) > 0.05f && (!at_base || moved_[k])) {
-      events.push_back(
-          {MonitorEvent::kMoved, k,
-           at_base ? absl::StrFormat("its base pose is free again: back at (%.2f, %.2f)",
-                                     goal->position.x(), goal->position.y())
-                   : absl::StrFormat("%s: moved %.2f m to (%.2f, %.2f)",
-                                     base_blocked ? "an obstacle stands on its base pose"
-                                     : Flat(goal->position, base) <= o_.reach_tolerance_m
-                                         ? "its base pose is cut off, floor beside it is not"
-                                         : "no way reaches its base pose; this pose sees its "
-                                           "targets",
-                                     Flat(goal->position, base), goal->position.x(),
-                                     goal->position.y()),
-           goal->position});
+      std::string why;
+      if (at_base) {
+        why = "its base pose is free again";
+      } else if (base_blocked) {
+        why = "an obstacle stands on its base pose";
+      } else if (moved_m <= o_.reach_tolerance_m) {
+        why = "its base pose is cut off, floor beside it is not";
+      } else {
+        why = "no way reaches its base pose; this pose sees its targets";
+      }
+      events.push_back({MonitorEvent::kMoved, k,
+                        absl::StrFormat("%s: moved %.2f m from it to (%.2f, %.2f)", why, moved_m,
+                                        goal->position.x(), goal->position.y()),
+                        goal->position});
     }
     moved_[k] = at_base ? 0 : 1;
     if (!parts[from_part].along.empty()) {

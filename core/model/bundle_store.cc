@@ -146,8 +146,15 @@ absl::StatusOr<CachedBundle> LoadOrConvert(const std::string& model_path,
     ctx.Warn("cached bundle " + (fs::path(cache_root) / *key).string() + " is unusable (" +
              std::string(cached.status().message()) + "); converting again");
   }
+  return ConvertIntoCache(model_path, *key, params, cache_root, ctx, limits);
+}
+
+absl::StatusOr<CachedBundle> ConvertIntoCache(const std::string& model_path, const std::string& key,
+                                              const v1::ConversionParams& params,
+                                              const std::string& cache_root, Context& ctx,
+                                              const ConversionLimits& limits) {
   CachedBundle out;
-  out.dir = (fs::path(cache_root) / *key).string();
+  out.dir = (fs::path(cache_root) / key).string();
   std::error_code ec;
   auto converted = ConvertModel(model_path, params, ctx, limits);
   if (!converted.ok()) return converted.status();
@@ -160,7 +167,7 @@ absl::StatusOr<CachedBundle> LoadOrConvert(const std::string& model_path,
   if (ec) {
     // Another converter (the server runs several) may have put the same bundle there
     // meanwhile: keep a usable one, replace an unusable one.
-    if (fs::exists(fs::path(out.dir) / kManifest, ec) && LoadBundle(out.dir, *key).ok()) {
+    if (fs::exists(fs::path(out.dir) / kManifest, ec) && LoadBundle(out.dir, key).ok()) {
       fs::remove_all(tmp, ec);
       return out;
     }

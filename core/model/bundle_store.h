@@ -40,6 +40,13 @@ absl::StatusOr<CachedBundle> LoadOrConvert(const std::string& model_path,
                                            const std::string& cache_root, Context& ctx,
                                            const ConversionLimits& limits = {});
 
+// The conversion part of LoadOrConvert: converts the model and stores its bundle under
+// cache_root/key (key = BundleKey(model_path, params), computed by the caller).
+absl::StatusOr<CachedBundle> ConvertIntoCache(const std::string& model_path, const std::string& key,
+                                              const v1::ConversionParams& params,
+                                              const std::string& cache_root, Context& ctx,
+                                              const ConversionLimits& limits = {});
+
 // The manifest (or any message) as pretty JSON with proto field names.
 std::string ManifestJson(const v1::BundleManifest& manifest);
 

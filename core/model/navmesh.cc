@@ -96,8 +96,8 @@ absl::StatusOr<NavPoint> NavMesh::Snap(const Eigen::Vector3f& p, double toleranc
     // sloped stair polygon can lie far above or below the box: not within the tolerance.
     const Eigen::Vector3f q = FromRecast(nearest);
     const Eigen::Vector3f off = (q - p).cwiseAbs();
-    const bool in_box = ref != 0 && off.x() <= tol + 1e-3 && off.y() <= tol + 1e-3 &&
-                        off.z() <= tol + kSnapHeightSlackM;
+    const bool in_box =
+        off.x() <= tol + 1e-3 && off.y() <= tol + 1e-3 && off.z() <= tol + kSnapHeightSlackM;
     if (ref != 0 && (in_box || tol != tolerance_m)) {
       const double distance = (q - p).norm();
       if (tol == tolerance_m || distance <= tolerance_m) return NavPoint{ref, q};

@@ -46,7 +46,8 @@ absl::StatusOr<CachedBundle> LoadOrConvertInChild(const std::string& model_path,
   if (auto cached = LoadCached(*key, cache_root, ctx); cached.ok()) return cached;
   const ChildResult r = RunForked(
       [&](int message_fd) {
-        auto converted = LoadOrConvert(model_path, params, cache_root, ctx, limits);
+        // The key and the cache lookup are this process's already.
+        auto converted = ConvertIntoCache(model_path, *key, params, cache_root, ctx, limits);
         if (converted.ok()) return 0;
         WriteAll(message_fd, absl::StrCat(static_cast<int>(converted.status().code()), "\n",
                                           converted.status().message()));
