@@ -75,10 +75,10 @@ absl::StatusOr<std::unique_ptr<JobStore>> JobStore::Open(const std::string& path
   }
   sqlite3_busy_timeout(s->db_, 5000);
   for (const char* sql : {
-           // A rollback journal, not WAL: WAL maps its index file (-shm) into memory, and a
-           // store whose disk turned read-only then kills the server with SIGBUS on the next
-           // read (found by server_test ReadOnlyDataDir...). The server has one connection, so
-           // WAL's concurrent readers bought nothing.
+           // A rollback journal, not WAL: WAL maps its index file (-shm) into memory, so a
+           // disk that turns read-only would end the server with SIGBUS on the next read
+           // (server_test's ReadOnlyDataDir* tests). One connection: WAL's concurrent
+           // readers would buy nothing.
            "PRAGMA journal_mode=TRUNCATE",
            "PRAGMA synchronous=FULL",
            "CREATE TABLE IF NOT EXISTS models (name TEXT PRIMARY KEY, project TEXT NOT NULL, "

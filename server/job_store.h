@@ -1,6 +1,8 @@
-// JobStore: the service's durable state in one SQLite file (WAL mode): models, jobs, plans and
-// execution sessions as serialised protobuf messages with the columns queries need. Every write
-// is a transaction, so after a crash (also kill -9) the file holds every finished job and plan.
+// JobStore: the service's durable state in one SQLite file with a rollback journal
+// (journal_mode=TRUNCATE, synchronous=FULL; not WAL: job_store.cc says why): models, jobs, plans
+// and execution sessions as serialised protobuf messages with the columns queries need. Every
+// write is a transaction, so after a crash (also kill -9) the file holds every finished job and
+// plan.
 //
 // Thread safety: all methods may be called from any thread (one connection, one mutex).
 #ifndef COVPLAN_SERVER_JOB_STORE_H_

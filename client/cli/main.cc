@@ -3,6 +3,7 @@
 #include <vector>
 
 #include "client/cli/commands.h"
+#include "core/model/mesh_loader.h"
 
 namespace covplan::cli {
 
@@ -16,8 +17,10 @@ int Fail(const std::string& message) {
 int main(int argc, char** argv) {
   CLI::App app{
       "covplan: coverage path planning for construction progress monitoring robots.\n"
-      "Converts a building model (OBJ, PLY, STL, glTF/GLB, DAE, FBX, IFC2x3) into the planning\n"
-      "representations and plans where the robot must stop and how it drives there."};
+      "Converts a building model (" +
+      covplan::SupportedFormats() +
+      ")\ninto the planning representations and plans where the robot must stop and how it "
+      "drives there."};
   app.require_subcommand(1);
   std::vector<std::pair<CLI::App*, covplan::cli::Runner>> commands;
   auto* plan = app.add_subcommand(

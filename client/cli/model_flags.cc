@@ -10,6 +10,7 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_split.h"
+#include "core/model/mesh_loader.h"
 #include "core/model/profile_loader.h"
 #include "core/model/sandboxed_conversion.h"
 #include "core/util/file_io.h"
@@ -73,8 +74,7 @@ bool ParseDoubles(const std::string& text, size_t count, std::vector<double>& ou
 
 std::shared_ptr<ModelFlags> AddModelFlags(CLI::App& app, bool model_as_option) {
   auto o = std::make_shared<ModelFlags>();
-  const char* model_help =
-      "building model: IFC (IFC2X3, IFC4, IFC4X3), OBJ, PLY, STL, glTF/GLB, DAE or FBX";
+  const std::string model_help = "building model: " + SupportedFormats();
   if (model_as_option) {
     app.add_option("--model", o->model, model_help);
   } else {
@@ -116,7 +116,7 @@ std::shared_ptr<ModelFlags> AddModelFlags(CLI::App& app, bool model_as_option) {
   app.add_option("--rotate", o->rotate, "rotation rx,ry,rz in degrees (R = Rz Ry Rx)");
   app.add_option("--translate", o->translate, "translation x,y,z in metres, applied last");
   app.add_option("--up-axis", o->up_axis,
-                 "up axis of the file: auto (y for IFC/glTF/DAE/FBX, z otherwise), z or y")
+                 "up axis of the file: auto (y for glTF/GLB/DAE/FBX, z otherwise), z or y")
       ->check(CLI::IsMember({"auto", "z", "y"}))
       ->capture_default_str();
   app.add_option("--target-seed", o->target_seed, "seed of the target sampling")

@@ -11,6 +11,7 @@
 #include <string_view>
 #include <unordered_map>
 
+#include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "core/model/ifc_loader.h"
@@ -69,6 +70,26 @@ bool FormatIsYUp(const std::string& path) {
   return ext == "gltf" || ext == "glb" || ext == "dae" || ext == "fbx";
 }
 
+namespace {
+
+// Only the formats the fuzz targets cover (fuzz/CMakeLists.txt) reach assimp: it has readers
+// for forty more, and picks one by content for an extension it does not know.
+constexpr std::string_view kSupported[] = {"ifc", "obj", "ply", "stl", "gltf", "glb", "dae", "fbx"};
+
+}  // namespace
+
+std::string SupportedFormats() {
+  std::string out;
+  for (std::string_view e : kSupported) {
+    std::string name = absl::AsciiStrToUpper(std::string(e));
+    if (e == "ifc") name = "IFC (IFC2X3, IFC4, IFC4X3)";
+    if (e == "gltf") name = "glTF";
+    if (e == "glb") name = "GLB";
+    absl::StrAppend(&out, out.empty() ? "" : ", ", name);
+  }
+  return out;
+}
+
 absl::StatusOr<TriangleMesh> LoadMesh(const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) {
@@ -77,10 +98,6 @@ absl::StatusOr<TriangleMesh> LoadMesh(const std::string& path) {
   if (std::filesystem::file_size(path, ec) == 0) {
     return absl::InvalidArgumentError("model file is empty: " + path);
   }
-  // Only the formats the fuzz targets cover (fuzz/CMakeLists.txt) reach assimp: it has readers
-  // for forty more, and picks one by content for an extension it does not know.
-  static constexpr std::string_view kSupported[] = {"obj", "ply", "stl", "gltf",
-                                                    "glb", "dae", "fbx", "ifc"};
   const std::string ext = FileExtension(path);
   if (std::find(std::begin(kSupported), std::end(kSupported), ext) == std::end(kSupported)) {
     std::string supported;
@@ -118,17 +135,16 @@ absl::StatusOr<TriangleMesh> LoadMesh(const std::string& path) {
   // Points and lines carry no surface; drop them during import.
   importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE,
                               aiPrimitiveType_POINT | aiPrimitiveType_LINE);
-  // ValidateDataStructure first: assimp's readers do not all check indices (a PLY face naming a
-  // missing vertex crashed the later steps; found by fuzz/mesh_loader_fuzzer.cc).
+  // ValidateDataStructure first: assimp's readers do not all check indices, and a face naming a
+  // missing vertex would crash the later steps.
   const aiScene* scene = importer.ReadFile(path, aiProcess_ValidateDataStructure);
   auto unreadable = [&](const std::string& why) {
-    return absl::InvalidArgumentError(
-        "cannot read model " + path + ": " + why +
-        " (supported: OBJ, PLY, STL, glTF/GLB, DAE, FBX; IFC through web-ifc)");
+    return absl::InvalidArgumentError("cannot read model " + path + ": " + why +
+                                      " (supported: " + SupportedFormats() + ")");
   };
   if (scene == nullptr || scene->mRootNode == nullptr) return unreadable(importer.GetErrorString());
-  // A face without vertices passes that check but aborts the triangulation (an ai_assert in
-  // TriangulateProcess.cpp; a PLY face list of length 0, found by the CI fuzz run).
+  // A face without vertices (e.g. a PLY face list of length 0) passes that check but aborts the
+  // triangulation (an ai_assert in TriangulateProcess.cpp).
   for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
     const aiMesh& am = *scene->mMeshes[m];
     for (unsigned f = 0; f < am.mNumFaces; ++f) {

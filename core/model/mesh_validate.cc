@@ -10,7 +10,7 @@ namespace {
 
 struct CellHash {
   size_t operator()(const std::array<int64_t, 3>& k) const {
-    // Unsigned: the products wrap instead of overflowing (found by the glb fuzz target).
+    // Unsigned: the products wrap instead of overflowing (signed overflow is undefined).
     return static_cast<size_t>(static_cast<uint64_t>(k[0]) * 73856093ULL ^
                                static_cast<uint64_t>(k[1]) * 19349663ULL ^
                                static_cast<uint64_t>(k[2]) * 83492791ULL);

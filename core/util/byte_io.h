@@ -54,7 +54,7 @@ class ByteReader {
     if (!Get(n) || n > (in_.size() - pos_) / sizeof(T)) return false;
     values.resize(n);
     // An empty vector's data() may be null, and memcpy from or to null is undefined even for
-    // 0 bytes (found by fuzz/bundle_codec_fuzzer.cc).
+    // 0 bytes.
     if (n > 0) std::memcpy(static_cast<void*>(values.data()), in_.data() + pos_, n * sizeof(T));
     pos_ += n * sizeof(T);
     return true;

@@ -1,7 +1,7 @@
-// Runs a program as a child process with a time limit, its stdout and stderr captured. The
-// service converts models this way: third-party importers crash or hang on some files (assimp
-// 5.2.5 segfaults on IFC4 tessellated geometry, loops on a truncated PLY header), and that
-// must never take the server down.
+// Runs a program (RunChild) or a function (RunForked) as a child process under ChildLimits,
+// its stdout and stderr captured. Models are converted this way: third-party importers crash,
+// hang or allocate without end on some files (assimp 5.2.5 on crafted PLY, FBX, COLLADA, GLB
+// files), and that must never end the caller.
 #ifndef COVPLAN_CORE_UTIL_CHILD_PROCESS_H_
 #define COVPLAN_CORE_UTIL_CHILD_PROCESS_H_
 

@@ -4,9 +4,9 @@
 //
 // Under ThreadSanitizer (COVPLAN_TSAN, set by CMake for COVPLAN_SANITIZE=thread) the loop runs on
 // the calling thread: Debian's oneTBB is not built with TSan, so TSan cannot see its task joins
-// and reported every loop's results, read after the loop returned, as races (the first
-// whole-suite run, 2026-12-13). What the TSan run checks is covplan's own threads: job workers,
-// gRPC handlers, execution sessions, the model manager.
+// and would report every loop's results, read after the loop returns, as races. What the TSan
+// run checks is covplan's own threads: job workers, gRPC handlers, execution sessions, the
+// model manager.
 #ifndef COVPLAN_CORE_UTIL_PARALLEL_FOR_H_
 #define COVPLAN_CORE_UTIL_PARALLEL_FOR_H_
 

@@ -108,7 +108,7 @@ if(NOT defaulted STREQUAL "ON" AND NOT defaulted STREQUAL "true")
 endif()
 run(FALSE ${COVPLAN} plan ${WORK}/a.obj --cache ${WORK}/cache --tsp concorde)
 run(FALSE ${COVPLAN} plan ${WORK}/a.obj --cache ${WORK}/cache --start 1,2)
-# A file assimp crashes on (a fuzz finding): the import runs in a child process, so the CLI
+# A file assimp crashes on (tests/data/fuzz/mesh/): the import runs in a child process, so the CLI
 # exits 1 with the reason instead of dying by the signal.
 run(FALSE ${COVPLAN} convert ${TEST_DATA}/fuzz/mesh/assimp-glb-line-loop-null-read.glb
     --cache ${WORK}/cache --out ${WORK}/crash)

@@ -1,5 +1,5 @@
 // Checks a Detour tile's bytes before dtNavMesh::addTile sees them. Detour trusts tile data
-// completely (counts, offsets, indices), so a corrupt navmesh.bin would crash it (found by
+// completely (counts, offsets, indices), so a corrupt navmesh.bin would crash it (fuzzed by
 // fuzz/bundle_codec_fuzzer.cc). The layout follows DetourNavMesh.cpp's addTile: header, then
 // verts, polys, links, detail meshes, detail verts, detail triangles, BV tree, off-mesh
 // connections, each 4-byte aligned.

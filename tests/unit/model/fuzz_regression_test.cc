@@ -1,5 +1,5 @@
-// Every input the bundle decoders' fuzz target found a fault with (tests/data/fuzz/bundle_codec/:
-// the first byte picks the decoder, as in fuzz/bundle_codec_fuzzer.cc): each is a corrupt file,
+// Every input of the bundle decoders' regression corpus (tests/data/fuzz/bundle_codec/: the
+// first byte picks the decoder, as in fuzz/bundle_codec_fuzzer.cc): each is a corrupt file,
 // and its decoder must say so (DataLoss), never crash (under the sanitizer build: never show
 // undefined behaviour either). The model inputs of the importer targets go through the server's
 // converter sandbox instead (tests/integration/malformed_requests_test.cc).
