@@ -38,8 +38,13 @@ if(COVPLAN_BUILD_FUZZERS)
   add_compile_definitions(COVPLAN_SANITIZED=1)
 endif()
 
-# Warnings are errors on our own code only; third-party headers come in as SYSTEM includes.
-set(COVPLAN_WARNINGS -Wall -Wextra -Werror)
+# Warnings on our own code only; third-party headers come in as SYSTEM includes. CI makes them
+# errors (.ci/run sets COVPLAN_WERROR=ON); a user's newer compiler with new warnings still builds.
+option(COVPLAN_WERROR "Treat warnings in covplan's own code as errors" OFF)
+set(COVPLAN_WARNINGS -Wall -Wextra)
+if(COVPLAN_WERROR)
+  list(APPEND COVPLAN_WARNINGS -Werror)
+endif()
 if(COVPLAN_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   # GCC 12 under -fsanitize=address reports maybe-uninitialized inside libstdc++'s <regex>.
   list(APPEND COVPLAN_WARNINGS -Wno-maybe-uninitialized)
@@ -80,6 +85,33 @@ add_library(octomap_lib INTERFACE)
 target_include_directories(octomap_lib SYSTEM INTERFACE ${OCTOMAP_INCLUDE_DIRS})
 target_link_libraries(octomap_lib INTERFACE ${OCTOMAP_LIBRARIES})
 
+# covplan_headers(TARGET PUBLIC|PRIVATE PATH...): PATHs (folders or files of the source tree) are
+# TARGET's headers, and only targets that link TARGET can include them (by their source-root
+# path, "core/model/navmesh.h"). Each target's include folder, include/<target>/ in the build
+# tree, holds links to its own PATHs alone, so including a header of a library the target does
+# not link is a compile error rather than a link error or a silent dependency.
+function(covplan_headers target visibility)
+  set(root ${PROJECT_BINARY_DIR}/include/${target})
+  foreach(path ${ARGN})
+    if(NOT EXISTS ${PROJECT_SOURCE_DIR}/${path})
+      message(FATAL_ERROR "covplan_headers(${target}): ${path} is not in the source tree")
+    endif()
+    get_filename_component(parent ${root}/${path} DIRECTORY)
+    file(MAKE_DIRECTORY ${parent})
+    file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${path} ${root}/${path} SYMBOLIC)
+  endforeach()
+  target_include_directories(${target} ${visibility} $<BUILD_INTERFACE:${root}>)
+endfunction()
+
+# The build tree is laid out as an installed one for what the binaries read at run time:
+# <build>/share/covplan/data (robot and sensor profiles) and <build>/share/covplan/ifc (the IFC
+# reader, whose web-ifc module Node finds from the script's real path in the checkout). A binary
+# in <build>/<folder>/ finds them at <exe>/../share/covplan, as an installed one in <prefix>/bin.
+file(MAKE_DIRECTORY ${PROJECT_BINARY_DIR}/share/covplan/ifc)
+file(CREATE_LINK ${PROJECT_SOURCE_DIR}/data ${PROJECT_BINARY_DIR}/share/covplan/data SYMBOLIC)
+file(CREATE_LINK ${PROJECT_SOURCE_DIR}/core/model/ifc/ifc_export.js
+     ${PROJECT_BINARY_DIR}/share/covplan/ifc/ifc_export.js SYMBOLIC)
+
 # --- the API / data contracts ------------------------------------------------------------------
 add_subdirectory(proto)
 
@@ -101,4 +133,22 @@ endif()
 
 if(COVPLAN_BUILD_FUZZERS)
   add_subdirectory(fuzz)
+endif()
+
+# --- install: cmake --install <build> --prefix <prefix> ----------------------------------------
+# <prefix>/bin: the four programs; <prefix>/share/covplan: what they read at run time, found
+# relative to <prefix>/bin (core/model/profile_loader.h, core/model/ifc_loader.h).
+include(GNUInstallDirs)
+install(TARGETS covplan-server covplan-convert covplan covplan-robot
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY data/robots data/sensors DESTINATION ${CMAKE_INSTALL_DATADIR}/covplan/data)
+install(FILES data/artificial_building.obj DESTINATION ${CMAKE_INSTALL_DATADIR}/covplan/data)
+install(FILES core/model/ifc/ifc_export.js DESTINATION ${CMAKE_INSTALL_DATADIR}/covplan/ifc)
+# web-ifc (npm ci, pinned by package-lock.json) goes beside the reader; without it an installed
+# covplan reads meshes but reports IFC as unavailable.
+if(EXISTS ${PROJECT_SOURCE_DIR}/node_modules/web-ifc)
+  install(DIRECTORY node_modules/web-ifc
+          DESTINATION ${CMAKE_INSTALL_DATADIR}/covplan/ifc/node_modules)
+else()
+  message(WARNING "node_modules/web-ifc is missing (npm ci): the install will not read IFC")
 endif()

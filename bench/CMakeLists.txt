@@ -1,15 +1,12 @@
 add_executable(covplan_convert_bench convert_bench.cc)
-target_include_directories(covplan_convert_bench PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_options(covplan_convert_bench PRIVATE ${COVPLAN_WARNINGS})
 target_link_libraries(covplan_convert_bench PRIVATE covplan_model)
 
 add_executable(covplan_visibility_bench visibility_bench.cc)
-target_include_directories(covplan_visibility_bench PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_options(covplan_visibility_bench PRIVATE ${COVPLAN_WARNINGS})
 target_link_libraries(covplan_visibility_bench PRIVATE covplan_viewpoints embree TBB::tbb)
 
 add_executable(covplan_paper_scenarios paper_scenarios.cc)
-target_include_directories(covplan_paper_scenarios PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_options(covplan_paper_scenarios PRIVATE ${COVPLAN_WARNINGS})
 get_filename_component(COVPLAN_SHARED_MODELS_DIR "${PROJECT_SOURCE_DIR}/../shared/models" ABSOLUTE)
 target_compile_definitions(covplan_paper_scenarios PRIVATE
@@ -20,7 +17,7 @@ target_link_libraries(covplan_paper_scenarios PRIVATE covplan_plan)
 # Benchmarks of the service: they start the real server (bench_server.h) and talk to it.
 function(covplan_service_bench name source)
   add_executable(${name} ${source})
-  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  covplan_headers(${name} PRIVATE bench/bench_server.h tests/support/free_port.h)
   target_compile_options(${name} PRIVATE ${COVPLAN_WARNINGS})
   target_compile_definitions(${name} PRIVATE
     COVPLAN_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
@@ -36,7 +33,6 @@ covplan_service_bench(covplan_execution_bench execution_bench.cc
 covplan_service_bench(covplan_load_bench load_bench.cc covplan_robot covplan_remote covplan_model)
 
 add_executable(covplan_obstacle_scenarios obstacle_scenarios.cc)
-target_include_directories(covplan_obstacle_scenarios PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_options(covplan_obstacle_scenarios PRIVATE ${COVPLAN_WARNINGS})
 target_compile_definitions(covplan_obstacle_scenarios PRIVATE
   COVPLAN_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"

@@ -1,12 +1,12 @@
-# The robot-side and BIM-side client library for the service (links gRPC; one TU).
+# The robot-side and BIM-side client library for the service (links gRPC).
 add_library(covplan_remote STATIC remote/connection.cc remote/remote_client.cc)
-target_include_directories(covplan_remote PUBLIC ${PROJECT_SOURCE_DIR})
+covplan_headers(covplan_remote PUBLIC client/remote)
 target_compile_options(covplan_remote PRIVATE ${COVPLAN_WARNINGS})
 target_link_libraries(covplan_remote PUBLIC covplan_service_proto covplan_util)
 
 # The model and conversion flags of the CLI, also the simulator's (--model).
 add_library(covplan_model_flags STATIC cli/model_flags.cc)
-target_include_directories(covplan_model_flags PUBLIC ${PROJECT_SOURCE_DIR})
+covplan_headers(covplan_model_flags PUBLIC client/cli/model_flags.h)
 target_compile_options(covplan_model_flags PRIVATE ${COVPLAN_WARNINGS})
 target_link_libraries(covplan_model_flags PUBLIC covplan_model CLI11::CLI11 PRIVATE absl::str_format)
 
@@ -20,14 +20,14 @@ add_executable(covplan
   cli/plan_command.cc
   cli/remote_commands.cc
 )
-target_include_directories(covplan PRIVATE ${PROJECT_SOURCE_DIR})
+covplan_headers(covplan PRIVATE client/cli)
 target_compile_options(covplan PRIVATE ${COVPLAN_WARNINGS})
 target_link_libraries(covplan PRIVATE covplan_plan covplan_model covplan_model_flags
   covplan_remote CLI11::CLI11 absl::str_format)
 
 # The robot side: session library and the simulator.
 add_library(covplan_robot STATIC robot/robot_session.cc)
-target_include_directories(covplan_robot PUBLIC ${PROJECT_SOURCE_DIR})
+covplan_headers(covplan_robot PUBLIC client/robot)
 target_compile_options(covplan_robot PRIVATE ${COVPLAN_WARNINGS})
 target_link_libraries(covplan_robot PUBLIC covplan_remote covplan_service_proto)
 

@@ -9,15 +9,15 @@ add_library(covplan_util STATIC
   util/stages.cc
   util/utf8.cc
 )
-target_include_directories(covplan_util PUBLIC ${PROJECT_SOURCE_DIR})
+covplan_headers(covplan_util PUBLIC core/util)
 target_compile_options(covplan_util PRIVATE ${COVPLAN_WARNINGS})
 target_link_libraries(covplan_util PUBLIC absl::status absl::statusor absl::strings
   PRIVATE OpenSSL::Crypto PNG::PNG)
 
-# The PCL voxel filter is its own object library: PCL headers are slow to compile and must not
-# be built with -march flags, so no other file includes them.
+# The PCL voxel filter is its own object library: PCL headers are slow to compile and need PCL's
+# definitions, so no other file includes them.
 add_library(covplan_pcl OBJECT model/voxel_filter.cc)
-target_include_directories(covplan_pcl PRIVATE ${PROJECT_SOURCE_DIR})
+target_include_directories(covplan_pcl PRIVATE ${PROJECT_BINARY_DIR}/include/covplan_model)
 target_include_directories(covplan_pcl SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(covplan_pcl PRIVATE ${PCL_DEFINITIONS})
 target_compile_options(covplan_pcl PRIVATE ${COVPLAN_WARNINGS})
@@ -57,11 +57,9 @@ add_library(covplan_model STATIC
   model/triangle_mesh.cc
   $<TARGET_OBJECTS:covplan_pcl>
 )
+covplan_headers(covplan_model PUBLIC core/model)
 target_compile_options(covplan_model PRIVATE ${COVPLAN_WARNINGS})
-target_compile_definitions(covplan_model PRIVATE
-  COVPLAN_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
-  COVPLAN_IFC_EXPORTER="${PROJECT_SOURCE_DIR}/core/model/ifc/ifc_export.js"
-  COVPLAN_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(covplan_model PRIVATE COVPLAN_VERSION="${PROJECT_VERSION}")
 target_link_libraries(covplan_model
   PUBLIC covplan_util covplan_proto Eigen3::Eigen absl::status absl::statusor
   PRIVATE assimp::assimp EXPAT::EXPAT octomap_lib embree recast_detour TBB::tbb ${PCL_LIBRARIES} absl::str_format
@@ -81,6 +79,7 @@ add_library(covplan_viewpoints STATIC
   viewpoints/viewpoint_stage.cc
   viewpoints/visibility.cc
 )
+covplan_headers(covplan_viewpoints PUBLIC core/viewpoints)
 target_compile_options(covplan_viewpoints PRIVATE ${COVPLAN_WARNINGS})
 target_link_libraries(covplan_viewpoints PUBLIC covplan_model PRIVATE TBB::tbb absl::str_format)
 
@@ -88,6 +87,7 @@ target_link_libraries(covplan_viewpoints PUBLIC covplan_model PRIVATE TBB::tbb a
 add_library(covplan_plan STATIC plan/coverage_report.cc plan/internal/unreachable_diagnosis.cc
   plan/plan_builder.cc plan/plan_export.cc plan/plan_map.cc
   plan/plan_options.cc plan/sweep.cc)
+covplan_headers(covplan_plan PUBLIC core/plan)
 target_compile_options(covplan_plan PRIVATE ${COVPLAN_WARNINGS})
 target_link_libraries(covplan_plan PUBLIC covplan_viewpoints covplan_route PRIVATE absl::str_format)
 
@@ -97,6 +97,7 @@ add_library(covplan_route STATIC
   route/route_builder.cc
   route/tsp.cc
 )
+covplan_headers(covplan_route PUBLIC core/route)
 target_compile_options(covplan_route PRIVATE ${COVPLAN_WARNINGS})
 target_link_libraries(covplan_route PUBLIC covplan_model PRIVATE TBB::tbb absl::str_format)
 
@@ -108,6 +109,7 @@ add_library(covplan_execution STATIC
   execution/plan_visibility.cc
   execution/route_monitor.cc
 )
+covplan_headers(covplan_execution PUBLIC core/execution)
 target_compile_options(covplan_execution PRIVATE ${COVPLAN_WARNINGS})
 target_link_libraries(covplan_execution PUBLIC covplan_model covplan_viewpoints
   PRIVATE covplan_route recast_detour absl::str_format)

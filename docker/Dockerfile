@@ -5,10 +5,10 @@
 #   --build-arg RUN_TESTS=1                                           build and run the tests too
 #
 # Build stage: Debian 12 with the project's own scripts/install-deps.sh (Debian packages, then
-# web-ifc from npm), Release build with Ninja. Runtime stage: the same base with only the shared
-# libraries the binaries link (found by ldd + dpkg in the build stage, so the list never goes
-# stale), Node.js and the IFC reader (share/covplan/ifc/, found by the binaries beside it), a
-# non-root user and /data.
+# web-ifc from npm), Release build with Ninja, `cmake --install` into /out. Runtime stage: the
+# same base with only the shared libraries the binaries link (ldd + dpkg in the build stage, so
+# the list never goes stale), Node.js and the IFC reader (share/covplan/ifc/, found by the
+# binaries from bin/), a non-root user and /data.
 ARG BASE_IMAGE=debian:bookworm-slim
 
 FROM ${BASE_IMAGE} AS build
@@ -26,14 +26,9 @@ RUN bash scripts/install-deps.sh && rm -rf build \
       -DCOVPLAN_BUILD_TESTS=$tests -DCOVPLAN_BUILD_BENCH=OFF \
  && cmake --build build \
  && if [ "$RUN_TESTS" = 1 ]; then ctest --test-dir build --output-on-failure -j"$(nproc)"; fi
-RUN mkdir -p /out/bin \
- && cp build/server/covplan-server build/server/covplan-convert build/client/covplan build/client/covplan-robot \
-    /out/bin/ \
- && mkdir -p /out/share/covplan/data \
- && cp -r data/robots data/sensors data/artificial_building.obj /out/share/covplan/data/ \
- && mkdir -p /out/share/covplan/ifc/node_modules \
- && cp core/model/ifc/ifc_export.js /out/share/covplan/ifc/ \
- && cp -r node_modules/web-ifc /out/share/covplan/ifc/node_modules/ \
+# The programs and what they read at run time, as CMake's install rules lay them out.
+RUN cmake --install build --prefix /out \
+ && test -f /out/share/covplan/ifc/node_modules/web-ifc/package.json \
  && bash docker/runtime-packages.sh /out/bin/* > /out/runtime-packages.txt \
  && echo nodejs >> /out/runtime-packages.txt \
  && echo "runtime packages: $(tr '\n' ' ' < /out/runtime-packages.txt)"

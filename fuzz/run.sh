@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets with clang (build-fuzz/) and runs each for a while on its seed
 # corpus: the importer per format and the bundle decoders.
-#   fuzz/run.sh [SECONDS_PER_TARGET (default 60)] [TARGET...]   (COVPLAN_FUZZ_SEED: libFuzzer seed, 1;
+#   fuzz/run.sh [SECONDS_PER_TARGET (default 60)] [TARGET...]
+#   (COVPLAN_FUZZ_SEED: libFuzzer seed, 1;
 #   COVPLAN_FUZZ_RUNS=N: stop each target after N executions, e.g. 1000000, or at the time limit;
 #   COVPLAN_FUZZ_CHUNK=N: a fresh fuzzer process every N executions (seed + 1 each), since
 #   assimp's leaks pile up in one long run (fbx: 43 KB per input, past the 4 GB limit in 10^5);
@@ -11,12 +12,15 @@
 #   COVPLAN_FUZZ_REPLAY=1: no fuzzing, run every input of each target's corpus once, leaks checked)
 # Why COVPLAN_FUZZ_LEAKS=0: libFuzzer scans the whole heap for leaks after every input that
 # allocates more than it frees, and assimp's readers leak on valid files too (suppressed below),
-# so that scan ran after nearly every input and took 70-97% of the time (stl 85 -> 2,300/s).
+# so that scan runs after nearly every input and takes 70-97% of the time (stl: 85 inputs/s
+# with it, 2,300/s without).
 # A long run without it is followed by COVPLAN_FUZZ_REPLAY=1, which checks every input the run
 # kept (each one reached code no earlier input had) for leaks outside assimp.
 # A crash, leak, out-of-memory or undefined behaviour stops with its input saved under
-# build-fuzz/fuzz-artifacts/ and a non-zero exit: make it a regression test
-# (tests/unit/model/fuzz_regression_test.cc). Prints executions per target.
+# build-fuzz/fuzz-artifacts/ and a non-zero exit: make it a regression test (add it to
+# tests/data/fuzz/bundle_codec/, read by tests/unit/model/fuzz_regression_test.cc, or to
+# tests/data/fuzz/mesh/, read by tests/integration/malformed_requests_test.cc).
+# Prints executions per target.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 seconds=${1:-60}
@@ -27,7 +31,8 @@ all=(obj ply stl gltf glb dae fbx bundle_codec)
 targets=("${@:-${all[@]}}")
 exe() { [ "$1" = bundle_codec ] && echo covplan_fuzz_bundle_codec || echo "covplan_fuzz_mesh_$1"; }
 CC=clang CXX=clang++ cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DCOVPLAN_BUILD_FUZZERS=ON -DCOVPLAN_BUILD_TESTS=OFF -DCOVPLAN_BUILD_BENCH=OFF >/dev/null
+  -DCOVPLAN_BUILD_FUZZERS=ON -DCOVPLAN_WERROR="${COVPLAN_WERROR:-OFF}" -DCOVPLAN_BUILD_TESTS=OFF \
+  -DCOVPLAN_BUILD_BENCH=OFF >/dev/null
 names=(covplan_fuzz_write_seeds)
 for t in "${targets[@]}"; do names+=("$(exe "$t")"); done
 cmake --build "$build" --target "${names[@]}" >/dev/null

@@ -19,15 +19,18 @@ target_link_libraries(covplan_proto PUBLIC protobuf::libprotobuf)
 set(COVPLAN_SERVICE_PROTO ${CMAKE_CURRENT_SOURCE_DIR}/covplan/v1/service.proto
   ${CMAKE_CURRENT_SOURCE_DIR}/grpc/health/v1/health.proto)
 add_library(covplan_service_proto STATIC ${COVPLAN_SERVICE_PROTO})
+# In a folder of their own, so only targets that link the stubs can include them.
+set(COVPLAN_SERVICE_OUT ${CMAKE_CURRENT_BINARY_DIR}/service)
+file(MAKE_DIRECTORY ${COVPLAN_SERVICE_OUT})
 protobuf_generate(TARGET covplan_service_proto LANGUAGE cpp
   IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR}
-  PROTOC_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR})
+  PROTOC_OUT_DIR ${COVPLAN_SERVICE_OUT})
 protobuf_generate(TARGET covplan_service_proto LANGUAGE grpc
   GENERATE_EXTENSIONS .grpc.pb.h .grpc.pb.cc
   PLUGIN "protoc-gen-grpc=$<TARGET_FILE:gRPC::grpc_cpp_plugin>"
   IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR}
-  PROTOC_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR})
-target_include_directories(covplan_service_proto PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
+  PROTOC_OUT_DIR ${COVPLAN_SERVICE_OUT})
+target_include_directories(covplan_service_proto PUBLIC ${COVPLAN_SERVICE_OUT})
 target_link_libraries(covplan_service_proto PUBLIC covplan_proto gRPC::grpc++)
 
 # Python stubs for BIM backends (Debian's protoc and grpc_python_plugin), into build/python.

@@ -14,7 +14,7 @@ case "$sanitizer" in
 esac
 bash scripts/install-deps.sh
 cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCOVPLAN_SANITIZE="$sanitizer" \
-  -DCOVPLAN_BUILD_TESTS=ON -DCOVPLAN_BUILD_BENCH=OFF >/dev/null
+  -DCOVPLAN_WERROR="${COVPLAN_WERROR:-OFF}" -DCOVPLAN_BUILD_TESTS=ON -DCOVPLAN_BUILD_BENCH=OFF >/dev/null
 cmake --build "$dir"
 export ASAN_OPTIONS=detect_leaks=1
 export LSAN_OPTIONS=suppressions=$PWD/fuzz/lsan.supp:print_suppressions=0

@@ -13,11 +13,12 @@ add_library(covplan_server_lib STATIC
   services.cc
   tls.cc
 )
-target_include_directories(covplan_server_lib PUBLIC ${PROJECT_SOURCE_DIR})
+covplan_headers(covplan_server_lib PUBLIC server)
 target_compile_options(covplan_server_lib PRIVATE ${COVPLAN_WARNINGS})
 target_link_libraries(covplan_server_lib
   PUBLIC covplan_service_proto covplan_plan covplan_execution
-  PRIVATE SQLite::SQLite3 absl::str_format spdlog::spdlog PkgConfig::HTTPLIB OpenSSL::Crypto)
+  PRIVATE SQLite::SQLite3 absl::str_format spdlog::spdlog PkgConfig::HTTPLIB
+  OpenSSL::Crypto)
 
 add_executable(covplan-server main.cc)
 target_compile_options(covplan-server PRIVATE ${COVPLAN_WARNINGS})

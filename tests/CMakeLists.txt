@@ -4,30 +4,38 @@ get_filename_component(COVPLAN_SHARED_MODELS_DIR "${PROJECT_SOURCE_DIR}/../share
 file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp)
 include(GoogleTest)
 
+# The tests' helpers (tests/support/): meshes built in code, the shared buildings' paths, scratch
+# folders, the real server as a child process. Compiled once for every test executable.
+add_library(covplan_test_support STATIC support/test_meshes.cc)
+covplan_headers(covplan_test_support PUBLIC tests/support)
+target_compile_options(covplan_test_support PRIVATE ${COVPLAN_WARNINGS})
+# Each build tree has its own scratch folder for FreshDir, so two builds testing at once (a
+# sanitizer build beside the normal one) never share one.
+set(COVPLAN_TEST_DEFINITIONS COVPLAN_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
+  COVPLAN_SHARED_MODELS_DIR="${COVPLAN_SHARED_MODELS_DIR}"
+  COVPLAN_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/tmp")
+target_compile_definitions(covplan_test_support PRIVATE ${COVPLAN_TEST_DEFINITIONS})
+target_link_libraries(covplan_test_support PUBLIC covplan_model GTest::gtest)
+
 # covplan_test(NAME SOURCES ... LIBS ... [SERVER] [LABEL l]): one GoogleTest executable per
 # module (keeps link time low), tests discovered individually by CTest. SERVER passes the paths
-# of covplan-server and covplan for tests that start the real server.
+# of covplan-server and covplan for tests that start the real server (support/server_process.h).
 function(covplan_test name)
   cmake_parse_arguments(T "SERVER" "LABEL" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
-  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
   target_compile_options(${name} PRIVATE ${COVPLAN_WARNINGS})
-  # Each build tree has its own scratch folder for FreshDir, so two builds testing at once (a
-  # sanitizer build beside the normal one) never share one.
-  target_compile_definitions(${name} PRIVATE COVPLAN_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
-    COVPLAN_SHARED_MODELS_DIR="${COVPLAN_SHARED_MODELS_DIR}"
-    COVPLAN_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/tmp")
-  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE ${COVPLAN_TEST_DEFINITIONS})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} covplan_test_support GTest::gtest_main)
   if(T_SERVER)
     target_compile_definitions(${name} PRIVATE
       COVPLAN_SERVER_BIN="$<TARGET_FILE:covplan-server>" COVPLAN_CLI_BIN="$<TARGET_FILE:covplan>")
     add_dependencies(${name} covplan-server covplan)
   endif()
-  set(props ENVIRONMENT "COVPLAN_DATA_DIR=${PROJECT_SOURCE_DIR}/data")
   if(T_LABEL)
-    list(APPEND props LABELS ${T_LABEL})
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${T_LABEL})
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
   endif()
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${props})
 endfunction()
 
 covplan_test(covplan_util_tests
@@ -37,7 +45,6 @@ covplan_test(covplan_util_tests
 
 covplan_test(covplan_model_tests
   SOURCES
-    unit/model/test_meshes.cc
     unit/model/mesh_loader_test.cc
     unit/model/ifc_loader_test.cc
     unit/model/frame_check_test.cc
@@ -58,7 +65,7 @@ covplan_test(covplan_model_tests
     unit/model/profile_loader_test.cc
   LIBS covplan_model assimp::assimp)
 
-# Inputs the bundle decoders' fuzz target found faults with.
+# The bundle decoders' regression corpus (tests/data/fuzz/bundle_codec/).
 covplan_test(covplan_fuzz_regression_tests
   SOURCES unit/model/fuzz_regression_test.cc
   LIBS covplan_model)
@@ -67,7 +74,6 @@ target_compile_definitions(covplan_fuzz_regression_tests PRIVATE
 
 covplan_test(covplan_viewpoints_tests
   SOURCES
-    unit/model/test_meshes.cc
     unit/viewpoints/candidate_generator_test.cc
     unit/viewpoints/fibonacci_sphere_test.cc
     unit/viewpoints/self_occlusion_mask_test.cc
@@ -78,7 +84,6 @@ covplan_test(covplan_viewpoints_tests
 
 covplan_test(covplan_route_tests
   SOURCES
-    unit/model/test_meshes.cc
     unit/plan/plan_builder_test.cc
     unit/plan/unreachable_diagnosis_test.cc
     unit/route/route_test.cc
@@ -88,48 +93,48 @@ covplan_test(covplan_route_tests
 # Whole plans on the real buildings of ../shared/models (label "buildings": the sanitizer step
 # leaves them out, they take about a minute in a Release build).
 covplan_test(covplan_building_tests LABEL buildings
-  SOURCES unit/model/test_meshes.cc unit/plan/building_plan_test.cc
+  SOURCES unit/plan/building_plan_test.cc
   LIBS covplan_plan)
 
 covplan_test(covplan_execution_tests
-  SOURCES unit/model/test_meshes.cc unit/execution/route_monitor_test.cc
+  SOURCES unit/execution/route_monitor_test.cc
   LIBS covplan_execution covplan_plan)
 
 # The converter's process boundary (crash, hang, exit code), with /bin/sh children.
 covplan_test(covplan_child_process_tests
-  SOURCES unit/model/test_meshes.cc unit/util/child_process_test.cc
+  SOURCES unit/util/child_process_test.cc
   LIBS covplan_util covplan_model)
 
 # The service and the robots: the real server binary and the real client libraries over
 # loopback.
 covplan_test(covplan_server_tests SERVER LABEL integration
-  SOURCES unit/model/test_meshes.cc integration/server_test.cc
+  SOURCES integration/server_test.cc
   LIBS covplan_remote covplan_plan)
 
 covplan_test(covplan_auth_tests SERVER LABEL integration
-  SOURCES unit/model/test_meshes.cc integration/auth_test.cc
+  SOURCES integration/auth_test.cc
   LIBS covplan_robot covplan_remote covplan_model)
 
 covplan_test(covplan_tls_tests SERVER LABEL integration
-  SOURCES unit/model/test_meshes.cc integration/tls_test.cc
+  SOURCES integration/tls_test.cc
   LIBS covplan_robot covplan_remote covplan_model)
 
 covplan_test(covplan_malformed_requests_tests SERVER LABEL integration
-  SOURCES unit/model/test_meshes.cc integration/malformed_requests_test.cc
+  SOURCES integration/malformed_requests_test.cc
   LIBS covplan_remote covplan_model)
 target_compile_definitions(covplan_malformed_requests_tests PRIVATE
   COVPLAN_SOURCE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 
 covplan_test(covplan_hardening_tests SERVER LABEL integration
-  SOURCES unit/model/test_meshes.cc integration/hardening_test.cc
+  SOURCES integration/hardening_test.cc
   LIBS covplan_robot covplan_remote covplan_model)
 
 covplan_test(covplan_observability_tests SERVER LABEL integration
-  SOURCES unit/model/test_meshes.cc integration/observability_test.cc
+  SOURCES integration/observability_test.cc
   LIBS covplan_remote covplan_model PkgConfig::HTTPLIB)
 
 covplan_test(covplan_execution_integration_tests SERVER LABEL integration
-  SOURCES unit/model/test_meshes.cc integration/execution_test.cc
+  SOURCES integration/execution_test.cc
   LIBS covplan_robot covplan_remote covplan_execution)
 
 # The CLI end to end: generate, convert (cold, then a cache hit), bad input exits non-zero.

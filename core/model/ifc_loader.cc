@@ -29,11 +29,8 @@ std::string ExporterPath() {
   }
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec) {
-    const fs::path installed = exe.parent_path() / "../share/covplan/ifc/ifc_export.js";
-    if (fs::is_regular_file(installed, ec)) return installed.lexically_normal().string();
-  }
-  return COVPLAN_IFC_EXPORTER;  // the source tree's copy (set by CMake)
+  if (ec) return "share/covplan/ifc/ifc_export.js";  // no /proc: the error names what is missing
+  return (exe.parent_path() / "../share/covplan/ifc/ifc_export.js").lexically_normal().string();
 }
 
 // A fresh folder for the reader's output and captured streams; removed by the destructor.

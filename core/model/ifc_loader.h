@@ -8,8 +8,9 @@
 // which classes navigate, occlude or are targets is ApplyBimSemantics' job (bim_semantics.h).
 //
 // Where the reader is: $COVPLAN_IFC_EXPORTER, else <executable>/../share/covplan/ifc/
-// ifc_export.js (an installed covplan), else the source tree's core/model/ifc/. Node.js is
-// $COVPLAN_NODE, else `node` in PATH; web-ifc is the npm package pinned in package.json.
+// ifc_export.js (an installed covplan's, and a build tree's, where CMake links it to the
+// checkout's core/model/ifc/). Node.js is $COVPLAN_NODE, else `node` in PATH; web-ifc is the
+// npm package pinned in package.json, beside the script or in the checkout's node_modules/.
 //
 // Errors: InvalidArgument for a file web-ifc cannot read (its message), FailedPrecondition when
 // Node.js or web-ifc is missing (naming the command that installs it), DeadlineExceeded when the

@@ -45,11 +45,8 @@ std::string DataDir() {
   }
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec) {
-    const fs::path installed = exe.parent_path().parent_path() / "share" / "covplan" / "data";
-    if (fs::is_directory(installed, ec)) return installed.string();
-  }
-  return COVPLAN_SOURCE_DATA_DIR;
+  if (ec) return "share/covplan/data";  // no /proc: relative, so the error names what is missing
+  return (exe.parent_path().parent_path() / "share" / "covplan" / "data").string();
 }
 
 absl::StatusOr<v1::RobotProfile> LoadRobotProfile(const std::string& name_or_path) {

@@ -11,8 +11,8 @@
 
 namespace covplan {
 
-// The data directory: $COVPLAN_DATA_DIR, else <exe>/../share/covplan/data, else the source
-// tree's data/ (for a build tree).
+// The data directory: $COVPLAN_DATA_DIR, else <exe>/../share/covplan/data (an installed covplan's
+// and a build tree's, where CMake links it to the checkout's data/).
 std::string DataDir();
 
 absl::StatusOr<v1::RobotProfile> LoadRobotProfile(const std::string& name_or_path);

@@ -15,9 +15,9 @@
 #include "core/execution/obstacle_truth.h"
 #include "core/util/vec3_proto.h"
 #include "covplan/v1/service.grpc.pb.h"
-#include "tests/integration/sample_plan.h"
-#include "tests/integration/server_process.h"
-#include "tests/unit/model/test_meshes.h"
+#include "tests/support/sample_plan.h"
+#include "tests/support/server_process.h"
+#include "tests/support/test_meshes.h"
 
 namespace covplan {
 namespace {

@@ -20,8 +20,8 @@
 #include "client/robot/robot_session.h"
 #include "core/util/utf8.h"
 #include "covplan/v1/service.grpc.pb.h"
-#include "tests/integration/server_process.h"
-#include "tests/unit/model/test_meshes.h"
+#include "tests/support/server_process.h"
+#include "tests/support/test_meshes.h"
 
 namespace covplan {
 namespace {

@@ -14,8 +14,8 @@
 #include "client/remote/remote_client.h"
 #include "core/util/sha256.h"
 #include "covplan/v1/service.grpc.pb.h"
-#include "tests/integration/server_process.h"
-#include "tests/unit/model/test_meshes.h"
+#include "tests/support/server_process.h"
+#include "tests/support/test_meshes.h"
 
 namespace covplan {
 namespace {
@@ -153,8 +153,8 @@ TEST(MalformedRequests, EachGetsItsStatusAndTheServerKeepsServing) {
   v1::UploadHeader traversal = Header("p", obj);
   traversal.set_file_name("../../covplan.sqlite");
   const std::string grid = Grid(60);  // 7,200 triangles
-  // Found by the fuzzer: an IFC header with an empty FILE_SCHEMA (assimp read wild on it);
-  // web-ifc refuses it. (The other model files the fuzzers found: the test below.)
+  // An IFC header with an empty FILE_SCHEMA (assimp reads out of bounds on it): web-ifc refuses
+  // it. (The other model files of tests/data/fuzz/mesh/: the test below.)
   const std::string schemaless_ifc = ReadFile(
       COVPLAN_SOURCE_TEST_DATA_DIR "/fuzz/mesh/assimp-ifc-empty-file-schema-wild-read.ifc");
   v1::UploadHeader schemaless_header = Header("p", schemaless_ifc);
@@ -331,10 +331,10 @@ TEST(MalformedRequests, EachGetsItsStatusAndTheServerKeepsServing) {
   EXPECT_EQ(client.Watch(job->name(), nullptr, 120)->state(), v1::Job::SUCCEEDED);
 }
 
-// Every model file a fuzz target found assimp (or an earlier check of ours) crash, hang or
-// allocate without end on (tests/data/fuzz/mesh/): the converter's sandbox, not checks of the
-// formats, keeps the server up. Each model ends FAILED with a reason that names no server path;
-// the server serves throughout and still converts a good model after them.
+// Every model file of tests/data/fuzz/mesh/ (fuzz inputs on which the import crashes, hangs or
+// allocates without end): the converter's sandbox, not checks of the formats, keeps the server up.
+// Each model ends FAILED with a reason that names no server path; the server serves throughout and
+// still converts a good model after them.
 TEST(MalformedRequests, EveryModelFileTheFuzzersFoundFailsAndTheServerGoesOn) {
   const std::string data = testing_util::FreshDir("fuzz_models");
   Server server(data, {"--conversion-timeout", "10", "--conversion-seconds-per-mb", "0",

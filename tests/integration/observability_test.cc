@@ -10,10 +10,10 @@
 #include <sstream>
 
 #include "covplan/v1/service.pb.h"
-#include "tests/integration/sample_plan.h"
-#include "tests/integration/server_process.h"
 #include "tests/support/free_port.h"
-#include "tests/unit/model/test_meshes.h"
+#include "tests/support/sample_plan.h"
+#include "tests/support/server_process.h"
+#include "tests/support/test_meshes.h"
 
 // Last: httplib.h (through OpenSSL) defines macros that break Eigen's headers.
 #include <httplib.h>  // NOLINT(build/include_order)

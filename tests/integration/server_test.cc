@@ -22,9 +22,9 @@
 #include "core/plan/plan_builder.h"
 #include "core/plan/plan_options.h"
 #include "covplan/v1/service.pb.h"
-#include "tests/integration/sample_plan.h"
-#include "tests/integration/server_process.h"
-#include "tests/unit/model/test_meshes.h"
+#include "tests/support/sample_plan.h"
+#include "tests/support/server_process.h"
+#include "tests/support/test_meshes.h"
 
 namespace covplan {
 namespace {

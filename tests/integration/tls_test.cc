@@ -12,8 +12,8 @@
 #include "client/remote/remote_client.h"
 #include "client/robot/robot_session.h"
 #include "covplan/v1/service.pb.h"
-#include "tests/integration/server_process.h"
-#include "tests/unit/model/test_meshes.h"
+#include "tests/support/server_process.h"
+#include "tests/support/test_meshes.h"
 
 namespace covplan {
 namespace {

@@ -1,14 +1,14 @@
 // The sample building uploaded to a project and planned from (1.5, 1.5) to SUCCEEDED on a
 // running server: where the integration tests that need a plan on the server start.
-#ifndef COVPLAN_TESTS_INTEGRATION_SAMPLE_PLAN_H_
-#define COVPLAN_TESTS_INTEGRATION_SAMPLE_PLAN_H_
+#ifndef COVPLAN_TESTS_SUPPORT_SAMPLE_PLAN_H_
+#define COVPLAN_TESTS_SUPPORT_SAMPLE_PLAN_H_
 
 #include <string>
 
 #include "absl/status/statusor.h"
 #include "client/remote/remote_client.h"
 #include "covplan/v1/service.pb.h"
-#include "tests/unit/model/test_meshes.h"
+#include "tests/support/test_meshes.h"
 
 namespace covplan {
 
@@ -48,4 +48,4 @@ inline absl::StatusOr<SamplePlan> PlanSampleBuilding(remote::RemoteClient& clien
 
 }  // namespace covplan
 
-#endif  // COVPLAN_TESTS_INTEGRATION_SAMPLE_PLAN_H_
+#endif  // COVPLAN_TESTS_SUPPORT_SAMPLE_PLAN_H_

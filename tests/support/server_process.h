@@ -1,7 +1,7 @@
 // A covplan-server process for integration tests: started on a free loopback port with its own
 // data folder, ready once its health check says SERVING; stopped (SIGTERM) when destroyed.
-#ifndef COVPLAN_TESTS_INTEGRATION_SERVER_PROCESS_H_
-#define COVPLAN_TESTS_INTEGRATION_SERVER_PROCESS_H_
+#ifndef COVPLAN_TESTS_SUPPORT_SERVER_PROCESS_H_
+#define COVPLAN_TESTS_SUPPORT_SERVER_PROCESS_H_
 
 #include <fcntl.h>
 #include <gtest/gtest.h>
@@ -114,4 +114,4 @@ class Server {
 
 }  // namespace covplan
 
-#endif  // COVPLAN_TESTS_INTEGRATION_SERVER_PROCESS_H_
+#endif  // COVPLAN_TESTS_SUPPORT_SERVER_PROCESS_H_

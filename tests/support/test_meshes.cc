@@ -1,4 +1,4 @@
-#include "tests/unit/model/test_meshes.h"
+#include "tests/support/test_meshes.h"
 
 #include <gtest/gtest.h>
 

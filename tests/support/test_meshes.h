@@ -1,7 +1,7 @@
 // Shared helpers for the model-stage tests: small meshes built in code, paths of the bundled
 // samples, and a robot profile with a chosen size.
-#ifndef COVPLAN_TESTS_UNIT_MODEL_TEST_MESHES_H_
-#define COVPLAN_TESTS_UNIT_MODEL_TEST_MESHES_H_
+#ifndef COVPLAN_TESTS_SUPPORT_TEST_MESHES_H_
+#define COVPLAN_TESTS_SUPPORT_TEST_MESHES_H_
 
 #include <string>
 
@@ -52,4 +52,4 @@ const ModelBundle& ArtificialBundle();
 
 }  // namespace covplan::testing_util
 
-#endif  // COVPLAN_TESTS_UNIT_MODEL_TEST_MESHES_H_
+#endif  // COVPLAN_TESTS_SUPPORT_TEST_MESHES_H_

@@ -9,7 +9,7 @@
 #include "core/plan/plan_builder.h"
 #include "core/plan/plan_export.h"
 #include "core/route/route_builder.h"
-#include "tests/unit/model/test_meshes.h"
+#include "tests/support/test_meshes.h"
 
 namespace covplan {
 namespace {

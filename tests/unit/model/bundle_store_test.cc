@@ -8,7 +8,7 @@
 #include <fstream>
 
 #include "core/util/file_io.h"
-#include "tests/unit/model/test_meshes.h"
+#include "tests/support/test_meshes.h"
 
 namespace covplan {
 namespace {

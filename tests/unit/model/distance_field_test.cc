@@ -4,7 +4,7 @@
 
 #include "core/model/distance_field_builder.h"
 #include "core/model/target_orientation.h"
-#include "tests/unit/model/test_meshes.h"
+#include "tests/support/test_meshes.h"
 
 namespace covplan {
 namespace {

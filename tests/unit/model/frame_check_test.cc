@@ -3,7 +3,7 @@
 
 #include <gtest/gtest.h>
 
-#include "tests/unit/model/test_meshes.h"
+#include "tests/support/test_meshes.h"
 
 namespace covplan {
 namespace {

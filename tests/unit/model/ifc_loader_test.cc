@@ -13,7 +13,7 @@
 #include "core/model/navmesh_builder.h"
 #include "core/model/profile_loader.h"
 #include "core/util/file_io.h"
-#include "tests/unit/model/test_meshes.h"
+#include "tests/support/test_meshes.h"
 
 namespace covplan {
 namespace {

@@ -9,7 +9,7 @@
 
 #include "core/model/mesh_loader.h"
 #include "core/model/mesh_validate.h"
-#include "tests/unit/model/test_meshes.h"
+#include "tests/support/test_meshes.h"
 
 namespace covplan {
 namespace {

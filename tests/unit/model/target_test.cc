@@ -11,7 +11,7 @@
 #include "core/model/target_sampler.h"
 #include "core/model/target_selection.h"
 #include "core/model/voxel_filter.h"
-#include "tests/unit/model/test_meshes.h"
+#include "tests/support/test_meshes.h"
 
 namespace covplan {
 namespace {

@@ -15,7 +15,7 @@
 #include "core/plan/plan_export.h"
 #include "core/plan/plan_options.h"
 #include "core/util/file_io.h"
-#include "tests/unit/model/test_meshes.h"
+#include "tests/support/test_meshes.h"
 
 namespace covplan {
 namespace {

@@ -8,7 +8,7 @@
 
 #include "core/model/profile_loader.h"
 #include "core/plan/plan_export.h"
-#include "tests/unit/model/test_meshes.h"
+#include "tests/support/test_meshes.h"
 
 namespace covplan {
 namespace {

@@ -6,7 +6,7 @@
 
 #include "core/model/profile_loader.h"
 #include "core/model/ray_scene.h"
-#include "tests/unit/model/test_meshes.h"
+#include "tests/support/test_meshes.h"
 
 namespace covplan::internal {
 namespace {

@@ -5,7 +5,7 @@
 #include "core/model/profile_loader.h"
 #include "core/route/path_costs.h"
 #include "core/route/route_builder.h"
-#include "tests/unit/model/test_meshes.h"
+#include "tests/support/test_meshes.h"
 
 namespace covplan {
 namespace {

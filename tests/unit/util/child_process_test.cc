@@ -9,7 +9,7 @@
 #include <chrono>
 #include <string>
 
-#include "tests/unit/model/test_meshes.h"
+#include "tests/support/test_meshes.h"
 
 namespace covplan {
 namespace {
@@ -33,7 +33,8 @@ TEST(ChildProcess, OutputAndExitCodeComeBack) {
   EXPECT_EQ(DescribeFailure(r, 30), "no triangles");  // the last stderr line, prefix dropped
 }
 
-// What assimp did on a fuzzed GLB (a null read): the parent sees the signal, not a crash.
+// A child that dies by a signal (as assimp does on some GLB files): the parent sees the signal,
+// not a crash.
 TEST(ChildProcess, ACrashIsASignalThatIsSaid) {
   const ChildResult r = Sh("kill -SEGV $$");
   ASSERT_TRUE(r.started);

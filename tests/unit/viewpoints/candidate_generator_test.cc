@@ -5,7 +5,7 @@
 #include "core/model/building_generator.h"
 #include "core/model/profile_loader.h"
 #include "core/viewpoints/viewpoint_stage.h"
-#include "tests/unit/model/test_meshes.h"
+#include "tests/support/test_meshes.h"
 
 namespace covplan {
 namespace {

@@ -6,7 +6,7 @@
 #include "core/model/building_generator.h"
 #include "core/model/profile_loader.h"
 #include "core/viewpoints/viewpoint_stage.h"
-#include "tests/unit/model/test_meshes.h"
+#include "tests/support/test_meshes.h"
 
 namespace covplan {
 namespace {
@@ -24,9 +24,9 @@ ModelBundle ConvertRoom(bool inner_wall) {
   room.Append(MakeBox({0, 6, 0}, {6, 6.2f, 3}, "wall_n"));
   if (inner_wall) room.Append(MakeBox({4, 1, 0}, {4.2f, 5, 3}, "inner"));
   // A folder per test: CTest runs this file's tests in parallel processes.
-  const std::string dir = testing_util::FreshDir(
-      std::string(inner_wall ? "room_inner_" : "room_") +
-      ::testing::UnitTest::GetInstance()->current_test_info()->name());
+  const std::string dir =
+      testing_util::FreshDir(std::string(inner_wall ? "room_inner_" : "room_") +
+                             ::testing::UnitTest::GetInstance()->current_test_info()->name());
   EXPECT_TRUE(WriteObj(room, dir + "/room.obj").ok());
   v1::ConversionParams p;
   *p.mutable_robot() = testing_util::Robot(0.3);
