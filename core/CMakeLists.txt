@@ -107,6 +107,7 @@ add_library(covplan_execution STATIC
   execution/obstacle_navmesh.cc
   execution/obstacle_truth.cc
   execution/plan_visibility.cc
+  execution/execution_session.cc
   execution/route_monitor.cc
 )
 covplan_headers(covplan_execution PUBLIC core/execution)

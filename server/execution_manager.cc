@@ -205,10 +205,9 @@ absl::StatusOr<std::shared_ptr<ExecutionManager::Session>> ExecutionManager::Bui
   const auto& robot = s->view->bundle->manifest.params().robot();
   o.footprint_width_m = static_cast<float>(robot.footprint_width_m());
   o.obstacle_ttl_s = limits_.obstacle_ttl_s;
-  s->monitor = std::make_unique<RouteMonitor>(s->view->layers, s->view->plan, o,
-                                              s->view->visibility->Relocation());
-  s->confirmed.assign(s->view->plan.viewpoints_size(), 0);
-  s->recorded_target.assign(s->view->bundle->targets.size(), false);
+  s->run = std::make_unique<ExecutionSession>(
+      s->view->layers, std::shared_ptr<const v1::Plan>(s->view, &s->view->plan),
+      s->view->visibility, o);
   s->active_unix_ms = NowMs();
   return s;
 }
@@ -220,31 +219,12 @@ absl::StatusOr<std::shared_ptr<ExecutionManager::Session>> ExecutionManager::Res
   auto s = Build(saved->job());
   if (!s.ok()) return s.status();
   Session& r = **s;
-  if (auto st = r.monitor->Restore(saved->monitor()); !st.ok()) return st;
+  if (auto st = r.run->Restore(*saved); !st.ok()) return st;
   r.id = saved->session_id();
   r.robot = saved->robot();
   r.last_sequence = saved->last_sequence();
-  r.pose = ToVector3f(saved->pose());
-  r.have_pose = saved->have_pose();
   r.announced = saved->announced();
-  r.done = saved->done();
   r.last_answer.assign(saved->last_answer().begin(), saved->last_answer().end());
-  for (uint32_t t : saved->recorded_targets()) {
-    if (t < r.recorded_target.size() && !r.recorded_target[t]) {
-      r.recorded_target[t] = true;
-      ++r.recorded;
-    }
-  }
-  for (int k : saved->confirmed_waypoints()) {
-    if (k >= 0 && k < static_cast<int>(r.confirmed.size()) && !r.confirmed[k]) {
-      r.confirmed[k] = 1;
-      ++r.confirmed_count;
-    }
-  }
-  for (int k = 0; k < r.monitor->waypoint_count(); ++k) {  // skipped stops cover nothing now
-    if (!r.monitor->skipped()[k]) continue;
-    for (uint32_t t : r.view->visibility->visible(k)) ++r.uncovered[t];
-  }
   r.saved_unix_ms = NowMs();
   return s;
 }
@@ -255,17 +235,8 @@ absl::Status ExecutionManager::Save(Session& s, const std::vector<v1::ExecutionE
   st.set_job(s.job);
   st.set_robot(s.robot);
   st.set_last_sequence(s.last_sequence);
-  SetVec(st.mutable_pose(), s.pose);
-  st.set_have_pose(s.have_pose);
   st.set_announced(s.announced);
-  st.set_done(s.done);
-  for (uint32_t t = 0; t < s.recorded_target.size(); ++t) {
-    if (s.recorded_target[t]) st.add_recorded_targets(t);
-  }
-  for (int k = 0; k < static_cast<int>(s.confirmed.size()); ++k) {
-    if (s.confirmed[k]) st.add_confirmed_waypoints(k);
-  }
-  *st.mutable_monitor() = s.monitor->State();
+  s.run->SaveTo(st);
   if (answer != nullptr) {
     s.last_answer.clear();
     for (const auto& e : *answer) s.last_answer.push_back(e.SerializeAsString());
@@ -274,6 +245,39 @@ absl::Status ExecutionManager::Save(Session& s, const std::vector<v1::ExecutionE
   s.saved_unix_ms = NowMs();
   st.set_updated_unix_ms(s.saved_unix_ms);
   return store_->PutSession(st);
+}
+
+v1::ExecutionEvent ExecutionManager::ToProto(const SessionEvent& e) {
+  v1::ExecutionEvent out;
+  switch (e.kind) {
+    case SessionEvent::kNextWaypoint:
+      out.set_kind(v1::ExecutionEvent::NEXT_WAYPOINT);
+      break;
+    case SessionEvent::kRecord:
+      out.set_kind(v1::ExecutionEvent::RECORD);
+      break;
+    case SessionEvent::kReplanned:
+      out.set_kind(v1::ExecutionEvent::REPLANNED);
+      break;
+    case SessionEvent::kMoved:
+      out.set_kind(v1::ExecutionEvent::WAYPOINT_MOVED);
+      break;
+    case SessionEvent::kSkipped:
+      out.set_kind(v1::ExecutionEvent::WAYPOINT_SKIPPED);
+      out.set_lost_target_count(e.lost_target_count);
+      break;
+    case SessionEvent::kDone:
+      out.set_kind(v1::ExecutionEvent::DONE);
+      break;
+  }
+  if (e.kind != SessionEvent::kDone) out.set_waypoint(e.waypoint);
+  if (!e.reason.empty()) out.set_reason(e.reason);
+  for (const auto& p : e.path) SetVec(out.add_path(), p);
+  if (e.kind == SessionEvent::kRecord || e.kind == SessionEvent::kMoved) {
+    SetVec(out.mutable_sensor_position(), e.sensor_position);
+    *out.mutable_sensor_orientation() = e.sensor_orientation;
+  }
+  return out;
 }
 
 absl::StatusOr<std::vector<v1::ExecutionEvent>> ExecutionManager::Handle(const std::string& id,
@@ -287,10 +291,16 @@ absl::StatusOr<std::vector<v1::ExecutionEvent>> ExecutionManager::Handle(const s
         absl::StrFormat("an update carries at most %d obstacle_points (got %d)",
                         kMaxObstaclePointsPerUpdate, u.obstacle_points_size()));
   }
-  for (const auto& q : u.obstacle_points()) {
-    if (!ToVector3f(q).allFinite())
-      return absl::InvalidArgumentError("obstacle_points must be finite");
-  }
+  RobotReport report;
+  if (u.has_position()) report.position = p;
+  for (const auto& q : u.obstacle_points()) report.obstacle_points.push_back(ToVector3f(q));
+  report.observed_radius_m = static_cast<float>(std::max(0.0, u.observed_radius_m()));
+  report.stuck = u.event() == v1::RobotUpdate::STUCK;
+  report.time_s =
+      1e-3 * static_cast<double>(u.timestamp_unix_ms() > 0 ? u.timestamp_unix_ms() : NowMs());
+  std::optional<int> confirmed;
+  if (u.event() == v1::RobotUpdate::DATA_RECORDED) confirmed = u.recorded_waypoint();
+
   std::shared_ptr<Session> s;
   std::unique_lock<std::mutex> lock;
   // Evicted (done or idle) before or while this update waited for it: resumed from the job
@@ -303,39 +313,33 @@ absl::StatusOr<std::vector<v1::ExecutionEvent>> ExecutionManager::Handle(const s
     if (!s->evicted) break;
     lock.unlock();
   }
-  if (u.event() == v1::RobotUpdate::DATA_RECORDED &&
-      (u.recorded_waypoint() < 0 || u.recorded_waypoint() >= s->view->plan.viewpoints_size())) {
-    return absl::InvalidArgumentError(
-        absl::StrFormat("recorded_waypoint %d is not a waypoint of this plan (0..%d)",
-                        u.recorded_waypoint(), s->view->plan.viewpoints_size() - 1));
-  }
+  if (auto st = s->run->Check(report, confirmed); !st.ok()) return st;
   s->active_unix_ms = NowMs();
   std::vector<v1::ExecutionEvent> out;
-  RouteMonitor& m = *s->monitor;
-  auto event = [&](v1::ExecutionEvent::Kind kind) -> v1::ExecutionEvent& {
-    out.emplace_back();
-    v1::ExecutionEvent& e = out.back();
-    e.set_kind(kind);
+  auto add = [&](v1::ExecutionEvent e) -> v1::ExecutionEvent& {
     e.set_session_id(s->id);
     e.set_ack_sequence(u.sequence());
-    return e;
+    out.push_back(std::move(e));
+    return out.back();
   };
-  auto next_path = [&](v1::ExecutionEvent& e) {
-    e.set_waypoint(m.next_waypoint());
-    if (m.next_waypoint() >= m.waypoint_count()) return;
-    // From where the robot is, along the route, to the next stop.
-    const size_t to = m.waypoint_route_index()[m.next_waypoint()];
-    if (s->have_pose) SetVec(e.add_path(), s->pose);
-    for (size_t i = m.progress_index() + (s->have_pose ? 1 : 0); i <= to && i < m.route().size();
-         ++i) {
-      SetVec(e.add_path(), m.route()[i]);
-    }
-    if (e.path_size() == 1 && to < m.route().size()) SetVec(e.add_path(), m.route()[to]);
+  auto progress = [&]() -> v1::ExecutionEvent& {
+    const SessionProgress p = s->run->Progress();
+    v1::ExecutionEvent e;
+    e.set_kind(v1::ExecutionEvent::PROGRESS);
+    e.set_waypoints_done(static_cast<uint32_t>(p.waypoints_done));
+    e.set_waypoints_total(static_cast<uint32_t>(p.waypoints_total));
+    e.set_distance_left_m(p.distance_left_m);
+    e.set_waypoint(p.next_waypoint);
+    return add(std::move(e));
   };
   if (!s->announced) {
     s->announced = true;
-    event(v1::ExecutionEvent::SESSION);
-    if (m.next_waypoint() < m.waypoint_count()) next_path(event(v1::ExecutionEvent::NEXT_WAYPOINT));
+    v1::ExecutionEvent session;
+    session.set_kind(v1::ExecutionEvent::SESSION);
+    add(std::move(session));
+    if (s->run->Progress().next_waypoint < s->run->waypoint_count()) {
+      add(ToProto(s->run->NextWaypoint()));
+    }
   }
   if (u.sequence() == s->last_sequence && !s->last_answer.empty() && out.empty()) {
     // The last update again: its answer was lost on the way, so send that answer again.
@@ -346,109 +350,33 @@ absl::StatusOr<std::vector<v1::ExecutionEvent>> ExecutionManager::Handle(const s
     return out;
   }
   if (u.sequence() <= s->last_sequence) {  // an older resent update: already applied
-    auto& ack = event(v1::ExecutionEvent::PROGRESS);
-    ack.set_waypoints_done(static_cast<uint32_t>(m.handled_count()));
-    ack.set_waypoints_total(static_cast<uint32_t>(m.waypoint_count()));
-    ack.set_distance_left_m(m.distance_left_m());
-    ack.set_waypoint(m.next_waypoint());
+    progress();
     return out;
   }
   s->last_sequence = u.sequence();
-  RobotReport report;
-  if (u.has_position()) {
-    s->pose = p;
-    s->have_pose = true;
-    report.position = p;
-  }
-  for (const auto& q : u.obstacle_points()) report.obstacle_points.push_back(ToVector3f(q));
-  report.observed_radius_m = static_cast<float>(std::max(0.0, u.observed_radius_m()));
-  report.stuck = u.event() == v1::RobotUpdate::STUCK;
-  report.time_s =
-      1e-3 * static_cast<double>(u.timestamp_unix_ms() > 0 ? u.timestamp_unix_ms() : NowMs());
-  const bool obstacles = !report.obstacle_points.empty();
-  const std::vector<MonitorEvent> events = m.Apply(report);
-  if (u.event() == v1::RobotUpdate::DATA_RECORDED && !s->confirmed[u.recorded_waypoint()]) {
-    s->confirmed[u.recorded_waypoint()] = 1;
-    ++s->confirmed_count;
-  }
-  const PlanVisibility& vis = *s->view->visibility;
-  // Where the sensor of stop k is: the plan's pose, carried along when the stop moved.
-  auto sensor_position = [&](int k) -> Eigen::Vector3f {
-    const auto& vp = s->view->plan.viewpoints(k);
-    if (!m.moved()[k]) return ToVector3f(vp.position());
-    return ToVector3f(vp.position()) + m.route()[m.waypoint_route_index()[k]] -
-           ToVector3f(vp.base_position());
-  };
-  for (const auto& e : events) {
-    switch (e.kind) {
-      case MonitorEvent::kRecord: {
-        auto& r = event(v1::ExecutionEvent::RECORD);
-        r.set_waypoint(e.waypoint);
-        for (uint32_t t : vis.visible(e.waypoint)) {
-          if (!s->recorded_target[t]) {
-            s->recorded_target[t] = true;
-            ++s->recorded;
-          }
-        }
-        SetVec(r.mutable_sensor_position(), sensor_position(e.waypoint));
-        *r.mutable_sensor_orientation() = s->view->plan.viewpoints(e.waypoint).orientation();
-        if (m.next_waypoint() < m.waypoint_count()) {
-          next_path(event(v1::ExecutionEvent::NEXT_WAYPOINT));
-        }
-        break;
-      }
-      case MonitorEvent::kReplanned: {
-        auto& r = event(v1::ExecutionEvent::REPLANNED);
-        r.set_reason(e.reason);
-        next_path(r);
-        break;
-      }
-      case MonitorEvent::kMoved: {
-        auto& r = event(v1::ExecutionEvent::WAYPOINT_MOVED);
-        r.set_waypoint(e.waypoint);
-        r.set_reason(e.reason);
-        SetVec(r.mutable_sensor_position(), sensor_position(e.waypoint));
-        *r.mutable_sensor_orientation() = s->view->plan.viewpoints(e.waypoint).orientation();
-        break;
-      }
-      case MonitorEvent::kSkipped: {
-        auto& r = event(v1::ExecutionEvent::WAYPOINT_SKIPPED);
-        r.set_waypoint(e.waypoint);
-        r.set_reason(e.reason);
-        uint32_t lost = 0;
-        for (uint32_t t : vis.visible(e.waypoint)) {
-          if (vis.cover_count(t) == ++s->uncovered[t] && !s->recorded_target[t]) ++lost;
-        }
-        r.set_lost_target_count(lost);
-        break;
-      }
-      case MonitorEvent::kDone:
-        s->done = true;
-        event(v1::ExecutionEvent::DONE).set_reason(e.reason);
-        Log(LogLevel::kInfo,
-            absl::StrFormat("execution session %s DONE: %d of %d waypoints recorded", s->id,
-                            static_cast<int>(std::count(s->monitor->skipped().begin(),
-                                                        s->monitor->skipped().end(), 0)),
-                            m.waypoint_count()),
-            "", s->job);
-        break;
+  auto events = s->run->Apply(report, confirmed);
+  if (!events.ok()) return events.status();  // not reached: Check passed above
+  for (const auto& e : *events) {
+    add(ToProto(e));
+    if (e.kind == SessionEvent::kDone) {
+      Log(LogLevel::kInfo,
+          absl::StrFormat("execution session %s DONE: %d of %d waypoints recorded", s->id,
+                          s->run->recorded_waypoint_count(), s->run->waypoint_count()),
+          "", s->job);
     }
   }
-  auto& progress = event(v1::ExecutionEvent::PROGRESS);
-  progress.set_waypoints_done(static_cast<uint32_t>(m.handled_count()));
-  progress.set_waypoints_total(static_cast<uint32_t>(m.waypoint_count()));
-  progress.set_distance_left_m(m.distance_left_m());
-  progress.set_waypoint(m.next_waypoint());
-  progress.set_coverage_recorded(
-      vis.covered() == 0 ? 0.0 : static_cast<double>(s->recorded) / vis.covered());
-  progress.set_waypoints_confirmed(static_cast<uint32_t>(s->confirmed_count));
+  auto& last = progress();
+  const SessionProgress now = s->run->Progress();
+  last.set_coverage_recorded(now.coverage_recorded);
+  last.set_waypoints_confirmed(static_cast<uint32_t>(now.waypoints_confirmed));
   // Saved when the robot's task changed; a pose-only update at most once a second.
-  if (!events.empty() || obstacles || u.event() != v1::RobotUpdate::EVENT_UNSPECIFIED ||
-      u.sequence() == 1 || NowMs() - s->saved_unix_ms >= 1000) {
+  if (!events->empty() || !report.obstacle_points.empty() ||
+      u.event() != v1::RobotUpdate::EVENT_UNSPECIFIED || u.sequence() == 1 ||
+      NowMs() - s->saved_unix_ms >= 1000) {
     if (auto st = Save(*s, &out); !st.ok()) {
-      progress.set_reason("session state not saved: " + std::string(st.message()));
-      s->last_answer.back() = progress.SerializeAsString();
-    } else if (s->done) {
+      out.back().set_reason("session state not saved: " + std::string(st.message()));
+      s->last_answer.back() = out.back().SerializeAsString();
+    } else if (s->run->done()) {
       // Saved with its DONE answer: out of memory (a resent update resumes it from the store).
       Drop(*s);
     }

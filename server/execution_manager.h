@@ -1,5 +1,7 @@
 // ExecutionManager: robot sessions driving a plan (paper §III-F). A session wraps a core
-// RouteMonitor for one SUCCEEDED job; it outlives its connection, so a robot that lost Wi-Fi
+// ExecutionSession (core/execution/execution_session.h: the route monitor and the coverage
+// bookkeeping) for one SUCCEEDED job, and maps its events to ExecutionEvents; it outlives its
+// connection, so a robot that lost Wi-Fi
 // reconnects with its session id and goes on: an update at or below the last sequence number
 // processed is never applied twice, and a resent last update gets its answer again, so a RECORD
 // lost on the way is not lost for the robot. Sessions are saved in the job store whenever they
@@ -21,11 +23,10 @@
 #include <mutex>
 #include <set>
 #include <string>
-#include <unordered_map>
 #include <vector>
 
+#include "core/execution/execution_session.h"
 #include "core/execution/plan_visibility.h"
-#include "core/execution/route_monitor.h"
 #include "covplan/v1/service.pb.h"
 #include "server/job_store.h"
 #include "server/model_manager.h"
@@ -93,6 +94,8 @@ class ExecutionManager {
     std::shared_ptr<const PlanVisibility> visibility;
     std::shared_ptr<const NavLayers> layers;  // the bundle's (ExecutionLayers)
   };
+  // Maps a core event to the stream's.
+  static v1::ExecutionEvent ToProto(const SessionEvent& e);
   struct Session {
     std::mutex mu;
     std::string id, job, robot;
@@ -100,20 +103,10 @@ class ExecutionManager {
     bool done = false;
     std::vector<std::string> last_answer;
     std::shared_ptr<const JobView> view;
-    std::unique_ptr<RouteMonitor> monitor;
+    std::unique_ptr<ExecutionSession> run;
     uint64_t last_sequence = 0;
-    Eigen::Vector3f pose = Eigen::Vector3f::Zero();
-    bool have_pose = false;
-    // Viewpoints still to come or recorded that cover target t: view->cover_count[t] less
-    // uncovered[t], the skipped viewpoints that covered it (few: kept sparse, so a session
-    // costs kilobytes, not 5 bytes a target).
-    std::unordered_map<uint32_t, uint32_t> uncovered;
-    std::vector<bool> recorded_target;  // a bit a target
-    size_t recorded = 0;
-    std::vector<char> confirmed;  // DATA_RECORDED per waypoint
-    size_t confirmed_count = 0;
-    bool announced = false;
-    bool evicted = false;  // out of sessions_: an update must look the session up again
+    bool announced = false;  // its SESSION event was sent
+    bool evicted = false;    // out of sessions_: an update must look the session up again
   };
   JobStore* store_;
   ModelManager* models_;

@@ -97,7 +97,7 @@ covplan_test(covplan_building_tests LABEL buildings
   LIBS covplan_plan)
 
 covplan_test(covplan_execution_tests
-  SOURCES unit/execution/route_monitor_test.cc
+  SOURCES unit/execution/route_monitor_test.cc unit/execution/execution_session_test.cc
   LIBS covplan_execution covplan_plan)
 
 # The converter's process boundary (crash, hang, exit code), with /bin/sh children.
