@@ -43,6 +43,7 @@ add_library(covplan_model STATIC
   model/mesh_transform.cc
   model/mesh_validate.cc
   model/model_bundle.cc
+  model/model_conversion.cc
   model/nav_layers.cc
   model/navmesh.cc
   model/navmesh_builder.cc

@@ -17,7 +17,7 @@ covplan_headers(covplan_server_lib PUBLIC server)
 target_compile_options(covplan_server_lib PRIVATE ${COVPLAN_WARNINGS})
 target_link_libraries(covplan_server_lib
   PUBLIC covplan_service_proto covplan_plan covplan_execution
-  PRIVATE SQLite::SQLite3 absl::str_format spdlog::spdlog PkgConfig::HTTPLIB
+  PRIVATE SQLite::SQLite3 absl::cleanup absl::str_format spdlog::spdlog PkgConfig::HTTPLIB
   OpenSSL::Crypto)
 
 add_executable(covplan-server main.cc)

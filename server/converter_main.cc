@@ -38,6 +38,14 @@ int main(int argc, char** argv) {
   app.add_option("--max-triangles", limits.max_triangles, "refuse models with more (0: any)");
   app.add_option("--max-target-points", limits.max_target_points,
                  "refuse models with more target points (0: any)");
+  std::string model_sha256;
+  app.add_option("--model-sha256", model_sha256,
+                 "the model file's sha256 (hex) as the caller computed it: not read again for it")
+      ->check([](const std::string& s) {
+        return s.size() == 64 && s.find_first_not_of("0123456789abcdef") == std::string::npos
+                   ? ""
+                   : "64 lower-case hex digits";
+      });
   CLI11_PARSE(app, argc, argv);
 
   auto text = covplan::ReadFile(params_file);
@@ -51,7 +59,7 @@ int main(int argc, char** argv) {
   }
   covplan::Context ctx;
   try {
-    auto cached = covplan::LoadOrConvert(model, params, cache, ctx, limits);
+    auto cached = covplan::LoadOrConvert(model, params, cache, ctx, limits, model_sha256);
     if (!cached.ok()) return Fail(std::string(cached.status().message()));
     std::printf("%s\n", covplan::ManifestJson(cached->bundle.manifest).c_str());
   } catch (const std::bad_alloc&) {

@@ -137,31 +137,35 @@ absl::StatusOr<v1::Job> JobManager::Create(const v1::CreatePlanJobRequest& r,
   *job.mutable_options() = r.options();
   job.set_request_id(r.request_id());
   if (sweep != nullptr) *job.mutable_sweep_axes() = *sweep;
-  std::unique_lock<std::mutex> lock(mu_);
-  if (stopping_) return absl::UnavailableError("the server is shutting down");
-  // Concurrent retries with one request_id all got past the lookup above: the first to get
-  // here creates the job, the others answer with it (creation is serialised by mu_).
+  // Creations one at a time (the job store is written without mu_, so jobs run and are
+  // watched meanwhile): concurrent retries with one request_id all got past the lookup above;
+  // the first to get here creates the job, the others answer with it.
+  std::lock_guard<std::mutex> creating(create_mu_);
   if (!r.request_id().empty()) {
     auto existing = store_->FindJobByRequestId(project, r.request_id());
-    if (existing.ok()) {
-      lock.unlock();
-      return Get(existing->name());
+    if (existing.ok()) return Get(existing->name());
+  }
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (stopping_) return absl::UnavailableError("the server is shutting down");
+    size_t active = 0;  // the project's queued and running jobs
+    for (const auto& [other, l] : live_) active += l->job.project_id() == project;
+    if (active >= limits_.max_jobs_per_project) {
+      return absl::ResourceExhaustedError(absl::StrFormat(
+          "project %s has %d jobs queued or running, its quota (--max-jobs-per-project); retry "
+          "when one has finished",
+          project, active));
+    }
+    if (queue_.size() >= limits_.queue_capacity) {
+      return absl::ResourceExhaustedError(
+          absl::StrFormat("the job queue is full (%d jobs waiting); retry later", queue_.size()));
     }
   }
-  size_t active = 0;  // the project's queued and running jobs
-  for (const auto& [other, l] : live_) active += l->job.project_id() == project;
-  if (active >= limits_.max_jobs_per_project) {
-    return absl::ResourceExhaustedError(absl::StrFormat(
-        "project %s has %d jobs queued or running, its quota (--max-jobs-per-project); retry "
-        "when one has finished",
-        project, active));
-  }
-  if (queue_.size() >= limits_.queue_capacity) {
-    return absl::ResourceExhaustedError(
-        absl::StrFormat("the job queue is full (%d jobs waiting); retry later", queue_.size()));
-  }
+  // Only creations add jobs, so the quotas checked above still hold.
   if (auto s = store_->PutJob(job); !s.ok()) return s;
   const v1::Job copy = job;
+  std::lock_guard<std::mutex> lock(mu_);
+  if (stopping_) return absl::UnavailableError("the server is shutting down");
   queue_.push_back(job.name());
   live_[job.name()] = std::move(live);
   work_cv_.notify_one();
@@ -192,7 +196,11 @@ absl::StatusOr<v1::Job> JobManager::Cancel(const std::string& name) {
     live.job.set_state(v1::Job::CANCELLED);
     live.job.set_stage("cancelled");
     live.job.set_end_time_unix_ms(NowMs());
-    Update(live, /*persist=*/true);
+    const Snapshot snapshot = Update(live);
+    const std::shared_ptr<Live> keep = it->second;
+    lock.unlock();
+    Persist(*keep, snapshot);
+    return snapshot.job;
   }
   return live.job;
 }
@@ -213,10 +221,17 @@ absl::StatusOr<v1::Job> JobManager::WaitForChange(const std::string& name, uint6
   return live->job;
 }
 
-void JobManager::Update(Live& live, bool persist) {
+JobManager::Snapshot JobManager::Update(Live& live) {
   ++live.version;
-  if (persist) (void)store_->PutJob(live.job);
   change_cv_.notify_all();
+  return Snapshot{live.job, live.version};
+}
+
+void JobManager::Persist(Live& live, const Snapshot& snapshot) {
+  std::lock_guard<std::mutex> lock(live.persist_mu);
+  if (snapshot.version <= live.persisted_version) return;
+  live.persisted_version = snapshot.version;
+  (void)store_->PutJob(snapshot.job);
 }
 
 void JobManager::Worker() {
@@ -235,7 +250,7 @@ void JobManager::Worker() {
 
 void JobManager::Run(const std::string& name) {
   std::shared_ptr<Live> live;
-  v1::Job job;
+  Snapshot started;
   {
     std::lock_guard<std::mutex> lock(mu_);
     live = live_.at(name);
@@ -246,12 +261,13 @@ void JobManager::Run(const std::string& name) {
     live->job.set_state(v1::Job::RUNNING);
     live->job.set_stage("loading model");
     live->job.set_start_time_unix_ms(NowMs());
-    Update(*live, true);
-    job = live->job;
+    started = Update(*live);
   }
+  Persist(*live, started);
+  const v1::Job& job = started.job;
   auto finish = [&](v1::Job::State state, const absl::Status& status,
                     const v1::PlanMetrics* metrics) {
-    std::lock_guard<std::mutex> lock(mu_);
+    std::unique_lock<std::mutex> lock(mu_);
     live->job.set_state(state);
     live->job.set_stage(v1::Job::State_Name(state));
     live->job.set_end_time_unix_ms(NowMs());
@@ -261,13 +277,16 @@ void JobManager::Run(const std::string& name) {
       live->job.set_error_code(static_cast<int>(status.code()));
     }
     if (metrics != nullptr) *live->job.mutable_metrics() = *metrics;
-    Update(*live, true);
+    const Snapshot last = Update(*live);
+    lock.unlock();
+    Persist(*live, last);  // before the job leaves live_: from then on the store answers
     Log(state == v1::Job::SUCCEEDED ? LogLevel::kInfo : LogLevel::kWarning,
         absl::StrFormat("job %s after %.2f s%s", v1::Job::State_Name(state),
-                        (live->job.end_time_unix_ms() - live->job.start_time_unix_ms()) / 1000.0,
+                        (last.job.end_time_unix_ms() - last.job.start_time_unix_ms()) / 1000.0,
                         status.ok() ? "" : ": " + std::string(status.message())),
-        live->job.project_id(), name);
-    live_.erase(name);  // from now on the store answers (the last version was notified)
+        last.job.project_id(), name);
+    lock.lock();
+    live_.erase(name);
   };
 
   auto bundle = models_->Bundle(job.model());
@@ -279,12 +298,14 @@ void JobManager::Run(const std::string& name) {
   // Progress: the stage and its fraction, weighted by the stages' usual cost (core's table).
   Context ctx(nullptr, [this, live](std::string_view stage, double fraction) {
     const double done = stages::PlanFractionDone(stage, fraction);
-    std::lock_guard<std::mutex> lock(mu_);
+    std::unique_lock<std::mutex> lock(mu_);
     const bool new_stage = live->job.stage() != stage;
     if (!new_stage && done - live->job.fraction_done() < 0.01) return;
     live->job.set_stage(std::string(stage));
     live->job.set_fraction_done(std::min(done, 0.999));
-    Update(*live, /*persist=*/new_stage);
+    const Snapshot snapshot = Update(*live);
+    lock.unlock();
+    if (new_stage) Persist(*live, snapshot);  // within a stage, watchers see it, the store not
   });
   ctx.set_cancel_token(&live->cancel);
   if (is_sweep) {

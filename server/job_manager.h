@@ -56,7 +56,15 @@ class JobManager {
   struct Live {
     v1::Job job;
     std::atomic<bool> cancel{false};
-    uint64_t version = 1;
+    uint64_t version = 1;  // under mu_
+    // The job store's copy: written without mu_ (a slow disk stalls only this job's writer),
+    // newest version last.
+    std::mutex persist_mu;
+    uint64_t persisted_version = 0;  // under persist_mu
+  };
+  struct Snapshot {
+    v1::Job job;
+    uint64_t version = 0;
   };
   absl::StatusOr<v1::Job> Create(const v1::CreatePlanJobRequest& request,
                                  const v1::SweepAxes* sweep);
@@ -64,12 +72,17 @@ class JobManager {
                             const v1::SweepAxes* sweep);
   void Worker();
   void Run(const std::string& name);
-  void Update(Live& live, bool persist);  // caller holds mu_
+  // A change of live.job: wakes its watchers. Caller holds mu_; the result is for Persist.
+  Snapshot Update(Live& live);
+  // Writes the snapshot to the job store unless a newer one was written. Caller does not hold
+  // mu_.
+  void Persist(Live& live, const Snapshot& snapshot);
 
   JobStore* store_;
   ModelManager* models_;
   JobLimits limits_;
-  std::mutex mu_;
+  std::mutex create_mu_;  // before mu_; held across a creation's job store calls
+  std::mutex mu_;         // never held across a job store call
   std::condition_variable work_cv_, change_cv_;
   std::deque<std::string> queue_;
   std::map<std::string, std::shared_ptr<Live>> live_;  // watchers hold copies

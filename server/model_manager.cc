@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <thread>
 
+#include "absl/cleanup/cleanup.h"
 #include "absl/strings/str_format.h"
 #include "core/model/bundle_store.h"
 #include "core/model/profile_loader.h"
@@ -205,16 +206,18 @@ void ModelManager::Convert(const std::string& name) {
   fs::create_directories(work, ec);
   const std::string params_path = (work / "params.json").string();
   (void)WriteFileAtomic(params_path, files->second);
-  const std::vector<std::string> argv = {options_.converter_binary,
-                                         files->first,
-                                         "--params",
-                                         params_path,
-                                         "--cache",
-                                         bundle_dir_,
-                                         "--max-triangles",
-                                         std::to_string(options_.max_triangles),
-                                         "--max-target-points",
-                                         std::to_string(options_.max_target_points)};
+  std::vector<std::string> argv = {options_.converter_binary,
+                                   files->first,
+                                   "--params",
+                                   params_path,
+                                   "--cache",
+                                   bundle_dir_,
+                                   "--max-triangles",
+                                   std::to_string(options_.max_triangles),
+                                   "--max-target-points",
+                                   std::to_string(options_.max_target_points)};
+  // Hashed while it was received: the converter need not read the file for its key.
+  if (m.sha256().size() == 64) argv.insert(argv.end(), {"--model-sha256", m.sha256()});
   const ChildLimits limits = ConversionLimitsFor(options_, fs::file_size(files->first, ec));
   std::atomic<bool> cancel{false};
   {
@@ -307,15 +310,24 @@ absl::StatusOr<std::shared_ptr<const ModelBundle>> ModelManager::BundleByKey(
     return absl::NotFoundError("no bundle for " + name);
   }
   {
-    std::lock_guard<std::mutex> lock(mu_);
-    auto it = loaded_.find(key);
-    if (it != loaded_.end()) {
-      lru_.remove(key);
-      lru_.push_front(key);
-      Metrics::Global().Increment("covplan_model_cache_hits_total");
-      return it->second.bundle;
+    std::unique_lock<std::mutex> lock(mu_);
+    for (;;) {
+      auto it = loaded_.find(key);
+      if (it != loaded_.end()) {
+        lru_.remove(key);
+        lru_.push_front(key);
+        Metrics::Global().Increment("covplan_model_cache_hits_total");
+        return it->second.bundle;
+      }
+      if (loading_.insert(key).second) break;  // this caller loads it
+      loaded_cv_.wait(lock);  // another one is: its bundle, or its failure (then one retries)
     }
   }
+  auto done_loading = absl::MakeCleanup([&] {
+    std::lock_guard<std::mutex> lock(mu_);
+    loading_.erase(key);
+    loaded_cv_.notify_all();
+  });
   Metrics::Global().Increment("covplan_model_cache_misses_total");
   const std::string dir = (fs::path(bundle_dir_) / key).string();
   std::error_code ec;

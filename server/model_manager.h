@@ -18,6 +18,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <set>
 #include <string>
 #include <thread>
 #include <vector>
@@ -103,6 +104,10 @@ class ModelManager {
   std::list<std::string> lru_;  // most recent first
   std::map<std::string, Cached> loaded_;
   uint64_t loaded_bytes_ = 0;
+  // Keys a caller is loading from disk; the callers wanting the same key wait on loaded_cv_
+  // for it instead of loading their own copy.
+  std::set<std::string> loading_;
+  std::condition_variable loaded_cv_;
 };
 
 }  // namespace covplan::server

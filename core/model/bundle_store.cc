@@ -137,26 +137,28 @@ absl::StatusOr<CachedBundle> LoadCached(const std::string& key, const std::strin
 absl::StatusOr<CachedBundle> LoadOrConvert(const std::string& model_path,
                                            const v1::ConversionParams& params,
                                            const std::string& cache_root, Context& ctx,
-                                           const ConversionLimits& limits) {
-  auto key = BundleKey(model_path, params);
-  if (!key.ok()) return key.status();
-  auto cached = LoadCached(*key, cache_root, ctx);
+                                           const ConversionLimits& limits,
+                                           const std::string& model_sha256) {
+  auto digest = DigestConversion(model_path, params, model_sha256);
+  if (!digest.ok()) return digest.status();
+  auto cached = LoadCached(digest->key, cache_root, ctx);
   if (cached.ok()) return cached;
   if (!absl::IsNotFound(cached.status())) {
-    ctx.Warn("cached bundle " + (fs::path(cache_root) / *key).string() + " is unusable (" +
+    ctx.Warn("cached bundle " + (fs::path(cache_root) / digest->key).string() + " is unusable (" +
              std::string(cached.status().message()) + "); converting again");
   }
-  return ConvertIntoCache(model_path, *key, params, cache_root, ctx, limits);
+  return ConvertIntoCache(model_path, *digest, params, cache_root, ctx, limits);
 }
 
-absl::StatusOr<CachedBundle> ConvertIntoCache(const std::string& model_path, const std::string& key,
+absl::StatusOr<CachedBundle> ConvertIntoCache(const std::string& model_path,
+                                              const ConversionDigest& digest,
                                               const v1::ConversionParams& params,
                                               const std::string& cache_root, Context& ctx,
                                               const ConversionLimits& limits) {
   CachedBundle out;
-  out.dir = (fs::path(cache_root) / key).string();
+  out.dir = (fs::path(cache_root) / digest.key).string();
   std::error_code ec;
-  auto converted = ConvertModel(model_path, params, ctx, limits);
+  auto converted = ConvertModel(model_path, digest, params, ctx, limits);
   if (!converted.ok()) return converted.status();
   out.bundle = std::move(*converted);
   // Build beside the final place, then swap in, so a crash never leaves half a bundle there.
@@ -167,7 +169,7 @@ absl::StatusOr<CachedBundle> ConvertIntoCache(const std::string& model_path, con
   if (ec) {
     // Another converter (the server runs several) may have put the same bundle there
     // meanwhile: keep a usable one, replace an unusable one.
-    if (fs::exists(fs::path(out.dir) / kManifest, ec) && LoadBundle(out.dir, key).ok()) {
+    if (fs::exists(fs::path(out.dir) / kManifest, ec) && LoadBundle(out.dir, digest.key).ok()) {
       fs::remove_all(tmp, ec);
       return out;
     }

@@ -21,7 +21,7 @@ namespace covplan {
 
 absl::Status SaveBundle(ModelBundle& bundle, const std::string& dir);
 
-// expected_key empty = accept any key (e.g. `covplan info DIR`).
+// expected_key empty = accept any key (a bundle inspected by its directory alone).
 absl::StatusOr<ModelBundle> LoadBundle(const std::string& dir, const std::string& expected_key);
 
 struct CachedBundle {
@@ -35,14 +35,18 @@ struct CachedBundle {
 absl::StatusOr<CachedBundle> LoadCached(const std::string& key, const std::string& cache_root,
                                         Context& ctx);
 
+// The cached bundle of the model converted with params, converted and cached now when there is
+// none. `model_sha256`: the file's hex sha256 when the caller knows it (DigestConversion).
 absl::StatusOr<CachedBundle> LoadOrConvert(const std::string& model_path,
                                            const v1::ConversionParams& params,
                                            const std::string& cache_root, Context& ctx,
-                                           const ConversionLimits& limits = {});
+                                           const ConversionLimits& limits = {},
+                                           const std::string& model_sha256 = "");
 
 // The conversion part of LoadOrConvert: converts the model and stores its bundle under
-// cache_root/key (key = BundleKey(model_path, params), computed by the caller).
-absl::StatusOr<CachedBundle> ConvertIntoCache(const std::string& model_path, const std::string& key,
+// cache_root/digest.key (digest = DigestConversion(model_path, params), computed by the caller).
+absl::StatusOr<CachedBundle> ConvertIntoCache(const std::string& model_path,
+                                              const ConversionDigest& digest,
                                               const v1::ConversionParams& params,
                                               const std::string& cache_root, Context& ctx,
                                               const ConversionLimits& limits = {});

@@ -80,6 +80,17 @@ absl::Status ValidateConversionParams(const v1::ConversionParams& params);
 absl::StatusOr<std::string> BundleKey(const std::string& model_path,
                                       const v1::ConversionParams& params);
 
+// A conversion's names, from one read of the model file: its sha256 and the BundleKey. A caller
+// that hashed the file already (the server, while receiving it) passes its hex sha256, and the
+// file is not read.
+struct ConversionDigest {
+  std::string model_sha256;
+  std::string key;
+};
+absl::StatusOr<ConversionDigest> DigestConversion(const std::string& model_path,
+                                                  const v1::ConversionParams& params,
+                                                  const std::string& model_sha256 = "");
+
 // Size limits of a conversion (0: none), checked as soon as the number is known, so an
 // oversized model fails fast (ResourceExhausted) instead of filling memory. Not part of the
 // bundle key: a limit decides whether a bundle is made, not what it holds.
@@ -95,7 +106,14 @@ absl::StatusOr<std::shared_ptr<const NavLayers>> ExecutionLayers(const ModelBund
                                                                  Context& ctx);
 
 // Runs the whole model stage. Progress goes to ctx, stage names as in the summary.
+// (model_conversion.cc)
 absl::StatusOr<ModelBundle> ConvertModel(const std::string& model_path,
+                                         const v1::ConversionParams& params, Context& ctx,
+                                         const ConversionLimits& limits = {});
+// The same with the digest of these arguments computed by the caller (DigestConversion), so the
+// file is not read again for it.
+absl::StatusOr<ModelBundle> ConvertModel(const std::string& model_path,
+                                         const ConversionDigest& digest,
                                          const v1::ConversionParams& params, Context& ctx,
                                          const ConversionLimits& limits = {});
 

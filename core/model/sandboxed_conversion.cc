@@ -41,13 +41,13 @@ absl::StatusOr<CachedBundle> LoadOrConvertInChild(const std::string& model_path,
                                                   const std::string& cache_root, Context& ctx,
                                                   const ConversionLimits& limits,
                                                   const ChildLimits& sandbox) {
-  auto key = BundleKey(model_path, params);
-  if (!key.ok()) return key.status();
-  if (auto cached = LoadCached(*key, cache_root, ctx); cached.ok()) return cached;
+  auto digest = DigestConversion(model_path, params);
+  if (!digest.ok()) return digest.status();
+  if (auto cached = LoadCached(digest->key, cache_root, ctx); cached.ok()) return cached;
   const ChildResult r = RunForked(
       [&](int message_fd) {
-        // The key and the cache lookup are this process's already.
-        auto converted = ConvertIntoCache(model_path, *key, params, cache_root, ctx, limits);
+        // The digest and the cache lookup are this process's already.
+        auto converted = ConvertIntoCache(model_path, *digest, params, cache_root, ctx, limits);
         if (converted.ok()) return 0;
         WriteAll(message_fd, absl::StrCat(static_cast<int>(converted.status().code()), "\n",
                                           converted.status().message()));
@@ -93,7 +93,7 @@ absl::StatusOr<CachedBundle> LoadOrConvertInChild(const std::string& model_path,
         "malformed, or uses what the importer cannot read",
         file, r.exit_code));
   }
-  auto converted = LoadCached(*key, cache_root, ctx);
+  auto converted = LoadCached(digest->key, cache_root, ctx);
   if (!converted.ok()) return converted.status();
   converted->cache_hit = false;
   return converted;
