@@ -10,20 +10,21 @@ add_library(covplan_server_lib STATIC
   metrics_http.cc
   model_manager.cc
   rpc_metrics_interceptor.cc
+  serve.cc
   services.cc
   tls.cc
+  token_admin.cc
 )
 covplan_headers(covplan_server_lib PUBLIC server)
 target_compile_options(covplan_server_lib PRIVATE ${COVPLAN_WARNINGS})
 target_link_libraries(covplan_server_lib
   PUBLIC covplan_service_proto covplan_plan covplan_execution
-  PRIVATE SQLite::SQLite3 absl::cleanup absl::str_format spdlog::spdlog PkgConfig::HTTPLIB
+  PRIVATE gRPC::grpc++_reflection SQLite::SQLite3 absl::cleanup absl::str_format spdlog::spdlog PkgConfig::HTTPLIB
   OpenSSL::Crypto)
 
 add_executable(covplan-server main.cc)
 target_compile_options(covplan-server PRIVATE ${COVPLAN_WARNINGS})
-target_link_libraries(covplan-server PRIVATE covplan_server_lib gRPC::grpc++_reflection
-  CLI11::CLI11)
+target_link_libraries(covplan-server PRIVATE covplan_server_lib CLI11::CLI11)
 
 # The converter the server runs per model, as a child process under limits.
 add_executable(covplan-convert converter_main.cc)

@@ -265,28 +265,38 @@ void JobManager::Run(const std::string& name) {
   }
   Persist(*live, started);
   const v1::Job& job = started.job;
+  // The final state is written to the job store before anyone sees it (a client that saw a job
+  // SUCCEEDED finds it so wherever it asks next), then published, then the job leaves live_.
   auto finish = [&](v1::Job::State state, const absl::Status& status,
                     const v1::PlanMetrics* metrics) {
-    std::unique_lock<std::mutex> lock(mu_);
-    live->job.set_state(state);
-    live->job.set_stage(v1::Job::State_Name(state));
-    live->job.set_end_time_unix_ms(NowMs());
-    if (state == v1::Job::SUCCEEDED) live->job.set_fraction_done(1.0);
-    if (!status.ok()) {
-      live->job.set_error(ToValidUtf8(std::string(status.message()), 4096));
-      live->job.set_error_code(static_cast<int>(status.code()));
+    Snapshot last;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      last = Snapshot{live->job, live->version + 1};
     }
-    if (metrics != nullptr) *live->job.mutable_metrics() = *metrics;
-    const Snapshot last = Update(*live);
-    lock.unlock();
-    Persist(*live, last);  // before the job leaves live_: from then on the store answers
+    v1::Job& j = last.job;
+    j.set_state(state);
+    j.set_stage(v1::Job::State_Name(state));
+    j.set_end_time_unix_ms(NowMs());
+    if (state == v1::Job::SUCCEEDED) j.set_fraction_done(1.0);
+    if (!status.ok()) {
+      j.set_error(ToValidUtf8(std::string(status.message()), 4096));
+      j.set_error_code(static_cast<int>(status.code()));
+    }
+    if (metrics != nullptr) *j.mutable_metrics() = *metrics;
+    Persist(*live, last);
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      live->job = j;
+      live->version = last.version;
+      change_cv_.notify_all();
+      live_.erase(name);  // from now on the store answers
+    }
     Log(state == v1::Job::SUCCEEDED ? LogLevel::kInfo : LogLevel::kWarning,
         absl::StrFormat("job %s after %.2f s%s", v1::Job::State_Name(state),
-                        (last.job.end_time_unix_ms() - last.job.start_time_unix_ms()) / 1000.0,
+                        (j.end_time_unix_ms() - j.start_time_unix_ms()) / 1000.0,
                         status.ok() ? "" : ": " + std::string(status.message())),
-        last.job.project_id(), name);
-    lock.lock();
-    live_.erase(name);
+        j.project_id(), name);
   };
 
   auto bundle = models_->Bundle(job.model());

@@ -314,6 +314,18 @@ TEST(MalformedRequests, EachGetsItsStatusAndTheServerKeepsServing) {
          return second;
        },
        C::kResourceExhausted, "quota"},
+      // A finished job leaves the quota as soon as a watcher sees it finish (its last state is
+      // written to the job store after the watchers are told).
+      {"jobs one after another at a quota of one",
+       [&] {
+         for (int i = 0; i < 5; ++i) {
+           auto job = client.CreatePlanJob(model, Good());
+           if (!job.ok()) return job.status();
+           if (auto s = client.Watch(job->name(), nullptr, 120); !s.ok()) return s.status();
+         }
+         return absl::OkStatus();
+       },
+       C::kOk, ""},
   };
   for (const Row& row : rows) {
     const absl::Status s = row.request();

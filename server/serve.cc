@@ -1,0 +1,150 @@
+#include "server/serve.h"
+
+#include <grpcpp/ext/proto_server_reflection_plugin.h>
+#include <grpcpp/grpcpp.h>
+#include <grpcpp/health_check_service_interface.h>
+#include <grpcpp/resource_quota.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <filesystem>
+#include <thread>
+
+#include "core/util/file_io.h"
+#include "server/auth.h"
+#include "server/log.h"
+#include "server/metrics.h"
+#include "server/metrics_http.h"
+#include "server/rpc_metrics_interceptor.h"
+
+namespace covplan::server {
+namespace {
+
+std::atomic<bool> g_stop{false};
+void OnSignal(int) { g_stop = true; }
+
+}  // namespace
+
+absl::Status PrepareDataDir(const std::string& data_dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(data_dir, ec);
+  // A read-only or full data folder is said at start, in its words, not as SQLite's "unable to
+  // open database file" or a first upload's failure.
+  const std::string probe = data_dir + "/.covplan-write-check";
+  auto written = WriteFileAtomic(probe, "ok\n");
+  std::filesystem::remove(probe, ec);
+  if (written.ok()) return absl::OkStatus();
+  // Writable by its permissions, with a store already, yet the probe fails: a full disk. The
+  // server serves what it has (models, plans, sessions' reads); writes fail clearly until there
+  // is room.
+  if (access(data_dir.c_str(), W_OK) == 0 &&
+      std::filesystem::exists(data_dir + "/covplan.sqlite", ec)) {
+    Log(LogLevel::kWarning, "the data directory " + data_dir + " cannot be written now (" +
+                                std::string(written.message()) +
+                                "): serving reads; uploads and jobs fail until the disk has room");
+    return absl::OkStatus();
+  }
+  return absl::FailedPreconditionError(
+      "the data directory " + data_dir + " is not writable (" + std::string(written.message()) +
+      "); the server keeps its job store, uploads and bundles there");
+}
+
+int Serve(ServerConfig config, JobStore* store,
+          std::shared_ptr<grpc::ServerCredentials> credentials) {
+  config.models.data_dir = config.data_dir;
+  ModelManager models(store, config.models);
+  JobManager jobs(store, &models, config.jobs);
+  std::atomic<bool> stopping{false};
+  Authorizer auth(store, !config.insecure_no_auth);
+  if (config.insecure_no_auth) {
+    Log(LogLevel::kWarning,
+        "--insecure-no-auth: no access tokens are checked, every caller may read and change every "
+        "project; for local development only");
+  }
+  ModelServiceImpl model_service(&models, config.service, &auth);
+  PlanningServiceImpl planning_service(&jobs, store, &stopping, &auth);
+  ExecutionManager sessions(store, &models, config.session_idle_s, config.sessions);
+  ExecutionServiceImpl execution_service(&sessions, &auth);
+
+  grpc::EnableDefaultHealthCheckService(true);
+  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
+  grpc::ServerBuilder builder;
+  int port = 0;
+  builder.AddListeningPort(config.listen, credentials, &port);
+  builder.SetMaxReceiveMessageSize(16 << 20);
+  builder.SetMaxSendMessageSize(64 << 20);
+  // Robots ping every 20 s to keep streams alive through NAT; accept that.
+  builder.AddChannelArgument(GRPC_ARG_HTTP2_MIN_RECV_PING_INTERVAL_WITHOUT_DATA_MS, 10000);
+  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_PERMIT_WITHOUT_CALLS, 1);
+  // The synchronous server holds a thread per call in flight (an upload, a robot's stream):
+  // past the quota, new calls are RESOURCE_EXHAUSTED instead of new threads.
+  grpc::ResourceQuota quota("covplan-server");
+  quota.SetMaxThreads(config.max_rpc_threads);
+  builder.SetResourceQuota(quota);
+  builder.RegisterService(&model_service);
+  builder.RegisterService(&planning_service);
+  builder.RegisterService(&execution_service);
+  std::vector<std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>> interceptors;
+  interceptors.push_back(std::make_unique<RpcMetricsInterceptorFactory>());
+  builder.experimental().SetInterceptorCreators(std::move(interceptors));
+  std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
+  if (!server || port == 0) {
+    Log(LogLevel::kError,
+        "cannot listen on " + config.listen +
+            (config.tls.enabled() ? " (TLS: does --tls-key belong to --tls-cert?)" : ""));
+    return 1;
+  }
+  auto& metrics = Metrics::Global();
+  metrics.AddCollector([store, &models, &sessions](Metrics& m) {
+    const auto counts = store->CountJobsByState();
+    for (int s = v1::Job::QUEUED; s <= v1::Job::CANCELLED; ++s) {
+      if (!v1::Job::State_IsValid(s)) continue;
+      const auto state = static_cast<v1::Job::State>(s);
+      const auto it = counts.find(state);
+      m.Set("covplan_jobs", {{"state", v1::Job::State_Name(state)}},
+            it == counts.end() ? 0.0 : static_cast<double>(it->second));
+    }
+    m.Set("covplan_model_cache_bytes", {}, static_cast<double>(models.cache_bytes()));
+    m.Set("covplan_execution_sessions", {}, static_cast<double>(sessions.session_count()));
+  });
+  MetricsHttpServer metrics_http;
+  if (!config.metrics_listen.empty()) {
+    auto metrics_port = metrics_http.Start(config.metrics_listen);
+    if (!metrics_port.ok()) {
+      Log(LogLevel::kError, std::string(metrics_port.status().message()));
+      return 1;
+    }
+    Log(LogLevel::kInfo, "metrics on http://" +
+                             config.metrics_listen.substr(0, config.metrics_listen.rfind(':')) +
+                             ":" + std::to_string(*metrics_port) + "/metrics");
+  }
+  server->GetHealthCheckService()->SetServingStatus(true);
+  Log(LogLevel::kInfo,
+      "listening on port " + std::to_string(port) + " (data " + config.data_dir + ", " +
+          std::to_string(config.jobs.workers) + " workers, " +
+          (config.tls.enabled() ? (config.tls.client_ca_file.empty() ? "TLS" : "mutual TLS")
+                                : "plaintext") +
+          ")");
+
+  signal(SIGTERM, OnSignal);
+  signal(SIGINT, OnSignal);
+  while (!g_stop) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  Log(LogLevel::kInfo, "shutting down: draining for up to 5 s");
+  server->GetHealthCheckService()->SetServingStatus(false);
+  stopping = true;
+  jobs.Shutdown();
+  // Calls in flight get up to 5 s to finish; idle connections do not hold the exit (gRPC's
+  // Shutdown would wait on them until its deadline).
+  const auto drain_until = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (InFlightRpcs() > 0 && std::chrono::steady_clock::now() < drain_until) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  server->Shutdown(std::chrono::system_clock::now() + std::chrono::milliseconds(100));
+  models.Shutdown();
+  metrics_http.Stop();
+  return 0;
+}
+
+}  // namespace covplan::server
