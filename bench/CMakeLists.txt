@@ -17,7 +17,7 @@ target_link_libraries(covplan_paper_scenarios PRIVATE covplan_plan)
 # Benchmarks of the service: they start the real server (bench_server.h) and talk to it.
 function(covplan_service_bench name source)
   add_executable(${name} ${source})
-  covplan_headers(${name} PRIVATE bench/bench_server.h tests/support/free_port.h)
+  covplan_headers(${name} PRIVATE bench/bench_server.h tests/support/port_file.h)
   target_compile_options(${name} PRIVATE ${COVPLAN_WARNINGS})
   target_compile_definitions(${name} PRIVATE
     COVPLAN_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"

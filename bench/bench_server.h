@@ -17,19 +17,20 @@
 #include <vector>
 
 #include "client/remote/remote_client.h"
-#include "tests/support/free_port.h"
+#include "tests/support/port_file.h"
 
 namespace covplan {
 
 class BenchServer {
  public:
   BenchServer(const std::string& name, std::vector<std::string> extra = {})
-      : data_((std::filesystem::temp_directory_path() / name).string()),
-        log_(data_ + ".log"),
-        address_("127.0.0.1:" + std::to_string(FreePort())) {
+      : data_((std::filesystem::temp_directory_path() / name).string()), log_(data_ + ".log") {
     std::filesystem::remove_all(data_);
-    std::vector<std::string> args = {COVPLAN_SERVER_BIN, "--listen", address_,
-                                     "--data-dir",       data_,      "--insecure-no-auth"};
+    const std::string port_file = data_ + ".ports";
+    std::filesystem::remove(port_file);
+    std::vector<std::string> args = {
+        COVPLAN_SERVER_BIN, "--listen",   "127.0.0.1:0", "--port-file",
+        port_file,          "--data-dir", data_,         "--insecure-no-auth"};
     args.insert(args.end(), extra.begin(), extra.end());
     pid_ = fork();
     if (pid_ == 0) {
@@ -42,6 +43,9 @@ class BenchServer {
       execv(argv[0], argv.data());
       _exit(127);
     }
+    const ServedPorts ports = WaitForPortFile(port_file, pid_, std::chrono::seconds(30));
+    if (ports.grpc == 0) return;  // ready() stays false
+    address_ = "127.0.0.1:" + std::to_string(ports.grpc);
     remote::RemoteClient client(address_, 2);
     for (int i = 0; i < 100 && !ready_; ++i) {
       auto s = client.Serving();

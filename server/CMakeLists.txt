@@ -18,8 +18,8 @@ add_library(covplan_server_lib STATIC
 covplan_headers(covplan_server_lib PUBLIC server)
 target_compile_options(covplan_server_lib PRIVATE ${COVPLAN_WARNINGS})
 target_link_libraries(covplan_server_lib
-  PUBLIC covplan_service_proto covplan_plan covplan_execution
-  PRIVATE gRPC::grpc++_reflection SQLite::SQLite3 absl::cleanup absl::str_format spdlog::spdlog PkgConfig::HTTPLIB
+  PUBLIC covplan_service_proto covplan_plan covplan_execution prometheus-cpp::core
+  PRIVATE gRPC::grpc++_reflection nlohmann_json::nlohmann_json SQLite::SQLite3 absl::cleanup absl::str_format spdlog::spdlog PkgConfig::HTTPLIB
   OpenSSL::Crypto)
 
 add_executable(covplan-server main.cc)

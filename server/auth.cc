@@ -5,6 +5,7 @@
 
 #include <chrono>
 
+#include "absl/strings/escaping.h"
 #include "core/util/sha256.h"
 #include "server/log.h"
 
@@ -16,13 +17,7 @@ std::string RandomHex(size_t bytes) {
   if (RAND_bytes(reinterpret_cast<unsigned char*>(raw.data()), static_cast<int>(bytes)) != 1) {
     return "";
   }
-  static const char* kHex = "0123456789abcdef";
-  std::string hex;
-  for (unsigned char c : raw) {
-    hex += kHex[c >> 4];
-    hex += kHex[c & 15];
-  }
-  return hex;
+  return absl::BytesToHexString(raw);
 }
 
 // "cvp_<16 hex>_<64 hex>" -> id, secret; false for anything else.

@@ -333,12 +333,11 @@ void JobManager::Run(const std::string& name) {
   Log(LogLevel::kInfo, "job RUNNING on model " + job.model(), job.project_id(), name);
   auto plan = BuildPlan(**bundle, *request, ctx);
   for (const auto& [stage, seconds] : ctx.timings()) {
-    Metrics::Global().Observe("covplan_job_stage_duration_seconds", {{"stage", stage}}, seconds);
+    Metrics::Global().ObserveStage(stage, seconds);
   }
   if (plan.ok()) {
     const auto& tested = plan->viewpoints.rewards.stats.tested;
-    Metrics::Global().Increment(
-        "covplan_rays_cast_total", {},
+    Metrics::Global().rays_cast.Increment(
         static_cast<double>(tested[static_cast<int>(Check::kOcclusionEmbree)] +
                             tested[static_cast<int>(Check::kOcclusionOctomap)]));
   }

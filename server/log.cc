@@ -4,7 +4,7 @@
 #include <spdlog/spdlog.h>
 
 #include <atomic>
-#include <cstdio>
+#include <nlohmann/json.hpp>
 
 #include "core/util/utf8.h"
 
@@ -12,39 +12,6 @@ namespace covplan::server {
 namespace {
 
 std::atomic<LogFormat> g_format{LogFormat::kHuman};
-
-// A JSON string literal (RFC 8259 §7): quotes, backslashes and control characters escaped.
-std::string JsonString(std::string_view s) {
-  std::string out = "\"";
-  for (unsigned char c : s) {
-    switch (c) {
-      case '"':
-        out += "\\\"";
-        break;
-      case '\\':
-        out += "\\\\";
-        break;
-      case '\n':
-        out += "\\n";
-        break;
-      case '\r':
-        out += "\\r";
-        break;
-      case '\t':
-        out += "\\t";
-        break;
-      default:
-        if (c < 0x20) {
-          char buf[8];
-          std::snprintf(buf, sizeof(buf), "\\u%04x", c);
-          out += buf;
-        } else {
-          out += static_cast<char>(c);
-        }
-    }
-  }
-  return out + "\"";
-}
 
 std::shared_ptr<spdlog::logger> Logger() {
   static std::shared_ptr<spdlog::logger> logger = [] {
@@ -82,9 +49,11 @@ void Log(LogLevel level, std::string_view message, std::string_view project, std
   // format) control characters escaped so a robot name cannot forge a line.
   std::string line;
   if (g_format == LogFormat::kJson) {
-    line = "\"project\":" + JsonString(ToValidUtf8(project, kMaxLogFieldBytes)) +
-           ",\"job\":" + JsonString(ToValidUtf8(job, kMaxLogFieldBytes)) +
-           ",\"message\":" + JsonString(ToValidUtf8(message, kMaxLogMessageBytes));
+    const nlohmann::ordered_json fields = {{"project", ToValidUtf8(project, kMaxLogFieldBytes)},
+                                           {"job", ToValidUtf8(job, kMaxLogFieldBytes)},
+                                           {"message", ToValidUtf8(message, kMaxLogMessageBytes)}};
+    line = fields.dump();
+    line = line.substr(1, line.size() - 2);  // the pattern's object holds these members too
   } else {
     if (!job.empty()) {
       line = EscapeForLog(job, kMaxLogFieldBytes) + ": ";

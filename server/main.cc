@@ -119,6 +119,9 @@ void AddServeFlags(CLI::App& app, ServerConfig& c) {
                  "PEM CA: clients must present a certificate it signed (mutual TLS)");
   app.add_option("--metrics-listen", c.metrics_listen,
                  "host:port for Prometheus metrics on HTTP GET /metrics (off when empty)");
+  app.add_option("--port-file", c.port_file,
+                 "write the ports served on to this file once serving (\"grpc N\", \"metrics N\"): "
+                 "for a --listen or --metrics-listen with port 0, the system's free ports");
   app.add_option("--log-format", c.log_format, "human or json (one JSON object per line)")
       ->capture_default_str();
 }

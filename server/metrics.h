@@ -1,60 +1,55 @@
-// Metrics: the service's Prometheus metrics, one registry per process (as Prometheus client
-// libraries keep a default registry), rendered in the text exposition format 0.0.4
-// (https://prometheus.io/docs/instrumenting/exposition_formats/). Names follow Prometheus
-// conventions: base units in the name (`_seconds`, `_bytes`), `_total` for counters, and no
-// unbounded label values (no job, project or session ids). Every family is declared in
-// metrics.cc, so the whole set is in one place; using an undeclared name is a programming error
-// and is ignored.
+// Metrics: the service's Prometheus metrics on a prometheus-cpp registry, one per process (as
+// Prometheus client libraries keep a default registry), rendered in the text exposition format
+// 0.0.4 by prometheus-cpp's TextSerializer. Names follow Prometheus conventions: base units in
+// the name (`_seconds`, `_bytes`), `_total` for counters, and no unbounded label values (no
+// job, project or session ids). Every family is a member here, declared in metrics.cc: a metric
+// is used by its member, never by a name string.
 //
-// Thread safety: every method may be called from any thread.
+// Thread safety: every member and method may be used from any thread (prometheus-cpp's
+// families and metrics are thread-safe; collectors are run one scrape at a time).
 #ifndef COVPLAN_SERVER_METRICS_H_
 #define COVPLAN_SERVER_METRICS_H_
 
+#include <prometheus/counter.h>
+#include <prometheus/family.h>
+#include <prometheus/gauge.h>
+#include <prometheus/histogram.h>
+#include <prometheus/registry.h>
+
 #include <functional>
-#include <map>
+#include <memory>
 #include <mutex>
 #include <string>
-#include <utility>
 #include <vector>
 
 namespace covplan::server {
 
-using Labels = std::vector<std::pair<std::string, std::string>>;
-
 class Metrics {
- public:
-  enum class Type { kCounter, kGauge, kHistogram };
+ private:
+  std::shared_ptr<prometheus::Registry> registry_;  // first: the families below live in it
 
+ public:
   static Metrics& Global();
 
-  void Increment(const std::string& counter, const Labels& labels = {}, double by = 1.0);
-  void Set(const std::string& gauge, const Labels& labels, double value);
-  void Observe(const std::string& histogram, const Labels& labels, double value);
+  prometheus::Family<prometheus::Gauge>& jobs;  // {state}: jobs in the job store
+  // {stage}: BuildPlan's stages, with StageBuckets() (Observe through ObserveStage).
+  prometheus::Family<prometheus::Histogram>& job_stage_duration_seconds;
+  prometheus::Gauge& model_cache_bytes;
+  prometheus::Counter& model_cache_hits;
+  prometheus::Counter& model_cache_misses;
+  prometheus::Counter& rays_cast;
+  prometheus::Family<prometheus::Counter>& rpc_requests;  // {method, code}
+  prometheus::Gauge& execution_sessions;
+
+  void ObserveStage(const std::string& stage, double seconds);
   // Called on every scrape before rendering, for gauges read from elsewhere (job counts from
   // the store, cache bytes, sessions).
   void AddCollector(std::function<void(Metrics&)> collector);
-
   std::string Render();
 
  private:
-  struct Series {
-    double value = 0;                     // counter, gauge; histogram: the sum
-    std::vector<uint64_t> bucket_counts;  // histogram, per upper bound (not cumulative)
-    uint64_t count = 0;                   // histogram
-  };
-  struct Family {
-    Type type;
-    std::string help;
-    std::vector<double> buckets;  // histogram upper bounds, ascending (+Inf implied)
-    std::map<Labels, Series> series;
-  };
   Metrics();
-  void Describe(const std::string& name, Type type, const std::string& help,
-                std::vector<double> buckets = {});
-  Series* Find(const std::string& name, const Labels& labels, Type type);
-
   std::mutex mu_;
-  std::map<std::string, Family> families_;
   std::vector<std::function<void(Metrics&)>> collectors_;
 };
 

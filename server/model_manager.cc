@@ -316,7 +316,7 @@ absl::StatusOr<std::shared_ptr<const ModelBundle>> ModelManager::BundleByKey(
       if (it != loaded_.end()) {
         lru_.remove(key);
         lru_.push_front(key);
-        Metrics::Global().Increment("covplan_model_cache_hits_total");
+        Metrics::Global().model_cache_hits.Increment();
         return it->second.bundle;
       }
       if (loading_.insert(key).second) break;  // this caller loads it
@@ -328,7 +328,7 @@ absl::StatusOr<std::shared_ptr<const ModelBundle>> ModelManager::BundleByKey(
     loading_.erase(key);
     loaded_cv_.notify_all();
   });
-  Metrics::Global().Increment("covplan_model_cache_misses_total");
+  Metrics::Global().model_cache_misses.Increment();
   const std::string dir = (fs::path(bundle_dir_) / key).string();
   std::error_code ec;
   if (!fs::exists(fs::path(dir) / "manifest.json", ec)) {

@@ -47,8 +47,9 @@ class RpcMetricsInterceptor : public grpc::experimental::Interceptor {
       const grpc::StatusCode code = methods->GetSendStatus().error_code();
       // A method this server does not have is one label value, not one per name tried.
       const std::string method = code == grpc::StatusCode::UNIMPLEMENTED ? "unknown" : method_;
-      Metrics::Global().Increment("covplan_rpc_requests_total",
-                                  {{"method", method}, {"code", CodeName(code)}});
+      Metrics::Global()
+          .rpc_requests.Add({{"method", method}, {"code", CodeName(code)}})
+          .Increment();
     }
     methods->Proceed();
   }

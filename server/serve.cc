@@ -92,8 +92,7 @@ int Serve(ServerConfig config, JobStore* store,
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
   if (!server || port == 0) {
     Log(LogLevel::kError,
-        "cannot listen on " + config.listen +
-            (config.tls.enabled() ? " (TLS: does --tls-key belong to --tls-cert?)" : ""));
+        "cannot listen on " + config.listen + (config.tls.enabled() ? " (with TLS)" : ""));
     return 1;
   }
   auto& metrics = Metrics::Global();
@@ -103,24 +102,32 @@ int Serve(ServerConfig config, JobStore* store,
       if (!v1::Job::State_IsValid(s)) continue;
       const auto state = static_cast<v1::Job::State>(s);
       const auto it = counts.find(state);
-      m.Set("covplan_jobs", {{"state", v1::Job::State_Name(state)}},
-            it == counts.end() ? 0.0 : static_cast<double>(it->second));
+      m.jobs.Add({{"state", v1::Job::State_Name(state)}})
+          .Set(it == counts.end() ? 0.0 : static_cast<double>(it->second));
     }
-    m.Set("covplan_model_cache_bytes", {}, static_cast<double>(models.cache_bytes()));
-    m.Set("covplan_execution_sessions", {}, static_cast<double>(sessions.session_count()));
+    m.model_cache_bytes.Set(static_cast<double>(models.cache_bytes()));
+    m.execution_sessions.Set(static_cast<double>(sessions.session_count()));
   });
   MetricsHttpServer metrics_http;
+  std::string ports = "grpc " + std::to_string(port) + "\n";
   if (!config.metrics_listen.empty()) {
     auto metrics_port = metrics_http.Start(config.metrics_listen);
     if (!metrics_port.ok()) {
       Log(LogLevel::kError, std::string(metrics_port.status().message()));
       return 1;
     }
+    ports += "metrics " + std::to_string(*metrics_port) + "\n";
     Log(LogLevel::kInfo, "metrics on http://" +
                              config.metrics_listen.substr(0, config.metrics_listen.rfind(':')) +
                              ":" + std::to_string(*metrics_port) + "/metrics");
   }
   server->GetHealthCheckService()->SetServingStatus(true);
+  if (!config.port_file.empty()) {
+    // Serving matters more than the file (a full disk still serves reads): said, not fatal.
+    if (auto s = WriteFileAtomic(config.port_file, ports); !s.ok()) {
+      Log(LogLevel::kWarning, "--port-file not written: " + std::string(s.message()));
+    }
+  }
   Log(LogLevel::kInfo,
       "listening on port " + std::to_string(port) + " (data " + config.data_dir + ", " +
           std::to_string(config.jobs.workers) + " workers, " +

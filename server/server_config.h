@@ -26,6 +26,9 @@ struct ServerConfig {
   bool insecure_no_auth = false;
   TlsFiles tls;
   std::string metrics_listen;  // empty: no metrics endpoint
+  // Written once the server serves: "grpc <port>\n" and, with metrics, "metrics <port>\n", the
+  // ports it listens on (for an address with port 0, the ones the system picked).
+  std::string port_file;
   std::string log_format = "human";
 };
 

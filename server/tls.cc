@@ -17,14 +17,17 @@ absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> MakeServerCredentials(
   if (files.cert_file.empty() || files.key_file.empty()) {
     return absl::InvalidArgumentError("TLS needs both --tls-cert and --tls-key");
   }
-  auto cert = ReadPemFile(files.cert_file, "--tls-cert", "CERTIFICATE");
+  auto cert = ReadCertificatePem(files.cert_file, "--tls-cert");
   if (!cert.ok()) return cert.status();
-  auto key = ReadPemFile(files.key_file, "--tls-key", "PRIVATE KEY");
+  auto key = ReadPrivateKeyPem(files.key_file, "--tls-key");
   if (!key.ok()) return key.status();
+  if (auto s = CheckKeyMatchesCertificate(*cert, *key, "--tls-key", "--tls-cert"); !s.ok()) {
+    return s;
+  }
   grpc::SslServerCredentialsOptions ssl;
   ssl.pem_key_cert_pairs.push_back({*std::move(key), *std::move(cert)});
   if (!files.client_ca_file.empty()) {
-    auto ca = ReadPemFile(files.client_ca_file, "--tls-client-ca", "CERTIFICATE");
+    auto ca = ReadCertificatePem(files.client_ca_file, "--tls-client-ca");
     if (!ca.ok()) return ca.status();
     ssl.pem_root_certs = *std::move(ca);
     ssl.client_certificate_request = GRPC_SSL_REQUEST_AND_REQUIRE_CLIENT_CERTIFICATE_AND_VERIFY;

@@ -41,7 +41,7 @@ absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> MakeChannelCredentials
   if (!o.tls && o.tls_ca_file.empty() && !client_cert) return grpc::InsecureChannelCredentials();
   grpc::SslCredentialsOptions ssl;
   if (!o.tls_ca_file.empty()) {
-    auto ca = ReadPemFile(o.tls_ca_file, "TLS CA", "CERTIFICATE");
+    auto ca = ReadCertificatePem(o.tls_ca_file, "TLS CA");
     if (!ca.ok()) return ca.status();
     ssl.pem_root_certs = *std::move(ca);
   }  // else gRPC's default roots
@@ -50,10 +50,15 @@ absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> MakeChannelCredentials
       return absl::InvalidArgumentError(
           "a TLS client certificate needs both its certificate and its key file");
     }
-    auto cert = ReadPemFile(o.tls_cert_file, "TLS client certificate", "CERTIFICATE");
+    auto cert = ReadCertificatePem(o.tls_cert_file, "TLS client certificate");
     if (!cert.ok()) return cert.status();
-    auto key = ReadPemFile(o.tls_key_file, "TLS client key", "PRIVATE KEY");
+    auto key = ReadPrivateKeyPem(o.tls_key_file, "TLS client key");
     if (!key.ok()) return key.status();
+    if (auto s =
+            CheckKeyMatchesCertificate(*cert, *key, "TLS client key", "TLS client certificate");
+        !s.ok()) {
+      return s;
+    }
     ssl.pem_cert_chain = *std::move(cert);
     ssl.pem_private_key = *std::move(key);
   }

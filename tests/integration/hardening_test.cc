@@ -343,9 +343,10 @@ TEST(Hardening, DeletingAModelKeepsItsPlansExecutable) {
 // Item 11: a server started on a full disk serves what it has; writes fail clearly.
 TEST(Hardening, AFullDiskAtStartStillServesReads) {
   const std::string data = testing_util::FreshDir("hard_full_start");
-  std::string model, job;
+  std::string model, job, address;
   {
     Server server(data);
+    address = server.address();
     RemoteClient client(server.address());
     model = UploadReady(client, "p").name();
     auto j = client.CreatePlanJob(model, Options());
@@ -353,7 +354,8 @@ TEST(Hardening, AFullDiskAtStartStillServesReads) {
     ASSERT_EQ(client.Watch(j->name(), nullptr, 120)->state(), v1::Job::SUCCEEDED);
     job = j->name();
   }
-  Server full(data, {}, "", /*max_file_bytes=*/1);  // no file may grow: a full disk
+  // No file may grow: a full disk (so no port file either: on the port the first one had).
+  Server full(data, {"--listen", address}, "", /*max_file_bytes=*/1);
   RemoteClient client(full.address());
   auto serving = client.Serving();
   ASSERT_TRUE(serving.ok() && *serving);

@@ -10,7 +10,6 @@
 #include <sstream>
 
 #include "covplan/v1/service.pb.h"
-#include "tests/support/free_port.h"
 #include "tests/support/sample_plan.h"
 #include "tests/support/server_process.h"
 #include "tests/support/test_meshes.h"
@@ -66,9 +65,9 @@ std::string Scrape(int port) {
 }
 
 TEST(Observability, MetricsParseAndMoveWhenAJobRuns) {
-  const int metrics_port = FreePort();
-  Server server(testing_util::FreshDir("metrics"),
-                {"--metrics-listen", "127.0.0.1:" + std::to_string(metrics_port)});
+  Server server(testing_util::FreshDir("metrics"), {"--metrics-listen", "127.0.0.1:0"});
+  const int metrics_port = server.metrics_port();
+  ASSERT_GT(metrics_port, 0);
   const auto before = ParsePrometheus(Scrape(metrics_port));
   EXPECT_EQ(before.at("covplan_jobs{state=\"SUCCEEDED\"}"), 0);
   EXPECT_EQ(before.at("covplan_rays_cast_total"), 0);
@@ -89,12 +88,11 @@ TEST(Observability, MetricsParseAndMoveWhenAJobRuns) {
   EXPECT_GT(after.at("covplan_model_cache_bytes"), 0);
   EXPECT_EQ(after.at("covplan_job_stage_duration_seconds_count{stage=\"reward\"}"), 1);
   EXPECT_EQ(after.at("covplan_job_stage_duration_seconds_bucket{stage=\"reward\",le=\"+Inf\"}"), 1);
-  EXPECT_GE(
-      after.at("covplan_rpc_requests_total{method=\"covplan.v1.PlanningService/CreatePlanJob\","
-               "code=\"OK\"}"),
-      1);
-  EXPECT_EQ(after.at("covplan_rpc_requests_total{method=\"covplan.v1.PlanningService/GetJob\","
-                     "code=\"NOT_FOUND\"}"),
+  EXPECT_GE(after.at("covplan_rpc_requests_total{code=\"OK\","
+                     "method=\"covplan.v1.PlanningService/CreatePlanJob\"}"),
+            1);
+  EXPECT_EQ(after.at("covplan_rpc_requests_total{code=\"NOT_FOUND\","
+                     "method=\"covplan.v1.PlanningService/GetJob\"}"),
             1);
   // No job, project or model ids in any label.
   EXPECT_EQ(text.find("projects/"), std::string::npos);

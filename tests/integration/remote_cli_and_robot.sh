@@ -8,16 +8,19 @@
 set -euo pipefail
 server_bin=$1 covplan_bin=$2 robot_bin=$3 source=$4 work=$5
 rm -rf "$work" && mkdir -p "$work"
-port=$(/usr/bin/python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
-addr="127.0.0.1:$port"
-"$server_bin" --listen "$addr" --data-dir "$work/data" \
+# On port 0: the server writes the port the system picked once it serves (--port-file).
+"$server_bin" --listen 127.0.0.1:0 --port-file "$work/ports" --data-dir "$work/data" \
   > "$work/server.log" 2>&1 &
 server=$!
 trap 'kill $server 2>/dev/null || true; wait $server 2>/dev/null || true' EXIT
-for _ in $(seq 100); do
-  "$covplan_bin" health --server "$addr" --timeout 1 >/dev/null 2>&1 && break
+for _ in $(seq 300); do
+  [ -s "$work/ports" ] && break
+  kill -0 $server 2>/dev/null || { cat "$work/server.log"; echo "the server exited" >&2; exit 1; }
   sleep 0.1
 done
+[ -s "$work/ports" ] || { cat "$work/server.log"; echo "the server did not serve" >&2; exit 1; }
+port=$(awk '$1 == "grpc" {print $2}' "$work/ports")
+addr="127.0.0.1:$port"
 # The fleet project's token, from the admin command; the CLI and the robot read $COVPLAN_TOKEN.
 export COVPLAN_TOKEN=$("$server_bin" token create --data-dir "$work/data" --project fleet 2>/dev/null)
 model=$("$covplan_bin" upload --server "$addr" --project fleet --wait \

@@ -199,6 +199,9 @@ TEST(Tls, BadTlsFlagsStopTheServerBeforeItTouchesTheDataFolder) {
       {"--tls-cert " + c.server_cert + " --tls-key " + c.server_key + " --tls-client-ca " +
            c.server_key,
        "--tls-client-ca", 2},
+      // A key that belongs to another certificate.
+      {"--tls-cert " + c.server_cert + " --tls-key " + c.other_key,
+       "--tls-key is not the private key of --tls-cert's certificate", 2},
   };
   for (const Case& k : cases) {
     std::string out;
@@ -206,14 +209,6 @@ TEST(Tls, BadTlsFlagsStopTheServerBeforeItTouchesTheDataFolder) {
     EXPECT_NE(out.find(k.message), std::string::npos) << k.flags << "\n" << out;
     EXPECT_FALSE(fs::exists(dir + "/data")) << k.flags;
   }
-  // A key that belongs to another certificate: gRPC refuses the port; the server says why.
-  std::string out;
-  EXPECT_EQ(
-      Shell("timeout 20 " + server + " --tls-cert " + c.server_cert + " --tls-key " + c.other_key,
-            &out),
-      1)
-      << out;
-  EXPECT_NE(out.find("does --tls-key belong to --tls-cert"), std::string::npos) << out;
 }
 
 // A server restart (kill -9, then up again on the same port): the clients' next calls go

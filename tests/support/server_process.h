@@ -13,13 +13,15 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <filesystem>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "client/remote/remote_client.h"
-#include "tests/support/free_port.h"
+#include "tests/support/port_file.h"
 
 namespace covplan {
 
@@ -37,9 +39,7 @@ class Server {
         log_path_(std::move(log_path)),
         max_file_bytes_(max_file_bytes),
         connection_(std::move(connection)) {
-    port_ = FreePort();
-    address_ = "127.0.0.1:" + std::to_string(port_);
-    args_ = {COVPLAN_SERVER_BIN, "--listen", address_, "--data-dir", data_dir};
+    args_ = {COVPLAN_SERVER_BIN, "--data-dir", data_dir};
     // Tests run without access tokens unless they ask for them with "--require-auth" (not a
     // server flag: it only keeps --insecure-no-auth off).
     bool auth = false;
@@ -55,10 +55,19 @@ class Server {
     args_.insert(args_.end(), extra.begin(), extra.end());
     Start();
   }
-  // Starts the server (again, after Stop) on the same port and data folder; returns once it
-  // is SERVING.
+  // Starts the server (again, after Stop) on the same port and data folder; the first start on
+  // port 0, the port the system picks (unless `extra` has "--listen", "host:port": a server
+  // that cannot write its port file, on a full disk). Returns once it is SERVING.
   void Start() {
     const pid_t test_pid = getpid();
+    const std::string port_file = data_dir_ + ".ports";
+    std::filesystem::remove(port_file);
+    std::vector<std::string> args = args_;
+    const bool own_port = std::find(args.begin(), args.end(), "--listen") != args.end();
+    if (!own_port) {
+      args.insert(args.end(),
+                  {"--listen", "127.0.0.1:" + std::to_string(port_), "--port-file", port_file});
+    }
     pid_ = fork();
     if (pid_ == 0) {
       // Dies with the test: a test process that aborts (a sanitizer report, a crash) must not
@@ -76,10 +85,22 @@ class Server {
         dup2(fd, 2);
       }
       std::vector<char*> argv;
-      for (auto& a : args_) argv.push_back(a.data());
+      for (auto& a : args) argv.push_back(a.data());
       argv.push_back(nullptr);
       execv(argv[0], argv.data());
       _exit(127);
+    }
+    if (own_port) {  // "--listen", "host:port" given by the test
+      address_ = *(std::find(args.begin(), args.end(), "--listen") + 1);
+    } else {
+      const ServedPorts ports = WaitForPortFile(port_file, pid_, std::chrono::seconds(30));
+      if (ports.grpc == 0) {
+        ADD_FAILURE() << "the server wrote no port file " << port_file;
+        return;
+      }
+      port_ = ports.grpc;
+      metrics_port_ = ports.metrics;
+      address_ = "127.0.0.1:" + std::to_string(port_);
     }
     remote::RemoteClient client(address_, connection_, 2);
     for (int i = 0; i < 100; ++i) {
@@ -99,6 +120,7 @@ class Server {
     pid_ = -1;
   }
   const std::string& address() const { return address_; }
+  int metrics_port() const { return metrics_port_; }  // with --metrics-listen 127.0.0.1:0
   pid_t pid() const { return pid_; }
   int exit_status() const { return exit_status_; }
 
@@ -107,7 +129,7 @@ class Server {
   uint64_t max_file_bytes_ = 0;
   remote::ConnectionOptions connection_;
   std::vector<std::string> args_;
-  int port_ = 0;
+  int port_ = 0, metrics_port_ = 0;
   pid_t pid_ = -1;
   int exit_status_ = -1;
 };
