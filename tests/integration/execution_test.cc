@@ -175,13 +175,13 @@ TEST(Execution, CleanRunWithAWifiDropRecordsEveryViewpointOnce) {
   }
 }
 
-// Sessions leave memory when idle (here after 1 s) and when DONE; an update with their id
-// resumes them from the job store, where they were saved, and the mission goes on as if they
-// had stayed.
+// Sessions leave memory when idle (here with an idle time of 0: at the next session opened)
+// and when DONE; an update with their id resumes them from the job store, where they were
+// saved, and the mission goes on as if they had stayed.
 TEST(Execution, IdleAndDoneSessionsLeaveMemoryAndResume) {
   const std::string dir = testing_util::FreshDir("exec_evict");
   const std::string log = dir + "/server.log";
-  Server server(dir + "/data", {"--session-idle-seconds", "1"}, log);
+  Server server(dir + "/data", {"--session-idle-seconds", "0"}, log);
   remote::RemoteClient client(server.address());
   const std::string job = PlannedJob(client);
   const auto plan = client.GetPlan(job);
@@ -189,7 +189,6 @@ TEST(Execution, IdleAndDoneSessionsLeaveMemoryAndResume) {
   RobotSession a(server.address(), job);
   Driver da(a);
   for (int i = 0; i < 30; ++i) da.Step();
-  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
   RobotSession b(server.address(), job);  // opening a session evicts the idle ones
   Driver db(b);
   db.Step();
@@ -204,8 +203,9 @@ TEST(Execution, IdleAndDoneSessionsLeaveMemoryAndResume) {
   ASSERT_TRUE(answer.ok()) << answer.status();
   ASSERT_FALSE(answer->empty());
   EXPECT_EQ(answer->back().waypoints_done(), static_cast<uint32_t>(plan->viewpoints_size()));
-  EXPECT_EQ(TimesLogged(log, a.session_id() + " resumed"), 2)
-      << "resumed once after idling, once after DONE";
+  // With an idle time of 0, opening a session evicts every session not busy, itself included.
+  EXPECT_EQ(TimesLogged(log, a.session_id() + " resumed"), 3)
+      << "resumed after its own opening, after b's, and after DONE";
 }
 
 // With no idle time, every session opened evicts every other one that is not busy: a robot

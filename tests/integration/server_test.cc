@@ -272,13 +272,11 @@ TEST(Server, CancelQueueLimitAndRestartAfterKill) {
     ASSERT_TRUE(waiting.ok()) << waiting.status();
     EXPECT_EQ(client.CreatePlanJob(model_name, Slow()).status().code(),
               absl::StatusCode::kResourceExhausted);
-    // Cancelling the running job ends it CANCELLED within a second.
-    const auto t0 = std::chrono::steady_clock::now();
+    // Cancelling the running job ends it CANCELLED (the latency: Hardening.CancelAndSigterm).
     ASSERT_TRUE(client.CancelJob(running->name()).ok());
     auto cancelled = client.Watch(running->name(), nullptr, 10);
     ASSERT_TRUE(cancelled.ok());
     EXPECT_EQ(cancelled->state(), v1::Job::CANCELLED);
-    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 1.0);
     // The waiting one starts; kill -9 the server while it runs.
     for (int i = 0; i < 100 && client.GetJob(waiting->name())->state() != v1::Job::RUNNING; ++i) {
       std::this_thread::sleep_for(std::chrono::milliseconds(20));

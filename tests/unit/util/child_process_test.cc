@@ -45,12 +45,9 @@ TEST(ChildProcess, ACrashIsASignalThatIsSaid) {
 }
 
 TEST(ChildProcess, AHangIsKilledAtItsTimeLimit) {
-  const auto start = std::chrono::steady_clock::now();
   const ChildResult r = Sh("sleep 60", 1);
-  const double waited_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   EXPECT_TRUE(r.timed_out);
-  EXPECT_LT(waited_s, 30);  // killed, not waited out
+  EXPECT_EQ(r.signal, SIGKILL) << "killed, not waited out";
   EXPECT_EQ(DescribeFailure(r, 1), "conversion timed out after 1 s");
 }
 
