@@ -1,10 +1,13 @@
+# Google Benchmark drives the benchmarks that time loops (visibility_bench).
+find_package(benchmark REQUIRED)
 add_executable(covplan_convert_bench convert_bench.cc)
 target_compile_options(covplan_convert_bench PRIVATE ${COVPLAN_WARNINGS})
 target_link_libraries(covplan_convert_bench PRIVATE covplan_model)
 
 add_executable(covplan_visibility_bench visibility_bench.cc)
 target_compile_options(covplan_visibility_bench PRIVATE ${COVPLAN_WARNINGS})
-target_link_libraries(covplan_visibility_bench PRIVATE covplan_viewpoints embree TBB::tbb)
+target_link_libraries(covplan_visibility_bench PRIVATE covplan_viewpoints embree TBB::tbb
+  benchmark::benchmark)
 
 add_executable(covplan_paper_scenarios paper_scenarios.cc)
 target_compile_options(covplan_paper_scenarios PRIVATE ${COVPLAN_WARNINGS})
