@@ -4,11 +4,18 @@ covplan_headers(covplan_remote PUBLIC client/remote)
 target_compile_options(covplan_remote PRIVATE ${COVPLAN_WARNINGS})
 target_link_libraries(covplan_remote PUBLIC covplan_service_proto covplan_util)
 
+# Command-line flags without CLI11's header (client/flags/flags.h): flags.cc is the one file of
+# the CLI and the robot simulator that compiles CLI11.
+add_library(covplan_flags STATIC flags/flags.cc)
+covplan_headers(covplan_flags PUBLIC client/flags)
+target_compile_options(covplan_flags PRIVATE ${COVPLAN_WARNINGS})
+target_link_libraries(covplan_flags PRIVATE CLI11::CLI11)
+
 # The model and conversion flags of the CLI, also the simulator's (--model).
 add_library(covplan_model_flags STATIC cli/model_flags.cc)
 covplan_headers(covplan_model_flags PUBLIC client/cli/model_flags.h)
 target_compile_options(covplan_model_flags PRIVATE ${COVPLAN_WARNINGS})
-target_link_libraries(covplan_model_flags PUBLIC covplan_model CLI11::CLI11 PRIVATE absl::str_format)
+target_link_libraries(covplan_model_flags PUBLIC covplan_model covplan_flags PRIVATE absl::str_format)
 
 add_executable(covplan
   cli/main.cc
@@ -23,7 +30,7 @@ add_executable(covplan
 covplan_headers(covplan PRIVATE client/cli)
 target_compile_options(covplan PRIVATE ${COVPLAN_WARNINGS})
 target_link_libraries(covplan PRIVATE covplan_plan covplan_model covplan_model_flags
-  covplan_remote CLI11::CLI11 absl::str_format)
+  covplan_flags covplan_remote absl::str_format)
 
 # The robot side: session library and the simulator.
 add_library(covplan_robot STATIC robot/robot_session.cc)
@@ -34,4 +41,4 @@ target_link_libraries(covplan_robot PUBLIC covplan_remote covplan_service_proto)
 add_executable(covplan-robot robot/simulate_main.cc)
 target_compile_options(covplan-robot PRIVATE ${COVPLAN_WARNINGS})
 target_link_libraries(covplan-robot PRIVATE covplan_robot covplan_execution covplan_model_flags
-  CLI11::CLI11)
+  covplan_flags)

@@ -3,12 +3,12 @@
 #ifndef COVPLAN_CLIENT_CLI_COMMANDS_H_
 #define COVPLAN_CLIENT_CLI_COMMANDS_H_
 
-#include <CLI/CLI.hpp>
 #include <functional>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "client/flags/flags.h"
 #include "client/remote/connection.h"
 #include "covplan/v1/plan.pb.h"
 
@@ -16,17 +16,17 @@ namespace covplan::cli {
 
 using Runner = std::function<int()>;
 
-Runner AddConvertCommand(CLI::App& app);
-Runner AddGenerateCommand(CLI::App& app);
-Runner AddViewpointsCommand(CLI::App& app);
-Runner AddPlanCommand(CLI::App& app);
+Runner AddConvertCommand(flags::Command app);
+Runner AddGenerateCommand(flags::Command app);
+Runner AddViewpointsCommand(flags::Command app);
+Runner AddPlanCommand(flags::Command app);
 
-Runner AddUploadCommand(CLI::App& app);
-Runner AddModelsCommand(CLI::App& app);
-Runner AddJobsCommand(CLI::App& app);
-Runner AddJobCommand(CLI::App& app);
-Runner AddSweepCommand(CLI::App& app);
-Runner AddHealthCommand(CLI::App& app);
+Runner AddUploadCommand(flags::Command app);
+Runner AddModelsCommand(flags::Command app);
+Runner AddJobsCommand(flags::Command app);
+Runner AddJobCommand(flags::Command app);
+Runner AddSweepCommand(flags::Command app);
+Runner AddHealthCommand(flags::Command app);
 
 // --server and how to reach it: --tls, --tls-ca, --tls-cert, --tls-key (the token comes from
 // $COVPLAN_TOKEN only, never the command line, where `ps` would show it).
@@ -34,7 +34,8 @@ struct ServerFlags {
   std::string address;
   remote::ConnectionOptions connection;
 };
-void AddServerFlags(CLI::App& app, ServerFlags& flags, bool required, const std::string& help);
+void AddServerFlags(flags::Command app, ServerFlags& server_flags, bool required,
+                    const std::string& help);
 
 // `covplan plan --server`: submit, watch, fetch and write plan.json and route.ply.
 int RunRemotePlan(const ServerFlags& server, const std::string& model,

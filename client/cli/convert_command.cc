@@ -81,19 +81,19 @@ void PrintSummary(const CachedBundle& cached, const Context& ctx, const std::str
 
 }  // namespace
 
-Runner AddConvertCommand(CLI::App& app) {
+Runner AddConvertCommand(flags::Command app) {
   struct Options {
     std::string out;
     bool json = false, quiet = false, no_png = false;
   };
   auto model = AddModelFlags(app);
   auto o = std::make_shared<Options>();
-  app.add_option("--out,-o", o->out,
-                 "output folder for summary.json and storey PNGs "
-                 "(default: covplan-out/<model name>)");
-  app.add_flag("--json", o->json, "print the summary as JSON (the bundle manifest) on stdout");
-  app.add_flag("--quiet,-q", o->quiet, "no progress output");
-  app.add_flag("--no-png", o->no_png, "do not write the storey PNGs");
+  app.Option("--out,-o", o->out,
+             "output folder for summary.json and storey PNGs "
+             "(default: covplan-out/<model name>)");
+  app.Flag("--json", o->json, "print the summary as JSON (the bundle manifest) on stdout");
+  app.Flag("--quiet,-q", o->quiet, "no progress output");
+  app.Flag("--no-png", o->no_png, "do not write the storey PNGs");
 
   return [model, o]() {
     ProgressPrinter printer(o->quiet || o->json);

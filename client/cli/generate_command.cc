@@ -8,25 +8,24 @@
 
 namespace covplan::cli {
 
-Runner AddGenerateCommand(CLI::App& app) {
+Runner AddGenerateCommand(flags::Command app) {
   struct Options {
     std::string kind;
     std::string out;
     StoreyBuildingOptions storeys;
   };
   auto o = std::make_shared<Options>();
-  app.add_option("kind", o->kind, "artificial (the paper's ~183 m² test building) or storeys")
-      ->required()
-      ->check(CLI::IsMember({"artificial", "storeys"}));
-  app.add_option("--out,-o", o->out, "output OBJ file")->required();
-  app.add_option("--storeys", o->storeys.storeys, "storeys (storeys kind)")
-      ->check(CLI::Range(1, 50));
-  app.add_option("--width", o->storeys.width_m, "footprint along x, m (storeys kind)")
-      ->check(CLI::Range(12.0, 500.0));
-  app.add_option("--depth", o->storeys.depth_m, "footprint along y, m (storeys kind)")
-      ->check(CLI::Range(8.0, 500.0));
-  app.add_option("--max-riser", o->storeys.max_riser_m, "maximum stair riser, m (storeys kind)")
-      ->check(CLI::Range(0.05, 0.5));
+  app.Option("kind", o->kind, "artificial (the paper's ~183 m² test building) or storeys")
+      .Required()
+      .OneOf({"artificial", "storeys"});
+  app.Option("--out,-o", o->out, "output OBJ file").Required();
+  app.Option("--storeys", o->storeys.storeys, "storeys (storeys kind)").Range(1, 50);
+  app.Option("--width", o->storeys.width_m, "footprint along x, m (storeys kind)")
+      .Range(12.0, 500.0);
+  app.Option("--depth", o->storeys.depth_m, "footprint along y, m (storeys kind)")
+      .Range(8.0, 500.0);
+  app.Option("--max-riser", o->storeys.max_riser_m, "maximum stair riser, m (storeys kind)")
+      .Range(0.05, 0.5);
   return [o]() {
     const TriangleMesh mesh =
         o->kind == "artificial" ? GenerateArtificialBuilding() : GenerateStoreyBuilding(o->storeys);

@@ -15,30 +15,26 @@ int Fail(const std::string& message) {
 }  // namespace covplan::cli
 
 int main(int argc, char** argv) {
-  CLI::App app{
+  using covplan::flags::Command;
+  covplan::flags::Program program(
       "covplan: coverage path planning for construction progress monitoring robots.\n"
       "Converts a building model (" +
       covplan::SupportedFormats() +
       ")\ninto the planning representations and plans where the robot must stop and how it "
-      "drives there."};
-  app.require_subcommand(1);
-  std::vector<std::pair<CLI::App*, covplan::cli::Runner>> commands;
-  auto* plan = app.add_subcommand(
-      "plan", "plan viewpoints and the route through them, from a mesh in one command");
-  commands.emplace_back(plan, covplan::cli::AddPlanCommand(*plan));
-  auto* convert =
-      app.add_subcommand("convert", "convert a building model into a cached ModelBundle");
-  commands.emplace_back(convert, covplan::cli::AddConvertCommand(*convert));
-  auto* viewpoints = app.add_subcommand(
-      "viewpoints", "choose the viewpoints that cover the target surfaces (set cover)");
-  commands.emplace_back(viewpoints, covplan::cli::AddViewpointsCommand(*viewpoints));
-  auto* generate = app.add_subcommand("generate", "write a synthetic test building (OBJ)");
-  commands.emplace_back(generate, covplan::cli::AddGenerateCommand(*generate));
+      "drives there.");
+  program.root().RequireSubcommand();
   const struct {
     const char* name;
     const char* help;
-    covplan::cli::Runner (*add)(CLI::App&);
-  } remote[] = {
+    covplan::cli::Runner (*add)(Command);
+  } subcommands[] = {
+      {"plan", "plan viewpoints and the route through them, from a mesh in one command",
+       covplan::cli::AddPlanCommand},
+      {"convert", "convert a building model into a cached ModelBundle",
+       covplan::cli::AddConvertCommand},
+      {"viewpoints", "choose the viewpoints that cover the target surfaces (set cover)",
+       covplan::cli::AddViewpointsCommand},
+      {"generate", "write a synthetic test building (OBJ)", covplan::cli::AddGenerateCommand},
       {"upload", "upload a model to a covplan-server (prints its name last)",
        covplan::cli::AddUploadCommand},
       {"models", "list a project's models on a covplan-server", covplan::cli::AddModelsCommand},
@@ -49,13 +45,14 @@ int main(int argc, char** argv) {
        covplan::cli::AddSweepCommand},
       {"health", "ask a covplan-server's gRPC health service; exit 0 only when SERVING",
        covplan::cli::AddHealthCommand}};
-  for (const auto& r : remote) {
-    auto* sub = app.add_subcommand(r.name, r.help);
-    commands.emplace_back(sub, r.add(*sub));
+  std::vector<std::pair<Command, covplan::cli::Runner>> commands;
+  for (const auto& c : subcommands) {
+    Command sub = program.Subcommand(c.name, c.help);
+    commands.emplace_back(sub, c.add(sub));
   }
-  CLI11_PARSE(app, argc, argv);
+  if (const int code = program.Parse(argc, argv); code >= 0) return code;
   for (auto& [sub, run] : commands) {
-    if (sub->parsed()) return run();
+    if (sub.parsed()) return run();
   }
   return 1;
 }

@@ -72,69 +72,67 @@ bool ParseDoubles(const std::string& text, size_t count, std::vector<double>& ou
   return out.size() == count;
 }
 
-std::shared_ptr<ModelFlags> AddModelFlags(CLI::App& app, bool model_as_option) {
+std::shared_ptr<ModelFlags> AddModelFlags(flags::Command app, bool model_as_option) {
   auto o = std::make_shared<ModelFlags>();
   const std::string model_help = "building model: " + SupportedFormats();
   if (model_as_option) {
-    app.add_option("--model", o->model, model_help);
+    app.Option("--model", o->model, model_help);
   } else {
-    app.add_option("model", o->model, model_help)->required();
+    app.Option("model", o->model, model_help).Required();
   }
-  app.add_option("--target", o->target_file,
-                 "separate mesh of the surfaces to cover (default: the complete model)");
-  app.add_option("--target-elements", o->element_patterns,
-                 "cover only elements whose whole name matches this RE2 regex (repeatable)");
-  app.add_option("--target-storeys", o->storeys,
-                 "cover only these storeys: names (IFC: the IfcBuildingStorey, e.g. \"Level 2\") "
-                 "or indices as `convert` lists them")
-      ->delimiter(',');
-  app.add_option("--target-class", o->ifc_classes,
-                 "IFC: cover only elements of these classes (IfcWall also takes "
-                 "IfcWallStandardCase; case does not matter)")
-      ->delimiter(',');
-  app.add_option("--target-ids", o->target_ids_file,
-                 "IFC: cover only the elements whose GlobalIds this file lists (any text, CSV or "
-                 "JSON list; every 22-character IFC GlobalId in it counts)");
-  app.add_option("--doors", o->doors,
-                 "IFC: open (door leaves left out: the robot passes) or closed (as modelled)")
-      ->check(CLI::IsMember({"open", "closed"}))
-      ->capture_default_str();
-  app.add_flag("--furniture-targets", o->furniture_targets,
-               "IFC: furniture is a target too (by default an obstacle only)");
-  app.add_flag("--site-terrain", o->site_terrain,
-               "IFC: keep IfcSite geometry (terrain) as ground and obstacle (an outside plan)");
-  app.add_option("--target-box", o->boxes,
-                 "cover only triangles inside xmin,ymin,zmin,xmax,ymax,zmax (repeatable)");
-  app.add_option("--robot", o->robot, "robot profile name (data/robots/) or JSON file")
-      ->capture_default_str();
-  app.add_option("--cache", o->cache,
-                 "bundle cache folder (default: $COVPLAN_CACHE_DIR, $XDG_CACHE_HOME/covplan or "
-                 "~/.cache/covplan)");
-  app.add_option("--scale", o->scale,
-                 "scale factor applied first (0.001 for millimetres; default 1, and a model "
-                 "whose size suggests another unit is refused until --scale is given)");
-  app.add_option("--rotate", o->rotate, "rotation rx,ry,rz in degrees (R = Rz Ry Rx)");
-  app.add_option("--translate", o->translate, "translation x,y,z in metres, applied last");
-  app.add_option("--up-axis", o->up_axis,
-                 "up axis of the file: auto (y for glTF/GLB/DAE/FBX, z otherwise), z or y")
-      ->check(CLI::IsMember({"auto", "z", "y"}))
-      ->capture_default_str();
-  app.add_option("--target-seed", o->target_seed, "seed of the target sampling")
-      ->capture_default_str();
-  app.add_option("--octomap-resolution", o->octomap_m, "OctoMap voxel, m (paper: 0.075)");
-  app.add_option("--sdf-voxel", o->sdf_m, "distance field voxel, m (paper: 0.05)");
-  app.add_option("--target-leaf", o->leaf_m, "target voxel filter leaf, m (paper: 0.1)");
-  app.add_option("--target-density", o->density, "target samples per m² before the voxel filter");
-  app.add_option("--navmesh-cell", o->nav_cell_m, "navmesh cell size, m (default 0.05)");
-  app.add_option("--max-triangles", o->max_triangles,
-                 "refuse models with more triangles than this (0: no limit)");
-  app.add_option("--max-target-points", o->max_target_points,
-                 "refuse targets with more points than this (0: no limit)");
-  app.add_option("--params", o->params_file,
-                 "conversion parameters as a ConversionParams JSON file (the service uses this); "
-                 "replaces the robot, transform, target and resolution options");
-  app.add_flag("--double-sided-floors", o->double_sided,
-               "also treat downward-wound horizontal faces as floors");
+  app.Option("--target", o->target_file,
+             "separate mesh of the surfaces to cover (default: the complete model)");
+  app.Option("--target-elements", o->element_patterns,
+             "cover only elements whose whole name matches this RE2 regex (repeatable)");
+  app.Option("--target-storeys", o->storeys,
+             "cover only these storeys: names (IFC: the IfcBuildingStorey, e.g. \"Level 2\") "
+             "or indices as `convert` lists them")
+      .Delimiter(',');
+  app.Option("--target-class", o->ifc_classes,
+             "IFC: cover only elements of these classes (IfcWall also takes "
+             "IfcWallStandardCase; case does not matter)")
+      .Delimiter(',');
+  app.Option("--target-ids", o->target_ids_file,
+             "IFC: cover only the elements whose GlobalIds this file lists (any text, CSV or "
+             "JSON list; every 22-character IFC GlobalId in it counts)");
+  app.Option("--doors", o->doors,
+             "IFC: open (door leaves left out: the robot passes) or closed (as modelled)")
+      .OneOf({"open", "closed"})
+      .ShowDefault();
+  app.Flag("--furniture-targets", o->furniture_targets,
+           "IFC: furniture is a target too (by default an obstacle only)");
+  app.Flag("--site-terrain", o->site_terrain,
+           "IFC: keep IfcSite geometry (terrain) as ground and obstacle (an outside plan)");
+  app.Option("--target-box", o->boxes,
+             "cover only triangles inside xmin,ymin,zmin,xmax,ymax,zmax (repeatable)");
+  app.Option("--robot", o->robot, "robot profile name (data/robots/) or JSON file").ShowDefault();
+  app.Option("--cache", o->cache,
+             "bundle cache folder (default: $COVPLAN_CACHE_DIR, $XDG_CACHE_HOME/covplan or "
+             "~/.cache/covplan)");
+  app.Option("--scale", o->scale,
+             "scale factor applied first (0.001 for millimetres; default 1, and a model "
+             "whose size suggests another unit is refused until --scale is given)");
+  app.Option("--rotate", o->rotate, "rotation rx,ry,rz in degrees (R = Rz Ry Rx)");
+  app.Option("--translate", o->translate, "translation x,y,z in metres, applied last");
+  app.Option("--up-axis", o->up_axis,
+             "up axis of the file: auto (y for glTF/GLB/DAE/FBX, z otherwise), z or y")
+      .OneOf({"auto", "z", "y"})
+      .ShowDefault();
+  app.Option("--target-seed", o->target_seed, "seed of the target sampling").ShowDefault();
+  app.Option("--octomap-resolution", o->octomap_m, "OctoMap voxel, m (paper: 0.075)");
+  app.Option("--sdf-voxel", o->sdf_m, "distance field voxel, m (paper: 0.05)");
+  app.Option("--target-leaf", o->leaf_m, "target voxel filter leaf, m (paper: 0.1)");
+  app.Option("--target-density", o->density, "target samples per m² before the voxel filter");
+  app.Option("--navmesh-cell", o->nav_cell_m, "navmesh cell size, m (default 0.05)");
+  app.Option("--max-triangles", o->max_triangles,
+             "refuse models with more triangles than this (0: no limit)");
+  app.Option("--max-target-points", o->max_target_points,
+             "refuse targets with more points than this (0: no limit)");
+  app.Option("--params", o->params_file,
+             "conversion parameters as a ConversionParams JSON file (the service uses this); "
+             "replaces the robot, transform, target and resolution options");
+  app.Flag("--double-sided-floors", o->double_sided,
+           "also treat downward-wound horizontal faces as floors");
   return o;
 }
 

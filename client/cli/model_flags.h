@@ -3,12 +3,12 @@
 #ifndef COVPLAN_CLIENT_CLI_MODEL_FLAGS_H_
 #define COVPLAN_CLIENT_CLI_MODEL_FLAGS_H_
 
-#include <CLI/CLI.hpp>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "client/flags/flags.h"
 #include "core/model/bundle_store.h"
 
 namespace covplan::cli {
@@ -27,7 +27,7 @@ struct ModelFlags {
 };
 
 // The model is a required positional argument, or with model_as_option an optional --model.
-std::shared_ptr<ModelFlags> AddModelFlags(CLI::App& app, bool model_as_option = false);
+std::shared_ptr<ModelFlags> AddModelFlags(flags::Command app, bool model_as_option = false);
 absl::StatusOr<v1::ConversionParams> ToConversionParams(const ModelFlags& flags);
 // Loads the model's bundle from the cache, converting it first when needed, in a child process
 // (core/model/sandboxed_conversion.h): call it before the command starts threads.

@@ -71,7 +71,7 @@ void PrintSummary(const v1::Plan& plan, const CachedBundle& cached, const std::s
 
 }  // namespace
 
-Runner AddPlanCommand(CLI::App& app) {
+Runner AddPlanCommand(flags::Command app) {
   struct Options {
     std::string out, project = "local", request_id;
     ServerFlags server;
@@ -80,16 +80,15 @@ Runner AddPlanCommand(CLI::App& app) {
   auto model = AddModelFlags(app);
   auto flags = AddViewpointFlags(app, /*with_route=*/true);
   auto o = std::make_shared<Options>();
-  app.add_option("--project", o->project, "project id written into plan.json")
-      ->capture_default_str();
+  app.Option("--project", o->project, "project id written into plan.json").ShowDefault();
   AddServerFlags(app, o->server, /*required=*/false,
                  "plan on a covplan-server (host:port); MODEL is then the model's name, "
                  "projects/P/models/M, as `covplan upload` printed it");
-  app.add_option("--request-id", o->request_id, "remote: makes a retried submission idempotent");
-  app.add_option("--out,-o", o->out, "output folder (default: covplan-out/<model name>)");
-  app.add_flag("--json", o->json, "print plan.json on stdout instead of the summary");
-  app.add_flag("--quiet,-q", o->quiet, "no progress output");
-  app.add_flag("--no-png", o->no_png, "do not write the storey PNGs");
+  app.Option("--request-id", o->request_id, "remote: makes a retried submission idempotent");
+  app.Option("--out,-o", o->out, "output folder (default: covplan-out/<model name>)");
+  app.Flag("--json", o->json, "print plan.json on stdout instead of the summary");
+  app.Flag("--quiet,-q", o->quiet, "no progress output");
+  app.Flag("--no-png", o->no_png, "do not write the storey PNGs");
 
   return [model, flags, o]() {
     ProgressPrinter printer(o->quiet || o->json);

@@ -19,7 +19,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-void AddServer(CLI::App& app, ServerFlags& server) {
+void AddServer(flags::Command app, ServerFlags& server) {
   AddServerFlags(app, server, /*required=*/true, "covplan-server address host:port");
 }
 
@@ -31,10 +31,11 @@ void PrintJob(const v1::Job& j) {
 
 }  // namespace
 
-void AddServerFlags(CLI::App& app, ServerFlags& flags, bool required, const std::string& help) {
-  auto* server = app.add_option("--server", flags.address, help);
-  if (required) server->required();
-  remote::AddConnectionFlags(app, flags.connection);
+void AddServerFlags(flags::Command app, ServerFlags& server_flags, bool required,
+                    const std::string& help) {
+  flags::Opt server = app.Option("--server", server_flags.address, help);
+  if (required) server.Required();
+  remote::AddConnectionFlags(app, server_flags.connection);
 }
 
 int WritePlanFiles(const std::string& out,
@@ -51,7 +52,7 @@ int WritePlanFiles(const std::string& out,
   return 0;
 }
 
-Runner AddUploadCommand(CLI::App& app) {
+Runner AddUploadCommand(flags::Command app) {
   struct Options {
     ServerFlags server;
     std::string project, file, robot, target_ids_file, doors = "open";
@@ -60,25 +61,25 @@ Runner AddUploadCommand(CLI::App& app) {
   };
   auto o = std::make_shared<Options>();
   AddServer(app, o->server);
-  app.add_option("--project", o->project, "project id")->required();
-  app.add_option("file", o->file, "model file")->required();
-  app.add_option("--robot", o->robot, "robot profile the bundle is built for (default spot)");
-  app.add_option("--target-elements", o->element_patterns,
-                 "cover only elements whose whole name matches this RE2 regex (repeatable)");
-  app.add_option("--target-storeys", o->storeys,
-                 "cover only these storeys: names (IFC: the IfcBuildingStorey) or indices")
-      ->delimiter(',');
-  app.add_option("--target-class", o->ifc_classes,
-                 "IFC: cover only elements of these classes (IfcWall also takes its standard case)")
-      ->delimiter(',');
-  app.add_option("--target-ids", o->target_ids_file,
-                 "IFC: cover only the elements whose GlobalIds this file lists");
-  app.add_option("--doors", o->doors, "IFC: open (door leaves left out) or closed")
-      ->check(CLI::IsMember({"open", "closed"}))
-      ->capture_default_str();
-  app.add_flag("--furniture-targets", o->furniture_targets, "IFC: furniture is a target too");
-  app.add_flag("--site-terrain", o->site_terrain, "IFC: keep the IfcSite terrain");
-  app.add_flag("--wait", o->wait, "wait until the conversion has finished");
+  app.Option("--project", o->project, "project id").Required();
+  app.Option("file", o->file, "model file").Required();
+  app.Option("--robot", o->robot, "robot profile the bundle is built for (default spot)");
+  app.Option("--target-elements", o->element_patterns,
+             "cover only elements whose whole name matches this RE2 regex (repeatable)");
+  app.Option("--target-storeys", o->storeys,
+             "cover only these storeys: names (IFC: the IfcBuildingStorey) or indices")
+      .Delimiter(',');
+  app.Option("--target-class", o->ifc_classes,
+             "IFC: cover only elements of these classes (IfcWall also takes its standard case)")
+      .Delimiter(',');
+  app.Option("--target-ids", o->target_ids_file,
+             "IFC: cover only the elements whose GlobalIds this file lists");
+  app.Option("--doors", o->doors, "IFC: open (door leaves left out) or closed")
+      .OneOf({"open", "closed"})
+      .ShowDefault();
+  app.Flag("--furniture-targets", o->furniture_targets, "IFC: furniture is a target too");
+  app.Flag("--site-terrain", o->site_terrain, "IFC: keep the IfcSite terrain");
+  app.Flag("--wait", o->wait, "wait until the conversion has finished");
   return [o]() {
     v1::UploadHeader conversion;
     conversion.set_robot(o->robot);
@@ -120,14 +121,14 @@ Runner AddUploadCommand(CLI::App& app) {
   };
 }
 
-Runner AddModelsCommand(CLI::App& app) {
+Runner AddModelsCommand(flags::Command app) {
   struct Options {
     ServerFlags server;
     std::string project;
   };
   auto o = std::make_shared<Options>();
   AddServer(app, o->server);
-  app.add_option("--project", o->project, "project id")->required();
+  app.Option("--project", o->project, "project id").Required();
   return [o]() {
     remote::RemoteClient client(o->server.address, o->server.connection);
     auto models = client.ListModels(o->project);
@@ -142,15 +143,14 @@ Runner AddModelsCommand(CLI::App& app) {
   };
 }
 
-Runner AddHealthCommand(CLI::App& app) {
+Runner AddHealthCommand(flags::Command app) {
   struct Options {
     ServerFlags server;
     double timeout_s = 3;
   };
   auto o = std::make_shared<Options>();
   AddServer(app, o->server);
-  app.add_option("--timeout", o->timeout_s, "seconds to wait for the answer")
-      ->capture_default_str();
+  app.Option("--timeout", o->timeout_s, "seconds to wait for the answer").ShowDefault();
   return [o]() {
     remote::RemoteClient client(o->server.address, o->server.connection, o->timeout_s);
     auto serving = client.Serving();
@@ -160,14 +160,14 @@ Runner AddHealthCommand(CLI::App& app) {
   };
 }
 
-Runner AddJobsCommand(CLI::App& app) {
+Runner AddJobsCommand(flags::Command app) {
   struct Options {
     ServerFlags server;
     std::string project;
   };
   auto o = std::make_shared<Options>();
   AddServer(app, o->server);
-  app.add_option("--project", o->project, "project id")->required();
+  app.Option("--project", o->project, "project id").Required();
   return [o]() {
     remote::RemoteClient client(o->server.address, o->server.connection);
     auto jobs = client.ListJobs(o->project);
@@ -177,19 +177,19 @@ Runner AddJobsCommand(CLI::App& app) {
   };
 }
 
-Runner AddJobCommand(CLI::App& app) {
+Runner AddJobCommand(flags::Command app) {
   struct Options {
     ServerFlags server;
     std::string action, job, out;
   };
   auto o = std::make_shared<Options>();
   AddServer(app, o->server);
-  app.add_option("action", o->action,
-                 "get, watch, cancel, or plan (write the job's plan.json and route.ply to --out)")
-      ->required()
-      ->check(CLI::IsMember({"get", "watch", "cancel", "plan"}));
-  app.add_option("job", o->job, "job name projects/P/jobs/J")->required();
-  app.add_option("--out,-o", o->out, "plan: output folder")->capture_default_str();
+  app.Option("action", o->action,
+             "get, watch, cancel, or plan (write the job's plan.json and route.ply to --out)")
+      .Required()
+      .OneOf({"get", "watch", "cancel", "plan"});
+  app.Option("job", o->job, "job name projects/P/jobs/J").Required();
+  app.Option("--out,-o", o->out, "plan: output folder").ShowDefault();
   return [o]() {
     remote::RemoteClient client(o->server.address, o->server.connection);
     if (o->action == "plan") {
@@ -210,7 +210,7 @@ Runner AddJobCommand(CLI::App& app) {
   };
 }
 
-Runner AddSweepCommand(CLI::App& app) {
+Runner AddSweepCommand(flags::Command app) {
   struct Options {
     ServerFlags server;
     std::string model;
@@ -220,13 +220,13 @@ Runner AddSweepCommand(CLI::App& app) {
   };
   auto o = std::make_shared<Options>();
   AddServer(app, o->server);
-  app.add_option("model", o->model, "model name projects/P/models/M")->required();
+  app.Option("model", o->model, "model name projects/P/models/M").Required();
   auto base = AddViewpointFlags(app, /*with_route=*/true);
-  app.add_option("--min-rewards", o->min_rewards, "axis: minimum rewards")->delimiter(',');
-  app.add_option("--overlaps", o->overlaps, "axis: overlap factors")->delimiter(',');
-  app.add_option("--spacings", o->spacings, "axis: candidate spacings, m")->delimiter(',');
-  app.add_option("--selectors", o->selectors, "axis: selectors")->delimiter(',');
-  app.add_option("--tsps", o->tsps, "axis: TSP solvers")->delimiter(',');
+  app.Option("--min-rewards", o->min_rewards, "axis: minimum rewards").Delimiter(',');
+  app.Option("--overlaps", o->overlaps, "axis: overlap factors").Delimiter(',');
+  app.Option("--spacings", o->spacings, "axis: candidate spacings, m").Delimiter(',');
+  app.Option("--selectors", o->selectors, "axis: selectors").Delimiter(',');
+  app.Option("--tsps", o->tsps, "axis: TSP solvers").Delimiter(',');
   return [o, base]() {
     auto options = ToPlanOptions(*base);
     if (!options.ok()) return Fail(std::string(options.status().message()));

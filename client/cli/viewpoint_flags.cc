@@ -5,39 +5,39 @@
 
 namespace covplan::cli {
 
-std::shared_ptr<ViewpointFlags> AddViewpointFlags(CLI::App& app, bool with_route) {
+std::shared_ptr<ViewpointFlags> AddViewpointFlags(flags::Command app, bool with_route) {
   auto o = std::make_shared<ViewpointFlags>();
-  app.add_option("--start", o->start,
-                 "robot start x,y,z (default: centre of the largest walkable region)");
-  app.add_option("--sensor", o->sensor,
-                 "sensor profile name (data/sensors/) or JSON file (default: the robot's)");
-  app.add_option("--selector", o->selector, "greedy, greedy_no_redundancy or probabilistic")
-      ->capture_default_str();
-  app.add_option("--min-reward", o->min_reward,
-                 "stop when no candidate covers this many new targets (paper: 100)")
-      ->capture_default_str();
-  app.add_option("--coverage-target", o->coverage_target,
-                 "then add viewpoints until this share of what the robot can see is covered "
-                 "(0: stop at the minimum reward, as the paper)")
-      ->check(CLI::Range(0.0, 1.0))
-      ->capture_default_str();
-  app.add_option("--max-lost", o->max_lost,
-                 "greedy_no_redundancy: drop a viewpoint covering at most this many targets alone")
-      ->capture_default_str();
-  app.add_option("--overlap", o->overlap,
-                 "orientations per position n: N = ceil(n*360/fov_h); 0 = the mount's only")
-      ->capture_default_str();
-  app.add_option("--spacing", o->spacing, "candidate count = reachable area / spacing², m")
-      ->capture_default_str();
-  app.add_option("--checks", o->checks,
-                 "visibility chain, comma separated, cheapest first (default: "
-                 "range_fov,backface_normal,self_mask,occlusion_embree; also backface_sdf, "
-                 "backface_sdf_components, occlusion_octomap)");
-  app.add_option("--seed", o->seed, "seed of candidates, selection and TSP")->capture_default_str();
+  app.Option("--start", o->start,
+             "robot start x,y,z (default: centre of the largest walkable region)");
+  app.Option("--sensor", o->sensor,
+             "sensor profile name (data/sensors/) or JSON file (default: the robot's)");
+  app.Option("--selector", o->selector, "greedy, greedy_no_redundancy or probabilistic")
+      .ShowDefault();
+  app.Option("--min-reward", o->min_reward,
+             "stop when no candidate covers this many new targets (paper: 100)")
+      .ShowDefault();
+  app.Option("--coverage-target", o->coverage_target,
+             "then add viewpoints until this share of what the robot can see is covered "
+             "(0: stop at the minimum reward, as the paper)")
+      .Range(0.0, 1.0)
+      .ShowDefault();
+  app.Option("--max-lost", o->max_lost,
+             "greedy_no_redundancy: drop a viewpoint covering at most this many targets alone")
+      .ShowDefault();
+  app.Option("--overlap", o->overlap,
+             "orientations per position n: N = ceil(n*360/fov_h); 0 = the mount's only")
+      .ShowDefault();
+  app.Option("--spacing", o->spacing, "candidate count = reachable area / spacing², m")
+      .ShowDefault();
+  app.Option("--checks", o->checks,
+             "visibility chain, comma separated, cheapest first (default: "
+             "range_fov,backface_normal,self_mask,occlusion_embree; also backface_sdf, "
+             "backface_sdf_components, occlusion_octomap)");
+  app.Option("--seed", o->seed, "seed of candidates, selection and TSP").ShowDefault();
   if (with_route) {
-    app.add_option("--tsp", o->tsp, "waypoint order solver: ils, mst_sa (paper) or exact (<= 12)")
-        ->capture_default_str();
-    app.add_flag("--return-to-start", o->return_to_start, "close the route back at the start");
+    app.Option("--tsp", o->tsp, "waypoint order solver: ils, mst_sa (paper) or exact (<= 12)")
+        .ShowDefault();
+    app.Flag("--return-to-start", o->return_to_start, "close the route back at the start");
   }
   return o;
 }

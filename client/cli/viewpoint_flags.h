@@ -5,11 +5,11 @@
 #ifndef COVPLAN_CLIENT_CLI_VIEWPOINT_FLAGS_H_
 #define COVPLAN_CLIENT_CLI_VIEWPOINT_FLAGS_H_
 
-#include <CLI/CLI.hpp>
 #include <memory>
 #include <string>
 
 #include "absl/status/statusor.h"
+#include "client/flags/flags.h"
 #include "core/plan/plan_options.h"
 #include "covplan/v1/plan.pb.h"
 
@@ -25,7 +25,7 @@ struct ViewpointFlags {
 };
 
 // with_route: also the TSP options (covplan plan).
-std::shared_ptr<ViewpointFlags> AddViewpointFlags(CLI::App& app, bool with_route);
+std::shared_ptr<ViewpointFlags> AddViewpointFlags(flags::Command app, bool with_route);
 absl::StatusOr<v1::PlanOptions> ToPlanOptions(const ViewpointFlags& flags);
 
 }  // namespace covplan::cli

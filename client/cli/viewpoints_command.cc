@@ -58,7 +58,7 @@ void PrintSummary(const v1::Plan& plan, const ViewpointResult& r, const std::str
 
 }  // namespace
 
-Runner AddViewpointsCommand(CLI::App& app) {
+Runner AddViewpointsCommand(flags::Command app) {
   struct Options {
     std::string out;
     bool json = false, quiet = false;
@@ -66,9 +66,9 @@ Runner AddViewpointsCommand(CLI::App& app) {
   auto model = AddModelFlags(app);
   auto flags = AddViewpointFlags(app, /*with_route=*/false);
   auto o = std::make_shared<Options>();
-  app.add_option("--out,-o", o->out, "output folder (default: covplan-out/<model name>)");
-  app.add_flag("--json", o->json, "print viewpoints.json on stdout instead of the summary");
-  app.add_flag("--quiet,-q", o->quiet, "no progress output");
+  app.Option("--out,-o", o->out, "output folder (default: covplan-out/<model name>)");
+  app.Flag("--json", o->json, "print viewpoints.json on stdout instead of the summary");
+  app.Flag("--quiet,-q", o->quiet, "no progress output");
 
   return [model, flags, o]() {
     ProgressPrinter printer(o->quiet || o->json);

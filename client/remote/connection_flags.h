@@ -5,20 +5,19 @@
 #ifndef COVPLAN_CLIENT_REMOTE_CONNECTION_FLAGS_H_
 #define COVPLAN_CLIENT_REMOTE_CONNECTION_FLAGS_H_
 
-#include <CLI/CLI.hpp>
-
+#include "client/flags/flags.h"
 #include "client/remote/connection.h"
 
 namespace covplan::remote {
 
-inline void AddConnectionFlags(CLI::App& app, ConnectionOptions& c) {
-  app.add_flag("--tls", c.tls, "TLS, the server's certificate checked against the system's roots");
-  app.add_option("--tls-ca", c.tls_ca_file,
-                 "TLS, the server's certificate checked against this PEM CA (or the server's "
-                 "own self-signed certificate)");
-  app.add_option("--tls-cert", c.tls_cert_file,
-                 "PEM client certificate, for servers that require one (mutual TLS)");
-  app.add_option("--tls-key", c.tls_key_file, "PEM private key of --tls-cert");
+inline void AddConnectionFlags(flags::Command app, ConnectionOptions& c) {
+  app.Flag("--tls", c.tls, "TLS, the server's certificate checked against the system's roots");
+  app.Option("--tls-ca", c.tls_ca_file,
+             "TLS, the server's certificate checked against this PEM CA (or the server's "
+             "own self-signed certificate)");
+  app.Option("--tls-cert", c.tls_cert_file,
+             "PEM client certificate, for servers that require one (mutual TLS)");
+  app.Option("--tls-key", c.tls_key_file, "PEM private key of --tls-cert");
 }
 
 }  // namespace covplan::remote

@@ -18,7 +18,6 @@
 // Exit status: 0 when the mission ended DONE and every skipped stop was truly cut off (or none
 // was skipped); 1 when it did not end, or a stop that a path could have reached was skipped;
 // 2 for bad arguments; 3 when stops were skipped and no --model was given to check them.
-#include <CLI/CLI.hpp>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -29,6 +28,7 @@
 #include <thread>
 
 #include "client/cli/model_flags.h"
+#include "client/flags/flags.h"
 #include "client/remote/connection_flags.h"
 #include "client/remote/remote_client.h"
 #include "client/robot/path_follower.h"
@@ -97,26 +97,25 @@ bool ReadScenario(const std::string& path, std::vector<Obstacle>& points,
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"covplan-robot: the robot side of covplan execution monitoring"};
-  app.require_subcommand(1);
-  auto* sim = app.add_subcommand("simulate", "drive a simulated robot along a planned job");
+  covplan::flags::Program program("covplan-robot: the robot side of covplan execution monitoring");
+  program.root().RequireSubcommand();
+  covplan::flags::Command sim =
+      program.Subcommand("simulate", "drive a simulated robot along a planned job");
   std::string server, job, scenario;
   double speed = 1.0, time_scale = 1.0, max_time_s = 3600, sensor_range_m = 4.0;
   bool quiet = false;
-  sim->add_option("--server", server, "covplan-server host:port")->required();
-  sim->add_option("--job", job, "the SUCCEEDED planning job, projects/P/jobs/J")->required();
-  sim->add_option("--speed", speed, "driving speed, m/s")->capture_default_str();
-  sim->add_option("--scenario", scenario, "obstacle file: lines 't_s x y z' or 'box ...'");
-  sim->add_option("--sensor-range", sensor_range_m, "how far the lidar sees the boxes, m")
-      ->capture_default_str();
-  sim->add_option("--time-scale", time_scale, "simulated seconds per real second")
-      ->capture_default_str();
-  sim->add_option("--max-time", max_time_s, "give up after this many simulated seconds");
-  sim->add_flag("--quiet,-q", quiet, "print only the summary");
+  sim.Option("--server", server, "covplan-server host:port").Required();
+  sim.Option("--job", job, "the SUCCEEDED planning job, projects/P/jobs/J").Required();
+  sim.Option("--speed", speed, "driving speed, m/s").ShowDefault();
+  sim.Option("--scenario", scenario, "obstacle file: lines 't_s x y z' or 'box ...'");
+  sim.Option("--sensor-range", sensor_range_m, "how far the lidar sees the boxes, m").ShowDefault();
+  sim.Option("--time-scale", time_scale, "simulated seconds per real second").ShowDefault();
+  sim.Option("--max-time", max_time_s, "give up after this many simulated seconds");
+  sim.Flag("--quiet,-q", quiet, "print only the summary");
   covplan::remote::ConnectionOptions connection;
-  covplan::remote::AddConnectionFlags(*sim, connection);
-  auto model = covplan::cli::AddModelFlags(*sim, /*model_as_option=*/true);
-  CLI11_PARSE(app, argc, argv);
+  covplan::remote::AddConnectionFlags(sim, connection);
+  auto model = covplan::cli::AddModelFlags(sim, /*model_as_option=*/true);
+  if (const int code = program.Parse(argc, argv); code >= 0) return code;
 
   std::vector<Obstacle> obstacles;
   std::vector<TimedBox> boxes;
