@@ -105,6 +105,11 @@ covplan_test(covplan_child_process_tests
   SOURCES unit/util/child_process_test.cc
   LIBS covplan_util covplan_model)
 
+# The server's parts in one process (the managers over a real job store and bundle cache).
+covplan_test(covplan_server_unit_tests
+  SOURCES unit/server/model_manager_test.cc
+  LIBS covplan_server_lib)
+
 # The service and the robots: the real server binary and the real client libraries over
 # loopback.
 covplan_test(covplan_server_tests SERVER LABEL integration
