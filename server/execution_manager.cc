@@ -322,7 +322,8 @@ absl::StatusOr<std::vector<v1::ExecutionEvent>> ExecutionManager::Handle(const s
     out.push_back(std::move(e));
     return out.back();
   };
-  auto progress = [&]() -> v1::ExecutionEvent& {
+  // The PROGRESS event; `with_coverage` for an update that was applied.
+  auto progress = [&](bool with_coverage) -> v1::ExecutionEvent& {
     const SessionProgress p = s->run->Progress();
     v1::ExecutionEvent e;
     e.set_kind(v1::ExecutionEvent::PROGRESS);
@@ -330,6 +331,10 @@ absl::StatusOr<std::vector<v1::ExecutionEvent>> ExecutionManager::Handle(const s
     e.set_waypoints_total(static_cast<uint32_t>(p.waypoints_total));
     e.set_distance_left_m(p.distance_left_m);
     e.set_waypoint(p.next_waypoint);
+    if (with_coverage) {
+      e.set_coverage_recorded(p.coverage_recorded);
+      e.set_waypoints_confirmed(static_cast<uint32_t>(p.waypoints_confirmed));
+    }
     return add(std::move(e));
   };
   if (!s->announced) {
@@ -337,7 +342,7 @@ absl::StatusOr<std::vector<v1::ExecutionEvent>> ExecutionManager::Handle(const s
     v1::ExecutionEvent session;
     session.set_kind(v1::ExecutionEvent::SESSION);
     add(std::move(session));
-    if (s->run->Progress().next_waypoint < s->run->waypoint_count()) {
+    if (s->run->monitor().next_waypoint() < s->run->waypoint_count()) {
       add(ToProto(s->run->NextWaypoint()));
     }
   }
@@ -350,7 +355,7 @@ absl::StatusOr<std::vector<v1::ExecutionEvent>> ExecutionManager::Handle(const s
     return out;
   }
   if (u.sequence() <= s->last_sequence) {  // an older resent update: already applied
-    progress();
+    progress(/*with_coverage=*/false);
     return out;
   }
   s->last_sequence = u.sequence();
@@ -365,10 +370,7 @@ absl::StatusOr<std::vector<v1::ExecutionEvent>> ExecutionManager::Handle(const s
           "", s->job);
     }
   }
-  auto& last = progress();
-  const SessionProgress now = s->run->Progress();
-  last.set_coverage_recorded(now.coverage_recorded);
-  last.set_waypoints_confirmed(static_cast<uint32_t>(now.waypoints_confirmed));
+  progress(/*with_coverage=*/true);
   // Saved when the robot's task changed; a pose-only update at most once a second.
   if (!events->empty() || !report.obstacle_points.empty() ||
       u.event() != v1::RobotUpdate::EVENT_UNSPECIFIED || u.sequence() == 1 ||

@@ -14,6 +14,21 @@
 namespace covplan::server {
 namespace {
 
+// A ModelManager over a fresh job store in `data`, with one converter.
+struct Manager {
+  explicit Manager(const std::string& data) {
+    auto opened = JobStore::Open(data + "/covplan.sqlite");
+    EXPECT_TRUE(opened.ok()) << opened.status();
+    store = *std::move(opened);
+    ModelManagerOptions options;
+    options.data_dir = data;
+    options.converters = 1;
+    models = std::make_unique<ModelManager>(store.get(), options);
+  }
+  std::unique_ptr<JobStore> store;
+  std::unique_ptr<ModelManager> models;
+};
+
 // Callers that ask for the same cold bundle at once get one load and one copy.
 TEST(ModelManager, ConcurrentCallersOfAColdBundleShareOneLoad) {
   const std::string data = testing_util::FreshDir("model_manager_single_flight");
@@ -24,12 +39,8 @@ TEST(ModelManager, ConcurrentCallersOfAColdBundleShareOneLoad) {
                                  data + "/bundles", ctx);
   ASSERT_TRUE(converted.ok()) << converted.status();
   const std::string key = converted->bundle.manifest.key();
-  auto store = JobStore::Open(data + "/covplan.sqlite");
-  ASSERT_TRUE(store.ok()) << store.status();
-  ModelManagerOptions options;
-  options.data_dir = data;
-  options.converters = 1;
-  ModelManager models(store->get(), options);
+  Manager manager(data);
+  ModelManager& models = *manager.models;
 
   constexpr int kCallers = 6;
   std::barrier start(kCallers);
@@ -55,12 +66,8 @@ TEST(ModelManager, ConcurrentCallersOfAColdBundleShareOneLoad) {
 // A bundle that cannot be loaded fails every caller, and a later caller tries again.
 TEST(ModelManager, AMissingBundleFailsEachCaller) {
   const std::string data = testing_util::FreshDir("model_manager_missing");
-  auto store = JobStore::Open(data + "/covplan.sqlite");
-  ASSERT_TRUE(store.ok()) << store.status();
-  ModelManagerOptions options;
-  options.data_dir = data;
-  options.converters = 1;
-  ModelManager models(store->get(), options);
+  Manager manager(data);
+  ModelManager& models = *manager.models;
   const std::string key(64, 'a');
   std::vector<std::thread> callers;
   for (int i = 0; i < 4; ++i) {
