@@ -8,6 +8,9 @@
 #include "absl/strings/str_format.h"
 #include "core/util/parallel_for.h"
 #include "core/util/stages.h"
+#include "core/viewpoints/cover_instance.h"
+#include "core/viewpoints/cover_local_search.h"
+#include "core/viewpoints/cover_mip.h"
 
 namespace covplan {
 namespace {
@@ -201,14 +204,122 @@ Selection ProbabilisticRun(const Visible& visible, const Inverted& inverted, siz
   return s;
 }
 
+// The mip selector: the fewest viewpoints at the coverage target, with a lower bound.
+absl::StatusOr<Selection> MipSelect(const Visible& visible, size_t targets,
+                                    const SelectionOptions& o, Context& ctx) {
+  if (!(o.coverage_target > 0) || o.coverage_target > 1) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "selector mip needs a coverage target in (0, 1] (got %g): it finds the fewest "
+        "viewpoints that cover that share of what the robot can see",
+        o.coverage_target));
+  }
+  const CoverInstance instance = BuildCoverInstance(visible, targets);
+  const uint64_t required = RequiredWeight(instance, o.coverage_target);
+  ctx.Progress(stages::kSelection, 0.2);
+  std::vector<uint32_t> cover = GreedyCover(instance, required, {});
+  cover = ImproveCover(instance, required, std::move(cover), ctx.cancel_token());
+  if (auto st = ctx.CheckCancelled(stages::kSelection); !st.ok()) return st;
+  ctx.Progress(stages::kSelection, 0.4);
+  const size_t local_size = cover.size();
+  Selection s;
+  s.cover_groups = instance.group_count();
+  if (instance.nonzeros() <= kMaxMipNonzeros) {
+    MipOptions mo;
+    mo.time_limit_s = o.mip_time_limit_s;
+    mo.max_nodes = o.mip_max_nodes;
+    mo.seed = o.seed;
+    mo.cancel = ctx.cancel_token();
+    auto mip = SolveCoverMip(instance, required, cover, mo);
+    if (!mip.ok()) return mip.status();
+    if (auto st = ctx.CheckCancelled(stages::kSelection); !st.ok()) return st;
+    cover = mip->chosen;
+    ctx.Log(LogLevel::kInfo,
+            absl::StrFormat("selection: integer program of %d candidates x %d patterns, %d "
+                            "rounds: LP %.2f, %d nodes, %d viewpoints (the local search "
+                            "had %d); %.1f s reduce, %.1f s cover, %.1f s bound",
+                            mip->columns, mip->rows, mip->rounds, mip->root_bound, mip->nodes,
+                            mip->chosen.size(), local_size, mip->seconds_reduce, mip->seconds_mip,
+                            mip->seconds_bound));
+    s.lower_bound = static_cast<uint32_t>(std::max(0.0, mip->lower_bound));
+    s.proven_optimal = mip->optimal;
+    if (!mip->optimal && mip->time_limited) {
+      s.solver_note = absl::StrFormat(
+          "the integer program stopped at its time limit (%g s); a faster or less busy machine "
+          "may find another plan",
+          o.mip_time_limit_s);
+    } else if (!mip->optimal && mip->node_limited) {
+      s.solver_note =
+          absl::StrFormat("the integer program stopped at its node limit (%d)", o.mip_max_nodes);
+    }
+  } else {
+    // Counting bound: k viewpoints cover at most the k largest candidates' weights.
+    std::vector<uint64_t> weight(instance.candidate_count, 0);
+    for (uint32_t c = 0; c < instance.candidate_count; ++c) {
+      for (uint32_t k = instance.candidate_start[c]; k < instance.candidate_start[c + 1]; ++k) {
+        weight[c] += instance.group_weight[instance.candidate_groups[k]];
+      }
+    }
+    std::sort(weight.begin(), weight.end(), std::greater<>());
+    uint64_t sum = 0;
+    uint32_t k = 0;
+    while (sum < required && k < weight.size()) sum += weight[k++];
+    s.lower_bound = k;
+    s.proven_optimal = k == cover.size();
+    s.solver_note = absl::StrFormat(
+        "the instance (%d candidate-pattern pairs) is over the integer program's limit (%d): "
+        "local search only, and a counting bound",
+        instance.nonzeros(), kMaxMipNonzeros);
+  }
+  ctx.Log(LogLevel::kInfo,
+          absl::StrFormat("selection: %d observable targets in %d visibility patterns, %d "
+                          "candidate-pattern pairs; %d viewpoints, at least %d%s",
+                          instance.observable_weight, instance.group_count(), instance.nonzeros(),
+                          cover.size(), s.lower_bound, s.proven_optimal ? " (optimal)" : ""));
+  if (!s.solver_note.empty()) ctx.Warn("selection: " + s.solver_note);
+  OrderByGain(instance, cover, s.rewards);
+  s.chosen = std::move(cover);
+  s.covered_mask.assign(targets, 0);
+  for (uint32_t c : s.chosen) {
+    for (uint32_t t : visible[c]) s.covered_mask[t] = 1;
+  }
+  return s;
+}
+
 }  // namespace
+
+Selection SelectionOf(const Visible& visible, size_t targets, const std::vector<uint32_t>& chosen) {
+  Selection s;
+  std::vector<char> taken(visible.size(), 0);
+  s.covered_mask.assign(targets, 0);
+  for (size_t round = 0; round < chosen.size(); ++round) {
+    uint32_t best = 0, best_gain = 0;
+    bool found = false;
+    for (uint32_t c : chosen) {
+      if (taken[c]) continue;
+      uint32_t g = 0;
+      for (uint32_t t : visible[c]) g += !s.covered_mask[t];
+      if (!found || g > best_gain || (g == best_gain && c < best)) {
+        best = c;
+        best_gain = g;
+        found = true;
+      }
+    }
+    taken[best] = 1;
+    s.chosen.push_back(best);
+    s.rewards.push_back(best_gain);
+    for (uint32_t t : visible[best]) s.covered_mask[t] = 1;
+  }
+  Finish(visible, targets, s);
+  return s;
+}
 
 absl::StatusOr<Selector> ParseSelector(const std::string& name) {
   if (name == "greedy") return Selector::kGreedy;
   if (name == "greedy_no_redundancy") return Selector::kGreedyNoRedundancy;
   if (name == "probabilistic") return Selector::kProbabilistic;
+  if (name == "mip") return Selector::kMip;
   return absl::InvalidArgumentError("unknown selector '" + name +
-                                    "' (known: greedy, greedy_no_redundancy, probabilistic)");
+                                    "' (known: mip, greedy, greedy_no_redundancy, probabilistic)");
 }
 
 const char* SelectorName(Selector s) {
@@ -219,6 +330,8 @@ const char* SelectorName(Selector s) {
       return "greedy_no_redundancy";
     case Selector::kProbabilistic:
       return "probabilistic";
+    case Selector::kMip:
+      return "mip";
   }
   return "?";
 }
@@ -264,6 +377,12 @@ absl::StatusOr<Selection> SelectViewpoints(const Visible& visible, size_t target
         if (better) best = r;
       }
       s = std::move(runs[best]);
+      break;
+    }
+    case Selector::kMip: {
+      auto mip = MipSelect(visible, targets, o, ctx);
+      if (!mip.ok()) return mip.status();
+      s = std::move(*mip);
       break;
     }
   }

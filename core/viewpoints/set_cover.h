@@ -14,6 +14,13 @@
 //                       rank distribution); keep the run with the fewest viewpoints, then the
 //                       fewest uncovered targets. Repetition r uses seed + r, so the result
 //                       does not depend on the thread count.
+//   mip                 the fewest viewpoints that cover coverage_target of the observable
+//                       target: targets grouped by the candidates that see them
+//                       (cover_instance.h), a greedy cover improved by local search
+//                       (cover_local_search.h), then COIN-OR CBC's branch and cut warm-started
+//                       by it (cover_mip.h), which also proves a lower bound. Instances over
+//                       kMaxMipNonzeros keep the local search's cover and a counting bound.
+//                       min_reward does not apply.
 #ifndef COVPLAN_CORE_VIEWPOINTS_SET_COVER_H_
 #define COVPLAN_CORE_VIEWPOINTS_SET_COVER_H_
 
@@ -26,7 +33,7 @@
 
 namespace covplan {
 
-enum class Selector { kGreedy, kGreedyNoRedundancy, kProbabilistic };
+enum class Selector { kGreedy, kGreedyNoRedundancy, kProbabilistic, kMip };
 absl::StatusOr<Selector> ParseSelector(const std::string& name);
 const char* SelectorName(Selector s);
 
@@ -41,7 +48,14 @@ struct SelectionOptions {
   // until this share of the observable target (what some candidate sees) is covered; 0: off,
   // the paper's selection (a request's default is 0.99: plan_options.h).
   double coverage_target = 0.0;
+  // mip: CBC's budget. The node limit is deterministic; the time limit is a safety net (when it
+  // stops the search, the plan may depend on the machine's speed, and a warning says so).
+  double mip_time_limit_s = 30;
+  int mip_max_nodes = 20000;
 };
+
+// The largest candidate-group incidence count the mip selector gives CBC.
+inline constexpr size_t kMaxMipNonzeros = 60'000'000;
 
 struct Selection {
   std::vector<uint32_t> chosen;   // candidate indices in selection order
@@ -50,12 +64,23 @@ struct Selection {
   size_t unseen = 0;               // targets no candidate sees
   size_t below_min_reward = 0;     // seen by some candidate, left uncovered
   std::vector<char> covered_mask;  // per target
+  // mip's certificate: no selection among these candidates with fewer than lower_bound
+  // viewpoints covers coverage_target of the observable target (0: no bound computed).
+  uint32_t lower_bound = 0;
+  bool proven_optimal = false;
+  std::string solver_note;  // why the bound may be loose (limits, instance size); "" if none
+  size_t cover_groups = 0;  // distinct visibility patterns (the program's rows)
 };
 
 // visible[c] = sorted target ids candidate c sees.
 absl::StatusOr<Selection> SelectViewpoints(const std::vector<std::vector<uint32_t>>& visible,
                                            size_t target_count, const SelectionOptions& options,
                                            Context& ctx);
+
+// A Selection of the given candidates, re-listed in greedy order (each next the one adding the
+// most targets, the lower index on ties) with their gains, masks and counts filled in.
+Selection SelectionOf(const std::vector<std::vector<uint32_t>>& visible, size_t target_count,
+                      const std::vector<uint32_t>& chosen);
 
 }  // namespace covplan
 

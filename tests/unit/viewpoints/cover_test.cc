@@ -1,0 +1,201 @@
+// The mip selector's parts: grouping, local search, CBC, each against brute force on small
+// random instances.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <bit>
+#include <random>
+
+#include "core/viewpoints/cover_instance.h"
+#include "core/viewpoints/cover_local_search.h"
+#include "core/viewpoints/cover_mip.h"
+#include "core/viewpoints/set_cover.h"
+
+namespace covplan {
+namespace {
+
+using Visible = std::vector<std::vector<uint32_t>>;
+
+// Candidates that each see a random disc of targets on a line (like viewpoints along a
+// corridor), plus a few random extra targets: overlapping sets with many repeated patterns.
+Visible RandomInstance(uint32_t candidates, uint32_t targets, uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  Visible v(candidates);
+  for (uint32_t c = 0; c < candidates; ++c) {
+    const uint32_t centre = static_cast<uint32_t>(rng() % targets);
+    const uint32_t radius = 2 + static_cast<uint32_t>(rng() % (targets / 4));
+    for (uint32_t t = 0; t < targets; ++t) {
+      const uint32_t d = t > centre ? t - centre : centre - t;
+      if (d <= radius || rng() % 20 == 0) v[c].push_back(t);
+    }
+  }
+  return v;
+}
+
+uint64_t Covered(const Visible& v, size_t targets, uint64_t mask) {
+  std::vector<char> seen(targets, 0);
+  uint64_t n = 0;
+  for (uint32_t c = 0; c < v.size(); ++c) {
+    if (!(mask >> c & 1)) continue;
+    for (uint32_t t : v[c]) n += !seen[t]++;
+  }
+  return n;
+}
+
+// The fewest candidates covering `required` targets, by trying every subset.
+int BruteForceMinimum(const Visible& v, size_t targets, uint64_t required) {
+  int best = -1;
+  for (uint64_t mask = 0; mask < (uint64_t{1} << v.size()); ++mask) {
+    const int k = std::popcount(mask);
+    if (best >= 0 && k >= best) continue;
+    if (Covered(v, targets, mask) >= required) best = k;
+  }
+  return best;
+}
+
+uint64_t MaskOf(const std::vector<uint32_t>& chosen) {
+  uint64_t m = 0;
+  for (uint32_t c : chosen) m |= uint64_t{1} << c;
+  return m;
+}
+
+TEST(CoverInstance, GroupsTargetsSeenByTheSameCandidates) {
+  // Targets 0 and 1 are seen by {0, 1}, 2 by {1}, 3 by nobody, 4 by {0, 1} again.
+  const Visible v = {{0, 1, 4}, {0, 1, 2, 4}};
+  const CoverInstance in = BuildCoverInstance(v, 5);
+  ASSERT_EQ(in.group_count(), 2u);
+  EXPECT_EQ(in.observable_weight, 4u);
+  EXPECT_EQ(in.group_weight, (std::vector<uint32_t>{3, 1}));  // numbered by their first target
+  EXPECT_EQ(in.target_group, (std::vector<uint32_t>{0, 0, 1, CoverInstance::kNoGroup, 0}));
+  EXPECT_EQ(in.group_candidates, (std::vector<uint32_t>{0, 1, 1}));
+  EXPECT_EQ(in.candidate_groups, (std::vector<uint32_t>{0, 0, 1}));
+  EXPECT_EQ(RequiredWeight(in, 0.75), 3u);
+  EXPECT_EQ(RequiredWeight(in, 0.76), 4u);  // ceil
+  EXPECT_EQ(CoveredWeight(in, {0}), 3u);
+  EXPECT_EQ(CoveredWeight(in, {0, 1}), 4u);
+}
+
+TEST(CoverLocalSearch, KeepsCoverageAndNeverAddsViewpoints) {
+  for (uint64_t seed = 1; seed <= 20; ++seed) {
+    const Visible v = RandomInstance(16, 60, seed);
+    const CoverInstance in = BuildCoverInstance(v, 60);
+    for (double f : {0.8, 0.95, 1.0}) {
+      const uint64_t required = RequiredWeight(in, f);
+      const auto greedy = GreedyCover(in, required, {});
+      ASSERT_GE(CoveredWeight(in, greedy), required);
+      const auto improved = ImproveCover(in, required, greedy);
+      EXPECT_GE(CoveredWeight(in, improved), required) << "seed " << seed << " f " << f;
+      EXPECT_LE(improved.size(), greedy.size());
+      EXPECT_GE(static_cast<int>(improved.size()), BruteForceMinimum(v, 60, required));
+    }
+  }
+}
+
+// Two overlapping candidates that together see what a third sees alone: the swap finds the
+// third (no single one of the two is redundant).
+TEST(CoverLocalSearch, SwapsTwoViewpointsForOne) {
+  const Visible v = {{0, 1, 2, 3, 4}, {0, 1, 4}, {2, 3, 4}, {5, 6}};
+  const CoverInstance in = BuildCoverInstance(v, 7);
+  const auto improved = ImproveCover(in, 7, {1, 2, 3});
+  EXPECT_EQ(improved, (std::vector<uint32_t>{0, 3}));
+}
+
+TEST(CoverMip, MatchesBruteForceAndProvesIt) {
+  int instances = 0;
+  for (uint64_t seed = 1; seed <= 25; ++seed) {
+    const Visible v = RandomInstance(18, 70, seed);
+    const CoverInstance in = BuildCoverInstance(v, 70);
+    for (double f : {0.7, 0.9, 0.99, 1.0}) {
+      const uint64_t required = RequiredWeight(in, f);
+      const int brute = BruteForceMinimum(v, 70, required);
+      const auto warm = GreedyCover(in, required, {});
+      MipOptions o;
+      o.seed = seed;
+      auto mip = SolveCoverMip(in, required, warm, o);
+      ASSERT_TRUE(mip.ok()) << mip.status();
+      EXPECT_EQ(static_cast<int>(mip->chosen.size()), brute) << "seed " << seed << " f " << f;
+      EXPECT_GE(Covered(v, 70, MaskOf(mip->chosen)), required);
+      EXPECT_TRUE(mip->optimal);
+      EXPECT_EQ(mip->lower_bound, brute);
+      ++instances;
+    }
+  }
+  EXPECT_EQ(instances, 100);
+}
+
+TEST(CoverMip, CostsChangeTheAnswer) {
+  // Candidate 0 sees everything; 1 and 2 see half each. With unit costs one stop wins; when 0
+  // costs more than 1 and 2 together, the pair does.
+  const Visible v = {{0, 1, 2, 3}, {0, 1}, {2, 3}};
+  const CoverInstance in = BuildCoverInstance(v, 4);
+  MipOptions o;
+  auto unit = SolveCoverMip(in, 4, {1, 2}, o);
+  ASSERT_TRUE(unit.ok());
+  EXPECT_EQ(unit->chosen, (std::vector<uint32_t>{0}));
+  o.cost = {5, 2, 2};
+  auto costly = SolveCoverMip(in, 4, {0}, o);
+  ASSERT_TRUE(costly.ok());
+  EXPECT_EQ(costly->chosen, (std::vector<uint32_t>{1, 2}));
+  EXPECT_DOUBLE_EQ(costly->objective, 4);
+  EXPECT_DOUBLE_EQ(costly->lower_bound, 4);
+}
+
+TEST(CoverMip, RefusesAWarmStartThatDoesNotCover) {
+  const Visible v = {{0, 1}, {2}};
+  const CoverInstance in = BuildCoverInstance(v, 3);
+  EXPECT_EQ(SolveCoverMip(in, 3, {0}, {}).status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(SolveCoverMip(in, 4, {0, 1}, {}).status().code(), absl::StatusCode::kInvalidArgument);
+}
+
+TEST(CoverMip, ACancelledSearchKeepsTheWarmStart) {
+  const Visible v = RandomInstance(30, 200, 7);
+  const CoverInstance in = BuildCoverInstance(v, 200);
+  const uint64_t required = RequiredWeight(in, 1.0);
+  const auto warm = GreedyCover(in, required, {});
+  std::atomic<bool> cancel{true};
+  MipOptions o;
+  o.cancel = &cancel;
+  auto mip = SolveCoverMip(in, required, warm, o);
+  ASSERT_TRUE(mip.ok());
+  EXPECT_TRUE(mip->cancelled);
+  EXPECT_GE(CoveredWeight(in, mip->chosen), required);
+  EXPECT_LE(mip->chosen.size(), warm.size());
+  EXPECT_LE(mip->lower_bound, mip->objective);
+}
+
+// Through SelectViewpoints: never more viewpoints than greedy at the same coverage target, the
+// reported rewards add up to what is covered, and the bound is honest.
+TEST(SetCoverMip, NoWorseThanGreedyAtTheSameCoverage) {
+  for (uint64_t seed = 1; seed <= 10; ++seed) {
+    const Visible v = RandomInstance(18, 90, seed);
+    SelectionOptions o;
+    o.coverage_target = 0.95;
+    o.min_reward = 1;
+    Context ctx;
+    auto greedy = SelectViewpoints(v, 90, o, ctx);
+    o.selector = Selector::kMip;
+    auto mip = SelectViewpoints(v, 90, o, ctx);
+    ASSERT_TRUE(greedy.ok() && mip.ok());
+    EXPECT_LE(mip->chosen.size(), greedy->chosen.size());
+    uint64_t sum = 0;
+    for (uint32_t r : mip->rewards) sum += r;
+    EXPECT_EQ(sum, mip->covered);
+    EXPECT_GE(mip->covered, static_cast<size_t>(std::ceil(0.95 * (90 - mip->unseen) - 1e-9)));
+    EXPECT_TRUE(mip->proven_optimal);
+    EXPECT_EQ(mip->lower_bound, mip->chosen.size());
+    const CoverInstance in = BuildCoverInstance(v, 90);
+    EXPECT_EQ(static_cast<int>(mip->chosen.size()),
+              BruteForceMinimum(v, 90, RequiredWeight(in, 0.95)));
+  }
+}
+
+TEST(SetCoverMip, NeedsACoverageTarget) {
+  SelectionOptions o;
+  o.selector = Selector::kMip;
+  o.coverage_target = 0;
+  Context ctx;
+  EXPECT_EQ(SelectViewpoints({{0}}, 1, o, ctx).status().code(), absl::StatusCode::kInvalidArgument);
+}
+
+}  // namespace
+}  // namespace covplan
