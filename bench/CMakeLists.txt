@@ -41,3 +41,9 @@ target_compile_definitions(covplan_obstacle_scenarios PRIVATE
   COVPLAN_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
   COVPLAN_SHARED_MODELS_DIR="${COVPLAN_SHARED_MODELS_DIR}")
 target_link_libraries(covplan_obstacle_scenarios PRIVATE covplan_execution covplan_plan)
+
+add_executable(covplan_selection_bench selection_bench.cc)
+target_compile_options(covplan_selection_bench PRIVATE ${COVPLAN_WARNINGS})
+target_compile_definitions(covplan_selection_bench PRIVATE
+  COVPLAN_SHARED_MODELS_DIR="${COVPLAN_SHARED_MODELS_DIR}")
+target_link_libraries(covplan_selection_bench PRIVATE covplan_plan absl::strings)

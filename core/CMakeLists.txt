@@ -71,6 +71,9 @@ target_link_libraries(covplan_model PUBLIC octomap_lib)
 # The viewpoint stage (paper §III-B to §III-D).
 add_library(covplan_viewpoints STATIC
   viewpoints/candidate_generator.cc
+  viewpoints/cover_instance.cc
+  viewpoints/cover_local_search.cc
+  viewpoints/cover_mip.cc
   viewpoints/fibonacci_sphere.cc
   viewpoints/self_occlusion_mask.cc
   viewpoints/sensor_model.cc
@@ -82,11 +85,12 @@ add_library(covplan_viewpoints STATIC
 )
 covplan_headers(covplan_viewpoints PUBLIC core/viewpoints)
 target_compile_options(covplan_viewpoints PRIVATE ${COVPLAN_WARNINGS})
-target_link_libraries(covplan_viewpoints PUBLIC covplan_model PRIVATE TBB::tbb absl::str_format)
+target_link_libraries(covplan_viewpoints PUBLIC covplan_model PRIVATE TBB::tbb absl::str_format absl::flat_hash_map
+  PkgConfig::CBC)
 
 # Exports of plans (JSON, PLY).
 add_library(covplan_plan STATIC plan/coverage_report.cc plan/internal/unreachable_diagnosis.cc
-  plan/plan_builder.cc plan/plan_export.cc plan/plan_map.cc
+  plan/mission_time.cc plan/plan_builder.cc plan/plan_export.cc plan/plan_map.cc
   plan/plan_options.cc plan/sweep.cc)
 covplan_headers(covplan_plan PUBLIC core/plan)
 target_compile_options(covplan_plan PRIVATE ${COVPLAN_WARNINGS})

@@ -75,6 +75,7 @@ target_compile_definitions(covplan_fuzz_regression_tests PRIVATE
 covplan_test(covplan_viewpoints_tests
   SOURCES
     unit/viewpoints/candidate_generator_test.cc
+    unit/viewpoints/cover_test.cc
     unit/viewpoints/fibonacci_sphere_test.cc
     unit/viewpoints/self_occlusion_mask_test.cc
     unit/viewpoints/sensor_model_test.cc
@@ -88,7 +89,7 @@ covplan_test(covplan_route_tests
     unit/plan/unreachable_diagnosis_test.cc
     unit/route/route_test.cc
     unit/route/tsp_test.cc
-  LIBS covplan_route covplan_plan)
+  LIBS covplan_route covplan_plan covplan_execution)
 
 # Whole plans on the real buildings of ../shared/models (label "buildings": the sanitizer step
 # leaves them out, they take about a minute in a Release build).

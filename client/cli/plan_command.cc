@@ -23,6 +23,18 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// "6  (the fewest possible on these candidates)" or "(at most 1 more than the fewest ...)".
+std::string ViewpointCountLine(const v1::PlanMetrics& m) {
+  std::string line = std::to_string(m.viewpoint_count());
+  if (m.viewpoint_count_optimal()) {
+    line += "  (the fewest possible on these candidates at this coverage)";
+  } else if (m.viewpoint_lower_bound() > 0) {
+    line += "  (at most " + std::to_string(m.viewpoint_count() - m.viewpoint_lower_bound()) +
+            " more than the fewest possible on these candidates at this coverage)";
+  }
+  return line;
+}
+
 // Seconds per stage beside the paper's (Becker et al. 2022, Table II, artificial model).
 void PrintSummary(const v1::Plan& plan, const CachedBundle& cached, const std::string& out) {
   const auto& m = plan.metrics();
@@ -36,7 +48,7 @@ void PrintSummary(const v1::Plan& plan, const CachedBundle& cached, const std::s
               plan.start().z(),
               plan.request().start_defaulted() ? "  (no --start given: chosen automatically)" : "");
   std::printf("  %-22s %u\n", "candidates", m.candidate_count());
-  std::printf("  %-22s %u\n", "viewpoints", m.viewpoint_count());
+  std::printf("  %-22s %s\n", "viewpoints", ViewpointCountLine(m).c_str());
   const v1::CoverageReport& c = plan.coverage();
   std::printf("  %-22s %.2f %% of what the robot can see (%u of %u observable targets)\n",
               "coverage", 100 * m.observable_coverage_ratio(), m.covered_target_count(),
@@ -56,6 +68,10 @@ void PrintSummary(const v1::Plan& plan, const CachedBundle& cached, const std::s
         s.reachable_area_m2(), s.walkable_area_m2());
   }
   std::printf("  %-22s %.1f m\n", "path length", m.path_length_m());
+  std::printf("  %-22s %.0f s  (%.1f m at %.2f m/s + %u stops x %.0f s; objective %s)\n",
+              "mission time", m.mission_time_s(), m.path_length_m(), plan.request().speed_mps(),
+              m.viewpoint_count(), plan.request().scan_time_s(),
+              plan.request().objective().c_str());
   std::printf("  seconds per stage:\n");
   double total = 0;
   for (const auto& t : cached.bundle.manifest.timings()) total += t.seconds();

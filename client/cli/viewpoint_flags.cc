@@ -11,15 +11,23 @@ std::shared_ptr<ViewpointFlags> AddViewpointFlags(flags::Command app, bool with_
              "robot start x,y,z (default: centre of the largest walkable region)");
   app.Option("--sensor", o->sensor,
              "sensor profile name (data/sensors/) or JSON file (default: the robot's)");
-  app.Option("--selector", o->selector, "greedy, greedy_no_redundancy or probabilistic")
+  app.Option("--selector", o->selector,
+             "mip (the fewest viewpoints at the coverage target, with a lower bound; COIN-OR "
+             "CBC), greedy (paper), greedy_no_redundancy or probabilistic")
       .ShowDefault();
   app.Option("--min-reward", o->min_reward,
              "stop when no candidate covers this many new targets (paper: 100)")
       .ShowDefault();
-  app.Option("--coverage-target", o->coverage_target,
-             "then add viewpoints until this share of what the robot can see is covered "
-             "(0: stop at the minimum reward, as the paper)")
+  app.Option("--coverage,--coverage-target", o->coverage_target,
+             "share of what the robot can see to cover: mip covers it with the fewest "
+             "viewpoints; the greedy selectors add viewpoints past the minimum reward until it "
+             "is covered (0: stop at the minimum reward, as the paper)")
       .Range(0.0, 1.0)
+      .ShowDefault();
+  app.Option("--mip-time-limit", o->mip_time_limit_s,
+             "mip: seconds for the integer program (a plan stopped by it may depend on the "
+             "machine's speed)")
+      .Range(0.1, 86400.0)
       .ShowDefault();
   app.Option("--max-lost", o->max_lost,
              "greedy_no_redundancy: drop a viewpoint covering at most this many targets alone")
@@ -35,6 +43,14 @@ std::shared_ptr<ViewpointFlags> AddViewpointFlags(flags::Command app, bool with_
              "backface_sdf_components, occlusion_octomap)");
   app.Option("--seed", o->seed, "seed of candidates, selection and TSP").ShowDefault();
   if (with_route) {
+    app.Option("--objective", o->objective,
+               "stops (the selector's answer) or mission_time (then stops are moved or dropped "
+               "while the coverage holds and route / speed + stops x scan time falls)")
+        .ShowDefault();
+    app.Option("--scan-time", o->scan_time_s,
+               "seconds per stop for the mission time (default: the sensor's scan_time_s)");
+    app.Option("--speed", o->speed_mps,
+               "driving speed for the mission time, m/s (default: the robot's speed_mps, else 1)");
     app.Option("--tsp", o->tsp, "waypoint order solver: ils, mst_sa (paper) or exact (<= 12)")
         .ShowDefault();
     app.Flag("--return-to-start", o->return_to_start, "close the route back at the start");
@@ -57,6 +73,10 @@ absl::StatusOr<v1::PlanOptions> ToPlanOptions(const ViewpointFlags& f) {
   o.set_selector(f.selector);
   o.set_min_reward(f.min_reward);
   o.set_coverage_target(f.coverage_target);
+  o.set_mip_time_limit_s(f.mip_time_limit_s);
+  o.set_objective(f.objective);
+  if (f.scan_time_s >= 0) o.set_scan_time_s(f.scan_time_s);
+  if (f.speed_mps > 0) o.set_speed_mps(f.speed_mps);
   o.set_max_lost(f.max_lost);
   o.set_overlap_factor(f.overlap);
   o.set_candidate_spacing_m(f.spacing);

@@ -19,6 +19,9 @@ struct ViewpointFlags {
   std::string start, sensor, selector = "greedy", checks, tsp = "ils";
   uint32_t min_reward = 100, max_lost = 99;
   double coverage_target = kDefaultCoverageTarget;
+  double mip_time_limit_s = 30;
+  std::string objective = "stops";
+  double scan_time_s = -1, speed_mps = 0;  // unset: the profiles' values
   double overlap = 0, spacing = 0.6;
   uint64_t seed = 0;
   bool return_to_start = false;

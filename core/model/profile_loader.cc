@@ -97,6 +97,10 @@ absl::Status ValidateSensorProfile(const v1::SensorProfile& s) {
         s.name(), s.horizontal_fov_deg(), s.vertical_min_deg(), s.vertical_max_deg(),
         s.min_range_m(), s.max_range_m()));
   }
+  if (!(s.scan_time_s() >= 0) || !std::isfinite(s.scan_time_s())) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "sensor profile '%s': scan_time_s %g; need >= 0 seconds", s.name(), s.scan_time_s()));
+  }
   return absl::OkStatus();
 }
 

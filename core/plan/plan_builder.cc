@@ -2,11 +2,56 @@
 
 #include "absl/strings/str_format.h"
 #include "core/plan/coverage_report.h"
+#include "core/plan/mission_time.h"
 #include "core/plan/plan_export.h"
 #include "core/route/path_costs.h"
 #include "core/util/stages.h"
 
 namespace covplan {
+namespace {
+
+// The mission-time objective: the selection's stops moved to nearby candidates or dropped while
+// the coverage target (or, without one, the selection's own coverage) holds.
+absl::Status ImproveForMissionTime(const ModelBundle& bundle, const PlanRequest& request,
+                                   ViewpointResult& v, Context& ctx) {
+  const auto& visible = v.rewards.visible;
+  const size_t targets = bundle.targets.size();
+  std::vector<char> observable(targets, 0);
+  for (const auto& s : visible) {
+    for (uint32_t t : s) observable[t] = 1;
+  }
+  const auto n_observable =
+      static_cast<double>(std::count(observable.begin(), observable.end(), 1));
+  const double target = request.viewpoints.selection.coverage_target;
+  size_t required = target > 0 ? static_cast<size_t>(std::ceil(target * n_observable - 1e-9))
+                               : v.selection.covered;
+  required = std::min(required, v.selection.covered);  // never more than the selection has
+  MissionOptions mo;
+  mo.speed_mps = request.speed_mps;
+  mo.scan_time_s = request.scan_time_s;
+  mo.tsp = request.tsp;
+  mo.tsp.seed = request.viewpoints.seed;
+  mo.tsp.cancel = ctx.cancel_token();
+  ScopedStage stage(ctx, stages::kMission);
+  auto m = ImproveMissionTime(bundle, v.candidates, visible, targets, v.selection.chosen, required,
+                              mo, ctx);
+  if (!m.ok()) return m.status();
+  if (auto s = ctx.CheckCancelled(stages::kMission); !s.ok()) return s;
+  Selection s = SelectionOf(visible, targets, m->chosen);
+  s.lower_bound = v.selection.lower_bound;
+  s.proven_optimal = v.selection.proven_optimal && s.chosen.size() == v.selection.chosen.size();
+  s.solver_note = v.selection.solver_note;
+  s.cover_groups = v.selection.cover_groups;
+  v.selection = std::move(s);
+  ctx.Log(LogLevel::kInfo,
+          absl::StrFormat("mission time: %d stops moved, %d dropped: %.0f s -> %.0f s on the "
+                          "search's tours",
+                          m->moved, m->dropped, m->mission_time_before_s, m->mission_time_after_s));
+  return absl::OkStatus();
+}
+
+}  // namespace
+
 absl::StatusOr<PlanResult> BuildPlan(const ModelBundle& bundle, const PlanRequest& request,
                                      Context& ctx) {
   auto rewards = ComputeRewardsOnly(bundle, request.viewpoints, ctx);
@@ -20,6 +65,9 @@ absl::StatusOr<PlanResult> BuildPlanFromRewards(const ModelBundle& bundle,
   PlanResult out;
   out.viewpoints = std::move(rewards);
   if (auto s = SelectOnly(bundle, request.viewpoints, out.viewpoints, ctx); !s.ok()) return s;
+  if (request.objective == Objective::kMissionTime) {
+    if (auto s = ImproveForMissionTime(bundle, request, out.viewpoints, ctx); !s.ok()) return s;
+  }
   const ViewpointResult& v = out.viewpoints;
   const auto& chosen = v.selection.chosen;
 
@@ -95,6 +143,8 @@ absl::StatusOr<PlanResult> BuildPlanFromRewards(const ModelBundle& bundle,
   }
   for (const auto& p : out.route.points) SetVec(plan.add_route(), p);
   plan.mutable_metrics()->set_path_length_m(out.route.length_m);
+  plan.mutable_metrics()->set_mission_time_s(
+      MissionTime(out.route.length_m, chosen.size(), request.speed_mps, request.scan_time_s));
   auto* r = plan.mutable_request();
   const auto& vr = request.viewpoints;
   r->set_robot(bundle.manifest.params().robot().name());
@@ -104,12 +154,18 @@ absl::StatusOr<PlanResult> BuildPlanFromRewards(const ModelBundle& bundle,
   r->set_selector(SelectorName(vr.selection.selector));
   r->set_min_reward(vr.selection.min_reward);
   r->set_coverage_target(vr.selection.coverage_target);
+  if (vr.selection.selector == Selector::kMip) {
+    r->set_mip_time_limit_s(vr.selection.mip_time_limit_s);
+  }
   r->set_max_lost(vr.selection.max_lost);
   r->set_overlap_factor(vr.candidates.overlap_factor);
   r->set_candidate_spacing_m(vr.candidates.spacing_m);
   for (Check c : vr.visibility.checks) r->add_checks(CheckName(c));
   r->set_tsp(TspSolverName(request.tsp.solver));
   r->set_return_to_start(request.tsp.return_to_start);
+  r->set_objective(request.objective == Objective::kMissionTime ? "mission_time" : "stops");
+  r->set_scan_time_s(request.scan_time_s);
+  r->set_speed_mps(request.speed_mps);
   r->set_seed(vr.seed);
   ToModelFrame(bundle, plan);
   return out;

@@ -2,6 +2,7 @@
 //
 //   ModelBundle + PlanRequest
 //     --ComputeViewpoints--> viewpoints (candidates, reward, selection)
+//     --ImproveMissionTime (objective mission_time)--> stops moved or dropped, coverage held
 //     --base waypoints, snapped to the navmesh--> stops (the start first)
 //     --ComputePathCosts (one Dijkstra per stop, parallel)--> cost matrix     "tsp_costs"
 //     --SolveTsp (open path from the start)--> visiting order                   "tsp_order"
@@ -20,10 +21,17 @@
 
 namespace covplan {
 
+enum class Objective { kStops, kMissionTime };
+
 struct PlanRequest {
   std::string project_id;
   ViewpointRequest viewpoints;
   TspOptions tsp;
+  // kMissionTime: after the selection, ImproveMissionTime (mission_time.h) moves or drops stops
+  // while the coverage target holds. The mission time is reported for both.
+  Objective objective = Objective::kStops;
+  double scan_time_s = 0;  // per stop
+  double speed_mps = 1.0;  // driving
 };
 
 struct PlanResult {

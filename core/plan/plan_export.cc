@@ -81,6 +81,8 @@ v1::Plan ViewpointsToPlan(const ModelBundle& bundle, const v1::SensorProfile& se
   m->set_candidate_count(static_cast<uint32_t>(r.candidates.candidates.size()));
   m->set_unseen_target_count(static_cast<uint32_t>(r.selection.unseen));
   m->set_below_min_reward_target_count(static_cast<uint32_t>(r.selection.below_min_reward));
+  m->set_viewpoint_lower_bound(r.selection.lower_bound);
+  m->set_viewpoint_count_optimal(r.selection.proven_optimal);
   for (const auto& [stage, seconds] : ctx.timings()) {
     auto* t = m->add_stage_seconds();
     t->set_stage(stage);

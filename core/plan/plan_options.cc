@@ -57,6 +57,29 @@ absl::StatusOr<PlanRequest> ToPlanRequest(const v1::PlanOptions& o, const ModelB
     }
     v.selection.coverage_target = o.coverage_target();
   }
+  if (o.has_mip_time_limit_s()) {
+    if (!(o.mip_time_limit_s() > 0) || !std::isfinite(o.mip_time_limit_s())) {
+      return absl::InvalidArgumentError("options.mip_time_limit_s must be > 0 (seconds)");
+    }
+    v.selection.mip_time_limit_s = o.mip_time_limit_s();
+  }
+  if (o.objective().empty() || o.objective() == "stops") {
+    r.objective = Objective::kStops;
+  } else if (o.objective() == "mission_time") {
+    r.objective = Objective::kMissionTime;
+  } else {
+    return absl::InvalidArgumentError("options.objective: unknown objective '" + o.objective() +
+                                      "' (known: stops, mission_time)");
+  }
+  r.scan_time_s = o.has_scan_time_s() ? o.scan_time_s() : v.sensor.scan_time_s();
+  const double robot_speed = bundle.manifest.params().robot().speed_mps();
+  r.speed_mps = o.has_speed_mps() ? o.speed_mps() : (robot_speed > 0 ? robot_speed : 1.0);
+  if (!(r.scan_time_s >= 0) || !std::isfinite(r.scan_time_s)) {
+    return absl::InvalidArgumentError("options.scan_time_s must be >= 0 (seconds per stop)");
+  }
+  if (!(r.speed_mps > 0) || !std::isfinite(r.speed_mps)) {
+    return absl::InvalidArgumentError("options.speed_mps must be > 0");
+  }
   if (o.max_lost() != 0) v.selection.max_lost = o.max_lost();
   if (!std::isfinite(o.overlap_factor()) || o.overlap_factor() < 0) {
     return absl::InvalidArgumentError("options.overlap_factor must be >= 0");

@@ -22,6 +22,7 @@ inline constexpr std::string_view kCandidates = "candidates";
 inline constexpr std::string_view kReward = "reward";
 inline constexpr std::string_view kReachability = "reachability";
 inline constexpr std::string_view kSelection = "selection";
+inline constexpr std::string_view kMission = "mission";  // objective mission_time only
 inline constexpr std::string_view kTspCosts = "tsp_costs";
 inline constexpr std::string_view kTspOrder = "tsp_order";
 inline constexpr std::string_view kRoute = "route";
@@ -36,8 +37,8 @@ struct PlanStage {
 inline constexpr std::string_view kModelStages[] = {kLoad,      kStoreys,       kNavmesh, kTargets,
                                                     kOccupancy, kDistanceField, kRayScene};
 inline constexpr PlanStage kPlanStages[] = {
-    {kCandidates, 0.05}, {kReward, 0.70},   {kReachability, 0.10}, {kSelection, 0.05},
-    {kTspCosts, 0.03},   {kTspOrder, 0.05}, {kRoute, 0.02}};
+    {kCandidates, 0.05}, {kReward, 0.68},   {kReachability, 0.10}, {kSelection, 0.05},
+    {kMission, 0.02},    {kTspCosts, 0.03}, {kTspOrder, 0.05},     {kRoute, 0.02}};
 
 // A stage of the model stage's table, or kCacheLoad.
 bool IsModelStage(std::string_view name);

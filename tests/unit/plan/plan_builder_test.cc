@@ -6,6 +6,8 @@
 
 #include <atomic>
 
+#include "core/execution/plan_visibility.h"
+#include "core/model/model_bundle.h"
 #include "core/model/profile_loader.h"
 #include "core/plan/plan_export.h"
 #include "tests/support/test_meshes.h"
@@ -87,6 +89,79 @@ TEST_F(PlanOnArtificial, EndToEnd) {
     EXPECT_LT(std::hypot(p.x() - v.base_position().x(), p.y() - v.base_position().y()), 0.3);
   }
   EXPECT_EQ(last, static_cast<uint32_t>(plan.route_size() - 1));
+}
+
+// The mip selector covers the coverage target with a certified count, and the coverage holds on
+// targets it was not chosen on: the same building sampled with another seed.
+TEST_F(PlanOnArtificial, MipMeetsTheCoverageTargetOnAFreshTargetSample) {
+  PlanRequest req = Request();
+  req.viewpoints.selection.selector = Selector::kMip;
+  req.viewpoints.selection.coverage_target = 0.99;
+  req.viewpoints.selection.mip_time_limit_s = 5;
+  Context ctx;
+  auto r = BuildPlan(*bundle_, req, ctx);
+  ASSERT_TRUE(r.ok()) << r.status();
+  const auto& m = r->plan.metrics();
+  EXPECT_GE(m.observable_coverage_ratio(), 0.99);
+  EXPECT_GE(m.viewpoint_lower_bound(), 1u);
+  EXPECT_LE(m.viewpoint_lower_bound(), m.viewpoint_count());
+  EXPECT_EQ(m.viewpoint_count_optimal(), m.viewpoint_lower_bound() == m.viewpoint_count());
+  EXPECT_EQ(r->plan.request().selector(), "mip");
+
+  // Another target sample of the same building: what the candidates see there, and what the
+  // plan's viewpoints see of it.
+  v1::ConversionParams p;
+  *p.mutable_robot() = *LoadRobotProfile("spot");
+  p.set_seed(7);
+  Context convert_ctx;
+  auto fresh = ConvertModel(testing_util::DataPath("artificial_building.obj"), p, convert_ctx);
+  ASSERT_TRUE(fresh.ok()) << fresh.status();
+  ASSERT_NE(fresh->targets.size(), bundle_->targets.size());  // really another sample
+  Context c2;
+  auto rewards = ComputeRewardsOnly(*fresh, req.viewpoints, c2);
+  ASSERT_TRUE(rewards.ok()) << rewards.status();
+  std::vector<char> observable(fresh->targets.size(), 0);
+  for (const auto& v : rewards->rewards.visible) {
+    for (uint32_t t : v) observable[t] = 1;
+  }
+  auto seen = PlanVisibility::Compute(*fresh, r->plan, c2);
+  ASSERT_TRUE(seen.ok()) << seen.status();
+  size_t n_observable = 0, n_covered = 0;
+  for (uint32_t t = 0; t < fresh->targets.size(); ++t) {
+    n_observable += observable[t];
+    n_covered += observable[t] && (*seen)->cover_count(t) > 0;
+  }
+  ASSERT_GT(n_observable, 10000u);
+  EXPECT_GE(static_cast<double>(n_covered) / n_observable, 0.985)
+      << n_covered << " of " << n_observable;
+}
+
+// The mission-time objective moves or drops stops only while the coverage target holds, and
+// never makes the mission longer than the stop-count objective's plan: with a long scan (120 s)
+// the mission time, with a short one (5 s) the route.
+TEST_F(PlanOnArtificial, MissionTimeObjectiveKeepsCoverageAndShortensTheMission) {
+  for (double scan_s : {120.0, 5.0}) {
+    PlanRequest req = Request();
+    req.viewpoints.selection.coverage_target = 0.99;
+    req.scan_time_s = scan_s;
+    req.speed_mps = 1.0;
+    Context c1, c2;
+    auto stops = BuildPlan(*bundle_, req, c1);
+    req.objective = Objective::kMissionTime;
+    auto mission = BuildPlan(*bundle_, req, c2);
+    ASSERT_TRUE(stops.ok() && mission.ok());
+    const auto &a = stops->plan.metrics(), &b = mission->plan.metrics();
+    EXPECT_NEAR(a.mission_time_s(), a.path_length_m() + scan_s * a.viewpoint_count(), 1e-6);
+    EXPECT_NEAR(b.mission_time_s(), b.path_length_m() + scan_s * b.viewpoint_count(), 1e-6);
+    EXPECT_GE(b.observable_coverage_ratio(), 0.99);
+    EXPECT_LE(b.viewpoint_count(), a.viewpoint_count());
+    EXPECT_LE(b.mission_time_s(), a.mission_time_s() + 1e-6) << "scan " << scan_s;
+    if (scan_s < 10) {
+      EXPECT_LE(b.path_length_m(), a.path_length_m() + 1e-6);
+    }
+    EXPECT_EQ(mission->plan.request().objective(), "mission_time");
+    EXPECT_DOUBLE_EQ(mission->plan.request().scan_time_s(), scan_s);
+  }
 }
 
 TEST_F(PlanOnArtificial, JsonRoundTripAndTheContractFields) {

@@ -14,7 +14,7 @@ TEST(Stages, PlanProgressRunsFromZeroToOneInStageOrder) {
     last = end;
   }
   EXPECT_NEAR(last, 1.0, 1e-12);
-  EXPECT_NEAR(PlanFractionDone(kReward, 0.5), 0.05 + 0.5 * 0.70, 1e-12);
+  EXPECT_NEAR(PlanFractionDone(kReward, 0.5), 0.05 + 0.5 * 0.68, 1e-12);
   EXPECT_EQ(PlanFractionDone(kSweep, 0.25), 0.25);
   EXPECT_EQ(PlanFractionDone("no such stage", 0.5), 0.0);
 }

@@ -1,0 +1,158 @@
+// selection_bench: the viewpoint selectors at one coverage target on the benchmark buildings,
+// as a Markdown table (docs/benchmarks.md, "Viewpoint selection").
+//
+//   covplan_selection_bench [--cache-dir DIR] [--coverage 0.99] [--mip-time-limit 30]
+//                           [--spacing 0.6,0.4] [--only NAME]
+//
+// Per building and candidate spacing, the reward stage runs once and each selector plans from
+// it: today's default (greedy, min reward 100, topped up to the coverage target) and mip. Per
+// row: stops, the certified lower bound (mip), the gap, route length, coverage of what the robot
+// can see, the selection's seconds, and the mission time (route / robot speed + stops × scan
+// time) for a 360° camera (5 s per stop) and a terrestrial laser scan (120 s per stop), at
+// 1 m/s. The mip rows come with the stop-count objective and with the mission-time objective
+// at each scan time (mission_time.h).
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "absl/strings/str_split.h"
+#include "core/model/bundle_store.h"
+#include "core/model/profile_loader.h"
+#include "core/plan/plan_builder.h"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct Building {
+  const char* name;
+  std::string model;
+};
+
+double Stage(const covplan::v1::Plan& plan, const std::string& name) {
+  for (const auto& s : plan.metrics().stage_seconds()) {
+    if (s.stage() == name) return s.seconds();
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  namespace fs = std::filesystem;
+  std::string cache = (fs::temp_directory_path() / "covplan_selection_bench").string();
+  double coverage = 0.99, time_limit_s = 30, speed_mps = 1.0;
+  std::vector<double> spacings = {0.6, 0.4};
+  std::string only;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string flag = argv[i], value = argv[i + 1];
+    if (flag == "--cache-dir") {
+      cache = value;
+    } else if (flag == "--coverage") {
+      coverage = std::atof(value.c_str());
+    } else if (flag == "--mip-time-limit") {
+      time_limit_s = std::atof(value.c_str());
+    } else if (flag == "--only") {
+      only = value;
+    } else if (flag == "--spacing") {
+      spacings.clear();
+      for (auto s : absl::StrSplit(value, ','))
+        spacings.push_back(std::atof(std::string(s).c_str()));
+    } else {
+      std::fprintf(stderr, "unknown flag %s\n", flag.c_str());
+      return 2;
+    }
+  }
+  const char* shared_env = std::getenv("COVPLAN_SHARED_MODELS");
+  const std::string shared =
+      shared_env != nullptr && *shared_env != '\0' ? shared_env : COVPLAN_SHARED_MODELS_DIR;
+  const Building buildings[] = {
+      {"artificial (183 m²)", covplan::DataDir() + "/artificial_building.obj"},
+      {"duplex, no doors", shared + "/duplex_apartment/duplex_apartment_nodoors.ply"},
+      {"small house", shared + "/aws_small_house/aws_small_house_visual.ply"},
+      {"Willow Garage office", shared + "/willowgarage_office/willowgarage_visual.ply"},
+  };
+  std::printf(
+      "coverage target %.2f, mip time limit %g s, sensor vlp16, robot spot at %.1f m/s\n\n"
+      "| building | spacing m | candidates | selector, objective | stops | lower bound | gap | "
+      "route m | "
+      "coverage %% | selection s | mission 5 s/stop | mission 120 s/stop |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+      coverage, time_limit_s, speed_mps);
+  for (const auto& b : buildings) {
+    if (!only.empty() && std::string(b.name).find(only) == std::string::npos) continue;
+    if (!fs::exists(b.model)) {
+      std::printf("| %s | missing: %s |\n", b.name, b.model.c_str());
+      continue;
+    }
+    covplan::v1::ConversionParams params;
+    *params.mutable_robot() = *covplan::LoadRobotProfile("spot");
+    covplan::Context ctx;
+    auto cached = covplan::LoadOrConvert(b.model, params, cache, ctx);
+    if (!cached.ok()) {
+      std::fprintf(stderr, "%s: %s\n", b.name, std::string(cached.status().message()).c_str());
+      return 1;
+    }
+    for (double spacing : spacings) {
+      covplan::PlanRequest request;
+      request.viewpoints.sensor = *covplan::LoadSensorProfile("vlp16");
+      request.viewpoints.candidates.spacing_m = spacing;
+      request.viewpoints.selection.coverage_target = coverage;
+      request.viewpoints.selection.mip_time_limit_s = time_limit_s;
+      covplan::Context reward_ctx;
+      auto rewards = covplan::ComputeRewardsOnly(cached->bundle, request.viewpoints, reward_ctx);
+      if (!rewards.ok()) {
+        std::fprintf(stderr, "%s: %s\n", b.name, std::string(rewards.status().message()).c_str());
+        return 1;
+      }
+      struct Row {
+        covplan::Selector selector;
+        covplan::Objective objective;
+        double scan_time_s;
+        const char* label;
+      };
+      const Row rows[] = {
+          {covplan::Selector::kGreedy, covplan::Objective::kStops, 0, "greedy"},
+          {covplan::Selector::kMip, covplan::Objective::kStops, 0, "mip"},
+          {covplan::Selector::kMip, covplan::Objective::kMissionTime, 5, "mip, mission 5 s"},
+          {covplan::Selector::kMip, covplan::Objective::kMissionTime, 120, "mip, mission 120 s"},
+      };
+      for (const Row& row : rows) {
+        covplan::PlanRequest r = request;
+        r.viewpoints.selection.selector = row.selector;
+        r.objective = row.objective;
+        r.scan_time_s = row.scan_time_s;
+        r.speed_mps = speed_mps;
+        covplan::Context c;
+        auto plan = covplan::BuildPlanFromRewards(cached->bundle, r, *rewards, c);
+        if (!plan.ok()) {
+          std::fprintf(stderr, "%s: %s\n", b.name, std::string(plan.status().message()).c_str());
+          return 1;
+        }
+        const auto& m = plan->plan.metrics();
+        const double route_s = m.path_length_m() / speed_mps;
+        std::string bound = "-", gap = "-";
+        if (m.viewpoint_lower_bound() > 0) {
+          bound = std::to_string(m.viewpoint_lower_bound());
+          const double g =
+              100.0 * (m.viewpoint_count() - m.viewpoint_lower_bound()) / m.viewpoint_lower_bound();
+          char text[32];
+          std::snprintf(text, sizeof text, "%.1f %%%s", g,
+                        m.viewpoint_count_optimal() ? " (optimal)" : "");
+          gap = text;
+        }
+        std::printf(
+            "| %s | %.1f | %u | %s | %u | %s | %s | %.1f | %.2f | %.1f | %.0f s | %.0f s |\n",
+            b.name, spacing, m.candidate_count(), row.label, m.viewpoint_count(), bound.c_str(),
+            gap.c_str(), m.path_length_m(), 100 * m.observable_coverage_ratio(),
+            Stage(plan->plan, "selection"), route_s + 5.0 * m.viewpoint_count(),
+            route_s + 120.0 * m.viewpoint_count());
+        std::fflush(stdout);
+      }
+    }
+  }
+  return 0;
+}

@@ -1,0 +1,162 @@
+#include "core/plan/mission_time.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "absl/container/flat_hash_map.h"
+#include "core/route/path_costs.h"
+#include "core/util/stages.h"
+
+namespace covplan {
+namespace {
+
+// The tour over the current stops (point 0 = the start first), as point indices.
+absl::StatusOr<std::vector<uint32_t>> Tour(const CostMatrix& all,
+                                           const std::vector<uint32_t>& stops,
+                                           const TspOptions& tsp, double* cost) {
+  CostMatrix sub(stops.size());
+  for (size_t i = 0; i < stops.size(); ++i) {
+    for (size_t j = 0; j < stops.size(); ++j) sub.at(i, j) = all(stops[i], stops[j]);
+  }
+  TspOptions o = tsp;
+  if (o.solver == TspSolver::kExact && stops.size() > kMaxExactTspWaypoints + 1) {
+    o.solver = TspSolver::kIls;
+  }
+  auto t = SolveTsp(sub, o);
+  if (!t.ok()) return t.status();
+  *cost = t->cost;
+  std::vector<uint32_t> order;
+  for (uint32_t k : t->order) order.push_back(stops[k]);
+  return order;
+}
+
+}  // namespace
+
+absl::StatusOr<MissionSearch> ImproveMissionTime(
+    const ModelBundle& bundle, const CandidateSet& candidates,
+    const std::vector<std::vector<uint32_t>>& visible, size_t target_count,
+    const std::vector<uint32_t>& chosen, size_t required, const MissionOptions& o, Context& ctx) {
+  if (!(o.speed_mps > 0) || !std::isfinite(o.speed_mps) || !(o.scan_time_s >= 0) ||
+      !std::isfinite(o.scan_time_s)) {
+    return absl::InvalidArgumentError("mission time needs speed_mps > 0 and scan_time_s >= 0");
+  }
+  const auto& cand = candidates.candidates;
+  // Points: the start, the chosen stops, and each stop's nearest other candidates on its storey.
+  std::vector<NavPoint> points{candidates.start};
+  std::vector<int64_t> candidate_of{-1};
+  absl::flat_hash_map<uint32_t, uint32_t> point_of;
+  auto add_point = [&](uint32_t c) {
+    auto [it, inserted] = point_of.try_emplace(c, static_cast<uint32_t>(points.size()));
+    if (inserted) {
+      points.push_back(NavPoint{cand[c].polygon, cand[c].base.position});
+      candidate_of.push_back(c);
+    }
+    return it->second;
+  };
+  std::vector<char> is_chosen(cand.size(), 0);
+  for (uint32_t c : chosen) is_chosen[c] = 1;
+  std::vector<uint32_t> stops{0};                   // point indices
+  std::vector<std::vector<uint32_t>> alternatives;  // per slot (a stop's place), point indices
+  for (uint32_t c : chosen) stops.push_back(add_point(c));
+  for (uint32_t c : chosen) {
+    std::vector<std::pair<float, uint32_t>> near;
+    for (uint32_t d = 0; d < cand.size(); ++d) {
+      if (is_chosen[d] || cand[d].storey != cand[c].storey || visible[d].empty()) continue;
+      near.push_back({(cand[d].base.position - cand[c].base.position).squaredNorm(), d});
+    }
+    const size_t k =
+        std::min<size_t>(near.size(), static_cast<size_t>(std::max(o.alternatives, 0)));
+    std::partial_sort(near.begin(), near.begin() + static_cast<ptrdiff_t>(k), near.end());
+    std::vector<uint32_t> slot;
+    for (size_t i = 0; i < k; ++i) slot.push_back(add_point(near[i].second));
+    alternatives.push_back(std::move(slot));
+  }
+  const PathCosts costs = ComputePathCosts(*bundle.navmesh, points, ctx);
+  if (auto s = ctx.CheckCancelled(stages::kTspCosts); !s.ok()) return s;
+  const CostMatrix& d = costs.costs;
+
+  // Coverage bookkeeping over targets.
+  std::vector<uint32_t> count(target_count, 0);
+  size_t covered = 0;
+  for (uint32_t c : chosen) {
+    for (uint32_t t : visible[c]) covered += count[t]++ == 0;
+  }
+  if (covered < required) {
+    return absl::InvalidArgumentError("the selection does not cover the required targets");
+  }
+  // slot_of[point] for points that are stops now.
+  absl::flat_hash_map<uint32_t, size_t> slot_of;
+  for (size_t i = 1; i < stops.size(); ++i) slot_of[stops[i]] = i - 1;
+
+  MissionSearch out;
+  double tour_cost = 0;
+  auto order = Tour(d, stops, o.tsp, &tour_cost);
+  if (!order.ok()) return order.status();
+  out.mission_time_before_s = MissionTime(tour_cost, stops.size() - 1, o.speed_mps, o.scan_time_s);
+  std::vector<char> own(target_count, 0);
+  const size_t max_moves = 20 * chosen.size() + 20;
+  for (size_t move = 0; move < max_moves && !ctx.cancelled(); ++move) {
+    bool changed = false;
+    const std::vector<uint32_t>& tour = *order;
+    for (size_t k = 1; k < tour.size() && !changed; ++k) {
+      const uint32_t s = tour[k], prev = tour[k - 1];
+      const bool has_next = k + 1 < tour.size();
+      const uint32_t next = has_next ? tour[k + 1] : 0;
+      const auto sc = static_cast<uint32_t>(candidate_of[s]);
+      size_t own_count = 0;
+      for (uint32_t t : visible[sc]) {
+        own[t] = count[t] == 1;
+        own_count += own[t];
+      }
+      const double legs = d(prev, s) + (has_next ? d(s, next) : 0.0);
+      auto remove_stop = [&] {
+        for (uint32_t t : visible[sc]) covered -= --count[t] == 0;
+        stops.erase(std::find(stops.begin(), stops.end(), s));
+      };
+      if (covered - own_count >= required) {
+        // (a) the others cover enough without it: one scan and its detour fewer.
+        remove_stop();
+        slot_of.erase(s);
+        ++out.dropped;
+        changed = true;
+      } else {
+        // (b) the nearby candidate that keeps coverage with the shortest legs.
+        double best_delta = -0.01;
+        uint32_t best = 0;
+        for (uint32_t alt : alternatives[slot_of.at(s)]) {
+          const auto ac = static_cast<uint32_t>(candidate_of[alt]);
+          if (slot_of.contains(alt)) continue;  // already a stop
+          const double delta = d(prev, alt) + (has_next ? d(alt, next) : 0.0) - legs;
+          if (!(delta < best_delta)) continue;
+          size_t regained = 0;
+          for (uint32_t t : visible[ac]) regained += count[t] == 0 || own[t];
+          if (covered - own_count + regained < required) continue;
+          best_delta = delta;
+          best = alt;
+        }
+        if (best != 0) {
+          const size_t slot = slot_of.at(s);
+          remove_stop();
+          slot_of.erase(s);
+          const auto ac = static_cast<uint32_t>(candidate_of[best]);
+          for (uint32_t t : visible[ac]) covered += count[t]++ == 0;
+          stops.push_back(best);
+          slot_of[best] = slot;
+          ++out.moved;
+          changed = true;
+        }
+      }
+      for (uint32_t t : visible[sc]) own[t] = 0;
+    }
+    if (!changed) break;
+    order = Tour(d, stops, o.tsp, &tour_cost);
+    if (!order.ok()) return order.status();
+  }
+  out.mission_time_after_s = MissionTime(tour_cost, stops.size() - 1, o.speed_mps, o.scan_time_s);
+  for (size_t i = 1; i < stops.size(); ++i) {
+    out.chosen.push_back(static_cast<uint32_t>(candidate_of[stops[i]]));
+  }
+  return out;
+}
+
+}  // namespace covplan
