@@ -94,11 +94,18 @@ absl::StatusOr<MissionSearch> ImproveMissionTime(
   if (!order.ok()) return order.status();
   out.mission_time_before_s = MissionTime(tour_cost, stops.size() - 1, o.speed_mps, o.scan_time_s);
   std::vector<char> own(target_count, 0);
-  const size_t max_moves = 20 * chosen.size() + 20;
-  for (size_t move = 0; move < max_moves && !ctx.cancelled(); ++move) {
+  auto path_cost = [&](const std::vector<uint32_t>& tour) {
+    double c = 0;
+    for (size_t k = 1; k < tour.size(); ++k) c += d(tour[k - 1], tour[k]);
+    if (o.tsp.return_to_start && tour.size() > 1) c += d(tour.back(), tour.front());
+    return c;
+  };
+  // Passes over the tour in its order, each move judged on its own legs of the current tour
+  // (a moved stop keeps its place, a dropped one leaves it); then the order is solved again.
+  std::vector<uint32_t> tour = *order;
+  for (int pass = 0; pass < 10 && !ctx.cancelled(); ++pass) {
     bool changed = false;
-    const std::vector<uint32_t>& tour = *order;
-    for (size_t k = 1; k < tour.size() && !changed; ++k) {
+    for (size_t k = 1; k < tour.size();) {
       const uint32_t s = tour[k], prev = tour[k - 1];
       const bool has_next = k + 1 < tour.size();
       const uint32_t next = has_next ? tour[k + 1] : 0;
@@ -109,49 +116,57 @@ absl::StatusOr<MissionSearch> ImproveMissionTime(
         own_count += own[t];
       }
       const double legs = d(prev, s) + (has_next ? d(s, next) : 0.0);
-      auto remove_stop = [&] {
-        for (uint32_t t : visible[sc]) covered -= --count[t] == 0;
+      auto take_out = [&] {
+        for (uint32_t t : visible[sc]) {
+          own[t] = 0;
+          covered -= --count[t] == 0;
+        }
         stops.erase(std::find(stops.begin(), stops.end(), s));
       };
       if (covered - own_count >= required) {
         // (a) the others cover enough without it: one scan and its detour fewer.
-        remove_stop();
+        take_out();
         slot_of.erase(s);
+        tour.erase(tour.begin() + static_cast<ptrdiff_t>(k));
         ++out.dropped;
         changed = true;
-      } else {
-        // (b) the nearby candidate that keeps coverage with the shortest legs.
-        double best_delta = -0.01;
-        uint32_t best = 0;
-        for (uint32_t alt : alternatives[slot_of.at(s)]) {
-          const auto ac = static_cast<uint32_t>(candidate_of[alt]);
-          if (slot_of.contains(alt)) continue;  // already a stop
-          const double delta = d(prev, alt) + (has_next ? d(alt, next) : 0.0) - legs;
-          if (!(delta < best_delta)) continue;
-          size_t regained = 0;
-          for (uint32_t t : visible[ac]) regained += count[t] == 0 || own[t];
-          if (covered - own_count + regained < required) continue;
-          best_delta = delta;
-          best = alt;
-        }
-        if (best != 0) {
-          const size_t slot = slot_of.at(s);
-          remove_stop();
-          slot_of.erase(s);
-          const auto ac = static_cast<uint32_t>(candidate_of[best]);
-          for (uint32_t t : visible[ac]) covered += count[t]++ == 0;
-          stops.push_back(best);
-          slot_of[best] = slot;
-          ++out.moved;
-          changed = true;
-        }
+        continue;
       }
-      for (uint32_t t : visible[sc]) own[t] = 0;
+      // (b) the nearby candidate that keeps coverage with the shortest legs.
+      double best_delta = -0.01;
+      uint32_t best = 0;
+      for (uint32_t alt : alternatives[slot_of.at(s)]) {
+        if (slot_of.contains(alt)) continue;  // already a stop
+        const double delta = d(prev, alt) + (has_next ? d(alt, next) : 0.0) - legs;
+        if (!(delta < best_delta)) continue;
+        size_t regained = 0;
+        for (uint32_t t : visible[candidate_of[alt]]) regained += count[t] == 0 || own[t];
+        if (covered - own_count + regained < required) continue;
+        best_delta = delta;
+        best = alt;
+      }
+      if (best != 0) {
+        const size_t slot = slot_of.at(s);
+        take_out();
+        slot_of.erase(s);
+        for (uint32_t t : visible[candidate_of[best]]) covered += count[t]++ == 0;
+        stops.push_back(best);
+        slot_of[best] = slot;
+        tour[k] = best;
+        ++out.moved;
+        changed = true;
+      } else {
+        for (uint32_t t : visible[sc]) own[t] = 0;
+      }
+      ++k;
     }
     if (!changed) break;
-    order = Tour(d, stops, o.tsp, &tour_cost);
-    if (!order.ok()) return order.status();
+    double solved_cost = 0;
+    auto solved = Tour(d, stops, o.tsp, &solved_cost);
+    if (!solved.ok()) return solved.status();
+    if (solved_cost < path_cost(tour)) tour = *std::move(solved);
   }
+  tour_cost = path_cost(tour);
   out.mission_time_after_s = MissionTime(tour_cost, stops.size() - 1, o.speed_mps, o.scan_time_s);
   for (size_t i = 1; i < stops.size(); ++i) {
     out.chosen.push_back(static_cast<uint32_t>(candidate_of[stops[i]]));

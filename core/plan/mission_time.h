@@ -6,9 +6,11 @@
 //   ImproveMissionTime   local search over a selection and its tour, coverage held at
 //                        `required` targets: drop a stop the others make redundant, or move a
 //                        stop to one of the candidates near it when that shortens its legs of the
-//                        tour; first improvement, until neither helps. Leg lengths are navmesh
-//                        path lengths (one Dijkstra per stop and alternative, path_costs.h); the
-//                        tour order is re-solved after every change of the stop set.
+//                        tour; in passes along the tour (a moved stop keeps its place, a dropped
+//                        one leaves it), the order solved again after each pass (kept if
+//                        shorter), until a pass changes nothing (at most 10). Leg lengths are
+//                        navmesh path lengths (one Dijkstra per stop and alternative,
+//                        path_costs.h).
 //
 // Deterministic for a given input (the TSP is seeded). Pure function of its arguments.
 #ifndef COVPLAN_CORE_PLAN_MISSION_TIME_H_

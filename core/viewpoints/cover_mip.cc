@@ -121,6 +121,18 @@ std::vector<uint32_t> MapToKept(const CoverInstance& in, const std::vector<int>&
 // fraction of a second, over 17,000 in 20 s.
 constexpr size_t kRowsPerRound = 1500;
 
+// Appends group g's kept candidates (their program columns) with coefficient 1 to a row.
+void AppendCandidates(const CoverInstance& in, const std::vector<int>& column_of, uint32_t g,
+                      std::vector<int>& index, std::vector<double>& value) {
+  for (uint32_t k = in.group_start[g]; k < in.group_start[g + 1]; ++k) {
+    const int col = column_of[in.group_candidates[k]];
+    if (col >= 0) {
+      index.push_back(col);
+      value.push_back(1.0);
+    }
+  }
+}
+
 // A covering program's rows: each row is a group's candidates, weighted.
 struct Rows {
   std::vector<uint32_t> group;  // whose candidates the row has
@@ -144,13 +156,7 @@ void LoadProgram(const CoverInstance& in, const std::vector<uint32_t>& kept,
   for (int r = 0; r < n_rows; ++r) {
     const uint32_t g = rows.group[r];
     row_start.push_back(static_cast<CoinBigIndex>(index.size()));
-    for (uint32_t k = in.group_start[g]; k < in.group_start[g + 1]; ++k) {
-      const int col = column_of[in.group_candidates[k]];
-      if (col >= 0) {
-        index.push_back(col);
-        value.push_back(1.0);
-      }
-    }
+    AppendCandidates(in, column_of, g, index, value);
     if (partial) {
       index.push_back(n_x + r);
       value.push_back(-1.0);
@@ -220,13 +226,7 @@ double LpBound(const CoverInstance& in, const std::vector<uint32_t>& kept,
     active[g] = 1;
     index.clear();
     value.clear();
-    for (uint32_t k = in.group_start[g]; k < in.group_start[g + 1]; ++k) {
-      const int col = column_of[in.group_candidates[k]];
-      if (col >= 0) {
-        index.push_back(col);
-        value.push_back(1.0);
-      }
-    }
+    AppendCandidates(in, column_of, g, index, value);
     if (partial) {
       const int budget_row = 0;
       const double w = in.group_weight[g];

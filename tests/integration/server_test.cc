@@ -111,6 +111,39 @@ TEST(Server, UploadPlanWatchAndTheSamePlanAsLocally) {
   EXPECT_EQ(by_name["route.ply"].substr(0, 3), "ply");
 }
 
+// The mip selector and the mission-time objective through the service: the plan carries its
+// lower bound and mission time; a bad objective is refused when the job is created.
+TEST(Server, MipPlanWithTheMissionObjectiveCarriesItsCertificate) {
+  Server server(testing_util::FreshDir("srv_mip"));
+  RemoteClient client(server.address());
+  const v1::Model model = UploadReady(client, "alpha");
+  v1::PlanOptions o = Options();
+  o.set_selector("mip");
+  o.set_mip_time_limit_s(5);
+  o.set_objective("mission_time");
+  o.set_scan_time_s(120);
+  auto job = client.CreatePlanJob(model.name(), o, "mip-1");
+  ASSERT_TRUE(job.ok()) << job.status();
+  auto done = client.Watch(job->name(), nullptr, 120);
+  ASSERT_TRUE(done.ok()) << done.status();
+  ASSERT_EQ(done->state(), v1::Job::SUCCEEDED) << done->error();
+  auto plan = client.GetPlan(job->name());
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  const auto& m = plan->metrics();
+  EXPECT_GE(m.viewpoint_lower_bound(), 1u);
+  EXPECT_LE(m.viewpoint_lower_bound(), m.viewpoint_count());
+  EXPECT_GE(m.observable_coverage_ratio(), 0.99);
+  EXPECT_NEAR(m.mission_time_s(), m.path_length_m() / 1.0 + 120.0 * m.viewpoint_count(), 1e-6);
+  EXPECT_EQ(plan->request().selector(), "mip");
+  EXPECT_EQ(plan->request().objective(), "mission_time");
+
+  o.set_objective("fastest");
+  auto bad = client.CreatePlanJob(model.name(), o, "mip-2");
+  EXPECT_EQ(bad.status().code(), absl::StatusCode::kInvalidArgument) << bad.status();
+  EXPECT_NE(std::string(bad.status().message()).find("mission_time"), std::string::npos)
+      << bad.status();
+}
+
 // A BIM backend's upload: an IFC, targets by IFC class and storey name, planned without a start;
 // the coverage per element comes back in the plan and as elements.csv.
 TEST(Server, IfcTargetsByClassAndStoreyName) {
