@@ -79,7 +79,7 @@ int main(int argc, char** argv) {
       "coverage target %.2f, mip time limit %g s, sensor vlp16, robot spot at %.1f m/s\n\n"
       "| building | spacing m | candidates | selector, objective | stops | lower bound | gap | "
       "route m | "
-      "coverage %% | selection s | mission 5 s/stop | mission 120 s/stop |\n"
+      "coverage %% | selection s | mission at 5 s/stop | mission at 120 s/stop |\n"
       "|---|---|---|---|---|---|---|---|---|---|---|---|\n",
       coverage, time_limit_s, speed_mps);
   for (const auto& b : buildings) {

@@ -44,13 +44,16 @@ std::shared_ptr<ViewpointFlags> AddViewpointFlags(flags::Command app, bool with_
   app.Option("--seed", o->seed, "seed of candidates, selection and TSP").ShowDefault();
   if (with_route) {
     app.Option("--objective", o->objective,
-               "stops (the selector's answer) or mission_time (then stops are moved or dropped "
-               "while the coverage holds and route / speed + stops x scan time falls)")
+               "stops (the selector's answer) or mission_time (then stops are moved to nearby "
+               "candidates or dropped while the coverage holds and the route gets shorter; the "
+               "mission time route / speed + stops x scan time is reported either way)")
         .ShowDefault();
     app.Option("--scan-time", o->scan_time_s,
-               "seconds per stop for the mission time (default: the sensor's scan_time_s)");
+               "seconds per stop for the mission time (default: the sensor's scan_time_s)")
+        .Range(0.0, 86400.0);
     app.Option("--speed", o->speed_mps,
-               "driving speed for the mission time, m/s (default: the robot's speed_mps, else 1)");
+               "driving speed for the mission time, m/s (default: the robot's speed_mps, else 1)")
+        .Range(0.01, 100.0);
     app.Option("--tsp", o->tsp, "waypoint order solver: ils, mst_sa (paper) or exact (<= 12)")
         .ShowDefault();
     app.Flag("--return-to-start", o->return_to_start, "close the route back at the start");

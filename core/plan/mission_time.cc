@@ -107,8 +107,9 @@ absl::StatusOr<MissionSearch> ImproveMissionTime(
     bool changed = false;
     for (size_t k = 1; k < tour.size();) {
       const uint32_t s = tour[k], prev = tour[k - 1];
-      const bool has_next = k + 1 < tour.size();
-      const uint32_t next = has_next ? tour[k + 1] : 0;
+      // The leg after it: to the next stop, or back to the start on a closed route.
+      const bool has_next = k + 1 < tour.size() || o.tsp.return_to_start;
+      const uint32_t next = k + 1 < tour.size() ? tour[k + 1] : tour[0];
       const auto sc = static_cast<uint32_t>(candidate_of[s]);
       size_t own_count = 0;
       for (uint32_t t : visible[sc]) {

@@ -1,6 +1,8 @@
 // Mission time as the objective: what a site pays for is the robot's time, route length / speed
 // plus stops × the sensor's scan time (a terrestrial laser scan takes minutes, a 360° photo
-// seconds), not the stop count alone.
+// seconds), not the stop count alone. The search below only drops stops and shortens legs, both
+// of which lower the mission time at any scan time; it does not yet add a stop to save route, so
+// scan_time_s does not change its decisions.
 //
 //   MissionTime          route_m / speed_mps + stops × scan_time_s.
 //   ImproveMissionTime   local search over a selection and its tour, coverage held at

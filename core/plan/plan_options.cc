@@ -58,8 +58,8 @@ absl::StatusOr<PlanRequest> ToPlanRequest(const v1::PlanOptions& o, const ModelB
     v.selection.coverage_target = o.coverage_target();
   }
   if (o.has_mip_time_limit_s()) {
-    if (!(o.mip_time_limit_s() > 0) || !std::isfinite(o.mip_time_limit_s())) {
-      return absl::InvalidArgumentError("options.mip_time_limit_s must be > 0 (seconds)");
+    if (!(o.mip_time_limit_s() > 0) || !(o.mip_time_limit_s() <= 86400)) {
+      return absl::InvalidArgumentError("options.mip_time_limit_s must be in (0, 86400] seconds");
     }
     v.selection.mip_time_limit_s = o.mip_time_limit_s();
   }

@@ -28,14 +28,14 @@ CoverInstance BuildCoverInstance(const std::vector<std::vector<uint32_t>>& visib
   CoverInstance out;
   out.candidate_count = static_cast<uint32_t>(visible.size());
   // Targets -> the candidates that see them (CSR, candidates ascending).
-  std::vector<uint32_t> start(target_count + 1, 0);
+  std::vector<uint64_t> start(target_count + 1, 0);
   for (const auto& v : visible) {
     for (uint32_t t : v) ++start[t + 1];
   }
   for (size_t t = 1; t <= target_count; ++t) start[t] += start[t - 1];
   std::vector<uint32_t> ids(start[target_count]);
   {
-    std::vector<uint32_t> fill(start.begin(), start.end() - 1);
+    std::vector<uint64_t> fill(start.begin(), start.end() - 1);
     for (uint32_t c = 0; c < visible.size(); ++c) {
       for (uint32_t t : visible[c]) ids[fill[t]++] = c;
     }

@@ -186,7 +186,7 @@ std::vector<uint32_t> GreedyCover(const CoverInstance& instance, uint64_t requir
 std::vector<uint32_t> ImproveCover(const CoverInstance& instance, uint64_t required,
                                    std::vector<uint32_t> chosen, const std::atomic<bool>* cancel) {
   CoverState s(instance, chosen);
-  if (s.covered() < required) return chosen;  // nothing to keep: the caller's cover is short
+  if (s.covered() < required) return s.Chosen();  // the caller's cover is short: as it is
   while (!Cancelled(cancel)) {
     if (RemoveOneRedundant(s, required)) continue;
     if (!SwapTwoForOne(s, instance, required, cancel)) break;

@@ -50,7 +50,7 @@ std::vector<uint32_t> UndominatedCandidates(const CoverInstance& in,
   };
   auto size_of = [&](uint32_t c) { return in.candidate_start[c + 1] - in.candidate_start[c]; };
   std::vector<uint32_t> kept;
-  uint64_t budget = 400'000'000;  // group look-ups
+  int64_t budget = 400'000'000;  // group look-ups
   for (uint32_t c = 0; c < n; ++c) {
     const uint32_t size = size_of(c);
     if (size == 0) continue;
@@ -82,9 +82,11 @@ std::vector<uint32_t> UndominatedCandidates(const CoverInstance& in,
   return kept;
 }
 
-// A cover in kept candidates only: each removed candidate is replaced by a kept one that sees
-// all of its groups (the end of its dominance chain), so the coverage does not drop.
+// A cover in kept candidates only: each removed candidate is replaced by a kept one of no higher
+// cost that sees all of its groups (the end of its dominance chain), so the coverage does not
+// drop and the cost does not grow.
 std::vector<uint32_t> MapToKept(const CoverInstance& in, const std::vector<int>& column_of,
+                                const std::vector<double>& cost,
                                 const std::vector<uint32_t>& cover) {
   std::vector<char> take(in.candidate_count, 0);
   for (uint32_t c : cover) {
@@ -97,7 +99,7 @@ std::vector<uint32_t> MapToKept(const CoverInstance& in, const std::vector<int>&
     const uint32_t g0 = in.candidate_groups[gb];
     for (uint32_t k = in.group_start[g0]; k < in.group_start[g0 + 1]; ++k) {
       const uint32_t d = in.group_candidates[k];
-      if (column_of[d] < 0) continue;
+      if (column_of[d] < 0 || cost[d] > cost[c]) continue;
       const auto db = in.candidate_groups.begin() + in.candidate_start[d];
       const auto de = in.candidate_groups.begin() + in.candidate_start[d + 1];
       bool subset = true;
@@ -197,7 +199,9 @@ void LoadProgram(const CoverInstance& in, const std::vector<uint32_t>& kept,
 double LpBound(const CoverInstance& in, const std::vector<uint32_t>& kept,
                const std::vector<int>& column_of, const std::vector<double>& cost,
                const std::vector<uint32_t>& first_groups, uint64_t required, double time_limit_s,
-               const std::atomic<bool>* cancel, int* rounds, std::vector<char>& active) {
+               const std::atomic<bool>* cancel, int* rounds, std::vector<char>& active,
+               bool* converged) {
+  *converged = false;
   const auto started = std::chrono::steady_clock::now();
   auto elapsed_s = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
@@ -261,7 +265,10 @@ double LpBound(const CoverInstance& in, const std::vector<uint32_t>& kept,
       }
       if (sum < 1 - 1e-6) violated.push_back({(1 - sum) * in.group_weight[g], g});
     }
-    if (violated.empty()) break;  // the whole LP's optimum
+    if (violated.empty()) {
+      *converged = true;  // the whole LP's optimum
+      break;
+    }
     std::stable_sort(violated.begin(), violated.end(),
                      [](const auto& a, const auto& b) { return a.first > b.first; });
     if (violated.size() > kRowsPerRound) violated.resize(kRowsPerRound);
@@ -271,7 +278,8 @@ double LpBound(const CoverInstance& in, const std::vector<uint32_t>& kept,
 }
 
 struct MipAnswer {
-  std::vector<uint32_t> chosen;  // CBC's best, in candidate indices; empty if none
+  bool has_solution = false;
+  std::vector<uint32_t> chosen;  // CBC's best, in candidate indices (may be empty)
   double bound = 0;              // CBC's best possible objective
   bool time_limited = false, node_limited = false, cancelled = false;
   int nodes = 0;
@@ -342,6 +350,7 @@ MipAnswer SolveOnGroups(const CoverInstance& in, const std::vector<uint32_t>& ke
   out.node_limited = model.isNodeLimitReached();
   out.bound = model.isProvenOptimal() ? model.getObjValue() : model.getBestPossibleObjValue();
   if (const double* best = model.bestSolution(); best != nullptr) {
+    out.has_solution = true;
     for (int k = 0; k < n_x; ++k) {
       if (best[k] > 0.5) out.chosen.push_back(kept[k]);
     }
@@ -359,6 +368,11 @@ absl::StatusOr<MipCover> SolveCoverMip(const CoverInstance& in, uint64_t require
   }
   if (!o.cost.empty() && o.cost.size() != in.candidate_count) {
     return absl::InvalidArgumentError("one cost per candidate is needed");
+  }
+  for (double c : o.cost) {
+    if (!(c >= 0) || !std::isfinite(c)) {
+      return absl::InvalidArgumentError("candidate costs must be finite and >= 0");
+    }
   }
   if (CoveredWeight(in, warm_start) < required) {
     return absl::InvalidArgumentError("the warm start does not cover the required weight");
@@ -382,7 +396,8 @@ absl::StatusOr<MipCover> SolveCoverMip(const CoverInstance& in, uint64_t require
   std::vector<int> column_of(in.candidate_count, -1);
   for (size_t k = 0; k < kept.size(); ++k) column_of[kept[k]] = static_cast<int>(k);
   out.columns = kept.size();
-  std::vector<uint32_t> incumbent = MapToKept(in, column_of, warm_start);
+  out.seconds_reduce = elapsed_s();
+  std::vector<uint32_t> incumbent = MapToKept(in, column_of, cost, warm_start);
   if (CoveredWeight(in, incumbent) < required || cost_of(incumbent) > cost_of(warm_start)) {
     return absl::InternalError("a dominated candidate of the warm start has no kept superset");
   }
@@ -408,10 +423,13 @@ absl::StatusOr<MipCover> SolveCoverMip(const CoverInstance& in, uint64_t require
     first.insert(first.end(), heavy.begin(), heavy.end());
   }
   std::vector<char> active;
+  bool lp_converged = false;
   double bound = LpBound(in, kept, column_of, cost, first, required, 0.5 * o.time_limit_s, o.cancel,
-                         &out.rounds, active);
+                         &out.rounds, active, &lp_converged);
+  // The groups CBC starts from then depend on how far the LP got in its time.
+  if (!lp_converged) out.time_limited = true;
   out.root_bound = bound;
-  out.seconds_bound = elapsed_s();
+  out.seconds_bound = elapsed_s() - out.seconds_reduce;
   bool proven = false;
   while (!(o.cancel != nullptr && o.cancel->load())) {
     const MipAnswer mip = SolveOnGroups(in, kept, column_of, cost, integer_costs, active, required,
@@ -423,13 +441,17 @@ absl::StatusOr<MipCover> SolveCoverMip(const CoverInstance& in, uint64_t require
     out.cancelled = mip.cancelled;
     const bool limited = mip.time_limited || mip.node_limited || mip.cancelled;
     bound = std::max(bound, mip.bound);  // a relaxation's bound
-    if (mip.chosen.empty()) break;
+    if (!mip.has_solution) break;
     if (CoveredWeight(in, mip.chosen) >= required) {
       if (cost_of(mip.chosen) < cost_of(incumbent)) incumbent = mip.chosen;
       proven = !limited;  // optimal for a relaxation and a cover of the whole
       break;
     }
-    if (limited || elapsed_s() >= o.time_limit_s) break;
+    if (limited) break;
+    if (elapsed_s() >= o.time_limit_s) {
+      out.time_limited = true;
+      break;
+    }
     // The heaviest groups its answer leaves uncovered that the program did not have.
     std::vector<char> covered(in.group_count(), 0);
     for (uint32_t c : mip.chosen) {
@@ -450,7 +472,7 @@ absl::StatusOr<MipCover> SolveCoverMip(const CoverInstance& in, uint64_t require
   }
   out.cancelled = o.cancel != nullptr && o.cancel->load();
   out.rows = static_cast<size_t>(std::count(active.begin(), active.end(), 1));
-  out.seconds_mip = elapsed_s() - out.seconds_bound;
+  out.seconds_mip = elapsed_s() - out.seconds_bound - out.seconds_reduce;
   out.chosen = incumbent;
   std::sort(out.chosen.begin(), out.chosen.end());
   out.objective = cost_of(out.chosen);

@@ -27,9 +27,10 @@
 // every round, so the answer is never worse than it. With integer costs the optimum is at least
 // ceil(bound).
 //
-// Reproducible: CBC runs single-threaded with the given seed; the node limit is the
-// deterministic budget. The time limit is a safety net: when it stops the search first, the
-// answer may depend on the machine's speed (MipCover::time_limited says so).
+// Reproducible: CBC runs single-threaded with the given seed; the node limit (per CBC round) is
+// the deterministic budget. The time limit is a safety net: when it stops the LP's cutting
+// planes or a CBC round first, the answer may depend on the machine's speed
+// (MipCover::time_limited says so).
 //
 // Thread safety: each call builds its own solver; calls may run concurrently.
 #ifndef COVPLAN_CORE_VIEWPOINTS_COVER_MIP_H_

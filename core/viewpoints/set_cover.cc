@@ -287,7 +287,9 @@ absl::StatusOr<Selection> MipSelect(const Visible& visible, size_t targets,
 
 }  // namespace
 
-Selection SelectionOf(const Visible& visible, size_t targets, const std::vector<uint32_t>& chosen) {
+Selection SelectionOf(const Visible& visible, size_t targets, std::vector<uint32_t> chosen) {
+  std::sort(chosen.begin(), chosen.end());
+  chosen.erase(std::unique(chosen.begin(), chosen.end()), chosen.end());
   Selection s;
   std::vector<char> taken(visible.size(), 0);
   s.covered_mask.assign(targets, 0);

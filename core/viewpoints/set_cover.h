@@ -80,7 +80,7 @@ absl::StatusOr<Selection> SelectViewpoints(const std::vector<std::vector<uint32_
 // A Selection of the given candidates, re-listed in greedy order (each next the one adding the
 // most targets, the lower index on ties) with their gains, masks and counts filled in.
 Selection SelectionOf(const std::vector<std::vector<uint32_t>>& visible, size_t target_count,
-                      const std::vector<uint32_t>& chosen);
+                      std::vector<uint32_t> chosen);
 
 }  // namespace covplan
 
