@@ -3,10 +3,12 @@
 //   ModelBundle + start --GenerateCandidates--> candidates (reachable navmesh, seeded, N yaws)
 //     --ComputeRewards (check chain, parallel)--> visible target set per candidate
 //     --FindUnreachableParts--> cut-off floor and what it would see (the coverage report)
-//     --SelectViewpoints (set cover, min reward)--> viewpoints in selection order
+//     --SelectViewpoints (set cover: greedy with a min reward, or mip at a coverage target)-->
+//       viewpoints in selection order
 //
 // Every random choice takes request.seed; the same request on the same bundle gives the same
-// viewpoints for any thread count.
+// viewpoints for any thread count (mip: unless its time limit stops the search, cover_mip.h;
+// the plan then warns).
 #ifndef COVPLAN_CORE_VIEWPOINTS_VIEWPOINT_STAGE_H_
 #define COVPLAN_CORE_VIEWPOINTS_VIEWPOINT_STAGE_H_
 
