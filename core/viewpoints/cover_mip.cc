@@ -224,27 +224,46 @@ double LpBound(const CoverInstance& in, const std::vector<uint32_t>& kept,
                    partial ? &budget_lb : nullptr, partial ? &budget_ub : nullptr);
   }
   active.assign(groups, 0);
-  std::vector<int> index;
-  std::vector<double> value;
-  auto add_group = [&](uint32_t g) {
-    active[g] = 1;
-    index.clear();
-    value.clear();
-    AppendCandidates(in, column_of, g, index, value);
-    if (partial) {
-      const int budget_row = 0;
-      const double w = in.group_weight[g];
-      lp.addCol(1, &budget_row, &w, 0.0, 1.0, 0.0);
-      index.push_back(lp.getNumCols() - 1);
-      value.push_back(1.0);
+  // Adds the groups as z columns (one entry each, in the budget row) and rows, in two batch
+  // calls: Osi's one-at-a-time addCol/addRow copy the whole matrix each time.
+  auto add_groups = [&](const std::vector<uint32_t>& add) {
+    std::vector<uint32_t> fresh;
+    for (uint32_t g : add) {
+      if (!active[g]) {
+        active[g] = 1;
+        fresh.push_back(g);
+      }
     }
-    lp.addRow(static_cast<int>(index.size()), index.data(), value.data(), 1.0, COIN_DBL_MAX);
+    if (fresh.empty()) return;
+    const int first_z = lp.getNumCols();
+    const int n = static_cast<int>(fresh.size());
+    if (partial) {
+      std::vector<CoinBigIndex> starts(n + 1);
+      std::vector<int> rows(n, 0);
+      std::vector<double> weights(n), lb(n, 0.0), ub(n, 1.0), obj(n, 0.0);
+      for (int i = 0; i <= n; ++i) starts[i] = i;
+      for (int i = 0; i < n; ++i) weights[i] = in.group_weight[fresh[i]];
+      lp.addCols(n, starts.data(), rows.data(), weights.data(), lb.data(), ub.data(), obj.data());
+    }
+    std::vector<CoinBigIndex> starts{0};
+    std::vector<int> index;
+    std::vector<double> value, lb(n, 1.0), ub(n, COIN_DBL_MAX);
+    for (int i = 0; i < n; ++i) {
+      AppendCandidates(in, column_of, fresh[i], index, value);
+      if (partial) {
+        index.push_back(first_z + i);
+        value.push_back(1.0);
+      }
+      starts.push_back(static_cast<CoinBigIndex>(index.size()));
+    }
+    lp.addRows(n, starts.data(), index.data(), value.data(), lb.data(), ub.data());
   };
-  for (uint32_t g : first_groups) {
-    if (!active[g]) add_group(g);
-  }
+  add_groups(first_groups);
   double bound = 0;
   for (int round = 0;; ++round) {
+    // Clp reads its own clock during a solve: one resolve of a large LP can take longer than
+    // the whole budget. A solve stopped by it is not optimal, and the last value stands.
+    lp.getModelPtr()->setMaximumSeconds(std::max(time_limit_s - elapsed_s(), 0.1));
     if (round == 0) {
       lp.initialSolve();
     } else {
@@ -272,7 +291,9 @@ double LpBound(const CoverInstance& in, const std::vector<uint32_t>& kept,
     std::stable_sort(violated.begin(), violated.end(),
                      [](const auto& a, const auto& b) { return a.first > b.first; });
     if (violated.size() > kRowsPerRound) violated.resize(kRowsPerRound);
-    for (const auto& [v, g] : violated) add_group(g);
+    std::vector<uint32_t> add;
+    for (const auto& [v, g] : violated) add.push_back(g);
+    add_groups(add);
   }
   return bound;
 }
