@@ -16,12 +16,8 @@ absl::Status ImproveForMissionTime(const ModelBundle& bundle, const PlanRequest&
                                    ViewpointResult& v, Context& ctx) {
   const auto& visible = v.rewards.visible;
   const size_t targets = bundle.targets.size();
-  std::vector<char> observable(targets, 0);
-  for (const auto& s : visible) {
-    for (uint32_t t : s) observable[t] = 1;
-  }
-  const auto n_observable =
-      static_cast<double>(std::count(observable.begin(), observable.end(), 1));
+  // Observable = covered + seen but left uncovered (set_cover.h, Selection).
+  const auto n_observable = static_cast<double>(v.selection.covered + v.selection.below_min_reward);
   const double target = request.viewpoints.selection.coverage_target;
   size_t required = target > 0 ? static_cast<size_t>(std::ceil(target * n_observable - 1e-9))
                                : v.selection.covered;

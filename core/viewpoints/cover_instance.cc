@@ -102,18 +102,32 @@ uint64_t RequiredWeight(const CoverInstance& instance, double fraction) {
       std::clamp(wanted, 0.0, static_cast<double>(instance.observable_weight)));
 }
 
-uint64_t CoveredWeight(const CoverInstance& instance, const std::vector<uint32_t>& chosen) {
+std::vector<char> CoveredGroups(const CoverInstance& instance,
+                                const std::vector<uint32_t>& chosen) {
   std::vector<char> covered(instance.group_count(), 0);
-  uint64_t weight = 0;
   for (uint32_t c : chosen) {
     for (uint32_t k = instance.candidate_start[c]; k < instance.candidate_start[c + 1]; ++k) {
-      const uint32_t g = instance.candidate_groups[k];
-      if (!covered[g]) {
-        covered[g] = 1;
-        weight += instance.group_weight[g];
-      }
+      covered[instance.candidate_groups[k]] = 1;
     }
   }
+  return covered;
+}
+
+bool SeesAllGroupsOf(const CoverInstance& instance, uint32_t d, uint32_t c) {
+  const auto db = instance.candidate_groups.begin() + instance.candidate_start[d];
+  const auto de = instance.candidate_groups.begin() + instance.candidate_start[d + 1];
+  auto it = db;
+  for (uint32_t k = instance.candidate_start[c]; k < instance.candidate_start[c + 1]; ++k) {
+    it = std::lower_bound(it, de, instance.candidate_groups[k]);  // both lists ascend
+    if (it == de || *it != instance.candidate_groups[k]) return false;
+  }
+  return true;
+}
+
+uint64_t CoveredWeight(const CoverInstance& instance, const std::vector<uint32_t>& chosen) {
+  const std::vector<char> covered = CoveredGroups(instance, chosen);
+  uint64_t weight = 0;
+  for (size_t g = 0; g < covered.size(); ++g) weight += covered[g] ? instance.group_weight[g] : 0;
   return weight;
 }
 

@@ -41,6 +41,12 @@ CoverInstance BuildCoverInstance(const std::vector<std::vector<uint32_t>>& visib
 // ceil(fraction × observable), at most the observable weight.
 uint64_t RequiredWeight(const CoverInstance& instance, double fraction);
 
+// Which groups a selection (candidate indices) covers, per group.
+std::vector<char> CoveredGroups(const CoverInstance& instance, const std::vector<uint32_t>& chosen);
+
+// Whether candidate `d` sees every group candidate `c` sees (c's groups a subset of d's).
+bool SeesAllGroupsOf(const CoverInstance& instance, uint32_t d, uint32_t c);
+
 // Covered weight of a selection (candidate indices) on the instance.
 uint64_t CoveredWeight(const CoverInstance& instance, const std::vector<uint32_t>& chosen);
 

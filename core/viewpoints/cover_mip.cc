@@ -44,10 +44,6 @@ class StopHandler : public CbcEventHandler {
 std::vector<uint32_t> UndominatedCandidates(const CoverInstance& in,
                                             const std::vector<double>& cost) {
   const uint32_t n = in.candidate_count;
-  auto groups_of = [&](uint32_t c) {
-    return std::make_pair(in.candidate_groups.begin() + in.candidate_start[c],
-                          in.candidate_groups.begin() + in.candidate_start[c + 1]);
-  };
   auto size_of = [&](uint32_t c) { return in.candidate_start[c + 1] - in.candidate_start[c]; };
   std::vector<uint32_t> kept;
   int64_t budget = 400'000'000;  // group look-ups
@@ -57,7 +53,8 @@ std::vector<uint32_t> UndominatedCandidates(const CoverInstance& in,
     bool dominated = false;
     if (budget > 0) {
       // Any dominator sees c's rarest group.
-      const auto [gb, ge] = groups_of(c);
+      const auto gb = in.candidate_groups.begin() + in.candidate_start[c];
+      const auto ge = in.candidate_groups.begin() + in.candidate_start[c + 1];
       const uint32_t rarest = *std::min_element(gb, ge, [&](uint32_t a, uint32_t b) {
         return in.group_start[a + 1] - in.group_start[a] <
                in.group_start[b + 1] - in.group_start[b];
@@ -66,15 +63,8 @@ std::vector<uint32_t> UndominatedCandidates(const CoverInstance& in,
         const uint32_t d = in.group_candidates[k];
         if (d == c || size_of(d) < size || cost[d] > cost[c]) continue;
         if (size_of(d) == size && cost[d] == cost[c] && d > c) continue;  // the lower index stays
-        const auto [db, de] = groups_of(d);
-        auto it = db;
-        bool subset = true;
-        for (auto g = gb; g != ge && subset; ++g) {
-          it = std::lower_bound(it, de, *g);
-          subset = it != de && *it == *g;
-          --budget;
-        }
-        dominated = subset;
+        budget -= size;
+        dominated = SeesAllGroupsOf(in, d, c);
       }
     }
     if (!dominated) kept.push_back(c);
@@ -94,19 +84,12 @@ std::vector<uint32_t> MapToKept(const CoverInstance& in, const std::vector<int>&
       take[c] = 1;
       continue;
     }
-    const uint32_t gb = in.candidate_start[c], ge = in.candidate_start[c + 1];
-    if (gb == ge) continue;
-    const uint32_t g0 = in.candidate_groups[gb];
+    if (in.candidate_start[c] == in.candidate_start[c + 1]) continue;  // sees nothing
+    const uint32_t g0 = in.candidate_groups[in.candidate_start[c]];
     for (uint32_t k = in.group_start[g0]; k < in.group_start[g0 + 1]; ++k) {
       const uint32_t d = in.group_candidates[k];
       if (column_of[d] < 0 || cost[d] > cost[c]) continue;
-      const auto db = in.candidate_groups.begin() + in.candidate_start[d];
-      const auto de = in.candidate_groups.begin() + in.candidate_start[d + 1];
-      bool subset = true;
-      for (uint32_t j = gb; j < ge && subset; ++j) {
-        subset = std::binary_search(db, de, in.candidate_groups[j]);
-      }
-      if (subset) {
+      if (SeesAllGroupsOf(in, d, c)) {
         take[d] = 1;
         break;
       }
@@ -349,13 +332,10 @@ MipAnswer SolveOnGroups(const CoverInstance& in, const std::vector<uint32_t>& ke
     // The incumbent: a cover of the whole, so of this relaxation too.
     std::vector<double> start(n_cols, 0.0);
     double start_value = 0;
-    std::vector<char> covered(in.group_count(), 0);
+    const std::vector<char> covered = CoveredGroups(in, incumbent);
     for (uint32_t c : incumbent) {
       start[column_of[c]] = 1.0;
       start_value += cost[c];
-      for (uint32_t k = in.candidate_start[c]; k < in.candidate_start[c + 1]; ++k) {
-        covered[in.candidate_groups[k]] = 1;
-      }
     }
     if (partial) {
       for (size_t r = 0; r < rows.group.size(); ++r) start[n_x + r] = covered[rows.group[r]];
@@ -426,12 +406,7 @@ absl::StatusOr<MipCover> SolveCoverMip(const CoverInstance& in, uint64_t require
   // groups, adding the groups its answer leaves uncovered until the answer covers `required`.
   std::vector<uint32_t> first;
   {
-    std::vector<char> covered(in.group_count(), 0);
-    for (uint32_t c : incumbent) {
-      for (uint32_t k = in.candidate_start[c]; k < in.candidate_start[c + 1]; ++k) {
-        covered[in.candidate_groups[k]] = 1;
-      }
-    }
+    const std::vector<char> covered = CoveredGroups(in, incumbent);
     for (uint32_t g = 0; g < in.group_count(); ++g) {
       if (!covered[g]) first.push_back(g);  // what the incumbent leaves: where it is tight
     }
@@ -474,12 +449,7 @@ absl::StatusOr<MipCover> SolveCoverMip(const CoverInstance& in, uint64_t require
       break;
     }
     // The heaviest groups its answer leaves uncovered that the program did not have.
-    std::vector<char> covered(in.group_count(), 0);
-    for (uint32_t c : mip.chosen) {
-      for (uint32_t k = in.candidate_start[c]; k < in.candidate_start[c + 1]; ++k) {
-        covered[in.candidate_groups[k]] = 1;
-      }
-    }
+    const std::vector<char> covered = CoveredGroups(in, mip.chosen);
     std::vector<uint32_t> missing;
     for (uint32_t g = 0; g < in.group_count(); ++g) {
       if (!covered[g] && !active[g]) missing.push_back(g);
