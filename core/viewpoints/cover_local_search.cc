@@ -3,89 +3,15 @@
 #include <algorithm>
 #include <queue>
 
+#include "core/viewpoints/internal/cover_state.h"
+
 namespace covplan {
 namespace {
 
-// Selected candidates and how often each group is covered by them.
-class CoverState {
- public:
-  CoverState(const CoverInstance& instance, const std::vector<uint32_t>& chosen)
-      : in_(instance), count_(instance.group_count(), 0), selected_(instance.candidate_count, 0) {
-    for (uint32_t c : chosen) Add(c);
-  }
-  void Add(uint32_t c) {
-    selected_[c] = 1;
-    for (uint32_t g : groups(c)) {
-      if (count_[g]++ == 0) covered_ += in_.group_weight[g];
-    }
-  }
-  void Remove(uint32_t c) {
-    selected_[c] = 0;
-    for (uint32_t g : groups(c)) {
-      if (--count_[g] == 0) covered_ -= in_.group_weight[g];
-    }
-  }
-  // Weight only c covers among the selected.
-  uint64_t Own(uint32_t c) const {
-    uint64_t w = 0;
-    for (uint32_t g : groups(c)) w += count_[g] == 1 ? in_.group_weight[g] : 0;
-    return w;
-  }
-  uint64_t Gain(uint32_t c) const {
-    uint64_t w = 0;
-    for (uint32_t g : groups(c)) w += count_[g] == 0 ? in_.group_weight[g] : 0;
-    return w;
-  }
-  struct Span {
-    const uint32_t* b;
-    const uint32_t* e;
-    const uint32_t* begin() const { return b; }
-    const uint32_t* end() const { return e; }
-  };
-  Span groups(uint32_t c) const {
-    return {in_.candidate_groups.data() + in_.candidate_start[c],
-            in_.candidate_groups.data() + in_.candidate_start[c + 1]};
-  }
-  Span candidates(uint32_t g) const {
-    return {in_.group_candidates.data() + in_.group_start[g],
-            in_.group_candidates.data() + in_.group_start[g + 1]};
-  }
-  uint32_t count(uint32_t g) const { return count_[g]; }
-  bool selected(uint32_t c) const { return selected_[c] != 0; }
-  uint64_t covered() const { return covered_; }
-  std::vector<uint32_t> Chosen() const {
-    std::vector<uint32_t> out;
-    for (uint32_t c = 0; c < selected_.size(); ++c) {
-      if (selected_[c]) out.push_back(c);
-    }
-    return out;
-  }
-
- private:
-  const CoverInstance& in_;
-  std::vector<uint32_t> count_;
-  std::vector<char> selected_;
-  uint64_t covered_ = 0;
-};
+using internal::CoverState;
 
 bool Cancelled(const std::atomic<bool>* cancel) {
   return cancel != nullptr && cancel->load(std::memory_order_relaxed);
-}
-
-// Drops the selected candidate with the least own weight while coverage stays >= required.
-bool RemoveOneRedundant(CoverState& s, uint64_t required) {
-  uint64_t best_own = UINT64_MAX;
-  uint32_t best = 0;
-  for (uint32_t c : s.Chosen()) {
-    const uint64_t own = s.Own(c);
-    if (s.covered() - own >= required && own < best_own) {
-      best_own = own;
-      best = c;
-    }
-  }
-  if (best_own == UINT64_MAX) return false;
-  s.Remove(best);
-  return true;
 }
 
 // One 2-for-1 swap, the first found in (a, b) order; false when there is none.
@@ -188,7 +114,7 @@ std::vector<uint32_t> ImproveCover(const CoverInstance& instance, uint64_t requi
   CoverState s(instance, chosen);
   if (s.covered() < required) return s.Chosen();  // the caller's cover is short: as it is
   while (!Cancelled(cancel)) {
-    if (RemoveOneRedundant(s, required)) continue;
+    if (s.RemoveOneRedundant(required) >= 0) continue;
     if (!SwapTwoForOne(s, instance, required, cancel)) break;
   }
   return s.Chosen();
