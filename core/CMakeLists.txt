@@ -72,6 +72,7 @@ target_link_libraries(covplan_model PUBLIC octomap_lib)
 add_library(covplan_viewpoints STATIC
   viewpoints/candidate_generator.cc
   viewpoints/cover_instance.cc
+  viewpoints/cover_iterated_search.cc
   viewpoints/cover_local_search.cc
   viewpoints/cover_mip.cc
   viewpoints/fibonacci_sphere.cc

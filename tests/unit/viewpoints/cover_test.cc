@@ -1,12 +1,14 @@
-// The mip selector's parts: grouping, local search, CBC, each against brute force on small
-// random instances.
+// The mip selector's parts: grouping, local search, the iterated search, CBC, each against brute
+// force on small random instances.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <bit>
 #include <random>
 
 #include "core/viewpoints/cover_instance.h"
+#include "core/viewpoints/cover_iterated_search.h"
 #include "core/viewpoints/cover_local_search.h"
 #include "core/viewpoints/cover_mip.h"
 #include "core/viewpoints/set_cover.h"
@@ -51,6 +53,23 @@ int BruteForceMinimum(const Visible& v, size_t targets, uint64_t required) {
     if (Covered(v, targets, mask) >= required) best = k;
   }
   return best;
+}
+
+// The 100 small instances the solvers are checked on against brute force: 25 random ones at
+// four coverage shares. fn(visible, instance, required, brute-force minimum, seed).
+template <typename Fn>
+int ForEachSmallInstance(Fn fn) {
+  int instances = 0;
+  for (uint64_t seed = 1; seed <= 25; ++seed) {
+    const Visible v = RandomInstance(18, 70, seed);
+    const CoverInstance in = BuildCoverInstance(v, 70);
+    for (double f : {0.7, 0.9, 0.99, 1.0}) {
+      const uint64_t required = RequiredWeight(in, f);
+      fn(v, in, required, BruteForceMinimum(v, 70, required), seed);
+      ++instances;
+    }
+  }
+  return instances;
 }
 
 uint64_t MaskOf(const std::vector<uint32_t>& chosen) {
@@ -100,26 +119,101 @@ TEST(CoverLocalSearch, SwapsTwoViewpointsForOne) {
   EXPECT_EQ(improved, (std::vector<uint32_t>{0, 3}));
 }
 
+// The iterated search keeps the cover, never grows it, and reaches brute force's minimum on
+// nearly every instance, more often than the deterministic local search alone.
+TEST(CoverIteratedSearch, KeepsCoverageAndReachesTheMinimum) {
+  int at_minimum = 0, local_at_minimum = 0;
+  const int instances = ForEachSmallInstance(
+      [&](const Visible& v, const CoverInstance& in, uint64_t required, int brute, uint64_t seed) {
+        const auto local = ImproveCover(in, required, GreedyCover(in, required, {}));
+        IteratedSearchOptions o;
+        o.seed = seed;
+        o.max_iterations = 300;
+        o.max_idle_iterations = 0;
+        const IteratedSearchResult r = IteratedCoverSearch(in, required, local, o);
+        ASSERT_GE(Covered(v, 70, MaskOf(r.chosen)), required)
+            << "seed " << seed << " required " << required;
+        EXPECT_LE(r.chosen.size(), local.size());
+        EXPECT_GE(static_cast<int>(r.chosen.size()), brute);
+        EXPECT_TRUE(std::is_sorted(r.chosen.begin(), r.chosen.end()));
+        EXPECT_EQ(r.iterations, 300);
+        EXPECT_FALSE(r.time_limited);
+        at_minimum += static_cast<int>(r.chosen.size()) == brute;
+        local_at_minimum += static_cast<int>(local.size()) == brute;
+      });
+  EXPECT_EQ(instances, 100);
+  EXPECT_GE(at_minimum, 95);
+  EXPECT_GT(at_minimum, local_at_minimum);
+}
+
+TEST(CoverIteratedSearch, TheSeedAndTheWorkBudgetFixTheAnswer) {
+  const Visible v = RandomInstance(60, 400, 11);
+  const CoverInstance in = BuildCoverInstance(v, 400);
+  const uint64_t required = RequiredWeight(in, 0.99);
+  const auto start = GreedyCover(in, required, {});
+  IteratedSearchOptions o;
+  o.seed = 5;
+  o.max_work = 2'000'000;
+  const IteratedSearchResult a = IteratedCoverSearch(in, required, start, o);
+  const IteratedSearchResult b = IteratedCoverSearch(in, required, start, o);
+  EXPECT_EQ(a.chosen, b.chosen);
+  EXPECT_EQ(a.iterations, b.iterations);
+  EXPECT_EQ(a.work, b.work);
+  EXPECT_GE(a.work, o.max_work);  // stops at the first iteration past the budget
+  EXPECT_LT(a.iterations, o.max_iterations);
+  o.max_work = 1;
+  const IteratedSearchResult one = IteratedCoverSearch(in, required, start, o);
+  EXPECT_EQ(one.iterations, 1);
+}
+
+TEST(CoverIteratedSearch, EndsAfterIdleIterations) {
+  const Visible v = RandomInstance(12, 50, 4);
+  const CoverInstance in = BuildCoverInstance(v, 50);
+  const uint64_t required = RequiredWeight(in, 1.0);
+  IteratedSearchOptions o;
+  o.max_idle_iterations = 50;
+  const IteratedSearchResult r =
+      IteratedCoverSearch(in, required, GreedyCover(in, required, {}), o);
+  EXPECT_LE(r.iterations, 50 * (r.improvements + 1));
+  EXPECT_GE(r.iterations, 50);
+}
+
+TEST(CoverIteratedSearch, AStartThatDoesNotCoverComesBackAsItIs) {
+  const Visible v = {{0, 1}, {2, 3}, {1, 2}};
+  const CoverInstance in = BuildCoverInstance(v, 4);
+  const IteratedSearchResult r = IteratedCoverSearch(in, 4, {2, 0, 2}, {});
+  EXPECT_EQ(r.chosen, (std::vector<uint32_t>{0, 2}));
+  EXPECT_EQ(r.iterations, 0);
+}
+
+TEST(CoverIteratedSearch, ACancelledSearchKeepsItsStart) {
+  const Visible v = RandomInstance(30, 200, 3);
+  const CoverInstance in = BuildCoverInstance(v, 200);
+  const auto start = GreedyCover(in, in.observable_weight, {});
+  std::atomic<bool> cancel{true};
+  IteratedSearchOptions o;
+  o.cancel = &cancel;
+  const IteratedSearchResult r = IteratedCoverSearch(in, in.observable_weight, start, o);
+  EXPECT_TRUE(r.cancelled);
+  auto sorted = start;
+  std::sort(sorted.begin(), sorted.end());
+  EXPECT_EQ(r.chosen, sorted);
+}
+
 TEST(CoverMip, MatchesBruteForceAndProvesIt) {
-  int instances = 0;
-  for (uint64_t seed = 1; seed <= 25; ++seed) {
-    const Visible v = RandomInstance(18, 70, seed);
-    const CoverInstance in = BuildCoverInstance(v, 70);
-    for (double f : {0.7, 0.9, 0.99, 1.0}) {
-      const uint64_t required = RequiredWeight(in, f);
-      const int brute = BruteForceMinimum(v, 70, required);
-      const auto warm = GreedyCover(in, required, {});
-      MipOptions o;
-      o.seed = seed;
-      auto mip = SolveCoverMip(in, required, warm, o);
-      ASSERT_TRUE(mip.ok()) << mip.status();
-      EXPECT_EQ(static_cast<int>(mip->chosen.size()), brute) << "seed " << seed << " f " << f;
-      EXPECT_GE(Covered(v, 70, MaskOf(mip->chosen)), required);
-      EXPECT_TRUE(mip->optimal);
-      EXPECT_EQ(mip->lower_bound, brute);
-      ++instances;
-    }
-  }
+  const int instances = ForEachSmallInstance(
+      [](const Visible& v, const CoverInstance& in, uint64_t required, int brute, uint64_t seed) {
+        const auto warm = GreedyCover(in, required, {});
+        MipOptions o;
+        o.seed = seed;
+        auto mip = SolveCoverMip(in, required, warm, o);
+        ASSERT_TRUE(mip.ok()) << mip.status();
+        EXPECT_EQ(static_cast<int>(mip->chosen.size()), brute)
+            << "seed " << seed << " required " << required;
+        EXPECT_GE(Covered(v, 70, MaskOf(mip->chosen)), required);
+        EXPECT_TRUE(mip->optimal);
+        EXPECT_EQ(mip->lower_bound, brute);
+      });
   EXPECT_EQ(instances, 100);
 }
 
