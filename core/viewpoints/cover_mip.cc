@@ -177,13 +177,13 @@ void LoadProgram(const CoverInstance& in, const std::vector<uint32_t>& kept,
 // (z_g: the share of g left uncovered). Groups start out left out (as if covered: a relaxation
 // of the whole at every step, so every value is a lower bound); each round adds, as a column z_g
 // and a row, the groups whose row the LP's x violates most, and the dual simplex resumes from
-// the last basis, until none is violated or time is up. Returns the last LP value; `active`
-// gets the groups the LP ended with.
+// the last basis, until none is violated, time is up, or the value reaches `enough`. Returns the
+// last LP value; `active` gets the groups the LP ended with.
 double LpBound(const CoverInstance& in, const std::vector<uint32_t>& kept,
                const std::vector<int>& column_of, const std::vector<double>& cost,
                const std::vector<uint32_t>& first_groups, uint64_t required, double time_limit_s,
-               const std::atomic<bool>* cancel, int* rounds, std::vector<char>& active,
-               bool* converged) {
+               double enough, const std::atomic<bool>* cancel, int* rounds,
+               std::vector<char>& active, bool* converged) {
   *converged = false;
   const auto started = std::chrono::steady_clock::now();
   auto elapsed_s = [&] {
@@ -255,6 +255,7 @@ double LpBound(const CoverInstance& in, const std::vector<uint32_t>& kept,
     *rounds = round + 1;
     if (!lp.isProvenOptimal()) break;
     bound = std::max(bound, lp.getObjValue());
+    if (bound >= enough) break;  // the caller's cover is proven optimal
     if (elapsed_s() >= time_limit_s || (cancel != nullptr && cancel->load())) break;
     const double* x = lp.getColSolution();
     std::vector<std::pair<double, uint32_t>> violated;
@@ -420,14 +421,20 @@ absl::StatusOr<MipCover> SolveCoverMip(const CoverInstance& in, uint64_t require
   }
   std::vector<char> active;
   bool lp_converged = false;
-  double bound = LpBound(in, kept, column_of, cost, first, required, 0.5 * o.time_limit_s, o.cancel,
-                         &out.rounds, active, &lp_converged);
+  // With integer costs, a bound above objective - 1 proves the warm start optimal.
+  const double enough = integer_costs ? cost_of(incumbent) - 1 + 1e-6 : cost_of(incumbent);
+  double bound = LpBound(in, kept, column_of, cost, first, required, 0.5 * o.time_limit_s, enough,
+                         o.cancel, &out.rounds, active, &lp_converged);
   // The groups CBC starts from then depend on how far the LP got in its time.
   if (!lp_converged) out.time_limited = true;
   out.root_bound = bound;
   out.seconds_bound = elapsed_s() - out.seconds_reduce;
-  bool proven = false;
-  while (!(o.cancel != nullptr && o.cancel->load())) {
+  // The warm start may already meet the LP's bound.
+  bool proven = cost_of(incumbent) - (integer_costs ? std::ceil(bound - 1e-6) : bound) < 1e-9;
+  // CBC's root solves that LP again, then cuts it, and reads no clock meanwhile: an LP that
+  // did not converge in its half of the time would run CBC's root past the deadline.
+  out.cbc_skipped = !proven && !lp_converged;
+  while (!proven && lp_converged && !(o.cancel != nullptr && o.cancel->load())) {
     const MipAnswer mip = SolveOnGroups(in, kept, column_of, cost, integer_costs, active, required,
                                         incumbent, o.time_limit_s - elapsed_s(), o);
     ++out.rounds;

@@ -17,7 +17,9 @@
 //      each round adds the groups whose row the LP's x violates most, and the dual simplex
 //      resumes, until no row is violated (the whole LP's optimum) or half the time is used.
 //      Every LP on a subset of the rows is a relaxation, so every value is a lower bound.
-//   2. The cover. CBC on the groups the LP ended with (the others counted as covered), warm
+//   2. The cover (only when step 1 converged: CBC's root solves that LP again and reads no
+//      clock meanwhile, so an LP that took more than its time would run CBC past the deadline).
+//      CBC on the groups the LP ended with (the others counted as covered), warm
 //      started; while its answer leaves more than allowed uncovered on all groups, the
 //      heaviest groups it misses are added and CBC runs again. An answer that is optimal for
 //      such a relaxation and covers `required` on all groups is optimal; CBC's bound on a
@@ -64,11 +66,12 @@ struct MipCover {
   bool time_limited = false;
   bool node_limited = false;
   bool cancelled = false;
-  size_t columns = 0;     // candidates left after the reductions
-  size_t rows = 0;        // groups the last program had (row generation adds them as needed)
-  int rounds = 0;         // programs solved
-  int nodes = 0;          // branch-and-bound nodes searched, all rounds
-  double root_bound = 0;  // the whole program's LP relaxation (as far as it got)
+  bool cbc_skipped = false;  // the LP did not converge in its time: no CBC, the warm start stands
+  size_t columns = 0;        // candidates left after the reductions
+  size_t rows = 0;           // groups the last program had (row generation adds them as needed)
+  int rounds = 0;            // programs solved
+  int nodes = 0;             // branch-and-bound nodes searched, all rounds
+  double root_bound = 0;     // the whole program's LP relaxation (as far as it got)
   double seconds_reduce = 0, seconds_mip = 0, seconds_bound = 0;
 };
 

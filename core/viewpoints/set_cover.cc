@@ -1,6 +1,7 @@
 #include "core/viewpoints/set_cover.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <queue>
 #include <random>
@@ -9,6 +10,7 @@
 #include "core/util/parallel_for.h"
 #include "core/util/stages.h"
 #include "core/viewpoints/cover_instance.h"
+#include "core/viewpoints/cover_iterated_search.h"
 #include "core/viewpoints/cover_local_search.h"
 #include "core/viewpoints/cover_mip.h"
 
@@ -219,13 +221,43 @@ absl::StatusOr<Selection> MipSelect(const Visible& visible, size_t targets,
   std::vector<uint32_t> cover = GreedyCover(instance, required, {});
   cover = ImproveCover(instance, required, std::move(cover), ctx.cancel_token());
   if (auto st = ctx.CheckCancelled(stages::kSelection); !st.ok()) return st;
+  // The time limit covers the searches and the program together.
+  const auto started = std::chrono::steady_clock::now();
+  auto left_s = [&] {
+    return o.mip_time_limit_s -
+           std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  };
+  bool search_time_limited = false;
+  auto search = [&](uint64_t seed, double time_limit_s) -> absl::Status {
+    const size_t before = cover.size();
+    const auto search_started = std::chrono::steady_clock::now();
+    IteratedSearchOptions io;
+    io.seed = seed;
+    io.max_work = o.search_work;
+    io.time_limit_s = std::max(time_limit_s, 0.01);
+    io.cancel = ctx.cancel_token();
+    IteratedSearchResult r = IteratedCoverSearch(instance, required, std::move(cover), io);
+    if (auto st = ctx.CheckCancelled(stages::kSelection); !st.ok()) return st;
+    cover = std::move(r.chosen);
+    search_time_limited = search_time_limited || r.time_limited;
+    ctx.Log(LogLevel::kInfo,
+            absl::StrFormat(
+                "selection: iterated local search %d -> %d viewpoints in %d "
+                "iterations, %.2g list entries, %.1f s%s",
+                before, cover.size(), r.iterations, static_cast<double>(r.work),
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - search_started)
+                    .count(),
+                r.time_limited ? " (stopped at its time limit)" : ""));
+    return absl::OkStatus();
+  };
+  if (auto st = search(o.seed, o.mip_time_limit_s / 3); !st.ok()) return st;
   ctx.Progress(stages::kSelection, 0.4);
   const size_t local_size = cover.size();
   Selection s;
   s.cover_groups = instance.group_count();
   if (instance.nonzeros() <= kMaxMipNonzeros) {
     MipOptions mo;
-    mo.time_limit_s = o.mip_time_limit_s;
+    mo.time_limit_s = std::max(left_s(), 0.1);
     mo.max_nodes = o.mip_max_nodes;
     mo.seed = o.seed;
     mo.cancel = ctx.cancel_token();
@@ -233,21 +265,28 @@ absl::StatusOr<Selection> MipSelect(const Visible& visible, size_t targets,
     if (!mip.ok()) return mip.status();
     if (auto st = ctx.CheckCancelled(stages::kSelection); !st.ok()) return st;
     cover = mip->chosen;
-    ctx.Log(LogLevel::kInfo,
-            absl::StrFormat("selection: integer program of %d candidates x %d patterns, %d "
-                            "rounds: LP %.2f, %d nodes, %d viewpoints (the local search "
-                            "had %d); %.1f s reduce, %.1f s cover, %.1f s bound",
-                            mip->columns, mip->rows, mip->rounds, mip->root_bound, mip->nodes,
-                            mip->chosen.size(), local_size, mip->seconds_reduce, mip->seconds_mip,
-                            mip->seconds_bound));
+    ctx.Log(
+        LogLevel::kInfo,
+        absl::StrFormat("selection: integer program of %d candidates x %d patterns, %d "
+                        "rounds: LP %.2f, %d nodes, %d viewpoints (the local search "
+                        "had %d); %.1f s reduce, %.1f s cover, %.1f s bound%s",
+                        mip->columns, mip->rows, mip->rounds, mip->root_bound, mip->nodes,
+                        mip->chosen.size(), local_size, mip->seconds_reduce, mip->seconds_mip,
+                        mip->seconds_bound,
+                        mip->cbc_skipped ? " (no CBC: the LP did not converge in its time)" : ""));
     s.lower_bound = static_cast<uint32_t>(std::max(0.0, mip->lower_bound));
     s.proven_optimal = mip->optimal;
-    if (!mip->optimal && mip->time_limited) {
+    if (!mip->optimal && left_s() > 0) {
+      // Unproven: the search goes on from the program's answer while time is left.
+      if (auto st = search(o.seed + 1, left_s()); !st.ok()) return st;
+      s.proven_optimal = cover.size() <= s.lower_bound;
+    }
+    if (!s.proven_optimal && (mip->time_limited || search_time_limited)) {
       s.solver_note = absl::StrFormat(
           "the integer program stopped at its time limit (%g s); a faster or less busy machine "
           "may find another plan",
           o.mip_time_limit_s);
-    } else if (!mip->optimal && mip->node_limited) {
+    } else if (!s.proven_optimal && mip->node_limited) {
       s.solver_note =
           absl::StrFormat("the integer program stopped at its node limit (%d)", o.mip_max_nodes);
     }
@@ -264,6 +303,9 @@ absl::StatusOr<Selection> MipSelect(const Visible& visible, size_t targets,
     uint32_t k = 0;
     while (sum < required && k < weight.size()) sum += weight[k++];
     s.lower_bound = k;
+    if (cover.size() > k && left_s() > 0) {
+      if (auto st = search(o.seed + 1, left_s()); !st.ok()) return st;
+    }
     s.proven_optimal = k == cover.size();
     s.solver_note = absl::StrFormat(
         "the instance (%d candidate-pattern pairs) is over the integer program's limit (%d): "

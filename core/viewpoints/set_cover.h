@@ -17,9 +17,11 @@
 //   mip                 the fewest viewpoints that cover coverage_target of the observable
 //                       target: targets grouped by the candidates that see them
 //                       (cover_instance.h), a greedy cover improved by local search
-//                       (cover_local_search.h), then COIN-OR CBC's branch and cut warm-started
-//                       by it (cover_mip.h), which also proves a lower bound. Instances over
-//                       kMaxMipNonzeros keep the local search's cover and a counting bound.
+//                       (cover_local_search.h) and by the seeded iterated search
+//                       (cover_iterated_search.h), then the LP bound and COIN-OR CBC's branch
+//                       and cut warm-started by it (cover_mip.h), and when that proves nothing,
+//                       the iterated search again while time is left. Instances over
+//                       kMaxMipNonzeros keep the searches' cover and a counting bound.
 //                       min_reward does not apply.
 #ifndef COVPLAN_CORE_VIEWPOINTS_SET_COVER_H_
 #define COVPLAN_CORE_VIEWPOINTS_SET_COVER_H_
@@ -52,6 +54,11 @@ struct SelectionOptions {
   // stops the search, the plan may depend on the machine's speed, and a warning says so).
   double mip_time_limit_s = 30;
   int mip_max_nodes = 20000;
+  // mip: the iterated local search (cover_iterated_search.h) before CBC, and again after it
+  // when the program proved nothing. Its budget per run, in list entries visited (about 10^9 a
+  // second), is deterministic; the first run also stops at a third of mip_time_limit_s, the
+  // second at what is left of it.
+  uint64_t search_work = 6'000'000'000;
 };
 
 // The largest candidate-group incidence count the mip selector gives CBC.
