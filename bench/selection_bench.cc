@@ -2,7 +2,8 @@
 // as a Markdown table (docs/benchmarks.md, "Viewpoint selection").
 //
 //   covplan_selection_bench [--cache-dir DIR] [--coverage 0.99] [--mip-time-limit 30]
-//                           [--spacing 0.6,0.4] [--only NAME]
+//                           [--spacing 0.6,0.4] [--only NAME] [--log 1]
+//                           [--rows greedy,mip,"mip, mission 5 s"] [--search-work N]
 //
 // Per building and candidate spacing, the reward stage runs once and each selector plans from
 // it: today's default (greedy, min reward 100, topped up to the coverage target) and mip. Per
@@ -11,11 +12,13 @@
 // time) for a 360° camera (5 s per stop) and a terrestrial laser scan (120 s per stop), at
 // 1 m/s. The mip rows come with the stop-count objective and with the mission-time objective
 // at each scan time (mission_time.h).
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "absl/strings/str_split.h"
@@ -47,6 +50,9 @@ int main(int argc, char** argv) {
   double coverage = 0.99, time_limit_s = 30, speed_mps = 1.0;
   std::vector<double> spacings = {0.6, 0.4};
   std::string only;
+  std::vector<std::string> rows_wanted;  // --rows greedy,mip: only these labels
+  uint64_t search_work = 0;  // --search-work N list entries (0: SelectionOptions' default)
+  bool log = false;          // --log 1: the plan stages' log lines on stderr
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string flag = argv[i], value = argv[i + 1];
     if (flag == "--cache-dir") {
@@ -55,6 +61,12 @@ int main(int argc, char** argv) {
       coverage = std::atof(value.c_str());
     } else if (flag == "--mip-time-limit") {
       time_limit_s = std::atof(value.c_str());
+    } else if (flag == "--search-work") {
+      search_work = std::strtoull(value.c_str(), nullptr, 10);
+    } else if (flag == "--rows") {
+      for (auto r : absl::StrSplit(value, ',')) rows_wanted.emplace_back(r);
+    } else if (flag == "--log") {
+      log = value == "1" || value == "on";
     } else if (flag == "--only") {
       only = value;
     } else if (flag == "--spacing") {
@@ -102,6 +114,9 @@ int main(int argc, char** argv) {
       request.viewpoints.candidates.spacing_m = spacing;
       request.viewpoints.selection.coverage_target = coverage;
       request.viewpoints.selection.mip_time_limit_s = time_limit_s;
+      if (search_work > 0) {
+        request.viewpoints.selection.search_work = search_work;
+      }
       covplan::Context reward_ctx;
       auto rewards = covplan::ComputeRewardsOnly(cached->bundle, request.viewpoints, reward_ctx);
       if (!rewards.ok()) {
@@ -121,12 +136,20 @@ int main(int argc, char** argv) {
           {covplan::Selector::kMip, covplan::Objective::kMissionTime, 120, "mip, mission 120 s"},
       };
       for (const Row& row : rows) {
+        if (!rows_wanted.empty() &&
+            std::find(rows_wanted.begin(), rows_wanted.end(), row.label) == rows_wanted.end()) {
+          continue;
+        }
         covplan::PlanRequest r = request;
         r.viewpoints.selection.selector = row.selector;
         r.objective = row.objective;
         r.scan_time_s = row.scan_time_s;
         r.speed_mps = speed_mps;
-        covplan::Context c;
+        covplan::Context c(
+            [&](covplan::LogLevel, std::string_view m) {
+              if (log) std::fprintf(stderr, "  [%s] %.*s\n", row.label, int(m.size()), m.data());
+            },
+            nullptr);
         auto plan = covplan::BuildPlanFromRewards(cached->bundle, r, *rewards, c);
         if (!plan.ok()) {
           std::fprintf(stderr, "%s: %s\n", b.name, std::string(plan.status().message()).c_str());
