@@ -4,6 +4,7 @@
 //   covplan_selection_bench [--cache-dir DIR] [--coverage 0.99] [--mip-time-limit 30]
 //                           [--spacing 0.6,0.4] [--only NAME] [--log 1]
 //                           [--rows greedy,mip,"mip, mission 5 s"] [--search-work N]
+//                           [--save-visible PREFIX]
 //
 // Per building and candidate spacing, the reward stage runs once and each selector plans from
 // it: today's default (greedy, min reward 100, topped up to the coverage target) and mip. Per
@@ -52,7 +53,11 @@ int main(int argc, char** argv) {
   std::string only;
   std::vector<std::string> rows_wanted;  // --rows greedy,mip: only these labels
   uint64_t search_work = 0;  // --search-work N list entries (0: SelectionOptions' default)
-  bool log = false;          // --log 1: the plan stages' log lines on stderr
+  // --save-visible PREFIX: each reward stage's visible sets to PREFIX-<spacing>.bin (uint32
+  // little-endian: targets, candidates, then per candidate its count and target ids), the
+  // selection's input for solver experiments.
+  std::string save_visible;
+  bool log = false;  // --log 1: the plan stages' log lines on stderr
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string flag = argv[i], value = argv[i + 1];
     if (flag == "--cache-dir") {
@@ -63,6 +68,8 @@ int main(int argc, char** argv) {
       time_limit_s = std::atof(value.c_str());
     } else if (flag == "--search-work") {
       search_work = std::strtoull(value.c_str(), nullptr, 10);
+    } else if (flag == "--save-visible") {
+      save_visible = value;
     } else if (flag == "--rows") {
       for (auto r : absl::StrSplit(value, ',')) rows_wanted.emplace_back(r);
     } else if (flag == "--log") {
@@ -122,6 +129,24 @@ int main(int argc, char** argv) {
       if (!rewards.ok()) {
         std::fprintf(stderr, "%s: %s\n", b.name, std::string(rewards.status().message()).c_str());
         return 1;
+      }
+      if (!save_visible.empty()) {
+        const std::string path = save_visible + "-" + std::to_string(spacing).substr(0, 3) + ".bin";
+        std::FILE* f = std::fopen(path.c_str(), "wb");
+        if (f == nullptr) {
+          std::fprintf(stderr, "cannot write %s\n", path.c_str());
+          return 1;
+        }
+        const auto& visible = rewards->rewards.visible;
+        const uint32_t header[2] = {static_cast<uint32_t>(cached->bundle.targets.size()),
+                                    static_cast<uint32_t>(visible.size())};
+        std::fwrite(header, sizeof(uint32_t), 2, f);
+        for (const auto& v : visible) {
+          const uint32_t n = static_cast<uint32_t>(v.size());
+          std::fwrite(&n, sizeof n, 1, f);
+          std::fwrite(v.data(), sizeof(uint32_t), v.size(), f);
+        }
+        std::fclose(f);
       }
       struct Row {
         covplan::Selector selector;

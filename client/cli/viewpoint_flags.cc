@@ -25,8 +25,8 @@ std::shared_ptr<ViewpointFlags> AddViewpointFlags(flags::Command app, bool with_
       .Range(0.0, 1.0)
       .ShowDefault();
   app.Option("--mip-time-limit", o->mip_time_limit_s,
-             "mip: seconds for the integer program (a plan stopped by it may depend on the "
-             "machine's speed)")
+             "mip: seconds for its local searches and the integer program together (a plan "
+             "stopped by it may depend on the machine's speed)")
       .Range(0.1, 86400.0)
       .ShowDefault();
   app.Option("--max-lost", o->max_lost,

@@ -309,7 +309,7 @@ absl::StatusOr<Selection> MipSelect(const Visible& visible, size_t targets,
     s.proven_optimal = k == cover.size();
     s.solver_note = absl::StrFormat(
         "the instance (%d candidate-pattern pairs) is over the integer program's limit (%d): "
-        "local search only, and a counting bound",
+        "the local searches only, and a counting bound",
         instance.nonzeros(), kMaxMipNonzeros);
   }
   ctx.Log(LogLevel::kInfo,
