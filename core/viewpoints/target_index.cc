@@ -4,27 +4,39 @@
 #include <cmath>
 
 namespace covplan {
+namespace {
+
+constexpr double kMaxCells = 32'000'000;
+
+}  // namespace
 
 TargetIndex::TargetIndex(const std::vector<TargetPoint>& targets, double cell_m)
     : targets_(targets), cell_m_(cell_m) {
   if (targets.empty()) return;
-  double max_x = targets[0].position.x(), max_y = targets[0].position.y();
-  min_x_ = max_x;
-  min_y_ = max_y;
+  double max[3];
+  for (int a = 0; a < 3; ++a) min_[a] = max[a] = targets[0].position[a];
   for (const auto& t : targets) {
-    min_x_ = std::min<double>(min_x_, t.position.x());
-    min_y_ = std::min<double>(min_y_, t.position.y());
-    max_x = std::max<double>(max_x, t.position.x());
-    max_y = std::max<double>(max_y, t.position.y());
+    for (int a = 0; a < 3; ++a) {
+      min_[a] = std::min<double>(min_[a], t.position[a]);
+      max[a] = std::max<double>(max[a], t.position[a]);
+    }
   }
-  nx_ = static_cast<int>((max_x - min_x_) / cell_m_) + 1;
-  ny_ = static_cast<int>((max_y - min_y_) / cell_m_) + 1;
+  // A model spread over kilometres would need billions of cells: coarser cells then.
+  for (;;) {
+    double cells = 1;
+    for (int a = 0; a < 3; ++a) cells *= std::floor((max[a] - min_[a]) / cell_m_) + 1;
+    if (cells <= kMaxCells) break;
+    cell_m_ *= 2;
+  }
+  for (int a = 0; a < 3; ++a) n_[a] = static_cast<int>((max[a] - min_[a]) / cell_m_) + 1;
   std::vector<uint32_t> cell_of(targets.size());
-  cell_start_.assign(static_cast<size_t>(nx_) * ny_ + 1, 0);
+  cell_start_.assign(static_cast<size_t>(n_[0]) * n_[1] * n_[2] + 1, 0);
   for (size_t i = 0; i < targets.size(); ++i) {
-    const int x = std::min(nx_ - 1, static_cast<int>((targets[i].position.x() - min_x_) / cell_m_));
-    const int y = std::min(ny_ - 1, static_cast<int>((targets[i].position.y() - min_y_) / cell_m_));
-    cell_of[i] = static_cast<uint32_t>(y * nx_ + x);
+    int c[3];
+    for (int a = 0; a < 3; ++a) {
+      c[a] = std::min(n_[a] - 1, static_cast<int>((targets[i].position[a] - min_[a]) / cell_m_));
+    }
+    cell_of[i] = static_cast<uint32_t>((static_cast<size_t>(c[2]) * n_[1] + c[1]) * n_[0] + c[0]);
     ++cell_start_[cell_of[i] + 1];
   }
   for (size_t c = 1; c < cell_start_.size(); ++c) cell_start_[c] += cell_start_[c - 1];

@@ -1,9 +1,13 @@
-// A uniform 2-D grid over the targets' x-y positions (buildings are flat: a column of cells
-// holds every storey), so a candidate tests only the targets within the sensor's max range
-// instead of all of them (the original tested every pair).
+// A uniform 3-D grid over the targets, so a candidate tests only the targets within the
+// sensor's max range instead of all of them (the original tested every pair), and the
+// occlusion cull (visibility.h) can take a cell's targets together.
+//
+// Immutable after construction; safe to read from several threads. Refers to `targets`, which
+// must outlive it.
 #ifndef COVPLAN_CORE_VIEWPOINTS_TARGET_INDEX_H_
 #define COVPLAN_CORE_VIEWPOINTS_TARGET_INDEX_H_
 
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
@@ -13,39 +17,72 @@ namespace covplan {
 
 class TargetIndex {
  public:
+  // Cells are cell_m on a side, or a power-of-two multiple of it where the targets spread so
+  // far that the grid would exceed 32 M cells.
   TargetIndex(const std::vector<TargetPoint>& targets, double cell_m);
+  double cell_m() const { return cell_m_; }
+  size_t cell_count() const { return cell_start_.size() - 1; }
+  // The targets of one cell, ascending.
+  const uint32_t* cell_begin(size_t cell) const { return ids_.data() + cell_start_[cell]; }
+  size_t cell_size(size_t cell) const { return cell_start_[cell + 1] - cell_start_[cell]; }
 
   // Calls f(target_index) for every target within radius_m (3-D distance) of p, in
-  // increasing index order within each cell (cells in row order): deterministic.
+  // increasing index order within each cell (cells in z, y, x order): deterministic.
   template <typename F>
   void ForEachWithin(const Eigen::Vector3f& p, float radius_m, F&& f) const;
+
+  // Calls f(cell, ids, count) once per non-empty cell whose box lies within radius_m of p, with
+  // all of the cell's targets (ascending; some may be farther than radius_m), cells in z, y, x
+  // order. `cell` is < cell_count().
+  template <typename F>
+  void ForEachCellWithin(const Eigen::Vector3f& p, float radius_m, F&& f) const;
 
  private:
   const std::vector<TargetPoint>& targets_;
   double cell_m_;
-  double min_x_ = 0, min_y_ = 0;
-  int nx_ = 0, ny_ = 0;
+  double min_[3] = {0, 0, 0};
+  int n_[3] = {0, 0, 0};
   std::vector<uint32_t> cell_start_;  // CSR: targets of cell c are ids_[start[c], start[c+1])
   std::vector<uint32_t> ids_;
 };
 
 template <typename F>
-void TargetIndex::ForEachWithin(const Eigen::Vector3f& p, float radius_m, F&& f) const {
-  if (nx_ == 0) return;
-  const int x0 = std::max(0, static_cast<int>((p.x() - radius_m - min_x_) / cell_m_));
-  const int x1 = std::min(nx_ - 1, static_cast<int>((p.x() + radius_m - min_x_) / cell_m_));
-  const int y0 = std::max(0, static_cast<int>((p.y() - radius_m - min_y_) / cell_m_));
-  const int y1 = std::min(ny_ - 1, static_cast<int>((p.y() + radius_m - min_y_) / cell_m_));
-  const float r2 = radius_m * radius_m;
-  for (int y = y0; y <= y1; ++y) {
-    for (int x = x0; x <= x1; ++x) {
-      const int c = y * nx_ + x;
-      for (uint32_t k = cell_start_[c]; k < cell_start_[c + 1]; ++k) {
-        const uint32_t id = ids_[k];
-        if ((targets_[id].position - p).squaredNorm() <= r2) f(id);
+void TargetIndex::ForEachCellWithin(const Eigen::Vector3f& p, float radius_m, F&& f) const {
+  if (n_[0] == 0) return;
+  int lo[3], hi[3];
+  for (int a = 0; a < 3; ++a) {
+    lo[a] = std::max(0, static_cast<int>((p[a] - radius_m - min_[a]) / cell_m_));
+    hi[a] = std::min(n_[a] - 1, static_cast<int>((p[a] + radius_m - min_[a]) / cell_m_));
+  }
+  const double r2 = static_cast<double>(radius_m) * radius_m;
+  for (int z = lo[2]; z <= hi[2]; ++z) {
+    for (int y = lo[1]; y <= hi[1]; ++y) {
+      for (int x = lo[0]; x <= hi[0]; ++x) {
+        const int cell[3] = {x, y, z};
+        double d2 = 0;  // squared distance from p to the cell's box
+        for (int a = 0; a < 3; ++a) {
+          const double b0 = min_[a] + cell[a] * cell_m_, b1 = b0 + cell_m_;
+          const double d = p[a] < b0 ? b0 - p[a] : (p[a] > b1 ? p[a] - b1 : 0.0);
+          d2 += d * d;
+        }
+        if (d2 > r2) continue;
+        const size_t c = (static_cast<size_t>(z) * n_[1] + y) * n_[0] + x;
+        if (cell_start_[c] == cell_start_[c + 1]) continue;
+        f(c, ids_.data() + cell_start_[c],
+          static_cast<size_t>(cell_start_[c + 1] - cell_start_[c]));
       }
     }
   }
+}
+
+template <typename F>
+void TargetIndex::ForEachWithin(const Eigen::Vector3f& p, float radius_m, F&& f) const {
+  const float r2 = radius_m * radius_m;
+  ForEachCellWithin(p, radius_m, [&](size_t, const uint32_t* ids, size_t n) {
+    for (size_t k = 0; k < n; ++k) {
+      if ((targets_[ids[k]].position - p).squaredNorm() <= r2) f(ids[k]);
+    }
+  });
 }
 
 }  // namespace covplan
