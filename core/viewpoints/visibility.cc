@@ -121,6 +121,83 @@ absl::StatusOr<RewardResult> ComputeRewards(const ModelBundle& bundle,
   if (batch_embree) pre_options.checks.pop_back();
   const std::vector<Check>& pre_checks = pre_options.checks;
 
+  const bool cull = batch_embree && options.cull_samples > 0 && !options.only_targets;
+  const size_t samples = static_cast<size_t>(std::max(options.cull_samples, 0));
+  const int k_embree = static_cast<int>(Check::kOcclusionEmbree);
+  // The cull's sample targets per cell of the index: the extremes along each axis, then ids
+  // spread over the cell, up to cull_samples; none for cells of at most 2 × cull_samples
+  // targets (tracing them all costs little more).
+  std::vector<uint32_t> sample_start, sample_ids;
+  if (cull) {
+    sample_start.assign(index.cell_count() + 1, 0);
+    std::vector<uint32_t> picked;
+    for (size_t c = 0; c < index.cell_count(); ++c) {
+      const uint32_t* ids = index.cell_begin(c);
+      const size_t n = index.cell_size(c);
+      picked.clear();
+      if (n > 2 * samples) {
+        for (int a = 0; a < 3; ++a) {
+          auto [lo, hi] = std::minmax_element(ids, ids + n, [&](uint32_t x, uint32_t y) {
+            return targets[x].position[a] < targets[y].position[a];
+          });
+          picked.push_back(*lo);
+          picked.push_back(*hi);
+        }
+        const size_t spread = samples > 6 ? samples - 6 : 0;
+        for (size_t k = 0; k < spread; ++k) picked.push_back(ids[(2 * k + 1) * n / (2 * spread)]);
+        std::sort(picked.begin(), picked.end());
+        picked.erase(std::unique(picked.begin(), picked.end()), picked.end());
+      }
+      sample_ids.insert(sample_ids.end(), picked.begin(), picked.end());
+      sample_start[c + 1] = static_cast<uint32_t>(sample_ids.size());
+    }
+  }
+  // The culled chain for one candidate: per cell of the index, the cull's sample rays where
+  // the cell has them, then for the cells not culled the checks before occlusion_embree per
+  // target, and one ray stream for every survivor.
+  auto CullAndTrace = [&](const Candidate& cand, const Eigen::Matrix3f& world_to_sensor,
+                          CheckStats& st, std::vector<uint32_t>& out) {
+    const Eigen::Vector3f& origin = cand.sensor.position;
+    const float r2 = max_range * max_range;
+    std::vector<uint32_t> survivors;
+    std::vector<Eigen::Vector3f> points;
+    std::vector<uint8_t> occluded;
+    index.ForEachCellWithin(origin, max_range, [&](size_t cell, const uint32_t* ids, size_t n) {
+      const uint32_t s0 = sample_start[cell], s1 = sample_start[cell + 1];
+      if (s1 > s0) {
+        points.resize(s1 - s0);
+        for (uint32_t k = s0; k < s1; ++k) points[k - s0] = targets[sample_ids[k]].position;
+        occluded.resize(s1 - s0);
+        bundle.rays->OccludedFrom(origin, points.data(), points.size(), options.cull_margin_m,
+                                  occluded.data());
+        st.cull_rays += s1 - s0;
+        if (std::all_of(occluded.begin(), occluded.end(), [](uint8_t o) { return o != 0; })) {
+          st.culled += n;
+          return;
+        }
+      }
+      for (size_t k = 0; k < n; ++k) {
+        const TargetPoint& t = targets[ids[k]];
+        if ((t.position - origin).squaredNorm() <= r2 &&
+            visible(cand, world_to_sensor, t, st, pre_checks)) {
+          survivors.push_back(ids[k]);
+        }
+      }
+    });
+    points.resize(survivors.size());
+    for (size_t k = 0; k < survivors.size(); ++k) points[k] = targets[survivors[k]].position;
+    occluded.resize(survivors.size());
+    bundle.rays->OccludedFrom(origin, points.data(), points.size(), options.embree_end_epsilon_m,
+                              occluded.data());
+    st.tested[k_embree] += survivors.size();
+    for (size_t k = 0; k < survivors.size(); ++k) {
+      if (!occluded[k]) {
+        out.push_back(survivors[k]);
+        ++st.passed[k_embree];
+      }
+    }
+  };
+
   // Chunks of candidates in parallel, progress between chunks; cancellation is looked at before
   // each candidate.
   constexpr size_t kChunk = 64;
@@ -145,7 +222,9 @@ absl::StatusOr<RewardResult> ComputeRewards(const ModelBundle& bundle,
           }
         }
       };
-      if (!batch_embree) {
+      if (cull) {
+        CullAndTrace(cand, world_to_sensor, st, out);
+      } else if (!batch_embree) {
         each_within([&](uint32_t id) {
           if (visible(cand, world_to_sensor, targets[id], st, options.checks)) out.push_back(id);
         });
@@ -159,7 +238,6 @@ absl::StatusOr<RewardResult> ComputeRewards(const ModelBundle& bundle,
         std::vector<uint8_t> occluded(survivors.size());
         bundle.rays->OccludedFrom(cand.sensor.position, points.data(), points.size(),
                                   options.embree_end_epsilon_m, occluded.data());
-        const int k_embree = static_cast<int>(Check::kOcclusionEmbree);
         st.tested[k_embree] += survivors.size();
         for (size_t k = 0; k < survivors.size(); ++k) {
           if (!occluded[k]) {
@@ -179,6 +257,8 @@ absl::StatusOr<RewardResult> ComputeRewards(const ModelBundle& bundle,
       result.stats.tested[k] += st.tested[k];
       result.stats.passed[k] += st.passed[k];
     }
+    result.stats.culled += st.culled;
+    result.stats.cull_rays += st.cull_rays;
   }
   return result;
 }

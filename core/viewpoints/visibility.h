@@ -13,7 +13,8 @@
 //   occlusion_embree   no triangle between sensor and target (exact; end epsilon)
 //   occlusion_octomap  OctoMap castRay hits a voxel within √3/2·res + tolerance of the target
 //
-// Only targets within max range are tested (TargetIndex). The loop runs in parallel over
+// Only targets within max range are tested (TargetIndex), and by default not those of cells
+// the occlusion cull finds hidden (VisibilityOptions::cull_samples). The loop runs in parallel over
 // candidates (oneTBB); each candidate's visible set is sorted target ids, so the result is the
 // same for any thread count.
 #ifndef COVPLAN_CORE_VIEWPOINTS_VISIBILITY_H_
@@ -53,11 +54,23 @@ struct VisibilityOptions {
   // Only these targets are tested (sorted ids; null: all): for questions about a few targets,
   // such as whether a moved stop still sees its own (core/execution/plan_visibility.h).
   std::shared_ptr<const std::vector<uint32_t>> only_targets;
+  // Occlusion cull, when the chain ends with occlusion_embree (and only_targets is null): a
+  // candidate takes the targets cell by cell (1 m cells of the target index); for a cell of
+  // more than 2 × cull_samples targets, cull_samples of them (the extremes along each axis and
+  // ids spread over the cell) are traced first, and when each of those is blocked at least
+  // cull_margin_m before it (behind a slab or a wall, not by the cell's own surfaces), the
+  // cell's targets are left out untested (CheckStats::culled), before any other check. Not
+  // exact: a cell of which only an untraced part shows through an opening is lost
+  // (docs/benchmarks.md measures the difference). 0: off, every target is tested.
+  int cull_samples = 16;
+  float cull_margin_m = 1.2f;
 };
 
 struct CheckStats {
   std::array<uint64_t, kCheckCount> tested{};
   std::array<uint64_t, kCheckCount> passed{};
+  uint64_t culled = 0;     // targets of culled cells, left out untested (in no check's count)
+  uint64_t cull_rays = 0;  // the cull's sample rays
 };
 
 struct RewardResult {

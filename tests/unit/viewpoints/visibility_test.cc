@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
+#include <algorithm>
+#include <iterator>
+
 #include "core/model/building_generator.h"
 #include "core/model/profile_loader.h"
 #include "core/viewpoints/viewpoint_stage.h"
@@ -147,6 +150,84 @@ TEST(Visibility, BackFaceTestsRejectTheFarSideOfAWall) {
     EXPECT_EQ(far_side, 0u) << CheckName(backface);
     EXPECT_GT(near_side, 500u) << CheckName(backface);
   }
+}
+
+// Pairs of `b` missing from `a`, and whether `a` has none that `b` lacks.
+struct Lost {
+  uint64_t lost = 0, added = 0, total = 0;
+};
+Lost Compare(const RewardResult& a, const RewardResult& b) {
+  Lost out;
+  for (size_t c = 0; c < b.visible.size(); ++c) {
+    std::vector<uint32_t> d;
+    std::set_difference(b.visible[c].begin(), b.visible[c].end(), a.visible[c].begin(),
+                        a.visible[c].end(), std::back_inserter(d));
+    out.lost += d.size();
+    d.clear();
+    std::set_difference(a.visible[c].begin(), a.visible[c].end(), b.visible[c].begin(),
+                        b.visible[c].end(), std::back_inserter(d));
+    out.added += d.size();
+    out.total += b.visible[c].size();
+  }
+  return out;
+}
+
+// The cull leaves out the cells behind the inner wall without tracing them, and loses next to
+// nothing of what the exact chain sees; it never adds a pair.
+TEST(Visibility, CullLeavesOutWhatAWallHides) {
+  const ModelBundle room = ConvertRoom(true);
+  const std::vector<Candidate> cands = {At({1.5f, 3, 1.0f}), At({2.5f, 1.5f, 0.6f}),
+                                        At({5.1f, 3, 1.0f})};
+  SensorModel sensor;
+  sensor.max_range_m = 20;
+  VisibilityOptions exact, cull;
+  exact.checks = cull.checks = {Check::kRangeFov, Check::kBackfaceNormal, Check::kOcclusionEmbree};
+  exact.cull_samples = 0;
+  Context ctx;
+  auto a = ComputeRewards(room, cands, sensor, nullptr, exact, ctx);
+  auto b = ComputeRewards(room, cands, sensor, nullptr, cull, ctx);
+  ASSERT_TRUE(a.ok() && b.ok());
+  const Lost d = Compare(*b, *a);
+  EXPECT_EQ(d.added, 0u);
+  EXPECT_LE(d.lost, d.total / 200) << d.lost << " of " << d.total;
+  EXPECT_GT(b->stats.culled, 0u);
+  EXPECT_EQ(a->stats.culled, 0u);
+  const int e = static_cast<int>(Check::kOcclusionEmbree);
+  EXPECT_LT(b->stats.tested[e] + b->stats.cull_rays, a->stats.tested[e]);
+}
+
+// On a storey building seen from the ground floor, the storey above is behind its slab: most
+// of it is culled, and the ground floor's pairs are kept.
+TEST(Visibility, CullLeavesOutTheStoreyAbove) {
+  StoreyBuildingOptions o;
+  o.storeys = 2;
+  const std::string dir = testing_util::FreshDir("cull_storeys");
+  ASSERT_TRUE(WriteObj(GenerateStoreyBuilding(o), dir + "/storeys.obj").ok());
+  v1::ConversionParams p;
+  *p.mutable_robot() = testing_util::Robot(0.3);
+  Context ctx;
+  auto b = ConvertModel(dir + "/storeys.obj", p, ctx);
+  ASSERT_TRUE(b.ok()) << b.status();
+  std::vector<Candidate> cands;
+  for (float x = 2; x < 22; x += 4) cands.push_back(At({x, 7, 1.2f}));
+  SensorModel sensor;  // a full sphere: the storey above is in view but for its slab
+  sensor.vertical_min_deg = -90;
+  sensor.vertical_max_deg = 90;
+  sensor.max_range_m = 10;
+  VisibilityOptions exact, cull;
+  exact.checks = cull.checks = {Check::kRangeFov, Check::kBackfaceNormal, Check::kOcclusionEmbree};
+  exact.cull_samples = 0;
+  auto a = ComputeRewards(*b, cands, sensor, nullptr, exact, ctx);
+  auto c = ComputeRewards(*b, cands, sensor, nullptr, cull, ctx);
+  ASSERT_TRUE(a.ok() && c.ok());
+  const Lost d = Compare(*c, *a);
+  EXPECT_EQ(d.added, 0u);
+  EXPECT_LE(d.lost, d.total / 200) << d.lost << " of " << d.total;
+  uint64_t above = 0;  // targets on the upper storey within range of some candidate
+  for (const auto& t : b->targets) above += t.position.z() > o.storey_height_m + 0.1f;
+  EXPECT_GT(c->stats.culled, above / 2) << c->stats.culled << " culled, " << above << " above";
+  const int r = static_cast<int>(Check::kRangeFov);
+  EXPECT_LT(c->stats.tested[r], a->stats.tested[r] * 7 / 10);  // the culled cells cost no test
 }
 
 class ArtificialBuilding : public ::testing::Test {
