@@ -41,6 +41,9 @@ std::shared_ptr<ViewpointFlags> AddViewpointFlags(flags::Command app, bool with_
              "visibility chain, comma separated, cheapest first (default: "
              "range_fov,backface_normal,self_mask,occlusion_embree; also backface_sdf, "
              "backface_sdf_components, occlusion_octomap)");
+  app.Flag("--exact-occlusion", o->exact_occlusion,
+           "trace every target in range (default: cells of targets whose sample rays are all "
+           "blocked well before them are left out; slower, within 0.1 % of the pairs)");
   app.Option("--seed", o->seed, "seed of candidates, selection and TSP").ShowDefault();
   if (with_route) {
     app.Option("--objective", o->objective,
@@ -86,6 +89,7 @@ absl::StatusOr<v1::PlanOptions> ToPlanOptions(const ViewpointFlags& f) {
   if (!f.checks.empty()) {
     for (auto name : absl::StrSplit(f.checks, ',')) o.add_checks(std::string(name));
   }
+  if (f.exact_occlusion) o.set_occlusion_cull(false);
   o.set_tsp(f.tsp);
   o.set_return_to_start(f.return_to_start);
   o.set_seed(f.seed);

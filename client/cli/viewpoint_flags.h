@@ -25,6 +25,7 @@ struct ViewpointFlags {
   double overlap = 0, spacing = 0.6;
   uint64_t seed = 0;
   bool return_to_start = false;
+  bool exact_occlusion = false;  // --exact-occlusion: no occlusion cull
 };
 
 // with_route: also the TSP options (covplan plan).

@@ -157,6 +157,8 @@ absl::StatusOr<PlanResult> BuildPlanFromRewards(const ModelBundle& bundle,
   r->set_overlap_factor(vr.candidates.overlap_factor);
   r->set_candidate_spacing_m(vr.candidates.spacing_m);
   for (Check c : vr.visibility.checks) r->add_checks(CheckName(c));
+  r->set_occlusion_cull(vr.visibility.cull_samples > 0 && !vr.visibility.checks.empty() &&
+                        vr.visibility.checks.back() == Check::kOcclusionEmbree);
   r->set_tsp(TspSolverName(request.tsp.solver));
   r->set_return_to_start(request.tsp.return_to_start);
   r->set_objective(request.objective == Objective::kMissionTime ? "mission_time" : "stops");

@@ -91,6 +91,7 @@ absl::StatusOr<PlanRequest> ToPlanRequest(const v1::PlanOptions& o, const ModelB
     }
     v.candidates.spacing_m = o.candidate_spacing_m();
   }
+  if (o.has_occlusion_cull() && !o.occlusion_cull()) v.visibility.cull_samples = 0;
   if (o.checks_size() > 0) {
     v.visibility.checks.clear();
     if (o.checks_size() > kCheckCount) {
