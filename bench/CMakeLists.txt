@@ -44,6 +44,14 @@ target_link_libraries(covplan_obstacle_scenarios PRIVATE covplan_execution covpl
 
 add_executable(covplan_selection_bench selection_bench.cc)
 target_compile_options(covplan_selection_bench PRIVATE ${COVPLAN_WARNINGS})
+covplan_headers(covplan_selection_bench PRIVATE bench/bench_buildings.h)
 target_compile_definitions(covplan_selection_bench PRIVATE
   COVPLAN_SHARED_MODELS_DIR="${COVPLAN_SHARED_MODELS_DIR}")
 target_link_libraries(covplan_selection_bench PRIVATE covplan_plan absl::strings)
+
+add_executable(covplan_cull_bench cull_bench.cc)
+target_compile_options(covplan_cull_bench PRIVATE ${COVPLAN_WARNINGS})
+covplan_headers(covplan_cull_bench PRIVATE bench/bench_buildings.h)
+target_compile_definitions(covplan_cull_bench PRIVATE
+  COVPLAN_SHARED_MODELS_DIR="${COVPLAN_SHARED_MODELS_DIR}")
+target_link_libraries(covplan_cull_bench PRIVATE covplan_plan)

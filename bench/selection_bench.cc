@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "absl/strings/str_split.h"
+#include "bench/bench_buildings.h"
 #include "core/model/bundle_store.h"
 #include "core/model/profile_loader.h"
 #include "core/plan/plan_builder.h"
@@ -30,11 +31,6 @@
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-struct Building {
-  const char* name;
-  std::string model;
-};
 
 double Stage(const covplan::v1::Plan& plan, const std::string& name) {
   for (const auto& s : plan.metrics().stage_seconds()) {
@@ -58,42 +54,28 @@ int main(int argc, char** argv) {
   // selection's input for solver experiments.
   std::string save_visible;
   bool log = false;  // --log 1: the plan stages' log lines on stderr
-  for (int i = 1; i + 1 < argc; i += 2) {
-    const std::string flag = argv[i], value = argv[i + 1];
-    if (flag == "--cache-dir") {
-      cache = value;
-    } else if (flag == "--coverage") {
-      coverage = std::atof(value.c_str());
-    } else if (flag == "--mip-time-limit") {
-      time_limit_s = std::atof(value.c_str());
-    } else if (flag == "--search-work") {
-      search_work = std::strtoull(value.c_str(), nullptr, 10);
-    } else if (flag == "--save-visible") {
-      save_visible = value;
-    } else if (flag == "--rows") {
-      for (auto r : absl::StrSplit(value, ',')) rows_wanted.emplace_back(r);
-    } else if (flag == "--log") {
-      log = value == "1" || value == "on";
-    } else if (flag == "--only") {
-      only = value;
-    } else if (flag == "--spacing") {
-      spacings.clear();
-      for (auto s : absl::StrSplit(value, ','))
-        spacings.push_back(std::atof(std::string(s).c_str()));
-    } else {
-      std::fprintf(stderr, "unknown flag %s\n", flag.c_str());
-      return 2;
-    }
+  using Value = const std::string&;
+  if (!covplan::bench::ParseFlags(
+          argc, argv,
+          {{"--cache-dir", [&](Value v) { cache = v; }},
+           {"--coverage", [&](Value v) { coverage = std::atof(v.c_str()); }},
+           {"--mip-time-limit", [&](Value v) { time_limit_s = std::atof(v.c_str()); }},
+           {"--search-work", [&](Value v) { search_work = std::strtoull(v.c_str(), nullptr, 10); }},
+           {"--save-visible", [&](Value v) { save_visible = v; }},
+           {"--rows",
+            [&](Value v) {
+              for (auto r : absl::StrSplit(v, ',')) rows_wanted.emplace_back(r);
+            }},
+           {"--log", [&](Value v) { log = v == "1" || v == "on"; }},
+           {"--only", [&](Value v) { only = v; }},
+           {"--spacing", [&](Value v) {
+              spacings.clear();
+              for (auto x : absl::StrSplit(v, ','))
+                spacings.push_back(std::atof(std::string(x).c_str()));
+            }}})) {
+    return 2;
   }
-  const char* shared_env = std::getenv("COVPLAN_SHARED_MODELS");
-  const std::string shared =
-      shared_env != nullptr && *shared_env != '\0' ? shared_env : COVPLAN_SHARED_MODELS_DIR;
-  const Building buildings[] = {
-      {"artificial (183 m²)", covplan::DataDir() + "/artificial_building.obj"},
-      {"duplex, no doors", shared + "/duplex_apartment/duplex_apartment_nodoors.ply"},
-      {"small house", shared + "/aws_small_house/aws_small_house_visual.ply"},
-      {"Willow Garage office", shared + "/willowgarage_office/willowgarage_visual.ply"},
-  };
+  const std::vector<covplan::bench::BenchBuilding> buildings = covplan::bench::BenchmarkBuildings();
   std::printf(
       "coverage target %.2f, mip time limit %g s, sensor vlp16, robot spot at %.1f m/s\n\n"
       "| building | spacing m | candidates | selector, objective | stops | lower bound | gap | "
