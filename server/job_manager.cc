@@ -312,7 +312,8 @@ void JobManager::Run(const std::string& name) {
     const bool new_stage = live->job.stage() != stage;
     if (!new_stage && done - live->job.fraction_done() < 0.01) return;
     live->job.set_stage(std::string(stage));
-    live->job.set_fraction_done(std::min(done, 0.999));
+    // Never backwards: a stage may run twice (the mission objective orders two selections).
+    live->job.set_fraction_done(std::max(live->job.fraction_done(), std::min(done, 0.999)));
     const Snapshot snapshot = Update(*live);
     lock.unlock();
     if (new_stage) Persist(*live, snapshot);  // within a stage, watchers see it, the store not

@@ -14,6 +14,9 @@
 //                        navmesh path lengths (one Dijkstra per stop and alternative,
 //                        path_costs.h).
 //
+// The search judges its moves on its own tours; the plan builder orders both selections as the
+// plan does and keeps the searched one only when its mission is faster (plan_builder.cc).
+//
 // Deterministic for a given input (the TSP is seeded). Pure function of its arguments.
 #ifndef COVPLAN_CORE_PLAN_MISSION_TIME_H_
 #define COVPLAN_CORE_PLAN_MISSION_TIME_H_

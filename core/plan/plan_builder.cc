@@ -1,5 +1,8 @@
 #include "core/plan/plan_builder.h"
 
+#include <optional>
+#include <utility>
+
 #include "absl/strings/str_format.h"
 #include "core/plan/coverage_report.h"
 #include "core/plan/mission_time.h"
@@ -46,6 +49,65 @@ absl::Status ImproveForMissionTime(const ModelBundle& bundle, const PlanRequest&
   return absl::OkStatus();
 }
 
+// The stops of a selection (the start, then each viewpoint's base waypoint: the sensor pose
+// composed with the inverse mount, snapped to the navmesh; candidates were sampled on it, so the
+// snap only re-finds their polygon), their navmesh path costs, the visiting order and the route.
+struct OrderedStops {
+  std::vector<NavPoint> stops;
+  TspResult tour;
+  Route route;
+  std::vector<std::pair<uint32_t, uint32_t>>
+      unreachable;  // stop pairs the navmesh does not connect
+};
+
+absl::StatusOr<OrderedStops> OrderStops(const ModelBundle& bundle, const PlanRequest& request,
+                                        const ViewpointResult& v, Context& ctx) {
+  OrderedStops out;
+  const Pose3 mount_inverse = MountPose(bundle.manifest.params().robot()).Inverse();
+  out.stops.push_back(v.candidates.start);
+  for (uint32_t c : v.selection.chosen) {
+    const Pose3 base = v.candidates.candidates[c].sensor * mount_inverse;
+    auto snapped = bundle.navmesh->Snap(base.position, 0.3);
+    if (!snapped.ok()) return snapped.status();
+    out.stops.push_back(*snapped);
+  }
+  PathCosts costs;
+  {
+    ScopedStage stage(ctx, stages::kTspCosts);
+    costs = ComputePathCosts(*bundle.navmesh, out.stops, ctx);
+    if (auto s = ctx.CheckCancelled(stages::kTspCosts); !s.ok()) return s;
+  }
+  for (const auto& [i, j] : costs.unreachable) {
+    out.unreachable.push_back({i, j});
+  }
+  {
+    ScopedStage stage(ctx, stages::kTspOrder);
+    TspOptions o = request.tsp;
+    o.seed = request.viewpoints.seed;
+    o.cancel = ctx.cancel_token();
+    if (o.solver == TspSolver::kExact && out.stops.size() > 13) o.solver = TspSolver::kIls;
+    auto t = SolveTsp(costs.costs, o);
+    if (!t.ok()) return t.status();
+    out.tour = std::move(*t);
+  }
+  if (!std::isfinite(out.tour.cost)) {
+    for (const auto& [i, j] : out.unreachable) {
+      ctx.Warn(absl::StrFormat("stops %d and %d are not connected on the navmesh", i, j));
+    }
+    return absl::FailedPreconditionError(
+        "some viewpoints cannot be reached from the start on the navmesh; see the warnings");
+  }
+  ScopedStage stage(ctx, stages::kRoute);
+  std::vector<NavPoint> waypoints;
+  for (uint32_t k : out.tour.order) waypoints.push_back(out.stops[k]);
+  if (request.tsp.return_to_start) waypoints.push_back(out.stops[0]);
+  auto route = BuildRoute(*bundle.navmesh, waypoints);
+  if (auto s = ctx.CheckCancelled(stages::kRoute); !s.ok()) return s;
+  if (!route.ok()) return route.status();
+  out.route = std::move(*route);
+  return out;
+}
+
 }  // namespace
 
 absl::StatusOr<PlanResult> BuildPlan(const ModelBundle& bundle, const PlanRequest& request,
@@ -61,58 +123,40 @@ absl::StatusOr<PlanResult> BuildPlanFromRewards(const ModelBundle& bundle,
   PlanResult out;
   out.viewpoints = std::move(rewards);
   if (auto s = SelectOnly(bundle, request.viewpoints, out.viewpoints, ctx); !s.ok()) return s;
+  std::optional<Selection> original;  // the selector's answer, when the mission search ran
   if (request.objective == Objective::kMissionTime) {
+    original = out.viewpoints.selection;
     if (auto s = ImproveForMissionTime(bundle, request, out.viewpoints, ctx); !s.ok()) return s;
+  }
+  auto ordered = OrderStops(bundle, request, out.viewpoints, ctx);
+  if (!ordered.ok()) return ordered.status();
+  if (original.has_value() && original->chosen != out.viewpoints.selection.chosen) {
+    // The search judged its moves on its own tours; the plan's tour of the selection it started
+    // from may still be the faster mission. Keep whichever plan tour is.
+    std::swap(*original, out.viewpoints.selection);
+    auto before = OrderStops(bundle, request, out.viewpoints, ctx);
+    if (auto st = ctx.CheckCancelled(stages::kRoute); !st.ok()) return st;
+    auto mission_s = [&](const OrderedStops& o) {
+      return MissionTime(o.route.length_m, o.stops.size() - 1, request.speed_mps,
+                         request.scan_time_s);
+    };
+    if (before.ok() && mission_s(*before) <= mission_s(*ordered)) {
+      ctx.Log(LogLevel::kInfo,
+              absl::StrFormat("mission time: the selection's own tour is no slower (%.0f s "
+                              "against %.0f s): its stops are kept",
+                              mission_s(*before), mission_s(*ordered)));
+      ordered = std::move(before);
+    } else {
+      std::swap(*original, out.viewpoints.selection);
+    }
+  }
+  for (const auto& [i, j] : ordered->unreachable) {
+    ctx.Warn(absl::StrFormat("stops %d and %d are not connected on the navmesh", i, j));
   }
   const ViewpointResult& v = out.viewpoints;
   const auto& chosen = v.selection.chosen;
-
-  // Stops: the start, then each viewpoint's base waypoint: the sensor pose composed with the
-  // inverse mount, snapped to the navmesh (candidates were sampled on it, so the snap only
-  // re-finds their polygon).
-  const Pose3 mount_inverse = MountPose(bundle.manifest.params().robot()).Inverse();
-  std::vector<NavPoint> stops{v.candidates.start};
-  for (uint32_t c : chosen) {
-    const Pose3 base = v.candidates.candidates[c].sensor * mount_inverse;
-    auto snapped = bundle.navmesh->Snap(base.position, 0.3);
-    if (!snapped.ok()) return snapped.status();
-    stops.push_back(*snapped);
-  }
-
-  PathCosts costs;
-  {
-    ScopedStage stage(ctx, stages::kTspCosts);
-    costs = ComputePathCosts(*bundle.navmesh, stops, ctx);
-    if (auto s = ctx.CheckCancelled(stages::kTspCosts); !s.ok()) return s;
-  }
-  for (const auto& [i, j] : costs.unreachable) {
-    ctx.Warn(absl::StrFormat("stops %d and %d are not connected on the navmesh", i, j));
-  }
-  TspResult tour;
-  {
-    ScopedStage stage(ctx, stages::kTspOrder);
-    TspOptions o = request.tsp;
-    o.seed = request.viewpoints.seed;
-    o.cancel = ctx.cancel_token();
-    if (o.solver == TspSolver::kExact && stops.size() > 13) o.solver = TspSolver::kIls;
-    auto t = SolveTsp(costs.costs, o);
-    if (!t.ok()) return t.status();
-    tour = std::move(*t);
-  }
-  if (!std::isfinite(tour.cost)) {
-    return absl::FailedPreconditionError(
-        "some viewpoints cannot be reached from the start on the navmesh; see the warnings");
-  }
-  {
-    ScopedStage stage(ctx, stages::kRoute);
-    std::vector<NavPoint> ordered;
-    for (uint32_t k : tour.order) ordered.push_back(stops[k]);
-    if (request.tsp.return_to_start) ordered.push_back(stops[0]);
-    auto route = BuildRoute(*bundle.navmesh, ordered);
-    if (auto s = ctx.CheckCancelled(stages::kRoute); !s.ok()) return s;
-    if (!route.ok()) return route.status();
-    out.route = std::move(*route);
-  }
+  const TspResult& tour = ordered->tour;
+  out.route = std::move(ordered->route);
 
   // The Plan: viewpoints re-listed in visiting order.
   ViewpointResult in_order = v;
