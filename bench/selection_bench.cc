@@ -3,7 +3,7 @@
 //
 //   covplan_selection_bench [--cache-dir DIR] [--coverage 0.99] [--mip-time-limit 30]
 //                           [--spacing 0.6,0.4] [--only NAME] [--log 1]
-//                           [--rows greedy,mip,"mip, mission 5 s"] [--search-work N]
+//                           [--rows greedy,mip,mission5,mission120] [--search-work N]
 //                           [--save-visible PREFIX]
 //
 // Per building and candidate spacing, the reward stage runs once and each selector plans from
@@ -47,7 +47,7 @@ int main(int argc, char** argv) {
   double coverage = 0.99, time_limit_s = 30, speed_mps = 1.0;
   std::vector<double> spacings = {0.6, 0.4};
   std::string only;
-  std::vector<std::string> rows_wanted;  // --rows greedy,mip: only these labels
+  std::vector<std::string> rows_wanted;  // --rows greedy,mip: only the rows of these keys
   uint64_t search_work = 0;  // --search-work N list entries (0: SelectionOptions' default)
   // --save-visible PREFIX: each reward stage's visible sets to PREFIX-<spacing>.bin (uint32
   // little-endian: targets, candidates, then per candidate its count and target ids), the
@@ -135,16 +135,19 @@ int main(int argc, char** argv) {
         covplan::Objective objective;
         double scan_time_s;
         const char* label;
+        const char* key;  // for --rows
       };
       const Row rows[] = {
-          {covplan::Selector::kGreedy, covplan::Objective::kStops, 0, "greedy"},
-          {covplan::Selector::kMip, covplan::Objective::kStops, 0, "mip"},
-          {covplan::Selector::kMip, covplan::Objective::kMissionTime, 5, "mip, mission 5 s"},
-          {covplan::Selector::kMip, covplan::Objective::kMissionTime, 120, "mip, mission 120 s"},
+          {covplan::Selector::kGreedy, covplan::Objective::kStops, 0, "greedy", "greedy"},
+          {covplan::Selector::kMip, covplan::Objective::kStops, 0, "mip", "mip"},
+          {covplan::Selector::kMip, covplan::Objective::kMissionTime, 5, "mip, mission 5 s",
+           "mission5"},
+          {covplan::Selector::kMip, covplan::Objective::kMissionTime, 120, "mip, mission 120 s",
+           "mission120"},
       };
       for (const Row& row : rows) {
         if (!rows_wanted.empty() &&
-            std::find(rows_wanted.begin(), rows_wanted.end(), row.label) == rows_wanted.end()) {
+            std::find(rows_wanted.begin(), rows_wanted.end(), row.key) == rows_wanted.end()) {
           continue;
         }
         covplan::PlanRequest r = request;
