@@ -340,7 +340,8 @@ void JobManager::Run(const std::string& name) {
     const auto& tested = plan->viewpoints.rewards.stats.tested;
     Metrics::Global().rays_cast.Increment(
         static_cast<double>(tested[static_cast<int>(Check::kOcclusionEmbree)] +
-                            tested[static_cast<int>(Check::kOcclusionOctomap)]));
+                            tested[static_cast<int>(Check::kOcclusionOctomap)] +
+                            plan->viewpoints.rewards.stats.cull_rays));
   }
   if (!plan.ok()) {
     const bool cancelled = plan.status().code() == absl::StatusCode::kCancelled;

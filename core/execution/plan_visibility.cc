@@ -35,6 +35,8 @@ VisibilityOptions PlanChecks(const v1::Plan& plan) {
       if (auto c = ParseCheck(name); c.ok()) vo.checks.push_back(*c);
     }
   }
+  // As the plan was made (plans from before the cull say nothing: exact).
+  if (!plan.request().occlusion_cull()) vo.cull_samples = 0;
   return vo;
 }
 

@@ -1,5 +1,8 @@
 #include "core/plan/plan_builder.h"
 
+#include <algorithm>
+#include <cmath>
+#include <limits>
 #include <optional>
 #include <utility>
 
@@ -51,7 +54,8 @@ absl::Status ImproveForMissionTime(const ModelBundle& bundle, const PlanRequest&
 
 // The stops of a selection (the start, then each viewpoint's base waypoint: the sensor pose
 // composed with the inverse mount, snapped to the navmesh; candidates were sampled on it, so the
-// snap only re-finds their polygon), their navmesh path costs, the visiting order and the route.
+// snap only re-finds their polygon), their navmesh path costs, the visiting order and the route
+// (none when some stop cannot be reached: tour.cost is then infinite).
 struct OrderedStops {
   std::vector<NavPoint> stops;
   TspResult tour;
@@ -90,13 +94,7 @@ absl::StatusOr<OrderedStops> OrderStops(const ModelBundle& bundle, const PlanReq
     if (!t.ok()) return t.status();
     out.tour = std::move(*t);
   }
-  if (!std::isfinite(out.tour.cost)) {
-    for (const auto& [i, j] : out.unreachable) {
-      ctx.Warn(absl::StrFormat("stops %d and %d are not connected on the navmesh", i, j));
-    }
-    return absl::FailedPreconditionError(
-        "some viewpoints cannot be reached from the start on the navmesh; see the warnings");
-  }
+  if (!std::isfinite(out.tour.cost)) return out;  // no route: the caller says why
   ScopedStage stage(ctx, stages::kRoute);
   std::vector<NavPoint> waypoints;
   for (uint32_t k : out.tour.order) waypoints.push_back(out.stops[k]);
@@ -130,13 +128,18 @@ absl::StatusOr<PlanResult> BuildPlanFromRewards(const ModelBundle& bundle,
   }
   auto ordered = OrderStops(bundle, request, out.viewpoints, ctx);
   if (!ordered.ok()) return ordered.status();
-  if (original.has_value() && original->chosen != out.viewpoints.selection.chosen) {
+  auto sorted = [](std::vector<uint32_t> v) {
+    std::sort(v.begin(), v.end());
+    return v;
+  };
+  if (original.has_value() && sorted(original->chosen) != sorted(out.viewpoints.selection.chosen)) {
     // The search judged its moves on its own tours; the plan's tour of the selection it started
     // from may still be the faster mission. Keep whichever plan tour is.
     std::swap(*original, out.viewpoints.selection);
     auto before = OrderStops(bundle, request, out.viewpoints, ctx);
     if (auto st = ctx.CheckCancelled(stages::kRoute); !st.ok()) return st;
     auto mission_s = [&](const OrderedStops& o) {
+      if (!std::isfinite(o.tour.cost)) return std::numeric_limits<double>::infinity();
       return MissionTime(o.route.length_m, o.stops.size() - 1, request.speed_mps,
                          request.scan_time_s);
     };
@@ -156,6 +159,10 @@ absl::StatusOr<PlanResult> BuildPlanFromRewards(const ModelBundle& bundle,
   const ViewpointResult& v = out.viewpoints;
   const auto& chosen = v.selection.chosen;
   const TspResult& tour = ordered->tour;
+  if (!std::isfinite(tour.cost)) {
+    return absl::FailedPreconditionError(
+        "some viewpoints cannot be reached from the start on the navmesh; see the warnings");
+  }
   out.route = std::move(ordered->route);
 
   // The Plan: viewpoints re-listed in visiting order.

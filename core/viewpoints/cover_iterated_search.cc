@@ -143,13 +143,16 @@ IteratedSearchResult IteratedCoverSearch(const CoverInstance& in, uint64_t requi
       break;
     }
     if (o.max_idle_iterations > 0 && it - last_improvement >= o.max_idle_iterations) break;
+    if (s.size() == 0) break;  // required is 0: nothing left to move
     out.iterations = it + 1;
     const std::vector<uint32_t> before = s.Chosen();
+    w.work += in.candidate_count;  // Chosen()
     Ruin(in, s, before[Draw(rng, before.size())], rng, w);
     Recreate(in, s, required, rng, w);
     w.dropped.clear();
     if (s.covered() >= required) {
       for (int64_t r = 0; r >= 0;) {
+        w.work += 2 * in.candidate_count;  // Chosen() and the scan for the selected
         for (uint32_t c : s.Chosen()) w.work += s.groups(c).size();  // each candidate's Own
         r = s.RemoveOneRedundant(required);
         if (r >= 0) w.dropped.push_back(static_cast<uint32_t>(r));

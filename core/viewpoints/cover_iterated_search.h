@@ -44,9 +44,8 @@ struct IteratedSearchOptions {
 struct IteratedSearchResult {
   std::vector<uint32_t> chosen;  // ascending
   int iterations = 0;
-  int improvements = 0;
-  uint64_t work =
-      0;  // list entries visited  // iterations that found a smaller selection than any before
+  int improvements = 0;  // iterations that found a smaller selection than any before
+  uint64_t work = 0;     // list entries visited
   bool time_limited = false;
   bool cancelled = false;
 };

@@ -184,7 +184,7 @@ double LpBound(const CoverInstance& in, const std::vector<uint32_t>& kept,
                const std::vector<uint32_t>& first_groups, uint64_t required, double time_limit_s,
                double enough, const std::atomic<bool>* cancel, int* rounds,
                std::vector<char>& active, bool* converged) {
-  *converged = false;
+  *converged = false;  // also set when the value reaches `enough`: nothing more is needed
   const auto started = std::chrono::steady_clock::now();
   auto elapsed_s = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
@@ -255,7 +255,10 @@ double LpBound(const CoverInstance& in, const std::vector<uint32_t>& kept,
     *rounds = round + 1;
     if (!lp.isProvenOptimal()) break;
     bound = std::max(bound, lp.getObjValue());
-    if (bound >= enough) break;  // the caller's cover is proven optimal
+    if (bound >= enough) {  // the caller's cover is proven optimal
+      *converged = true;
+      break;
+    }
     if (elapsed_s() >= time_limit_s || (cancel != nullptr && cancel->load())) break;
     const double* x = lp.getColSolution();
     std::vector<std::pair<double, uint32_t>> violated;
@@ -422,7 +425,8 @@ absl::StatusOr<MipCover> SolveCoverMip(const CoverInstance& in, uint64_t require
   std::vector<char> active;
   bool lp_converged = false;
   // With integer costs, a bound above objective - 1 proves the warm start optimal.
-  const double enough = integer_costs ? cost_of(incumbent) - 1 + 1e-6 : cost_of(incumbent);
+  // (the test below rounds bound - 1e-6 up, so the margin here is larger).
+  const double enough = integer_costs ? cost_of(incumbent) - 1 + 1e-5 : cost_of(incumbent);
   double bound = LpBound(in, kept, column_of, cost, first, required, 0.5 * o.time_limit_s, enough,
                          o.cancel, &out.rounds, active, &lp_converged);
   // The groups CBC starts from then depend on how far the LP got in its time.

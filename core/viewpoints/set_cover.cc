@@ -283,8 +283,13 @@ absl::StatusOr<Selection> MipSelect(const Visible& visible, size_t targets,
     }
     if (!s.proven_optimal && (mip->time_limited || search_time_limited)) {
       s.solver_note = absl::StrFormat(
-          "the integer program stopped at its time limit (%g s); a faster or less busy machine "
-          "may find another plan",
+          "the search stopped at its time limit (%g s); a faster or less busy machine may find "
+          "another plan",
+          o.mip_time_limit_s);
+    } else if (s.proven_optimal && search_time_limited) {
+      s.solver_note = absl::StrFormat(
+          "the stop count is proven optimal, but the local search stopped at its time limit "
+          "(%g s): which stops were chosen may differ on a faster or less busy machine",
           o.mip_time_limit_s);
     } else if (!s.proven_optimal && mip->node_limited) {
       s.solver_note =
@@ -309,8 +314,11 @@ absl::StatusOr<Selection> MipSelect(const Visible& visible, size_t targets,
     s.proven_optimal = k == cover.size();
     s.solver_note = absl::StrFormat(
         "the instance (%d candidate-pattern pairs) is over the integer program's limit (%d): "
-        "the local searches only, and a counting bound",
-        instance.nonzeros(), kMaxMipNonzeros);
+        "the local searches only, and a counting bound%s",
+        instance.nonzeros(), kMaxMipNonzeros,
+        search_time_limited ? "; the search stopped at its time limit, so a faster or less busy "
+                              "machine may find another plan"
+                            : "");
   }
   ctx.Log(LogLevel::kInfo,
           absl::StrFormat("selection: %d observable targets in %d visibility patterns, %d "

@@ -22,7 +22,7 @@ TargetIndex::TargetIndex(const std::vector<TargetPoint>& targets, double cell_m)
     }
   }
   // A model spread over kilometres would need billions of cells: coarser cells then.
-  for (;;) {
+  for (int doublings = 0; doublings < 40; ++doublings) {  // bounded: NaN extents never fit
     double cells = 1;
     for (int a = 0; a < 3; ++a) cells *= std::floor((max[a] - min_[a]) / cell_m_) + 1;
     if (cells <= kMaxCells) break;

@@ -121,7 +121,10 @@ absl::StatusOr<RewardResult> ComputeRewards(const ModelBundle& bundle,
   if (batch_embree) pre_options.checks.pop_back();
   const std::vector<Check>& pre_checks = pre_options.checks;
 
-  const bool cull = batch_embree && options.cull_samples > 0 && !options.only_targets;
+  // Coarsened cells (a model spread over kilometres) would hide their own inner walls' far
+  // sides from every sample: no cull then.
+  const bool cull =
+      batch_embree && options.cull_samples > 0 && !options.only_targets && index.cell_m() <= 1.0;
   const size_t samples = static_cast<size_t>(std::max(options.cull_samples, 0));
   const int k_embree = static_cast<int>(Check::kOcclusionEmbree);
   // The cull's sample targets per cell of the index: the extremes along each axis, then ids

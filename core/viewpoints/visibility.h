@@ -56,12 +56,13 @@ struct VisibilityOptions {
   std::shared_ptr<const std::vector<uint32_t>> only_targets;
   // Occlusion cull, when the chain ends with occlusion_embree (and only_targets is null): a
   // candidate takes the targets cell by cell (1 m cells of the target index); for a cell of
-  // more than 2 × cull_samples targets, cull_samples of them (the extremes along each axis and
-  // ids spread over the cell) are traced first, and when each of those is blocked at least
-  // cull_margin_m before it (behind a slab or a wall, not by the cell's own surfaces), the
+  // more than 2 × cull_samples targets, max(cull_samples, 6) of them (the extremes along each
+  // axis, then ids spread over the cell) are traced first, and when each of those is blocked at
+  // least cull_margin_m before it (behind a slab or a wall, not by the cell's own surfaces), the
   // cell's targets are left out untested (CheckStats::culled), before any other check. Not
   // exact: a cell of which only an untraced part shows through an opening is lost
-  // (docs/benchmarks.md measures the difference). 0: off, every target is tested.
+  // (docs/benchmarks.md measures the difference). 0: off, every target is tested; off too where
+  // the index had to coarsen its cells.
   int cull_samples = 16;
   float cull_margin_m = 1.2f;
 };

@@ -1,6 +1,7 @@
 // A selection on a CoverInstance with, per group, how many selected candidates cover it: the
-// state the local searches (cover_local_search.h, cover_iterated_search.h) move in. Every
-// operation costs the size of the candidate's group list.
+// state the local searches (cover_local_search.h, cover_iterated_search.h) move in. Add, Remove,
+// Own and Gain cost the size of the candidate's group list; Chosen and RemoveOneRedundant scan
+// every candidate.
 //
 // Not thread-safe; refers to the instance, which must outlive it.
 #ifndef COVPLAN_CORE_VIEWPOINTS_INTERNAL_COVER_STATE_H_

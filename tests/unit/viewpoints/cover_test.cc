@@ -178,6 +178,15 @@ TEST(CoverIteratedSearch, EndsAfterIdleIterations) {
   EXPECT_GE(r.iterations, 50);
 }
 
+// Nothing required: every stop is redundant, and the search ends with none left to move.
+TEST(CoverIteratedSearch, NothingRequiredEndsEmpty) {
+  const Visible v = RandomInstance(12, 50, 6);
+  const CoverInstance in = BuildCoverInstance(v, 50);
+  const IteratedSearchResult r = IteratedCoverSearch(in, 0, {0, 3, 5}, {});
+  EXPECT_TRUE(r.chosen.empty());
+  EXPECT_EQ(r.iterations, 1);
+}
+
 TEST(CoverIteratedSearch, AStartThatDoesNotCoverComesBackAsItIs) {
   const Visible v = {{0, 1}, {2, 3}, {1, 2}};
   const CoverInstance in = BuildCoverInstance(v, 4);
