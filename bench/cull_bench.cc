@@ -21,6 +21,7 @@
 #include "core/model/bundle_store.h"
 #include "core/model/profile_loader.h"
 #include "core/plan/plan_builder.h"
+#include "core/viewpoints/cover_instance.h"
 #include "core/viewpoints/set_cover.h"
 #include "core/viewpoints/visibility.h"
 
@@ -34,22 +35,13 @@ struct Run {
   std::vector<std::vector<uint32_t>> visible;
 };
 
-// Coverage of `chosen` on `visible` as a share of what any candidate sees there.
+// Coverage of `chosen` on `visible` as a share of what any candidate sees there, %.
 double CoverageOn(const std::vector<std::vector<uint32_t>>& visible,
                   const std::vector<uint32_t>& chosen, size_t targets) {
-  std::vector<char> seen(targets, 0), covered(targets, 0);
-  for (const auto& v : visible) {
-    for (uint32_t t : v) seen[t] = 1;
-  }
-  for (uint32_t c : chosen) {
-    for (uint32_t t : visible[c]) covered[t] = 1;
-  }
-  size_t s = 0, c = 0;
-  for (size_t t = 0; t < targets; ++t) {
-    s += seen[t];
-    c += covered[t];
-  }
-  return s == 0 ? 0 : 100.0 * static_cast<double>(c) / static_cast<double>(s);
+  const covplan::CoverInstance in = covplan::BuildCoverInstance(visible, targets);
+  if (in.observable_weight == 0) return 0;
+  return 100.0 * static_cast<double>(covplan::CoveredWeight(in, chosen)) /
+         static_cast<double>(in.observable_weight);
 }
 
 }  // namespace

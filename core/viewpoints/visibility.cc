@@ -155,6 +155,23 @@ absl::StatusOr<RewardResult> ComputeRewards(const ModelBundle& bundle,
       sample_start[c + 1] = static_cast<uint32_t>(sample_ids.size());
     }
   }
+  // The occlusion_embree check of the targets that passed the checks before it, as one coherent
+  // ray stream from the sensor; the visible ones go to `out`.
+  auto TraceSurvivors = [&](const Eigen::Vector3f& origin, const std::vector<uint32_t>& survivors,
+                            CheckStats& st, std::vector<uint32_t>& out) {
+    std::vector<Eigen::Vector3f> points(survivors.size());
+    for (size_t k = 0; k < survivors.size(); ++k) points[k] = targets[survivors[k]].position;
+    std::vector<uint8_t> occluded(survivors.size());
+    bundle.rays->OccludedFrom(origin, points.data(), points.size(), options.embree_end_epsilon_m,
+                              occluded.data());
+    st.tested[k_embree] += survivors.size();
+    for (size_t k = 0; k < survivors.size(); ++k) {
+      if (!occluded[k]) {
+        out.push_back(survivors[k]);
+        ++st.passed[k_embree];
+      }
+    }
+  };
   // The culled chain for one candidate: per cell of the index, the cull's sample rays where
   // the cell has them, then for the cells not culled the checks before occlusion_embree per
   // target, and one ray stream for every survivor.
@@ -187,18 +204,7 @@ absl::StatusOr<RewardResult> ComputeRewards(const ModelBundle& bundle,
         }
       }
     });
-    points.resize(survivors.size());
-    for (size_t k = 0; k < survivors.size(); ++k) points[k] = targets[survivors[k]].position;
-    occluded.resize(survivors.size());
-    bundle.rays->OccludedFrom(origin, points.data(), points.size(), options.embree_end_epsilon_m,
-                              occluded.data());
-    st.tested[k_embree] += survivors.size();
-    for (size_t k = 0; k < survivors.size(); ++k) {
-      if (!occluded[k]) {
-        out.push_back(survivors[k]);
-        ++st.passed[k_embree];
-      }
-    }
+    TraceSurvivors(origin, survivors, st, out);
   };
 
   // Chunks of candidates in parallel, progress between chunks; cancellation is looked at before
@@ -236,18 +242,7 @@ absl::StatusOr<RewardResult> ComputeRewards(const ModelBundle& bundle,
         each_within([&](uint32_t id) {
           if (visible(cand, world_to_sensor, targets[id], st, pre_checks)) survivors.push_back(id);
         });
-        std::vector<Eigen::Vector3f> points(survivors.size());
-        for (size_t k = 0; k < survivors.size(); ++k) points[k] = targets[survivors[k]].position;
-        std::vector<uint8_t> occluded(survivors.size());
-        bundle.rays->OccludedFrom(cand.sensor.position, points.data(), points.size(),
-                                  options.embree_end_epsilon_m, occluded.data());
-        st.tested[k_embree] += survivors.size();
-        for (size_t k = 0; k < survivors.size(); ++k) {
-          if (!occluded[k]) {
-            out.push_back(survivors[k]);
-            ++st.passed[k_embree];
-          }
-        }
+        TraceSurvivors(cand.sensor.position, survivors, st, out);
       }
       std::sort(out.begin(), out.end());
       out.shrink_to_fit();
