@@ -165,18 +165,12 @@ absl::StatusOr<PlanResult> BuildPlanFromRewards(const ModelBundle& bundle,
   }
   out.route = std::move(ordered->route);
 
-  // The Plan: viewpoints re-listed in visiting order.
-  ViewpointResult in_order = v;
-  in_order.selection.chosen.clear();
-  in_order.selection.rewards.clear();
+  // The Plan: viewpoints listed in visiting order.
   for (size_t k = 1; k < tour.order.size(); ++k) {
-    const uint32_t s = tour.order[k] - 1;  // stop k-1 of the selection
-    out.visiting_order.push_back(s);
-    in_order.selection.chosen.push_back(chosen[s]);
-    in_order.selection.rewards.push_back(v.selection.rewards[s]);
+    out.visiting_order.push_back(tour.order[k] - 1);  // stop k-1 of the selection
   }
   v1::CoverageReport coverage = BuildCoverageReport(bundle, v, ctx);
-  out.plan = ViewpointsToPlan(bundle, request.viewpoints.sensor, in_order, ctx);
+  out.plan = ViewpointsToPlan(bundle, request.viewpoints.sensor, v, ctx, &out.visiting_order);
   v1::Plan& plan = out.plan;
   plan.mutable_metrics()->set_observable_target_count(coverage.observable_target_count());
   plan.mutable_metrics()->set_observable_coverage_ratio(coverage.observable_coverage_ratio());

@@ -38,7 +38,8 @@ void ToModelFrame(const ModelBundle& bundle, v1::Plan& plan) {
 }
 
 v1::Plan ViewpointsToPlan(const ModelBundle& bundle, const v1::SensorProfile& sensor,
-                          const ViewpointResult& r, const Context& ctx) {
+                          const ViewpointResult& r, const Context& ctx,
+                          const std::vector<uint32_t>* order) {
   v1::Plan plan;
   plan.set_robot(bundle.manifest.params().robot().name());
   plan.set_model_key(bundle.manifest.key());
@@ -53,7 +54,9 @@ v1::Plan ViewpointsToPlan(const ModelBundle& bundle, const v1::SensorProfile& se
   s->set_vertical_max_deg(sensor.vertical_max_deg());
   s->set_min_range_m(sensor.min_range_m());
   s->set_max_range_m(sensor.max_range_m());
-  for (size_t k = 0; k < r.selection.chosen.size(); ++k) {
+  const size_t stops = order != nullptr ? order->size() : r.selection.chosen.size();
+  for (size_t i = 0; i < stops; ++i) {
+    const size_t k = order != nullptr ? (*order)[i] : i;
     const uint32_t c = r.selection.chosen[k];
     const Candidate& cand = r.candidates.candidates[c];
     auto* v = plan.add_viewpoints();

@@ -15,7 +15,9 @@
 
 namespace covplan {
 
-// The Plan message without a route: start, sensor, viewpoints in selection order, metrics.
+// The Plan message without a route: start, sensor, viewpoints, metrics. The viewpoints are the
+// selection's stops in `order` (indices into result.selection.chosen) when it is given, else in
+// selection order.
 // The bundle's origin offset (model frame = internal frame + offset; non-zero for a model far
 // from its origin, bundle.proto) as a vector, and the plan's coordinates moved back into the
 // model frame: start, viewpoints, route and unreachable parts. Plans are built in the internal
@@ -24,7 +26,8 @@ Eigen::Vector3d OriginOffset(const ModelBundle& bundle);
 void ToModelFrame(const ModelBundle& bundle, v1::Plan& plan);
 
 v1::Plan ViewpointsToPlan(const ModelBundle& bundle, const v1::SensorProfile& sensor,
-                          const ViewpointResult& result, const Context& ctx);
+                          const ViewpointResult& result, const Context& ctx,
+                          const std::vector<uint32_t>* order = nullptr);
 
 std::string PlanToJson(const v1::Plan& plan);
 
