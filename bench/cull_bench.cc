@@ -32,12 +32,12 @@ using Clock = std::chrono::steady_clock;
 struct Run {
   double seconds = 0;
   uint64_t rays = 0, pairs = 0, culled = 0;
-  std::vector<std::vector<uint32_t>> visible;
+  covplan::VisibilitySets visible;
 };
 
 // Coverage of `chosen` on `visible` as a share of what any candidate sees there, %.
-double CoverageOn(const std::vector<std::vector<uint32_t>>& visible,
-                  const std::vector<uint32_t>& chosen, size_t targets) {
+double CoverageOn(const covplan::VisibilitySets& visible, const std::vector<uint32_t>& chosen,
+                  size_t targets) {
   const covplan::CoverInstance in = covplan::BuildCoverInstance(visible, targets);
   if (in.observable_weight == 0) return 0;
   return 100.0 * static_cast<double>(covplan::CoveredWeight(in, chosen)) /

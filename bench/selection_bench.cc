@@ -126,7 +126,8 @@ int main(int argc, char** argv) {
         for (const auto& v : visible) {
           const uint32_t n = static_cast<uint32_t>(v.size());
           std::fwrite(&n, sizeof n, 1, f);
-          std::fwrite(v.data(), sizeof(uint32_t), v.size(), f);
+          const std::vector<uint32_t> ids = v.ToVector();
+          std::fwrite(ids.data(), sizeof(uint32_t), ids.size(), f);
         }
         std::fclose(f);
       }

@@ -83,6 +83,7 @@ add_library(covplan_viewpoints STATIC
   viewpoints/unreachable_parts.cc
   viewpoints/viewpoint_stage.cc
   viewpoints/visibility.cc
+  viewpoints/visibility_sets.cc
 )
 covplan_headers(covplan_viewpoints PUBLIC core/viewpoints)
 target_compile_options(covplan_viewpoints PRIVATE ${COVPLAN_WARNINGS})

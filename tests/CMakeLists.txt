@@ -81,6 +81,7 @@ covplan_test(covplan_viewpoints_tests
     unit/viewpoints/sensor_model_test.cc
     unit/viewpoints/set_cover_test.cc
     unit/viewpoints/visibility_test.cc
+    unit/viewpoints/visibility_sets_test.cc
   LIBS covplan_viewpoints TBB::tbb)
 
 covplan_test(covplan_route_tests

@@ -52,8 +52,7 @@ std::vector<std::vector<uint32_t>> Visible(const ModelBundle& bundle, const v1::
     if (status != nullptr) *status = rewards.status();
     return std::vector<std::vector<uint32_t>>(cands.size());
   }
-  rewards->visible.resize(cands.size());
-  return std::move(rewards->visible);
+  return rewards->visible.ToLists();
 }
 
 }  // namespace

@@ -32,10 +32,12 @@ absl::StatusOr<std::vector<uint32_t>> Tour(const CostMatrix& all,
 
 }  // namespace
 
-absl::StatusOr<MissionSearch> ImproveMissionTime(
-    const ModelBundle& bundle, const CandidateSet& candidates,
-    const std::vector<std::vector<uint32_t>>& visible, size_t target_count,
-    const std::vector<uint32_t>& chosen, size_t required, const MissionOptions& o, Context& ctx) {
+absl::StatusOr<MissionSearch> ImproveMissionTime(const ModelBundle& bundle,
+                                                 const CandidateSet& candidates,
+                                                 const VisibilitySets& visible, size_t target_count,
+                                                 const std::vector<uint32_t>& chosen,
+                                                 size_t required, const MissionOptions& o,
+                                                 Context& ctx) {
   if (!(o.speed_mps > 0) || !std::isfinite(o.speed_mps) || !(o.scan_time_s >= 0) ||
       !std::isfinite(o.scan_time_s)) {
     return absl::InvalidArgumentError("mission time needs speed_mps > 0 and scan_time_s >= 0");

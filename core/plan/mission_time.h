@@ -29,6 +29,7 @@
 #include "core/route/tsp.h"
 #include "core/util/context.h"
 #include "core/viewpoints/candidate_generator.h"
+#include "core/viewpoints/visibility_sets.h"
 
 namespace covplan {
 
@@ -52,8 +53,7 @@ struct MissionSearch {
 // `visible[c]` = sorted targets candidate c sees; `chosen` covers at least `required` of them.
 absl::StatusOr<MissionSearch> ImproveMissionTime(const ModelBundle& bundle,
                                                  const CandidateSet& candidates,
-                                                 const std::vector<std::vector<uint32_t>>& visible,
-                                                 size_t target_count,
+                                                 const VisibilitySets& visible, size_t target_count,
                                                  const std::vector<uint32_t>& chosen,
                                                  size_t required, const MissionOptions& options,
                                                  Context& ctx);

@@ -23,8 +23,7 @@ uint64_t HashList(const uint32_t* begin, const uint32_t* end) {
 
 }  // namespace
 
-CoverInstance BuildCoverInstance(const std::vector<std::vector<uint32_t>>& visible,
-                                 size_t target_count) {
+CoverInstance BuildCoverInstance(const VisibilitySets& visible, size_t target_count) {
   CoverInstance out;
   out.candidate_count = static_cast<uint32_t>(visible.size());
   // Targets -> the candidates that see them (CSR, candidates ascending).

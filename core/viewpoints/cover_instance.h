@@ -12,6 +12,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "core/viewpoints/visibility_sets.h"
+
 namespace covplan {
 
 struct CoverInstance {
@@ -34,8 +36,7 @@ struct CoverInstance {
 // visible[c] = sorted ids of the targets candidate c sees, each < target_count (checked by the
 // caller). Groups are numbered by their first target, so the instance does not depend on the
 // order of the hashing.
-CoverInstance BuildCoverInstance(const std::vector<std::vector<uint32_t>>& visible,
-                                 size_t target_count);
+CoverInstance BuildCoverInstance(const VisibilitySets& visible, size_t target_count);
 
 // The weight a selection needs to cover `fraction` of the observable targets:
 // ceil(fraction × observable), at most the observable weight.

@@ -17,7 +17,7 @@
 namespace covplan {
 namespace {
 
-using Visible = std::vector<std::vector<uint32_t>>;
+using Visible = VisibilitySets;
 
 // Candidates that see each target (CSR).
 struct Inverted {
@@ -95,7 +95,7 @@ void TopUp(const Visible& visible, size_t targets, double fraction, Selection& s
   }
 }
 
-uint32_t Gain(const std::vector<uint32_t>& v, const std::vector<uint32_t>& cover_count) {
+uint32_t Gain(VisibilitySet v, const std::vector<uint32_t>& cover_count) {
   uint32_t g = 0;
   for (uint32_t t : v) g += cover_count[t] == 0;
   return g;
@@ -112,7 +112,7 @@ Selection Greedy(const Visible& visible, size_t targets, const SelectionOptions&
   std::priority_queue<Entry> heap;
   for (uint32_t c = 0; c < n; ++c)
     heap.push({static_cast<uint32_t>(visible[c].size()), -int64_t{c}});
-  const Inverted inverted = drop_redundant ? Inverted(visible, targets) : Inverted({}, 0);
+  const Inverted inverted = drop_redundant ? Inverted(visible, targets) : Inverted(Visible(), 0);
   Selection s;
   std::vector<uint32_t> picked_gain(n, 0);
   while (!heap.empty() && !ctx.cancelled()) {

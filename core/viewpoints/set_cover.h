@@ -32,6 +32,7 @@
 
 #include "absl/status/statusor.h"
 #include "core/util/context.h"
+#include "core/viewpoints/visibility_sets.h"
 
 namespace covplan {
 
@@ -80,13 +81,12 @@ struct Selection {
 };
 
 // visible[c] = sorted target ids candidate c sees.
-absl::StatusOr<Selection> SelectViewpoints(const std::vector<std::vector<uint32_t>>& visible,
-                                           size_t target_count, const SelectionOptions& options,
-                                           Context& ctx);
+absl::StatusOr<Selection> SelectViewpoints(const VisibilitySets& visible, size_t target_count,
+                                           const SelectionOptions& options, Context& ctx);
 
 // A Selection of the given candidates, re-listed in greedy order (each next the one adding the
 // most targets, the lower index on ties) with their gains, masks and counts filled in.
-Selection SelectionOf(const std::vector<std::vector<uint32_t>>& visible, size_t target_count,
+Selection SelectionOf(const VisibilitySets& visible, size_t target_count,
                       std::vector<uint32_t> chosen);
 
 }  // namespace covplan

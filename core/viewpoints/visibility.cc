@@ -55,7 +55,7 @@ absl::StatusOr<RewardResult> ComputeRewards(const ModelBundle& bundle,
 
   RewardResult result;
   result.chain = options.checks;
-  result.visible.resize(candidates.size());
+  result.visible = VisibilitySets(candidates.size());
   std::vector<CheckStats> per_candidate(candidates.size());
 
   const FovTest in_fov(sensor);
@@ -215,7 +215,7 @@ absl::StatusOr<RewardResult> ComputeRewards(const ModelBundle& bundle,
     const size_t end = std::min(candidates.size(), begin + kChunk);
     ParallelFor(begin, end, [&](size_t i) {
       if (ctx.cancelled()) return;  // a candidate at most runs on after a cancel
-      std::vector<uint32_t>& out = result.visible[i];
+      std::vector<uint32_t> out;
       const Candidate& cand = candidates[i];
       const Eigen::Matrix3f world_to_sensor = cand.sensor.rotation.toRotationMatrix().transpose();
       CheckStats& st = per_candidate[i];
@@ -245,7 +245,7 @@ absl::StatusOr<RewardResult> ComputeRewards(const ModelBundle& bundle,
         TraceSurvivors(cand.sensor.position, survivors, st, out);
       }
       std::sort(out.begin(), out.end());
-      out.shrink_to_fit();
+      result.visible.Assign(i, out);
     });
     ctx.Progress(stages::kReward, static_cast<double>(end) / candidates.size() * 0.999);
   }

@@ -29,6 +29,7 @@
 #include "core/model/model_bundle.h"
 #include "core/viewpoints/candidate_generator.h"
 #include "core/viewpoints/self_occlusion_mask.h"
+#include "core/viewpoints/visibility_sets.h"
 
 namespace covplan {
 
@@ -75,7 +76,7 @@ struct CheckStats {
 };
 
 struct RewardResult {
-  std::vector<std::vector<uint32_t>> visible;  // per candidate, sorted target ids
+  VisibilitySets visible;  // per candidate, the target ids it sees
   CheckStats stats;
   std::vector<Check> chain;  // the checks in the order they ran
 };

@@ -297,7 +297,8 @@ TEST(SetCoverMip, NeedsACoverageTarget) {
   o.selector = Selector::kMip;
   o.coverage_target = 0;
   Context ctx;
-  EXPECT_EQ(SelectViewpoints({{0}}, 1, o, ctx).status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(SelectViewpoints(Visible{{0}}, 1, o, ctx).status().code(),
+            absl::StatusCode::kInvalidArgument);
 }
 
 }  // namespace

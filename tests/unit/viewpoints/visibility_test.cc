@@ -98,7 +98,7 @@ TEST(Visibility, SensorInTheRoomCentreSeesEveryWallPoint) {
   for (uint32_t t : r->visible[0]) {
     if (!mask.Blocked(room.targets[t].position - centre[0].sensor.position)) expected.push_back(t);
   }
-  EXPECT_EQ(masked->visible[0], expected);
+  EXPECT_EQ(masked->visible[0].ToVector(), expected);
   EXPECT_LT(expected.size(), r->visible[0].size());
 }
 
@@ -279,7 +279,7 @@ TEST_F(ArtificialBuilding, RewardIsTheSameForAnyThreadCount) {
     tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
     auto r = ComputeViewpoints(*bundle_, request, ctx);
     ASSERT_TRUE(r.ok()) << r.status();
-    visible[threads - 1] = r->rewards.visible;
+    visible[threads - 1] = r->rewards.visible.ToLists();
     chosen[threads - 1] = r->selection.chosen;
   }
   EXPECT_EQ(visible[0], visible[1]);
