@@ -43,6 +43,10 @@ TargetIndex::TargetIndex(const std::vector<TargetPoint>& targets, double cell_m)
   ids_.resize(targets.size());
   std::vector<uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
   for (size_t i = 0; i < targets.size(); ++i) ids_[fill[cell_of[i]]++] = static_cast<uint32_t>(i);
+  points_.resize(targets.size());
+  for (size_t k = 0; k < ids_.size(); ++k) {
+    points_[k] = {targets[ids_[k]].position, targets[ids_[k]].normal};
+  }
 }
 
 }  // namespace covplan

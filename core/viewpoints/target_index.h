@@ -1,6 +1,8 @@
 // A uniform 3-D grid over the targets, so a candidate tests only the targets within the
 // sensor's max range instead of all of them (the original tested every pair), and the
-// occlusion cull (visibility.h) can take a cell's targets together.
+// occlusion cull (visibility.h) can take a cell's targets together. Each cell's positions and
+// normals are kept in cell order beside its ids, so a pass over a cell reads memory in order
+// (the targets of a cell lie far apart in the target list).
 //
 // Immutable after construction; safe to read from several threads. Refers to `targets`, which
 // must outlive it.
@@ -17,6 +19,11 @@ namespace covplan {
 
 class TargetIndex {
  public:
+  struct CellPoint {
+    Eigen::Vector3f position;
+    Eigen::Vector3f normal;
+  };
+
   // Cells are cell_m on a side, or a power-of-two multiple of it where the targets spread so
   // far that the grid would exceed 32 M cells.
   TargetIndex(const std::vector<TargetPoint>& targets, double cell_m);
@@ -25,6 +32,8 @@ class TargetIndex {
   // The targets of one cell, ascending.
   const uint32_t* cell_begin(size_t cell) const { return ids_.data() + cell_start_[cell]; }
   size_t cell_size(size_t cell) const { return cell_start_[cell + 1] - cell_start_[cell]; }
+  // The same targets' positions and normals, in the same order.
+  const CellPoint* cell_points(size_t cell) const { return points_.data() + cell_start_[cell]; }
 
   // Calls f(target_index) for every target within radius_m (3-D distance) of p, in
   // increasing index order within each cell (cells in z, y, x order): deterministic.
@@ -44,6 +53,7 @@ class TargetIndex {
   int n_[3] = {0, 0, 0};
   std::vector<uint32_t> cell_start_;  // CSR: targets of cell c are ids_[start[c], start[c+1])
   std::vector<uint32_t> ids_;
+  std::vector<CellPoint> points_;  // aligned with ids_
 };
 
 template <typename F>

@@ -9,6 +9,7 @@
 #include "absl/strings/str_join.h"
 #include "core/util/parallel_for.h"
 #include "core/util/stages.h"
+#include "core/viewpoints/internal/radix_sort.h"
 #include "core/viewpoints/target_index.h"
 
 namespace covplan {
@@ -60,10 +61,12 @@ absl::StatusOr<RewardResult> ComputeRewards(const ModelBundle& bundle,
 
   const FovTest in_fov(sensor);
   // world_to_sensor: the transpose of the candidate's sensor rotation, once per candidate.
+  // A target by its position and normal (the index keeps both in cell order).
   auto visible = [&](const Candidate& cand, const Eigen::Matrix3f& world_to_sensor,
-                     const TargetPoint& t, CheckStats& st, const std::vector<Check>& chain) {
+                     const Eigen::Vector3f& position, const Eigen::Vector3f& normal, CheckStats& st,
+                     const std::vector<Check>& chain) {
     const Eigen::Vector3f& c = cand.sensor.position;
-    const Eigen::Vector3f to_sensor = c - t.position;
+    const Eigen::Vector3f to_sensor = c - position;
     for (Check check : chain) {
       const int k = static_cast<int>(check);
       ++st.tested[k];
@@ -76,34 +79,32 @@ absl::StatusOr<RewardResult> ComputeRewards(const ModelBundle& bundle,
           ok = !mask->Blocked(world_to_sensor * (-to_sensor));
           break;
         case Check::kBackfaceNormal:
-          ok = t.normal.isZero() || t.normal.dot(to_sensor) > 0;
+          ok = normal.isZero() || normal.dot(to_sensor) > 0;
           break;
         case Check::kBackfaceSdf: {
           float d;
           Eigen::Vector3f g;
-          ok = !bundle.distance_field.DistanceAndGradient(t.position, &d, &g) ||
-               g.dot(to_sensor) > 0;
+          ok = !bundle.distance_field.DistanceAndGradient(position, &d, &g) || g.dot(to_sensor) > 0;
           break;
         }
         case Check::kBackfaceSdfComponents: {
           float d;
           Eigen::Vector3f g;
-          if (bundle.distance_field.DistanceAndGradient(t.position, &d, &g)) {
+          if (bundle.distance_field.DistanceAndGradient(position, &d, &g)) {
             for (int a = 0; a < 3 && ok; ++a) ok = g[a] * to_sensor[a] >= 0;
           }
           break;
         }
         case Check::kOcclusionEmbree:
-          ok = !bundle.rays->Occluded(c, t.position, options.embree_end_epsilon_m);
+          ok = !bundle.rays->Occluded(c, position, options.embree_end_epsilon_m);
           break;
         case Check::kOcclusionOctomap: {
           const float r = to_sensor.norm();
           octomap::point3d end;
           const octomap::point3d origin(c.x(), c.y(), c.z());
           const octomap::point3d dir(-to_sensor.x(), -to_sensor.y(), -to_sensor.z());
-          ok =
-              tree->castRay(origin, dir, end, /*ignoreUnknownCells=*/true, r + 0.1) &&
-              (Eigen::Vector3f(end.x(), end.y(), end.z()) - t.position).norm() <= octomap_threshold;
+          ok = tree->castRay(origin, dir, end, /*ignoreUnknownCells=*/true, r + 0.1) &&
+               (Eigen::Vector3f(end.x(), end.y(), end.z()) - position).norm() <= octomap_threshold;
           break;
         }
       }
@@ -155,12 +156,11 @@ absl::StatusOr<RewardResult> ComputeRewards(const ModelBundle& bundle,
       sample_start[c + 1] = static_cast<uint32_t>(sample_ids.size());
     }
   }
-  // The occlusion_embree check of the targets that passed the checks before it, as one coherent
-  // ray stream from the sensor; the visible ones go to `out`.
+  // The occlusion_embree check of the targets that passed the checks before it (ids and
+  // positions), as one coherent ray stream from the sensor; the visible ones go to `out`.
   auto TraceSurvivors = [&](const Eigen::Vector3f& origin, const std::vector<uint32_t>& survivors,
-                            CheckStats& st, std::vector<uint32_t>& out) {
-    std::vector<Eigen::Vector3f> points(survivors.size());
-    for (size_t k = 0; k < survivors.size(); ++k) points[k] = targets[survivors[k]].position;
+                            const std::vector<Eigen::Vector3f>& points, CheckStats& st,
+                            std::vector<uint32_t>& out) {
     std::vector<uint8_t> occluded(survivors.size());
     bundle.rays->OccludedFrom(origin, points.data(), points.size(), options.embree_end_epsilon_m,
                               occluded.data());
@@ -180,7 +180,7 @@ absl::StatusOr<RewardResult> ComputeRewards(const ModelBundle& bundle,
     const Eigen::Vector3f& origin = cand.sensor.position;
     const float r2 = max_range * max_range;
     std::vector<uint32_t> survivors;
-    std::vector<Eigen::Vector3f> points;
+    std::vector<Eigen::Vector3f> survivor_points, points;
     std::vector<uint8_t> occluded;
     index.ForEachCellWithin(origin, max_range, [&](size_t cell, const uint32_t* ids, size_t n) {
       const uint32_t s0 = sample_start[cell], s1 = sample_start[cell + 1];
@@ -196,15 +196,16 @@ absl::StatusOr<RewardResult> ComputeRewards(const ModelBundle& bundle,
           return;
         }
       }
+      const TargetIndex::CellPoint* p = index.cell_points(cell);
       for (size_t k = 0; k < n; ++k) {
-        const TargetPoint& t = targets[ids[k]];
-        if ((t.position - origin).squaredNorm() <= r2 &&
-            visible(cand, world_to_sensor, t, st, pre_checks)) {
+        if ((p[k].position - origin).squaredNorm() <= r2 &&
+            visible(cand, world_to_sensor, p[k].position, p[k].normal, st, pre_checks)) {
           survivors.push_back(ids[k]);
+          survivor_points.push_back(p[k].position);
         }
       }
     });
-    TraceSurvivors(origin, survivors, st, out);
+    TraceSurvivors(origin, survivors, survivor_points, st, out);
   };
 
   // Chunks of candidates in parallel, progress between chunks; cancellation is looked at before
@@ -235,16 +236,25 @@ absl::StatusOr<RewardResult> ComputeRewards(const ModelBundle& bundle,
         CullAndTrace(cand, world_to_sensor, st, out);
       } else if (!batch_embree) {
         each_within([&](uint32_t id) {
-          if (visible(cand, world_to_sensor, targets[id], st, options.checks)) out.push_back(id);
+          const TargetPoint& t = targets[id];
+          if (visible(cand, world_to_sensor, t.position, t.normal, st, options.checks)) {
+            out.push_back(id);
+          }
         });
       } else {
         std::vector<uint32_t> survivors;
+        std::vector<Eigen::Vector3f> points;
         each_within([&](uint32_t id) {
-          if (visible(cand, world_to_sensor, targets[id], st, pre_checks)) survivors.push_back(id);
+          const TargetPoint& t = targets[id];
+          if (visible(cand, world_to_sensor, t.position, t.normal, st, pre_checks)) {
+            survivors.push_back(id);
+            points.push_back(t.position);
+          }
         });
-        TraceSurvivors(cand.sensor.position, survivors, st, out);
+        TraceSurvivors(cand.sensor.position, survivors, points, st, out);
       }
-      std::sort(out.begin(), out.end());
+      thread_local std::vector<uint32_t> scratch;
+      internal::RadixSort(out, scratch);
       result.visible.Assign(i, out);
     });
     ctx.Progress(stages::kReward, static_cast<double>(end) / candidates.size() * 0.999);
