@@ -1,13 +1,12 @@
 #include "core/util/file_io.h"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 
 namespace covplan {
 
@@ -16,12 +15,39 @@ absl::StatusOr<std::string> ReadFile(const std::string& path) {
   if (!std::filesystem::is_regular_file(path, ec)) {
     return absl::NotFoundError("no such file: " + path);
   }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return absl::PermissionDeniedError("cannot open " + path + ": " + std::strerror(errno));
-  std::ostringstream out;
-  out << in.rdbuf();
-  if (in.bad()) return absl::DataLossError("read error on " + path);
-  return std::move(out).str();
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0)
+    return absl::PermissionDeniedError("cannot open " + path + ": " + std::strerror(errno));
+  // One read into a buffer of the file's size (a stream copy of a bundle's 80 MB took 0.4 s);
+  // a file that grows meanwhile is read to its end all the same.
+  struct stat st {};
+  std::string bytes(::fstat(fd, &st) == 0 && st.st_size > 0 ? static_cast<size_t>(st.st_size) : 0,
+                    '\0');
+  size_t done = 0;
+  char probe[4096];
+  for (;;) {
+    // At the expected end, a small read tells whether the file goes on.
+    const bool at_end = done == bytes.size();
+    const ssize_t n = at_end ? ::read(fd, probe, sizeof probe)
+                             : ::read(fd, bytes.data() + done, bytes.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      const std::string err = std::strerror(errno);
+      ::close(fd);
+      return absl::DataLossError("read error on " + path + ": " + err);
+    }
+    if (n == 0) break;
+    if (at_end) {
+      bytes.append(probe, static_cast<size_t>(n));
+    } else {
+      done += static_cast<size_t>(n);
+      continue;
+    }
+    done = bytes.size();
+  }
+  ::close(fd);
+  bytes.resize(done);
+  return bytes;
 }
 
 absl::Status WriteFileAtomic(const std::string& path, std::string_view bytes) {
