@@ -3,6 +3,7 @@ add_library(covplan_util STATIC
   util/child_process.cc
   util/context.cc
   util/file_io.cc
+  util/huge_pages.cc
   util/image.cc
   util/pem_file.cc
   util/sha256.cc

@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "core/util/huge_pages.h"
 #include "server/log.h"
 #include "server/serve.h"
 #include "server/server_config.h"
@@ -164,6 +165,7 @@ int Fail(int code, const absl::Status& status) {
 }  // namespace covplan::server
 
 int main(int argc, char** argv) {
+  covplan::ReexecWithHugePages(argv);  // first: it may start the program again
   using namespace covplan::server;
   // The data folder holds other projects' models, plans and token hashes: files 0600, folders
   // 0700, whatever umask the server was started with.

@@ -4,6 +4,7 @@
 
 #include "client/cli/commands.h"
 #include "core/model/mesh_loader.h"
+#include "core/util/huge_pages.h"
 
 namespace covplan::cli {
 
@@ -15,6 +16,7 @@ int Fail(const std::string& message) {
 }  // namespace covplan::cli
 
 int main(int argc, char** argv) {
+  covplan::ReexecWithHugePages(argv);  // first: it may start the program again
   using covplan::flags::Command;
   covplan::flags::Program program(
       "covplan: coverage path planning for construction progress monitoring robots.\n"

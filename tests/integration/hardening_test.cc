@@ -121,6 +121,33 @@ TEST(Hardening, CancelAndSigtermArePrompt) {
       << "the server is gone";
 }
 
+// The server runs with glibc's huge-page tunable (core/util/huge_pages.h): it started itself
+// again, in place, with the tunable in its environment; COVPLAN_HUGE_PAGES=0 keeps it off.
+std::string EnvironmentOf(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/environ", std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+TEST(Hardening, TheServerRunsWithHugePagesUnlessToldNot) {
+  std::ifstream thp("/sys/kernel/mm/transparent_hugepage/enabled");
+  std::string mode;
+  if (!std::getline(thp, mode) || mode.find("[never]") != std::string::npos) {
+    GTEST_SKIP() << "this kernel has no transparent huge pages";
+  }
+  {
+    Server server(testing_util::FreshDir("hard_thp"));
+    EXPECT_NE(EnvironmentOf(server.pid()).find("glibc.malloc.hugetlb=1"), std::string::npos);
+    RemoteClient client(server.address());
+    EXPECT_TRUE(UploadReady(client, "p").name().size() > 0) << "it serves as usual";
+  }
+  setenv("COVPLAN_HUGE_PAGES", "0", 1);
+  Server server(testing_util::FreshDir("hard_thp_off"));
+  unsetenv("COVPLAN_HUGE_PAGES");
+  EXPECT_EQ(EnvironmentOf(server.pid()).find("glibc.malloc.hugetlb"), std::string::npos);
+}
+
 // Item 4: a failure reason holding bytes that are not UTF-8 (element names of the file) is
 // stored as valid UTF-8, so the model can still be read and listed.
 TEST(Hardening, FailureReasonsStayReadable) {
