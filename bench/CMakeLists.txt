@@ -55,3 +55,13 @@ covplan_headers(covplan_cull_bench PRIVATE bench/bench_buildings.h)
 target_compile_definitions(covplan_cull_bench PRIVATE
   COVPLAN_SHARED_MODELS_DIR="${COVPLAN_SHARED_MODELS_DIR}")
 target_link_libraries(covplan_cull_bench PRIVATE covplan_plan)
+
+# covplan plan end to end on buildings of 1 to 10 storeys, each run its own process.
+add_executable(covplan_scale_bench scale_bench.cc)
+target_compile_options(covplan_scale_bench PRIVATE ${COVPLAN_WARNINGS})
+covplan_headers(covplan_scale_bench PRIVATE bench/bench_buildings.h)
+target_compile_definitions(covplan_scale_bench PRIVATE
+  COVPLAN_SHARED_MODELS_DIR="${COVPLAN_SHARED_MODELS_DIR}"
+  COVPLAN_CLI_BIN="$<TARGET_FILE:covplan>")
+target_link_libraries(covplan_scale_bench PRIVATE covplan_plan absl::strings)
+add_dependencies(covplan_scale_bench covplan)

@@ -91,6 +91,8 @@ v1::Plan ViewpointsToPlan(const ModelBundle& bundle, const v1::SensorProfile& se
     t->set_stage(stage);
     t->set_seconds(seconds);
   }
+  m->set_cull_ray_count(r.rewards.stats.cull_rays);
+  m->set_culled_target_pairs(r.rewards.stats.culled);
   for (Check check : r.rewards.chain) {
     const int k = static_cast<int>(check);
     auto* c = m->add_checks();

@@ -1,0 +1,205 @@
+// Building-scale benchmark: `covplan plan` end to end, cold (a fresh bundle cache each run), on
+// the generated building with 1, 2, 5 and 10 storeys of 50 × 30 m (1,500 m² each) and on the
+// Willow Garage office. Each run is its own process, so its peak memory is its own: the peak
+// resident set of the CLI and of its conversion child (wait4's rusage).
+//
+//   covplan_scale_bench [--storeys 1,2,5,10] [--width 50] [--depth 30] [--willow 1]
+//                       [--work-dir /tmp/covplan_scale_bench]
+//
+// Per row: reachable floor, targets, candidates, stops, seconds of the model stage, the reward
+// stage, the rest of the plan and the whole process; the reward stage's exact occlusion rays
+// and the cull's sample rays; peak memory. Last: the growth exponent b of total time ≈ a ·
+// (reachable area)^b over the generated rows (least squares in log-log), and of the reward
+// stage alone.
+#include <fcntl.h>
+#include <google/protobuf/util/json_util.h>
+#include <spawn.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "absl/strings/str_split.h"
+#include "bench/bench_buildings.h"
+#include "core/util/file_io.h"
+#include "covplan/v1/plan.pb.h"
+
+extern char** environ;
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct ProcessRun {
+  int status = -1;
+  double seconds = 0;
+  double peak_gib = 0;
+};
+
+ProcessRun RunProcess(const std::vector<std::string>& args, const std::string& log) {
+  std::vector<char*> argv;
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, 2, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  ProcessRun run;
+  const auto start = std::chrono::steady_clock::now();
+  pid_t pid = 0;
+  if (posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ) != 0) return run;
+  posix_spawn_file_actions_destroy(&actions);
+  struct rusage usage {};
+  if (wait4(pid, &run.status, 0, &usage) < 0) return run;
+  run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  // ru_maxrss (KiB): the largest of the process and its waited-for descendants.
+  run.peak_gib = static_cast<double>(usage.ru_maxrss) / (1024.0 * 1024.0);
+  return run;
+}
+
+struct Row {
+  std::string name;
+  bool generated = false;
+  double reachable_m2 = 0, model_s = 0, reward_s = 0, rest_s = 0, total_s = 0, peak_gib = 0;
+  uint64_t targets = 0, candidates = 0, stops = 0, exact_rays = 0, cull_rays = 0;
+};
+
+bool PlanRow(const std::string& model, const std::string& dir, Row& row) {
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string out = dir + "/out";
+  const ProcessRun run = RunProcess(
+      {COVPLAN_CLI_BIN, "plan", model, "--cache", dir + "/cache", "--out", out, "--quiet"},
+      dir + "/stderr.txt");
+  if (run.status != 0) {
+    std::fprintf(stderr, "covplan plan %s failed (status %d): see %s/stderr.txt\n", model.c_str(),
+                 run.status, dir.c_str());
+    return false;
+  }
+  auto json = covplan::ReadFile(out + "/plan.json");
+  covplan::v1::Plan plan;
+  google::protobuf::util::JsonParseOptions options;
+  options.ignore_unknown_fields = true;
+  if (!json.ok() || !google::protobuf::util::JsonStringToMessage(*json, &plan, options).ok()) {
+    std::fprintf(stderr, "cannot read %s/plan.json\n", out.c_str());
+    return false;
+  }
+  row.total_s = run.seconds;
+  row.peak_gib = run.peak_gib;
+  const auto& m = plan.metrics();
+  row.targets = m.target_point_count();
+  row.candidates = m.candidate_count();
+  row.stops = m.viewpoint_count();
+  row.cull_rays = m.cull_ray_count();
+  for (const auto& c : m.checks()) {
+    if (c.check() == "occlusion_embree") row.exact_rays = c.tested();
+  }
+  double plan_s = 0;
+  for (const auto& s : m.stage_seconds()) {
+    if (s.stage() == "reward") row.reward_s = s.seconds();
+    if (s.stage() != "cache_load") plan_s += s.seconds();
+  }
+  row.rest_s = plan_s - row.reward_s;
+  // The model stage ran in the conversion child; what is not the plan's stages is the model
+  // stage with the bundle's write and read-back, the outputs and the process start.
+  row.model_s = row.total_s - plan_s;
+  for (const auto& s : plan.coverage().storeys()) row.reachable_m2 += s.reachable_area_m2();
+  return true;
+}
+
+// Least-squares slope of log(y) against log(x).
+double Exponent(const std::vector<double>& x, const std::vector<double>& y) {
+  const size_t n = x.size();
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  for (size_t i = 0; i < n; ++i) {
+    const double lx = std::log(x[i]), ly = std::log(y[i]);
+    sx += lx, sy += ly, sxx += lx * lx, sxy += lx * ly;
+  }
+  const double d = n * sxx - sx * sx;
+  return d == 0 ? 0.0 : (n * sxy - sx * sy) / d;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<int> storeys = {1, 2, 5, 10};
+  std::string width = "50", depth = "30", work = "/tmp/covplan_scale_bench";
+  bool willow = true;
+  using Value = const std::string&;
+  if (!covplan::bench::ParseFlags(argc, argv,
+                                  {{"--storeys",
+                                    [&](Value v) {
+                                      storeys.clear();
+                                      for (auto s : absl::StrSplit(v, ','))
+                                        storeys.push_back(std::stoi(std::string(s)));
+                                    }},
+                                   {"--width", [&](Value v) { width = v; }},
+                                   {"--depth", [&](Value v) { depth = v; }},
+                                   {"--willow", [&](Value v) { willow = v != "0"; }},
+                                   {"--work-dir", [&](Value v) { work = v; }}})) {
+    return 2;
+  }
+  fs::create_directories(work);
+  std::vector<Row> rows;
+  for (int n : storeys) {
+    const std::string dir = work + "/storeys" + std::to_string(n);
+    const std::string obj = work + "/storeys" + std::to_string(n) + ".obj";
+    const ProcessRun gen =
+        RunProcess({COVPLAN_CLI_BIN, "generate", "storeys", "--storeys", std::to_string(n),
+                    "--width", width, "--depth", depth, "-o", obj},
+                   work + "/generate.txt");
+    if (gen.status != 0) {
+      std::fprintf(stderr, "covplan generate failed: see %s/generate.txt\n", work.c_str());
+      return 1;
+    }
+    Row row;
+    row.name = std::to_string(n) + (n == 1 ? " storey" : " storeys") + " " + width + "×" + depth;
+    row.generated = true;
+    std::fprintf(stderr, "%s ...\n", row.name.c_str());
+    if (!PlanRow(obj, dir, row)) return 1;
+    rows.push_back(row);
+  }
+  const std::string willow_model =
+      covplan::bench::SharedModelsDir() + "/willowgarage_office/willowgarage_visual.ply";
+  if (willow && fs::exists(willow_model)) {
+    Row row;
+    row.name = "Willow Garage office";
+    std::fprintf(stderr, "%s ...\n", row.name.c_str());
+    if (!PlanRow(willow_model, work + "/willow", row)) return 1;
+    rows.push_back(row);
+  } else if (willow) {
+    std::fprintf(stderr, "no %s: the Willow Garage row is left out\n", willow_model.c_str());
+  }
+
+  std::printf(
+      "| building | reachable m² | targets | candidates | stops | model s | reward s | rest of "
+      "plan s | total s | exact rays | cull rays | peak GiB |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::vector<double> area, total, reward;
+  for (const Row& r : rows) {
+    std::printf(
+        "| %s | %.0f | %llu | %llu | %llu | %.1f | %.1f | %.1f | %.1f | %.1f M | %.1f M "
+        "| %.2f |\n",
+        r.name.c_str(), r.reachable_m2, static_cast<unsigned long long>(r.targets),
+        static_cast<unsigned long long>(r.candidates), static_cast<unsigned long long>(r.stops),
+        r.model_s, r.reward_s, r.rest_s, r.total_s, r.exact_rays / 1e6, r.cull_rays / 1e6,
+        r.peak_gib);
+    if (r.generated && r.reachable_m2 > 0) {
+      area.push_back(r.reachable_m2);
+      total.push_back(r.total_s);
+      reward.push_back(r.reward_s);
+    }
+  }
+  if (area.size() >= 2) {
+    std::printf(
+        "\ngrowth exponent against reachable area (generated rows): total time %.2f, "
+        "reward stage %.2f\n",
+        Exponent(area, total), Exponent(area, reward));
+  }
+  return 0;
+}
