@@ -58,26 +58,37 @@ absl::StatusOr<std::vector<UnreachablePart>> FindUnreachableParts(
     return a.area_m2 > b.area_m2;
   });
   if (parts.size() > options.max_parts) parts.resize(options.max_parts);
+  if (parts.empty()) return parts;
 
-  // What each part would see: candidates on it, the request's checks. The visibility stage
-  // reports progress as "reward"; this one runs under its own stage, so it gets no sink.
-  Context quiet;
-  quiet.set_cancel_token(ctx.cancel_token());
+  // What each part would see: candidates on it, the request's checks, for all parts in one
+  // reward computation (its target index is built once). Its progress is this stage's.
+  std::vector<Candidate> candidates;
+  std::vector<size_t> first(parts.size() + 1, 0);  // part k's candidates: [first[k], first[k+1])
   for (size_t k = 0; k < parts.size(); ++k) {
-    UnreachablePart& part = parts[k];
+    const UnreachablePart& part = parts[k];
     const size_t count = std::clamp<size_t>(
         static_cast<size_t>(std::ceil(part.area_m2 / (options.spacing_m * options.spacing_m))), 4,
         options.max_candidates);
-    const std::vector<Candidate> candidates = CandidatesAt(
+    const std::vector<Candidate> on_part = CandidatesAt(
         bundle, bundle.navmesh->SampleByArea(part.polygons, count, seed + k), yaws, mount);
-    auto rewards = ComputeRewards(bundle, candidates, sensor, mask, visibility, quiet);
-    if (auto s = ctx.CheckCancelled(stages::kReachability); !s.ok()) return s;
-    if (!rewards.ok()) return rewards.status();
-    for (const auto& v : rewards->visible)
+    candidates.insert(candidates.end(), on_part.begin(), on_part.end());
+    first[k + 1] = candidates.size();
+  }
+  Context relay(nullptr, [&ctx](std::string_view, double fraction) {
+    ctx.Progress(stages::kReachability, fraction * 0.999);
+  });
+  relay.set_cancel_token(ctx.cancel_token());
+  auto rewards = ComputeRewards(bundle, candidates, sensor, mask, visibility, relay);
+  if (auto s = ctx.CheckCancelled(stages::kReachability); !s.ok()) return s;
+  if (!rewards.ok()) return rewards.status();
+  for (size_t k = 0; k < parts.size(); ++k) {
+    UnreachablePart& part = parts[k];
+    for (size_t c = first[k]; c < first[k + 1]; ++c) {
+      const VisibilitySet v = rewards->visible[c];
       part.visible.insert(part.visible.end(), v.begin(), v.end());
+    }
     std::sort(part.visible.begin(), part.visible.end());
     part.visible.erase(std::unique(part.visible.begin(), part.visible.end()), part.visible.end());
-    ctx.Progress(stages::kReachability, static_cast<double>(k + 1) / parts.size() * 0.999);
   }
   return parts;
 }
