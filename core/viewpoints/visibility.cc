@@ -19,6 +19,37 @@ constexpr const char* kNames[kCheckCount] = {
     "range_fov",        "self_mask",         "backface_normal",        "backface_sdf",
     "occlusion_embree", "occlusion_octomap", "backface_sdf_components"};
 
+// Candidate indices sorted by the Morton code (x, y, z bits interleaved) of their sensor
+// position on cells of cell_m; ties by index.
+std::vector<uint32_t> SpatialOrder(const std::vector<Candidate>& candidates, double cell_m) {
+  std::vector<uint32_t> order(candidates.size());
+  if (candidates.empty()) return order;
+  Eigen::Vector3f lo = candidates[0].sensor.position;
+  for (const Candidate& c : candidates) lo = lo.cwiseMin(c.sensor.position);
+  auto spread = [](uint64_t v) {  // the low 21 bits to every third bit of 63
+    v &= 0x1FFFFF;
+    v = (v | v << 32) & 0x1F00000000FFFFull;
+    v = (v | v << 16) & 0x1F0000FF0000FFull;
+    v = (v | v << 8) & 0x100F00F00F00F00Full;
+    v = (v | v << 4) & 0x10C30C30C30C30C3ull;
+    v = (v | v << 2) & 0x1249249249249249ull;
+    return v;
+  };
+  std::vector<std::pair<uint64_t, uint32_t>> keyed(candidates.size());
+  for (uint32_t i = 0; i < candidates.size(); ++i) {
+    uint64_t key = 0;
+    for (int a = 0; a < 3; ++a) {
+      const double q = (candidates[i].sensor.position[a] - lo[a]) / cell_m;
+      key |= spread(static_cast<uint64_t>(std::isfinite(q) ? std::clamp(q, 0.0, 2097151.0) : 0.0))
+             << a;
+    }
+    keyed[i] = {key, i};
+  }
+  std::sort(keyed.begin(), keyed.end());
+  for (size_t k = 0; k < keyed.size(); ++k) order[k] = keyed[k].second;
+  return order;
+}
+
 }  // namespace
 
 const char* CheckName(Check check) { return kNames[static_cast<int>(check)]; }
@@ -210,12 +241,17 @@ absl::StatusOr<RewardResult> ComputeRewards(const ModelBundle& bundle,
 
   // Chunks of candidates in parallel, progress between chunks; cancellation is looked at before
   // each candidate.
+  // Candidates run in the Z-order of their sensor positions on 2 m cells: neighbours one after
+  // the other, so the targets one reads are mostly still in the cache from the one before (the
+  // candidates come in random order). The results are per candidate, whatever the order.
+  const std::vector<uint32_t> order = SpatialOrder(candidates, 2.0);
   constexpr size_t kChunk = 64;
   for (size_t begin = 0; begin < candidates.size(); begin += kChunk) {
     if (ctx.cancelled()) return ctx.CheckCancelled(stages::kReward);
     const size_t end = std::min(candidates.size(), begin + kChunk);
-    ParallelFor(begin, end, [&](size_t i) {
+    ParallelFor(begin, end, [&](size_t rank) {
       if (ctx.cancelled()) return;  // a candidate at most runs on after a cancel
+      const size_t i = order[rank];
       std::vector<uint32_t> out;
       const Candidate& cand = candidates[i];
       const Eigen::Matrix3f world_to_sensor = cand.sensor.rotation.toRotationMatrix().transpose();
