@@ -73,8 +73,8 @@ absl::StatusOr<MissionSearch> ImproveMissionTime(const ModelBundle& bundle,
     for (size_t i = 0; i < k; ++i) slot.push_back(add_point(near[i].second));
     alternatives.push_back(std::move(slot));
   }
-  const PathCosts costs = ComputePathCosts(*bundle.navmesh, points, ctx);
-  if (auto s = ctx.CheckCancelled(stages::kTspCosts); !s.ok()) return s;
+  const PathCosts costs = ComputePathCosts(*bundle.navmesh, points, ctx, stages::kMission);
+  if (auto s = ctx.CheckCancelled(stages::kMission); !s.ok()) return s;
   const CostMatrix& d = costs.costs;
 
   // Coverage bookkeeping over targets.

@@ -8,12 +8,12 @@
 namespace covplan {
 
 PathCosts ComputePathCosts(const NavMesh& navmesh, const std::vector<NavPoint>& points,
-                           Context& ctx) {
+                           Context& ctx, std::string_view stage) {
   const NavGraph g = navmesh.Graph(points);
   const size_t n = points.size();
   PathCosts out;
   out.costs = CostMatrix(n);
-  ctx.Progress(stages::kTspCosts, 0.1);
+  ctx.Progress(stage, 0.1);
   ParallelFor(size_t{0}, n, [&](size_t s) {
     if (ctx.cancelled()) return;  // the caller checks once all sources are done
     std::vector<double> dist(g.nodes.size(), kInfinity);

@@ -5,12 +5,14 @@
 #ifndef COVPLAN_CORE_ROUTE_PATH_COSTS_H_
 #define COVPLAN_CORE_ROUTE_PATH_COSTS_H_
 
+#include <string_view>
 #include <utility>
 #include <vector>
 
 #include "core/model/navmesh.h"
 #include "core/route/tsp.h"
 #include "core/util/context.h"
+#include "core/util/stages.h"
 
 namespace covplan {
 
@@ -19,8 +21,10 @@ struct PathCosts {
   std::vector<std::pair<uint32_t, uint32_t>> unreachable;  // i < j
 };
 
+// Progress and cancellation go under `stage` (the mission search computes its costs in its own
+// stage).
 PathCosts ComputePathCosts(const NavMesh& navmesh, const std::vector<NavPoint>& points,
-                           Context& ctx);
+                           Context& ctx, std::string_view stage = stages::kTspCosts);
 
 }  // namespace covplan
 

@@ -108,7 +108,9 @@ TEST(Hardening, CancelAndSigtermArePrompt) {
   ASSERT_TRUE(client.CancelJob(job->name()).ok());
   // Within WaitForState's 5 s, well before the reward stage of spacing 0.2 m would end.
   ASSERT_TRUE(WaitForState(client, job->name(), v1::Job::CANCELLED));
-  std::cout << "cancel latency " << SecondsSince(t0) << " s\n";  // docs/reliability.md
+  const double latency_s = SecondsSince(t0);
+  std::cout << "cancel latency " << latency_s << " s\n";  // docs/reliability.md
+  EXPECT_LT(latency_s, 0.5) << "a cancel during the reward stage ends the job within 0.5 s";
 
   auto again = client.CreatePlanJob(model, Options(0.2));
   ASSERT_TRUE(again.ok()) << again.status();
