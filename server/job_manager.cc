@@ -84,13 +84,11 @@ absl::Status JobManager::CheckRequest(const std::string& model, const v1::PlanOp
     if (!request.ok()) return request.status();
     auto estimate = EstimatePlan(*request, **bundle);
     if (!estimate.ok()) return estimate.status();
-    if (estimate->candidate_target_pairs > limits_.max_candidate_target_pairs) {
-      return absl::ResourceExhaustedError(absl::StrFormat(
-          "the request would test %.3g candidate-target pairs (%d candidates x %d target "
-          "points), more than this server's limit of %.3g (--max-candidate-target-pairs); use "
-          "a larger options.candidate_spacing_m or a smaller target",
-          estimate->candidate_target_pairs, estimate->candidates, (*bundle)->targets.size(),
-          limits_.max_candidate_target_pairs));
+    if (auto s = CheckPlanSize(*estimate, limits_.max_candidate_target_pairs,
+                               "this server's --max-candidate-target-pairs",
+                               "a larger options.candidate_spacing_m or a smaller target");
+        !s.ok()) {
+      return s;
     }
   }
   return absl::OkStatus();

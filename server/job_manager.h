@@ -16,6 +16,7 @@
 #include <thread>
 #include <vector>
 
+#include "core/plan/plan_options.h"
 #include "server/job_store.h"
 #include "server/model_manager.h"
 
@@ -30,7 +31,7 @@ struct JobLimits {
   size_t max_jobs_per_project = 16;  // queued + running, per project
   // Candidates x target points of one plan (the reward stage's work): the Willow Garage office
   // at the default spacing is ~3e9.
-  double max_candidate_target_pairs = 2e10;
+  double max_candidate_target_pairs = kDefaultMaxCandidateTargetPairs;
 };
 
 class JobManager {

@@ -120,6 +120,9 @@ Runner AddPlanCommand(flags::Command app) {
     auto request = ToPlanRequest(*options, bundle);
     if (!request.ok()) return Fail(std::string(request.status().message()));
     request->project_id = o->project;
+    if (auto s = CheckLocalPlanSize(*flags, *request, bundle); !s.ok()) {
+      return Fail(std::string(s.message()));
+    }
     if (!request->viewpoints.start) {
       ctx.Log(LogLevel::kInfo, "no --start given: using the centre of the largest walkable region");
     }

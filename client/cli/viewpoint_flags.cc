@@ -45,6 +45,12 @@ std::shared_ptr<ViewpointFlags> AddViewpointFlags(flags::Command app, bool with_
            "trace every target in range (default: cells of targets whose sample rays are all "
            "blocked well before them are left out; slower, within 0.1 % of the pairs)");
   app.Option("--seed", o->seed, "seed of candidates, selection and TSP").ShowDefault();
+  app.Option("--max-candidate-target-pairs", o->max_candidate_target_pairs,
+             "refuse a plan whose reward stage would test more candidate-target pairs than "
+             "this (candidates x targets within the sensor's range, estimated first; the "
+             "server's default limit); 0 = no limit")
+      .Range(0.0, 1e300)
+      .ShowDefault();
   if (with_route) {
     app.Option("--objective", o->objective,
                "stops (the selector's answer) or mission_time (then stops are moved to nearby "
@@ -94,6 +100,15 @@ absl::StatusOr<v1::PlanOptions> ToPlanOptions(const ViewpointFlags& f) {
   o.set_return_to_start(f.return_to_start);
   o.set_seed(f.seed);
   return o;
+}
+
+absl::Status CheckLocalPlanSize(const ViewpointFlags& flags, const PlanRequest& request,
+                                const ModelBundle& bundle) {
+  auto estimate = EstimatePlan(request, bundle);
+  if (!estimate.ok()) return estimate.status();
+  return CheckPlanSize(*estimate, flags.max_candidate_target_pairs,
+                       "--max-candidate-target-pairs, 0 for none",
+                       "a larger --spacing or a smaller target");
 }
 
 }  // namespace covplan::cli

@@ -26,7 +26,13 @@ struct ViewpointFlags {
   uint64_t seed = 0;
   bool return_to_start = false;
   bool exact_occlusion = false;  // --exact-occlusion: no occlusion cull
+  double max_candidate_target_pairs = kDefaultMaxCandidateTargetPairs;  // 0: no limit
 };
+
+// The work limit of a local plan (the server's default and message; EstimatePlan): OK, or the
+// error to print.
+absl::Status CheckLocalPlanSize(const ViewpointFlags& flags, const PlanRequest& request,
+                                const ModelBundle& bundle);
 
 // with_route: also the TSP options (covplan plan).
 std::shared_ptr<ViewpointFlags> AddViewpointFlags(flags::Command app, bool with_route);

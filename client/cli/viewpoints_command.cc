@@ -80,6 +80,9 @@ Runner AddViewpointsCommand(flags::Command app) {
     if (!options.ok()) return Fail(std::string(options.status().message()));
     auto plan_request = ToPlanRequest(*options, bundle);
     if (!plan_request.ok()) return Fail(std::string(plan_request.status().message()));
+    if (auto s = CheckLocalPlanSize(*flags, *plan_request, bundle); !s.ok()) {
+      return Fail(std::string(s.message()));
+    }
     const ViewpointRequest* request = &plan_request->viewpoints;
     auto result = ComputeViewpoints(bundle, *request, ctx);
     if (!result.ok()) return Fail(std::string(result.status().message()));

@@ -146,12 +146,76 @@ absl::StatusOr<PlanEstimate> EstimatePlan(const PlanRequest& request, const Mode
     if (!start.ok()) return start.status();
     e.start = *start;
   }
-  auto count = CountCandidates(bundle, e.start, v.candidates, ToSensorModel(v.sensor));
+  const SensorModel sensor = ToSensorModel(v.sensor);
+  auto count = CountCandidates(bundle, e.start, v.candidates, sensor);
   if (!count.ok()) return count.status();
   e.candidates = count->candidates();
-  e.candidate_target_pairs =
-      static_cast<double>(e.candidates) * static_cast<double>(bundle.targets.size());
+  e.targets_in_range = static_cast<double>(bundle.targets.size());
+  const std::vector<NavPoint> positions = bundle.navmesh->SampleByArea(
+      count->reachable, std::min<size_t>(256, count->position_count), /*seed=*/0);
+  if (!positions.empty() && !bundle.targets.empty()) {
+    // Targets per 2 m cell (coarser for a model spread over kilometres).
+    Eigen::Vector3f lo = bundle.targets[0].position, hi = lo;
+    for (const auto& t : bundle.targets) {
+      lo = lo.cwiseMin(t.position);
+      hi = hi.cwiseMax(t.position);
+    }
+    double cell_m = 2.0;
+    Eigen::Vector3i n;
+    for (int doublings = 0;; ++doublings, cell_m *= 2) {
+      for (int a = 0; a < 3; ++a) n[a] = static_cast<int>((hi[a] - lo[a]) / cell_m) + 1;
+      if (static_cast<double>(n[0]) * n[1] * n[2] <= 4e6 || doublings >= 40) break;
+    }
+    std::vector<uint32_t> cells(static_cast<size_t>(n[0]) * n[1] * n[2], 0);
+    auto cell_of = [&](const Eigen::Vector3f& p, int a) {
+      return std::clamp(static_cast<int>((p[a] - lo[a]) / cell_m), 0, n[a] - 1);
+    };
+    for (const auto& t : bundle.targets) {
+      ++cells[(static_cast<size_t>(cell_of(t.position, 2)) * n[1] + cell_of(t.position, 1)) * n[0] +
+              cell_of(t.position, 0)];
+    }
+    const auto r = static_cast<float>(sensor.max_range_m);
+    const Pose3 mount = MountPose(bundle.manifest.params().robot());
+    double sum = 0;
+    for (const Candidate& c : CandidatesAt(bundle, positions, 1, mount)) {
+      const Eigen::Vector3f& p = c.sensor.position;
+      int c0[3], c1[3];
+      for (int a = 0; a < 3; ++a) {
+        c0[a] = cell_of(p - Eigen::Vector3f::Constant(r), a);
+        c1[a] = cell_of(p + Eigen::Vector3f::Constant(r), a);
+      }
+      for (int z = c0[2]; z <= c1[2]; ++z) {
+        for (int y = c0[1]; y <= c1[1]; ++y) {
+          for (int x = c0[0]; x <= c1[0]; ++x) {
+            const int cell[3] = {x, y, z};
+            double d2 = 0;  // from p to the cell's box
+            for (int a = 0; a < 3; ++a) {
+              const double b0 = lo[a] + cell[a] * cell_m, b1 = b0 + cell_m;
+              const double d = p[a] < b0 ? b0 - p[a] : (p[a] > b1 ? p[a] - b1 : 0.0);
+              d2 += d * d;
+            }
+            if (d2 <= static_cast<double>(r) * r) {
+              sum += cells[(static_cast<size_t>(z) * n[1] + y) * n[0] + x];
+            }
+          }
+        }
+      }
+    }
+    e.targets_in_range = sum / positions.size();
+  }
+  e.candidate_target_pairs = static_cast<double>(e.candidates) * e.targets_in_range;
   return e;
+}
+
+absl::Status CheckPlanSize(const PlanEstimate& estimate, double max_pairs,
+                           std::string_view limit_flag, std::string_view smaller) {
+  if (!(max_pairs > 0) || estimate.candidate_target_pairs <= max_pairs) return absl::OkStatus();
+  return absl::ResourceExhaustedError(absl::StrFormat(
+      "the request would test %.3g candidate-target pairs (%d candidates x %.0f target points "
+      "within the sensor's range of each, on average), more than the limit of %.3g (%s); use %s, "
+      "or raise the limit",
+      estimate.candidate_target_pairs, estimate.candidates, estimate.targets_in_range, max_pairs,
+      limit_flag, smaller));
 }
 
 }  // namespace covplan

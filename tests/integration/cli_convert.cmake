@@ -122,6 +122,23 @@ if(exact_ratio LESS 0.98)
   message(FATAL_ERROR "--exact-occlusion: coverage ${exact_ratio}")
 endif()
 run(FALSE ${COVPLAN} plan ${WORK}/a.obj --cache ${WORK}/cache --tsp concorde)
+# The server's work limit applies to a local plan too, says how to change the request, and can be
+# raised (issue 21): the building's ~2e7 candidate-target pairs are refused under a 1e6 limit,
+# 1 cm candidates (200,000 of them, ~1.5e10 pairs) under 1e9.
+run(FALSE ${COVPLAN} plan ${WORK}/a.obj --cache ${WORK}/cache --out ${WORK}/plan4 -q
+    --max-candidate-target-pairs 1e6)
+if(NOT ERR MATCHES "candidate-target pairs" OR NOT ERR MATCHES "--max-candidate-target-pairs"
+   OR NOT ERR MATCHES "a larger --spacing")
+  message(FATAL_ERROR "an over-limit plan should name the limit and the way out:\n${ERR}")
+endif()
+if(EXISTS ${WORK}/plan4/plan.json)
+  message(FATAL_ERROR "a refused plan wrote plan.json")
+endif()
+run(FALSE ${COVPLAN} viewpoints ${WORK}/a.obj --cache ${WORK}/cache --out ${WORK}/vp4 -q
+    --spacing 0.01 --max-candidate-target-pairs 1e9)
+if(NOT ERR MATCHES "200000 candidates" OR NOT ERR MATCHES "more than the limit of 1e\\+09")
+  message(FATAL_ERROR "1 cm candidates should be over a 1e9 limit:\n${ERR}")
+endif()
 run(FALSE ${COVPLAN} plan ${WORK}/a.obj --cache ${WORK}/cache --start 1,2)
 # A file assimp crashes on (tests/data/fuzz/mesh/): the import runs in a child process, so the CLI
 # exits 1 with the reason instead of dying by the signal.

@@ -5,11 +5,13 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
 
 #include "core/execution/plan_visibility.h"
 #include "core/model/model_bundle.h"
 #include "core/model/profile_loader.h"
 #include "core/plan/plan_export.h"
+#include "core/plan/plan_options.h"
 #include "tests/support/test_meshes.h"
 
 namespace covplan {
@@ -30,21 +32,71 @@ class PlanOnArtificial : public ::testing::Test {
 };
 const ModelBundle* PlanOnArtificial::bundle_ = nullptr;
 
-// A cancel is noticed in the stage it arrives in, not at the next stage boundary: a job's
-// cancel and a server's SIGTERM end a plan within the stage's current unit of work.
-TEST_F(PlanOnArtificial, CancelIsNoticedInEveryStage) {
-  for (const std::string stage :
-       {"candidates", "reward", "reachability", "selection", "tsp_costs", "tsp_order", "route"}) {
-    std::atomic<bool> cancel{false};
-    Context ctx([](LogLevel, std::string_view) {},
-                [&](std::string_view s, double fraction) {
-                  if (s == stage && fraction == 0.0) cancel = true;
-                });
-    ctx.set_cancel_token(&cancel);
-    auto r = BuildPlan(*bundle_, Request(), ctx);
-    ASSERT_EQ(r.status().code(), absl::StatusCode::kCancelled) << stage << ": " << r.status();
-    EXPECT_EQ(r.status().message(), "cancelled during " + stage);
+// A cancel is noticed in the stage it arrives in, not at the next stage boundary, and within
+// 0.5 s (issue 21): a job's cancel and a server's SIGTERM end a plan within the stage's current
+// unit of work. Every stage of a greedy plan (the reward stage also once under way), and the
+// mip selector's selection and mission-time stages.
+TEST_F(PlanOnArtificial, CancelIsNoticedInEveryStageWithinHalfASecond) {
+  using Clock = std::chrono::steady_clock;
+  for (const bool mip : {false, true}) {
+    // The mip selector's plan shares every stage but its own two with the greedy one's.
+    const std::vector<std::pair<std::string, double>> points =
+        mip ? std::vector<std::pair<std::string, double>>{{"selection", 0.0}, {"mission", 0.0}}
+            : std::vector<std::pair<std::string, double>>{
+                  {"candidates", 0.0},   {"reward", 0.0},    {"reward", 0.3},
+                  {"reachability", 0.0}, {"selection", 0.0}, {"tsp_costs", 0.0},
+                  {"tsp_order", 0.0},    {"route", 0.0}};
+    for (const auto& [stage, at] : points) {
+      std::atomic<bool> cancel{false};
+      Clock::time_point cancelled_at;
+      Context ctx([](LogLevel, std::string_view) {},
+                  [&](std::string_view s, double fraction) {
+                    if (s == stage && fraction >= at && !cancel) {
+                      cancelled_at = Clock::now();
+                      cancel = true;
+                    }
+                  });
+      ctx.set_cancel_token(&cancel);
+      PlanRequest request = Request();
+      if (mip) {
+        request.viewpoints.selection.selector = Selector::kMip;
+        request.viewpoints.selection.coverage_target = 0.99;
+        request.objective = Objective::kMissionTime;
+      }
+      auto r = BuildPlan(*bundle_, request, ctx);
+      const double seconds = std::chrono::duration<double>(Clock::now() - cancelled_at).count();
+      const std::string where = stage + " at " + std::to_string(at) + (mip ? " (mip)" : "");
+      ASSERT_TRUE(cancel) << where << ": the stage never reported that far";
+      ASSERT_EQ(r.status().code(), absl::StatusCode::kCancelled) << where << ": " << r.status();
+      EXPECT_EQ(r.status().message(), "cancelled during " + stage) << where;
+      EXPECT_LT(seconds, 0.5) << where;
+    }
   }
+}
+
+// The work estimate behind the server's and the CLI's limit counts the pairs the reward stage
+// tests: the targets within range of each candidate (without the cull), slightly over.
+TEST_F(PlanOnArtificial, TheWorkEstimateIsThePairsInRange) {
+  PlanRequest request = Request();
+  request.viewpoints.visibility.cull_samples = 0;  // every pair in range is tested
+  auto estimate = EstimatePlan(request, *bundle_);
+  ASSERT_TRUE(estimate.ok()) << estimate.status();
+  Context ctx;
+  auto rewards = ComputeRewardsOnly(*bundle_, request.viewpoints, ctx);
+  ASSERT_TRUE(rewards.ok()) << rewards.status();
+  EXPECT_EQ(estimate->candidates, rewards->candidates.candidates.size());
+  const double tested =
+      static_cast<double>(rewards->rewards.stats.tested[static_cast<int>(Check::kRangeFov)]);
+  EXPECT_GE(estimate->candidate_target_pairs, 0.9 * tested);
+  EXPECT_LE(estimate->candidate_target_pairs, 1.5 * tested);
+  EXPECT_LT(estimate->targets_in_range, static_cast<double>(bundle_->targets.size()));
+  // Over a limit: the error names it and the way out.
+  const absl::Status refused = CheckPlanSize(*estimate, 1e6, "--limit", "a larger --spacing");
+  EXPECT_EQ(refused.code(), absl::StatusCode::kResourceExhausted);
+  EXPECT_NE(refused.message().find("--limit"), std::string_view::npos) << refused;
+  EXPECT_NE(refused.message().find("a larger --spacing"), std::string_view::npos) << refused;
+  EXPECT_TRUE(CheckPlanSize(*estimate, 0, "--limit", "").ok()) << "0: no limit";
+  EXPECT_TRUE(CheckPlanSize(*estimate, 1e12, "--limit", "").ok());
 }
 
 TEST_F(PlanOnArtificial, EndToEnd) {
