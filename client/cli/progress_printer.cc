@@ -20,6 +20,7 @@ void ProgressPrinter::OnProgress(std::string_view stage, double fraction) {
     stage_ = std::string(stage);
     stage_start_ = now;
     last_percent_ = -1;
+    last_quarter_ = 0;
   }
   if (fraction >= 1.0) {
     const double s = std::chrono::duration<double>(now - stage_start_).count();
@@ -28,11 +29,23 @@ void ProgressPrinter::OnProgress(std::string_view stage, double fraction) {
     return;
   }
   const int percent = static_cast<int>(fraction * 100);
-  if (tty_ && percent != last_percent_) {
-    std::fprintf(stderr, "\r\033[K  %-16s %3d %%", stage_.c_str(), percent);
-    std::fflush(stderr);
-  }
+  if (percent == last_percent_) return;
   last_percent_ = percent;
+  // The time left, once the stage has run long enough to tell: its pace so far.
+  const double elapsed_s = std::chrono::duration<double>(now - stage_start_).count();
+  char eta[64] = "";
+  if (elapsed_s >= 2.0 && fraction >= 0.02) {
+    std::snprintf(eta, sizeof eta, "  %.0f s, about %.0f s left", elapsed_s,
+                  elapsed_s * (1.0 - fraction) / fraction);
+  }
+  if (tty_) {
+    std::fprintf(stderr, "\r\033[K  %-16s %3d %%%s", stage_.c_str(), percent, eta);
+    std::fflush(stderr);
+  } else if (elapsed_s >= 5.0 && percent / 25 != last_quarter_) {
+    // A log file gets a line per quarter of a long stage.
+    std::fprintf(stderr, "  %-16s %3d %%%s\n", stage_.c_str(), percent, eta);
+  }
+  last_quarter_ = percent / 25;
 }
 
 void ProgressPrinter::OnLog(LogLevel level, std::string_view message) {

@@ -1,5 +1,6 @@
 // Prints a Context's progress and log lines to stderr: one line per finished stage with its
-// seconds, and, on a terminal, a live percentage of the running stage.
+// seconds; on a terminal, a live percentage of the running stage and, after its first 2 s, the
+// seconds left at its pace so far; to a file, a line per quarter of a stage running past 5 s.
 #ifndef COVPLAN_CLIENT_CLI_PROGRESS_PRINTER_H_
 #define COVPLAN_CLIENT_CLI_PROGRESS_PRINTER_H_
 
@@ -23,6 +24,7 @@ class ProgressPrinter {
   bool tty_;
   std::string stage_;
   int last_percent_ = -1;
+  int last_quarter_ = 0;
   std::chrono::steady_clock::time_point stage_start_;
 };
 
