@@ -1,7 +1,7 @@
 // Transparent huge pages for the heap. The planner allocates and first touches gigabytes
 // (visibility sets, distance field blocks, bundle files); with 4 KiB pages every first touch is
 // a page fault, and on virtual machines a fault is expensive: on the 2-core benchmark machine a
-// plan of the Willow Garage office took 11.3 s with 4 KiB pages and 9.1 s with huge pages.
+// plan of the Willow Garage office took 11.1 s with 4 KiB pages and 9.1 s with huge pages.
 //
 // glibc's malloc backs its heaps with huge pages (madvise(MADV_HUGEPAGE)) when the tunable
 // glibc.malloc.hugetlb=1 is set, and reads tunables only when a process starts
