@@ -8,6 +8,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -123,6 +124,33 @@ TEST(Hardening, CancelAndSigtermArePrompt) {
       << "the server is gone";
 }
 
+// A running job tells how far its stage is and, once it has run 2 s, how long it still needs.
+TEST(Hardening, RunningJobsSayHowLongTheyHaveLeft) {
+  Server server(testing_util::FreshDir("hard_eta"), {"--workers", "1"});
+  RemoteClient client(server.address());
+  const std::string model = UploadReady(client, "p").name();
+  auto job = client.CreatePlanJob(model, Options(0.12));  // ~8,000 candidates: a long reward
+  ASSERT_TRUE(job.ok()) << job.status();
+  ASSERT_TRUE(WaitForState(client, job->name(), v1::Job::RUNNING, "reward"));
+  v1::Job seen;
+  for (int i = 0; i < 600 && seen.remaining_s() <= 0; ++i) {
+    auto j = client.GetJob(job->name());
+    ASSERT_TRUE(j.ok()) << j.status();
+    ASSERT_EQ(j->state(), v1::Job::RUNNING) << "the job ended before 2 s of running";
+    seen = *j;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  EXPECT_GT(seen.remaining_s(), 0);
+  EXPECT_LT(seen.remaining_s(), 3600);
+  EXPECT_GT(seen.stage_fraction_done(), 0);
+  EXPECT_LT(seen.stage_fraction_done(), 1);
+  ASSERT_TRUE(client.CancelJob(job->name()).ok());
+  ASSERT_TRUE(WaitForState(client, job->name(), v1::Job::CANCELLED));
+  auto ended = client.GetJob(job->name());
+  ASSERT_TRUE(ended.ok()) << ended.status();
+  EXPECT_EQ(ended->remaining_s(), 0) << "nothing left once it ended";
+}
+
 // The server runs with glibc's huge-page tunable (core/util/huge_pages.h): it started itself
 // again, in place, with the tunable in its environment; COVPLAN_HUGE_PAGES=0 keeps it off.
 std::string EnvironmentOf(pid_t pid) {
@@ -133,21 +161,33 @@ std::string EnvironmentOf(pid_t pid) {
 }
 
 TEST(Hardening, TheServerRunsWithHugePagesUnlessToldNot) {
+#ifdef COVPLAN_SANITIZED
+  GTEST_SKIP() << "sanitizer builds take no glibc malloc tunables";
+#endif
   std::ifstream thp("/sys/kernel/mm/transparent_hugepage/enabled");
   std::string mode;
-  if (!std::getline(thp, mode) || mode.find("[never]") != std::string::npos) {
-    GTEST_SKIP() << "this kernel has no transparent huge pages";
+  if (!std::getline(thp, mode) || mode.find("[madvise]") == std::string::npos) {
+    GTEST_SKIP() << "transparent huge pages are not on request (madvise) here: " << mode;
+  }
+  const char* before = std::getenv("COVPLAN_HUGE_PAGES");
+  const char* tunables = std::getenv("GLIBC_TUNABLES");
+  if ((before != nullptr && std::string(before) == "0") ||
+      (tunables != nullptr && std::string(tunables).find("hugetlb") != std::string::npos)) {
+    GTEST_SKIP() << "the environment already decides (COVPLAN_HUGE_PAGES or GLIBC_TUNABLES)";
   }
   {
     Server server(testing_util::FreshDir("hard_thp"));
-    EXPECT_NE(EnvironmentOf(server.pid()).find("glibc.malloc.hugetlb=1"), std::string::npos);
+    const std::string env = EnvironmentOf(server.pid());
+    EXPECT_NE(env.find("glibc.malloc.hugetlb=1"), std::string::npos);
     RemoteClient client(server.address());
-    EXPECT_TRUE(UploadReady(client, "p").name().size() > 0) << "it serves as usual";
+    EXPECT_FALSE(UploadReady(client, "p").name().empty()) << "it serves as usual";
   }
   setenv("COVPLAN_HUGE_PAGES", "0", 1);
-  Server server(testing_util::FreshDir("hard_thp_off"));
+  {
+    Server server(testing_util::FreshDir("hard_thp_off"));
+    EXPECT_EQ(EnvironmentOf(server.pid()).find("glibc.malloc.hugetlb"), std::string::npos);
+  }
   unsetenv("COVPLAN_HUGE_PAGES");
-  EXPECT_EQ(EnvironmentOf(server.pid()).find("glibc.malloc.hugetlb"), std::string::npos);
 }
 
 // Item 4: a failure reason holding bytes that are not UTF-8 (element names of the file) is
