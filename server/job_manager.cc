@@ -1,5 +1,6 @@
 #include "server/job_manager.h"
 
+#include <algorithm>
 #include <chrono>
 
 #include "absl/strings/str_cat.h"
@@ -276,7 +277,11 @@ void JobManager::Run(const std::string& name) {
     j.set_state(state);
     j.set_stage(v1::Job::State_Name(state));
     j.set_end_time_unix_ms(NowMs());
-    if (state == v1::Job::SUCCEEDED) j.set_fraction_done(1.0);
+    j.set_remaining_s(0);
+    if (state == v1::Job::SUCCEEDED) {
+      j.set_fraction_done(1.0);
+      j.set_stage_fraction_done(1.0);
+    }
     if (!status.ok()) {
       j.set_error(ToValidUtf8(std::string(status.message()), 4096));
       j.set_error_code(static_cast<int>(status.code()));
@@ -308,10 +313,16 @@ void JobManager::Run(const std::string& name) {
     const double done = stages::PlanFractionDone(stage, fraction);
     std::unique_lock<std::mutex> lock(mu_);
     const bool new_stage = live->job.stage() != stage;
-    if (!new_stage && done - live->job.fraction_done() < 0.01) return;
+    // Every report updates the job (GetJob reads it); watchers hear of a new stage or 1 % more.
+    const bool notify = new_stage || done - live->job.fraction_done() >= 0.01;
     live->job.set_stage(std::string(stage));
+    live->job.set_stage_fraction_done(std::clamp(fraction, 0.0, 1.0));
     // Never backwards: a stage may run twice (the mission objective orders two selections).
     live->job.set_fraction_done(std::max(live->job.fraction_done(), std::min(done, 0.999)));
+    const double running_s = (NowMs() - live->job.start_time_unix_ms()) / 1000.0;
+    const double f = live->job.fraction_done();
+    live->job.set_remaining_s(running_s >= 2.0 && f >= 0.02 ? running_s * (1.0 - f) / f : 0.0);
+    if (!notify) return;
     const Snapshot snapshot = Update(*live);
     lock.unlock();
     if (new_stage) Persist(*live, snapshot);  // within a stage, watchers see it, the store not

@@ -29,8 +29,9 @@ struct JobLimits {
   int workers = 2;
   size_t queue_capacity = 64;        // jobs waiting, all projects
   size_t max_jobs_per_project = 16;  // queued + running, per project
-  // Candidates x target points of one plan (the reward stage's work): the Willow Garage office
-  // at the default spacing is ~3e9.
+  // Candidates x the target points within the sensor's range of one (EstimatePlan: the reward
+  // stage's work): the Willow Garage office at the default spacing is ~4e8, the 10-storey
+  // 15,000 m2 building ~1.5e10. 0: no limit.
   double max_candidate_target_pairs = kDefaultMaxCandidateTargetPairs;
 };
 

@@ -88,7 +88,8 @@ void AddServeFlags(CLI::App& app, ServerConfig& c) {
                  "queued + running jobs a project may have; more are RESOURCE_EXHAUSTED")
       ->capture_default_str();
   app.add_option("--max-candidate-target-pairs", c.jobs.max_candidate_target_pairs,
-                 "largest plan: candidates x target points; larger are RESOURCE_EXHAUSTED")
+                 "largest plan: candidates x target points within the sensor's range of one "
+                 "(estimated); larger are RESOURCE_EXHAUSTED; 0 = no limit")
       ->capture_default_str();
   app.add_option("--max-rpc-threads", c.max_rpc_threads,
                  "threads for calls in flight (each upload and robot stream holds one); more "

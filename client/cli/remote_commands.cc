@@ -273,8 +273,12 @@ int RunRemotePlan(const ServerFlags& server, const std::string& model,
       job->name(),
       [&](const v1::Job& j) {
         if (!quiet && !json) {
-          std::fprintf(stderr, "  %-12s %-14s %3.0f %%\n", v1::Job::State_Name(j.state()).c_str(),
-                       j.stage().c_str(), 100 * j.fraction_done());
+          char left[48] = "";
+          if (j.remaining_s() > 0) {
+            std::snprintf(left, sizeof left, "  about %.0f s left", j.remaining_s());
+          }
+          std::fprintf(stderr, "  %-12s %-14s %3.0f %%%s\n", v1::Job::State_Name(j.state()).c_str(),
+                       j.stage().c_str(), 100 * j.fraction_done(), left);
         }
       },
       24 * 3600);
