@@ -41,11 +41,11 @@ void ProgressPrinter::OnProgress(std::string_view stage, double fraction) {
   if (tty_) {
     std::fprintf(stderr, "\r\033[K  %-16s %3d %%%s", stage_.c_str(), percent, eta);
     std::fflush(stderr);
-  } else if (elapsed_s >= 5.0 && percent / 25 != last_quarter_) {
-    // A log file gets a line per quarter of a long stage.
+  } else if (elapsed_s >= 5.0 && percent / 25 > last_quarter_) {
+    // A log file gets a line per quarter of a long stage (from its fifth second on).
     std::fprintf(stderr, "  %-16s %3d %%%s\n", stage_.c_str(), percent, eta);
+    last_quarter_ = percent / 25;
   }
-  last_quarter_ = percent / 25;
 }
 
 void ProgressPrinter::OnLog(LogLevel level, std::string_view message) {

@@ -160,15 +160,21 @@ absl::StatusOr<PlanEstimate> EstimatePlan(const PlanRequest& request, const Mode
       lo = lo.cwiseMin(t.position);
       hi = hi.cwiseMax(t.position);
     }
+    // Sizes in double before any cast (a stray vertex far away must not overflow an int).
     double cell_m = 2.0;
     Eigen::Vector3i n;
     for (int doublings = 0;; ++doublings, cell_m *= 2) {
-      for (int a = 0; a < 3; ++a) n[a] = static_cast<int>((hi[a] - lo[a]) / cell_m) + 1;
-      if (static_cast<double>(n[0]) * n[1] * n[2] <= 4e6 || doublings >= 40) break;
+      double cells = 1;
+      for (int a = 0; a < 3; ++a) cells *= std::floor((hi[a] - lo[a]) / cell_m) + 1;
+      if (cells <= 4e6 || doublings >= 60) break;
+    }
+    for (int a = 0; a < 3; ++a) {
+      n[a] = static_cast<int>(std::min(4e6, std::floor((hi[a] - lo[a]) / cell_m) + 1));
     }
     std::vector<uint32_t> cells(static_cast<size_t>(n[0]) * n[1] * n[2], 0);
     auto cell_of = [&](const Eigen::Vector3f& p, int a) {
-      return std::clamp(static_cast<int>((p[a] - lo[a]) / cell_m), 0, n[a] - 1);
+      const double q = std::floor((static_cast<double>(p[a]) - lo[a]) / cell_m);
+      return static_cast<int>(std::clamp(std::isfinite(q) ? q : 0.0, 0.0, n[a] - 1.0));
     };
     for (const auto& t : bundle.targets) {
       ++cells[(static_cast<size_t>(cell_of(t.position, 2)) * n[1] + cell_of(t.position, 1)) * n[0] +
@@ -181,8 +187,11 @@ absl::StatusOr<PlanEstimate> EstimatePlan(const PlanRequest& request, const Mode
       const Eigen::Vector3f& p = c.sensor.position;
       int c0[3], c1[3];
       for (int a = 0; a < 3; ++a) {
-        c0[a] = cell_of(p - Eigen::Vector3f::Constant(r), a);
-        c1[a] = cell_of(p + Eigen::Vector3f::Constant(r), a);
+        Eigen::Vector3f below = p, above = p;
+        below[a] -= r;
+        above[a] += r;
+        c0[a] = cell_of(below, a);
+        c1[a] = cell_of(above, a);
       }
       for (int z = c0[2]; z <= c1[2]; ++z) {
         for (int y = c0[1]; y <= c1[1]; ++y) {

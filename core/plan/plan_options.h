@@ -24,9 +24,10 @@ absl::StatusOr<PlanRequest> ToPlanRequest(const v1::PlanOptions& options, const 
 // What a request will cost before it runs (for limits): the candidates it makes and the
 // candidate-target pairs the reward stage tests: candidates × the targets within the sensor's
 // max range of one, on average over up to 256 positions sampled on the reachable floor
-// (targets binned in 2 m cells, a cell counted whole when its box is in range: a slight
-// overestimate). InvalidArgument when the start cannot be put on the navmesh (outside the
-// model, or farther than the start tolerance from any floor). Deterministic.
+// (targets binned in 2 m cells, a cell counted whole when its box reaches into range: an
+// overestimate, 1.1–1.2× on the benchmark buildings). InvalidArgument when the start cannot be put
+// on the navmesh (outside the model, or farther than the start tolerance from any floor).
+// Deterministic.
 struct PlanEstimate {
   Eigen::Vector3f start;
   size_t candidates = 0;

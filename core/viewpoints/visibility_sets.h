@@ -6,11 +6,12 @@
 //
 // A set is read as a forward range of uint32_t ids (`for (uint32_t t : sets[c])`), in ascending
 // order; size() and back() are O(1). Sets are written whole by Assign; Assign on distinct
-// candidates may run concurrently (the reward stage fills candidates in parallel), everything
-// else is read-only and thread-safe for concurrent readers.
+// candidates may run concurrently (the reward stage fills candidates in parallel); reads are
+// thread-safe among themselves, not concurrently with an Assign of the same candidate.
 #ifndef COVPLAN_CORE_VIEWPOINTS_VISIBILITY_SETS_H_
 #define COVPLAN_CORE_VIEWPOINTS_VISIBILITY_SETS_H_
 
+#include <cassert>
 #include <cstddef>
 #include <cstdint>
 #include <iterator>
@@ -31,6 +32,7 @@ class VisibilitySet {
     iterator() = default;
     uint32_t operator*() const { return value_; }
     iterator& operator++() {
+      assert(left_ > 0 && "increment past the end of a VisibilitySet");
       if (--left_ > 0) value_ += Next();
       return *this;
     }

@@ -69,7 +69,12 @@ TEST_F(PlanOnArtificial, CancelIsNoticedInEveryStageWithinHalfASecond) {
       ASSERT_TRUE(cancel) << where << ": the stage never reported that far";
       ASSERT_EQ(r.status().code(), absl::StatusCode::kCancelled) << where << ": " << r.status();
       EXPECT_EQ(r.status().message(), "cancelled during " + stage) << where;
-      EXPECT_LT(seconds, 0.5) << where;
+#ifdef COVPLAN_SANITIZED
+      constexpr double kBound_s = 2.5;  // the sanitizers slow every unit of work down
+#else
+      constexpr double kBound_s = 0.5;
+#endif
+      EXPECT_LT(seconds, kBound_s) << where;
     }
   }
 }
