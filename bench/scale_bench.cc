@@ -1,27 +1,31 @@
 // Building-scale benchmark: `covplan plan` end to end, cold (a fresh bundle cache each run), on
 // the generated building with 1, 2, 5 and 10 storeys of 50 × 30 m (1,500 m² each) and on the
-// Willow Garage office. Each run is its own process, so its peak memory is its own: the peak
-// resident set of the CLI and of its conversion child (wait4's rusage).
+// Willow Garage office (first). Each run is its own process, so its peak memory is its own: the
+// peak resident set of the CLI and of its conversion child (wait4's rusage); the disk is synced
+// before each.
 //
 //   covplan_scale_bench [--storeys 1,2,5,10] [--width 50] [--depth 30] [--willow 1]
-//                       [--work-dir /tmp/covplan_scale_bench]
+//                       [--work-dir /tmp/covplan_scale_bench] [--repeat 3]
 //
-// Per row: reachable floor, targets, candidates, stops, seconds of the model stage, the reward
-// stage, the rest of the plan and the whole process; the reward stage's exact occlusion rays
-// and the cull's sample rays; peak memory. Last: the growth exponent b of total time ≈ a ·
-// (reachable area)^b over the generated rows (least squares in log-log), and of the reward
-// stage alone.
+// Per row, the fastest of --repeat runs: reachable floor, targets, candidates, stops, seconds of
+// the model stage, the reward stage, the rest of the plan and the whole process; the reward stage's
+// exact occlusion rays and the cull's sample rays; peak memory. Last: the growth exponent b of
+// total time ≈ a · (reachable area)^b over the generated rows (least squares in log-log), and of
+// the reward stage alone.
 #include <fcntl.h>
 #include <google/protobuf/util/json_util.h>
 #include <spawn.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "absl/strings/str_split.h"
@@ -69,9 +73,13 @@ struct Row {
   uint64_t targets = 0, candidates = 0, stops = 0, exact_rays = 0, cull_rays = 0;
 };
 
-bool PlanRow(const std::string& model, const std::string& dir, Row& row) {
+bool PlanRowOnce(const std::string& model, const std::string& dir, Row& row) {
   fs::remove_all(dir);
   fs::create_directories(dir);
+  // Each run alone: the last run's bundle (560 MB for 10 storeys) written back to disk first,
+  // not during this one (its writeback made the next run 20 % slower).
+  sync();
+  std::this_thread::sleep_for(std::chrono::seconds(2));
   const std::string out = dir + "/out";
   const ProcessRun run = RunProcess(
       {COVPLAN_CLI_BIN, "plan", model, "--cache", dir + "/cache", "--out", out, "--quiet"},
@@ -112,6 +120,18 @@ bool PlanRow(const std::string& model, const std::string& dir, Row& row) {
   return true;
 }
 
+// The fastest of `repeat` runs (this 2-core VM's timings vary by ±20 % from run to run).
+bool PlanRow(const std::string& model, const std::string& dir, int repeat, Row& row) {
+  Row best;
+  for (int k = 0; k < repeat; ++k) {
+    Row run = row;
+    if (!PlanRowOnce(model, dir, run)) return false;
+    if (k == 0 || run.total_s < best.total_s) best = run;
+  }
+  row = best;
+  return true;
+}
+
 // Least-squares slope of log(y) against log(x).
 double Exponent(const std::vector<double>& x, const std::vector<double>& y) {
   const size_t n = x.size();
@@ -130,22 +150,36 @@ int main(int argc, char** argv) {
   std::vector<int> storeys = {1, 2, 5, 10};
   std::string width = "50", depth = "30", work = "/tmp/covplan_scale_bench";
   bool willow = true;
+  int repeat = 3;
   using Value = const std::string&;
-  if (!covplan::bench::ParseFlags(argc, argv,
-                                  {{"--storeys",
-                                    [&](Value v) {
-                                      storeys.clear();
-                                      for (auto s : absl::StrSplit(v, ','))
-                                        storeys.push_back(std::stoi(std::string(s)));
-                                    }},
-                                   {"--width", [&](Value v) { width = v; }},
-                                   {"--depth", [&](Value v) { depth = v; }},
-                                   {"--willow", [&](Value v) { willow = v != "0"; }},
-                                   {"--work-dir", [&](Value v) { work = v; }}})) {
+  if (!covplan::bench::ParseFlags(
+          argc, argv,
+          {{"--storeys",
+            [&](Value v) {
+              storeys.clear();
+              for (auto s : absl::StrSplit(v, ',')) storeys.push_back(std::stoi(std::string(s)));
+            }},
+           {"--width", [&](Value v) { width = v; }},
+           {"--depth", [&](Value v) { depth = v; }},
+           {"--willow", [&](Value v) { willow = v != "0"; }},
+           {"--work-dir", [&](Value v) { work = v; }},
+           {"--repeat", [&](Value v) { repeat = std::max(1, std::stoi(v)); }}})) {
     return 2;
   }
   fs::create_directories(work);
   std::vector<Row> rows;
+  const std::string willow_model =
+      covplan::bench::SharedModelsDir() + "/willowgarage_office/willowgarage_visual.ply";
+  if (willow && fs::exists(willow_model)) {
+    Row row;
+    row.name = "Willow Garage office";
+    std::fprintf(stderr, "%s ...\n", row.name.c_str());
+    if (!PlanRow(willow_model, work + "/willow", repeat, row)) return 1;
+    rows.push_back(row);
+  } else if (willow) {
+    std::fprintf(stderr, "no %s: the Willow Garage row is left out\n", willow_model.c_str());
+  }
+
   for (int n : storeys) {
     const std::string dir = work + "/storeys" + std::to_string(n);
     const std::string obj = work + "/storeys" + std::to_string(n) + ".obj";
@@ -161,21 +195,9 @@ int main(int argc, char** argv) {
     row.name = std::to_string(n) + (n == 1 ? " storey" : " storeys") + " " + width + "×" + depth;
     row.generated = true;
     std::fprintf(stderr, "%s ...\n", row.name.c_str());
-    if (!PlanRow(obj, dir, row)) return 1;
+    if (!PlanRow(obj, dir, repeat, row)) return 1;
     rows.push_back(row);
   }
-  const std::string willow_model =
-      covplan::bench::SharedModelsDir() + "/willowgarage_office/willowgarage_visual.ply";
-  if (willow && fs::exists(willow_model)) {
-    Row row;
-    row.name = "Willow Garage office";
-    std::fprintf(stderr, "%s ...\n", row.name.c_str());
-    if (!PlanRow(willow_model, work + "/willow", row)) return 1;
-    rows.push_back(row);
-  } else if (willow) {
-    std::fprintf(stderr, "no %s: the Willow Garage row is left out\n", willow_model.c_str());
-  }
-
   std::printf(
       "| building | reachable m² | targets | candidates | stops | model s | reward s | rest of "
       "plan s | total s | exact rays | cull rays | peak GiB |\n"
