@@ -13,6 +13,11 @@
 namespace covplan {
 namespace {
 
+#ifdef COVPLAN_SANITIZED
+constexpr bool kSanitizedBuild = true;
+#else
+constexpr bool kSanitizedBuild = false;
+#endif
 constexpr char kTunable[] = "glibc.malloc.hugetlb";
 constexpr char kReexecMark[] = "COVPLAN_HUGE_PAGES_REEXEC";
 
@@ -38,9 +43,7 @@ bool UnderValgrind() {
 }  // namespace
 
 void ReexecWithHugePages(char** argv) {
-#ifdef COVPLAN_SANITIZED
-  (void)argv;  // the sanitizers' allocators take no glibc tunables
-#else
+  if (kSanitizedBuild) return;  // the sanitizers' allocators take no glibc tunables
   // Once at most: the new image finds the mark (glibc may drop the tunable itself, e.g. for a
   // program with file capabilities, and must not make us exec again).
   if (std::getenv(kReexecMark) != nullptr) {
@@ -68,7 +71,6 @@ void ReexecWithHugePages(char** argv) {
   } else {
     unsetenv("GLIBC_TUNABLES");
   }
-#endif
 }
 
 }  // namespace covplan
