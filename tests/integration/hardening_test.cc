@@ -129,7 +129,7 @@ TEST(Hardening, RunningJobsSayHowLongTheyHaveLeft) {
   Server server(testing_util::FreshDir("hard_eta"), {"--workers", "1"});
   RemoteClient client(server.address());
   const std::string model = UploadReady(client, "p").name();
-  auto job = client.CreatePlanJob(model, Options(0.12));  // ~8,000 candidates: a long reward
+  auto job = client.CreatePlanJob(model, Options(0.1));  // ~12,000 candidates: a long reward
   ASSERT_TRUE(job.ok()) << job.status();
   ASSERT_TRUE(WaitForState(client, job->name(), v1::Job::RUNNING, "reward"));
   v1::Job seen;
