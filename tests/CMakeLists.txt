@@ -83,6 +83,7 @@ covplan_test(covplan_viewpoints_tests
     unit/viewpoints/visibility_test.cc
     unit/viewpoints/visibility_sets_test.cc
     unit/viewpoints/radix_sort_test.cc
+    unit/viewpoints/target_grid_test.cc
   LIBS covplan_viewpoints TBB::tbb)
 
 covplan_test(covplan_route_tests

@@ -7,6 +7,7 @@
 #include "core/model/profile_loader.h"
 #include "core/plan/plan_export.h"
 #include "core/viewpoints/candidate_generator.h"
+#include "core/viewpoints/target_grid.h"
 
 namespace covplan {
 
@@ -155,60 +156,14 @@ absl::StatusOr<PlanEstimate> EstimatePlan(const PlanRequest& request, const Mode
       count->reachable, std::min<size_t>(256, count->position_count), /*seed=*/0);
   if (!positions.empty() && !bundle.targets.empty()) {
     // Targets per 2 m cell (coarser for a model spread over kilometres).
-    Eigen::Vector3f lo = bundle.targets[0].position, hi = lo;
-    for (const auto& t : bundle.targets) {
-      lo = lo.cwiseMin(t.position);
-      hi = hi.cwiseMax(t.position);
-    }
-    // Sizes in double before any cast (a stray vertex far away must not overflow an int).
-    double cell_m = 2.0;
-    Eigen::Vector3i n;
-    for (int doublings = 0;; ++doublings, cell_m *= 2) {
-      double cells = 1;
-      for (int a = 0; a < 3; ++a) cells *= std::floor((hi[a] - lo[a]) / cell_m) + 1;
-      if (cells <= 4e6 || doublings >= 60) break;
-    }
-    for (int a = 0; a < 3; ++a) {
-      n[a] = static_cast<int>(std::min(4e6, std::floor((hi[a] - lo[a]) / cell_m) + 1));
-    }
-    std::vector<uint32_t> cells(static_cast<size_t>(n[0]) * n[1] * n[2], 0);
-    auto cell_of = [&](const Eigen::Vector3f& p, int a) {
-      const double q = std::floor((static_cast<double>(p[a]) - lo[a]) / cell_m);
-      return static_cast<int>(std::clamp(std::isfinite(q) ? q : 0.0, 0.0, n[a] - 1.0));
-    };
-    for (const auto& t : bundle.targets) {
-      ++cells[(static_cast<size_t>(cell_of(t.position, 2)) * n[1] + cell_of(t.position, 1)) * n[0] +
-              cell_of(t.position, 0)];
-    }
+    const TargetGrid grid = TargetGrid::Over(bundle.targets, 2.0, 4e6);
+    std::vector<uint32_t> cells(grid.cell_count(), 0);
+    for (const auto& t : bundle.targets) ++cells[grid.CellOf(t.position)];
     const auto r = static_cast<float>(sensor.max_range_m);
     const Pose3 mount = MountPose(bundle.manifest.params().robot());
     double sum = 0;
     for (const Candidate& c : CandidatesAt(bundle, positions, 1, mount)) {
-      const Eigen::Vector3f& p = c.sensor.position;
-      int c0[3], c1[3];
-      for (int a = 0; a < 3; ++a) {
-        Eigen::Vector3f below = p, above = p;
-        below[a] -= r;
-        above[a] += r;
-        c0[a] = cell_of(below, a);
-        c1[a] = cell_of(above, a);
-      }
-      for (int z = c0[2]; z <= c1[2]; ++z) {
-        for (int y = c0[1]; y <= c1[1]; ++y) {
-          for (int x = c0[0]; x <= c1[0]; ++x) {
-            const int cell[3] = {x, y, z};
-            double d2 = 0;  // from p to the cell's box
-            for (int a = 0; a < 3; ++a) {
-              const double b0 = lo[a] + cell[a] * cell_m, b1 = b0 + cell_m;
-              const double d = p[a] < b0 ? b0 - p[a] : (p[a] > b1 ? p[a] - b1 : 0.0);
-              d2 += d * d;
-            }
-            if (d2 <= static_cast<double>(r) * r) {
-              sum += cells[(static_cast<size_t>(z) * n[1] + y) * n[0] + x];
-            }
-          }
-        }
-      }
+      grid.ForEachCellWithin(c.sensor.position, r, [&](size_t cell) { sum += cells[cell]; });
     }
     e.targets_in_range = sum / positions.size();
   }

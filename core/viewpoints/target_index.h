@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "core/model/target_set.h"
+#include "core/viewpoints/target_grid.h"
 
 namespace covplan {
 
@@ -27,7 +28,7 @@ class TargetIndex {
   // Cells are cell_m on a side, or a power-of-two multiple of it where the targets spread so
   // far that the grid would exceed 32 M cells.
   TargetIndex(const std::vector<TargetPoint>& targets, double cell_m);
-  double cell_m() const { return cell_m_; }
+  double cell_m() const { return grid_.cell_m; }
   size_t cell_count() const { return cell_start_.size() - 1; }
   // The targets of one cell, ascending.
   const uint32_t* cell_begin(size_t cell) const { return ids_.data() + cell_start_[cell]; }
@@ -48,9 +49,7 @@ class TargetIndex {
 
  private:
   const std::vector<TargetPoint>& targets_;
-  double cell_m_;
-  double min_[3] = {0, 0, 0};
-  int n_[3] = {0, 0, 0};
+  TargetGrid grid_;
   std::vector<uint32_t> cell_start_;  // CSR: targets of cell c are ids_[start[c], start[c+1])
   std::vector<uint32_t> ids_;
   std::vector<CellPoint> points_;  // aligned with ids_
@@ -58,31 +57,10 @@ class TargetIndex {
 
 template <typename F>
 void TargetIndex::ForEachCellWithin(const Eigen::Vector3f& p, float radius_m, F&& f) const {
-  if (n_[0] == 0) return;
-  int lo[3], hi[3];
-  for (int a = 0; a < 3; ++a) {
-    lo[a] = std::max(0, static_cast<int>((p[a] - radius_m - min_[a]) / cell_m_));
-    hi[a] = std::min(n_[a] - 1, static_cast<int>((p[a] + radius_m - min_[a]) / cell_m_));
-  }
-  const double r2 = static_cast<double>(radius_m) * radius_m;
-  for (int z = lo[2]; z <= hi[2]; ++z) {
-    for (int y = lo[1]; y <= hi[1]; ++y) {
-      for (int x = lo[0]; x <= hi[0]; ++x) {
-        const int cell[3] = {x, y, z};
-        double d2 = 0;  // squared distance from p to the cell's box
-        for (int a = 0; a < 3; ++a) {
-          const double b0 = min_[a] + cell[a] * cell_m_, b1 = b0 + cell_m_;
-          const double d = p[a] < b0 ? b0 - p[a] : (p[a] > b1 ? p[a] - b1 : 0.0);
-          d2 += d * d;
-        }
-        if (d2 > r2) continue;
-        const size_t c = (static_cast<size_t>(z) * n_[1] + y) * n_[0] + x;
-        if (cell_start_[c] == cell_start_[c + 1]) continue;
-        f(c, ids_.data() + cell_start_[c],
-          static_cast<size_t>(cell_start_[c + 1] - cell_start_[c]));
-      }
-    }
-  }
+  grid_.ForEachCellWithin(p, radius_m, [&](size_t c) {
+    if (cell_start_[c] == cell_start_[c + 1]) return;
+    f(c, ids_.data() + cell_start_[c], static_cast<size_t>(cell_start_[c + 1] - cell_start_[c]));
+  });
 }
 
 template <typename F>
