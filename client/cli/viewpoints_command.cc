@@ -116,10 +116,7 @@ Runner AddViewpointsCommand(flags::Command app) {
     }
     points.clear();
     colours.clear();
-    std::vector<char> seen(bundle.targets.size(), 0);
-    for (const auto& v : result->rewards.visible) {
-      for (uint32_t t : v) seen[t] = 1;
-    }
+    const std::vector<char> seen = result->rewards.visible.Seen(bundle.targets.size());
     for (size_t t = 0; t < bundle.targets.size(); ++t) {
       if (result->selection.covered_mask[t]) continue;
       points.push_back(in_model_frame(bundle.targets[t].position));

@@ -35,10 +35,7 @@ v1::CoverageReport BuildCoverageReport(const ModelBundle& b, const ViewpointResu
   report.set_target_count(static_cast<uint32_t>(n));
   report.set_target_area_m2(b.manifest.stats().target_area_m2());
 
-  std::vector<char> observable(n, 0);
-  for (const auto& v : r.rewards.visible) {
-    for (uint32_t t : v) observable[t] = 1;
-  }
+  const std::vector<char> observable = r.rewards.visible.Seen(n);
   std::vector<int> part_of(n, -1);
   for (size_t p = 0; p < r.unreachable.size(); ++p) {
     for (uint32_t t : r.unreachable[p].visible) {

@@ -59,14 +59,11 @@ void DrawLine(Image& img, int x0, int y0, int x1, int y1, Rgb c) {  // Bresenham
 
 }  // namespace
 
-Image RenderPlanMap(const ModelBundle& bundle, int storey, const PlanResult& plan) {
+Image RenderPlanMap(const ModelBundle& bundle, int storey, const PlanResult& plan,
+                    const std::vector<char>& seen) {
   MapFrame f;
   Image img = RenderStoreyMap(bundle, storey, 0, &f);
   const auto& sel = plan.viewpoints.selection;
-  std::vector<char> seen(bundle.targets.size(), 0);
-  for (const auto& v : plan.viewpoints.rewards.visible) {
-    for (uint32_t t : v) seen[t] = 1;
-  }
   // Unseen first, so a real gap (red) is never hidden under one. Targets below the floor or
   // facing down (slab undersides, the bottoms of boxes standing on the floor) would paint over
   // the whole storey and are left out.
@@ -138,9 +135,10 @@ std::vector<std::pair<std::string, std::string>> PlanFiles(const ModelBundle& bu
   files.emplace_back("elements.json", json + "\n");
   files.emplace_back("elements.csv", ElementCoverageCsv(plan.plan.coverage()));
   if (with_png) {
+    const std::vector<char> seen = plan.viewpoints.rewards.visible.Seen(bundle.targets.size());
     for (size_t i = 0; i < bundle.storeys.size(); ++i) {
       files.emplace_back("plan_storey_" + std::to_string(i) + ".png",
-                         RenderPlanMap(bundle, static_cast<int>(i), plan).EncodePng());
+                         RenderPlanMap(bundle, static_cast<int>(i), plan, seen).EncodePng());
     }
   }
   return files;

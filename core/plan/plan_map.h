@@ -1,6 +1,7 @@
 // Top-down map of one storey with the plan on it: the storey map (walkable area, walls), the
 // targets left uncovered (red), the route legs on this storey (blue) and the viewpoints
-// (numbered in visiting order, from 1).
+// (numbered in visiting order, from 1). `seen`: the plan's VisibilitySets::Seen (targets seen by
+// no candidate are drawn paler).
 #ifndef COVPLAN_CORE_PLAN_PLAN_MAP_H_
 #define COVPLAN_CORE_PLAN_PLAN_MAP_H_
 
@@ -9,7 +10,8 @@
 
 namespace covplan {
 
-Image RenderPlanMap(const ModelBundle& bundle, int storey, const PlanResult& plan);
+Image RenderPlanMap(const ModelBundle& bundle, int storey, const PlanResult& plan,
+                    const std::vector<char>& seen);
 
 // Every file `covplan plan` writes, as (file name, bytes): plan.json (always first), route.ply,
 // uncovered.ply, elements.json and elements.csv (coverage per element, IFC: per GlobalId) and

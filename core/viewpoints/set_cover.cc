@@ -36,12 +36,9 @@ struct Inverted {
   size_t count(uint32_t t) const { return start[t + 1] - start[t]; }
 };
 
-void Finish(const Visible& visible, size_t targets, Selection& s) {
+// `seen`: VisibilitySets::Seen of the instance.
+void Finish(const std::vector<char>& seen, size_t targets, Selection& s) {
   s.covered = 0;
-  std::vector<char> seen(targets, 0);
-  for (const auto& v : visible) {
-    for (uint32_t t : v) seen[t] = 1;
-  }
   s.unseen = s.below_min_reward = 0;
   for (size_t t = 0; t < targets; ++t) {
     if (s.covered_mask[t]) {
@@ -56,11 +53,9 @@ void Finish(const Visible& visible, size_t targets, Selection& s) {
 
 // Lazy greedy on from `s` until `fraction` of the observable targets is covered (or no
 // candidate adds any): the coverage target, the same for every selector.
-void TopUp(const Visible& visible, size_t targets, double fraction, Selection& s) {
-  std::vector<char> observable(targets, 0);
-  for (const auto& v : visible) {
-    for (uint32_t t : v) observable[t] = 1;
-  }
+void TopUp(const Visible& visible, const std::vector<char>& observable, double fraction,
+           Selection& s) {
+  const size_t targets = observable.size();
   const size_t n_observable = std::count(observable.begin(), observable.end(), 1);
   size_t covered = 0;
   for (size_t t = 0; t < targets; ++t) covered += s.covered_mask[t];
@@ -361,7 +356,7 @@ Selection SelectionOf(const Visible& visible, size_t targets, std::vector<uint32
     s.rewards.push_back(best_gain);
     for (uint32_t t : visible[best]) s.covered_mask[t] = 1;
   }
-  Finish(visible, targets, s);
+  Finish(visible.Seen(targets), targets, s);
   return s;
 }
 
@@ -439,8 +434,9 @@ absl::StatusOr<Selection> SelectViewpoints(const Visible& visible, size_t target
     }
   }
   if (auto st = ctx.CheckCancelled(stages::kSelection); !st.ok()) return st;
-  TopUp(visible, targets, o.coverage_target, s);
-  Finish(visible, targets, s);
+  const std::vector<char> seen = visible.Seen(targets);
+  TopUp(visible, seen, o.coverage_target, s);
+  Finish(seen, targets, s);
   return s;
 }
 

@@ -3,12 +3,16 @@
 namespace covplan {
 namespace {
 
-void PutVarint(uint32_t v, std::vector<uint8_t>& out) {
-  while (v >= 0x80) {
-    out.push_back(static_cast<uint8_t>(v | 0x80));
-    v >>= 7;
-  }
-  out.push_back(static_cast<uint8_t>(v));
+size_t VarintSize(uint32_t v) {
+  size_t n = 1;
+  for (; v >= 0x80; v >>= 7) ++n;
+  return n;
+}
+
+uint8_t* PutVarint(uint32_t v, uint8_t* out) {
+  for (; v >= 0x80; v >>= 7) *out++ = static_cast<uint8_t>(v | 0x80);
+  *out++ = static_cast<uint8_t>(v);
+  return out;
 }
 
 }  // namespace
@@ -19,16 +23,21 @@ VisibilitySets::VisibilitySets(const std::vector<std::vector<uint32_t>>& lists)
 }
 
 void VisibilitySets::Assign(size_t c, const std::vector<uint32_t>& ids) {
-  Entry& e = sets_[c];
-  std::vector<uint8_t> bytes;
-  bytes.reserve(ids.size() + ids.size() / 8 + 8);
+  // Sized first, so the set is allocated once at its exact size.
+  size_t size = 0;
   uint32_t previous = 0;
   for (uint32_t id : ids) {
-    PutVarint(id - previous, bytes);
+    size += VarintSize(id - previous);
     previous = id;
   }
-  bytes.shrink_to_fit();
-  e.bytes = std::move(bytes);
+  Entry& e = sets_[c];
+  e.bytes.assign(size, 0);
+  uint8_t* out = e.bytes.data();
+  previous = 0;
+  for (uint32_t id : ids) {
+    out = PutVarint(id - previous, out);
+    previous = id;
+  }
   e.count = static_cast<uint32_t>(ids.size());
   e.last = ids.empty() ? 0 : ids.back();
 }
@@ -43,6 +52,14 @@ size_t VisibilitySets::byte_count() const {
   size_t n = 0;
   for (const Entry& e : sets_) n += e.bytes.size();
   return n;
+}
+
+std::vector<char> VisibilitySets::Seen(size_t target_count) const {
+  std::vector<char> seen(target_count, 0);
+  for (const VisibilitySet s : *this) {
+    for (uint32_t t : s) seen[t] = 1;
+  }
+  return seen;
 }
 
 std::vector<std::vector<uint32_t>> VisibilitySets::ToLists() const {

@@ -99,6 +99,9 @@ class VisibilitySets {
   size_t pair_count() const;
   size_t byte_count() const;
   std::vector<std::vector<uint32_t>> ToLists() const;
+  // Per target, 1 when some candidate sees it (every id must be < target_count): one pass over
+  // all pairs, so callers compute it once and hand it on.
+  std::vector<char> Seen(size_t target_count) const;
 
   // Candidates in order, each as its VisibilitySet (`for (const auto& v : sets)`).
   class iterator {

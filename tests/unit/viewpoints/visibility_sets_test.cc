@@ -67,6 +67,12 @@ TEST(VisibilitySets, NeighbouringIdsTakeOneByteEach) {
   EXPECT_EQ(sets.byte_count(), 2u);
 }
 
+TEST(VisibilitySets, SeenMarksTheTargetsSomeCandidateSees) {
+  const VisibilitySets sets(std::vector<std::vector<uint32_t>>{{1, 3}, {}, {3, 6}});
+  EXPECT_EQ(sets.Seen(8), (std::vector<char>{0, 1, 0, 1, 0, 0, 1, 0}));
+  EXPECT_EQ(VisibilitySets(2).Seen(3), (std::vector<char>{0, 0, 0}));
+}
+
 TEST(VisibilitySets, SetsWorkWithStandardAlgorithms) {
   const VisibilitySets sets(std::vector<std::vector<uint32_t>>{{1, 3, 5, 700, 900}, {3, 700, 800}});
   std::vector<uint32_t> both;
