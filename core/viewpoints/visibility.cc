@@ -91,8 +91,8 @@ absl::StatusOr<RewardResult> ComputeRewards(const ModelBundle& bundle,
   std::vector<CheckStats> per_candidate(candidates.size());
 
   const FovTest in_fov(sensor);
-  // world_to_sensor: the transpose of the candidate's sensor rotation, once per candidate.
-  // A target by its position and normal (the index keeps both in cell order).
+  // A target by its position and normal (the index keeps both in cell order); world_to_sensor:
+  // the transpose of the candidate's sensor rotation, once per candidate.
   auto visible = [&](const Candidate& cand, const Eigen::Matrix3f& world_to_sensor,
                      const Eigen::Vector3f& position, const Eigen::Vector3f& normal, CheckStats& st,
                      const std::vector<Check>& chain) {
@@ -187,18 +187,23 @@ absl::StatusOr<RewardResult> ComputeRewards(const ModelBundle& bundle,
       sample_start[c + 1] = static_cast<uint32_t>(sample_ids.size());
     }
   }
-  // The occlusion_embree check of the targets that passed the checks before it (ids and
-  // positions), as one coherent ray stream from the sensor; the visible ones go to `out`.
-  auto TraceSurvivors = [&](const Eigen::Vector3f& origin, const std::vector<uint32_t>& survivors,
-                            const std::vector<Eigen::Vector3f>& points, CheckStats& st,
-                            std::vector<uint32_t>& out) {
-    std::vector<uint8_t> occluded(survivors.size());
-    bundle.rays->OccludedFrom(origin, points.data(), points.size(), options.embree_end_epsilon_m,
-                              occluded.data());
-    st.tested[k_embree] += survivors.size();
-    for (size_t k = 0; k < survivors.size(); ++k) {
-      if (!occluded[k]) {
-        out.push_back(survivors[k]);
+  // One candidate's working lists, kept per thread from candidate to candidate (a candidate's
+  // lists run to 10^4-10^5 entries).
+  struct Buffers {
+    std::vector<uint32_t> out, survivors, sort_scratch;
+    std::vector<Eigen::Vector3f> survivor_points, points;
+    std::vector<uint8_t> occluded;
+  };
+  // The occlusion_embree check of b.survivors (which passed the checks before it), as one
+  // coherent ray stream from the sensor; the visible ones go to b.out.
+  auto TraceSurvivors = [&](const Eigen::Vector3f& origin, CheckStats& st, Buffers& b) {
+    b.occluded.resize(b.survivors.size());
+    bundle.rays->OccludedFrom(origin, b.survivor_points.data(), b.survivor_points.size(),
+                              options.embree_end_epsilon_m, b.occluded.data());
+    st.tested[k_embree] += b.survivors.size();
+    for (size_t k = 0; k < b.survivors.size(); ++k) {
+      if (!b.occluded[k]) {
+        b.out.push_back(b.survivors[k]);
         ++st.passed[k_embree];
       }
     }
@@ -207,22 +212,19 @@ absl::StatusOr<RewardResult> ComputeRewards(const ModelBundle& bundle,
   // the cell has them, then for the cells not culled the checks before occlusion_embree per
   // target, and one ray stream for every survivor.
   auto CullAndTrace = [&](const Candidate& cand, const Eigen::Matrix3f& world_to_sensor,
-                          CheckStats& st, std::vector<uint32_t>& out) {
+                          CheckStats& st, Buffers& b) {
     const Eigen::Vector3f& origin = cand.sensor.position;
     const float r2 = max_range * max_range;
-    std::vector<uint32_t> survivors;
-    std::vector<Eigen::Vector3f> survivor_points, points;
-    std::vector<uint8_t> occluded;
     index.ForEachCellWithin(origin, max_range, [&](size_t cell, const uint32_t* ids, size_t n) {
       const uint32_t s0 = sample_start[cell], s1 = sample_start[cell + 1];
       if (s1 > s0) {
-        points.resize(s1 - s0);
-        for (uint32_t k = s0; k < s1; ++k) points[k - s0] = targets[sample_ids[k]].position;
-        occluded.resize(s1 - s0);
-        bundle.rays->OccludedFrom(origin, points.data(), points.size(), options.cull_margin_m,
-                                  occluded.data());
+        b.points.resize(s1 - s0);
+        for (uint32_t k = s0; k < s1; ++k) b.points[k - s0] = targets[sample_ids[k]].position;
+        b.occluded.resize(s1 - s0);
+        bundle.rays->OccludedFrom(origin, b.points.data(), b.points.size(), options.cull_margin_m,
+                                  b.occluded.data());
         st.cull_rays += s1 - s0;
-        if (std::all_of(occluded.begin(), occluded.end(), [](uint8_t o) { return o != 0; })) {
+        if (std::all_of(b.occluded.begin(), b.occluded.end(), [](uint8_t o) { return o != 0; })) {
           st.culled += n;
           return;
         }
@@ -231,19 +233,19 @@ absl::StatusOr<RewardResult> ComputeRewards(const ModelBundle& bundle,
       for (size_t k = 0; k < n; ++k) {
         if ((p[k].position - origin).squaredNorm() <= r2 &&
             visible(cand, world_to_sensor, p[k].position, p[k].normal, st, pre_checks)) {
-          survivors.push_back(ids[k]);
-          survivor_points.push_back(p[k].position);
+          b.survivors.push_back(ids[k]);
+          b.survivor_points.push_back(p[k].position);
         }
       }
     });
-    TraceSurvivors(origin, survivors, survivor_points, st, out);
+    TraceSurvivors(origin, st, b);
   };
 
   // Chunks of candidates in parallel, progress between chunks; cancellation is looked at before
-  // each candidate.
-  // Candidates run in the Z-order of their sensor positions on 2 m cells: neighbours one after
-  // the other, so the targets one reads are mostly still in the cache from the one before (the
-  // candidates come in random order). The results are per candidate, whatever the order.
+  // each candidate. Candidates run in the Z-order of their sensor positions on 2 m cells:
+  // neighbours one after the other, so the targets one reads are mostly still in the cache from
+  // the one before (the candidates come in random order). The results are per candidate,
+  // whatever the order.
   const std::vector<uint32_t> order = SpatialOrder(candidates, 2.0);
   constexpr size_t kChunk = 64;
   for (size_t begin = 0; begin < candidates.size(); begin += kChunk) {
@@ -252,7 +254,10 @@ absl::StatusOr<RewardResult> ComputeRewards(const ModelBundle& bundle,
     ParallelFor(begin, end, [&](size_t rank) {
       if (ctx.cancelled()) return;  // a candidate at most runs on after a cancel
       const size_t i = order[rank];
-      std::vector<uint32_t> out;
+      thread_local Buffers b;
+      b.out.clear();
+      b.survivors.clear();
+      b.survivor_points.clear();
       const Candidate& cand = candidates[i];
       const Eigen::Matrix3f world_to_sensor = cand.sensor.rotation.toRotationMatrix().transpose();
       CheckStats& st = per_candidate[i];
@@ -269,29 +274,26 @@ absl::StatusOr<RewardResult> ComputeRewards(const ModelBundle& bundle,
         }
       };
       if (cull) {
-        CullAndTrace(cand, world_to_sensor, st, out);
+        CullAndTrace(cand, world_to_sensor, st, b);
       } else if (!batch_embree) {
         each_within([&](uint32_t id) {
           const TargetPoint& t = targets[id];
           if (visible(cand, world_to_sensor, t.position, t.normal, st, options.checks)) {
-            out.push_back(id);
+            b.out.push_back(id);
           }
         });
       } else {
-        std::vector<uint32_t> survivors;
-        std::vector<Eigen::Vector3f> points;
         each_within([&](uint32_t id) {
           const TargetPoint& t = targets[id];
           if (visible(cand, world_to_sensor, t.position, t.normal, st, pre_checks)) {
-            survivors.push_back(id);
-            points.push_back(t.position);
+            b.survivors.push_back(id);
+            b.survivor_points.push_back(t.position);
           }
         });
-        TraceSurvivors(cand.sensor.position, survivors, points, st, out);
+        TraceSurvivors(cand.sensor.position, st, b);
       }
-      thread_local std::vector<uint32_t> scratch;
-      internal::RadixSort(out, scratch);
-      result.visible.Assign(i, out);
+      internal::RadixSort(b.out, b.sort_scratch);
+      result.visible.Assign(i, b.out);
     });
     ctx.Progress(stages::kReward, static_cast<double>(end) / candidates.size() * 0.999);
   }
