@@ -1,8 +1,8 @@
 // Building-scale benchmark: `covplan plan` end to end, cold (a fresh bundle cache each run), on
 // the generated building with 1, 2, 5 and 10 storeys of 50 × 30 m (1,500 m² each) and on the
 // Willow Garage office (first). Each run is its own process, so its peak memory is its own: the
-// peak resident set of the CLI and of its conversion child (wait4's rusage); the disk is synced
-// before each.
+// peak resident set of the CLI and of its conversion child (ChildResult::peak_rss_bytes); the
+// disk is synced before each.
 //
 //   covplan_scale_bench [--storeys 1,2,5,10] [--width 50] [--depth 30] [--willow 1]
 //                       [--work-dir /tmp/covplan_scale_bench] [--repeat 3]
@@ -12,11 +12,7 @@
 // exact occlusion rays and the cull's sample rays; peak memory. Last: the growth exponent b of
 // total time ≈ a · (reachable area)^b over the generated rows (least squares in log-log), and of
 // the reward stage alone.
-#include <fcntl.h>
 #include <google/protobuf/util/json_util.h>
-#include <spawn.h>
-#include <sys/resource.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -30,41 +26,13 @@
 
 #include "absl/strings/str_split.h"
 #include "bench/bench_buildings.h"
+#include "core/util/child_process.h"
 #include "core/util/file_io.h"
 #include "covplan/v1/plan.pb.h"
-
-extern char** environ;
 
 namespace {
 
 namespace fs = std::filesystem;
-
-struct ProcessRun {
-  int status = -1;
-  double seconds = 0;
-  double peak_gib = 0;
-};
-
-ProcessRun RunProcess(const std::vector<std::string>& args, const std::string& log) {
-  std::vector<char*> argv;
-  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
-  posix_spawn_file_actions_addopen(&actions, 2, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  ProcessRun run;
-  const auto start = std::chrono::steady_clock::now();
-  pid_t pid = 0;
-  if (posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ) != 0) return run;
-  posix_spawn_file_actions_destroy(&actions);
-  struct rusage usage {};
-  if (wait4(pid, &run.status, 0, &usage) < 0) return run;
-  run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  // ru_maxrss (KiB): the largest of the process and its waited-for descendants.
-  run.peak_gib = static_cast<double>(usage.ru_maxrss) / (1024.0 * 1024.0);
-  return run;
-}
 
 struct Row {
   std::string name;
@@ -76,17 +44,20 @@ struct Row {
 bool PlanRowOnce(const std::string& model, const std::string& dir, Row& row) {
   fs::remove_all(dir);
   fs::create_directories(dir);
-  // Each run alone: the last run's bundle (560 MB for 10 storeys) written back to disk first,
-  // not during this one (its writeback made the next run 20 % slower).
+  // Each run alone: the last run's bundle (560 MB for 10 storeys) on disk first, so its
+  // writeback does not run during this one.
   sync();
   std::this_thread::sleep_for(std::chrono::seconds(2));
   const std::string out = dir + "/out";
-  const ProcessRun run = RunProcess(
-      {COVPLAN_CLI_BIN, "plan", model, "--cache", dir + "/cache", "--out", out, "--quiet"},
-      dir + "/stderr.txt");
-  if (run.status != 0) {
-    std::fprintf(stderr, "covplan plan %s failed (status %d): see %s/stderr.txt\n", model.c_str(),
-                 run.status, dir.c_str());
+  const auto start = std::chrono::steady_clock::now();
+  const covplan::ChildResult run = covplan::RunChild(
+      {COVPLAN_CLI_BIN, "plan", model, "--cache", dir + "/cache", "--out", out, "--quiet"}, dir,
+      covplan::ChildLimits{});
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (run.exit_code != 0) {
+    std::fprintf(stderr, "covplan plan %s failed (%s): see %s/stderr.txt\n", model.c_str(),
+                 covplan::DescribeFailure(run, 0).c_str(), dir.c_str());
     return false;
   }
   auto json = covplan::ReadFile(out + "/plan.json");
@@ -97,8 +68,8 @@ bool PlanRowOnce(const std::string& model, const std::string& dir, Row& row) {
     std::fprintf(stderr, "cannot read %s/plan.json\n", out.c_str());
     return false;
   }
-  row.total_s = run.seconds;
-  row.peak_gib = run.peak_gib;
+  row.total_s = seconds;
+  row.peak_gib = static_cast<double>(run.peak_rss_bytes) / (1024.0 * 1024.0 * 1024.0);
   const auto& m = plan.metrics();
   row.targets = m.target_point_count();
   row.candidates = m.candidate_count();
@@ -183,12 +154,13 @@ int main(int argc, char** argv) {
   for (int n : storeys) {
     const std::string dir = work + "/storeys" + std::to_string(n);
     const std::string obj = work + "/storeys" + std::to_string(n) + ".obj";
-    const ProcessRun gen =
-        RunProcess({COVPLAN_CLI_BIN, "generate", "storeys", "--storeys", std::to_string(n),
-                    "--width", width, "--depth", depth, "-o", obj},
-                   work + "/generate.txt");
-    if (gen.status != 0) {
-      std::fprintf(stderr, "covplan generate failed: see %s/generate.txt\n", work.c_str());
+    const covplan::ChildResult gen =
+        covplan::RunChild({COVPLAN_CLI_BIN, "generate", "storeys", "--storeys", std::to_string(n),
+                           "--width", width, "--depth", depth, "-o", obj},
+                          work, covplan::ChildLimits{});
+    if (gen.exit_code != 0) {
+      std::fprintf(stderr, "covplan generate failed: %s\n",
+                   covplan::DescribeFailure(gen, 0).c_str());
       return 1;
     }
     Row row;

@@ -53,8 +53,9 @@ void SetLimit(int resource, rlim_t soft, rlim_t hard) {
 void Wait(pid_t pid, double timeout_s, const std::atomic<bool>* cancel, ChildResult& r) {
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
   int status = 0;
+  rusage usage{};
   for (;;) {
-    const pid_t done = waitpid(pid, &status, WNOHANG);
+    const pid_t done = wait4(pid, &status, WNOHANG, &usage);
     if (done == pid) break;
     if (done < 0 && errno != EINTR) {
       kill(pid, SIGKILL);  // cannot wait on it: do not leave it running
@@ -62,13 +63,13 @@ void Wait(pid_t pid, double timeout_s, const std::atomic<bool>* cancel, ChildRes
     }
     if (cancel != nullptr && cancel->load()) {
       kill(pid, SIGKILL);
-      waitpid(pid, &status, 0);
+      wait4(pid, &status, 0, &usage);
       r.cancelled = true;
       break;
     }
     if (timeout_s > 0 && std::chrono::steady_clock::now() > deadline) {
       kill(pid, SIGKILL);
-      waitpid(pid, &status, 0);
+      wait4(pid, &status, 0, &usage);
       r.timed_out = true;
       break;
     }
@@ -76,6 +77,7 @@ void Wait(pid_t pid, double timeout_s, const std::atomic<bool>* cancel, ChildRes
   }
   if (WIFEXITED(status)) r.exit_code = WEXITSTATUS(status);
   if (WIFSIGNALED(status)) r.signal = WTERMSIG(status);
+  r.peak_rss_bytes = static_cast<uint64_t>(usage.ru_maxrss) * 1024;  // ru_maxrss is in KiB
 }
 
 }  // namespace

@@ -19,6 +19,8 @@ struct ChildResult {
   bool cancelled = false;  // killed because `cancel` was set
   int exit_code = -1;      // when it exited
   int signal = 0;          // when a signal ended it
+  // The largest resident set of the child, or of one of the children it waited for (rusage).
+  uint64_t peak_rss_bytes = 0;
   std::string out, err;
 };
 

@@ -33,6 +33,19 @@ TEST(ChildProcess, OutputAndExitCodeComeBack) {
   EXPECT_EQ(DescribeFailure(r, 30), "no triangles");  // the last stderr line, prefix dropped
 }
 
+// The child's peak memory comes back: a shell holding a 60 MB string, against one that does
+// nothing.
+TEST(ChildProcess, ThePeakResidentSetComesBack) {
+  const ChildResult big = Sh("x=$(head -c 60000000 /dev/zero | tr '\\0' a); echo ${#x}");
+  ASSERT_EQ(big.exit_code, 0) << big.err;
+  EXPECT_EQ(big.out, "60000000\n");
+  EXPECT_GT(big.peak_rss_bytes, 60'000'000u);
+  const ChildResult small = Sh("true");
+  ASSERT_EQ(small.exit_code, 0);
+  EXPECT_GT(small.peak_rss_bytes, 0u);
+  EXPECT_LT(small.peak_rss_bytes, 30'000'000u);
+}
+
 // A child that dies by a signal (as assimp does on some GLB files): the parent sees the signal,
 // not a crash.
 TEST(ChildProcess, ACrashIsASignalThatIsSaid) {
