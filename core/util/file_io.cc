@@ -18,17 +18,18 @@ absl::StatusOr<std::string> ReadFile(const std::string& path) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0)
     return absl::PermissionDeniedError("cannot open " + path + ": " + std::strerror(errno));
-  // One read into a buffer of the file's size (a stream copy of a bundle's 80 MB took 0.4 s);
-  // a file that grows meanwhile is read to its end all the same.
+  // Read into a buffer of the file's size (a stream copy grows and copies its buffer); a file
+  // that grows meanwhile is read to its end all the same.
   struct stat st {};
   std::string bytes(::fstat(fd, &st) == 0 && st.st_size > 0 ? static_cast<size_t>(st.st_size) : 0,
                     '\0');
   size_t done = 0;
-  char probe[4096];
+  char more[4096];
   for (;;) {
-    // At the expected end, a small read tells whether the file goes on.
+    // At the expected end a small read tells whether the file goes on (growing the whole
+    // buffer to find out would copy it).
     const bool at_end = done == bytes.size();
-    const ssize_t n = at_end ? ::read(fd, probe, sizeof probe)
+    const ssize_t n = at_end ? ::read(fd, more, sizeof more)
                              : ::read(fd, bytes.data() + done, bytes.size() - done);
     if (n < 0 && errno == EINTR) continue;
     if (n < 0) {
@@ -37,16 +38,11 @@ absl::StatusOr<std::string> ReadFile(const std::string& path) {
       return absl::DataLossError("read error on " + path + ": " + err);
     }
     if (n == 0) break;
-    if (at_end) {
-      bytes.append(probe, static_cast<size_t>(n));
-    } else {
-      done += static_cast<size_t>(n);
-      continue;
-    }
-    done = bytes.size();
+    if (at_end) bytes.append(more, static_cast<size_t>(n));
+    done += static_cast<size_t>(n);
   }
   ::close(fd);
-  bytes.resize(done);
+  bytes.resize(done);  // a file that shrank meanwhile
   return bytes;
 }
 
