@@ -278,6 +278,9 @@ void JobManager::Run(const std::string& name) {
     j.set_stage(v1::Job::State_Name(state));
     j.set_end_time_unix_ms(NowMs());
     j.set_remaining_s(0);
+    j.set_stage_items_done(0);
+    j.set_stage_items_total(0);
+    j.clear_stage_items_unit();
     if (state == v1::Job::SUCCEEDED) {
       j.set_fraction_done(1.0);
       j.set_stage_fraction_done(1.0);
@@ -309,7 +312,9 @@ void JobManager::Run(const std::string& name) {
   request->project_id = job.project_id();
   const bool is_sweep = job.has_sweep_axes();
   // Progress: the stage and its fraction, weighted by the stages' usual cost (core's table).
-  Context ctx(nullptr, [this, live](std::string_view stage, double fraction) {
+  Context ctx(nullptr, [this, live](const ProgressReport& r) {
+    const std::string_view stage = r.stage;
+    const double fraction = r.fraction;
     const double done = stages::PlanFractionDone(stage, fraction);
     std::unique_lock<std::mutex> lock(mu_);
     const bool new_stage = live->job.stage() != stage;
@@ -317,6 +322,9 @@ void JobManager::Run(const std::string& name) {
     const bool notify = new_stage || done - live->job.fraction_done() >= 0.01;
     live->job.set_stage(std::string(stage));
     live->job.set_stage_fraction_done(std::clamp(fraction, 0.0, 1.0));
+    live->job.set_stage_items_done(static_cast<int64_t>(r.items_done));
+    live->job.set_stage_items_total(static_cast<int64_t>(r.items_total));
+    live->job.set_stage_items_unit(std::string(r.items_unit));
     // Never backwards: a stage may run twice (the mission objective orders two selections).
     live->job.set_fraction_done(std::max(live->job.fraction_done(), std::min(done, 0.999)));
     const double running_s = (NowMs() - live->job.start_time_unix_ms()) / 1000.0;

@@ -10,11 +10,13 @@ ProgressPrinter::ProgressPrinter(bool quiet) : quiet_(quiet), tty_(::isatty(STDE
 
 Context ProgressPrinter::MakeContext() {
   return Context([this](LogLevel l, std::string_view m) { OnLog(l, m); },
-                 [this](std::string_view s, double f) { OnProgress(s, f); });
+                 [this](const ProgressReport& r) { OnProgress(r); });
 }
 
-void ProgressPrinter::OnProgress(std::string_view stage, double fraction) {
+void ProgressPrinter::OnProgress(const ProgressReport& report) {
   if (quiet_) return;
+  const std::string_view stage = report.stage;
+  const double fraction = report.fraction;
   const auto now = std::chrono::steady_clock::now();
   if (stage != stage_) {
     stage_ = std::string(stage);
@@ -33,17 +35,24 @@ void ProgressPrinter::OnProgress(std::string_view stage, double fraction) {
   last_percent_ = percent;
   // The time left, once the stage has run long enough to tell: its pace so far.
   const double elapsed_s = std::chrono::duration<double>(now - stage_start_).count();
-  char eta[64] = "";
-  if (elapsed_s >= 2.0 && fraction >= 0.02) {
-    std::snprintf(eta, sizeof eta, "  %.0f s, about %.0f s left", elapsed_s,
+  char detail[128] = "";
+  int at = 0;
+  if (report.items_total > 0) {
+    at = std::snprintf(detail, sizeof detail, "  %llu of %llu %.*s",
+                       static_cast<unsigned long long>(report.items_done),
+                       static_cast<unsigned long long>(report.items_total),
+                       static_cast<int>(report.items_unit.size()), report.items_unit.data());
+  }
+  if (elapsed_s >= 2.0 && fraction >= 0.02 && at >= 0 && at < static_cast<int>(sizeof detail)) {
+    std::snprintf(detail + at, sizeof detail - at, "  %.0f s, about %.0f s left", elapsed_s,
                   elapsed_s * (1.0 - fraction) / fraction);
   }
   if (tty_) {
-    std::fprintf(stderr, "\r\033[K  %-16s %3d %%%s", stage_.c_str(), percent, eta);
+    std::fprintf(stderr, "\r\033[K  %-16s %3d %%%s", stage_.c_str(), percent, detail);
     std::fflush(stderr);
   } else if (elapsed_s >= 5.0 && percent / 25 > last_quarter_) {
     // A log file gets a line per quarter of a long stage (from its fifth second on).
-    std::fprintf(stderr, "  %-16s %3d %%%s\n", stage_.c_str(), percent, eta);
+    std::fprintf(stderr, "  %-16s %3d %%%s\n", stage_.c_str(), percent, detail);
     last_quarter_ = percent / 25;
   }
 }

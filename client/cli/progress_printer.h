@@ -1,6 +1,7 @@
 // Prints a Context's progress and log lines to stderr: one line per finished stage with its
-// seconds; on a terminal, a live percentage of the running stage and, after its first 2 s, the
-// seconds left at its pace so far; to a file, a line per quarter of a stage running past 5 s.
+// seconds; on a terminal, a live percentage of the running stage (with its items done of total
+// where the stage counts them) and, after its first 2 s, the seconds left at its pace so far; to
+// a file, a line per quarter of a stage running past 5 s.
 #ifndef COVPLAN_CLIENT_CLI_PROGRESS_PRINTER_H_
 #define COVPLAN_CLIENT_CLI_PROGRESS_PRINTER_H_
 
@@ -17,7 +18,7 @@ class ProgressPrinter {
   Context MakeContext();
 
  private:
-  void OnProgress(std::string_view stage, double fraction);
+  void OnProgress(const ProgressReport& report);
   void OnLog(LogLevel level, std::string_view message);
 
   bool quiet_;

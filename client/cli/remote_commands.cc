@@ -273,12 +273,18 @@ int RunRemotePlan(const ServerFlags& server, const std::string& model,
       job->name(),
       [&](const v1::Job& j) {
         if (!quiet && !json) {
+          std::string items;
+          if (j.stage_items_total() > 0) {
+            items = absl::StrFormat("  %d of %d %s", j.stage_items_done(), j.stage_items_total(),
+                                    j.stage_items_unit());
+          }
           char left[48] = "";
           if (j.remaining_s() > 0) {
             std::snprintf(left, sizeof left, "  about %.0f s left", j.remaining_s());
           }
-          std::fprintf(stderr, "  %-12s %-14s %3.0f %%%s\n", v1::Job::State_Name(j.state()).c_str(),
-                       j.stage().c_str(), 100 * j.fraction_done(), left);
+          std::fprintf(stderr, "  %-12s %-14s %3.0f %%%s%s\n",
+                       v1::Job::State_Name(j.state()).c_str(), j.stage().c_str(),
+                       100 * j.fraction_done(), items.c_str(), left);
         }
       },
       24 * 3600);

@@ -130,7 +130,8 @@ absl::StatusOr<std::unique_ptr<NavMesh>> BuildNavMesh(const TriangleMesh& mesh,
       auto tile = BuildTile(rc, cfg, tx, ty, input, o);
       if (!tile.ok()) return tile.status();
       if (!tile->empty()) tiles.push_back(std::move(*tile));
-      ctx.Progress(stages::kNavmesh, static_cast<double>(ty * tiles_x + tx) / (tiles_x * tiles_y));
+      ctx.Progress(stages::kNavmesh, static_cast<uint64_t>(ty * tiles_x + tx + 1),
+                   static_cast<uint64_t>(tiles_x * tiles_y), "tiles");
     }
   }
   return NavMesh::FromTiles(a, bmin, tile_m, std::move(tiles));

@@ -101,7 +101,7 @@ absl::StatusOr<v1::SweepResult> RunSweep(const ModelBundle& bundle, const v1::Pl
       row->set_path_length_m(m.path_length_m());
     }
     row->set_seconds(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-    ctx.Progress(stages::kSweep, static_cast<double>(i + 1) / rows.size() * 0.999);
+    ctx.Progress(stages::kSweep, i + 1, rows.size(), "rows");
   }
   return result;
 }

@@ -7,6 +7,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cstdint>
 #include <functional>
 #include <string>
 #include <string_view>
@@ -19,10 +20,21 @@ namespace covplan {
 
 enum class LogLevel { kInfo, kWarning, kError };
 
+// One progress report: the stage, the share of it done, and for a stage that works through a
+// known number of items (the reward stage's candidates, the navmesh's tiles) how many of them
+// are done; total 0 when the stage does not count items.
+struct ProgressReport {
+  std::string_view stage;
+  double fraction = 0;
+  uint64_t items_done = 0;
+  uint64_t items_total = 0;
+  std::string_view items_unit;  // what the items are, plural ("candidates")
+};
+
 class Context {
  public:
   using LogSink = std::function<void(LogLevel, std::string_view)>;
-  using ProgressSink = std::function<void(std::string_view stage, double fraction)>;
+  using ProgressSink = std::function<void(const ProgressReport&)>;
 
   Context() = default;
   Context(LogSink log, ProgressSink progress)
@@ -38,7 +50,17 @@ class Context {
   const std::vector<std::string>& warnings() const { return warnings_; }
 
   void Progress(std::string_view stage, double fraction) const {
-    if (progress_) progress_(stage, fraction);
+    if (progress_) progress_(ProgressReport{stage, fraction, 0, 0, {}});
+  }
+  // done of total items (total > 0), the stage's fraction scaled to at most fraction_cap.
+  void Progress(std::string_view stage, uint64_t done, uint64_t total, std::string_view unit,
+                double fraction_cap = 0.999) const {
+    if (!progress_ || total == 0) return;
+    progress_(
+        ProgressReport{stage, static_cast<double>(done) / total * fraction_cap, done, total, unit});
+  }
+  void Progress(const ProgressReport& report) const {
+    if (progress_) progress_(report);
   }
 
   // The token is owned by the caller (e.g. a job); null means "never cancelled".

@@ -74,8 +74,11 @@ absl::StatusOr<std::vector<UnreachablePart>> FindUnreachableParts(
     candidates.insert(candidates.end(), on_part.begin(), on_part.end());
     first[k + 1] = candidates.size();
   }
-  Context relay(nullptr, [&ctx](std::string_view, double fraction) {
-    ctx.Progress(stages::kReachability, fraction * 0.999);
+  Context relay(nullptr, [&ctx](const ProgressReport& r) {
+    ProgressReport relayed = r;
+    relayed.stage = stages::kReachability;
+    relayed.fraction = r.fraction * 0.999;
+    ctx.Progress(relayed);
   });
   relay.set_cancel_token(ctx.cancel_token());
   auto rewards = ComputeRewards(bundle, candidates, sensor, mask, visibility, relay);

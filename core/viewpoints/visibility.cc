@@ -295,7 +295,7 @@ absl::StatusOr<RewardResult> ComputeRewards(const ModelBundle& bundle,
       internal::RadixSort(b.out, b.sort_scratch);
       result.visible.Assign(i, b.out);
     });
-    ctx.Progress(stages::kReward, static_cast<double>(end) / candidates.size() * 0.999);
+    ctx.Progress(stages::kReward, end, candidates.size(), "candidates");
   }
   if (ctx.cancelled()) return ctx.CheckCancelled(stages::kReward);
   for (const auto& st : per_candidate) {

@@ -144,11 +144,18 @@ TEST(Hardening, RunningJobsSayHowLongTheyHaveLeft) {
   EXPECT_LT(seen.remaining_s(), 3600);
   EXPECT_GT(seen.stage_fraction_done(), 0);
   EXPECT_LT(seen.stage_fraction_done(), 1);
+  EXPECT_EQ(seen.stage(), "reward");
+  EXPECT_EQ(seen.stage_items_unit(), "candidates");
+  EXPECT_GT(seen.stage_items_done(), 0);
+  EXPECT_LT(seen.stage_items_done(), seen.stage_items_total());
+  EXPECT_NEAR(seen.stage_fraction_done(),
+              0.999 * seen.stage_items_done() / seen.stage_items_total(), 1e-9);
   ASSERT_TRUE(client.CancelJob(job->name()).ok());
   ASSERT_TRUE(WaitForState(client, job->name(), v1::Job::CANCELLED));
   auto ended = client.GetJob(job->name());
   ASSERT_TRUE(ended.ok()) << ended.status();
   EXPECT_EQ(ended->remaining_s(), 0) << "nothing left once it ended";
+  EXPECT_EQ(ended->stage_items_total(), 0);
 }
 
 // The server runs with glibc's huge-page tunable (core/util/huge_pages.h): it started itself

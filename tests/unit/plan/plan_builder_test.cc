@@ -50,8 +50,8 @@ TEST_F(PlanOnArtificial, CancelIsNoticedInEveryStageWithinHalfASecond) {
       std::atomic<bool> cancel{false};
       Clock::time_point cancelled_at;
       Context ctx([](LogLevel, std::string_view) {},
-                  [&](std::string_view s, double fraction) {
-                    if (s == stage && fraction >= at && !cancel) {
+                  [&](const ProgressReport& r) {
+                    if (r.stage == stage && r.fraction >= at && !cancel) {
                       cancelled_at = Clock::now();
                       cancel = true;
                     }

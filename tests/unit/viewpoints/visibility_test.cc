@@ -287,6 +287,29 @@ TEST_F(ArtificialBuilding, RewardIsTheSameForAnyThreadCount) {
   EXPECT_FALSE(chosen[0].empty());
 }
 
+// The reward stage counts its candidates: done of total, never backwards, all of them at the end,
+// and its fraction is done / total (short of 1: the stage's end reports that).
+TEST_F(ArtificialBuilding, RewardProgressCountsCandidates) {
+  std::vector<Candidate> candidates;
+  for (int i = 0; i < 300; ++i) candidates.push_back(At({1.5f + 0.05f * i, 1.5f, 1.2f}));
+  std::vector<ProgressReport> reports;
+  Context ctx(nullptr, [&](const ProgressReport& r) { reports.push_back(r); });
+  VisibilityOptions options;
+  options.checks = {Check::kRangeFov, Check::kBackfaceNormal, Check::kOcclusionEmbree};
+  ASSERT_TRUE(ComputeRewards(*bundle_, candidates, SensorModel(), nullptr, options, ctx).ok());
+  ASSERT_GE(reports.size(), 2u) << "a report per chunk of candidates";
+  uint64_t last = 0;
+  for (const ProgressReport& r : reports) {
+    EXPECT_EQ(r.stage, "reward");
+    EXPECT_EQ(r.items_total, candidates.size());
+    EXPECT_EQ(r.items_unit, "candidates");
+    EXPECT_GT(r.items_done, last);
+    EXPECT_NEAR(r.fraction, 0.999 * r.items_done / r.items_total, 1e-12);
+    last = r.items_done;
+  }
+  EXPECT_EQ(last, candidates.size());
+}
+
 TEST_F(ArtificialBuilding, ParseChecks) {
   EXPECT_EQ(*ParseCheck("occlusion_octomap"), Check::kOcclusionOctomap);
   const auto bad = ParseCheck("xray");
