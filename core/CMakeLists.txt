@@ -15,15 +15,6 @@ target_compile_options(covplan_util PRIVATE ${COVPLAN_WARNINGS})
 target_link_libraries(covplan_util PUBLIC absl::status absl::statusor absl::strings
   PRIVATE OpenSSL::Crypto PNG::PNG)
 
-# The PCL voxel filter is its own object library: PCL headers are slow to compile and need PCL's
-# definitions, so no other file includes them.
-add_library(covplan_pcl OBJECT model/voxel_filter.cc)
-target_include_directories(covplan_pcl PRIVATE ${PROJECT_BINARY_DIR}/include/covplan_model)
-target_include_directories(covplan_pcl SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
-target_compile_definitions(covplan_pcl PRIVATE ${PCL_DEFINITIONS})
-target_compile_options(covplan_pcl PRIVATE ${COVPLAN_WARNINGS})
-target_link_libraries(covplan_pcl PRIVATE Eigen3::Eigen)
-
 add_library(covplan_model STATIC
   model/building_generator.cc
   model/bim_semantics.cc
@@ -57,14 +48,14 @@ add_library(covplan_model STATIC
   model/target_sampler.cc
   model/target_selection.cc
   model/triangle_mesh.cc
-  $<TARGET_OBJECTS:covplan_pcl>
+  model/voxel_filter.cc
 )
 covplan_headers(covplan_model PUBLIC core/model)
 target_compile_options(covplan_model PRIVATE ${COVPLAN_WARNINGS})
 target_compile_definitions(covplan_model PRIVATE COVPLAN_VERSION="${PROJECT_VERSION}")
 target_link_libraries(covplan_model
   PUBLIC covplan_util covplan_proto Eigen3::Eigen absl::status absl::statusor
-  PRIVATE assimp::assimp EXPAT::EXPAT octomap_lib embree recast_detour TBB::tbb ${PCL_LIBRARIES} absl::str_format
+  PRIVATE assimp::assimp EXPAT::EXPAT octomap_lib embree recast_detour TBB::tbb absl::str_format absl::flat_hash_map
   PkgConfig::RE2)
 # octomap headers appear in users of the bundle (occupancy checks), so expose them.
 target_link_libraries(covplan_model PUBLIC octomap_lib)

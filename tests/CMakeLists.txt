@@ -65,6 +65,17 @@ covplan_test(covplan_model_tests
     unit/model/profile_loader_test.cc
   LIBS covplan_model assimp::assimp)
 
+# PCL's UniformSampling, the voxel filter's reference, in an object library of its own: PCL
+# headers are slow to compile and need PCL's definitions.
+add_library(covplan_pcl_reference OBJECT support/pcl_uniform_sampling.cc)
+target_include_directories(covplan_pcl_reference PRIVATE ${PROJECT_BINARY_DIR}/include/covplan_test_support)
+target_include_directories(covplan_pcl_reference SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_compile_definitions(covplan_pcl_reference PRIVATE ${PCL_DEFINITIONS})
+target_compile_options(covplan_pcl_reference PRIVATE ${COVPLAN_WARNINGS})
+target_link_libraries(covplan_pcl_reference PRIVATE Eigen3::Eigen)
+target_sources(covplan_model_tests PRIVATE $<TARGET_OBJECTS:covplan_pcl_reference>)
+target_link_libraries(covplan_model_tests PRIVATE ${PCL_LIBRARIES})
+
 # The bundle decoders' regression corpus (tests/data/fuzz/bundle_codec/).
 covplan_test(covplan_fuzz_regression_tests
   SOURCES unit/model/fuzz_regression_test.cc

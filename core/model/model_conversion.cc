@@ -299,11 +299,12 @@ absl::Status Conversion::SelectTargets() {
   }
   st.set_target_triangle_count(target_mesh.triangles.size());
   st.set_target_area_m2(target_mesh.total_area());
-  const SurfaceSamples samples =
-      SampleSurface(target_mesh, params.target_samples_per_m2(), params.seed());
-  ctx.Progress(stages::kTargets, 0.5);
-  b.targets =
-      MakeTargets(target_mesh, samples, VoxelFilter(samples.positions, params.target_leaf_m()));
+  // Sampled and filtered as the samples come: only the kept ones are held.
+  VoxelFilterStream filter(params.target_leaf_m());
+  ForEachSurfaceSample(target_mesh, params.target_samples_per_m2(), params.seed(),
+                       [&](const Eigen::Vector3f& p, uint32_t t) { filter.Add(p, t); });
+  ctx.Progress(stages::kTargets, 0.8);
+  b.targets = MakeTargets(target_mesh, filter.Finish());
   for (auto& t : b.targets) t.storey = StoreyOf(b.storeys, t.position.z());
   b.target_element_names = target_mesh.element_names;
   st.set_target_point_count(b.targets.size());

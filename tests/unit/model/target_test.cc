@@ -3,14 +3,17 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <set>
 #include <tuple>
+#include <utility>
 
 #include "core/model/building_generator.h"
 #include "core/model/storey_detector.h"
 #include "core/model/target_sampler.h"
 #include "core/model/target_selection.h"
 #include "core/model/voxel_filter.h"
+#include "tests/support/pcl_uniform_sampling.h"
 #include "tests/support/test_meshes.h"
 
 namespace covplan {
@@ -64,6 +67,42 @@ TEST(VoxelFilter, OnePointPerVoxelAndEachIsASurfacePoint) {
   }
   EXPECT_EQ(voxels.size(), all_voxels.size());                    // no occupied voxel is lost
   EXPECT_EQ(VoxelFilter(samples.positions, leaf), kept_indices);  // deterministic
+}
+
+// The streaming filter keeps exactly the samples PCL's UniformSampling keeps: on a box, and on
+// the generated building's walls, floors and slabs (1.6 M samples), at the paper's leaf and a
+// coarse one. Its targets carry their triangles.
+TEST(VoxelFilter, KeepsWhatPclKeeps) {
+  const TriangleMesh building = GenerateArtificialBuilding();
+  for (const auto& [mesh, density] :
+       {std::pair{MakeBox({0, 0, 0}, {2, 1, 1}), 4000.0}, std::pair{building, 1000.0}}) {
+    const SurfaceSamples samples = SampleSurface(mesh, density, 5);
+    for (double leaf : {0.1, 0.37}) {
+      const std::vector<uint32_t> pcl = testing_util::PclUniformSampling(samples.positions, leaf);
+      EXPECT_EQ(VoxelFilter(samples.positions, leaf), pcl) << "leaf " << leaf;
+      VoxelFilterStream stream(leaf);
+      ForEachSurfaceSample(mesh, density, 5,
+                           [&](const Eigen::Vector3f& p, uint32_t t) { stream.Add(p, t); });
+      EXPECT_EQ(stream.added(), samples.positions.size());
+      EXPECT_EQ(stream.voxel_count(), pcl.size());
+      const std::vector<VoxelFilterStream::Kept> kept = stream.Finish();
+      ASSERT_EQ(kept.size(), pcl.size());
+      for (size_t i = 0; i < kept.size(); ++i) {
+        ASSERT_EQ(kept[i].sample, pcl[i]);
+        EXPECT_EQ(kept[i].position, samples.positions[pcl[i]]);
+        EXPECT_EQ(kept[i].triangle, samples.triangles[pcl[i]]);
+      }
+      EXPECT_EQ(stream.voxel_count(), 0u) << "Finish empties the stream";
+    }
+  }
+}
+
+// A point with a NaN or infinite coordinate is dropped, and the others keep their numbers.
+TEST(VoxelFilter, DropsNonFinitePoints) {
+  const float inf = std::numeric_limits<float>::infinity();
+  const std::vector<Eigen::Vector3f> points = {
+      {0.05f, 0.05f, 0.05f}, {std::nanf(""), 0, 0}, {inf, 0, 0}, {1.05f, 0.05f, 0.05f}};
+  EXPECT_EQ(VoxelFilter(points, 0.1), (std::vector<uint32_t>{0, 3}));
 }
 
 TEST(TargetSelection, ByElementStoreyAndBox) {
