@@ -66,21 +66,43 @@ void DistanceField::AdoptBlocks(DistanceField&& other) {
   other = DistanceField();
 }
 
+void DistanceField::ReserveBlocks(size_t blocks) {
+  block_keys_.reserve(blocks);
+  values_.reserve(blocks * kBlockVoxels);
+  block_index_.reserve(blocks);
+}
+
+void DistanceField::ShrinkToFit() {
+  block_keys_.shrink_to_fit();
+  values_.shrink_to_fit();
+}
+
 void DistanceField::SortBlocks() {
-  std::vector<uint32_t> order(block_keys_.size());
+  std::vector<uint32_t> order(block_keys_.size());  // order[n]: the block that goes to slot n
   for (uint32_t b = 0; b < order.size(); ++b) order[b] = b;
   std::sort(order.begin(), order.end(),
             [&](uint32_t a, uint32_t b) { return block_keys_[a] < block_keys_[b]; });
-  std::vector<uint64_t> keys(order.size());
-  std::vector<int16_t> values(values_.size());
-  for (size_t n = 0; n < order.size(); ++n) {
-    keys[n] = block_keys_[order[n]];
-    std::copy_n(values_.begin() + size_t{order[n]} * kBlockVoxels, kBlockVoxels,
-                values.begin() + n * kBlockVoxels);
-    block_index_[keys[n]] = static_cast<uint32_t>(n);
+  // The permutation applied cycle by cycle: each block is moved once, through one scratch block.
+  std::vector<int16_t> scratch(kBlockVoxels);
+  auto slot = [&](size_t n) { return values_.begin() + n * kBlockVoxels; };
+  for (size_t start = 0; start < order.size(); ++start) {
+    if (order[start] == start) continue;
+    std::copy_n(slot(start), kBlockVoxels, scratch.begin());
+    const uint64_t start_key = block_keys_[start];
+    size_t n = start;
+    while (order[n] != start) {
+      const size_t from = order[n];
+      std::copy_n(slot(from), kBlockVoxels, slot(n));
+      block_keys_[n] = block_keys_[from];
+      order[n] = static_cast<uint32_t>(n);
+      n = from;
+    }
+    std::copy_n(scratch.begin(), kBlockVoxels, slot(n));
+    block_keys_[n] = start_key;
+    order[n] = static_cast<uint32_t>(n);
   }
-  block_keys_ = std::move(keys);
-  values_ = std::move(values);
+  for (size_t n = 0; n < block_keys_.size(); ++n)
+    block_index_[block_keys_[n]] = static_cast<uint32_t>(n);
 }
 
 size_t DistanceField::band_voxel_count() const {

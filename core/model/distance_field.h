@@ -43,8 +43,16 @@ class DistanceField {
   int16_t Quantise(double distance) const;
   // Moves the other field's blocks (which must not exist here) into this one.
   void AdoptBlocks(DistanceField&& other);
-  // Orders blocks by key, so equal fields serialise to equal bytes however they were built.
+  // Room for this many blocks in all, so adopting them does not grow the storage by doubling.
+  void ReserveBlocks(size_t blocks);
+  // Gives back the storage's unused capacity.
+  void ShrinkToFit();
+  // Orders blocks by key, so equal fields serialise to equal bytes however they were built;
+  // in place (a block of scratch).
   void SortBlocks();
+  // Flips the sign of every known voxel where pred(i, j, k) holds, in place.
+  template <typename F>
+  void NegateWhere(F&& pred);
 
   const Eigen::Vector3d& origin() const { return origin_; }
   double voxel_m() const { return voxel_m_; }
@@ -81,6 +89,27 @@ class DistanceField {
   std::vector<uint64_t> block_keys_;  // in allocation order
   std::vector<int16_t> values_;       // kBlock³ per block
 };
+
+template <typename F>
+void DistanceField::NegateWhere(F&& pred) {
+  constexpr int B = kBlock;
+  for (size_t b = 0; b < block_keys_.size(); ++b) {
+    const uint64_t key = block_keys_[b];
+    const int bi = static_cast<int>(key & 0x1FFFFF), bj = static_cast<int>((key >> 21) & 0x1FFFFF),
+              bk = static_cast<int>(key >> 42);
+    int16_t* block = &values_[b * B * B * B];
+    for (int z = 0; z < B; ++z) {
+      for (int y = 0; y < B; ++y) {
+        for (int x = 0; x < B; ++x) {
+          int16_t& q = block[(z * B + y) * B + x];
+          // Quantise is odd (lround rounds halves away from zero): -q is Quantise(-d).
+          if (q != kUnknown && pred(bi * B + x, bj * B + y, bk * B + z))
+            q = static_cast<int16_t>(-q);
+        }
+      }
+    }
+  }
+}
 
 template <typename F>
 void DistanceField::ForEachKnown(F&& f) const {

@@ -93,7 +93,11 @@ DistanceField BuildDistanceField(const TriangleMesh& mesh, const DistanceFieldOp
         }
       }
     }
+    part.ShrinkToFit();  // the parts are all held until merged
   });
+  size_t blocks = 0;
+  for (const auto& part : parts) blocks += part.block_count();
+  field.ReserveBlocks(blocks);
   for (auto& part : parts) field.AdoptBlocks(std::move(part));
   field.SortBlocks();
   ctx.Progress(stages::kDistanceField, 0.8);
@@ -115,22 +119,15 @@ DistanceField BuildDistanceField(const TriangleMesh& mesh, const DistanceFieldOp
   const internal::VoxelBits outside = internal::FloodFill(blocked, seed_voxels);
   ctx.Progress(stages::kDistanceField, 0.95);
 
-  // 3. Signs.
-  struct Signed {
-    int i, j, k;
-    float d;
-  };
-  std::vector<Signed> negatives;
+  // 3. Signs: negative where not reached from outside, except for the blocked voxels on the
+  // boundary of the outside (the surface itself, seen from the free side). The test reads the
+  // bit sets only, so the field is changed as it is visited.
   auto out = [&](int i, int j, int k) { return field.InGrid(i, j, k) && outside.Get(i, j, k); };
-  field.ForEachKnown([&](int i, int j, int k, float d) {
-    if (outside.Get(i, j, k)) return;
-    if (blocked.Get(i, j, k) && (out(i - 1, j, k) || out(i + 1, j, k) || out(i, j - 1, k) ||
-                                 out(i, j + 1, k) || out(i, j, k - 1) || out(i, j, k + 1))) {
-      return;
-    }
-    negatives.push_back({i, j, k, -d});
+  field.NegateWhere([&](int i, int j, int k) {
+    if (outside.Get(i, j, k)) return false;
+    return !(blocked.Get(i, j, k) && (out(i - 1, j, k) || out(i + 1, j, k) || out(i, j - 1, k) ||
+                                      out(i, j + 1, k) || out(i, j, k - 1) || out(i, j, k + 1)));
   });
-  for (const auto& s : negatives) field.Set(s.i, s.j, s.k, s.d);
   return field;
 }
 

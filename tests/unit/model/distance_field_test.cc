@@ -2,6 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <random>
+#include <vector>
+
 #include "core/model/distance_field_builder.h"
 #include "core/model/target_orientation.h"
 #include "tests/support/test_meshes.h"
@@ -81,6 +85,38 @@ TEST(DistanceField, SerializeRoundTripAndCorruption) {
   EXPECT_EQ(DistanceField::Deserialize(bytes.substr(0, bytes.size() / 2)).status().code(),
             absl::StatusCode::kDataLoss);
   EXPECT_EQ(DistanceField::Deserialize("garbage").status().code(), absl::StatusCode::kDataLoss);
+}
+
+// SortBlocks orders the blocks in place: voxels set block by block in a shuffled order give the
+// bytes of the same voxels set in order, and every value stays where it was set.
+TEST(DistanceField, SortBlocksGivesTheSameBytesForAnyOrderOfBlocks) {
+  const Eigen::Vector3i dims(64, 48, 40);
+  std::vector<Eigen::Vector3i> voxels;
+  for (int k = 0; k < dims.z(); k += 3) {
+    for (int j = 0; j < dims.y(); j += 5) {
+      for (int i = 0; i < dims.x(); i += 7) voxels.emplace_back(i, j, k);
+    }
+  }
+  auto value = [](const Eigen::Vector3i& v) {
+    return 0.001f * ((v.x() * 7 + v.y() * 3 + v.z()) % 140 - 70);
+  };
+  DistanceField in_order(Eigen::Vector3d::Zero(), 0.05, dims, 0.15);
+  for (const auto& v : voxels) in_order.Set(v.x(), v.y(), v.z(), value(v));
+  std::vector<Eigen::Vector3i> shuffled = voxels;
+  std::mt19937 rng(11);
+  std::shuffle(shuffled.begin(), shuffled.end(), rng);
+  DistanceField any_order(Eigen::Vector3d::Zero(), 0.05, dims, 0.15);
+  for (const auto& v : shuffled) any_order.Set(v.x(), v.y(), v.z(), value(v));
+  ASSERT_GT(any_order.block_count(), 100u);
+  EXPECT_NE(any_order.Serialize(), in_order.Serialize()) << "allocation order shows before sorting";
+  in_order.SortBlocks();
+  any_order.SortBlocks();
+  EXPECT_EQ(any_order.Serialize(), in_order.Serialize());
+  for (const auto& v : voxels) {
+    float d = 0;
+    ASSERT_TRUE(any_order.Get(v.x(), v.y(), v.z(), &d));
+    EXPECT_NEAR(d, value(v), 1e-5f);
+  }
 }
 
 }  // namespace
