@@ -71,6 +71,7 @@ add_library(covplan_viewpoints STATIC
   viewpoints/self_occlusion_mask.cc
   viewpoints/sensor_model.cc
   viewpoints/set_cover.cc
+  viewpoints/slab_cull.cc
   viewpoints/target_index.cc
   viewpoints/unreachable_parts.cc
   viewpoints/viewpoint_stage.cc

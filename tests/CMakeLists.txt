@@ -91,6 +91,7 @@ covplan_test(covplan_viewpoints_tests
     unit/viewpoints/self_occlusion_mask_test.cc
     unit/viewpoints/sensor_model_test.cc
     unit/viewpoints/set_cover_test.cc
+    unit/viewpoints/slab_cull_test.cc
     unit/viewpoints/visibility_test.cc
     unit/viewpoints/visibility_sets_test.cc
     unit/viewpoints/radix_sort_test.cc

@@ -4,12 +4,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "core/util/parallel_for.h"
 #include "core/util/stages.h"
 #include "core/viewpoints/internal/radix_sort.h"
+#include "core/viewpoints/slab_cull.h"
 #include "core/viewpoints/target_index.h"
 
 namespace covplan {
@@ -163,6 +165,25 @@ absl::StatusOr<RewardResult> ComputeRewards(const ModelBundle& bundle,
   // spread over the cell, up to cull_samples; none for cells of at most 2 × cull_samples
   // targets (tracing them all costs little more).
   std::vector<uint32_t> sample_start, sample_ids;
+  // The slab cull (slab_cull.h) needs each cell's box: the box of its targets, 24 bytes a cell,
+  // so only for grids of at most 8 M cells.
+  const bool slab_cull = cull && index.cell_count() <= (size_t{8} << 20);
+  std::vector<Eigen::Vector3f> cell_lo, cell_hi;
+  std::optional<SlabCull> slabs;
+  if (slab_cull) {
+    slabs.emplace(*bundle.rays, bundle.storeys, targets);
+    cell_lo.resize(index.cell_count());
+    cell_hi.resize(index.cell_count());
+    for (size_t c = 0; c < index.cell_count(); ++c) {
+      const TargetIndex::CellPoint* p = index.cell_points(c);
+      if (index.cell_size(c) == 0) continue;
+      cell_lo[c] = cell_hi[c] = p[0].position;
+      for (size_t k = 1; k < index.cell_size(c); ++k) {
+        cell_lo[c] = cell_lo[c].cwiseMin(p[k].position);
+        cell_hi[c] = cell_hi[c].cwiseMax(p[k].position);
+      }
+    }
+  }
   if (cull) {
     sample_start.assign(index.cell_count() + 1, 0);
     std::vector<uint32_t> picked;
@@ -216,6 +237,11 @@ absl::StatusOr<RewardResult> ComputeRewards(const ModelBundle& bundle,
     const Eigen::Vector3f& origin = cand.sensor.position;
     const float r2 = max_range * max_range;
     index.ForEachCellWithin(origin, max_range, [&](size_t cell, const uint32_t* ids, size_t n) {
+      if (slabs && slabs->Hides(origin, cell_lo[cell], cell_hi[cell])) {
+        st.culled += n;
+        st.slab_culled += n;
+        return;
+      }
       const uint32_t s0 = sample_start[cell], s1 = sample_start[cell + 1];
       if (s1 > s0) {
         b.points.resize(s1 - s0);
@@ -305,6 +331,7 @@ absl::StatusOr<RewardResult> ComputeRewards(const ModelBundle& bundle,
     }
     result.stats.culled += st.culled;
     result.stats.cull_rays += st.cull_rays;
+    result.stats.slab_culled += st.slab_culled;
   }
   return result;
 }

@@ -63,7 +63,8 @@ struct VisibilityOptions {
   // cell's targets are left out untested (CheckStats::culled), before any other check. Not
   // exact: a cell of which only an untraced part shows through an opening is lost
   // (docs/benchmarks.md measures the difference). 0: off, every target is tested; off too where
-  // the index had to coarsen its cells.
+  // the index had to coarsen its cells. Before its sample rays, a cell of another storey behind
+  // a closed floor slab (slab_cull.h) is left out without a ray.
   int cull_samples = 16;
   float cull_margin_m = 1.2f;
 };
@@ -71,8 +72,9 @@ struct VisibilityOptions {
 struct CheckStats {
   std::array<uint64_t, kCheckCount> tested{};
   std::array<uint64_t, kCheckCount> passed{};
-  uint64_t culled = 0;     // targets of culled cells, left out untested (in no check's count)
-  uint64_t cull_rays = 0;  // the cull's sample rays
+  uint64_t culled = 0;       // targets of culled cells, left out untested (in no check's count)
+  uint64_t cull_rays = 0;    // the cull's sample rays
+  uint64_t slab_culled = 0;  // of culled, those behind a closed slab (no ray cast for them)
 };
 
 struct RewardResult {

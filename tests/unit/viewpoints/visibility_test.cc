@@ -226,6 +226,8 @@ TEST(Visibility, CullLeavesOutTheStoreyAbove) {
   uint64_t above = 0;  // targets on the upper storey within range of some candidate
   for (const auto& t : b->targets) above += t.position.z() > o.storey_height_m + 0.1f;
   EXPECT_GT(c->stats.culled, above / 2) << c->stats.culled << " culled, " << above << " above";
+  EXPECT_GT(c->stats.slab_culled, above / 4) << "much of it behind the slab, without a ray";
+  EXPECT_LE(c->stats.slab_culled, c->stats.culled);
   const int r = static_cast<int>(Check::kRangeFov);
   EXPECT_LT(c->stats.tested[r], a->stats.tested[r] * 7 / 10);  // the culled cells cost no test
 }
