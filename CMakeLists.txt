@@ -71,6 +71,8 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 # User-supplied target patterns: linear-time matching (no backtracking blow-up).
 pkg_check_modules(RE2 REQUIRED IMPORTED_TARGET re2)
+# cairo (libcairo2-dev): the storey maps' drawing and text (core/util/canvas.h).
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 # COIN-OR CBC (coinor-libcbc-dev): the mip viewpoint selector's integer programs.
 pkg_check_modules(CBC REQUIRED IMPORTED_TARGET cbc)
 # PCL: only the components the voxel filter needs ('io' would pull in VTK).

@@ -1,5 +1,6 @@
 # core: the planner library. No gRPC here; every stage is a function of data.
 add_library(covplan_util STATIC
+  util/canvas.cc
   util/child_process.cc
   util/context.cc
   util/file_io.cc
@@ -13,7 +14,7 @@ add_library(covplan_util STATIC
 covplan_headers(covplan_util PUBLIC core/util)
 target_compile_options(covplan_util PRIVATE ${COVPLAN_WARNINGS})
 target_link_libraries(covplan_util PUBLIC absl::status absl::statusor absl::strings
-  PRIVATE OpenSSL::Crypto PNG::PNG)
+  PRIVATE OpenSSL::Crypto PNG::PNG PkgConfig::CAIRO)
 
 add_library(covplan_model STATIC
   model/building_generator.cc
@@ -85,7 +86,8 @@ target_link_libraries(covplan_viewpoints PUBLIC covplan_model PRIVATE TBB::tbb a
 
 # Exports of plans (JSON, PLY).
 add_library(covplan_plan STATIC plan/coverage_report.cc plan/internal/unreachable_diagnosis.cc
-  plan/mission_time.cc plan/plan_builder.cc plan/plan_export.cc plan/plan_map.cc
+  plan/internal/label_placement.cc plan/mission_time.cc plan/plan_builder.cc plan/plan_export.cc
+  plan/plan_map.cc
   plan/plan_options.cc plan/sweep.cc)
 covplan_headers(covplan_plan PUBLIC core/plan)
 target_compile_options(covplan_plan PRIVATE ${COVPLAN_WARNINGS})

@@ -8,7 +8,8 @@
 # web-ifc from npm), Release build with Ninja, `cmake --install` into /out. Runtime stage: the
 # same base with only the shared libraries the binaries link (ldd + dpkg in the build stage, so
 # the list never goes stale), Node.js and the IFC reader (share/covplan/ifc/, found by the
-# binaries from bin/), a non-root user and /data.
+# binaries from bin/), the DejaVu fonts the storey maps' text is set in, a non-root user and
+# /data.
 ARG BASE_IMAGE=debian:bookworm-slim
 
 FROM ${BASE_IMAGE} AS build
@@ -31,6 +32,7 @@ RUN cmake --install build --prefix /out \
  && test -f /out/share/covplan/ifc/node_modules/web-ifc/package.json \
  && bash docker/runtime-packages.sh /out/bin/* > /out/runtime-packages.txt \
  && echo nodejs >> /out/runtime-packages.txt \
+ && echo fonts-dejavu-core >> /out/runtime-packages.txt \
  && echo "runtime packages: $(tr '\n' ' ' < /out/runtime-packages.txt)"
 
 FROM ${BASE_IMAGE} AS runtime

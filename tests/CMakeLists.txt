@@ -101,6 +101,7 @@ covplan_test(covplan_viewpoints_tests
 covplan_test(covplan_route_tests
   SOURCES
     unit/plan/plan_builder_test.cc
+    unit/plan/plan_map_test.cc
     unit/plan/unreachable_diagnosis_test.cc
     unit/route/route_test.cc
     unit/route/tsp_test.cc

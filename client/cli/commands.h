@@ -42,7 +42,11 @@ int RunRemotePlan(const ServerFlags& server, const std::string& model,
                   const v1::PlanOptions& options, const std::string& request_id,
                   const std::string& out, bool json, bool quiet);
 
-// Writes the files of a plan (name, bytes) into `out`; exit code 0, or 1 with a message.
+// Writes the files of a plan (name, bytes) into `out`, each one atomically (a temporary file
+// renamed over it), then removes what an earlier plan wrote there and this one did not (the
+// names listed in out/.covplan-plan-files, and plan_storey_N.png of earlier versions), so the
+// folder never mixes two plans' maps once it is written; other files are left alone. Exit code
+// 0, or 1 with a message.
 int WritePlanFiles(const std::string& out,
                    const std::vector<std::pair<std::string, std::string>>& files);
 

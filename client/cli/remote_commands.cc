@@ -1,10 +1,15 @@
 // The remote subcommands: talk to a covplan-server through client/remote's RemoteClient.
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <set>
 
+#include "absl/strings/ascii.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_format.h"
+#include "absl/strings/str_split.h"
+#include "absl/strings/strip.h"
 #include "client/cli/commands.h"
 #include "client/cli/model_flags.h"
 #include "client/cli/viewpoint_flags.h"
@@ -43,11 +48,44 @@ int WritePlanFiles(const std::string& out,
   std::error_code ec;
   fs::create_directories(out, ec);
   if (ec) return Fail("cannot create output folder " + out + ": " + ec.message());
+  std::set<std::string> written;
   for (const auto& [name, bytes] : files) {
-    if (name.find('/') != std::string::npos) continue;  // only plain names from the server
+    if (name.empty() || name.find('/') != std::string::npos || name[0] == '.') {
+      continue;  // only plain names from the server
+    }
     if (auto s = WriteFileAtomic((fs::path(out) / name).string(), bytes); !s.ok()) {
       return Fail(std::string(s.message()));
     }
+    written.insert(name);
+  }
+  // What an earlier plan left: the names its list gives, and earlier versions' storey maps.
+  const fs::path list = fs::path(out) / ".covplan-plan-files";
+  std::set<std::string> stale;
+  if (auto before = ReadFile(list.string()); before.ok()) {
+    for (absl::string_view line : absl::StrSplit(*before, '\n', absl::SkipEmpty())) {
+      stale.insert(std::string(line));
+    }
+  }
+  auto storey_map = [](absl::string_view name) {  // plan_storey_<digits>.png
+    if (!absl::ConsumePrefix(&name, "plan_storey_") || !absl::ConsumeSuffix(&name, ".png")) {
+      return false;
+    }
+    return !name.empty() && std::all_of(name.begin(), name.end(), absl::ascii_isdigit);
+  };
+  for (const auto& entry : fs::directory_iterator(out, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (entry.is_regular_file() && storey_map(name)) stale.insert(name);
+  }
+  for (const std::string& name : stale) {
+    if (!name.empty() && name[0] != '.' && name.find('/') == std::string::npos &&
+        !written.contains(name)) {
+      fs::remove(fs::path(out) / name, ec);
+    }
+  }
+  std::string names;
+  for (const std::string& name : written) names += name + "\n";
+  if (auto s = WriteFileAtomic(list.string(), names); !s.ok()) {
+    return Fail(std::string(s.message()));
   }
   return 0;
 }

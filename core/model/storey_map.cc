@@ -8,9 +8,6 @@
 namespace covplan {
 namespace {
 
-constexpr Rgb kWalkable = {150, 210, 150};
-constexpr Rgb kWall = {20, 20, 20};
-
 bool InsidePolygon(const std::vector<Eigen::Vector3f>& poly, double x, double y) {
   bool inside = false;
   for (size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {
@@ -22,7 +19,8 @@ bool InsidePolygon(const std::vector<Eigen::Vector3f>& poly, double x, double y)
 
 }  // namespace
 
-Image RenderStoreyMap(const ModelBundle& b, int storey, double pixel_m, MapFrame* frame_out) {
+Image RenderStoreyMap(const ModelBundle& b, int storey, double pixel_m, MapFrame* frame_out,
+                      const std::vector<uint64_t>* reachable) {
   const auto& bbox = b.manifest.stats().bbox();
   const double width_m = bbox.max().x() - bbox.min().x(),
                height_m = bbox.max().y() - bbox.min().y();
@@ -42,10 +40,14 @@ Image RenderStoreyMap(const ModelBundle& b, int storey, double pixel_m, MapFrame
     const double z = it.getZ();
     if (z + half < floor_z + 0.3 || z - half > floor_z + 1.6) continue;
     image.FillRect(frame.ToPixelX(it.getX() - half), frame.ToPixelY(it.getY() + half),
-                   frame.ToPixelX(it.getX() + half), frame.ToPixelY(it.getY() - half), kWall);
+                   frame.ToPixelX(it.getX() + half), frame.ToPixelY(it.getY() - half), kObstacle);
   }
   for (const auto& poly : b.navmesh->Polygons()) {
     if (StoreyOf(b.storeys, poly.centroid.z()) != storey) continue;
+    const Rgb colour =
+        reachable == nullptr || std::binary_search(reachable->begin(), reachable->end(), poly.ref)
+            ? kReachableFloor
+            : kUnreachableFloor;
     float x0 = 1e30f, y0 = 1e30f, x1 = -1e30f, y1 = -1e30f;
     for (const auto& v : poly.vertices) {
       x0 = std::min(x0, v.x());
@@ -56,7 +58,7 @@ Image RenderStoreyMap(const ModelBundle& b, int storey, double pixel_m, MapFrame
     for (int py = frame.ToPixelY(y1); py <= frame.ToPixelY(y0); ++py) {
       for (int px = frame.ToPixelX(x0); px <= frame.ToPixelX(x1); ++px) {
         const double x = frame.min_x + (px + 0.5) * pixel_m, y = frame.max_y - (py + 0.5) * pixel_m;
-        if (InsidePolygon(poly.vertices, x, y)) image.Set(px, py, kWalkable);
+        if (InsidePolygon(poly.vertices, x, y)) image.Set(px, py, colour);
       }
     }
   }

@@ -1,6 +1,7 @@
 // Top-down map of one storey (+y up in the image): walkable navmesh area of that storey in
-// green, geometry 0.3–1.6 m above the floor (walls, furniture) in black, everything else white. For
-// engineers to check a conversion at a glance; the plan stage draws routes on the same base.
+// green (tan where the robot cannot reach it from the start, when told), geometry 0.3–1.6 m above
+// the floor (walls, furniture) in black, everything else white. For engineers to check a conversion
+// at a glance; the plan stage draws routes on the same base.
 #ifndef COVPLAN_CORE_MODEL_STOREY_MAP_H_
 #define COVPLAN_CORE_MODEL_STOREY_MAP_H_
 
@@ -16,8 +17,15 @@ struct MapFrame {
   int ToPixelY(double y) const { return static_cast<int>((max_y - y) / pixel_m); }
 };
 
-// pixel_m = 0 picks 0.05 m, coarser if the image would exceed 4000 pixels.
-Image RenderStoreyMap(const ModelBundle& bundle, int storey, double pixel_m, MapFrame* frame);
+// pixel_m = 0 picks 0.05 m, coarser if the image would exceed 4000 pixels. With `reachable`
+// (navmesh polygon refs, sorted), walkable polygons not in it are drawn in the unreachable
+// colour (kUnreachableFloor) instead of green.
+Image RenderStoreyMap(const ModelBundle& bundle, int storey, double pixel_m, MapFrame* frame,
+                      const std::vector<uint64_t>* reachable = nullptr);
+
+inline constexpr Rgb kReachableFloor = {150, 210, 150};
+inline constexpr Rgb kUnreachableFloor = {222, 200, 150};
+inline constexpr Rgb kObstacle = {20, 20, 20};
 
 }  // namespace covplan
 

@@ -83,8 +83,18 @@ run(FALSE ${COVPLAN} viewpoints ${WORK}/a.obj --cache ${WORK}/cache --selector b
 run(FALSE ${COVPLAN} viewpoints ${WORK}/a.obj --cache ${WORK}/cache --checks range_fov,xray)
 run(FALSE ${COVPLAN} viewpoints ${WORK}/a.obj --cache ${WORK}/cache --selector greedy_no_redundancy --max-lost 200)
 
-# covplan plan: the main job.
+# covplan plan: the main job. The folder holds a storey map of an earlier, taller plan and a
+# file of the user's: the first goes, the second stays.
+file(WRITE ${WORK}/plan/plan_storey_7.png "stale")
+file(WRITE ${WORK}/plan/notes.txt "mine")
 run(TRUE ${COVPLAN} plan ${WORK}/a.obj --cache ${WORK}/cache --out ${WORK}/plan --start 1.5,1.5,0)
+if(EXISTS ${WORK}/plan/plan_storey_7.png OR NOT EXISTS ${WORK}/plan/notes.txt)
+  message(FATAL_ERROR "the output folder keeps an earlier plan's map or lost the user's file")
+endif()
+file(READ ${WORK}/plan/.covplan-plan-files LISTED)
+if(NOT LISTED MATCHES "plan_storey_0.png" OR LISTED MATCHES "notes.txt")
+  message(FATAL_ERROR "bad list of the plan's files:\n${LISTED}")
+endif()
 if(NOT OUT MATCHES "path length" OR NOT OUT MATCHES "tsp_order")
   message(FATAL_ERROR "plan summary incomplete:\n${OUT}")
 endif()
