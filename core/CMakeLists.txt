@@ -87,7 +87,7 @@ target_link_libraries(covplan_viewpoints PUBLIC covplan_model PRIVATE TBB::tbb a
 # Exports of plans (JSON, PLY).
 add_library(covplan_plan STATIC plan/coverage_report.cc plan/internal/unreachable_diagnosis.cc
   plan/internal/label_placement.cc plan/mission_time.cc plan/plan_builder.cc plan/plan_export.cc
-  plan/plan_map.cc
+  plan/plan_map.cc plan/robot_exports.cc
   plan/plan_options.cc plan/sweep.cc)
 covplan_headers(covplan_plan PUBLIC core/plan)
 target_compile_options(covplan_plan PRIVATE ${COVPLAN_WARNINGS})

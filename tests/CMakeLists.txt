@@ -1,4 +1,6 @@
 find_package(GTest REQUIRED)
+# yaml-cpp (libyaml-cpp-dev): the tests read the robot exports as ROS tools do.
+find_package(yaml-cpp REQUIRED)
 # Third-party buildings stay outside the repository, in ../shared/models beside the checkout.
 get_filename_component(COVPLAN_SHARED_MODELS_DIR "${PROJECT_SOURCE_DIR}/../shared/models" ABSOLUTE)
 file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp)
@@ -102,10 +104,11 @@ covplan_test(covplan_route_tests
   SOURCES
     unit/plan/plan_builder_test.cc
     unit/plan/plan_map_test.cc
+    unit/plan/robot_exports_test.cc
     unit/plan/unreachable_diagnosis_test.cc
     unit/route/route_test.cc
     unit/route/tsp_test.cc
-  LIBS covplan_route covplan_plan covplan_execution)
+  LIBS covplan_route covplan_plan covplan_execution yaml-cpp)
 
 # Whole plans on the real buildings of ../shared/models (label "buildings": the sanitizer step
 # leaves them out, they take about a minute in a Release build).

@@ -13,6 +13,7 @@
 #include "core/plan/coverage_report.h"
 #include "core/plan/internal/label_placement.h"
 #include "core/plan/plan_export.h"
+#include "core/plan/robot_exports.h"
 
 namespace covplan {
 namespace {
@@ -361,6 +362,7 @@ std::vector<std::pair<std::string, std::string>> PlanFiles(const ModelBundle& bu
   (void)google::protobuf::util::MessageToJsonString(elements, &json, options);
   files.emplace_back("elements.json", json + "\n");
   files.emplace_back("elements.csv", ElementCoverageCsv(plan.plan.coverage()));
+  for (auto& file : RobotExportFiles(bundle, plan)) files.push_back(std::move(file));
   if (with_png) {
     for (size_t i = 0; i < bundle.storeys.size(); ++i) {
       files.emplace_back("plan_storey_" + std::to_string(i) + ".png",

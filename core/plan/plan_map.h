@@ -37,8 +37,9 @@ std::unique_ptr<Canvas> RenderPlanMap(const ModelBundle& bundle, int storey, con
                                       PlanMapLayout* layout = nullptr);
 
 // Every file `covplan plan` writes, as (file name, bytes): plan.json (always first), route.ply,
-// uncovered.ply, elements.json and elements.csv (coverage per element, IFC: per GlobalId) and
-// plan_storey_N.png (without the PNGs when with_png is false). The service
+// uncovered.ply, elements.json and elements.csv (coverage per element, IFC: per GlobalId), the
+// robot-stack exports (robot_exports.h: map_storey_N.pgm/.yaml, waypoints_storey_N.yaml,
+// stops.csv) and plan_storey_N.png (without the PNGs when with_png is false). The service
 // stores the same set per job, so a remote plan writes exactly what a local one does.
 std::vector<std::pair<std::string, std::string>> PlanFiles(const ModelBundle& bundle,
                                                            const PlanResult& plan, bool with_png);

@@ -1,0 +1,38 @@
+// Exports of a plan that robot stacks load, all in the plan's frame (Plan.frame_id), metres,
+// z up, headings counter-clockwise from +x:
+//
+// - map_storey_N.pgm + map_storey_N.yaml: the storey's occupancy map in ROS map_server's format
+//   (trinary: 254 free floor, 0 obstacle 0.3-1.6 m above the floor, 205 unknown; `origin` is the
+//   lower-left pixel's corner, yaw 0; thresholds as ROS map_saver writes them).
+// - waypoints_storey_N.yaml: the storey's stops in visiting order as nav2 poses
+//   (geometry_msgs/PoseStamped fields: header.frame_id, pose.position, pose.orientation) for
+//   nav2's waypoint follower, each with its order in the whole plan.
+// - stops.csv: every stop, one row each.
+//
+// A stop's heading: the sensor's yaw for a sensor that sees less than the full circle; for a
+// 360-degree sensor, whose yaw does not matter, the direction of travel to the next stop (from
+// the previous one for the last), so the robot does not turn on the spot.
+#ifndef COVPLAN_CORE_PLAN_ROBOT_EXPORTS_H_
+#define COVPLAN_CORE_PLAN_ROBOT_EXPORTS_H_
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "core/model/model_bundle.h"
+#include "core/plan/plan_builder.h"
+
+namespace covplan {
+
+inline constexpr double kOccupancyMapResolutionM = 0.05;
+
+// The heading of stop k (radians).
+double StopHeadingRad(const v1::Plan& plan, int k);
+
+// (file name, bytes) for every file above.
+std::vector<std::pair<std::string, std::string>> RobotExportFiles(const ModelBundle& bundle,
+                                                                  const PlanResult& plan);
+
+}  // namespace covplan
+
+#endif  // COVPLAN_CORE_PLAN_ROBOT_EXPORTS_H_
