@@ -2,7 +2,7 @@
 # Builds covplan with a sanitizer and runs the whole test suite with it:
 #   scripts/run-sanitized-tests.sh [address,undefined | thread] [ctest args...]
 # Build folders: build-asan (address,undefined), build-tsan (thread). Leaks inside Debian's
-# assimp are suppressed (fuzz/lsan.supp); undefined behaviour stops the test that hits it.
+# assimp and the caches fontconfig keeps for good are suppressed (fuzz/lsan.supp); undefined behaviour stops the test that hits it.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 sanitizer=${1:-address,undefined}

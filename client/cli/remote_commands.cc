@@ -45,42 +45,47 @@ void AddServerFlags(flags::Command app, ServerFlags& server_flags, bool required
 
 int WritePlanFiles(const std::string& out,
                    const std::vector<std::pair<std::string, std::string>>& files) {
+  // Only plain names covplan gives its files: letters, digits, '_', '-' and '.', not leading.
+  auto plain = [](const std::string& name) {
+    return !name.empty() && name[0] != '.' && name.size() <= 128 &&
+           std::all_of(name.begin(), name.end(), [](char c) {
+             return absl::ascii_isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' ||
+                    c == '.';
+           });
+  };
   std::error_code ec;
   fs::create_directories(out, ec);
   if (ec) return Fail("cannot create output folder " + out + ": " + ec.message());
   std::set<std::string> written;
   for (const auto& [name, bytes] : files) {
-    if (name.empty() || name.find('/') != std::string::npos || name[0] == '.') {
-      continue;  // only plain names from the server
-    }
+    if (!plain(name)) continue;  // a server's name that is not a plain file name
     if (auto s = WriteFileAtomic((fs::path(out) / name).string(), bytes); !s.ok()) {
       return Fail(std::string(s.message()));
     }
     written.insert(name);
   }
-  // What an earlier plan left: the names its list gives, and earlier versions' storey maps.
+  // What an earlier plan left: the names its list gives; without a list (a folder of a version
+  // before the list), its storey maps.
   const fs::path list = fs::path(out) / ".covplan-plan-files";
   std::set<std::string> stale;
   if (auto before = ReadFile(list.string()); before.ok()) {
     for (absl::string_view line : absl::StrSplit(*before, '\n', absl::SkipEmpty())) {
       stale.insert(std::string(line));
     }
-  }
-  auto storey_map = [](absl::string_view name) {  // plan_storey_<digits>.png
-    if (!absl::ConsumePrefix(&name, "plan_storey_") || !absl::ConsumeSuffix(&name, ".png")) {
-      return false;
+  } else {
+    auto storey_map = [](absl::string_view name) {  // plan_storey_<digits>.png
+      if (!absl::ConsumePrefix(&name, "plan_storey_") || !absl::ConsumeSuffix(&name, ".png")) {
+        return false;
+      }
+      return !name.empty() && std::all_of(name.begin(), name.end(), absl::ascii_isdigit);
+    };
+    for (fs::directory_iterator it(out, ec), end; !ec && it != end; it.increment(ec)) {
+      const std::string name = it->path().filename().string();
+      if (it->is_regular_file(ec) && storey_map(name)) stale.insert(name);
     }
-    return !name.empty() && std::all_of(name.begin(), name.end(), absl::ascii_isdigit);
-  };
-  for (const auto& entry : fs::directory_iterator(out, ec)) {
-    const std::string name = entry.path().filename().string();
-    if (entry.is_regular_file() && storey_map(name)) stale.insert(name);
   }
   for (const std::string& name : stale) {
-    if (!name.empty() && name[0] != '.' && name.find('/') == std::string::npos &&
-        !written.contains(name)) {
-      fs::remove(fs::path(out) / name, ec);
-    }
+    if (plain(name) && !written.contains(name)) fs::remove(fs::path(out) / name, ec);
   }
   std::string names;
   for (const std::string& name : written) names += name + "\n";

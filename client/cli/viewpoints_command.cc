@@ -1,7 +1,7 @@
 // `covplan viewpoints MODEL`: the viewpoint stage (paper §III-B to §III-D) from the command
 // line: candidates, rewards through the visibility chain, set-cover selection. Writes
 // viewpoints.json (the plan.json fields start, sensor, viewpoints, metrics), viewpoints.ply
-// (sensor positions) and uncovered.ply (targets no selected viewpoint sees: red if no
+// (sensor positions) and uncovered.ply (targets no selected viewpoint sees: pink if no
 // candidate sees them, orange if only candidates below the minimum reward do).
 #include <cstdio>
 #include <filesystem>
@@ -121,7 +121,7 @@ Runner AddViewpointsCommand(flags::Command app) {
       if (result->selection.covered_mask[t]) continue;
       points.push_back(in_model_frame(bundle.targets[t].position));
       colours.push_back(seen[t] ? std::array<uint8_t, 3>{255, 160, 0}
-                                : std::array<uint8_t, 3>{230, 20, 20});
+                                : std::array<uint8_t, 3>{240, 150, 190});
     }
     if (auto s = WritePointsPly((fs::path(out) / "uncovered.ply").string(), points, colours);
         !s.ok()) {

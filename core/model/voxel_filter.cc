@@ -43,6 +43,7 @@ void VoxelFilterStream::Add(const Eigen::Vector3f& p, uint32_t triangle) {
   // PCL's arithmetic (uniform_sampling.hpp): float voxel coordinates, the centre in float, and
   // the squared distance of the homogeneous points (x, y, z, 1) to (centre, 0).
   const Eigen::Vector3f q = p * inverse_leaf_;
+  if (q.cwiseAbs().maxCoeff() > 1e15f) return;  // the int64 voxel coordinates stay defined
   const VoxelKey key{static_cast<int64_t>(std::floor(q.x())),
                      static_cast<int64_t>(std::floor(q.y())),
                      static_cast<int64_t>(std::floor(q.z()))};

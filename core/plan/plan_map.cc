@@ -14,6 +14,7 @@
 #include "core/plan/internal/label_placement.h"
 #include "core/plan/plan_export.h"
 #include "core/plan/robot_exports.h"
+#include "core/util/utf8.h"
 
 namespace covplan {
 namespace {
@@ -89,11 +90,18 @@ std::unique_ptr<Canvas> RenderPlanMap(const ModelBundle& bundle, int storey, con
   if (cut_off != nullptr) {
     std::string rest = absl::StrFormat("Not reached: %.0f m\xc2\xb2 of floor (tan): %s",
                                        cut_off->walkable_area_m2(), cut_off->reason());
+    rest = ToValidUtf8(rest);
     while (!rest.empty() && why.size() < 3) {
       size_t cut = rest.size() <= 120 ? rest.size() : rest.rfind(' ', 120);
-      if (cut == std::string::npos || cut == 0) cut = std::min<size_t>(rest.size(), 120);
+      bool at_space = cut != std::string::npos && cut > 0 && cut < rest.size();
+      if (!at_space && rest.size() > 120) {  // no space: cut on a character boundary
+        cut = 120;
+        while (cut > 0 && (static_cast<unsigned char>(rest[cut]) & 0xC0) == 0x80) --cut;
+      } else if (!at_space) {
+        cut = rest.size();
+      }
       why.push_back(rest.substr(0, cut));
-      rest = cut < rest.size() ? rest.substr(cut + 1) : "";
+      rest = rest.substr(std::min(rest.size(), cut + (at_space ? 1 : 0)));
     }
     if (!rest.empty()) why.back() += " ...";
   }
@@ -295,8 +303,8 @@ std::unique_ptr<Canvas> RenderPlanMap(const ModelBundle& bundle, int storey, con
       "walls, obstacles 0.3\xe2\x80\x93"
       "1.6 m above the floor",
       square(kObstacle, 1));
-  entry("not covered; a stop could see it", square(kUncovered, 0.85));
-  entry("not covered; no stop can see it", [&](double x, double y) {
+  entry("not covered; seen from a candidate stop", square(kUncovered, 0.85));
+  entry("not covered; seen from no candidate stop", [&](double x, double y) {
     c.StrokeRect(x - 9, y - 7, 18, 14, kMuted, 0.6);
     for (int i = 0; i < 2; ++i) {
       for (int j = 0; j < 2; ++j) c.FillRect(x - 7 + 9 * i, y - 5 + 7 * j, 4, 4, kUnseenDot);

@@ -1,15 +1,27 @@
 #include "core/plan/robot_exports.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "absl/strings/str_format.h"
 #include "core/model/storey_map.h"
 #include "core/plan/plan_export.h"
+#include "core/util/utf8.h"
 
 namespace covplan {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+
+// A name from the model for one line of YAML or CSV: valid UTF-8, no control characters, no
+// quotes or backslashes (they would need escaping), at most 200 bytes.
+std::string OneLine(const std::string& name) {
+  std::string s = ToValidUtf8(name, 200);
+  for (char& c : s) {
+    if (static_cast<unsigned char>(c) < 0x20 || c == '"' || c == '\'' || c == '\\') c = ' ';
+  }
+  return s;
+}
 
 }  // namespace
 
@@ -29,13 +41,19 @@ std::vector<std::pair<std::string, std::string>> RobotExportFiles(const ModelBun
                                                                   const PlanResult& result) {
   const v1::Plan& plan = result.plan;
   const Eigen::Vector3d offset = OriginOffset(bundle);  // bundle frame + offset = plan frame
-  const std::string frame = plan.frame_id().empty() ? "model" : plan.frame_id();
+  const std::string frame = plan.frame_id().empty() ? "model" : OneLine(plan.frame_id());
+  // 0.05 m, coarser where a side would pass 4,000 pixels (a map stays within 16 MB).
+  const auto& bbox = bundle.manifest.stats().bbox();
+  const double extent_m =
+      std::max(bbox.max().x() - bbox.min().x(), bbox.max().y() - bbox.min().y()) + 1.0;
+  const double resolution_m = std::max(kOccupancyMapResolutionM, extent_m / 4000.0);
   std::vector<std::pair<std::string, std::string>> files;
   for (size_t s = 0; s < bundle.storeys.size(); ++s) {
     const int storey = static_cast<int>(s);
+    const std::string storey_name = OneLine(bundle.storeys[s].name);
     MapFrame f;
     const Image map =
-        RenderStoreyMap(bundle, storey, kOccupancyMapResolutionM, &f, &result.viewpoints.reachable);
+        RenderStoreyMap(bundle, storey, resolution_m, &f, &result.viewpoints.reachable);
     std::string pgm = absl::StrFormat("P5\n# covplan storey %d, frame %s\n%d %d\n255\n", storey,
                                       frame, map.width(), map.height());
     pgm.reserve(pgm.size() + static_cast<size_t>(map.width()) * map.height());
@@ -58,12 +76,12 @@ std::vector<std::pair<std::string, std::string>> RobotExportFiles(const ModelBun
                         "image: %s.pgm\nmode: trinary\nresolution: %.3f\n"
                         "origin: [%.4f, %.4f, 0.0]\nnegate: 0\noccupied_thresh: 0.65\n"
                         "free_thresh: 0.196\n",
-                        storey, bundle.storeys[s].name, bundle.storeys[s].height_m + offset.z(),
-                        frame, name, f.pixel_m, origin_x, origin_y));
+                        storey, storey_name, bundle.storeys[s].height_m + offset.z(), frame, name,
+                        f.pixel_m, origin_x, origin_y));
     std::string waypoints = absl::StrFormat(
         "# nav2 waypoints of storey %d '%s' in visiting order (geometry_msgs/PoseStamped)\n"
         "frame_id: %s\nstorey: %d\nwaypoints:\n",
-        storey, bundle.storeys[s].name, frame, storey);
+        storey, storey_name, frame, storey);
     int count = 0;
     for (int k = 0; k < plan.viewpoints_size(); ++k) {
       const auto& v = plan.viewpoints(k);
@@ -87,10 +105,10 @@ std::vector<std::pair<std::string, std::string>> RobotExportFiles(const ModelBun
     const auto& v = plan.viewpoints(k);
     std::string storey_name =
         v.storey() >= 0 && v.storey() < static_cast<int>(bundle.storeys.size())
-            ? bundle.storeys[v.storey()].name
+            ? OneLine(bundle.storeys[v.storey()].name)
             : "";
     for (char& ch : storey_name) {
-      if (ch == ',' || ch == '"' || ch == '\n') ch = ' ';
+      if (ch == ',') ch = ' ';
     }
     absl::StrAppendFormat(
         &csv, "%d,%d,%s,%.4f,%.4f,%.4f,%.2f,%.4f,%.4f,%.4f,%u,%u,%.3f,%s\n", k + 1, v.storey(),

@@ -4,6 +4,8 @@
 
 #include <cstring>
 
+#include "core/util/utf8.h"
+
 namespace covplan {
 namespace {
 
@@ -126,7 +128,7 @@ Canvas::TextExtent Canvas::MeasureText(const std::string& utf8, double size_px, 
   cairo_t* cr = impl_->cr;
   SelectFont(cr, size_px, bold);
   cairo_text_extents_t te;
-  cairo_text_extents(cr, utf8.c_str(), &te);
+  cairo_text_extents(cr, ToValidUtf8(utf8).c_str(), &te);
   cairo_font_extents_t fe;
   cairo_font_extents(cr, &fe);
   return {te.x_advance, fe.ascent, fe.descent};
@@ -137,7 +139,8 @@ void Canvas::Text(double x, double y, const std::string& utf8, double size_px, R
   SelectFont(cr, size_px, bold);
   SetColour(cr, c);
   cairo_move_to(cr, x, y);
-  cairo_show_text(cr, utf8.c_str());
+  // cairo stops drawing for good on malformed UTF-8: text from a model is made valid first.
+  cairo_show_text(cr, ToValidUtf8(utf8).c_str());
   cairo_new_path(cr);
 }
 
@@ -145,15 +148,24 @@ Rgb Canvas::Get(int x, int y) const {
   cairo_surface_flush(impl_->surface);
   const unsigned char* data = cairo_image_surface_get_data(impl_->surface);
   const int stride = cairo_image_surface_get_stride(impl_->surface);
+  if (data == nullptr || x < 0 || y < 0 || x >= width_ || y >= height_) return {0, 0, 0};
   uint32_t v;
   std::memcpy(&v, data + static_cast<size_t>(y) * stride + 4 * static_cast<size_t>(x), 4);
   return {static_cast<uint8_t>(v >> 16), static_cast<uint8_t>(v >> 8), static_cast<uint8_t>(v)};
 }
 
+bool Canvas::ok() const {
+  return cairo_surface_status(impl_->surface) == CAIRO_STATUS_SUCCESS &&
+         cairo_status(impl_->cr) == CAIRO_STATUS_SUCCESS;
+}
+
 std::string Canvas::EncodePng() const {
   cairo_surface_flush(impl_->surface);
   std::string out;
-  cairo_surface_write_to_png_stream(impl_->surface, AppendToString, &out);
+  if (cairo_surface_write_to_png_stream(impl_->surface, AppendToString, &out) !=
+      CAIRO_STATUS_SUCCESS) {
+    return {};
+  }
   return out;
 }
 

@@ -46,8 +46,11 @@ class Canvas {
   // Text with its baseline's left end at (x, y).
   void Text(double x, double y, const std::string& utf8, double size_px, Rgb c, bool bold = false);
 
-  // The pixel at (x, y) (for tests).
+  // The pixel at (x, y) (for tests); black outside the canvas.
   Rgb Get(int x, int y) const;
+  // False when cairo could not make the surface (over 32,767 pixels a side) or a drawing failed.
+  bool ok() const;
+  // Empty when the surface could not be encoded.
   std::string EncodePng() const;
 
  private:

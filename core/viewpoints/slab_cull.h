@@ -1,4 +1,5 @@
-// SlabCull: the floor slabs between storeys, found once per model, so a candidate's reward
+// SlabCull: the floor slabs between storeys, found once per reward computation (four vertical
+// rays per 0.5 m column and boundary), so a candidate's reward
 // skips the target cells of other storeys behind a closed slab without casting a ray
 // (issue 21: work that grows with the floor area, not with area × storeys).
 //

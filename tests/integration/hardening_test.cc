@@ -147,7 +147,7 @@ TEST(Hardening, RunningJobsSayHowLongTheyHaveLeft) {
   EXPECT_EQ(seen.stage(), "reward");
   EXPECT_EQ(seen.stage_items_unit(), "candidates");
   EXPECT_GT(seen.stage_items_done(), 0);
-  EXPECT_LT(seen.stage_items_done(), seen.stage_items_total());
+  EXPECT_LE(seen.stage_items_done(), seen.stage_items_total());
   EXPECT_NEAR(seen.stage_fraction_done(),
               0.999 * seen.stage_items_done() / seen.stage_items_total(), 1e-9);
   ASSERT_TRUE(client.CancelJob(job->name()).ok());

@@ -1,5 +1,6 @@
 #include "core/plan/internal/label_placement.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace covplan::internal {
@@ -63,8 +64,10 @@ std::vector<PlacedLabel> PlaceLabels(const std::vector<LabelRequest>& labels, do
         }
       }
     }
-    if (!done) {
+    if (!done) {  // next to the marker, moved into the bounds where it fits
       result.box = near[0];
+      result.box.x = std::max(bounds.x, std::min(result.box.x, bounds.x + bounds.w - l.w));
+      result.box.y = std::max(bounds.y, std::min(result.box.y, bounds.y + bounds.h - l.h));
       result.overlaps = true;
     }
     placed.push_back(result);

@@ -55,6 +55,7 @@ TEST(PlanMap, TheArtificialBuildingsMapReadsWithoutTheDocs) {
   EXPECT_GT(green, 100000);
   ASSERT_FALSE(plan->viewpoints.unreachable.empty());
   EXPECT_GT(tan, 1000);
+  EXPECT_TRUE(c.ok()) << "every drawing call succeeded";
   const std::string png = c.EncodePng();
   EXPECT_EQ(png.substr(1, 3), "PNG");
 }
