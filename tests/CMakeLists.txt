@@ -109,6 +109,7 @@ covplan_test(covplan_route_tests
     unit/route/route_test.cc
     unit/route/tsp_test.cc
   LIBS covplan_route covplan_plan covplan_execution yaml-cpp)
+covplan_headers(covplan_route_tests PRIVATE tests/unit/plan/artificial_plan.h)
 
 # Whole plans on the real buildings of ../shared/models (label "buildings": the sanitizer step
 # leaves them out, they take about a minute in a Release build).

@@ -19,6 +19,19 @@ void SelectFont(cairo_t* cr, double size_px, bool bold) {
   cairo_set_font_size(cr, size_px);
 }
 
+// Fills the current path, then strokes it when outline_px > 0.
+void FillAndOutline(cairo_t* cr, Rgb fill, Rgb outline, double outline_px) {
+  SetColour(cr, fill);
+  if (outline_px <= 0) {
+    cairo_fill(cr);
+    return;
+  }
+  cairo_fill_preserve(cr);
+  SetColour(cr, outline);
+  cairo_set_line_width(cr, outline_px);
+  cairo_stroke(cr);
+}
+
 cairo_status_t AppendToString(void* closure, const unsigned char* data, unsigned int length) {
   static_cast<std::string*>(closure)->append(reinterpret_cast<const char*>(data), length);
   return CAIRO_STATUS_SUCCESS;
@@ -97,15 +110,7 @@ void Canvas::FillPolygon(const std::vector<Point>& points, Rgb fill, Rgb outline
   cairo_move_to(cr, points[0].first, points[0].second);
   for (size_t i = 1; i < points.size(); ++i) cairo_line_to(cr, points[i].first, points[i].second);
   cairo_close_path(cr);
-  SetColour(cr, fill);
-  if (outline_px > 0) {
-    cairo_fill_preserve(cr);
-    SetColour(cr, outline);
-    cairo_set_line_width(cr, outline_px);
-    cairo_stroke(cr);
-  } else {
-    cairo_fill(cr);
-  }
+  FillAndOutline(cr, fill, outline, outline_px);
 }
 
 void Canvas::FillCircle(double x, double y, double radius, Rgb fill, Rgb outline,
@@ -113,15 +118,7 @@ void Canvas::FillCircle(double x, double y, double radius, Rgb fill, Rgb outline
   cairo_t* cr = impl_->cr;
   cairo_new_sub_path(cr);
   cairo_arc(cr, x, y, radius, 0, 6.283185307179586);
-  SetColour(cr, fill);
-  if (outline_px > 0) {
-    cairo_fill_preserve(cr);
-    SetColour(cr, outline);
-    cairo_set_line_width(cr, outline_px);
-    cairo_stroke(cr);
-  } else {
-    cairo_fill(cr);
-  }
+  FillAndOutline(cr, fill, outline, outline_px);
 }
 
 Canvas::TextExtent Canvas::MeasureText(const std::string& utf8, double size_px, bool bold) const {

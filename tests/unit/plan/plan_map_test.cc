@@ -6,9 +6,9 @@
 
 #include <set>
 
-#include "core/model/profile_loader.h"
 #include "core/plan/internal/label_placement.h"
 #include "tests/support/test_meshes.h"
+#include "tests/unit/plan/artificial_plan.h"
 
 namespace covplan {
 namespace {
@@ -25,14 +25,8 @@ bool Dark(Rgb p) { return p[0] < 80 && p[1] < 80 && p[2] < 80; }
 
 TEST(PlanMap, TheArtificialBuildingsMapReadsWithoutTheDocs) {
   const ModelBundle& bundle = testing_util::ArtificialBundle();
-  PlanRequest r;
-  r.project_id = "test";
-  r.viewpoints.sensor = *LoadSensorProfile("vlp16");
-  r.viewpoints.start = Eigen::Vector3f(1.5f, 1.5f, 0);
-  r.viewpoints.seed = 1;
-  Context ctx;
-  auto plan = BuildPlan(bundle, r, ctx);
-  ASSERT_TRUE(plan.ok()) << plan.status();
+  const PlanResult* plan = &testing_util::ArtificialPlan();
+  ASSERT_GT(plan->plan.viewpoints_size(), 0);
   const std::vector<char> seen = plan->viewpoints.rewards.visible.Seen(bundle.targets.size());
   PlanMapLayout L;
   const auto canvas = RenderPlanMap(bundle, 0, *plan, seen, &L);

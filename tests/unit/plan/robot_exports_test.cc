@@ -11,8 +11,8 @@
 #include <set>
 #include <sstream>
 
-#include "core/model/profile_loader.h"
 #include "tests/support/test_meshes.h"
+#include "tests/unit/plan/artificial_plan.h"
 
 namespace covplan {
 namespace {
@@ -51,14 +51,8 @@ Pgm ParsePgm(const std::string& bytes) {
 
 TEST(RobotExports, MapsAndWaypointsLoadAsRosToolsReadThem) {
   const ModelBundle& bundle = testing_util::ArtificialBundle();
-  PlanRequest r;
-  r.project_id = "test";
-  r.viewpoints.sensor = *LoadSensorProfile("vlp16");
-  r.viewpoints.start = Eigen::Vector3f(1.5f, 1.5f, 0);
-  r.viewpoints.seed = 1;
-  Context ctx;
-  auto plan = BuildPlan(bundle, r, ctx);
-  ASSERT_TRUE(plan.ok()) << plan.status();
+  const PlanResult* plan = &testing_util::ArtificialPlan();
+  ASSERT_GT(plan->plan.viewpoints_size(), 0);
   std::map<std::string, std::string> files;
   for (auto& [name, bytes] : RobotExportFiles(bundle, *plan)) files[name] = bytes;
   ASSERT_TRUE(files.count("map_storey_0.yaml") && files.count("map_storey_0.pgm") &&
