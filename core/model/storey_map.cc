@@ -19,12 +19,20 @@ bool InsidePolygon(const std::vector<Eigen::Vector3f>& poly, double x, double y)
 
 }  // namespace
 
+double StoreyMapPixelM(const ModelBundle& b, double finest_m) {
+  const auto& bbox = b.manifest.stats().bbox();
+  // The image spans the box and 0.5 m around it.
+  const double extent_m =
+      std::max(bbox.max().x() - bbox.min().x(), bbox.max().y() - bbox.min().y()) + 1.0;
+  return std::max(finest_m, extent_m / 4000.0);
+}
+
 Image RenderStoreyMap(const ModelBundle& b, int storey, double pixel_m, MapFrame* frame_out,
                       const std::vector<uint64_t>* reachable) {
   const auto& bbox = b.manifest.stats().bbox();
   const double width_m = bbox.max().x() - bbox.min().x(),
                height_m = bbox.max().y() - bbox.min().y();
-  if (pixel_m <= 0) pixel_m = std::max(0.05, std::max(width_m, height_m) / 4000.0);
+  if (pixel_m <= 0) pixel_m = StoreyMapPixelM(b, 0.05);
   MapFrame frame{bbox.min().x() - 0.5, bbox.max().y() + 0.5, pixel_m};
   const int w = static_cast<int>(std::ceil((width_m + 1.0) / pixel_m));
   const int h = static_cast<int>(std::ceil((height_m + 1.0) / pixel_m));

@@ -17,7 +17,10 @@ struct MapFrame {
   int ToPixelY(double y) const { return static_cast<int>((max_y - y) / pixel_m); }
 };
 
-// pixel_m = 0 picks 0.05 m, coarser if the image would exceed 4000 pixels. With `reachable`
+// The pixel size of a storey map: finest_m, coarser where a side would pass 4,000 pixels.
+double StoreyMapPixelM(const ModelBundle& bundle, double finest_m);
+
+// pixel_m = 0 picks StoreyMapPixelM(bundle, 0.05). With `reachable`
 // (navmesh polygon refs, sorted), walkable polygons not in it are drawn in the unreachable
 // colour (kUnreachableFloor) instead of green.
 Image RenderStoreyMap(const ModelBundle& bundle, int storey, double pixel_m, MapFrame* frame,

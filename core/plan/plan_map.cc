@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "absl/strings/str_format.h"
+#include "absl/strings/str_split.h"
 #include "core/plan/coverage_report.h"
 #include "core/plan/internal/label_placement.h"
 #include "core/plan/plan_export.h"
@@ -29,7 +30,6 @@ constexpr Rgb kText = {20, 20, 20};
 constexpr Rgb kMuted = {110, 110, 110};
 constexpr Rgb kWhite = {255, 255, 255};
 constexpr double kPixelsPerMetre = 50;
-constexpr int kMaxMapPixels = 4000;
 constexpr double kCellM = 0.2;  // uncovered targets are drawn per cell of this size
 
 // 1, 2 or 5 times a power of ten: the smallest such step of at least min_m.
@@ -57,6 +57,28 @@ std::string Metres(double v) {
   return buf;
 }
 
+// `text` in lines of at most max_bytes, broken at spaces (a longer word is cut on a character
+// boundary), at most max_lines of them, the last ending in "..." when text was left over.
+std::vector<std::string> Wrap(const std::string& text, size_t max_bytes, size_t max_lines) {
+  std::vector<std::string> lines;
+  std::string line;
+  bool cut = false;
+  for (absl::string_view word : absl::StrSplit(ToValidUtf8(text), ' ', absl::SkipEmpty())) {
+    std::string w = ToValidUtf8(std::string_view(word.data(), word.size()), max_bytes);
+    if (!line.empty() && line.size() + 1 + w.size() > max_bytes) {
+      if (lines.size() + 1 == max_lines) {
+        cut = true;
+        break;
+      }
+      lines.push_back(std::move(line));
+      line.clear();
+    }
+    line += (line.empty() ? "" : " ") + w;
+  }
+  if (!line.empty()) lines.push_back(std::move(line) + (cut ? " ..." : ""));
+  return lines;
+}
+
 void Triangle(Canvas& c, double x, double y, double r, bool up) {
   const double s = up ? -1 : 1;
   c.FillPolygon({{x, y + s * r}, {x - r, y - s * r * 0.8}, {x + r, y - s * r * 0.8}}, kStoreyChange,
@@ -67,10 +89,7 @@ void Triangle(Canvas& c, double x, double y, double r, bool up) {
 
 std::unique_ptr<Canvas> RenderPlanMap(const ModelBundle& bundle, int storey, const PlanResult& plan,
                                       const std::vector<char>& seen, PlanMapLayout* layout_out) {
-  const auto& bbox = bundle.manifest.stats().bbox();
-  const double extent_m =
-      std::max(bbox.max().x() - bbox.min().x(), bbox.max().y() - bbox.min().y());
-  const double pixel_m = std::max(1.0 / kPixelsPerMetre, (extent_m + 1.0) / kMaxMapPixels);
+  const double pixel_m = StoreyMapPixelM(bundle, 1.0 / kPixelsPerMetre);
   MapFrame f;
   const Image floor = RenderStoreyMap(bundle, storey, pixel_m, &f, &plan.viewpoints.reachable);
 
@@ -85,26 +104,11 @@ std::unique_ptr<Canvas> RenderPlanMap(const ModelBundle& bundle, int storey, con
       cut_off = &part;
     }
   }
-  // Its reason, wrapped at spaces into lines of at most 120 characters, three at most.
-  std::vector<std::string> why;
-  if (cut_off != nullptr) {
-    std::string rest = absl::StrFormat("Not reached: %.0f m\xc2\xb2 of floor (tan): %s",
-                                       cut_off->walkable_area_m2(), cut_off->reason());
-    rest = ToValidUtf8(rest);
-    while (!rest.empty() && why.size() < 3) {
-      size_t cut = rest.size() <= 120 ? rest.size() : rest.rfind(' ', 120);
-      bool at_space = cut != std::string::npos && cut > 0 && cut < rest.size();
-      if (!at_space && rest.size() > 120) {  // no space: cut on a character boundary
-        cut = 120;
-        while (cut > 0 && (static_cast<unsigned char>(rest[cut]) & 0xC0) == 0x80) --cut;
-      } else if (!at_space) {
-        cut = rest.size();
-      }
-      why.push_back(rest.substr(0, cut));
-      rest = rest.substr(std::min(rest.size(), cut + (at_space ? 1 : 0)));
-    }
-    if (!rest.empty()) why.back() += " ...";
-  }
+  const std::vector<std::string> why =
+      cut_off == nullptr ? std::vector<std::string>{}
+                         : Wrap(absl::StrFormat("Not reached: %.0f m\xc2\xb2 of floor (tan): %s",
+                                                cut_off->walkable_area_m2(), cut_off->reason()),
+                                120, 3);
   L.map_x = 78;
   L.map_y = 104 + 20 * static_cast<int>(why.size());
   L.map_w = floor.width();
@@ -250,32 +254,33 @@ std::unique_ptr<Canvas> RenderPlanMap(const ModelBundle& bundle, int storey, con
   if (const size_t slash = model.find_last_of('/'); slash != std::string::npos) {
     model = model.substr(slash + 1);
   }
-  char line[512];
-  std::snprintf(line, sizeof line, "%s  \xe2\x80\x94  %s, floor at %.2f m", model.c_str(),
-                level.name.c_str(), level.height_m + offset.z());
-  c.Text(16, 30, line, 20, kText, true);
+  c.Text(16, 30,
+         absl::StrFormat("%s  \xe2\x80\x94  %s, floor at %.2f m", model, level.name,
+                         level.height_m + offset.z()),
+         20, kText, true);
   const v1::StoreyCoverage* cov = nullptr;
   for (const auto& s : plan.plan.coverage().storeys()) {
     if (s.index() == storey) cov = &s;
   }
   if (cov != nullptr) {
     const double observable = cov->observable_count();
-    std::snprintf(
-        line, sizeof line,
-        "Covered: %.1f %% of the surface the robot can observe here (%s of %s points); "
-        "%.1f %% of all %s",
-        observable > 0 ? 100.0 * cov->covered_count() / observable : 0.0,
-        Thousands(cov->covered_count()).c_str(), Thousands(cov->observable_count()).c_str(),
-        cov->target_count() > 0 ? 100.0 * cov->covered_count() / cov->target_count() : 0.0,
-        Thousands(cov->target_count()).c_str());
-    c.Text(16, 56, line, 15, kText);
-    std::snprintf(
-        line, sizeof line,
-        "%d of %d stops on this storey, %.1f m of route here; walkable floor %.0f m\xc2\xb2, "
-        "reachable from the start %.0f m\xc2\xb2",
-        L.stops, plan.plan.viewpoints_size(), route_here_m, cov->walkable_area_m2(),
-        cov->reachable_area_m2());
-    c.Text(16, 80, line, 15, kText);
+    c.Text(16, 56,
+           absl::StrFormat(
+               "Covered: %.1f %% of the surface the robot can observe here (%s of %s points); "
+               "%.1f %% of all %s",
+               observable > 0 ? 100.0 * cov->covered_count() / observable : 0.0,
+               Thousands(cov->covered_count()), Thousands(cov->observable_count()),
+               cov->target_count() > 0 ? 100.0 * cov->covered_count() / cov->target_count() : 0.0,
+               Thousands(cov->target_count())),
+           15, kText);
+    c.Text(
+        16, 80,
+        absl::StrFormat(
+            "%d of %d stops on this storey, %.1f m of route here; walkable floor %.0f m\xc2\xb2, "
+            "reachable from the start %.0f m\xc2\xb2",
+            L.stops, plan.plan.viewpoints_size(), route_here_m, cov->walkable_area_m2(),
+            cov->reachable_area_m2()),
+        15, kText);
   }
   for (size_t i = 0; i < why.size(); ++i) {
     c.Text(16, 104 + 20 * static_cast<double>(i), why[i], 14, kUncovered);
@@ -319,7 +324,7 @@ std::unique_ptr<Canvas> RenderPlanMap(const ModelBundle& bundle, int storey, con
         [&](double x, double y) { Triangle(c, x, y, 8, false); });
   c.Text(lx + 14, row + 2, "Covered surface is not marked.", 12, kMuted);
   row += 34;
-  // Scale bar: a nice length of at most 200 px.
+  // Scale bar: the shortest nice length (1, 2 or 5 × 10^k m) of at least 120 px.
   const double bar_m = NiceStep(120 * pixel_m);
   const double bar_px = bar_m / pixel_m;
   c.Text(lx + 14, row, "Scale", 13, kText, true);
@@ -330,16 +335,14 @@ std::unique_ptr<Canvas> RenderPlanMap(const ModelBundle& bundle, int storey, con
   c.StrokeRect(lx + 20, row, bar_px, 8, kText, 1);
   c.Text(lx + 16, row + 24, "0", 12, kText);
   c.Text(lx + 20 + bar_px - 10, row + 24, Metres(bar_m), 12, kText);
-  std::snprintf(line, sizeof line, "%.0f px per metre", 1.0 / pixel_m);
-  c.Text(lx + 14, row + 44, line, 12, kMuted);
+  c.Text(lx + 14, row + 44, absl::StrFormat("%.0f px per metre", 1.0 / pixel_m), 12, kMuted);
   row += 64;
   // The +y arrow: the plan frame's axes (north is not in the model).
   const double ax = lx + 30, ay = row + 30;
   c.Polyline({{ax, ay + 22}, {ax, ay - 18}}, kText, 2);
   c.FillPolygon({{ax, ay - 26}, {ax - 6, ay - 14}, {ax + 6, ay - 14}}, kText, kText, 0);
   c.Text(ax + 14, ay - 10, "+y of the plan's frame", 13, kText);
-  std::snprintf(line, sizeof line, "(%s, metres, z up)", plan.plan.frame_id().c_str());
-  c.Text(ax + 14, ay + 10, line, 12, kMuted);
+  c.Text(ax + 14, ay + 10, absl::StrFormat("(%s, metres, z up)", plan.plan.frame_id()), 12, kMuted);
   if (layout_out != nullptr) *layout_out = L;
   return canvas;
 }

@@ -42,11 +42,8 @@ std::vector<std::pair<std::string, std::string>> RobotExportFiles(const ModelBun
   const v1::Plan& plan = result.plan;
   const Eigen::Vector3d offset = OriginOffset(bundle);  // bundle frame + offset = plan frame
   const std::string frame = plan.frame_id().empty() ? "model" : OneLine(plan.frame_id());
-  // 0.05 m, coarser where a side would pass 4,000 pixels (a map stays within 16 MB).
-  const auto& bbox = bundle.manifest.stats().bbox();
-  const double extent_m =
-      std::max(bbox.max().x() - bbox.min().x(), bbox.max().y() - bbox.min().y()) + 1.0;
-  const double resolution_m = std::max(kOccupancyMapResolutionM, extent_m / 4000.0);
+  // At most 4,000 pixels a side: a map stays within 16 MB.
+  const double resolution_m = StoreyMapPixelM(bundle, kOccupancyMapResolutionM);
   std::vector<std::pair<std::string, std::string>> files;
   for (size_t s = 0; s < bundle.storeys.size(); ++s) {
     const int storey = static_cast<int>(s);

@@ -8,18 +8,11 @@
 namespace covplan {
 
 SlabCull::SlabCull(const RayScene& rays, const std::vector<StoreyLevel>& storeys,
-                   const std::vector<TargetPoint>& targets, const SlabCullOptions& options)
-    : column_m_(options.column_m) {
-  if (storeys.size() < 2 || targets.empty()) return;
-  double max_x = targets[0].position.x(), max_y = targets[0].position.y();
-  min_x_ = max_x;
-  min_y_ = max_y;
-  for (const TargetPoint& t : targets) {
-    min_x_ = std::min<double>(min_x_, t.position.x());
-    min_y_ = std::min<double>(min_y_, t.position.y());
-    max_x = std::max<double>(max_x, t.position.x());
-    max_y = std::max<double>(max_y, t.position.y());
-  }
+                   const Eigen::Vector2d& min_xy, const Eigen::Vector2d& max_xy,
+                   const SlabCullOptions& options)
+    : min_x_(min_xy.x()), min_y_(min_xy.y()), column_m_(options.column_m) {
+  if (storeys.size() < 2) return;
+  const double max_x = max_xy.x(), max_y = max_xy.y();
   constexpr double kMaxColumns = 16e6;  // a footprint of 2 km × 2 km at 0.5 m
   const double columns = (std::floor((max_x - min_x_) / column_m_) + 1) *
                          (std::floor((max_y - min_y_) / column_m_) + 1);

@@ -26,7 +26,6 @@
 
 #include "core/model/ray_scene.h"
 #include "core/model/storey_detector.h"
-#include "core/model/target_set.h"
 
 namespace covplan {
 
@@ -39,9 +38,11 @@ struct SlabCullOptions {
 
 class SlabCull {
  public:
-  // No boundary for fewer than two storeys or no targets.
+  // Columns over the footprint [min_xy, max_xy] (the model's box); no boundary for fewer than
+  // two storeys.
   SlabCull(const RayScene& rays, const std::vector<StoreyLevel>& storeys,
-           const std::vector<TargetPoint>& targets, const SlabCullOptions& options = {});
+           const Eigen::Vector2d& min_xy, const Eigen::Vector2d& max_xy,
+           const SlabCullOptions& options = {});
 
   // True when the box [lo, hi] is hidden from the sensor at p by a closed slab.
   bool Hides(const Eigen::Vector3f& p, const Eigen::Vector3f& lo, const Eigen::Vector3f& hi) const;

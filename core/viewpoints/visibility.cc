@@ -171,7 +171,9 @@ absl::StatusOr<RewardResult> ComputeRewards(const ModelBundle& bundle,
   std::vector<Eigen::Vector3f> cell_lo, cell_hi;
   std::optional<SlabCull> slabs;
   if (slab_cull) {
-    slabs.emplace(*bundle.rays, bundle.storeys, targets);
+    const auto& box = bundle.manifest.stats().bbox();
+    slabs.emplace(*bundle.rays, bundle.storeys, Eigen::Vector2d(box.min().x(), box.min().y()),
+                  Eigen::Vector2d(box.max().x(), box.max().y()));
     cell_lo.resize(index.cell_count());
     cell_hi.resize(index.cell_count());
     for (size_t c = 0; c < index.cell_count(); ++c) {

@@ -17,12 +17,10 @@ using testing_util::MakeBox;
 struct TwoStoreys {
   std::unique_ptr<RayScene> rays;
   std::vector<StoreyLevel> storeys;
-  std::vector<TargetPoint> targets;
 };
 
 // A 10 × 10 m ground slab and an upper slab from 3.0 to 3.2 m, with a 2 × 2 m opening at
-// x, y in [6, 8] when `opening` (the slab is then four boxes around it). The targets span
-// [0, 9.9] m: 20 × 20 columns of 0.5 m.
+// x, y in [6, 8] when `opening` (the slab is then four boxes around it).
 TwoStoreys Build(bool opening) {
   TriangleMesh m = MakeBox({0, 0, -0.2f}, {10, 10, 0});
   if (opening) {
@@ -40,18 +38,15 @@ TwoStoreys Build(bool opening) {
   b.storeys.resize(2);
   b.storeys[0].height_m = 0;
   b.storeys[1].height_m = 3.2;
-  for (const Vector3f& p : {Vector3f(0, 0, 0), Vector3f(9.9f, 9.9f, 6)}) {
-    TargetPoint t;
-    t.position = p;
-    t.normal = Vector3f::UnitZ();
-    b.targets.push_back(t);
-  }
   return b;
 }
 
+// The footprint [0, 9.9] m: 20 × 20 columns of 0.5 m.
+SlabCull Cull(const TwoStoreys& b) { return SlabCull(*b.rays, b.storeys, {0, 0}, {9.9, 9.9}); }
+
 TEST(SlabCull, AClosedSlabHidesTheOtherStoreyBothWays) {
   const TwoStoreys b = Build(false);
-  const SlabCull slabs(*b.rays, b.storeys, b.targets);
+  const SlabCull slabs = Cull(b);
   ASSERT_EQ(slabs.boundary_count(), 1u);
   EXPECT_DOUBLE_EQ(slabs.ClosedShare(0), 1.0);
   EXPECT_TRUE(slabs.Hides({5, 5, 1.2f}, {4, 4, 4}, {5, 5, 5}));
@@ -65,7 +60,7 @@ TEST(SlabCull, AClosedSlabHidesTheOtherStoreyBothWays) {
 
 TEST(SlabCull, AnOpeningHidesNothingSeenThroughIt) {
   const TwoStoreys b = Build(true);
-  const SlabCull slabs(*b.rays, b.storeys, b.targets);
+  const SlabCull slabs = Cull(b);
   ASSERT_EQ(slabs.boundary_count(), 1u);
   EXPECT_NEAR(slabs.ClosedShare(0), 1.0 - 4.0 / 100.0, 0.01);
   EXPECT_FALSE(slabs.Hides({7, 7, 1.2f}, {6.5f, 6.5f, 4}, {7.5f, 7.5f, 5})) << "right through it";
@@ -76,7 +71,7 @@ TEST(SlabCull, AnOpeningHidesNothingSeenThroughIt) {
 TEST(SlabCull, OneStoreyHasNoBoundary) {
   TwoStoreys b = Build(false);
   b.storeys.resize(1);
-  const SlabCull slabs(*b.rays, b.storeys, b.targets);
+  const SlabCull slabs = Cull(b);
   EXPECT_EQ(slabs.boundary_count(), 0u);
   EXPECT_FALSE(slabs.Hides({5, 5, 1.2f}, {4, 4, 4}, {5, 5, 5}));
 }
