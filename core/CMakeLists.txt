@@ -64,6 +64,7 @@ target_link_libraries(covplan_model PUBLIC octomap_lib)
 # The viewpoint stage (paper §III-B to §III-D).
 add_library(covplan_viewpoints STATIC
   viewpoints/candidate_generator.cc
+  viewpoints/candidate_refinement.cc
   viewpoints/cover_instance.cc
   viewpoints/cover_iterated_search.cc
   viewpoints/cover_local_search.cc

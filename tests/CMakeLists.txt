@@ -88,6 +88,7 @@ target_compile_definitions(covplan_fuzz_regression_tests PRIVATE
 covplan_test(covplan_viewpoints_tests
   SOURCES
     unit/viewpoints/candidate_generator_test.cc
+    unit/viewpoints/candidate_refinement_test.cc
     unit/viewpoints/cover_test.cc
     unit/viewpoints/fibonacci_sphere_test.cc
     unit/viewpoints/self_occlusion_mask_test.cc

@@ -100,6 +100,10 @@ absl::Status SelectOnly(const ModelBundle& bundle, const ViewpointRequest& reque
   ScopedStage stage(ctx, stages::kSelection);
   SelectionOptions so = request.selection;
   so.seed = request.seed;
+  if (so.selector == Selector::kMip && request.refinement.rounds > 0) {
+    auto refined = RefineCandidates(bundle, request, request.refinement, r, ctx);
+    if (!refined.ok()) return refined.status();
+  }
   auto selection = SelectViewpoints(r.rewards.visible, bundle.targets.size(), so, ctx);
   if (!selection.ok()) return selection.status();
   r.selection = std::move(*selection);

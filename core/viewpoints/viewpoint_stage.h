@@ -3,6 +3,7 @@
 //   ModelBundle + start --GenerateCandidates--> candidates (reachable navmesh, seeded, N yaws)
 //     --ComputeRewards (check chain, parallel)--> visible target set per candidate
 //     --FindUnreachableParts--> cut-off floor and what it would see (the coverage report)
+//     --RefineCandidates (mip only: rings of candidates around quick covers' stops)-->
 //     --SelectViewpoints (set cover: greedy with a min reward, or mip at a coverage target)-->
 //       viewpoints in selection order
 //
@@ -15,6 +16,7 @@
 #include <optional>
 
 #include "core/viewpoints/candidate_generator.h"
+#include "core/viewpoints/candidate_refinement.h"
 #include "core/viewpoints/set_cover.h"
 #include "core/viewpoints/unreachable_parts.h"
 #include "core/viewpoints/visibility.h"
@@ -28,6 +30,8 @@ struct ViewpointRequest {
   CandidateOptions candidates;
   VisibilityOptions visibility;
   SelectionOptions selection;
+  // mip: candidates added around quick covers' stops before it solves (candidate_refinement.h).
+  RefinementOptions refinement;
   uint32_t mask_points = 20000;
   uint64_t seed = 0;  // copied into candidates and selection
 };

@@ -42,6 +42,12 @@ void VisibilitySets::Assign(size_t c, const std::vector<uint32_t>& ids) {
   e.last = ids.empty() ? 0 : ids.back();
 }
 
+void VisibilitySets::Append(VisibilitySets&& more) {
+  sets_.reserve(sets_.size() + more.sets_.size());
+  for (Entry& e : more.sets_) sets_.push_back(std::move(e));
+  more.sets_.clear();
+}
+
 size_t VisibilitySets::pair_count() const {
   size_t n = 0;
   for (const Entry& e : sets_) n += e.count;

@@ -88,6 +88,8 @@ class VisibilitySets {
 
   // Replaces candidate c's set by `ids`, which must be ascending without repeats.
   void Assign(size_t c, const std::vector<uint32_t>& ids);
+  // Moves `more`'s sets behind these: candidate size() + i is more's candidate i.
+  void Append(VisibilitySets&& more);
 
   size_t size() const { return sets_.size(); }  // candidates
   bool empty() const { return sets_.empty(); }

@@ -39,9 +39,12 @@ const ModelBundle* PlanOnArtificial::bundle_ = nullptr;
 TEST_F(PlanOnArtificial, CancelIsNoticedInEveryStageWithinHalfASecond) {
   using Clock = std::chrono::steady_clock;
   for (const bool mip : {false, true}) {
-    // The mip selector's plan shares every stage but its own two with the greedy one's.
+    // The mip selector's plan shares every stage but its own two with the greedy one's; 0.1 of
+    // its selection is in the candidate refinement's second round.
     const std::vector<std::pair<std::string, double>> points =
-        mip ? std::vector<std::pair<std::string, double>>{{"selection", 0.0}, {"mission", 0.0}}
+        mip ? std::vector<std::pair<std::string, double>>{{"selection", 0.0},
+                                                          {"selection", 0.1},  // refinement
+                                                          {"mission", 0.0}}
             : std::vector<std::pair<std::string, double>>{
                   {"candidates", 0.0},   {"reward", 0.0},    {"reward", 0.3},
                   {"reachability", 0.0}, {"selection", 0.0}, {"tsp_costs", 0.0},
@@ -62,6 +65,7 @@ TEST_F(PlanOnArtificial, CancelIsNoticedInEveryStageWithinHalfASecond) {
         request.viewpoints.selection.selector = Selector::kMip;
         request.viewpoints.selection.coverage_target = 0.99;
         request.objective = Objective::kMissionTime;
+        request.viewpoints.refinement.search_work = 200'000'000;  // the same code, sooner
       }
       auto r = BuildPlan(*bundle_, request, ctx);
       const double seconds = std::chrono::duration<double>(Clock::now() - cancelled_at).count();

@@ -83,5 +83,13 @@ TEST(VisibilitySets, SetsWorkWithStandardAlgorithms) {
   EXPECT_FALSE(std::binary_search(sets[0].begin(), sets[0].end(), 701u));
 }
 
+TEST(VisibilitySets, AppendPutsTheOtherSetsBehind) {
+  VisibilitySets a(std::vector<std::vector<uint32_t>>{{1, 5}, {}});
+  VisibilitySets b(std::vector<std::vector<uint32_t>>{{0, 300, 70000}, {2}});
+  a.Append(std::move(b));
+  EXPECT_EQ(a.ToLists(), (std::vector<std::vector<uint32_t>>{{1, 5}, {}, {0, 300, 70000}, {2}}));
+  EXPECT_EQ(a.pair_count(), 6u);
+}
+
 }  // namespace
 }  // namespace covplan

@@ -1,0 +1,172 @@
+#include "core/viewpoints/candidate_refinement.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numbers>
+#include <optional>
+
+#include "absl/container/flat_hash_map.h"
+#include "absl/strings/str_format.h"
+#include "core/util/stages.h"
+#include "core/viewpoints/cover_instance.h"
+#include "core/viewpoints/cover_iterated_search.h"
+#include "core/viewpoints/cover_local_search.h"
+#include "core/viewpoints/self_occlusion_mask.h"
+#include "core/viewpoints/viewpoint_stage.h"
+
+namespace covplan {
+namespace {
+
+// Floor positions in square cells, for "is a position within d of p on the same floor".
+class PositionGrid {
+ public:
+  explicit PositionGrid(double cell_m) : cell_m_(cell_m) {}
+  void Add(const Eigen::Vector3f& p) { cells_[Key(p)].push_back(p); }
+  // d_m <= cell_m.
+  bool AnyWithin(const Eigen::Vector3f& p, double d_m) const {
+    const auto [x, y] = Key(p);
+    for (int64_t dx = -1; dx <= 1; ++dx) {
+      for (int64_t dy = -1; dy <= 1; ++dy) {
+        auto it = cells_.find(std::pair{x + dx, y + dy});
+        if (it == cells_.end()) continue;
+        for (const Eigen::Vector3f& q : it->second) {
+          if ((q - p).head<2>().norm() < d_m && std::abs(q.z() - p.z()) < 1.0f) return true;
+        }
+      }
+    }
+    return false;
+  }
+
+ private:
+  std::pair<int64_t, int64_t> Key(const Eigen::Vector3f& p) const {
+    return {static_cast<int64_t>(std::floor(p.x() / cell_m_)),
+            static_cast<int64_t>(std::floor(p.y() / cell_m_))};
+  }
+  double cell_m_;
+  absl::flat_hash_map<std::pair<int64_t, int64_t>, std::vector<Eigen::Vector3f>> cells_;
+};
+
+}  // namespace
+
+absl::StatusOr<RefinementReport> RefineCandidates(const ModelBundle& bundle,
+                                                  const ViewpointRequest& request,
+                                                  const RefinementOptions& o, ViewpointResult& r,
+                                                  Context& ctx) {
+  RefinementReport report;
+  const size_t targets = bundle.targets.size();
+  report.base_candidates = r.candidates.candidates.size();
+  const std::vector<char> base_seen = r.rewards.visible.Seen(targets);
+  report.base_observable = static_cast<size_t>(std::count(base_seen.begin(), base_seen.end(), 1));
+  const double target = request.selection.coverage_target;
+  if (o.rounds <= 0 || o.covers <= 0 || o.directions <= 0 || !(target > 0) ||
+      r.candidates.candidates.empty() || r.candidates.position_count == 0) {
+    return report;
+  }
+  const v1::RobotProfile& robot = bundle.manifest.params().robot();
+  const SensorModel sensor = ToSensorModel(request.sensor);
+  const Pose3 mount = MountPose(robot);
+  const size_t yaws = r.candidates.candidates.size() / r.candidates.position_count;
+  std::optional<SelfOcclusionMask> mask;
+  for (Check c : request.visibility.checks) {
+    if (c == Check::kSelfMask && !mask) mask.emplace(robot, mount, request.mask_points);
+  }
+  const double spacing_m = request.candidates.spacing_m;
+  PositionGrid grid(spacing_m);
+  for (const Candidate& c : r.candidates.candidates) grid.Add(c.base.position);
+
+  size_t added = 0;
+  for (int round = 1; round <= o.rounds; ++round) {
+    const auto round_started = std::chrono::steady_clock::now();
+    double search_s = 0;
+    // The selection stage's first fifth (the selectors report from 0.2 on).
+    ctx.Progress(stages::kSelection, 0.2 * (round - 1) / o.rounds);
+    // 1. Quick covers of what there is; their stops pooled in the order found.
+    const CoverInstance instance = BuildCoverInstance(r.rewards.visible, targets);
+    if (instance.nonzeros() >= o.max_nonzeros) break;
+    const uint64_t required = RequiredWeight(instance, target);
+    std::vector<uint32_t> start = GreedyCover(instance, required, {});
+    start = ImproveCover(instance, required, std::move(start), ctx.cancel_token());
+    std::vector<uint32_t> pooled;
+    std::vector<char> in_pool(r.candidates.candidates.size(), 0);
+    for (int k = 0; k < o.covers; ++k) {
+      IteratedSearchOptions io;
+      io.seed = request.seed + 1000 * static_cast<uint64_t>(k) + static_cast<uint64_t>(round);
+      io.max_work = o.search_work;
+      io.time_limit_s = o.search_time_limit_s;
+      io.cancel = ctx.cancel_token();
+      const auto search_started = std::chrono::steady_clock::now();
+      const std::vector<uint32_t> cover = IteratedCoverSearch(instance, required, start, io).chosen;
+      search_s +=
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - search_started).count();
+      if (auto st = ctx.CheckCancelled(stages::kSelection); !st.ok()) return st;
+      if (k == 0) report.cover.push_back(cover.size());
+      for (uint32_t c : cover) {
+        if (!in_pool[c]) pooled.push_back(c);
+        in_pool[c] = 1;
+      }
+    }
+
+    // 2. Rings around the pooled stops (turned by half a step each round).
+    const double radius_m = spacing_m * std::pow(o.ring_share, round);
+    std::vector<NavPoint> positions;
+    for (uint32_t c : pooled) {
+      const Eigen::Vector3f centre = r.candidates.candidates[c].base.position;
+      for (int k = 0; k < o.directions && added + (positions.size() + 1) * yaws <= o.max_added;
+           ++k) {
+        const double a = 2 * std::numbers::pi * (k + 0.5 * (round - 1)) / o.directions;
+        const Eigen::Vector3f q =
+            centre + Eigen::Vector3f(static_cast<float>(radius_m * std::cos(a)),
+                                     static_cast<float>(radius_m * std::sin(a)), 0.0f);
+        auto snapped = bundle.navmesh->Snap(q, 0.5 * radius_m);
+        if (!snapped.ok() ||
+            !std::binary_search(r.reachable.begin(), r.reachable.end(), snapped->polygon) ||
+            (snapped->position - q).head<2>().norm() > 0.5 * radius_m ||
+            grid.AnyWithin(snapped->position, 0.5 * radius_m)) {
+          continue;
+        }
+        grid.Add(snapped->position);
+        positions.push_back(*snapped);
+      }
+    }
+    report.added.push_back(positions.size() * yaws);
+    if (positions.empty()) break;
+
+    // 3. What they see of the base grid's targets.
+    std::vector<Candidate> more = CandidatesAt(bundle, positions, static_cast<int>(yaws), mount);
+    for (Candidate& c : more) {
+      c.position_index += static_cast<uint32_t>(r.candidates.position_count);
+    }
+    Context quiet;  // not the reward stage's progress: that stage is over
+    quiet.set_cancel_token(ctx.cancel_token());
+    auto rewards =
+        ComputeRewards(bundle, more, sensor, mask ? &*mask : nullptr, request.visibility, quiet);
+    if (auto st = ctx.CheckCancelled(stages::kSelection); !st.ok()) return st;
+    if (!rewards.ok()) return rewards.status();
+    VisibilitySets kept(more.size());
+    std::vector<uint32_t> ids;
+    for (size_t c = 0; c < more.size(); ++c) {
+      ids.clear();
+      for (uint32_t t : rewards->visible[c]) {
+        if (base_seen[t]) ids.push_back(t);
+      }
+      kept.Assign(c, ids);
+    }
+    r.rewards.visible.Append(std::move(kept));
+    r.candidates.candidates.insert(r.candidates.candidates.end(), more.begin(), more.end());
+    r.candidates.position_count += positions.size();
+    added += more.size();
+    ctx.Log(
+        LogLevel::kInfo,
+        absl::StrFormat(
+            "selection: refinement round %d: a quick cover of %d stops; %d "
+            "candidates added on rings of %.2f m around %d stops of %d covers; "
+            "%.1f s (%.1f s searching)",
+            round, report.cover.back(), more.size(), radius_m, pooled.size(), o.covers,
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - round_started).count(),
+            search_s));
+  }
+  return report;
+}
+
+}  // namespace covplan
