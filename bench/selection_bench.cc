@@ -3,11 +3,12 @@
 //
 //   covplan_selection_bench [--cache-dir DIR] [--coverage 0.99] [--mip-time-limit 30]
 //                           [--spacing 0.6,0.4] [--only NAME] [--log 1]
-//                           [--rows greedy,mip,mission5,mission120] [--search-work N]
+//                           [--rows greedy,grid,mip,mission5,mission120] [--search-work N]
 //                           [--save-visible PREFIX]
 //
 // Per building and candidate spacing, the reward stage runs once and each selector plans from
-// it: today's default (greedy, min reward 100, topped up to the coverage target) and mip. Per
+// it: today's default (greedy, min reward 100, topped up to the coverage target), mip on the
+// base grid alone, and mip with its candidate refinement (candidate_refinement.h). Per
 // row: stops, the certified lower bound (mip), the gap, route length, coverage of what the robot
 // can see, the selection's seconds, and the mission time (route / robot speed + stops × scan
 // time) for a 360° camera (5 s per stop) and a terrestrial laser scan (120 s per stop), at
@@ -135,15 +136,17 @@ int main(int argc, char** argv) {
         covplan::Selector selector;
         covplan::Objective objective;
         double scan_time_s;
+        int refinement_rounds;  // -1: the default
         const char* label;
         const char* key;  // for --rows
       };
       const Row rows[] = {
-          {covplan::Selector::kGreedy, covplan::Objective::kStops, 0, "greedy", "greedy"},
-          {covplan::Selector::kMip, covplan::Objective::kStops, 0, "mip", "mip"},
-          {covplan::Selector::kMip, covplan::Objective::kMissionTime, 5, "mip, mission 5 s",
+          {covplan::Selector::kGreedy, covplan::Objective::kStops, 0, -1, "greedy", "greedy"},
+          {covplan::Selector::kMip, covplan::Objective::kStops, 0, 0, "mip, grid only", "grid"},
+          {covplan::Selector::kMip, covplan::Objective::kStops, 0, -1, "mip", "mip"},
+          {covplan::Selector::kMip, covplan::Objective::kMissionTime, 5, -1, "mip, mission 5 s",
            "mission5"},
-          {covplan::Selector::kMip, covplan::Objective::kMissionTime, 120, "mip, mission 120 s",
+          {covplan::Selector::kMip, covplan::Objective::kMissionTime, 120, -1, "mip, mission 120 s",
            "mission120"},
       };
       for (const Row& row : rows) {
@@ -153,6 +156,7 @@ int main(int argc, char** argv) {
         }
         covplan::PlanRequest r = request;
         r.viewpoints.selection.selector = row.selector;
+        if (row.refinement_rounds >= 0) r.viewpoints.refinement.rounds = row.refinement_rounds;
         r.objective = row.objective;
         r.scan_time_s = row.scan_time_s;
         r.speed_mps = speed_mps;

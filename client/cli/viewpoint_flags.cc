@@ -29,6 +29,11 @@ std::shared_ptr<ViewpointFlags> AddViewpointFlags(flags::Command app, bool with_
              "stopped by it may depend on the machine's speed)")
       .Range(0.1, 86400.0)
       .ShowDefault();
+  app.Option("--refine-rounds", o->refinement_rounds,
+             "mip: rounds of candidates added on rings around quick covers' stops (they see only "
+             "what the grid sees; 0: the grid alone)")
+      .Range(0.0, 8.0)
+      .ShowDefault();
   app.Option("--max-lost", o->max_lost,
              "greedy_no_redundancy: drop a viewpoint covering at most this many targets alone")
       .ShowDefault();
@@ -86,6 +91,7 @@ absl::StatusOr<v1::PlanOptions> ToPlanOptions(const ViewpointFlags& f) {
   o.set_min_reward(f.min_reward);
   o.set_coverage_target(f.coverage_target);
   o.set_mip_time_limit_s(f.mip_time_limit_s);
+  o.set_refinement_rounds(f.refinement_rounds);
   o.set_objective(f.objective);
   if (f.scan_time_s >= 0) o.set_scan_time_s(f.scan_time_s);
   if (f.speed_mps > 0) o.set_speed_mps(f.speed_mps);

@@ -20,6 +20,7 @@ struct ViewpointFlags {
   uint32_t min_reward = 100, max_lost = 99;
   double coverage_target = kDefaultCoverageTarget;
   double mip_time_limit_s = 30;
+  uint32_t refinement_rounds = 4;
   std::string objective = "stops";
   double scan_time_s = -1, speed_mps = 0;  // unset: the profiles' values
   double overlap = 0, spacing = 0.6;

@@ -197,6 +197,7 @@ absl::StatusOr<PlanResult> BuildPlanFromRewards(const ModelBundle& bundle,
   r->set_coverage_target(vr.selection.coverage_target);
   if (vr.selection.selector == Selector::kMip) {
     r->set_mip_time_limit_s(vr.selection.mip_time_limit_s);
+    r->set_refinement_rounds(static_cast<uint32_t>(std::max(vr.refinement.rounds, 0)));
   }
   r->set_max_lost(vr.selection.max_lost);
   r->set_overlap_factor(vr.candidates.overlap_factor);

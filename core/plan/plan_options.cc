@@ -64,6 +64,12 @@ absl::StatusOr<PlanRequest> ToPlanRequest(const v1::PlanOptions& o, const ModelB
     }
     v.selection.mip_time_limit_s = o.mip_time_limit_s();
   }
+  if (o.has_refinement_rounds()) {
+    if (o.refinement_rounds() > 8) {
+      return absl::InvalidArgumentError("options.refinement_rounds must be in [0, 8]");
+    }
+    v.refinement.rounds = static_cast<int>(o.refinement_rounds());
+  }
   if (o.objective().empty() || o.objective() == "stops") {
     r.objective = Objective::kStops;
   } else if (o.objective() == "mission_time") {

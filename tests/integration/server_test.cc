@@ -112,7 +112,8 @@ TEST(Server, UploadPlanWatchAndTheSamePlanAsLocally) {
 }
 
 // The mip selector and the mission-time objective through the service: the plan carries its
-// lower bound and mission time; a bad objective is refused when the job is created.
+// lower bound, mission time and refinement rounds; a bad objective or rounds value is refused
+// when the job is created.
 TEST(Server, MipPlanWithTheMissionObjectiveCarriesItsCertificate) {
   Server server(testing_util::FreshDir("srv_mip"));
   RemoteClient client(server.address());
@@ -120,6 +121,7 @@ TEST(Server, MipPlanWithTheMissionObjectiveCarriesItsCertificate) {
   v1::PlanOptions o = Options();
   o.set_selector("mip");
   o.set_mip_time_limit_s(5);
+  o.set_refinement_rounds(1);
   o.set_objective("mission_time");
   o.set_scan_time_s(120);
   auto job = client.CreatePlanJob(model.name(), o, "mip-1");
@@ -136,7 +138,12 @@ TEST(Server, MipPlanWithTheMissionObjectiveCarriesItsCertificate) {
   EXPECT_NEAR(m.mission_time_s(), m.path_length_m() / 1.0 + 120.0 * m.viewpoint_count(), 1e-6);
   EXPECT_EQ(plan->request().selector(), "mip");
   EXPECT_EQ(plan->request().objective(), "mission_time");
+  EXPECT_EQ(plan->request().refinement_rounds(), 1u);
 
+  o.set_refinement_rounds(9);
+  auto too_many = client.CreatePlanJob(model.name(), o, "mip-3");
+  EXPECT_EQ(too_many.status().code(), absl::StatusCode::kInvalidArgument) << too_many.status();
+  o.set_refinement_rounds(1);
   o.set_objective("fastest");
   auto bad = client.CreatePlanJob(model.name(), o, "mip-2");
   EXPECT_EQ(bad.status().code(), absl::StatusCode::kInvalidArgument) << bad.status();
