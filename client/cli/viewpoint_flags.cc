@@ -30,8 +30,9 @@ std::shared_ptr<ViewpointFlags> AddViewpointFlags(flags::Command app, bool with_
       .Range(0.1, 86400.0)
       .ShowDefault();
   app.Option("--refine-rounds", o->refinement_rounds,
-             "mip: rounds of candidates added on rings around quick covers' stops (they see only "
-             "what the grid sees; 0: the grid alone)")
+             "mip: rounds of candidates added on rings around quick covers' stops before it "
+             "solves (scored only on the targets the grid sees; 0: the grid alone; their time is "
+             "on top of --mip-time-limit)")
       .Range(0.0, 8.0)
       .ShowDefault();
   app.Option("--max-lost", o->max_lost,

@@ -45,7 +45,8 @@ absl::StatusOr<PlanResult> BuildPlan(const ModelBundle& bundle, const PlanReques
                                      Context& ctx);
 
 // The same from rewards computed before (ComputeRewardsOnly with this request's start, sensor,
-// candidate options, checks and seed): selection, order and route only. For sweeps.
+// candidate options, checks and seed): selection (with the mip selector's candidate refinement,
+// on this copy of the rewards), order and route. For sweeps.
 absl::StatusOr<PlanResult> BuildPlanFromRewards(const ModelBundle& bundle,
                                                 const PlanRequest& request, ViewpointResult rewards,
                                                 Context& ctx);

@@ -82,6 +82,8 @@ v1::Plan ViewpointsToPlan(const ModelBundle& bundle, const v1::SensorProfile& se
                             ? 0.0
                             : static_cast<double>(r.selection.covered) / bundle.targets.size());
   m->set_candidate_count(static_cast<uint32_t>(r.candidates.candidates.size()));
+  m->set_refined_candidate_count(static_cast<uint32_t>(r.refined_candidates));
+  m->set_refinement_rounds_run(static_cast<uint32_t>(r.refinement_rounds_run));
   m->set_unseen_target_count(static_cast<uint32_t>(r.selection.unseen));
   m->set_below_min_reward_target_count(static_cast<uint32_t>(r.selection.below_min_reward));
   m->set_viewpoint_lower_bound(r.selection.lower_bound);

@@ -157,6 +157,9 @@ absl::StatusOr<PlanEstimate> EstimatePlan(const PlanRequest& request, const Mode
   auto count = CountCandidates(bundle, e.start, v.candidates, sensor);
   if (!count.ok()) return count.status();
   e.candidates = count->candidates();
+  if (v.selection.selector == Selector::kMip) {
+    e.candidates += MaxRefinedCandidates(v.refinement, e.candidates);
+  }
   e.targets_in_range = static_cast<double>(bundle.targets.size());
   const std::vector<NavPoint> positions = bundle.navmesh->SampleByArea(
       count->reachable, std::min<size_t>(256, count->position_count), /*seed=*/0);

@@ -28,6 +28,8 @@ absl::StatusOr<PlanRequest> ToPlanRequest(const v1::PlanOptions& options, const 
 // overestimate, 1.1–1.2× on the benchmark buildings). InvalidArgument when the start cannot be put
 // on the navmesh (outside the model, or farther than the start tolerance from any floor).
 // Deterministic.
+// With the mip selector's refinement, candidates include the most it may add
+// (MaxRefinedCandidates, candidate_refinement.h).
 struct PlanEstimate {
   Eigen::Vector3f start;
   size_t candidates = 0;

@@ -13,6 +13,7 @@
 #include "core/viewpoints/cover_iterated_search.h"
 #include "core/viewpoints/cover_local_search.h"
 #include "core/viewpoints/self_occlusion_mask.h"
+#include "core/viewpoints/set_cover.h"
 #include "core/viewpoints/viewpoint_stage.h"
 
 namespace covplan {
@@ -47,7 +48,30 @@ class PositionGrid {
   absl::flat_hash_map<std::pair<int64_t, int64_t>, std::vector<Eigen::Vector3f>> cells_;
 };
 
+void AddStats(const CheckStats& more, CheckStats& into) {
+  for (size_t k = 0; k < more.tested.size(); ++k) {
+    into.tested[k] += more.tested[k];
+    into.passed[k] += more.passed[k];
+  }
+  into.culled += more.culled;
+  into.cull_rays += more.cull_rays;
+  into.slab_culled += more.slab_culled;
+}
+
 }  // namespace
+
+size_t MaxRefinedCandidates(const RefinementOptions& o, size_t base_candidates) {
+  if (o.rounds <= 0) return 0;
+  const double per_base =
+      std::max(o.max_added_per_base, 0.0) * static_cast<double>(base_candidates);
+  return std::min(o.max_added, static_cast<size_t>(per_base));
+}
+
+size_t RefinementReport::total_added() const {
+  size_t n = 0;
+  for (size_t a : added) n += a;
+  return n;
+}
 
 absl::StatusOr<RefinementReport> RefineCandidates(const ModelBundle& bundle,
                                                   const ViewpointRequest& request,
@@ -59,9 +83,16 @@ absl::StatusOr<RefinementReport> RefineCandidates(const ModelBundle& bundle,
   const std::vector<char> base_seen = r.rewards.visible.Seen(targets);
   report.base_observable = static_cast<size_t>(std::count(base_seen.begin(), base_seen.end(), 1));
   const double target = request.selection.coverage_target;
-  if (o.rounds <= 0 || o.covers <= 0 || o.directions <= 0 || !(target > 0) ||
-      r.candidates.candidates.empty() || r.candidates.position_count == 0) {
+  if (o.rounds <= 0 || !(target > 0) || r.candidates.candidates.empty() ||
+      r.candidates.position_count == 0) {
     return report;
+  }
+  if (o.covers <= 0 || o.directions <= 0 || !(o.ring_share > 0) || o.ring_share > 1 ||
+      !(request.candidates.spacing_m > 0)) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "candidate refinement needs covers > 0 (got %d), directions > 0 (got %d) and a ring "
+        "share in (0, 1] (got %g)",
+        o.covers, o.directions, o.ring_share));
   }
   const v1::RobotProfile& robot = bundle.manifest.params().robot();
   const SensorModel sensor = ToSensorModel(request.sensor);
@@ -75,15 +106,19 @@ absl::StatusOr<RefinementReport> RefineCandidates(const ModelBundle& bundle,
   PositionGrid grid(spacing_m);
   for (const Candidate& c : r.candidates.candidates) grid.Add(c.base.position);
 
+  const size_t max_added = MaxRefinedCandidates(o, report.base_candidates);
   size_t added = 0;
+  CoverInstance instance = BuildCoverInstance(r.rewards.visible, targets);
   for (int round = 1; round <= o.rounds; ++round) {
     const auto round_started = std::chrono::steady_clock::now();
     double search_s = 0;
     // The selection stage's first fifth (the selectors report from 0.2 on).
     ctx.Progress(stages::kSelection, 0.2 * (round - 1) / o.rounds);
+    if (instance.nonzeros() >= o.max_nonzeros || added + yaws > max_added) {
+      report.size_limited = true;
+      break;
+    }
     // 1. Quick covers of what there is; their stops pooled in the order found.
-    const CoverInstance instance = BuildCoverInstance(r.rewards.visible, targets);
-    if (instance.nonzeros() >= o.max_nonzeros) break;
     const uint64_t required = RequiredWeight(instance, target);
     std::vector<uint32_t> start = GreedyCover(instance, required, {});
     start = ImproveCover(instance, required, std::move(start), ctx.cancel_token());
@@ -96,7 +131,9 @@ absl::StatusOr<RefinementReport> RefineCandidates(const ModelBundle& bundle,
       io.time_limit_s = o.search_time_limit_s;
       io.cancel = ctx.cancel_token();
       const auto search_started = std::chrono::steady_clock::now();
-      const std::vector<uint32_t> cover = IteratedCoverSearch(instance, required, start, io).chosen;
+      IteratedSearchResult found = IteratedCoverSearch(instance, required, start, io);
+      report.time_limited = report.time_limited || found.time_limited;
+      const std::vector<uint32_t> cover = std::move(found.chosen);
       search_s +=
           std::chrono::duration<double>(std::chrono::steady_clock::now() - search_started).count();
       if (auto st = ctx.CheckCancelled(stages::kSelection); !st.ok()) return st;
@@ -112,8 +149,7 @@ absl::StatusOr<RefinementReport> RefineCandidates(const ModelBundle& bundle,
     std::vector<NavPoint> positions;
     for (uint32_t c : pooled) {
       const Eigen::Vector3f centre = r.candidates.candidates[c].base.position;
-      for (int k = 0; k < o.directions && added + (positions.size() + 1) * yaws <= o.max_added;
-           ++k) {
+      for (int k = 0; k < o.directions && added + (positions.size() + 1) * yaws <= max_added; ++k) {
         const double a = 2 * std::numbers::pi * (k + 0.5 * (round - 1)) / o.directions;
         const Eigen::Vector3f q =
             centre + Eigen::Vector3f(static_cast<float>(radius_m * std::cos(a)),
@@ -129,8 +165,10 @@ absl::StatusOr<RefinementReport> RefineCandidates(const ModelBundle& bundle,
         positions.push_back(*snapped);
       }
     }
-    report.added.push_back(positions.size() * yaws);
-    if (positions.empty()) break;
+    if (positions.empty()) {
+      report.cover.pop_back();  // the round added nothing: as if it had not run
+      break;
+    }
 
     // 3. What they see of the base grid's targets.
     std::vector<Candidate> more = CandidatesAt(bundle, positions, static_cast<int>(yaws), mount);
@@ -152,10 +190,22 @@ absl::StatusOr<RefinementReport> RefineCandidates(const ModelBundle& bundle,
       }
       kept.Assign(c, ids);
     }
+    const size_t before = r.rewards.visible.size();
     r.rewards.visible.Append(std::move(kept));
+    CoverInstance next = BuildCoverInstance(r.rewards.visible, targets);
+    if (next.nonzeros() > kMaxMipNonzeros) {
+      // Past the program's limit the selector would have no bound: the round is undone.
+      r.rewards.visible.Truncate(before);
+      report.cover.pop_back();
+      report.size_limited = true;
+      break;
+    }
+    instance = std::move(next);
+    AddStats(rewards->stats, r.rewards.stats);
     r.candidates.candidates.insert(r.candidates.candidates.end(), more.begin(), more.end());
     r.candidates.position_count += positions.size();
     added += more.size();
+    report.added.push_back(more.size());
     ctx.Log(
         LogLevel::kInfo,
         absl::StrFormat(

@@ -21,9 +21,15 @@
 // through.) What refined stops see beyond the base grid's targets is therefore not counted as
 // covered: the plan's coverage is a lower bound of what its stops see.
 //
-// The rounds stop early when a round adds no position, when `max_added` candidates were added,
-// or when the candidate-pattern pairs reach `max_nonzeros` (the integer program's input; past
-// kMaxMipNonzeros it gets no bound, set_cover.h).
+// The rounds stop early when a round adds no position, when MaxRefinedCandidates were added,
+// or when the candidate-pattern pairs reach `max_nonzeros` (the integer program's input). A
+// round that would take them past kMaxMipNonzeros (where the program gets no bound,
+// set_cover.h) is undone.
+//
+// Time: the searches stop at their work budgets (about a second each at 10^9 list entries) or
+// at search_time_limit_s; the added candidates' visible sets cost what the base grid's cost per
+// candidate. None of it counts against SelectionOptions::mip_time_limit_s, which the selector
+// then has whole.
 //
 // Deterministic: rings are laid out in stop order and the searches stop at work budgets with
 // seeds from the request (their time limits are safety nets). Thread safety: none of its own;
@@ -47,24 +53,34 @@ struct RefinementOptions {
   int rounds = 4;  // 0: off
   int covers = 3;  // quick covers per round whose stops get rings
   int directions = 8;
-  double ring_share = 0.6;  // ring radius = spacing_m · ring_share^round, round = 1, 2, ...
+  double ring_share =
+      0.6;  // in (0, 1]: ring radius = spacing_m · ring_share^round, round 1, 2, ...
   uint64_t search_work = 1'000'000'000;  // per quick cover's iterated search, in list entries
   double search_time_limit_s = 5;        // per quick cover's search, a safety net
-  size_t max_added = 50000;              // candidates added over all rounds
+  size_t max_added = 50000;              // candidates added over all rounds, at most
+  double max_added_per_base = 4;         // and at most this many per base grid candidate
   size_t max_nonzeros = 40'000'000;      // no further round once the instance has this many
 };
+
+// The most candidates RefineCandidates adds to a grid of `base_candidates` (0 when off): what a
+// request's cost estimate counts for them (plan_options.h).
+size_t MaxRefinedCandidates(const RefinementOptions& options, size_t base_candidates);
 
 struct RefinementReport {
   size_t base_candidates = 0;
   size_t base_observable = 0;  // targets the base grid sees (and so the refined set)
-  std::vector<size_t> cover;   // per round, the first quick cover's size
-  std::vector<size_t> added;   // per round, candidates added
+  std::vector<size_t> cover;   // per round that ran, the first quick cover's size
+  std::vector<size_t> added;   // per round that ran, candidates added (kept)
+  bool time_limited = false;   // a search stopped at its time limit: machine-dependent
+  bool size_limited = false;   // a round was undone, or none started, at the size guards
+  size_t total_added() const;
 };
 
 // Appends the rounds' candidates and their visible sets to `r` (candidates.candidates,
-// candidates.position_count, rewards.visible). `r.reachable` must hold the polygons reachable
-// from the start, as ComputeRewardsOnly leaves it. Needs request.selection.coverage_target > 0
-// (otherwise, and with rounds = 0, `r` is left as it is).
+// candidates.position_count, rewards.visible; their check counts added to rewards.stats).
+// `r.reachable` must hold the polygons reachable from the start, as ComputeRewardsOnly leaves
+// it. Needs request.selection.coverage_target > 0 (otherwise, and with rounds = 0, `r` is left
+// as it is). InvalidArgument for options out of range.
 absl::StatusOr<RefinementReport> RefineCandidates(const ModelBundle& bundle,
                                                   const ViewpointRequest& request,
                                                   const RefinementOptions& options,

@@ -100,13 +100,23 @@ absl::Status SelectOnly(const ModelBundle& bundle, const ViewpointRequest& reque
   ScopedStage stage(ctx, stages::kSelection);
   SelectionOptions so = request.selection;
   so.seed = request.seed;
+  bool refinement_time_limited = false;
   if (so.selector == Selector::kMip && request.refinement.rounds > 0) {
     auto refined = RefineCandidates(bundle, request, request.refinement, r, ctx);
     if (!refined.ok()) return refined.status();
+    r.refined_candidates += refined->total_added();
+    r.refinement_rounds_run += static_cast<int>(refined->added.size());
+    refinement_time_limited = refined->time_limited;
   }
   auto selection = SelectViewpoints(r.rewards.visible, bundle.targets.size(), so, ctx);
   if (!selection.ok()) return selection.status();
   r.selection = std::move(*selection);
+  if (refinement_time_limited && r.selection.solver_note.empty()) {
+    r.selection.solver_note =
+        "a search of the candidate refinement stopped at its time limit; a faster or less busy "
+        "machine may find another plan";
+    ctx.Warn("selection: " + r.selection.solver_note);
+  }
   return absl::OkStatus();
 }
 

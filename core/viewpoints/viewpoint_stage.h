@@ -33,7 +33,7 @@ struct ViewpointRequest {
   // mip: candidates added around quick covers' stops before it solves (candidate_refinement.h).
   RefinementOptions refinement;
   uint32_t mask_points = 20000;
-  uint64_t seed = 0;  // copied into candidates and selection
+  uint64_t seed = 0;  // copied into candidates, refinement and selection
 };
 
 struct ViewpointResult {
@@ -45,6 +45,10 @@ struct ViewpointResult {
   std::vector<UnreachablePart> unreachable;  // walkable parts cut off from it, largest first
   Selection selection;
   double self_mask_blocked_fraction = 0;
+  // Of candidates.candidates, the last refined_candidates were added by the mip selector's
+  // refinement, in refinement_rounds_run rounds (candidate_refinement.h).
+  size_t refined_candidates = 0;
+  int refinement_rounds_run = 0;
 };
 
 SensorModel ToSensorModel(const v1::SensorProfile& sensor);
@@ -55,8 +59,11 @@ absl::StatusOr<ViewpointResult> ComputeViewpoints(const ModelBundle& bundle,
                                                   const ViewpointRequest& request, Context& ctx);
 
 // The two halves of ComputeViewpoints, for sweeps: candidates and rewards depend on the start,
-// sensor, candidate options, checks and seed; the selection only on the selection options, so
-// one reward computation serves every selection of a sweep.
+// sensor, candidate options, checks and seed; the selection on the selection options, and with
+// the mip selector's refinement also on the sensor, checks, mask points, refinement options and
+// seed: SelectOnly appends the refined candidates and their sets to `result`, so one reward
+// computation serves every selection of a sweep when each selects from its own copy (a second
+// SelectOnly on the same result would refine on top of the first).
 absl::StatusOr<ViewpointResult> ComputeRewardsOnly(const ModelBundle& bundle,
                                                    const ViewpointRequest& request, Context& ctx);
 absl::Status SelectOnly(const ModelBundle& bundle, const ViewpointRequest& request,

@@ -1,5 +1,7 @@
 #include "core/viewpoints/visibility_sets.h"
 
+#include <cassert>
+
 namespace covplan {
 namespace {
 
@@ -43,9 +45,14 @@ void VisibilitySets::Assign(size_t c, const std::vector<uint32_t>& ids) {
 }
 
 void VisibilitySets::Append(VisibilitySets&& more) {
-  sets_.reserve(sets_.size() + more.sets_.size());
+  assert(&more != this && "Append needs another VisibilitySets");
   for (Entry& e : more.sets_) sets_.push_back(std::move(e));
   more.sets_.clear();
+}
+
+void VisibilitySets::Truncate(size_t n) {
+  assert(n <= sets_.size());
+  sets_.resize(n);
 }
 
 size_t VisibilitySets::pair_count() const {

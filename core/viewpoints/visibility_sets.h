@@ -88,8 +88,11 @@ class VisibilitySets {
 
   // Replaces candidate c's set by `ids`, which must be ascending without repeats.
   void Assign(size_t c, const std::vector<uint32_t>& ids);
-  // Moves `more`'s sets behind these: candidate size() + i is more's candidate i.
+  // Moves `more`'s sets behind these: candidate i of `more` becomes candidate n + i, n the size
+  // before the call. `more` must be another object; it is left empty.
   void Append(VisibilitySets&& more);
+  // Keeps the first n candidates' sets (n <= size()).
+  void Truncate(size_t n);
 
   size_t size() const { return sets_.size(); }  // candidates
   bool empty() const { return sets_.empty(); }

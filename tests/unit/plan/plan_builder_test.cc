@@ -39,11 +39,11 @@ const ModelBundle* PlanOnArtificial::bundle_ = nullptr;
 TEST_F(PlanOnArtificial, CancelIsNoticedInEveryStageWithinHalfASecond) {
   using Clock = std::chrono::steady_clock;
   for (const bool mip : {false, true}) {
-    // The mip selector's plan shares every stage but its own two with the greedy one's; 0.1 of
-    // its selection is in the candidate refinement's second round.
+    // The mip selector's plan shares every stage but its own two with the greedy one's; 0.05 of
+    // its selection is the candidate refinement's second round (of four, each 0.05).
     const std::vector<std::pair<std::string, double>> points =
         mip ? std::vector<std::pair<std::string, double>>{{"selection", 0.0},
-                                                          {"selection", 0.1},  // refinement
+                                                          {"selection", 0.05},  // refinement
                                                           {"mission", 0.0}}
             : std::vector<std::pair<std::string, double>>{
                   {"candidates", 0.0},   {"reward", 0.0},    {"reward", 0.3},
@@ -106,6 +106,15 @@ TEST_F(PlanOnArtificial, TheWorkEstimateIsThePairsInRange) {
   EXPECT_NE(refused.message().find("a larger --spacing"), std::string_view::npos) << refused;
   EXPECT_TRUE(CheckPlanSize(*estimate, 0, "--limit", "").ok()) << "0: no limit";
   EXPECT_TRUE(CheckPlanSize(*estimate, 1e12, "--limit", "").ok());
+
+  // The mip selector's refinement may add candidates: the estimate counts the most it adds.
+  request.viewpoints.selection.selector = Selector::kMip;
+  auto with_refinement = EstimatePlan(request, *bundle_);
+  ASSERT_TRUE(with_refinement.ok());
+  EXPECT_EQ(with_refinement->candidates,
+            estimate->candidates +
+                MaxRefinedCandidates(request.viewpoints.refinement, estimate->candidates));
+  EXPECT_GT(with_refinement->candidates, estimate->candidates);
 }
 
 TEST_F(PlanOnArtificial, EndToEnd) {
@@ -122,6 +131,9 @@ TEST_F(PlanOnArtificial, EndToEnd) {
   const auto& m = plan.metrics();
   const double visible = m.target_point_count() - m.unseen_target_count();
   EXPECT_GE(m.covered_target_count() / visible, 0.95);
+  // Greedy: the grid's candidates alone.
+  EXPECT_EQ(plan.request().refinement_rounds(), 0u);
+  EXPECT_EQ(m.refined_candidate_count(), 0u);
   // The ramp's slope is covered.
   size_t ramp = 0, ramp_covered = 0;
   for (size_t t = 0; t < bundle_->targets.size(); ++t) {
@@ -159,6 +171,7 @@ TEST_F(PlanOnArtificial, MipMeetsTheCoverageTargetOnAFreshTargetSample) {
   req.viewpoints.selection.selector = Selector::kMip;
   req.viewpoints.selection.coverage_target = 0.99;
   req.viewpoints.selection.mip_time_limit_s = 5;
+  req.viewpoints.refinement.search_work = 200'000'000;  // the default rounds, smaller searches
   Context ctx;
   auto r = BuildPlan(*bundle_, req, ctx);
   ASSERT_TRUE(r.ok()) << r.status();
@@ -168,6 +181,10 @@ TEST_F(PlanOnArtificial, MipMeetsTheCoverageTargetOnAFreshTargetSample) {
   EXPECT_LE(m.viewpoint_lower_bound(), m.viewpoint_count());
   EXPECT_EQ(m.viewpoint_count_optimal(), m.viewpoint_lower_bound() == m.viewpoint_count());
   EXPECT_EQ(r->plan.request().selector(), "mip");
+  EXPECT_EQ(r->plan.request().refinement_rounds(), 4u);
+  EXPECT_EQ(m.refinement_rounds_run(), 4u);
+  EXPECT_GT(m.refined_candidate_count(), 0u);
+  EXPECT_LT(m.refined_candidate_count(), m.candidate_count());
 
   // Another target sample of the same building: what the candidates see there, and what the
   // plan's viewpoints see of it.

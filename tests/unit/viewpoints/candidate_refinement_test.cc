@@ -57,10 +57,10 @@ TEST_F(RefinementOnArtificial, AddsReachableCandidatesAndKeepsTheObservableTarge
   const size_t after = r.candidates.candidates.size();
   EXPECT_EQ(report->base_candidates, before);
   ASSERT_EQ(report->added.size(), 2u);
+  ASSERT_EQ(report->cover.size(), 2u);
   ASSERT_GT(after, before);
-  size_t added = 0;
-  for (size_t a : report->added) added += a;
-  EXPECT_EQ(after - before, added);
+  EXPECT_EQ(after - before, report->total_added());
+  EXPECT_FALSE(report->size_limited);
   EXPECT_EQ(r.rewards.visible.size(), after);
   EXPECT_EQ(r.candidates.position_count, after);  // one yaw per position (360-degree lidar)
 
@@ -100,23 +100,105 @@ TEST_F(RefinementOnArtificial, AddsReachableCandidatesAndKeepsTheObservableTarge
   EXPECT_EQ(again.rewards.visible.ToLists(), r.rewards.visible.ToLists());
 }
 
+// The grid alone is solved to a proven optimum here, so a selection that may also use the
+// refined candidates cannot need more stops; both count on the same observable target.
 TEST_F(RefinementOnArtificial, NeverMoreStopsThanTheGridAlone) {
   ASSERT_NE(base_, nullptr);
   ViewpointRequest with = Request(), without = Request();
   without.refinement.rounds = 0;
+  without.selection.mip_time_limit_s = 30;  // CBC's proof (about 4 s on an idle core)
   ViewpointResult a = *base_, b = *base_;
   Context c1, c2;
   ASSERT_TRUE(SelectOnly(*bundle_, with, a, c1).ok());
   ASSERT_TRUE(SelectOnly(*bundle_, without, b, c2).ok());
-  EXPECT_GT(a.candidates.candidates.size(), b.candidates.candidates.size());
+  ASSERT_TRUE(b.selection.proven_optimal)
+      << b.selection.chosen.size() << " stops, at least " << b.selection.lower_bound;
+  EXPECT_EQ(b.candidates.candidates.size(), base_->candidates.candidates.size());
+  EXPECT_EQ(b.refined_candidates, 0u);
+  EXPECT_EQ(a.refined_candidates, a.candidates.candidates.size() - b.candidates.candidates.size());
+  EXPECT_EQ(a.refinement_rounds_run, 2);
+  EXPECT_GT(a.refined_candidates, 0u);
   EXPECT_LE(a.selection.chosen.size(), b.selection.chosen.size());
-  // Both at the target, counted on the same observable target.
-  const size_t observable = [&] {
-    const auto seen = base_->rewards.visible.Seen(bundle_->targets.size());
-    return static_cast<size_t>(std::count(seen.begin(), seen.end(), 1));
-  }();
-  EXPECT_GE(a.selection.covered, static_cast<size_t>(0.99 * observable));
-  EXPECT_GE(b.selection.covered, static_cast<size_t>(0.99 * observable));
+  const auto seen = base_->rewards.visible.Seen(bundle_->targets.size());
+  const size_t observable = static_cast<size_t>(std::count(seen.begin(), seen.end(), 1));
+  for (const Selection* s : {&a.selection, &b.selection}) {
+    EXPECT_EQ(s->covered + s->below_min_reward, observable);
+    EXPECT_GE(static_cast<double>(s->covered), 0.99 * static_cast<double>(observable));
+  }
+}
+
+// Other selectors leave the grid as it is.
+TEST_F(RefinementOnArtificial, OnlyTheMipSelectorRefines) {
+  ASSERT_NE(base_, nullptr);
+  ViewpointRequest req = Request();
+  req.selection.selector = Selector::kGreedy;
+  ViewpointResult r = *base_;
+  Context ctx;
+  ASSERT_TRUE(SelectOnly(*bundle_, req, r, ctx).ok());
+  EXPECT_EQ(r.candidates.candidates.size(), base_->candidates.candidates.size());
+  EXPECT_EQ(r.rewards.visible.size(), base_->rewards.visible.size());
+  EXPECT_EQ(r.refined_candidates, 0u);
+}
+
+// With several yaws per position (overlap factor 2 on a 360-degree lidar: 2), every added
+// position gets all of them, numbered like the grid's.
+TEST_F(RefinementOnArtificial, AddedPositionsGetEveryYaw) {
+  ViewpointRequest req = Request();
+  req.candidates.overlap_factor = 2;
+  Context ctx;
+  auto base = ComputeRewardsOnly(*bundle_, req, ctx);
+  ASSERT_TRUE(base.ok()) << base.status();
+  const size_t yaws = base->candidates.candidates.size() / base->candidates.position_count;
+  ASSERT_EQ(yaws, 2u);
+  ViewpointResult r = *base;
+  req.refinement.rounds = 1;
+  auto report = RefineCandidates(*bundle_, req, req.refinement, r, ctx);
+  ASSERT_TRUE(report.ok()) << report.status();
+  ASSERT_GT(report->total_added(), 0u);
+  EXPECT_EQ(report->total_added() % yaws, 0u);
+  EXPECT_EQ(r.candidates.candidates.size(), r.candidates.position_count * yaws);
+  for (size_t c = base->candidates.candidates.size(); c < r.candidates.candidates.size(); ++c) {
+    const Candidate& k = r.candidates.candidates[c];
+    EXPECT_EQ(k.position_index, c / yaws);
+    EXPECT_EQ(k.base.position, r.candidates.candidates[c - c % yaws].base.position);
+  }
+}
+
+// The size guards: no more than max_added candidates, and no round once the program's input
+// reaches max_nonzeros.
+TEST_F(RefinementOnArtificial, StopsAtItsSizeGuards) {
+  ASSERT_NE(base_, nullptr);
+  {
+    ViewpointRequest req = Request();
+    req.refinement.max_added = 5;
+    ViewpointResult r = *base_;
+    Context ctx;
+    auto report = RefineCandidates(*bundle_, req, req.refinement, r, ctx);
+    ASSERT_TRUE(report.ok()) << report.status();
+    EXPECT_EQ(report->total_added(), 5u);
+    EXPECT_EQ(r.candidates.candidates.size(), base_->candidates.candidates.size() + 5);
+    EXPECT_TRUE(report->size_limited);
+  }
+  {
+    ViewpointRequest req = Request();
+    req.refinement.max_nonzeros = 1;
+    ViewpointResult r = *base_;
+    Context ctx;
+    auto report = RefineCandidates(*bundle_, req, req.refinement, r, ctx);
+    ASSERT_TRUE(report.ok()) << report.status();
+    EXPECT_EQ(report->total_added(), 0u);
+    EXPECT_TRUE(report->added.empty());
+    EXPECT_TRUE(report->size_limited);
+    EXPECT_EQ(r.candidates.candidates.size(), base_->candidates.candidates.size());
+  }
+  {
+    ViewpointRequest req = Request();
+    req.refinement.ring_share = 1.5;
+    ViewpointResult r = *base_;
+    Context ctx;
+    EXPECT_EQ(RefineCandidates(*bundle_, req, req.refinement, r, ctx).status().code(),
+              absl::StatusCode::kInvalidArgument);
+  }
 }
 
 TEST_F(RefinementOnArtificial, OffWithoutACoverageTargetOrRounds) {
