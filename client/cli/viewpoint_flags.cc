@@ -13,11 +13,12 @@ std::shared_ptr<ViewpointFlags> AddViewpointFlags(flags::Command app, bool with_
              "sensor profile name (data/sensors/) or JSON file (default: the robot's)");
   app.Option("--selector", o->selector,
              "mip (the fewest viewpoints at the coverage target, with a lower bound; COIN-OR "
-             "CBC), greedy (paper), greedy_no_redundancy or probabilistic")
-      .ShowDefault();
-  app.Option("--min-reward", o->min_reward,
-             "stop when no candidate covers this many new targets (paper: 100)")
-      .ShowDefault();
+             "CBC), greedy (paper), greedy_no_redundancy or probabilistic (default: mip; greedy "
+             "when --min-reward is given or --coverage is 0)");
+  o->min_reward_flag = app.Option("--min-reward", o->min_reward,
+                                  "greedy selectors: stop when no candidate covers this many new "
+                                  "targets (paper: 100)")
+                           .ShowDefault();
   app.Option("--coverage,--coverage-target", o->coverage_target,
              "share of what the robot can see to cover: mip covers it with the fewest "
              "viewpoints; the greedy selectors add viewpoints past the minimum reward until it "
@@ -89,7 +90,7 @@ absl::StatusOr<v1::PlanOptions> ToPlanOptions(const ViewpointFlags& f) {
   }
   o.set_sensor(f.sensor);
   o.set_selector(f.selector);
-  o.set_min_reward(f.min_reward);
+  if (f.min_reward_flag.has_value() && f.min_reward_flag->given()) o.set_min_reward(f.min_reward);
   o.set_coverage_target(f.coverage_target);
   o.set_mip_time_limit_s(f.mip_time_limit_s);
   o.set_refinement_rounds(f.refinement_rounds);

@@ -6,6 +6,7 @@
 #define COVPLAN_CLIENT_CLI_VIEWPOINT_FLAGS_H_
 
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "absl/status/statusor.h"
@@ -16,8 +17,9 @@
 namespace covplan::cli {
 
 struct ViewpointFlags {
-  std::string start, sensor, selector = "greedy", checks, tsp = "ils";
+  std::string start, sensor, selector, checks, tsp = "ils";  // selector "": PlanOptions' default
   uint32_t min_reward = 100, max_lost = 99;
+  std::optional<flags::Opt> min_reward_flag;  // set only when --min-reward was given
   double coverage_target = kDefaultCoverageTarget;
   double mip_time_limit_s = 30;
   uint32_t refinement_rounds = 4;

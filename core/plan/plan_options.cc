@@ -64,6 +64,12 @@ absl::StatusOr<PlanRequest> ToPlanRequest(const v1::PlanOptions& o, const ModelB
     }
     v.selection.mip_time_limit_s = o.mip_time_limit_s();
   }
+  if (o.selector().empty()) {
+    // The fewest stops by default; the paper's greedy when the request speaks its language (a
+    // minimum reward, or no coverage target).
+    v.selection.selector =
+        o.has_min_reward() || v.selection.coverage_target == 0 ? Selector::kGreedy : Selector::kMip;
+  }
   if (o.has_refinement_rounds()) {
     if (o.refinement_rounds() > 8) {
       return absl::InvalidArgumentError("options.refinement_rounds must be in [0, 8]");

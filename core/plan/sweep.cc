@@ -76,6 +76,8 @@ absl::StatusOr<v1::SweepResult> RunSweep(const ModelBundle& bundle, const v1::Pl
       row->set_error(std::string(request.status().message()));
       continue;
     }
+    // The row says which selector ran, also where its options left it to the default.
+    row->mutable_options()->set_selector(SelectorName(request->viewpoints.selection.selector));
     Context quiet;  // per-row stages are not the sweep's progress
     quiet.set_cancel_token(ctx.cancel_token());
     const std::string key = RewardKey(rows[i]);

@@ -46,6 +46,7 @@ v1::PlanOptions Options(double spacing_m = 0) {
   o.mutable_start()->set_x(1.5);
   o.mutable_start()->set_y(1.5);
   if (spacing_m > 0) o.set_candidate_spacing_m(spacing_m);
+  o.set_selector("greedy");  // the service, not the selection, is under test
   return o;
 }
 

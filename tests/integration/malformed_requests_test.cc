@@ -28,6 +28,7 @@ v1::PlanOptions Good() {
   v1::PlanOptions o;
   o.mutable_start()->set_x(1.5);
   o.mutable_start()->set_y(1.5);
+  o.set_selector("greedy");  // the service, not the selection, is under test
   return o;
 }
 

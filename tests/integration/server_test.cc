@@ -39,6 +39,7 @@ v1::PlanOptions Options() {
   o.mutable_start()->set_x(1.5);
   o.mutable_start()->set_y(1.5);
   o.set_seed(3);
+  o.set_selector("greedy");  // the service, not the selection, is under test
   return o;
 }
 
@@ -165,7 +166,9 @@ TEST(Server, IfcTargetsByClassAndStoreyName) {
   auto ready = client.WaitForModel(m->name(), 300);
   ASSERT_TRUE(ready.ok()) << ready.status();
   ASSERT_EQ(ready->state(), v1::Model::READY) << ready->failure_reason();
-  auto job = client.CreatePlanJob(ready->name(), v1::PlanOptions(), "ifc-walls-level-1");
+  v1::PlanOptions no_start;  // planned without a start
+  no_start.set_selector("greedy");
+  auto job = client.CreatePlanJob(ready->name(), no_start, "ifc-walls-level-1");
   ASSERT_TRUE(job.ok()) << job.status();
   auto done = client.Watch(
       job->name(), [](const v1::Job&) {}, 300);

@@ -17,6 +17,7 @@ inline v1::PlanOptions SampleOptions() {
   v1::PlanOptions o;
   o.mutable_start()->set_x(1.5);
   o.mutable_start()->set_y(1.5);
+  o.set_selector("greedy");  // the service, not the selection, is under test
   return o;
 }
 

@@ -31,9 +31,12 @@ absl::StatusOr<ModelBundle> Convert(const std::string& path, v1::ConversionParam
   return ConvertModel(path, params, ctx);
 }
 
-// As `covplan plan` does: PlanOptions with its defaults (the coverage target among them).
+// As `covplan plan --selector greedy` does: PlanOptions with its defaults (the coverage target
+// among them) but the paper's selector, which these tests' stop counts were set for (the mip
+// default is measured in bench/selection_bench.cc).
 absl::StatusOr<PlanResult> Plan(const ModelBundle& b, std::optional<Eigen::Vector3f> start = {}) {
   v1::PlanOptions options;
+  options.set_selector("greedy");
   if (start) {
     options.mutable_start()->set_x(start->x());
     options.mutable_start()->set_y(start->y());
@@ -118,6 +121,7 @@ TEST(FramePlan, FarFromTheOriginPlansInTheModelFrame) {
   options.mutable_start()->set_x(1.5 + shift.x());
   options.mutable_start()->set_y(1.5 + shift.y());
   options.mutable_start()->set_z(shift.z());
+  options.set_selector("greedy");  // as Plan() below
   auto request = ToPlanRequest(options, *b);
   ASSERT_TRUE(request.ok()) << request.status();
   Context ctx;

@@ -242,6 +242,29 @@ TEST_F(PlanOnArtificial, MissionTimeObjectiveKeepsCoverageAndShortensTheMission)
   }
 }
 
+// A request without a selector gets the fewest stops (mip); one that speaks the paper's rule (a
+// minimum reward, or no coverage target) gets its greedy; a named selector is kept.
+TEST_F(PlanOnArtificial, UnsetSelectorIsMipUnlessTheRequestAsksForThePapersRule) {
+  auto selector_for = [&](const v1::PlanOptions& o) {
+    auto r = ToPlanRequest(o, *bundle_);
+    EXPECT_TRUE(r.ok()) << r.status();
+    return r.ok() ? r->viewpoints.selection.selector : Selector::kProbabilistic;
+  };
+  v1::PlanOptions o;
+  EXPECT_EQ(selector_for(o), Selector::kMip);
+  o.set_min_reward(150);
+  EXPECT_EQ(selector_for(o), Selector::kGreedy);
+  o.clear_min_reward();
+  o.set_coverage_target(0);
+  EXPECT_EQ(selector_for(o), Selector::kGreedy);
+  o.clear_coverage_target();
+  o.set_selector("greedy_no_redundancy");
+  o.set_min_reward(150);
+  EXPECT_EQ(selector_for(o), Selector::kGreedyNoRedundancy);
+  o.set_selector("mip");
+  EXPECT_EQ(selector_for(o), Selector::kMip);
+}
+
 TEST_F(PlanOnArtificial, JsonRoundTripAndTheContractFields) {
   Context ctx;
   auto r = BuildPlan(*bundle_, Request(), ctx);
