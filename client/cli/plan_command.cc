@@ -40,10 +40,15 @@ void PrintSummary(const v1::Plan& plan, const CachedBundle& cached, const std::s
   const auto& m = plan.metrics();
   std::printf("\ncovplan plan: %s  (bundle %s)\n", cached.bundle.manifest.source_file().c_str(),
               cached.cache_hit ? "from cache" : "converted");
-  std::printf("  %-22s %s, sensor %s, selector %s, min reward %u, tsp %s, seed %llu\n", "request",
+  const bool mip = plan.request().selector() == "mip";
+  // A minimum reward is the greedy selectors' rule; mip covers the coverage target instead.
+  const std::string rule =
+      mip ? absl::StrFormat("coverage target %.2f", plan.request().coverage_target())
+          : absl::StrFormat("min reward %u", plan.request().min_reward());
+  std::printf("  %-22s %s, sensor %s, selector %s, %s, tsp %s, seed %llu\n", "request",
               plan.request().robot().c_str(), plan.request().sensor().c_str(),
-              plan.request().selector().c_str(), plan.request().min_reward(),
-              plan.request().tsp().c_str(), static_cast<unsigned long long>(plan.request().seed()));
+              plan.request().selector().c_str(), rule.c_str(), plan.request().tsp().c_str(),
+              static_cast<unsigned long long>(plan.request().seed()));
   std::printf("  %-22s (%.2f, %.2f, %.2f)%s\n", "start", plan.start().x(), plan.start().y(),
               plan.start().z(),
               plan.request().start_defaulted() ? "  (no --start given: chosen automatically)" : "");
@@ -53,10 +58,14 @@ void PrintSummary(const v1::Plan& plan, const CachedBundle& cached, const std::s
   std::printf("  %-22s %.2f %% of what the robot can see (%u of %u observable targets)\n",
               "coverage", 100 * m.observable_coverage_ratio(), m.covered_target_count(),
               m.observable_target_count());
+  // Observable but uncovered: under mip, what the coverage target leaves; under greedy, what only
+  // candidates below the minimum reward see (coverage.below_min_reward either way).
   std::printf(
-      "  %-22s %u targets, %.0f m²: covered %.0f m², below min reward %.0f m², only in "
-      "unreachable parts %.0f m², seen from no floor %.0f m² (%.2f %% of all covered)\n",
+      "  %-22s %u targets, %.0f m²: covered %.0f m², %s %.0f m², only in unreachable parts "
+      "%.0f m², seen from no floor %.0f m² (exterior faces, slab undersides, closed voids); "
+      "all targets: %.2f %% covered\n",
       "target", c.target_count(), c.target_area_m2(), c.covered().area_m2(),
+      mip ? "seen but left to the coverage target" : "below min reward",
       c.below_min_reward().area_m2(), c.in_unreachable_parts().area_m2(),
       c.not_observable().area_m2(), 100 * m.coverage_ratio());
   for (const auto& s : c.storeys()) {

@@ -277,10 +277,12 @@ absl::StatusOr<Selection> MipSelect(const Visible& visible, size_t targets,
       s.proven_optimal = cover.size() <= s.lower_bound;
     }
     if (!s.proven_optimal && (mip->time_limited || search_time_limited)) {
+      const size_t above = cover.size() - std::min<size_t>(cover.size(), s.lower_bound);
       s.solver_note = absl::StrFormat(
-          "the search stopped at its time limit (%g s); a faster or less busy machine may find "
-          "another plan",
-          o.mip_time_limit_s);
+          "the search stopped at its time limit (%g s, --mip-time-limit / mip_time_limit_s) at "
+          "most %d stop%s above the fewest possible; a longer limit may find fewer, and a faster "
+          "or less busy machine may find another plan",
+          o.mip_time_limit_s, above, above == 1 ? "" : "s");
     } else if (s.proven_optimal && search_time_limited) {
       s.solver_note = absl::StrFormat(
           "the stop count is proven optimal, but the local search stopped at its time limit "
