@@ -363,15 +363,20 @@ std::vector<std::pair<std::string, std::string>> PlanFiles(const ModelBundle& bu
     colours.push_back(seen[t] ? kUncovered : kUnseen);
   }
   files.emplace_back("uncovered.ply", EncodePointsPly(uncovered, colours));
-  // Per element: what a BIM platform colours its model by.
-  v1::CoverageReport elements;
-  *elements.mutable_elements() = plan.plan.coverage().elements();
-  std::string json;
+  // Per element: what a BIM platform colours its model by. {"elements": [...]} and nothing else
+  // (a CoverageReport printed whole would add its other fields as zeros).
   google::protobuf::util::JsonPrintOptions options;
   options.preserve_proto_field_names = true;
   options.always_print_primitive_fields = true;
-  (void)google::protobuf::util::MessageToJsonString(elements, &json, options);
-  files.emplace_back("elements.json", json + "\n");
+  std::string json = "{\"elements\": [";
+  for (int i = 0; i < plan.plan.coverage().elements_size(); ++i) {
+    std::string one;
+    (void)google::protobuf::util::MessageToJsonString(plan.plan.coverage().elements(i), &one,
+                                                      options);
+    json += (i == 0 ? "\n  " : ",\n  ") + one;
+  }
+  json += "\n]}\n";
+  files.emplace_back("elements.json", json);
   files.emplace_back("elements.csv", ElementCoverageCsv(plan.plan.coverage()));
   for (auto& file : RobotExportFiles(bundle, plan)) files.push_back(std::move(file));
   if (with_png) {

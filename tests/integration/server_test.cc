@@ -1,5 +1,6 @@
 // Integration tests of the service: the real covplan-server binary on a free loopback port,
 // talked to with the real client library (client/remote), as the BIM backend would.
+#include <google/protobuf/util/json_util.h>
 #include <gtest/gtest.h>
 #include <netinet/in.h>
 #include <signal.h>
@@ -189,6 +190,14 @@ TEST(Server, IfcTargetsByClassAndStoreyName) {
   std::map<std::string, std::string> by_name(files->begin(), files->end());
   ASSERT_TRUE(by_name.count("elements.csv") && by_name.count("elements.json"));
   EXPECT_NE(by_name["elements.csv"].find("IfcWallStandardCase"), std::string::npos);
+  // elements.json is {"elements": [...]} alone, and reads back as the plan's elements.
+  v1::CoverageReport elements;
+  ASSERT_TRUE(
+      google::protobuf::util::JsonStringToMessage(by_name["elements.json"], &elements).ok());
+  EXPECT_EQ(elements.elements_size(), plan->coverage().elements_size());
+  EXPECT_GT(elements.elements_size(), 0);
+  EXPECT_EQ(by_name["elements.json"].find("\"storeys\""), std::string::npos);
+  EXPECT_EQ(by_name["elements.json"].find("\"target_area_m2\""), std::string::npos);
 
   // A class the model does not have: the model fails, saying which classes it has.
   v1::UploadHeader bad;
