@@ -24,13 +24,25 @@ namespace {
 namespace fs = std::filesystem;
 
 // "6  (the fewest possible on these candidates)" or "(at most 1 more than the fewest ...)".
-std::string ViewpointCountLine(const v1::PlanMetrics& m) {
+std::string ViewpointCountLine(const v1::Plan& plan) {
+  const v1::PlanMetrics& m = plan.metrics();
   std::string line = std::to_string(m.viewpoint_count());
   if (m.viewpoint_count_optimal()) {
     line += "  (the fewest possible on these candidates at this coverage)";
   } else if (m.viewpoint_lower_bound() > 0) {
     line += "  (at most " + std::to_string(m.viewpoint_count() - m.viewpoint_lower_bound()) +
             " more than the fewest possible on these candidates at this coverage)";
+  } else if (plan.request().selector() != "mip") {
+    // The greedy selectors: those that met the minimum reward, and those the coverage target
+    // added; no bound is computed.
+    int at_min = 0;
+    for (const auto& v : plan.viewpoints()) at_min += v.reward() >= plan.request().min_reward();
+    line += absl::StrFormat("  (%d at min reward %u", at_min, plan.request().min_reward());
+    if (at_min < plan.viewpoints_size()) {
+      line += absl::StrFormat(", %d added to reach the coverage target",
+                              plan.viewpoints_size() - at_min);
+    }
+    line += "; no bound: --selector mip gives the fewest, with one)";
   }
   return line;
 }
@@ -53,7 +65,7 @@ void PrintSummary(const v1::Plan& plan, const CachedBundle& cached, const std::s
               plan.start().z(),
               plan.request().start_defaulted() ? "  (no --start given: chosen automatically)" : "");
   std::printf("  %-22s %u\n", "candidates", m.candidate_count());
-  std::printf("  %-22s %s\n", "viewpoints", ViewpointCountLine(m).c_str());
+  std::printf("  %-22s %s\n", "viewpoints", ViewpointCountLine(plan).c_str());
   const v1::CoverageReport& c = plan.coverage();
   std::printf("  %-22s %.2f %% of what the robot can see (%u of %u observable targets)\n",
               "coverage", 100 * m.observable_coverage_ratio(), m.covered_target_count(),

@@ -273,14 +273,19 @@ std::unique_ptr<Canvas> RenderPlanMap(const ModelBundle& bundle, int storey, con
                cov->target_count() > 0 ? 100.0 * cov->covered_count() / cov->target_count() : 0.0,
                Thousands(cov->target_count())),
            15, kText);
-    c.Text(
-        16, 80,
-        absl::StrFormat(
-            "%d of %d stops on this storey, %.1f m of route here; walkable floor %.0f m\xc2\xb2, "
-            "reachable from the start %.0f m\xc2\xb2",
-            L.stops, plan.plan.viewpoints_size(), route_here_m, cov->walkable_area_m2(),
-            cov->reachable_area_m2()),
-        15, kText);
+    // Which selection the stops come from: mip's bound, or the paper's greedy.
+    const v1::PlanMetrics& m = plan.plan.metrics();
+    const std::string selection =
+        plan.plan.request().selector() != "mip" ? plan.plan.request().selector()
+        : m.viewpoint_count_optimal()
+            ? "mip, the fewest possible"
+            : absl::StrFormat("mip, at least %u", m.viewpoint_lower_bound());
+    c.Text(16, 80,
+           absl::StrFormat("%d of %d stops (%s), %.1f m of route; walkable floor %.0f m\xc2\xb2, "
+                           "reachable from the start %.0f m\xc2\xb2",
+                           L.stops, plan.plan.viewpoints_size(), selection, route_here_m,
+                           cov->walkable_area_m2(), cov->reachable_area_m2()),
+           15, kText);
   }
   for (size_t i = 0; i < why.size(); ++i) {
     c.Text(16, 104 + 20 * static_cast<double>(i), why[i], 14, kUncovered);
