@@ -168,37 +168,30 @@ TEST_F(RefinementOnArtificial, AddedPositionsGetEveryYaw) {
 // reaches max_nonzeros.
 TEST_F(RefinementOnArtificial, StopsAtItsSizeGuards) {
   ASSERT_NE(base_, nullptr);
-  {
+  // Refines a copy of the base grid with `change` made to the options.
+  auto refine = [&](auto change, ViewpointResult& r) {
     ViewpointRequest req = Request();
-    req.refinement.max_added = 5;
-    ViewpointResult r = *base_;
+    change(req.refinement);
+    r = *base_;
     Context ctx;
-    auto report = RefineCandidates(*bundle_, req, req.refinement, r, ctx);
-    ASSERT_TRUE(report.ok()) << report.status();
-    EXPECT_EQ(report->total_added(), 5u);
-    EXPECT_EQ(r.candidates.candidates.size(), base_->candidates.candidates.size() + 5);
-    EXPECT_TRUE(report->size_limited);
-  }
-  {
-    ViewpointRequest req = Request();
-    req.refinement.max_nonzeros = 1;
-    ViewpointResult r = *base_;
-    Context ctx;
-    auto report = RefineCandidates(*bundle_, req, req.refinement, r, ctx);
-    ASSERT_TRUE(report.ok()) << report.status();
-    EXPECT_EQ(report->total_added(), 0u);
-    EXPECT_TRUE(report->added.empty());
-    EXPECT_TRUE(report->size_limited);
-    EXPECT_EQ(r.candidates.candidates.size(), base_->candidates.candidates.size());
-  }
-  {
-    ViewpointRequest req = Request();
-    req.refinement.ring_share = 1.5;
-    ViewpointResult r = *base_;
-    Context ctx;
-    EXPECT_EQ(RefineCandidates(*bundle_, req, req.refinement, r, ctx).status().code(),
-              absl::StatusCode::kInvalidArgument);
-  }
+    return RefineCandidates(*bundle_, req, req.refinement, r, ctx);
+  };
+  const size_t grid = base_->candidates.candidates.size();
+  ViewpointResult r;
+  auto capped = refine([](RefinementOptions& o) { o.max_added = 5; }, r);
+  ASSERT_TRUE(capped.ok()) << capped.status();
+  EXPECT_EQ(capped->total_added(), 5u);
+  EXPECT_EQ(r.candidates.candidates.size(), grid + 5);
+  EXPECT_TRUE(capped->size_limited);
+
+  auto too_big = refine([](RefinementOptions& o) { o.max_nonzeros = 1; }, r);
+  ASSERT_TRUE(too_big.ok()) << too_big.status();
+  EXPECT_TRUE(too_big->added.empty());
+  EXPECT_TRUE(too_big->size_limited);
+  EXPECT_EQ(r.candidates.candidates.size(), grid);
+
+  EXPECT_EQ(refine([](RefinementOptions& o) { o.ring_share = 1.5; }, r).status().code(),
+            absl::StatusCode::kInvalidArgument);
 }
 
 TEST_F(RefinementOnArtificial, OffWithoutACoverageTargetOrRounds) {
