@@ -116,7 +116,7 @@ std::unique_ptr<Canvas> RenderPlanMap(const ModelBundle& bundle, int storey, con
   L.legend_w = 380;
   L.legend_x = L.map_x + L.map_w + 28;
   L.legend_y = L.map_y;
-  L.legend_h = 560;
+  L.legend_h = 586;
   const int width = std::max(L.legend_x + L.legend_w + 16, 1000);
   const int height = std::max(L.map_y + L.map_h + 60, L.legend_y + L.legend_h + 16);
   auto canvas = std::make_unique<Canvas>(width, height);
@@ -309,6 +309,7 @@ std::unique_ptr<Canvas> RenderPlanMap(const ModelBundle& bundle, int storey, con
   };
   entry("floor the robot reaches", square(kReachableFloor, 1));
   entry("floor it cannot reach from the start", square(kUnreachableFloor, 1));
+  entry("too near a wall for the robot, or no floor", square(kWhite, 1));
   entry(
       "walls, obstacles 0.3\xe2\x80\x93"
       "1.6 m above the floor",
