@@ -4,7 +4,6 @@
 #include <chrono>
 #include <cmath>
 #include <numbers>
-#include <optional>
 
 #include "absl/container/flat_hash_map.h"
 #include "absl/strings/str_format.h"
@@ -12,7 +11,6 @@
 #include "core/viewpoints/cover_instance.h"
 #include "core/viewpoints/cover_iterated_search.h"
 #include "core/viewpoints/cover_local_search.h"
-#include "core/viewpoints/self_occlusion_mask.h"
 #include "core/viewpoints/set_cover.h"
 #include "core/viewpoints/viewpoint_stage.h"
 
@@ -47,16 +45,6 @@ class PositionGrid {
   double cell_m_;
   absl::flat_hash_map<std::pair<int64_t, int64_t>, std::vector<Eigen::Vector3f>> cells_;
 };
-
-void AddStats(const CheckStats& more, CheckStats& into) {
-  for (size_t k = 0; k < more.tested.size(); ++k) {
-    into.tested[k] += more.tested[k];
-    into.passed[k] += more.passed[k];
-  }
-  into.culled += more.culled;
-  into.cull_rays += more.cull_rays;
-  into.slab_culled += more.slab_culled;
-}
 
 }  // namespace
 
@@ -98,10 +86,6 @@ absl::StatusOr<RefinementReport> RefineCandidates(const ModelBundle& bundle,
   const SensorModel sensor = ToSensorModel(request.sensor);
   const Pose3 mount = MountPose(robot);
   const size_t yaws = r.candidates.candidates.size() / r.candidates.position_count;
-  std::optional<SelfOcclusionMask> mask;
-  for (Check c : request.visibility.checks) {
-    if (c == Check::kSelfMask && !mask) mask.emplace(robot, mount, request.mask_points);
-  }
   const double spacing_m = request.candidates.spacing_m;
   PositionGrid grid(spacing_m);
   for (const Candidate& c : r.candidates.candidates) grid.Add(c.base.position);
@@ -178,7 +162,7 @@ absl::StatusOr<RefinementReport> RefineCandidates(const ModelBundle& bundle,
     Context quiet;  // not the reward stage's progress: that stage is over
     quiet.set_cancel_token(ctx.cancel_token());
     auto rewards =
-        ComputeRewards(bundle, more, sensor, mask ? &*mask : nullptr, request.visibility, quiet);
+        ComputeRewards(bundle, more, sensor, r.self_mask.get(), request.visibility, quiet);
     if (auto st = ctx.CheckCancelled(stages::kSelection); !st.ok()) return st;
     if (!rewards.ok()) return rewards.status();
     VisibilitySets kept(more.size());
@@ -201,7 +185,7 @@ absl::StatusOr<RefinementReport> RefineCandidates(const ModelBundle& bundle,
       break;
     }
     instance = std::move(next);
-    AddStats(rewards->stats, r.rewards.stats);
+    r.rewards.stats += rewards->stats;
     r.candidates.candidates.insert(r.candidates.candidates.end(), more.begin(), more.end());
     r.candidates.position_count += positions.size();
     added += more.size();

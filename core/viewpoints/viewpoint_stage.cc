@@ -55,13 +55,12 @@ absl::StatusOr<ViewpointResult> ComputeRewardsOnly(const ModelBundle& bundle,
   }
   if (auto s = ctx.CheckCancelled(stages::kCandidates); !s.ok()) return s;
 
-  std::optional<SelfOcclusionMask> mask;
   {
     ScopedStage stage(ctx, stages::kReward);
     for (Check c : request.visibility.checks) {
-      if (c == Check::kSelfMask && !mask) {
-        mask.emplace(robot, mount, request.mask_points);
-        r.self_mask_blocked_fraction = mask->blocked_fraction();
+      if (c == Check::kSelfMask && !r.self_mask) {
+        r.self_mask = std::make_shared<const SelfOcclusionMask>(robot, mount, request.mask_points);
+        r.self_mask_blocked_fraction = r.self_mask->blocked_fraction();
         if (r.self_mask_blocked_fraction > 0.99) {
           return absl::InvalidArgumentError(absl::StrFormat(
               "robot '%s': the sensor mount lies inside a body part (%.0f %% of directions "
@@ -70,7 +69,7 @@ absl::StatusOr<ViewpointResult> ComputeRewardsOnly(const ModelBundle& bundle,
         }
       }
     }
-    auto rewards = ComputeRewards(bundle, r.candidates.candidates, sensor, mask ? &*mask : nullptr,
+    auto rewards = ComputeRewards(bundle, r.candidates.candidates, sensor, r.self_mask.get(),
                                   request.visibility, ctx);
     if (!rewards.ok()) return rewards.status();
     r.rewards = std::move(*rewards);
@@ -85,9 +84,8 @@ absl::StatusOr<ViewpointResult> ComputeRewardsOnly(const ModelBundle& bundle,
             : static_cast<int>(r.candidates.candidates.size() / r.candidates.position_count);
     UnreachablePartOptions uo;
     uo.spacing_m = std::max(uo.spacing_m, request.candidates.spacing_m);
-    auto parts =
-        FindUnreachableParts(bundle, r.reachable, sensor, mount, std::max(yaws, 1),
-                             mask ? &*mask : nullptr, request.visibility, uo, request.seed, ctx);
+    auto parts = FindUnreachableParts(bundle, r.reachable, sensor, mount, std::max(yaws, 1),
+                                      r.self_mask.get(), request.visibility, uo, request.seed, ctx);
     if (!parts.ok()) return parts.status();
     r.unreachable = std::move(*parts);
   }

@@ -13,6 +13,7 @@
 #ifndef COVPLAN_CORE_VIEWPOINTS_VIEWPOINT_STAGE_H_
 #define COVPLAN_CORE_VIEWPOINTS_VIEWPOINT_STAGE_H_
 
+#include <memory>
 #include <optional>
 
 #include "core/viewpoints/candidate_generator.h"
@@ -45,6 +46,9 @@ struct ViewpointResult {
   std::vector<UnreachablePart> unreachable;  // walkable parts cut off from it, largest first
   Selection selection;
   double self_mask_blocked_fraction = 0;
+  // The self-occlusion mask the reward stage used (null without the self_mask check), for the
+  // refinement's candidates; immutable, so copies of the result share it.
+  std::shared_ptr<const SelfOcclusionMask> self_mask;
   // Of candidates.candidates, the last refined_candidates were added by the mip selector's
   // refinement, in refinement_rounds_run rounds (candidate_refinement.h).
   size_t refined_candidates = 0;

@@ -326,15 +326,7 @@ absl::StatusOr<RewardResult> ComputeRewards(const ModelBundle& bundle,
     ctx.Progress(stages::kReward, end, candidates.size(), "candidates");
   }
   if (ctx.cancelled()) return ctx.CheckCancelled(stages::kReward);
-  for (const auto& st : per_candidate) {
-    for (int k = 0; k < kCheckCount; ++k) {
-      result.stats.tested[k] += st.tested[k];
-      result.stats.passed[k] += st.passed[k];
-    }
-    result.stats.culled += st.culled;
-    result.stats.cull_rays += st.cull_rays;
-    result.stats.slab_culled += st.slab_culled;
-  }
+  for (const auto& st : per_candidate) result.stats += st;
   return result;
 }
 

@@ -75,6 +75,17 @@ struct CheckStats {
   uint64_t culled = 0;       // targets of culled cells, left out untested (in no check's count)
   uint64_t cull_rays = 0;    // the cull's sample rays
   uint64_t slab_culled = 0;  // of culled, those behind a closed slab (no ray cast for them)
+
+  CheckStats& operator+=(const CheckStats& o) {
+    for (int k = 0; k < kCheckCount; ++k) {
+      tested[k] += o.tested[k];
+      passed[k] += o.passed[k];
+    }
+    culled += o.culled;
+    cull_rays += o.cull_rays;
+    slab_culled += o.slab_culled;
+    return *this;
+  }
 };
 
 struct RewardResult {
