@@ -176,7 +176,10 @@ absl::StatusOr<RefinementReport> RefineCandidates(const ModelBundle& bundle,
     }
     const size_t before = r.rewards.visible.size();
     r.rewards.visible.Append(std::move(kept));
+    const auto instance_started = std::chrono::steady_clock::now();
     CoverInstance next = BuildCoverInstance(r.rewards.visible, targets);
+    const double instance_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - instance_started).count();
     if (next.nonzeros() > kMaxMipNonzeros) {
       // Past the program's limit the selector would have no bound: the round is undone.
       r.rewards.visible.Truncate(before);
@@ -195,10 +198,10 @@ absl::StatusOr<RefinementReport> RefineCandidates(const ModelBundle& bundle,
         absl::StrFormat(
             "selection: refinement round %d: a quick cover of %d stops; %d "
             "candidates added on rings of %.2f m around %d stops of %d covers; "
-            "%.1f s (%.1f s searching)",
+            "%.1f s (%.1f s searching, %.1f s for the grown instance)",
             round, report.cover.back(), more.size(), radius_m, pooled.size(), o.covers,
             std::chrono::duration<double>(std::chrono::steady_clock::now() - round_started).count(),
-            search_s));
+            search_s, instance_s));
   }
   return report;
 }
