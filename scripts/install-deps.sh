@@ -11,7 +11,7 @@ PACKAGES=(
   libpcl-dev libboost-dev libre2-dev libcli11-dev libspdlog-dev libfmt-dev libpng-dev libssl-dev libsqlite3-dev libcpp-httplib-dev
   libcairo2-dev fonts-dejavu-core libyaml-cpp-dev
   libprotobuf-dev protobuf-compiler libgrpc++-dev protobuf-compiler-grpc libabsl-dev
-  libgtest-dev libgmock-dev libbenchmark-dev prometheus-cpp-dev nlohmann-json3-dev coinor-libcbc-dev
+  libgtest-dev libgmock-dev libbenchmark-dev prometheus-cpp-dev nlohmann-json3-dev coinor-libcbc-dev libtinygltf-dev
   python3-grpcio python3-protobuf python3-prometheus-client openssl
   "$@"
 )

@@ -105,11 +105,12 @@ covplan_test(covplan_route_tests
   SOURCES
     unit/plan/plan_builder_test.cc
     unit/plan/plan_map_test.cc
+    unit/plan/plan_scene_test.cc
     unit/plan/robot_exports_test.cc
     unit/plan/unreachable_diagnosis_test.cc
     unit/route/route_test.cc
     unit/route/tsp_test.cc
-  LIBS covplan_route covplan_plan covplan_execution yaml-cpp)
+  LIBS covplan_route covplan_plan covplan_execution yaml-cpp TinyGLTF::TinyGLTF)
 covplan_headers(covplan_route_tests PRIVATE tests/unit/plan/artificial_plan.h)
 
 # Whole plans on the real buildings of ../shared/models (label "buildings": the sanitizer step

@@ -14,21 +14,14 @@
 #include "core/plan/coverage_report.h"
 #include "core/plan/internal/label_placement.h"
 #include "core/plan/plan_export.h"
+#include "core/plan/plan_palette.h"
+#include "core/plan/plan_scene.h"
 #include "core/plan/robot_exports.h"
 #include "core/util/utf8.h"
 
 namespace covplan {
 namespace {
 
-constexpr Rgb kRoute = {30, 80, 230};
-constexpr Rgb kStop = {240, 130, 0};
-constexpr Rgb kUncovered = {220, 20, 20};   // seen by a candidate, but not covered
-constexpr Rgb kUnseen = {240, 150, 190};    // seen by no candidate at all
-constexpr Rgb kUnseenDot = {215, 90, 160};  // its dot pattern on the maps
-constexpr Rgb kStoreyChange = {130, 40, 170};
-constexpr Rgb kText = {20, 20, 20};
-constexpr Rgb kMuted = {110, 110, 110};
-constexpr Rgb kWhite = {255, 255, 255};
 constexpr double kPixelsPerMetre = 50;
 constexpr double kCellM = 0.2;  // uncovered targets are drawn per cell of this size
 
@@ -385,6 +378,9 @@ std::vector<std::pair<std::string, std::string>> PlanFiles(const ModelBundle& bu
   files.emplace_back("elements.json", json);
   files.emplace_back("elements.csv", ElementCoverageCsv(plan.plan.coverage()));
   for (auto& file : RobotExportFiles(bundle, plan)) files.push_back(std::move(file));
+  if (auto glb = EncodePlanGlb(bundle, plan, seen); glb.ok()) {
+    files.emplace_back("plan.glb", *std::move(glb));
+  }
   if (with_png) {
     for (size_t i = 0; i < bundle.storeys.size(); ++i) {
       files.emplace_back("plan_storey_" + std::to_string(i) + ".png",
