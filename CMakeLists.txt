@@ -118,6 +118,14 @@ file(MAKE_DIRECTORY ${PROJECT_BINARY_DIR}/share/covplan/ifc)
 file(CREATE_LINK ${PROJECT_SOURCE_DIR}/data ${PROJECT_BINARY_DIR}/share/covplan/data SYMBOLIC)
 file(CREATE_LINK ${PROJECT_SOURCE_DIR}/core/model/ifc/ifc_export.js
      ${PROJECT_BINARY_DIR}/share/covplan/ifc/ifc_export.js SYMBOLIC)
+# <build>/share/covplan/viewer: the server's viewer page and script, and three.js (npm ci).
+file(MAKE_DIRECTORY ${PROJECT_BINARY_DIR}/share/covplan/viewer)
+foreach(file index.html viewer.js)
+  file(CREATE_LINK ${PROJECT_SOURCE_DIR}/server/viewer/${file}
+       ${PROJECT_BINARY_DIR}/share/covplan/viewer/${file} SYMBOLIC)
+endforeach()
+file(CREATE_LINK ${PROJECT_SOURCE_DIR}/node_modules/three
+     ${PROJECT_BINARY_DIR}/share/covplan/viewer/three SYMBOLIC)
 
 # --- the API / data contracts ------------------------------------------------------------------
 add_subdirectory(proto)
@@ -158,4 +166,20 @@ if(EXISTS ${PROJECT_SOURCE_DIR}/node_modules/web-ifc)
           DESTINATION ${CMAKE_INSTALL_DATADIR}/covplan/ifc/node_modules)
 else()
   message(WARNING "node_modules/web-ifc is missing (npm ci): the install will not read IFC")
+endif()
+# The viewer (server/viewer_http.h): its page and script, and the three.js modules it serves.
+install(FILES server/viewer/index.html server/viewer/viewer.js
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/covplan/viewer)
+if(EXISTS ${PROJECT_SOURCE_DIR}/node_modules/three)
+  install(FILES node_modules/three/build/three.module.js node_modules/three/build/three.core.js
+          node_modules/three/LICENSE
+          DESTINATION ${CMAKE_INSTALL_DATADIR}/covplan/viewer/three/build)
+  foreach(addon loaders/GLTFLoader.js utils/BufferGeometryUtils.js utils/SkeletonUtils.js
+          controls/OrbitControls.js)
+    get_filename_component(folder ${addon} DIRECTORY)
+    install(FILES node_modules/three/examples/jsm/${addon}
+            DESTINATION ${CMAKE_INSTALL_DATADIR}/covplan/viewer/three/examples/jsm/${folder})
+  endforeach()
+else()
+  message(WARNING "node_modules/three is missing (npm ci): the install's viewer will not load")
 endif()

@@ -5,7 +5,7 @@
 #   --build-arg RUN_TESTS=1                                           build and run the tests too
 #
 # Build stage: Debian 12 with the project's own scripts/install-deps.sh (Debian packages, then
-# web-ifc from npm), Release build with Ninja, `cmake --install` into /out. Runtime stage: the
+# web-ifc and three from npm), Release build with Ninja, `cmake --install` into /out. Runtime stage: the
 # same base with only the shared libraries the binaries link (ldd + dpkg in the build stage, so
 # the list never goes stale), Node.js and the IFC reader (share/covplan/ifc/, found by the
 # binaries from bin/), the DejaVu fonts the storey maps' text is set in, a non-root user and
@@ -16,12 +16,12 @@ FROM ${BASE_IMAGE} AS build
 ARG RUN_TESTS=0
 ENV DEBIAN_FRONTEND=noninteractive
 COPY scripts/install-deps.sh /src/scripts/install-deps.sh
-RUN bash /src/scripts/install-deps.sh && rm -rf /var/lib/apt/lists/*
+RUN COVPLAN_DEPS_BROWSER=$RUN_TESTS bash /src/scripts/install-deps.sh && rm -rf /var/lib/apt/lists/*
 COPY . /src
 WORKDIR /src
 # Again with the checkout in place: web-ifc (the IFC reader) from the context's node_modules
 # when it is there at the locked version (docker/build-local.sh puts it there), else npm ci.
-RUN bash scripts/install-deps.sh && rm -rf build \
+RUN COVPLAN_DEPS_BROWSER=$RUN_TESTS bash scripts/install-deps.sh && rm -rf build \
  && if [ "$RUN_TESTS" = 1 ]; then tests=ON; else tests=OFF; fi \
  && cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release \
       -DCOVPLAN_BUILD_TESTS=$tests -DCOVPLAN_BUILD_BENCH=OFF \
@@ -30,6 +30,7 @@ RUN bash scripts/install-deps.sh && rm -rf build \
 # The programs and what they read at run time, as CMake's install rules lay them out.
 RUN cmake --install build --prefix /out \
  && test -f /out/share/covplan/ifc/node_modules/web-ifc/package.json \
+ && test -f /out/share/covplan/viewer/three/build/three.module.js \
  && bash docker/runtime-packages.sh /out/bin/* > /out/runtime-packages.txt \
  && echo nodejs >> /out/runtime-packages.txt \
  && echo fonts-dejavu-core >> /out/runtime-packages.txt \

@@ -36,10 +36,11 @@ if [ ${#need[@]} -gt 0 ]; then
 fi
 source "$root/docker/podman-env.sh"
 
-# web-ifc (the IFC reader) comes into the image from the checkout's node_modules: npm inside the
-# build may not trust this machine's registry certificates, the host's npm does.
-if [ ! -f "$root/node_modules/web-ifc/package.json" ]; then
-  echo "build-local: npm ci (web-ifc for the image)"
+# web-ifc (the IFC reader) and three (the viewer) come into the image from the checkout's
+# node_modules: npm inside the build may not trust this machine's registry certificates, the
+# host's npm does.
+if [ ! -f "$root/node_modules/web-ifc/package.json" ] || [ ! -f "$root/node_modules/three/package.json" ]; then
+  echo "build-local: npm ci (web-ifc and three for the image)"
   (cd "$root" && npm ci --no-audit --no-fund --loglevel=error >/dev/null)
 fi
 
@@ -89,6 +90,9 @@ test -s "$out/plan.json"
 grep -q '"viewpoints"' "$out/plan.json"
 metrics=$(curl -sf "http://127.0.0.1:$metrics_port/metrics")  # not piped to grep -q: curl would fail on the closed pipe
 grep -q 'covplan_jobs{state="SUCCEEDED"} 1' <<<"$metrics"
+# The viewer: the plan's scene came with it, and the image serves three.js.
+test -s "$out/plan.glb"
+curl -sf -o /dev/null "http://127.0.0.1:$metrics_port/viewer/assets/three/build/three.module.js"
 # The server runs as the non-root user and wrote its store in the volume.
 $PODMAN exec "$name" sh -c 'test "$(id -u)" = 10001 && test -s /data/covplan.sqlite'
 echo "build-local: smoke test passed ($model planned in the container, plan in $out)"

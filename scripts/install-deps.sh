@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages covplan needs to build, test and run, and any packages given
 # as arguments (fuzz/run.sh adds clang's), then the npm packages pinned in package-lock.json
-# (web-ifc, the IFC reader) with `npm ci` when the checkout has a package.json. Idempotent: does
+# (web-ifc, the IFC reader; three, the viewer) with `npm ci` when the checkout has a package.json. Idempotent: does
 # nothing (and prints nothing) when every package is present.
 set -euo pipefail
 
@@ -15,6 +15,9 @@ PACKAGES=(
   python3-grpcio python3-protobuf python3-prometheus-client openssl
   "$@"
 )
+# Debian's Chromium runs the viewer's test (tests/integration/viewer_test.cc); an image that
+# builds without tests leaves it out with COVPLAN_DEPS_BROWSER=0.
+[ "${COVPLAN_DEPS_BROWSER:-1}" = 0 ] || PACKAGES+=(chromium)
 
 missing=()
 # Node.js runs the IFC reader: Debian's nodejs and npm, unless the machine has node and npm
@@ -27,16 +30,20 @@ for p in "${PACKAGES[@]}"; do
   fi
 done
 npm_packages() {
-  # web-ifc as pinned in package.json and package-lock.json (npm ci installs exactly the lock).
+  # web-ifc (the IFC reader) and three (the viewer) as pinned in package.json and
+  # package-lock.json (npm ci installs exactly the lock); nothing to do when both are there.
   local root
   root=$(cd "$(dirname "$0")/.." && pwd)
   [ -f "$root/package.json" ] || return 0
-  local want have
-  want=$(sed -n 's/.*"web-ifc": *"\([^"]*\)".*/\1/p' "$root/package.json" | head -1)
-  have=$(sed -n 's/.*"version": *"\([^"]*\)".*/\1/p' "$root/node_modules/web-ifc/package.json" \
-    2>/dev/null | head -1 || true)
-  [ -n "$want" ] && [ "$want" = "$have" ] && return 0
-  echo "install-deps: npm ci (web-ifc $want)"
+  local pkg want have stale=""
+  for pkg in web-ifc three; do
+    want=$(sed -n "s/.*\"$pkg\": *\"\\([^\"]*\\)\".*/\\1/p" "$root/package.json" | head -1)
+    have=$(sed -n 's/.*"version": *"\([^"]*\)".*/\1/p' "$root/node_modules/$pkg/package.json" \
+      2>/dev/null | head -1 || true)
+    [ -n "$want" ] && [ "$want" = "$have" ] || stale+=" $pkg $want"
+  done
+  [ -z "$stale" ] && return 0
+  echo "install-deps: npm ci ($stale )"
   (cd "$root" && npm ci --no-audit --no-fund --loglevel=error >/dev/null)
 }
 

@@ -14,6 +14,7 @@ add_library(covplan_server_lib STATIC
   services.cc
   tls.cc
   token_admin.cc
+  viewer_http.cc
 )
 covplan_headers(covplan_server_lib PUBLIC server)
 target_compile_options(covplan_server_lib PRIVATE ${COVPLAN_WARNINGS})

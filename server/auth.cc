@@ -55,6 +55,17 @@ absl::StatusOr<IssuedToken> IssueToken(JobStore* store, const std::string& proje
 
 grpc::Status Authorizer::Check(const grpc::ServerContext& ctx, const std::string& project) const {
   if (!required_) return grpc::Status::OK;
+  const auto& metadata = ctx.client_metadata();
+  const auto it = metadata.find("authorization");
+  if (it == metadata.end()) return CheckAuthorization(nullptr, project, ctx.peer());
+  const std::string value(it->second.data(), it->second.size());
+  return CheckAuthorization(&value, project, ctx.peer());
+}
+
+grpc::Status Authorizer::CheckAuthorization(const std::string* authorization,
+                                            const std::string& project,
+                                            const std::string& peer) const {
+  if (!required_) return grpc::Status::OK;
   // Each refusal leaves an audit line: what failed, the peer, the token's id (never its secret).
   const auto deny = [&](grpc::StatusCode code, const std::string& message,
                         const std::string& token_id) {
@@ -62,20 +73,17 @@ grpc::Status Authorizer::Check(const grpc::ServerContext& ctx, const std::string
         "authentication failed (" +
             std::string(code == grpc::StatusCode::PERMISSION_DENIED ? "PERMISSION_DENIED"
                                                                     : "UNAUTHENTICATED") +
-            "): " + message + "; peer " + ctx.peer() +
-            (token_id.empty() ? "" : ", token id " + token_id),
+            "): " + message + "; peer " + peer + (token_id.empty() ? "" : ", token id " + token_id),
         project);
     return grpc::Status(code, message);
   };
-  const auto& metadata = ctx.client_metadata();
-  const auto it = metadata.find("authorization");
-  if (it == metadata.end()) {
+  if (authorization == nullptr) {
     return deny(grpc::StatusCode::UNAUTHENTICATED,
                 "this server needs 'authorization: Bearer <token>' metadata (a project token "
                 "from `covplan-server token create`)",
                 "");
   }
-  const std::string value(it->second.data(), it->second.size());
+  const std::string& value = *authorization;
   std::string id, secret;
   if (value.rfind("Bearer ", 0) != 0 || !ParseToken(value.substr(7), &id, &secret)) {
     return deny(grpc::StatusCode::UNAUTHENTICATED,

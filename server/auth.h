@@ -34,6 +34,10 @@ class Authorizer {
   bool required() const { return required_; }
   // OK when the call's token may act on `project`.
   grpc::Status Check(const grpc::ServerContext& ctx, const std::string& project) const;
+  // The same for an `authorization` value (null: none was sent) from another transport, the
+  // viewer's HTTP requests (server/viewer_http.h); `peer` names the caller in the audit line.
+  grpc::Status CheckAuthorization(const std::string* authorization, const std::string& project,
+                                  const std::string& peer) const;
 
  private:
   JobStore* store_;

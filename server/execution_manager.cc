@@ -125,6 +125,30 @@ size_t ExecutionManager::session_count() {
   return sessions_.size();
 }
 
+std::vector<ExecutionManager::LiveSession> ExecutionManager::LiveSessions(const std::string& job) {
+  std::vector<std::shared_ptr<Session>> of_job;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    for (const auto& [id, s] : sessions_) {
+      if (s->job == job) of_job.push_back(s);  // id and job are set before a session is listed
+    }
+  }
+  std::vector<LiveSession> out;
+  for (const auto& s : of_job) {  // a session's mu after mu_ is released: the lock order holds
+    std::lock_guard<std::mutex> lock(s->mu);
+    if (s->evicted || s->run == nullptr) continue;
+    LiveSession l;
+    l.id = s->id;
+    l.robot = s->robot;
+    l.position = s->run->pose();
+    l.done = s->done;
+    l.progress = s->run->Progress();
+    l.active_unix_ms = s->active_unix_ms;
+    out.push_back(std::move(l));
+  }
+  return out;
+}
+
 absl::StatusOr<std::shared_ptr<const ExecutionManager::JobView>> ExecutionManager::View(
     const std::string& job_name) {
   std::unique_lock<std::mutex> lock(views_mu_);

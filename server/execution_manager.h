@@ -63,6 +63,17 @@ class ExecutionManager {
   // Sessions in memory (not those only in the job store).
   size_t session_count();
 
+  // A job's sessions in memory as the viewer shows them (server/viewer_http.h): robot, last
+  // position (plan frame) and progress. A session busy with an update is read after it.
+  struct LiveSession {
+    std::string id, robot;
+    std::optional<Eigen::Vector3f> position;
+    bool done = false;
+    SessionProgress progress;
+    int64_t active_unix_ms = 0;
+  };
+  std::vector<LiveSession> LiveSessions(const std::string& job);
+
  private:
   struct Session;
   struct JobView;

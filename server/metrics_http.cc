@@ -10,7 +10,8 @@ MetricsHttpServer::MetricsHttpServer() : http_(std::make_unique<httplib::Server>
 
 MetricsHttpServer::~MetricsHttpServer() { Stop(); }
 
-absl::StatusOr<int> MetricsHttpServer::Start(const std::string& address) {
+absl::StatusOr<int> MetricsHttpServer::Start(const std::string& address,
+                                             const std::function<void(httplib::Server&)>& routes) {
   const auto colon = address.rfind(':');
   if (colon == std::string::npos) {
     return absl::InvalidArgumentError("--metrics-listen wants host:port, not " + address);
@@ -28,6 +29,7 @@ absl::StatusOr<int> MetricsHttpServer::Start(const std::string& address) {
   http_->Get("/healthz", [](const httplib::Request&, httplib::Response& res) {
     res.set_content("ok\n", "text/plain");
   });
+  if (routes) routes(*http_);
   if (port == 0) {
     port = http_->bind_to_any_port(host.c_str());
   } else if (!http_->bind_to_port(host.c_str(), port)) {

@@ -18,6 +18,7 @@
 #include "server/metrics.h"
 #include "server/metrics_http.h"
 #include "server/rpc_metrics_interceptor.h"
+#include "server/viewer_http.h"
 
 namespace covplan::server {
 namespace {
@@ -111,15 +112,19 @@ int Serve(ServerConfig config, JobStore* store,
   MetricsHttpServer metrics_http;
   std::string ports = "grpc " + std::to_string(port) + "\n";
   if (!config.metrics_listen.empty()) {
-    auto metrics_port = metrics_http.Start(config.metrics_listen);
+    const ViewerContext viewer{store, &sessions, &auth, ViewerDir()};
+    auto metrics_port = metrics_http.Start(
+        config.metrics_listen, [&viewer](httplib::Server& http) { AddViewerRoutes(http, viewer); });
     if (!metrics_port.ok()) {
       Log(LogLevel::kError, std::string(metrics_port.status().message()));
       return 1;
     }
     ports += "metrics " + std::to_string(*metrics_port) + "\n";
-    Log(LogLevel::kInfo, "metrics on http://" +
-                             config.metrics_listen.substr(0, config.metrics_listen.rfind(':')) +
-                             ":" + std::to_string(*metrics_port) + "/metrics");
+    const std::string http_base =
+        "http://" + config.metrics_listen.substr(0, config.metrics_listen.rfind(':')) + ":" +
+        std::to_string(*metrics_port);
+    Log(LogLevel::kInfo, "metrics on " + http_base + "/metrics; a plan job's viewer at " +
+                             http_base + "/viewer/projects/{project}/jobs/{job}#token={token}");
   }
   server->GetHealthCheckService()->SetServingStatus(true);
   if (!config.port_file.empty()) {

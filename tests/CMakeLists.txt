@@ -161,6 +161,17 @@ covplan_test(covplan_observability_tests SERVER LABEL integration
   SOURCES integration/observability_test.cc
   LIBS covplan_remote covplan_model PkgConfig::HTTPLIB)
 
+# The viewer in Debian's Chromium (scripts/install-deps.sh installs it).
+find_program(COVPLAN_CHROMIUM_BIN chromium PATHS /usr/bin)
+if(NOT COVPLAN_CHROMIUM_BIN)
+  set(COVPLAN_CHROMIUM_BIN /usr/bin/chromium)  # the test fails and names what is missing
+endif()
+covplan_test(covplan_viewer_tests SERVER LABEL integration
+  SOURCES integration/viewer_test.cc
+  LIBS covplan_robot covplan_remote covplan_model PkgConfig::HTTPLIB)
+target_compile_definitions(covplan_viewer_tests PRIVATE
+  COVPLAN_CHROMIUM="${COVPLAN_CHROMIUM_BIN}" COVPLAN_ARTIFACT_DIR="${PROJECT_BINARY_DIR}/artifacts")
+
 covplan_test(covplan_execution_integration_tests SERVER LABEL integration
   SOURCES integration/execution_test.cc
   LIBS covplan_robot covplan_remote covplan_execution)

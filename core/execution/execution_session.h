@@ -73,6 +73,10 @@ class ExecutionSession {
   // The path to the next stop (kNextWaypoint), for the session's first answer.
   SessionEvent NextWaypoint() const;
   SessionProgress Progress() const;
+  // The robot's last reported position; none before its first pose.
+  std::optional<Eigen::Vector3f> pose() const {
+    return have_pose_ ? std::optional<Eigen::Vector3f>(pose_) : std::nullopt;
+  }
   bool done() const { return done_; }
   int waypoint_count() const { return monitor_.waypoint_count(); }
   int recorded_waypoint_count() const;  // stops reached, not skipped

@@ -1,0 +1,189 @@
+#include "server/viewer_http.h"
+
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+
+#include "absl/strings/str_format.h"
+#include "core/plan/plan_export.h"
+#include "core/util/file_io.h"
+#include "server/auth.h"
+#include "server/execution_manager.h"
+#include "server/job_store.h"
+#include "server/log.h"
+
+// Last: cpp-httplib includes <resolv.h>, whose _res macro breaks Eigen's templates after it.
+#include <httplib.h>  // NOLINT(build/include_order)
+
+namespace covplan::server {
+namespace {
+
+namespace fs = std::filesystem;
+
+// What /viewer/assets/ serves: the page's script and the three.js modules it imports (three's
+// build and the addons GLTFLoader and OrbitControls with what they import). Nothing else of the
+// folder is reachable, whatever the path says.
+const std::map<std::string, std::string>& Assets() {
+  static const auto* assets = new std::map<std::string, std::string>{
+      {"viewer.js", "text/javascript"},
+      {"three/build/three.module.js", "text/javascript"},
+      {"three/build/three.core.js", "text/javascript"},
+      {"three/examples/jsm/loaders/GLTFLoader.js", "text/javascript"},
+      {"three/examples/jsm/utils/BufferGeometryUtils.js", "text/javascript"},
+      {"three/examples/jsm/utils/SkeletonUtils.js", "text/javascript"},
+      {"three/examples/jsm/controls/OrbitControls.js", "text/javascript"},
+  };
+  return *assets;
+}
+
+std::string JsonString(const std::string& s) {
+  std::string out = "\"";
+  for (unsigned char c : s) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += static_cast<char>(c);
+    } else if (c < 0x20) {
+      out += absl::StrFormat("\\u%04x", c);
+    } else {
+      out += static_cast<char>(c);
+    }
+  }
+  return out + "\"";
+}
+
+void Error(httplib::Response& res, int code, const std::string& message) {
+  res.status = code;
+  res.set_header("Cache-Control", "no-store");
+  res.set_content("{\"error\": " + JsonString(message) + "}\n", "application/json");
+}
+
+// The job of an /api/ request after the token check, or false with the response written.
+bool AuthorizedJob(const ViewerContext& c, const httplib::Request& req, httplib::Response& res,
+                   v1::Job& job) {
+  const std::string project = req.matches[1];
+  const std::string name = "projects/" + project + "/jobs/" + std::string(req.matches[2]);
+  const std::string header = req.get_header_value("Authorization");
+  const std::string peer = "http:" + req.remote_addr + ":" + std::to_string(req.remote_port);
+  const grpc::Status denied = c.auth->CheckAuthorization(
+      req.has_header("Authorization") ? &header : nullptr, project, peer);
+  if (!denied.ok()) {
+    const bool other_project = denied.error_code() == grpc::StatusCode::PERMISSION_DENIED;
+    if (!other_project) res.set_header("WWW-Authenticate", "Bearer");
+    Error(res, other_project ? 403 : 401, denied.error_message());
+    return false;
+  }
+  auto found = c.store->GetJob(name);
+  if (!found.ok()) {
+    const bool missing = found.status().code() == absl::StatusCode::kNotFound;
+    Error(res, missing ? 404 : 500,
+          missing ? "no job " + name : std::string(found.status().message()));
+    return false;
+  }
+  job = *std::move(found);
+  return true;
+}
+
+// A SUCCEEDED plan job's, or false with 409 written.
+bool HasPlan(const v1::Job& job, httplib::Response& res) {
+  if (job.has_sweep_axes()) {
+    Error(res, 409, "job " + job.name() + " is a sweep: it has a table, not a plan");
+    return false;
+  }
+  if (job.state() != v1::Job::SUCCEEDED) {
+    Error(res, 409,
+          "job " + job.name() + " is " + v1::Job::State_Name(job.state()) +
+              (job.error().empty() ? "" : ": " + job.error()) + "; a plan exists once SUCCEEDED");
+    return false;
+  }
+  return true;
+}
+
+std::string SessionsJson(const std::vector<ExecutionManager::LiveSession>& sessions) {
+  std::string out = "{\"sessions\": [";
+  for (size_t i = 0; i < sessions.size(); ++i) {
+    const auto& s = sessions[i];
+    const std::string position = s.position ? absl::StrFormat("[%.3f, %.3f, %.3f]", s.position->x(),
+                                                              s.position->y(), s.position->z())
+                                            : "null";
+    out += absl::StrFormat(
+        "%s\n  {\"id\": %s, \"robot\": %s, \"position\": %s, \"done\": %s, "
+        "\"waypoints_done\": %d, \"waypoints_total\": %d, \"next_waypoint\": %d, "
+        "\"distance_left_m\": %.2f, \"coverage_recorded\": %.4f, \"active_unix_ms\": %d}",
+        i == 0 ? "" : ",", JsonString(s.id), JsonString(s.robot), position,
+        s.done ? "true" : "false", s.progress.waypoints_done, s.progress.waypoints_total,
+        s.progress.next_waypoint, s.progress.distance_left_m, s.progress.coverage_recorded,
+        s.active_unix_ms);
+  }
+  return out + "\n]}\n";
+}
+
+}  // namespace
+
+std::string ViewerDir() {
+  if (const char* env = std::getenv("COVPLAN_VIEWER_DIR"); env != nullptr && *env != '\0') {
+    return env;
+  }
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (ec) return "share/covplan/viewer";
+  return (exe.parent_path() / "../share/covplan/viewer").lexically_normal().string();
+}
+
+void AddViewerRoutes(httplib::Server& http, const ViewerContext& c) {
+  constexpr char kJob[] = R"(/projects/([A-Za-z0-9_-]{1,63})/jobs/([A-Za-z0-9_.-]{1,128}))";
+  http.Get(std::string("/viewer") + kJob, [c](const httplib::Request&, httplib::Response& res) {
+    auto page = ReadFile(c.viewer_dir + "/index.html");
+    if (!page.ok()) {
+      Log(LogLevel::kError, "the viewer page is missing: " + std::string(page.status().message()));
+      return Error(res, 500, "this server has no viewer files (" + c.viewer_dir + ")");
+    }
+    res.set_header("Cache-Control", "no-cache");
+    res.set_content(*page, "text/html; charset=utf-8");
+  });
+  http.Get(R"(/viewer/assets/(.+))", [c](const httplib::Request& req, httplib::Response& res) {
+    const auto it = Assets().find(req.matches[1]);
+    if (it == Assets().end()) return Error(res, 404, "no such viewer asset");
+    auto bytes = ReadFile(c.viewer_dir + "/" + it->first);
+    if (!bytes.ok()) {
+      Log(LogLevel::kError, "a viewer asset is missing: " + std::string(bytes.status().message()));
+      return Error(res, 500, "this server lacks the viewer asset " + it->first);
+    }
+    res.set_header("Cache-Control", "max-age=3600");
+    res.set_content(*bytes, it->second);
+  });
+  http.Get(std::string("/api/v1") + kJob + "/plan.json",
+           [c](const httplib::Request& req, httplib::Response& res) {
+             v1::Job job;
+             if (!AuthorizedJob(c, req, res, job) || !HasPlan(job, res)) return;
+             auto plan = c.store->GetPlan(job.name());
+             if (!plan.ok()) return Error(res, 500, std::string(plan.status().message()));
+             res.set_header("Cache-Control", "no-store");
+             res.set_content(PlanToJson(*plan), "application/json");
+           });
+  http.Get(std::string("/api/v1") + kJob + "/plan.glb",
+           [c](const httplib::Request& req, httplib::Response& res) {
+             v1::Job job;
+             if (!AuthorizedJob(c, req, res, job) || !HasPlan(job, res)) return;
+             auto files = c.store->GetPlanFiles(job.name());
+             if (!files.ok()) return Error(res, 500, std::string(files.status().message()));
+             for (const auto& f : files->files()) {
+               if (f.name() != "plan.glb") continue;
+               res.set_header("Cache-Control", "no-store");
+               res.set_content(f.data(), "model/gltf-binary");
+               return;
+             }
+             Error(res, 404,
+                   "job " + job.name() +
+                       " has no plan.glb (planned by a covplan before 3D "
+                       "scenes; plan it again)");
+           });
+  http.Get(std::string("/api/v1") + kJob + "/sessions", [c](const httplib::Request& req,
+                                                            httplib::Response& res) {
+    v1::Job job;
+    if (!AuthorizedJob(c, req, res, job)) return;
+    res.set_header("Cache-Control", "no-store");
+    res.set_content(SessionsJson(c.sessions->LiveSessions(job.name())), "application/json");
+  });
+}
+
+}  // namespace covplan::server

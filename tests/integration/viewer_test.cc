@@ -1,0 +1,210 @@
+// The browser viewer against the real server (server/viewer_http.h): its /api/ routes follow
+// the token rules of the gRPC API and serve the plan, its plan.glb and the live sessions; the
+// page, opened in Debian's Chromium (headless, software WebGL), loads the scene with one marker
+// per stop of the plan and shows the robot driving it. A screenshot is kept in
+// <build>/artifacts/viewer_artificial.png.
+#include <google/protobuf/util/json_util.h>
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+
+#include "client/remote/remote_client.h"
+#include "client/robot/robot_session.h"
+#include "tests/support/server_process.h"
+#include "tests/support/test_meshes.h"
+
+// Last: cpp-httplib includes <resolv.h>, whose _res macro breaks Eigen's templates after it.
+#include <httplib.h>  // NOLINT(build/include_order)
+
+namespace covplan {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string Run(const std::string& command) {
+  FILE* p = popen(command.c_str(), "r");
+  if (p == nullptr) return "";
+  std::string out;
+  char buf[4096];
+  size_t n = 0;
+  while ((n = fread(buf, 1, sizeof(buf), p)) > 0) out.append(buf, n);
+  pclose(p);
+  while (!out.empty() && out.back() == '\n') out.pop_back();
+  return out;
+}
+
+std::string Token(const std::string& data_dir, const std::string& project) {
+  return Run(std::string(COVPLAN_SERVER_BIN) + " token create --project " + project +
+             " --data-dir " + data_dir + " 2>/dev/null");
+}
+
+// A server with tokens, and a plan job of project "alpha" on the artificial building.
+class ViewerTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    const std::string dir = testing_util::FreshDir("viewer");
+    data_ = new std::string(dir + "/data");
+    fs::create_directories(*data_);
+    alpha_ = new std::string(Token(*data_, "alpha"));
+    beta_ = new std::string(Token(*data_, "beta"));
+    server_ = new Server(*data_, {"--require-auth", "--metrics-listen", "127.0.0.1:0"});
+    remote::RemoteClient client(server_->address(), 60, *alpha_);
+    auto model = client.Upload("alpha", testing_util::DataPath("artificial_building.obj"));
+    ASSERT_TRUE(model.ok()) << model.status();
+    ASSERT_EQ(client.WaitForModel(model->name(), 120)->state(), v1::Model::READY);
+    v1::PlanOptions o;
+    o.mutable_start()->set_x(1.5);
+    o.mutable_start()->set_y(1.5);
+    o.set_selector("greedy");  // the viewer, not the selection, is under test
+    auto job = client.CreatePlanJob(model->name(), o);
+    ASSERT_TRUE(job.ok()) << job.status();
+    ASSERT_EQ(client.Watch(job->name(), nullptr, 120)->state(), v1::Job::SUCCEEDED);
+    job_ = new std::string(job->name());
+    auto plan = client.GetPlan(*job_);
+    ASSERT_TRUE(plan.ok()) << plan.status();
+    plan_ = new v1::Plan(*plan);
+  }
+  static void TearDownTestSuite() {
+    delete server_;
+    server_ = nullptr;
+  }
+
+  static httplib::Client Http() {
+    httplib::Client http("127.0.0.1", server_->metrics_port());
+    http.set_read_timeout(30, 0);
+    return http;
+  }
+  static httplib::Headers Bearer(const std::string& token) {
+    return {{"Authorization", "Bearer " + token}};
+  }
+
+  static inline std::string* data_ = nullptr;
+  static inline std::string* alpha_ = nullptr;
+  static inline std::string* beta_ = nullptr;
+  static inline std::string* job_ = nullptr;
+  static inline v1::Plan* plan_ = nullptr;
+  static inline Server* server_ = nullptr;
+};
+
+TEST_F(ViewerTest, ApiFollowsTheTokenRulesAndServesThePlanItsSceneAndLiveSessions) {
+  ASSERT_NE(server_->metrics_port(), 0);
+  auto http = Http();
+  const std::string api = "/api/v1/" + *job_;
+  // No token, a bad one: 401 with a Bearer challenge; another project's: 403. JSON errors.
+  auto none = http.Get(api + "/plan.json");
+  ASSERT_TRUE(none);
+  EXPECT_EQ(none->status, 401);
+  EXPECT_EQ(none->get_header_value("WWW-Authenticate"), "Bearer");
+  EXPECT_NE(none->body.find("\"error\""), std::string::npos) << none->body;
+  EXPECT_EQ(http.Get(api + "/plan.glb", Bearer("cvp_nope"))->status, 401);
+  auto other = http.Get(api + "/plan.glb", Bearer(*beta_));
+  EXPECT_EQ(other->status, 403);
+  EXPECT_NE(other->body.find("not for project 'alpha'"), std::string::npos) << other->body;
+  EXPECT_EQ(http.Get("/api/v1/projects/alpha/jobs/jnothere/plan.json", Bearer(*alpha_))->status,
+            404);
+
+  // The plan as GetPlan has it, and the scene.
+  auto json = http.Get(api + "/plan.json", Bearer(*alpha_));
+  ASSERT_EQ(json->status, 200) << json->body;
+  v1::Plan read;
+  ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(json->body, &read).ok());
+  EXPECT_EQ(read.viewpoints_size(), plan_->viewpoints_size());
+  auto glb = http.Get(api + "/plan.glb", Bearer(*alpha_));
+  ASSERT_EQ(glb->status, 200);
+  EXPECT_EQ(glb->get_header_value("Content-Type"), "model/gltf-binary");
+  EXPECT_EQ(glb->body.substr(0, 4), "glTF");
+
+  // The page and the allowed assets need no token; nothing else of the folder is served.
+  auto page = http.Get("/viewer/" + *job_);
+  ASSERT_EQ(page->status, 200);
+  EXPECT_NE(page->body.find("viewer.js"), std::string::npos);
+  EXPECT_EQ(http.Get("/viewer/assets/three/build/three.module.js")->status, 200);
+  EXPECT_EQ(http.Get("/viewer/assets/three/package.json")->status, 404);
+  EXPECT_EQ(http.Get("/viewer/assets/../index.html")->status, 404);
+
+  // A robot driving the plan shows up with its position and progress.
+  auto sessions = http.Get(api + "/sessions", Bearer(*alpha_));
+  ASSERT_EQ(sessions->status, 200);
+  EXPECT_EQ(sessions->body.find("\"id\""), std::string::npos) << sessions->body;
+  remote::ConnectionOptions as_alpha;
+  as_alpha.token = *alpha_;
+  robot::RobotSession robot(server_->address(), *job_, as_alpha);
+  v1::RobotUpdate u;
+  u.set_robot("spot-7");
+  *u.mutable_position() = plan_->start();
+  ASSERT_TRUE(robot.Send(u).ok());
+  sessions = http.Get(api + "/sessions", Bearer(*alpha_));
+  ASSERT_EQ(sessions->status, 200);
+  EXPECT_NE(sessions->body.find("\"robot\": \"spot-7\""), std::string::npos) << sessions->body;
+  EXPECT_NE(sessions->body.find("\"waypoints_total\": " + std::to_string(plan_->viewpoints_size())),
+            std::string::npos)
+      << sessions->body;
+  EXPECT_EQ(sessions->body.find("\"position\": null"), std::string::npos) << sessions->body;
+  EXPECT_EQ(http.Get(api + "/sessions", Bearer(*beta_))->status, 403);
+}
+
+// Chromium as the probe of this machine kind starts it: no sandbox as root, no GPU (WebGL on
+// SwiftShader), no background networking on a closed network, a fresh profile.
+std::string Chromium(const std::string& profile, const std::string& what, const std::string& url) {
+  return Run(std::string(COVPLAN_CHROMIUM) +
+             " --headless --no-sandbox --use-angle=swiftshader --enable-unsafe-swiftshader"
+             " --no-first-run --disable-background-networking --disable-component-update"
+             " --disable-sync --window-size=1400,900 --virtual-time-budget=30000"
+             " --user-data-dir=" +
+             profile + " " + what + " '" + url + "' 2>/dev/null");
+}
+
+TEST_F(ViewerTest, PageShowsEveryStopAndTheRobotInChromium) {
+  ASSERT_TRUE(fs::exists(COVPLAN_CHROMIUM))
+      << COVPLAN_CHROMIUM << " is missing: scripts/install-deps.sh installs Debian's chromium";
+  remote::ConnectionOptions as_alpha;
+  as_alpha.token = *alpha_;
+  robot::RobotSession robot(server_->address(), *job_, as_alpha);
+  v1::RobotUpdate u;
+  u.set_robot("spot-9");
+  *u.mutable_position() = plan_->viewpoints(0).base_position();
+  ASSERT_TRUE(robot.Send(u).ok());
+
+  const std::string dir = testing_util::FreshDir("viewer_chromium");
+  const std::string url = "http://127.0.0.1:" + std::to_string(server_->metrics_port()) +
+                          "/viewer/" + *job_ + "#token=" + *alpha_;
+  const std::string dom = Chromium(dir + "/profile1", "--dump-dom", url);
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(dom, m, std::regex("<body[^>]*>"))) << dom.substr(0, 2000);
+  const std::string body = m.str();
+  EXPECT_NE(body.find("data-state=\"ready\""), std::string::npos) << body << "\n" << dom;
+  EXPECT_NE(body.find("data-stop-count=\"" + std::to_string(plan_->viewpoints_size()) + "\""),
+            std::string::npos)
+      << body;
+  EXPECT_NE(body.find("data-storey-count=\"1\""), std::string::npos) << body;
+  // spot-9, and spot-7 when the tests run in one process.
+  EXPECT_TRUE(std::regex_search(body, std::regex("data-robot-count=\"[1-9]"))) << body;
+  EXPECT_NE(dom.find("spot-9"), std::string::npos);  // the robots panel names it
+  // One row per stop in the stop list.
+  size_t rows = 0;
+  for (size_t at = dom.find("class=\"stop"); at != std::string::npos;
+       at = dom.find("class=\"stop", at + 1)) {
+    ++rows;
+  }
+  EXPECT_EQ(rows, static_cast<size_t>(plan_->viewpoints_size()));
+
+  // Without the token the page says why it shows nothing.
+  const std::string refused =
+      Chromium(dir + "/profile2", "--dump-dom", url.substr(0, url.find('#')));
+  EXPECT_NE(refused.find("data-state=\"error\""), std::string::npos) << refused.substr(0, 2000);
+  EXPECT_NE(refused.find("#token="), std::string::npos);
+
+  // The screenshot, kept for people to look at: a rendered scene is far from a blank page.
+  fs::create_directories(COVPLAN_ARTIFACT_DIR);
+  const std::string shot = std::string(COVPLAN_ARTIFACT_DIR) + "/viewer_artificial.png";
+  fs::remove(shot);
+  Chromium(dir + "/profile3", "--screenshot=" + shot, url);
+  ASSERT_TRUE(fs::exists(shot));
+  EXPECT_GT(fs::file_size(shot), 40000u) << shot;
+}
+
+}  // namespace
+}  // namespace covplan
