@@ -76,6 +76,7 @@ pkg_check_modules(RE2 REQUIRED IMPORTED_TARGET re2)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 # COIN-OR CBC (coinor-libcbc-dev): the mip viewpoint selector's integer programs.
 pkg_check_modules(CBC REQUIRED IMPORTED_TARGET cbc)
+pkg_check_modules(PROJ REQUIRED IMPORTED_TARGET proj)  # GeoJSON from IfcMapConversion
 # PCL: only the components the voxel filter needs ('io' would pull in VTK).
 find_package(PCL 1.13 REQUIRED COMPONENTS common filters)
 

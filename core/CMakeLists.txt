@@ -88,12 +88,12 @@ target_link_libraries(covplan_viewpoints PUBLIC covplan_model PRIVATE TBB::tbb a
 # Exports of plans (JSON, PLY, PNG maps, robot-stack files, plan.glb).
 add_library(covplan_plan STATIC plan/coverage_report.cc plan/internal/unreachable_diagnosis.cc
   plan/internal/label_placement.cc plan/mission_time.cc plan/plan_builder.cc plan/plan_export.cc
-  plan/plan_map.cc plan/plan_scene.cc plan/robot_exports.cc
+  plan/geo_export.cc plan/plan_map.cc plan/plan_scene.cc plan/robot_exports.cc
   plan/plan_options.cc plan/sweep.cc)
 covplan_headers(covplan_plan PUBLIC core/plan)
 target_compile_options(covplan_plan PRIVATE ${COVPLAN_WARNINGS})
 target_link_libraries(covplan_plan PUBLIC covplan_viewpoints covplan_route PRIVATE absl::str_format
-  TinyGLTF::TinyGLTF)
+  TinyGLTF::TinyGLTF PkgConfig::PROJ nlohmann_json::nlohmann_json)
 
 # The route stage (paper §III-E).
 add_library(covplan_route STATIC

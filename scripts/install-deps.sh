@@ -11,7 +11,7 @@ PACKAGES=(
   libpcl-dev libboost-dev libre2-dev libcli11-dev libspdlog-dev libfmt-dev libpng-dev libssl-dev libsqlite3-dev libcpp-httplib-dev
   libcairo2-dev fonts-dejavu-core libyaml-cpp-dev
   libprotobuf-dev protobuf-compiler libgrpc++-dev protobuf-compiler-grpc libabsl-dev
-  libgtest-dev libgmock-dev libbenchmark-dev prometheus-cpp-dev nlohmann-json3-dev coinor-libcbc-dev libtinygltf-dev
+  libgtest-dev libgmock-dev libbenchmark-dev prometheus-cpp-dev nlohmann-json3-dev coinor-libcbc-dev libtinygltf-dev libproj-dev
   python3-grpcio python3-protobuf python3-prometheus-client openssl
   "$@"
 )
@@ -30,13 +30,14 @@ for p in "${PACKAGES[@]}"; do
   fi
 done
 npm_packages() {
-  # web-ifc (the IFC reader) and three (the viewer) as pinned in package.json and
+  # web-ifc (the IFC reader), three (the viewer) and playwright-core (its test, driving Debian's
+  # Chromium; it downloads no browser) as pinned in package.json and
   # package-lock.json (npm ci installs exactly the lock); nothing to do when both are there.
   local root
   root=$(cd "$(dirname "$0")/.." && pwd)
   [ -f "$root/package.json" ] || return 0
   local pkg want have stale=""
-  for pkg in web-ifc three; do
+  for pkg in web-ifc three playwright-core; do
     want=$(sed -n "s/.*\"$pkg\": *\"\\([^\"]*\\)\".*/\\1/p" "$root/package.json" | head -1)
     have=$(sed -n 's/.*"version": *"\([^"]*\)".*/\1/p' "$root/node_modules/$pkg/package.json" \
       2>/dev/null | head -1 || true)

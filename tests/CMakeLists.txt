@@ -105,12 +105,14 @@ covplan_test(covplan_route_tests
   SOURCES
     unit/plan/plan_builder_test.cc
     unit/plan/plan_map_test.cc
+    unit/plan/geo_export_test.cc
     unit/plan/plan_scene_test.cc
     unit/plan/robot_exports_test.cc
     unit/plan/unreachable_diagnosis_test.cc
     unit/route/route_test.cc
     unit/route/tsp_test.cc
-  LIBS covplan_route covplan_plan covplan_execution yaml-cpp TinyGLTF::TinyGLTF)
+  LIBS covplan_route covplan_plan covplan_execution yaml-cpp TinyGLTF::TinyGLTF PkgConfig::PROJ
+       nlohmann_json::nlohmann_json)
 covplan_headers(covplan_route_tests PRIVATE tests/unit/plan/artificial_plan.h)
 
 # Whole plans on the real buildings of ../shared/models (label "buildings": the sanitizer step
@@ -168,9 +170,10 @@ if(NOT COVPLAN_CHROMIUM_BIN)
 endif()
 covplan_test(covplan_viewer_tests SERVER LABEL integration
   SOURCES integration/viewer_test.cc
-  LIBS covplan_robot covplan_remote covplan_model PkgConfig::HTTPLIB)
+  LIBS covplan_robot covplan_remote covplan_model PkgConfig::HTTPLIB nlohmann_json::nlohmann_json)
 target_compile_definitions(covplan_viewer_tests PRIVATE
-  COVPLAN_CHROMIUM="${COVPLAN_CHROMIUM_BIN}" COVPLAN_ARTIFACT_DIR="${PROJECT_BINARY_DIR}/artifacts")
+  COVPLAN_CHROMIUM="${COVPLAN_CHROMIUM_BIN}" COVPLAN_ARTIFACT_DIR="${PROJECT_BINARY_DIR}/artifacts"
+  COVPLAN_VIEWER_CHECK_JS="${CMAKE_CURRENT_SOURCE_DIR}/integration/viewer_check.js")
 
 covplan_test(covplan_execution_integration_tests SERVER LABEL integration
   SOURCES integration/execution_test.cc

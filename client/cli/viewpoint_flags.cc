@@ -73,6 +73,12 @@ std::shared_ptr<ViewpointFlags> AddViewpointFlags(flags::Command app, bool with_
     app.Option("--tsp", o->tsp, "waypoint order solver: ils, mst_sa (paper) or exact (<= 12)")
         .ShowDefault();
     app.Flag("--return-to-start", o->return_to_start, "close the route back at the start");
+    app.Option("--map-frame", o->map_frame,
+               "write the robot-stack exports (nav2 waypoints, occupancy maps, stops.csv, "
+               "stops.geojson) in this robot map frame, e.g. map (default: the plan's frame)");
+    app.Option("--map-alignment", o->map_alignment,
+               "with --map-frame: x,y,z,yaw_deg taking the plan's frame to the map's: a point p "
+               "is R_z(yaw) p + (x, y, z) on the map (default 0,0,0,0)");
   }
   return o;
 }
@@ -107,6 +113,23 @@ absl::StatusOr<v1::PlanOptions> ToPlanOptions(const ViewpointFlags& f) {
   o.set_tsp(f.tsp);
   o.set_return_to_start(f.return_to_start);
   o.set_seed(f.seed);
+  if (!f.map_alignment.empty() && f.map_frame.empty()) {
+    return absl::InvalidArgumentError("--map-alignment needs --map-frame (the map's frame name)");
+  }
+  if (!f.map_frame.empty()) {
+    v1::MapAlignment* a = o.mutable_map_alignment();
+    a->set_frame_id(f.map_frame);
+    if (!f.map_alignment.empty()) {
+      std::vector<double> v;
+      if (!ParseDoubles(f.map_alignment, 4, v)) {
+        return absl::InvalidArgumentError("--map-alignment needs x,y,z,yaw_deg (metres, degrees)");
+      }
+      a->mutable_translation()->set_x(v[0]);
+      a->mutable_translation()->set_y(v[1]);
+      a->mutable_translation()->set_z(v[2]);
+      a->set_yaw_deg(v[3]);
+    }
+  }
   return o;
 }
 

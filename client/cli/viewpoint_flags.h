@@ -30,6 +30,7 @@ struct ViewpointFlags {
   bool return_to_start = false;
   bool exact_occlusion = false;  // --exact-occlusion: no occlusion cull
   double max_candidate_target_pairs = kDefaultMaxCandidateTargetPairs;  // 0: no limit
+  std::string map_frame, map_alignment;  // --map-frame NAME, --map-alignment x,y,z,yaw_deg
 };
 
 // The work limit of a local plan (the server's default and message; EstimatePlan): OK, or the

@@ -43,7 +43,7 @@ inline constexpr uint32_t kBundleFormatVersion = 3;
 // Bumped when the model stage makes another bundle from the same file and parameters (the BIM
 // semantics, the pinned web-ifc): part of the bundle key, so bundles cached by an older
 // covplan are converted again instead of reused.
-inline constexpr uint32_t kModelStageRevision = 4;
+inline constexpr uint32_t kModelStageRevision = 5;
 
 struct ModelBundle {
   ModelBundle();

@@ -148,6 +148,16 @@ absl::Status Conversion::LoadIfcModel() {
   *m.mutable_elements() = h.elements();
   *m.mutable_ifc_storeys() = h.storeys();
   *m.mutable_origin_offset_m() = h.origin_offset_m();
+  // The file's georeference holds for the model frame only when no transform moved it.
+  if (h.has_georeference()) {
+    if (transform.matrix().isIdentity(1e-12)) {
+      *m.mutable_georeference() = h.georeference();
+    } else {
+      ctx.Warn(
+          "the IFC's georeference (IfcSite location, IfcMapConversion) is not used: the "
+          "conversion's transform moves the model out of the IFC's frame");
+    }
+  }
   for (const auto& [cls, n] : g.excluded_triangles_by_class) {
     (*m.mutable_excluded_triangles_by_class())[cls] = n;
   }

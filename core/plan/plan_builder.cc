@@ -211,6 +211,7 @@ absl::StatusOr<PlanResult> BuildPlanFromRewards(const ModelBundle& bundle,
   r->set_scan_time_s(request.scan_time_s);
   r->set_speed_mps(request.speed_mps);
   r->set_seed(vr.seed);
+  if (request.map_alignment) *r->mutable_map_alignment() = *request.map_alignment;
   ToModelFrame(bundle, plan);
   return out;
 }

@@ -14,6 +14,8 @@
 #ifndef COVPLAN_CORE_PLAN_PLAN_BUILDER_H_
 #define COVPLAN_CORE_PLAN_PLAN_BUILDER_H_
 
+#include <optional>
+
 #include "core/route/route_builder.h"
 #include "core/route/tsp.h"
 #include "core/viewpoints/viewpoint_stage.h"
@@ -32,6 +34,8 @@ struct PlanRequest {
   Objective objective = Objective::kStops;
   double scan_time_s = 0;  // per stop
   double speed_mps = 1.0;  // driving
+  // The robot map the robot-stack exports are in (robot_exports.h); none: the plan's frame.
+  std::optional<v1::MapAlignment> map_alignment;
 };
 
 struct PlanResult {

@@ -13,6 +13,7 @@
 #include "absl/strings/str_split.h"
 #include "core/plan/coverage_report.h"
 #include "core/plan/internal/label_placement.h"
+#include "core/plan/geo_export.h"
 #include "core/plan/plan_export.h"
 #include "core/plan/plan_palette.h"
 #include "core/plan/plan_scene.h"
@@ -378,6 +379,7 @@ std::vector<std::pair<std::string, std::string>> PlanFiles(const ModelBundle& bu
   files.emplace_back("elements.json", json);
   files.emplace_back("elements.csv", ElementCoverageCsv(plan.plan.coverage()));
   for (auto& file : RobotExportFiles(bundle, plan)) files.push_back(std::move(file));
+  files.emplace_back("stops.geojson", StopsGeoJson(bundle, plan.plan));
   if (auto glb = EncodePlanGlb(bundle, plan, seen); glb.ok()) {
     files.emplace_back("plan.glb", *std::move(glb));
   }

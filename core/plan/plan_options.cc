@@ -1,6 +1,7 @@
 #include "core/plan/plan_options.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 
 #include "absl/strings/str_format.h"
@@ -75,6 +76,26 @@ absl::StatusOr<PlanRequest> ToPlanRequest(const v1::PlanOptions& o, const ModelB
       return absl::InvalidArgumentError("options.refinement_rounds must be in [0, 8]");
     }
     v.refinement.rounds = static_cast<int>(o.refinement_rounds());
+  }
+  if (o.has_map_alignment()) {
+    const v1::MapAlignment& a = o.map_alignment();
+    const std::string& f = a.frame_id();
+    const bool frame_ok =
+        !f.empty() && f.size() <= 100 && std::all_of(f.begin(), f.end(), [](char c) {
+          return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '/' || c == '-';
+        });
+    if (!frame_ok) {
+      return absl::InvalidArgumentError(
+          "options.map_alignment.frame_id must be a frame name like map or site/map: 1-100 "
+          "letters, digits, '_', '/' or '-'");
+    }
+    const auto& t = a.translation();
+    if (!std::isfinite(t.x()) || !std::isfinite(t.y()) || !std::isfinite(t.z()) ||
+        !std::isfinite(a.yaw_deg())) {
+      return absl::InvalidArgumentError(
+          "options.map_alignment: translation and yaw_deg must be finite");
+    }
+    r.map_alignment = a;
   }
   if (o.objective().empty() || o.objective() == "stops") {
     r.objective = Objective::kStops;

@@ -1,5 +1,7 @@
-// Exports of a plan that robot stacks load, all in the plan's frame (Plan.frame_id), metres,
-// z up, headings counter-clockwise from +x:
+// Exports of a plan that robot stacks load, all in the robot map's frame when the request has a
+// MapAlignment (plan.request.map_alignment: a point p of the plan's frame is R_z(yaw) p + t
+// there, a heading turns by the yaw, and the occupancy maps are resampled onto the map's axes),
+// else in the plan's frame (Plan.frame_id); metres, z up, headings counter-clockwise from +x:
 //
 // - map_storey_N.pgm + map_storey_N.yaml: the storey's occupancy map in ROS map_server's format
 //   (0.05 m per pixel, coarser where a side would pass 4,000 pixels; trinary: 254 free floor, 0

@@ -68,7 +68,7 @@ const clipAbove = new THREE.Plane(new THREE.Vector3(0, -1, 0), 1e6);
 const clipping = [clipBelow, clipAbove];
 
 // A number as a sprite that always faces the camera.
-function label(text) {
+function label(text, small) {
   const canvas = document.createElement('canvas');
   canvas.width = 128; canvas.height = 64;
   const g = canvas.getContext('2d');
@@ -81,7 +81,7 @@ function label(text) {
   const sprite = new THREE.Sprite(new THREE.SpriteMaterial({
     map: new THREE.CanvasTexture(canvas), depthTest: false, clippingPlanes: clipping }));
   sprite.material.sizeAttenuation = false;  // the same size on screen at any distance
-  sprite.scale.set(0.036, 0.018, 1);
+  sprite.scale.set(small ? 0.024 : 0.036, small ? 0.012 : 0.018, 1);
   sprite.renderOrder = 10;
   return sprite;
 }
@@ -116,7 +116,8 @@ function setSolid(solid) {
     st.object.traverse((o) => {
       if (!o.isMesh) return;
       o.material.transparent = !solid;
-      o.material.opacity = solid ? 1 : 0.28;
+      o.material.opacity = solid ? 1 : 0.4;
+      o.material.color.setHex(solid ? 0xc8c8cd : 0x8c8c96);
       o.material.depthWrite = solid;
       o.material.needsUpdate = true;
     });
@@ -171,7 +172,8 @@ function setUpScene(gltf) {
     if (o.material) {
       o.material.clippingPlanes = clipping;
       if (o.isPoints) {
-        o.material.size = 3;
+        // What is left to do stands out; covered surface stays in the background.
+        o.material.size = /not_covered/.test(o.name) ? 4 : 2;
         o.material.sizeAttenuation = false;
       }
     }
@@ -190,7 +192,7 @@ function setUpScene(gltf) {
     const sensor = stop.object.getObjectByName('stop_' + stop.order + '_sensor');
     const p = new THREE.Vector3();
     (sensor || stop.object).getWorldPosition(p);
-    stop.label = label(String(stop.order));
+    stop.label = label(String(stop.order), state.stops.length > 50);
     stop.label.position.copy(p).add(new THREE.Vector3(0, 0.35, 0));
     scene.add(stop.label);
   }

@@ -143,6 +143,33 @@ if(exact_ratio LESS 0.98)
   message(FATAL_ERROR "--exact-occlusion: coverage ${exact_ratio}")
 endif()
 run(FALSE ${COVPLAN} plan ${WORK}/a.obj --cache ${WORK}/cache --tsp concorde)
+# A robot map: the robot-stack files in its frame, the plan's own files in the plan's frame.
+run(TRUE ${COVPLAN} plan ${WORK}/a.obj --cache ${WORK}/cache --out ${WORK}/plan_map --json -q
+    --selector greedy --map-frame site/map --map-alignment 10,20,0,90)
+string(JSON map_frame GET "${OUT}" request map_alignment frame_id)
+string(JSON map_yaw GET "${OUT}" request map_alignment yaw_deg)
+string(JSON plan_frame GET "${OUT}" frame_id)
+if(NOT map_frame STREQUAL "site/map" OR NOT map_yaw EQUAL 90 OR NOT plan_frame STREQUAL "model")
+  message(FATAL_ERROR "plan.json should echo the map alignment (${map_frame}, ${map_yaw}, ${plan_frame})")
+endif()
+file(READ ${WORK}/plan_map/waypoints_storey_0.yaml waypoints)
+file(READ ${WORK}/plan_map/stops.csv stops_csv)
+file(READ ${WORK}/plan_map/stops.geojson geojson)
+string(JSON geo_frame GET "${geojson}" covplan frame_id)
+if(NOT waypoints MATCHES "frame_id: site/map" OR NOT stops_csv MATCHES ",site/map\n"
+   OR NOT geo_frame STREQUAL "site/map")
+  message(FATAL_ERROR "the robot-stack files should be in site/map:\n${waypoints}\n${geo_frame}")
+endif()
+foreach(f plan.glb stops.geojson)
+  if(NOT EXISTS ${WORK}/plan_map/${f})
+    message(FATAL_ERROR "covplan plan wrote no ${f}")
+  endif()
+endforeach()
+run(FALSE ${COVPLAN} plan ${WORK}/a.obj --cache ${WORK}/cache --out ${WORK}/plan_bad -q
+    --map-alignment 1,2,0,0)
+if(NOT ERR MATCHES "--map-frame")
+  message(FATAL_ERROR "--map-alignment without --map-frame should say so:\n${ERR}")
+endif()
 # The server's work limit applies to a local plan too, says how to change the request, and can be
 # raised (issue 21): the building's ~2e7 candidate-target pairs are refused under a 1e6 limit,
 # 1 cm candidates (200,000 of them, ~1.5e10 pairs) under 1e9.

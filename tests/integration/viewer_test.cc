@@ -1,15 +1,16 @@
 // The browser viewer against the real server (server/viewer_http.h): its /api/ routes follow
 // the token rules of the gRPC API and serve the plan, its plan.glb and the live sessions; the
-// page, opened in Debian's Chromium (headless, software WebGL), loads the scene with one marker
-// per stop of the plan and shows the robot driving it. A screenshot is kept in
-// <build>/artifacts/viewer_artificial.png.
+// page, opened in Debian's Chromium (headless, software WebGL, driven by Playwright), loads the
+// scene with one marker per stop of the plan and shows the robot driving it. A screenshot is
+// kept in <build>/artifacts/viewer_artificial.png.
 #include <google/protobuf/util/json_util.h>
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <regex>
+#include <nlohmann/json.hpp>
 
 #include "client/remote/remote_client.h"
 #include "client/robot/robot_session.h"
@@ -45,7 +46,8 @@ std::string Token(const std::string& data_dir, const std::string& project) {
 class ViewerTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    const std::string dir = testing_util::FreshDir("viewer");
+    // CTest runs each test in a process of its own, two at a time: a folder per process.
+    const std::string dir = testing_util::FreshDir("viewer_" + std::to_string(getpid()));
     data_ = new std::string(dir + "/data");
     fs::create_directories(*data_);
     alpha_ = new std::string(Token(*data_, "alpha"));
@@ -146,15 +148,16 @@ TEST_F(ViewerTest, ApiFollowsTheTokenRulesAndServesThePlanItsSceneAndLiveSession
   EXPECT_EQ(http.Get(api + "/sessions", Bearer(*beta_))->status, 403);
 }
 
-// Chromium as the probe of this machine kind starts it: no sandbox as root, no GPU (WebGL on
-// SwiftShader), no background networking on a closed network, a fresh profile.
-std::string Chromium(const std::string& profile, const std::string& what, const std::string& url) {
-  return Run(std::string(COVPLAN_CHROMIUM) +
-             " --headless --no-sandbox --use-angle=swiftshader --enable-unsafe-swiftshader"
-             " --no-first-run --disable-background-networking --disable-component-update"
-             " --disable-sync --window-size=1400,900 --virtual-time-budget=30000"
-             " --user-data-dir=" +
-             profile + " " + what + " '" + url + "' 2>/dev/null");
+// What the page shows in Debian's Chromium, driven by Playwright (viewer_check.js): it waits for
+// the page to leave "loading" (and for a robot, when asked) instead of guessing a time.
+nlohmann::json Shown(const std::string& url, const std::string& screenshot = "",
+                     bool wait_robots = false) {
+  const std::string out = Run(
+      "node " + std::string(COVPLAN_VIEWER_CHECK_JS) + " " + COVPLAN_CHROMIUM + " '" + url + "'" +
+      (screenshot.empty() ? "" : " " + screenshot) + (wait_robots ? " --wait-robots" : ""));
+  auto shown = nlohmann::json::parse(out, nullptr, /*allow_exceptions=*/false);
+  EXPECT_FALSE(shown.is_discarded()) << "viewer_check.js printed: " << out;
+  return shown.is_discarded() ? nlohmann::json::object() : shown;
 }
 
 TEST_F(ViewerTest, PageShowsEveryStopAndTheRobotInChromium) {
@@ -168,42 +171,26 @@ TEST_F(ViewerTest, PageShowsEveryStopAndTheRobotInChromium) {
   *u.mutable_position() = plan_->viewpoints(0).base_position();
   ASSERT_TRUE(robot.Send(u).ok());
 
-  const std::string dir = testing_util::FreshDir("viewer_chromium");
   const std::string url = "http://127.0.0.1:" + std::to_string(server_->metrics_port()) +
                           "/viewer/" + *job_ + "#token=" + *alpha_;
-  const std::string dom = Chromium(dir + "/profile1", "--dump-dom", url);
-  std::smatch m;
-  ASSERT_TRUE(std::regex_search(dom, m, std::regex("<body[^>]*>"))) << dom.substr(0, 2000);
-  const std::string body = m.str();
-  EXPECT_NE(body.find("data-state=\"ready\""), std::string::npos) << body << "\n" << dom;
-  EXPECT_NE(body.find("data-stop-count=\"" + std::to_string(plan_->viewpoints_size()) + "\""),
-            std::string::npos)
-      << body;
-  EXPECT_NE(body.find("data-storey-count=\"1\""), std::string::npos) << body;
-  // spot-9, and spot-7 when the tests run in one process.
-  EXPECT_TRUE(std::regex_search(body, std::regex("data-robot-count=\"[1-9]"))) << body;
-  EXPECT_NE(dom.find("spot-9"), std::string::npos);  // the robots panel names it
-  // One row per stop in the stop list.
-  size_t rows = 0;
-  for (size_t at = dom.find("class=\"stop"); at != std::string::npos;
-       at = dom.find("class=\"stop", at + 1)) {
-    ++rows;
-  }
-  EXPECT_EQ(rows, static_cast<size_t>(plan_->viewpoints_size()));
-
-  // Without the token the page says why it shows nothing.
-  const std::string refused =
-      Chromium(dir + "/profile2", "--dump-dom", url.substr(0, url.find('#')));
-  EXPECT_NE(refused.find("data-state=\"error\""), std::string::npos) << refused.substr(0, 2000);
-  EXPECT_NE(refused.find("#token="), std::string::npos);
-
   // The screenshot, kept for people to look at: a rendered scene is far from a blank page.
   fs::create_directories(COVPLAN_ARTIFACT_DIR);
   const std::string shot = std::string(COVPLAN_ARTIFACT_DIR) + "/viewer_artificial.png";
   fs::remove(shot);
-  Chromium(dir + "/profile3", "--screenshot=" + shot, url);
+  const nlohmann::json shown = Shown(url, shot, /*wait_robots=*/true);
+  EXPECT_EQ(shown.value("state", ""), "ready") << shown.dump();
+  EXPECT_EQ(shown.value("stopCount", -1), plan_->viewpoints_size()) << shown.dump();
+  EXPECT_EQ(shown.value("rows", -1), plan_->viewpoints_size()) << "a list row per stop";
+  EXPECT_EQ(shown.value("storeyCount", -1), 1);
+  EXPECT_GE(shown.value("robotCount", 0), 1);  // spot-9, and spot-7 when the tests share a server
+  EXPECT_NE(shown.value("robotsText", "").find("spot-9"), std::string::npos) << shown.dump();
   ASSERT_TRUE(fs::exists(shot));
   EXPECT_GT(fs::file_size(shot), 40000u) << shot;
+
+  // Without the token the page says why it shows nothing.
+  const nlohmann::json refused = Shown(url.substr(0, url.find('#')));
+  EXPECT_EQ(refused.value("state", ""), "error") << refused.dump();
+  EXPECT_NE(refused.value("status", "").find("#token="), std::string::npos) << refused.dump();
 }
 
 }  // namespace

@@ -7,7 +7,8 @@
 //   "CPIFC001"                                      8 bytes
 //   header: u64 length + UTF-8 JSON, the covplan.v1.IfcImportHeader message (bundle.proto):
 //     schema, web_ifc_version, origin_offset_m, storeys [{global_id, name, elevation_m}],
-//     elements [{global_id, ifc_class, name, storey, predefined_type, express_id}], messages
+//     elements [{global_id, ifc_class, name, storey, predefined_type, express_id}],
+//     georeference (IfcSite's location and true north, IfcMapConversion; when the file has one)
 //   vertices: u64 count + count × 3 float32 (x, y, z)
 //   triangles: u64 count + count × 3 uint32 (indices into the vertices)
 //   triangle_element: u64 count (= triangles) + count × uint32 (index into elements)
@@ -46,25 +47,82 @@ function number(attr) {
 const kSiPrefix = {EXA: 1e18, PETA: 1e15, TERA: 1e12, GIGA: 1e9, MEGA: 1e6, KILO: 1e3, HECTO: 1e2,
   DECA: 1e1, DECI: 1e-1, CENTI: 1e-2, MILLI: 1e-3, MICRO: 1e-6, NANO: 1e-9};
 
+// Metres per unit of a length unit (IfcSIUnit with its prefix, or IfcConversionBasedUnit);
+// null for another kind of unit.
+function metresPerUnit(api, model, unit) {
+  if (!unit || !unit.UnitType || unit.UnitType.value !== 'LENGTHUNIT') return null;
+  if (unit.Prefix !== undefined || unit.Name && unit.Name.value === 'METRE') {
+    return unit.Prefix && unit.Prefix.value ? kSiPrefix[unit.Prefix.value] || 1 : 1;
+  }
+  if (unit.ConversionFactor) {  // IfcConversionBasedUnit: factor × its base unit
+    const m = api.GetLine(model, unit.ConversionFactor.value);
+    const base = m && m.UnitComponent ? api.GetLine(model, m.UnitComponent.value) : null;
+    const basePrefix = base && base.Prefix && base.Prefix.value ? kSiPrefix[base.Prefix.value] : 1;
+    const factor = m ? number(m.ValueComponent) : 0;
+    if (factor > 0) return factor * (basePrefix || 1);
+  }
+  return null;
+}
+
 function lengthUnitScale(api, model, WebIFC) {
   const assignments = api.GetLineIDsWithType(model, WebIFC.IFCUNITASSIGNMENT);
   for (let i = 0; i < assignments.size(); i++) {
     for (const ref of api.GetLine(model, assignments.get(i)).Units || []) {
-      const unit = api.GetLine(model, ref.value);
-      if (!unit || !unit.UnitType || unit.UnitType.value !== 'LENGTHUNIT') continue;
-      if (unit.Prefix !== undefined || unit.Name && unit.Name.value === 'METRE') {
-        return unit.Prefix && unit.Prefix.value ? kSiPrefix[unit.Prefix.value] || 1 : 1;
-      }
-      if (unit.ConversionFactor) {  // IfcConversionBasedUnit: factor × its base unit
-        const m = api.GetLine(model, unit.ConversionFactor.value);
-        const base = m && m.UnitComponent ? api.GetLine(model, m.UnitComponent.value) : null;
-        const basePrefix = base && base.Prefix && base.Prefix.value ? kSiPrefix[base.Prefix.value] : 1;
-        const factor = m ? number(m.ValueComponent) : 0;
-        if (factor > 0) return factor * (basePrefix || 1);
-      }
+      const scale = metresPerUnit(api, model, api.GetLine(model, ref.value));
+      if (scale !== null) return scale;
     }
   }
   return 1;
+}
+
+// An IfcCompoundPlaneAngleMeasure (degrees, minutes, seconds, millionths of a second, each with
+// the angle's sign) in degrees; null when absent.
+function compoundAngle(attr) {
+  const parts = attr && Array.isArray(attr.value) ? attr.value.map(Number) : null;
+  if (!parts || parts.length < 3 || !parts.every(Number.isFinite)) return null;
+  return parts[0] + parts[1] / 60 + (parts[2] + (parts[3] || 0) / 1e6) / 3600;
+}
+
+// The georeference message of bundle.proto, or null when the file says nothing of it.
+function georeference(api, model, WebIFC, unitScale) {
+  const g = {};
+  const sites = api.GetLineIDsWithType(model, WebIFC.IFCSITE);
+  for (let i = 0; i < sites.size() && !g.has_site_location; i++) {
+    const s = api.GetLine(model, sites.get(i));
+    const lat = compoundAngle(s.RefLatitude), lon = compoundAngle(s.RefLongitude);
+    if (lat === null || lon === null || Math.abs(lat) > 90 || Math.abs(lon) > 180) continue;
+    Object.assign(g, {has_site_location: true, latitude_deg: lat, longitude_deg: lon,
+                      elevation_m: number(s.RefElevation) * unitScale});
+  }
+  const contexts = api.GetLineIDsWithType(model, WebIFC.IFCGEOMETRICREPRESENTATIONCONTEXT);
+  for (let i = 0; i < contexts.size(); i++) {
+    const c = api.GetLine(model, contexts.get(i));
+    if (c.TrueNorth && g.true_north_deg === undefined) {
+      const d = api.GetLine(model, c.TrueNorth.value);
+      const r = (d && d.DirectionRatios || []).map(number);
+      if (r.length >= 2 && Math.hypot(r[0], r[1]) > 0) {
+        g.true_north_deg = Math.atan2(-r[0], r[1]) * 180 / Math.PI;  // from +y, ccw
+      }
+    }
+  }
+  const conversions = api.GetLineIDsWithType(model, WebIFC.IFCMAPCONVERSION);
+  if (conversions.size() > 0) {
+    const m = api.GetLine(model, conversions.get(0));
+    const crs = m.TargetCRS ? api.GetLine(model, m.TargetCRS.value) : null;
+    const a = m.XAxisAbscissa ? number(m.XAxisAbscissa) : 1;
+    const b = m.XAxisOrdinate ? number(m.XAxisOrdinate) : 0;
+    // Eastings and northings are in the CRS's map unit (the project's when it names none);
+    // Scale takes project units to map units. Written here in metres, scale per model metre.
+    const mapUnit = crs && crs.MapUnit ? metresPerUnit(api, model, api.GetLine(model, crs.MapUnit.value)) : null;
+    const perMapUnit = mapUnit || unitScale;
+    Object.assign(g, {has_map_conversion: true, crs_name: crs ? text(crs.Name) : '',
+                      eastings: number(m.Eastings) * perMapUnit,
+                      northings: number(m.Northings) * perMapUnit,
+                      orthogonal_height: number(m.OrthogonalHeight) * perMapUnit,
+                      x_axis_abscissa: a, x_axis_ordinate: b,
+                      scale: (m.Scale ? number(m.Scale) : 1) * perMapUnit / unitScale});
+  }
+  return g.has_site_location || g.has_map_conversion ? g : null;
 }
 
 async function main() {
@@ -200,6 +258,8 @@ async function main() {
     storeys,
     elements,
   };
+  const geo = georeference(api, model, WebIFC, unitScale);
+  if (geo) header.georeference = geo;
   const json = Buffer.from(JSON.stringify(header), 'utf8');
   const nv = verts.length / 3, nt = tris.length;
   const out = Buffer.alloc(8 + 8 + json.length + 8 + nv * 12 + 8 + nt * 12 + 8 + nt * 4);

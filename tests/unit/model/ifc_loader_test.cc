@@ -74,6 +74,34 @@ TEST(IfcLoader, Ifc4x3LoadsWhole) {
   }
 }
 
+// IFC4's IfcMapConversion, added here to the shared house (millimetres) with a CRS in metres:
+// eastings in the map's unit, Scale from the project's millimetres to it.
+TEST(IfcLoader, MapConversionInTheCrsUnitsWithTrueNorth) {
+  COVPLAN_SHARED_MODEL_OR_SKIP(path, kHouse);
+  auto text = ReadFile(path);
+  ASSERT_TRUE(text.ok()) << text.status();
+  std::string ifc = *text;
+  const size_t end = ifc.rfind("ENDSEC;");
+  ASSERT_NE(end, std::string::npos);
+  ifc.insert(end,
+             "#990000=IFCSIUNIT(*,.LENGTHUNIT.,$,.METRE.);\n"
+             "#990001=IFCPROJECTEDCRS('EPSG:25832',$,$,$,$,$,#990000);\n"
+             "#990002=IFCMAPCONVERSION(#11,#990001,500123.25,5700456.5,101.5,0.8660254,0.5,"
+             "0.001);\n");
+  auto m = LoadIfc(testing_util::WriteInFreshDir("ifc_map", "house.ifc", ifc));
+  ASSERT_TRUE(m.ok()) << m.status();
+  const auto& geo = m->header.georeference();
+  ASSERT_TRUE(geo.has_map_conversion());
+  EXPECT_EQ(geo.crs_name(), "EPSG:25832");
+  EXPECT_DOUBLE_EQ(geo.eastings(), 500123.25);
+  EXPECT_DOUBLE_EQ(geo.northings(), 5700456.5);
+  EXPECT_DOUBLE_EQ(geo.orthogonal_height(), 101.5);
+  EXPECT_NEAR(geo.scale(), 1.0, 1e-12);  // map metres per model metre
+  EXPECT_NEAR(geo.x_axis_ordinate(), 0.5, 1e-12);
+  EXPECT_FALSE(geo.has_site_location());        // the house's site has no RefLatitude
+  EXPECT_NEAR(geo.true_north_deg(), 0, 1e-12);  // TrueNorth (0, 1)
+}
+
 TEST(IfcLoader, Ifc2x3StoreysAndContainment) {
   COVPLAN_SHARED_MODEL_OR_SKIP(path, kDuplex);
   auto m = LoadIfc(path);
@@ -85,6 +113,13 @@ TEST(IfcLoader, Ifc2x3StoreysAndContainment) {
   ASSERT_EQ(elevation.count("Level 2"), 1u);
   EXPECT_NEAR(elevation["Level 1"], 0.0, 1e-6);
   EXPECT_NEAR(elevation["Level 2"], 3.1, 1e-6);
+  // IfcSite's location: 41° 52' 27.84" N, 87° 38' 21.839999" W (Chicago), no TrueNorth.
+  const auto& geo = m->header.georeference();
+  EXPECT_TRUE(geo.has_site_location());
+  EXPECT_NEAR(geo.latitude_deg(), 41 + 52 / 60.0 + 27.84 / 3600, 1e-9);
+  EXPECT_NEAR(geo.longitude_deg(), -(87 + 38 / 60.0 + 21.839999 / 3600), 1e-9);
+  EXPECT_DOUBLE_EQ(geo.true_north_deg(), 0);
+  EXPECT_FALSE(geo.has_map_conversion());
   // Every door is contained in a storey; the stair flights through their stair.
   for (const auto& e : m->header.elements()) {
     if (e.ifc_class() == "IfcDoor" || e.ifc_class() == "IfcStairFlight") {

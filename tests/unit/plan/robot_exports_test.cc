@@ -11,6 +11,7 @@
 #include <set>
 #include <sstream>
 
+#include "core/plan/plan_options.h"
 #include "tests/support/test_meshes.h"
 #include "tests/unit/plan/artificial_plan.h"
 
@@ -111,6 +112,104 @@ TEST(RobotExports, MapsAndWaypointsLoadAsRosToolsReadThem) {
     ++rows;
   }
   EXPECT_EQ(rows, plan->plan.viewpoints_size() + 1);
+}
+
+struct Pose {
+  double x, y, z, yaw;
+};
+std::vector<Pose> Waypoints(const std::string& yaml, std::string* frame) {
+  const YAML::Node wp = YAML::Load(yaml);
+  *frame = wp["frame_id"].as<std::string>();
+  std::vector<Pose> out;
+  for (const YAML::Node& w : wp["waypoints"]) {
+    const YAML::Node p = w["pose"]["position"], q = w["pose"]["orientation"];
+    out.push_back({p["x"].as<double>(), p["y"].as<double>(), p["z"].as<double>(),
+                   2 * std::atan2(q["z"].as<double>(), q["w"].as<double>())});
+  }
+  return out;
+}
+
+// The map's value at a point of its frame, as map_server places pixels; -1 outside.
+int MapValue(const std::string& yaml, const Pgm& pgm, double x, double y) {
+  const YAML::Node map = YAML::Load(yaml);
+  const double r = map["resolution"].as<double>();
+  const auto origin = map["origin"].as<std::vector<double>>();
+  const int px = static_cast<int>(std::floor((x - origin[0]) / r));
+  const int row = pgm.height - 1 - static_cast<int>(std::floor((y - origin[1]) / r));
+  if (px < 0 || px >= pgm.width || row < 0 || row >= pgm.height) return -1;
+  return static_cast<unsigned char>(pgm.pixels[static_cast<size_t>(row) * pgm.width + px]);
+}
+
+TEST(RobotExports, MapAlignmentPutsEveryRobotExportInTheRobotsFrame) {
+  const ModelBundle& bundle = testing_util::ArtificialBundle();
+  const PlanResult& plan = testing_util::ArtificialPlan();
+  ASSERT_GT(plan.plan.viewpoints_size(), 1);
+  PlanResult aligned = plan;
+  v1::MapAlignment* a = aligned.plan.mutable_request()->mutable_map_alignment();
+  a->set_frame_id("site/map");
+  a->mutable_translation()->set_x(12.5);
+  a->mutable_translation()->set_y(-3);
+  a->mutable_translation()->set_z(0.25);
+  a->set_yaw_deg(30);
+  const double yaw = 30 * M_PI / 180, c = std::cos(yaw), s = std::sin(yaw);
+  auto to_map = [&](double x, double y) {
+    return std::pair<double, double>{c * x - s * y + 12.5, s * x + c * y - 3};
+  };
+  std::map<std::string, std::string> model, robot;
+  for (auto& [name, bytes] : RobotExportFiles(bundle, plan)) model[name] = bytes;
+  for (auto& [name, bytes] : RobotExportFiles(bundle, aligned)) robot[name] = bytes;
+
+  // Waypoints: R p + t, headings turned by the yaw, in the map's frame.
+  std::string model_frame, robot_frame;
+  const auto before = Waypoints(model["waypoints_storey_0.yaml"], &model_frame);
+  const auto after = Waypoints(robot["waypoints_storey_0.yaml"], &robot_frame);
+  EXPECT_EQ(robot_frame, "site/map");
+  ASSERT_EQ(before.size(), after.size());
+  const Pgm pgm = ParsePgm(robot["map_storey_0.pgm"]);
+  for (size_t k = 0; k < before.size(); ++k) {
+    const auto [x, y] = to_map(before[k].x, before[k].y);
+    EXPECT_NEAR(after[k].x, x, 1e-3);
+    EXPECT_NEAR(after[k].y, y, 1e-3);
+    EXPECT_NEAR(after[k].z, before[k].z + 0.25, 1e-3);
+    EXPECT_NEAR(std::remainder(after[k].yaw - before[k].yaw - yaw, 2 * M_PI), 0, 1e-5);
+    // The turned map has free floor under every stop.
+    EXPECT_EQ(MapValue(robot["map_storey_0.yaml"], pgm, after[k].x, after[k].y), 254)
+        << "stop " << k + 1;
+  }
+  // The turned map keeps the walls where they are in the robot's frame: the model map's wall
+  // pixels, moved, land on wall pixels (nearest-pixel resampling: all but a few at corners).
+  const Pgm flat = ParsePgm(model["map_storey_0.pgm"]);
+  const YAML::Node flat_map = YAML::Load(model["map_storey_0.yaml"]);
+  const double r = flat_map["resolution"].as<double>();
+  const auto origin = flat_map["origin"].as<std::vector<double>>();
+  int walls = 0, kept = 0;
+  for (int row = 0; row < flat.height; row += 3) {
+    for (int col = 0; col < flat.width; col += 3) {
+      if (flat.pixels[static_cast<size_t>(row) * flat.width + col] != 0) continue;
+      const double x = origin[0] + (col + 0.5) * r, y = origin[1] + (flat.height - row - 0.5) * r;
+      const auto [mx, my] = to_map(x, y);
+      ++walls;
+      kept += MapValue(robot["map_storey_0.yaml"], pgm, mx, my) == 0;
+    }
+  }
+  ASSERT_GT(walls, 100);
+  EXPECT_GT(kept, 0.9 * walls) << kept << " of " << walls;
+  // stops.csv names the map's frame.
+  EXPECT_NE(robot["stops.csv"].find(",site/map\n"), std::string::npos);
+  EXPECT_EQ(robot["stops.csv"].find("," + model_frame + "\n"), std::string::npos);
+
+  // A frame name that is not one is refused before planning.
+  v1::PlanOptions o;
+  o.mutable_map_alignment()->set_frame_id("map; rm -rf");
+  EXPECT_EQ(ToPlanRequest(o, bundle).status().code(), absl::StatusCode::kInvalidArgument);
+  o.mutable_map_alignment()->set_frame_id("map");
+  o.mutable_map_alignment()->set_yaw_deg(std::nan(""));
+  EXPECT_EQ(ToPlanRequest(o, bundle).status().code(), absl::StatusCode::kInvalidArgument);
+  o.mutable_map_alignment()->set_yaw_deg(90);
+  auto request = ToPlanRequest(o, bundle);
+  ASSERT_TRUE(request.ok()) << request.status();
+  ASSERT_TRUE(request->map_alignment.has_value());
+  EXPECT_EQ(request->map_alignment->frame_id(), "map");
 }
 
 }  // namespace
