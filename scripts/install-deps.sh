@@ -30,14 +30,15 @@ for p in "${PACKAGES[@]}"; do
   fi
 done
 npm_packages() {
-  # web-ifc (the IFC reader), three (the viewer) and playwright-core (its test, driving Debian's
-  # Chromium; it downloads no browser) as pinned in package.json and
-  # package-lock.json (npm ci installs exactly the lock); nothing to do when both are there.
+  # web-ifc (the IFC reader), three (the viewer), playwright-core (its test, driving Debian's
+  # Chromium; it downloads no browser) and gltf-validator (Khronos', checking plan.glb), as
+  # pinned in package.json and package-lock.json (npm ci installs exactly the lock); nothing to
+  # do when all are there.
   local root
   root=$(cd "$(dirname "$0")/.." && pwd)
   [ -f "$root/package.json" ] || return 0
   local pkg want have stale=""
-  for pkg in web-ifc three playwright-core; do
+  for pkg in web-ifc three playwright-core gltf-validator; do
     want=$(sed -n "s/.*\"$pkg\": *\"\\([^\"]*\\)\".*/\\1/p" "$root/package.json" | head -1)
     have=$(sed -n 's/.*"version": *"\([^"]*\)".*/\1/p' "$root/node_modules/$pkg/package.json" \
       2>/dev/null | head -1 || true)

@@ -1,7 +1,5 @@
 #include "server/viewer_http.h"
 
-#include <cstdlib>
-#include <filesystem>
 #include <map>
 
 #include "absl/strings/str_format.h"
@@ -17,8 +15,6 @@
 
 namespace covplan::server {
 namespace {
-
-namespace fs = std::filesystem;
 
 // What /viewer/assets/ serves: the page's script and the three.js modules it imports (three's
 // build and the addons GLTFLoader and OrbitControls with what they import). Nothing else of the
@@ -119,15 +115,7 @@ std::string SessionsJson(const std::vector<ExecutionManager::LiveSession>& sessi
 
 }  // namespace
 
-std::string ViewerDir() {
-  if (const char* env = std::getenv("COVPLAN_VIEWER_DIR"); env != nullptr && *env != '\0') {
-    return env;
-  }
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (ec) return "share/covplan/viewer";
-  return (exe.parent_path() / "../share/covplan/viewer").lexically_normal().string();
-}
+std::string ViewerDir() { return SharePath("COVPLAN_VIEWER_DIR", "viewer"); }
 
 void AddViewerRoutes(httplib::Server& http, const ViewerContext& c) {
   constexpr char kJob[] = R"(/projects/([A-Za-z0-9_-]{1,63})/jobs/([A-Za-z0-9_.-]{1,128}))";

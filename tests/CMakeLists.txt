@@ -173,7 +173,8 @@ covplan_test(covplan_viewer_tests SERVER LABEL integration
   LIBS covplan_robot covplan_remote covplan_model PkgConfig::HTTPLIB nlohmann_json::nlohmann_json)
 target_compile_definitions(covplan_viewer_tests PRIVATE
   COVPLAN_CHROMIUM="${COVPLAN_CHROMIUM_BIN}" COVPLAN_ARTIFACT_DIR="${PROJECT_BINARY_DIR}/artifacts"
-  COVPLAN_VIEWER_CHECK_JS="${CMAKE_CURRENT_SOURCE_DIR}/integration/viewer_check.js")
+  COVPLAN_VIEWER_CHECK_JS="${CMAKE_CURRENT_SOURCE_DIR}/integration/viewer_check.js"
+  COVPLAN_VALIDATE_GLB_JS="${CMAKE_CURRENT_SOURCE_DIR}/integration/validate_glb.js")
 
 covplan_test(covplan_execution_integration_tests SERVER LABEL integration
   SOURCES integration/execution_test.cc

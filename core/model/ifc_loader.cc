@@ -23,15 +23,7 @@ namespace fs = std::filesystem;
 
 constexpr char kMagic[] = "CPIFC001";
 
-std::string ExporterPath() {
-  if (const char* env = std::getenv("COVPLAN_IFC_EXPORTER"); env != nullptr && *env != '\0') {
-    return env;
-  }
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (ec) return "share/covplan/ifc/ifc_export.js";  // no /proc: the error names what is missing
-  return (exe.parent_path() / "../share/covplan/ifc/ifc_export.js").lexically_normal().string();
-}
+std::string ExporterPath() { return SharePath("COVPLAN_IFC_EXPORTER", "ifc/ifc_export.js"); }
 
 // A fresh folder for the reader's output and captured streams; removed by the destructor.
 class ScratchDir {

@@ -39,15 +39,7 @@ absl::StatusOr<Message> LoadProfile(const std::string& name_or_path, const std::
 
 }  // namespace
 
-std::string DataDir() {
-  if (const char* env = std::getenv("COVPLAN_DATA_DIR"); env != nullptr && *env != '\0') {
-    return env;
-  }
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (ec) return "share/covplan/data";  // no /proc: relative, so the error names what is missing
-  return (exe.parent_path().parent_path() / "share" / "covplan" / "data").string();
-}
+std::string DataDir() { return SharePath("COVPLAN_DATA_DIR", "data"); }
 
 absl::StatusOr<v1::RobotProfile> LoadRobotProfile(const std::string& name_or_path) {
   auto robot = LoadProfile<v1::RobotProfile>(name_or_path, "robot");

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 
@@ -75,6 +76,14 @@ absl::Status WriteFileAtomic(const std::string& path, std::string_view bytes) {
     return absl::UnavailableError("cannot rename " + tmp + " to " + path + ": " + err);
   }
   return absl::OkStatus();
+}
+
+std::string SharePath(const char* env_override, const std::string& relative) {
+  if (const char* env = std::getenv(env_override); env != nullptr && *env != '\0') return env;
+  std::error_code ec;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (ec) return "share/covplan/" + relative;
+  return (exe.parent_path() / "../share/covplan" / relative).lexically_normal().string();
 }
 
 }  // namespace covplan

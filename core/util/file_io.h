@@ -15,6 +15,11 @@ namespace covplan {
 absl::StatusOr<std::string> ReadFile(const std::string& path);
 absl::Status WriteFileAtomic(const std::string& path, std::string_view bytes);
 
+// Where covplan's run-time files are: $`env_override` when set, else
+// <executable>/../share/covplan/<relative> (the build tree and an installed covplan lay them out
+// alike), or "share/covplan/<relative>" without /proc, so an error names what is missing.
+std::string SharePath(const char* env_override, const std::string& relative);
+
 }  // namespace covplan
 
 #endif  // COVPLAN_CORE_UTIL_FILE_IO_H_

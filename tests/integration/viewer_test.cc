@@ -25,7 +25,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string Run(const std::string& command) {
+std::string Shell(const std::string& command) {
   FILE* p = popen(command.c_str(), "r");
   if (p == nullptr) return "";
   std::string out;
@@ -38,8 +38,8 @@ std::string Run(const std::string& command) {
 }
 
 std::string Token(const std::string& data_dir, const std::string& project) {
-  return Run(std::string(COVPLAN_SERVER_BIN) + " token create --project " + project +
-             " --data-dir " + data_dir + " 2>/dev/null");
+  return Shell(std::string(COVPLAN_SERVER_BIN) + " token create --project " + project +
+               " --data-dir " + data_dir + " 2>/dev/null");
 }
 
 // A server with tokens, and a plan job of project "alpha" on the artificial building.
@@ -78,6 +78,18 @@ class ViewerTest : public ::testing::Test {
     httplib::Client http("127.0.0.1", server_->metrics_port());
     http.set_read_timeout(30, 0);
     return http;
+  }
+  // A robot of project alpha that opened a session on the job and reported one position.
+  static std::unique_ptr<robot::RobotSession> Drive(const std::string& name,
+                                                    const v1::Vec3& position) {
+    remote::ConnectionOptions as_alpha;
+    as_alpha.token = *alpha_;
+    auto session = std::make_unique<robot::RobotSession>(server_->address(), *job_, as_alpha);
+    v1::RobotUpdate u;
+    u.set_robot(name);
+    *u.mutable_position() = position;
+    EXPECT_TRUE(session->Send(u).ok());
+    return session;
   }
   static httplib::Headers Bearer(const std::string& token) {
     return {{"Authorization", "Bearer " + token}};
@@ -118,6 +130,14 @@ TEST_F(ViewerTest, ApiFollowsTheTokenRulesAndServesThePlanItsSceneAndLiveSession
   ASSERT_EQ(glb->status, 200);
   EXPECT_EQ(glb->get_header_value("Content-Type"), "model/gltf-binary");
   EXPECT_EQ(glb->body.substr(0, 4), "glTF");
+  // Valid glTF 2.0 by the Khronos validator: no errors, no warnings.
+  const std::string glb_file = testing_util::WriteInFreshDir(
+      "viewer_glb_" + std::to_string(getpid()), "plan.glb", glb->body);
+  const std::string report = Shell("node " + std::string(COVPLAN_VALIDATE_GLB_JS) + " " + glb_file);
+  const auto issues = nlohmann::json::parse(report, nullptr, /*allow_exceptions=*/false);
+  ASSERT_FALSE(issues.is_discarded()) << report;
+  EXPECT_EQ(issues.value("numErrors", -1), 0) << report;
+  EXPECT_EQ(issues.value("numWarnings", -1), 0) << report;
 
   // The page and the allowed assets need no token; nothing else of the folder is served.
   auto page = http.Get("/viewer/" + *job_);
@@ -131,13 +151,7 @@ TEST_F(ViewerTest, ApiFollowsTheTokenRulesAndServesThePlanItsSceneAndLiveSession
   auto sessions = http.Get(api + "/sessions", Bearer(*alpha_));
   ASSERT_EQ(sessions->status, 200);
   EXPECT_EQ(sessions->body.find("\"id\""), std::string::npos) << sessions->body;
-  remote::ConnectionOptions as_alpha;
-  as_alpha.token = *alpha_;
-  robot::RobotSession robot(server_->address(), *job_, as_alpha);
-  v1::RobotUpdate u;
-  u.set_robot("spot-7");
-  *u.mutable_position() = plan_->start();
-  ASSERT_TRUE(robot.Send(u).ok());
+  const auto robot = Drive("spot-7", plan_->start());
   sessions = http.Get(api + "/sessions", Bearer(*alpha_));
   ASSERT_EQ(sessions->status, 200);
   EXPECT_NE(sessions->body.find("\"robot\": \"spot-7\""), std::string::npos) << sessions->body;
@@ -152,7 +166,7 @@ TEST_F(ViewerTest, ApiFollowsTheTokenRulesAndServesThePlanItsSceneAndLiveSession
 // the page to leave "loading" (and for a robot, when asked) instead of guessing a time.
 nlohmann::json Shown(const std::string& url, const std::string& screenshot = "",
                      bool wait_robots = false) {
-  const std::string out = Run(
+  const std::string out = Shell(
       "node " + std::string(COVPLAN_VIEWER_CHECK_JS) + " " + COVPLAN_CHROMIUM + " '" + url + "'" +
       (screenshot.empty() ? "" : " " + screenshot) + (wait_robots ? " --wait-robots" : ""));
   auto shown = nlohmann::json::parse(out, nullptr, /*allow_exceptions=*/false);
@@ -163,13 +177,7 @@ nlohmann::json Shown(const std::string& url, const std::string& screenshot = "",
 TEST_F(ViewerTest, PageShowsEveryStopAndTheRobotInChromium) {
   ASSERT_TRUE(fs::exists(COVPLAN_CHROMIUM))
       << COVPLAN_CHROMIUM << " is missing: scripts/install-deps.sh installs Debian's chromium";
-  remote::ConnectionOptions as_alpha;
-  as_alpha.token = *alpha_;
-  robot::RobotSession robot(server_->address(), *job_, as_alpha);
-  v1::RobotUpdate u;
-  u.set_robot("spot-9");
-  *u.mutable_position() = plan_->viewpoints(0).base_position();
-  ASSERT_TRUE(robot.Send(u).ok());
+  const auto robot = Drive("spot-9", plan_->viewpoints(0).base_position());
 
   const std::string url = "http://127.0.0.1:" + std::to_string(server_->metrics_port()) +
                           "/viewer/" + *job_ + "#token=" + *alpha_;
