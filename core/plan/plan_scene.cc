@@ -166,7 +166,7 @@ tinygltf::Value Text(const std::string& s) { return tinygltf::Value(s); }
 }  // namespace
 
 absl::StatusOr<std::string> EncodePlanGlb(const ModelBundle& bundle, const PlanResult& result,
-                                          const std::vector<char>& seen) {
+                                          const std::vector<char>& seen, size_t max_points) {
   const v1::Plan& plan = result.plan;
   const auto& mask = result.viewpoints.selection.covered_mask;
   if (seen.size() != bundle.targets.size() || mask.size() != bundle.targets.size()) {
@@ -186,7 +186,6 @@ absl::StatusOr<std::string> EncodePlanGlb(const ModelBundle& bundle, const PlanR
   root_extras["frame_id"] = Text(plan.frame_id());
   root_extras["stop_count"] = Integer(plan.viewpoints_size());
   root_extras["storey_count"] = Integer(static_cast<int64_t>(bundle.storeys.size()));
-  w.node(root).extras = tinygltf::Value(root_extras);
   const int frame = w.Node("plan frame", root);
   w.node(frame).translation = {offset.x(), offset.y(), offset.z()};
 
@@ -259,12 +258,21 @@ absl::StatusOr<std::string> EncodePlanGlb(const ModelBundle& bundle, const PlanR
     w.node(s).translation = {0, 0, height_m};
   }
 
-  // The targets by coverage state.
+  // The targets by coverage state: every uncovered one; of the others every k-th past
+  // max_points, so the scene stays a download (12 bytes a point).
+  const size_t stride = (bundle.targets.size() + max_points - 1) / std::max<size_t>(max_points, 1);
   Points covered, uncovered, unseen;
+  size_t others = 0;
   for (size_t t = 0; t < bundle.targets.size(); ++t) {
     const Eigen::Vector3f& p = bundle.targets[t].position;
-    (mask[t] ? covered : seen[t] ? uncovered : unseen).push_back(p);
+    if (!mask[t] && seen[t]) {
+      uncovered.push_back(p);
+    } else if (others++ % std::max<size_t>(stride, 1) == 0) {
+      (mask[t] ? covered : unseen).push_back(p);
+    }
   }
+  root_extras["covered_point_stride"] = Integer(static_cast<int64_t>(std::max<size_t>(stride, 1)));
+  w.node(root).extras = tinygltf::Value(root_extras);
   PointsNode(w, "targets covered", frame, covered, TINYGLTF_MODE_POINTS,
              w.Material("covered", kCovered));
   PointsNode(w, "targets not covered", frame, uncovered, TINYGLTF_MODE_POINTS,

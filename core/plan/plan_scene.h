@@ -20,7 +20,9 @@
 //     └ "targets not observable"  points no candidate stop sees
 //
 // Units metres. Materials are unlit-looking (metallic 0, roughness 1) flat colours, the storey
-// maps' palette. Node "covplan plan"'s extras carry {frame_id, stop_count, storey_count}.
+// maps' palette. Node "covplan plan"'s extras carry {frame_id, stop_count, storey_count,
+// covered_point_stride}: a model of more than kMaxScenePoints target points has only every k-th
+// of its covered and not-observable points in the scene (all its uncovered ones), k = the stride.
 #ifndef COVPLAN_CORE_PLAN_PLAN_SCENE_H_
 #define COVPLAN_CORE_PLAN_PLAN_SCENE_H_
 
@@ -33,9 +35,13 @@
 
 namespace covplan {
 
+inline constexpr size_t kMaxScenePoints = 1'500'000;
+
 // The plan.glb bytes. `seen[t]`: some candidate stop sees target t (VisibilitySets::Seen).
+// Covered and not-observable points are thinned past `max_points` targets.
 absl::StatusOr<std::string> EncodePlanGlb(const ModelBundle& bundle, const PlanResult& plan,
-                                          const std::vector<char>& seen);
+                                          const std::vector<char>& seen,
+                                          size_t max_points = kMaxScenePoints);
 
 }  // namespace covplan
 

@@ -269,6 +269,7 @@ async function pollRobots() {
       div.textContent = line;
       box.appendChild(div);
     }
+    renderer.render(scene, camera);  // the markers are in the frame the page says it shows
     body.dataset.robotCount = String(lines.length);
   } catch (e) {
     document.getElementById('robots').textContent = 'live progress unavailable: ' + e.message;

@@ -133,6 +133,19 @@ TEST(PlanScene, GlbHoldsTheBuildingRouteStopsAndTargetsByCoverage) {
   EXPECT_EQ(s.PointCount("targets covered"), covered);
   EXPECT_EQ(s.PointCount("targets not covered"), uncovered);
   EXPECT_EQ(s.PointCount("targets not observable"), unseen);
+  EXPECT_EQ(root.extras.Get("covered_point_stride").GetNumberAsInt(), 1);
+
+  // A scene of at most 10,000 points: every uncovered one, every k-th of the others.
+  auto thin = EncodePlanGlb(bundle, plan, seen, 10000);
+  ASSERT_TRUE(thin.ok());
+  const Scene t = Load(*thin);
+  const size_t k = (bundle.targets.size() + 9999) / 10000;
+  EXPECT_EQ(t.node("covplan plan").extras.Get("covered_point_stride").GetNumberAsInt(),
+            static_cast<int>(k));
+  EXPECT_EQ(t.PointCount("targets not covered"), uncovered);
+  const size_t others = t.PointCount("targets covered") + t.PointCount("targets not observable");
+  EXPECT_EQ(others, (covered + unseen + k - 1) / k);
+  EXPECT_LT(t.PointCount("targets covered"), covered / 2);
 }
 
 TEST(PlanScene, RefusesMasksOfAnotherTargetSet) {
