@@ -64,9 +64,11 @@ TEST(Georeferencer, SiteLocationIsTheLocalTangentPlaneOfWgs84) {
 TEST(Georeferencer, MapConversionGoesThroughProj) {
   // The site's UTM zone 16N coordinates, from PROJ, as a file's IfcMapConversion would hold.
   PJ_CONTEXT* ctx = proj_context_create();
-  PJ* utm = proj_normalize_for_visualization(
-      ctx, proj_create_crs_to_crs(ctx, "EPSG:4326", "EPSG:32616", nullptr));
-  ASSERT_NE(utm, nullptr) << "PROJ's database (proj-data) is missing";
+  PJ* to_32616 = proj_create_crs_to_crs(ctx, "EPSG:4326", "EPSG:32616", nullptr);
+  ASSERT_NE(to_32616, nullptr) << "PROJ's database (proj-data) is missing";
+  PJ* utm = proj_normalize_for_visualization(ctx, to_32616);
+  proj_destroy(to_32616);
+  ASSERT_NE(utm, nullptr);
   auto to_utm = [&](double lon, double lat) {
     const PJ_COORD c = proj_trans(utm, PJ_FWD, proj_coord(lon, lat, 0, 0));
     return std::pair<double, double>{c.xy.x, c.xy.y};
