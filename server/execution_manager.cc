@@ -141,7 +141,7 @@ std::vector<ExecutionManager::LiveSession> ExecutionManager::LiveSessions(const 
     l.id = s->id;
     l.robot = s->robot;
     l.position = s->run->pose();
-    l.done = s->done;
+    l.done = s->run->done();
     l.progress = s->run->Progress();
     l.active_unix_ms = s->active_unix_ms;
     out.push_back(std::move(l));

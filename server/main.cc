@@ -121,6 +121,10 @@ void AddServeFlags(CLI::App& app, ServerConfig& c) {
                  "PEM CA: clients must present a certificate it signed (mutual TLS)");
   app.add_option("--metrics-listen", c.metrics_listen,
                  "host:port for Prometheus metrics on HTTP GET /metrics (off when empty)");
+  app.add_flag("--viewer", c.viewer,
+               "serve the browser viewer and its token-checked /api/v1 routes on the "
+               "--metrics-listen port (plain HTTP: bind it to loopback or put a TLS proxy in "
+               "front)");
   app.add_option("--port-file", c.port_file,
                  "write the ports served on to this file once serving (\"grpc N\", \"metrics N\"): "
                  "for a --listen or --metrics-listen with port 0, the system's free ports");

@@ -113,8 +113,9 @@ int Serve(ServerConfig config, JobStore* store,
   std::string ports = "grpc " + std::to_string(port) + "\n";
   if (!config.metrics_listen.empty()) {
     const ViewerContext viewer{store, &sessions, &auth, ViewerDir()};
-    auto metrics_port = metrics_http.Start(
-        config.metrics_listen, [&viewer](httplib::Server& http) { AddViewerRoutes(http, viewer); });
+    auto metrics_port = metrics_http.Start(config.metrics_listen, [&](httplib::Server& http) {
+      if (config.viewer) AddViewerRoutes(http, viewer);
+    });
     if (!metrics_port.ok()) {
       Log(LogLevel::kError, std::string(metrics_port.status().message()));
       return 1;
@@ -123,8 +124,17 @@ int Serve(ServerConfig config, JobStore* store,
     const std::string http_base =
         "http://" + config.metrics_listen.substr(0, config.metrics_listen.rfind(':')) + ":" +
         std::to_string(*metrics_port);
-    Log(LogLevel::kInfo, "metrics on " + http_base + "/metrics; a plan job's viewer at " +
-                             http_base + "/viewer/projects/{project}/jobs/{job}#token={token}");
+    Log(LogLevel::kInfo,
+        "metrics on " + http_base + "/metrics" +
+            (config.viewer ? "; a plan job's viewer at " + http_base +
+                                 "/viewer/projects/{project}/jobs/{job}#token={token}"
+                           : ""));
+    if (config.viewer && config.tls.enabled()) {
+      Log(LogLevel::kWarning,
+          "--viewer with TLS: the viewer's port is plain HTTP, so browsers send project tokens "
+          "in clear text unless a TLS proxy fronts " +
+              http_base);
+    }
   }
   server->GetHealthCheckService()->SetServingStatus(true);
   if (!config.port_file.empty()) {

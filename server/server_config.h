@@ -26,6 +26,9 @@ struct ServerConfig {
   bool insecure_no_auth = false;
   TlsFiles tls;
   std::string metrics_listen;  // empty: no metrics endpoint
+  // The browser viewer on the metrics port (viewer_http.h): off unless asked for, since that
+  // port is plain HTTP and the viewer's API carries project tokens.
+  bool viewer = false;
   // Written once the server serves: "grpc <port>\n" and, with metrics, "metrics <port>\n", the
   // ports it listens on (for an address with port 0, the ones the system picked).
   std::string port_file;

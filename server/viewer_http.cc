@@ -123,7 +123,7 @@ void AddViewerRoutes(httplib::Server& http, const ViewerContext& c) {
     auto page = ReadFile(c.viewer_dir + "/index.html");
     if (!page.ok()) {
       Log(LogLevel::kError, "the viewer page is missing: " + std::string(page.status().message()));
-      return Error(res, 500, "this server has no viewer files (" + c.viewer_dir + ")");
+      return Error(res, 500, "this server has no viewer files (its log says where it looked)");
     }
     res.set_header("Cache-Control", "no-cache");
     res.set_content(*page, "text/html; charset=utf-8");
@@ -153,7 +153,10 @@ void AddViewerRoutes(httplib::Server& http, const ViewerContext& c) {
              v1::Job job;
              if (!AuthorizedJob(c, req, res, job) || !HasPlan(job, res)) return;
              auto files = c.store->GetPlanFiles(job.name());
-             if (!files.ok()) return Error(res, 500, std::string(files.status().message()));
+             if (!files.ok()) {
+               const bool missing = files.status().code() == absl::StatusCode::kNotFound;
+               return Error(res, missing ? 404 : 500, std::string(files.status().message()));
+             }
              for (const auto& f : files->files()) {
                if (f.name() != "plan.glb") continue;
                res.set_header("Cache-Control", "no-store");

@@ -1,4 +1,5 @@
-// The browser viewer, on the server's HTTP port (--metrics-listen) beside /metrics:
+// The browser viewer, on the server's HTTP port (--metrics-listen) beside /metrics, with
+// --viewer:
 //
 //   GET /viewer/projects/{p}/jobs/{j}   the page (server/viewer/index.html): the job's plan.glb
 //                                       in three.js, a storey filter, the stops with what each

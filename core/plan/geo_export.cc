@@ -3,6 +3,8 @@
 #include <geodesic.h>
 #include <proj.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <nlohmann/json.hpp>
 
@@ -32,7 +34,21 @@ double BearingDeg(const GeoPoint& a, const GeoPoint& b) {
 }  // namespace
 
 Georeferencer::Georeferencer(const v1::Georeference& g) : g_(g) {
-  if (g.has_map_conversion() && !g.crs_name().empty()) {
+  // Only an authority code (EPSG:25832): the name comes from an uploaded file, and PROJ would
+  // also take a pipeline, WKT or grid references.
+  const std::string& crs = g.crs_name();
+  const size_t colon = crs.find(':');
+  const bool code =
+      colon != std::string::npos && colon > 0 && colon + 1 < crs.size() && crs.size() <= 32 &&
+      std::all_of(crs.begin(), crs.begin() + colon,
+                  [](char c) { return std::isalpha(static_cast<unsigned char>(c)); }) &&
+      std::all_of(crs.begin() + colon + 1, crs.end(),
+                  [](char c) { return std::isdigit(static_cast<unsigned char>(c)); });
+  if (g.has_map_conversion() && !crs.empty() && !code) {
+    note_ = "the IfcMapConversion's CRS '" + ToValidUtf8(crs, 100) +
+            "' is not an authority code like EPSG:25832";
+  }
+  if (g.has_map_conversion() && code) {
     PJ_CONTEXT* ctx = proj_context_create();
     proj_log_level(ctx, PJ_LOG_NONE);
     PJ* p = proj_create_crs_to_crs(ctx, g.crs_name().c_str(), "EPSG:4326", nullptr);
@@ -103,10 +119,18 @@ std::string StopsGeoJson(const ModelBundle& bundle, const v1::Plan& plan) {
                                   p.z() + a.translation().z()})
                    : json::array({p.x(), p.y(), p.z()});
   };
+  // Every point on the earth, or none: a file never mixes the two kinds of coordinates.
+  bool on_earth = geo.ok();
+  for (int i = 0; on_earth && i < plan.route_size(); ++i) {
+    on_earth = geo.ToWgs84(plan.route(i).x(), plan.route(i).y(), plan.route(i).z()).has_value();
+  }
+  for (int k = 0; on_earth && k < plan.viewpoints_size(); ++k) {
+    const auto& b = plan.viewpoints(k).base_position();
+    on_earth = geo.ToWgs84(b.x(), b.y(), b.z()).has_value();
+  }
   auto position = [&](const v1::Vec3& p) -> json {
-    if (!geo.ok()) return local(p);
+    if (!on_earth) return local(p);
     const auto g = geo.ToWgs84(p.x(), p.y(), p.z());
-    if (!g) return local(p);  // not expected: PROJ answered for the CRS
     return json::array({std::round(g->longitude_deg * 1e9) / 1e9,
                         std::round(g->latitude_deg * 1e9) / 1e9,
                         std::round(g->height_m * 1e4) / 1e4});
@@ -129,7 +153,7 @@ std::string StopsGeoJson(const ModelBundle& bundle, const v1::Plan& plan) {
     const double heading = StopHeadingRad(plan, k);
     // In the frame of the local coordinates: the map's when aligned (georeferenced files carry
     // the plan frame's, and bearing_deg).
-    const double heading_deg = std::remainder((heading + (geo.ok() ? 0 : yaw)) / kDeg, 360.0);
+    const double heading_deg = std::remainder((heading + (on_earth ? 0 : yaw)) / kDeg, 360.0);
     json properties = {{"kind", "stop"},
                        {"order", k + 1},
                        {"storey", v.storey()},
@@ -138,7 +162,7 @@ std::string StopsGeoJson(const ModelBundle& bundle, const v1::Plan& plan) {
                        {"new_targets", v.reward()},
                        {"visible_targets", v.visible_target_count()},
                        {"route_distance_m", v.route_distance_m()}};
-    if (geo.ok()) {
+    if (on_earth) {
       // The bearing of a metre along the heading, on the earth.
       const auto& b = v.base_position();
       const auto here = geo.ToWgs84(b.x(), b.y(), b.z());
@@ -150,17 +174,24 @@ std::string StopsGeoJson(const ModelBundle& bundle, const v1::Plan& plan) {
          {"geometry", {{"type", "Point"}, {"coordinates", position(v.base_position())}}},
          {"properties", properties}});
   }
-  json about = {{"georeferenced", geo.ok()}};
-  if (geo.ok()) {
+  json about = {{"georeferenced", on_earth}};
+  if (on_earth) {
     about["source"] = geo.source();
-    about["crs"] = "WGS 84 (EPSG:4326): longitude, latitude in degrees, height in metres";
+    about["crs"] =
+        "WGS 84 (EPSG:4326) longitude and latitude in degrees; height in metres above the IFC's "
+        "vertical datum (OrthogonalHeight or RefElevation), not above the ellipsoid";
   } else {
     about["frame_id"] = aligned ? a.frame_id() : plan.frame_id();
     about["crs"] =
         "local: the frame's x, y, z in metres (not WGS 84; RFC 7946 section 4: by "
         "prior arrangement)";
   }
-  if (!geo.note().empty()) about["note"] = geo.note();
+  std::string note = geo.note();
+  if (geo.ok() && !on_earth) {
+    note += std::string(note.empty() ? "" : "; ") + geo.source() +
+            " could not place every point on the earth: local coordinates";
+  }
+  if (!note.empty()) about["note"] = note;
   json collection = {{"type", "FeatureCollection"}, {"covplan", about}, {"features", features}};
   return collection.dump() + "\n";
 }

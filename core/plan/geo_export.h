@@ -10,7 +10,9 @@
 // - Else local: the robot map's frame (the request's MapAlignment) or the plan's, in metres.
 //   RFC 7946 allows another CRS only by prior arrangement, so the collection says so.
 //
-// The collection's foreign member "covplan" states {georeferenced, source, frame_id, units}.
+// The collection's foreign member "covplan" states {georeferenced, crs (how to read the
+// coordinates), source (georeferenced) or frame_id (local), note (why a georeference in the
+// file was not used)}. Heights on the earth are above the IFC's vertical datum.
 #ifndef COVPLAN_CORE_PLAN_GEO_EXPORT_H_
 #define COVPLAN_CORE_PLAN_GEO_EXPORT_H_
 
@@ -41,7 +43,8 @@ class Georeferencer {
   // Why the map conversion was not used (PROJ does not know the CRS), when it was not.
   const std::string& note() const { return note_; }
   std::optional<GeoPoint> ToWgs84(double x, double y, double z) const;
-  // Geographic north in the plan's XY plane, counter-clockwise from +y, radians.
+  // North in the plan's XY plane, counter-clockwise from +y, radians: geographic north
+  // (TrueNorth) for IfcSite, the grid's north for IfcMapConversion.
   double north_rad() const { return north_rad_; }
 
  private:

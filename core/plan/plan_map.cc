@@ -12,8 +12,8 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_split.h"
 #include "core/plan/coverage_report.h"
-#include "core/plan/internal/label_placement.h"
 #include "core/plan/geo_export.h"
+#include "core/plan/internal/label_placement.h"
 #include "core/plan/plan_export.h"
 #include "core/plan/plan_palette.h"
 #include "core/plan/plan_scene.h"
@@ -380,8 +380,14 @@ std::vector<std::pair<std::string, std::string>> PlanFiles(const ModelBundle& bu
   files.emplace_back("elements.csv", ElementCoverageCsv(plan.plan.coverage()));
   for (auto& file : RobotExportFiles(bundle, plan)) files.push_back(std::move(file));
   files.emplace_back("stops.geojson", StopsGeoJson(bundle, plan.plan));
-  if (auto glb = EncodePlanGlb(bundle, plan, seen); glb.ok()) {
+  // The scene within 40 MB, so every file of a plan fits one GetPlanFiles answer (64 MB):
+  // fewer covered points first, then none of it (the viewer then says it has no scene).
+  constexpr size_t kMaxGlbBytes = 40u << 20;
+  for (size_t max_points = kMaxScenePoints; max_points >= kMaxScenePoints / 16; max_points /= 4) {
+    auto glb = EncodePlanGlb(bundle, plan, seen, max_points);
+    if (!glb.ok() || glb->size() > kMaxGlbBytes) continue;
     files.emplace_back("plan.glb", *std::move(glb));
+    break;
   }
   if (with_png) {
     for (size_t i = 0; i < bundle.storeys.size(); ++i) {

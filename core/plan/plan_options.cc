@@ -90,10 +90,13 @@ absl::StatusOr<PlanRequest> ToPlanRequest(const v1::PlanOptions& o, const ModelB
           "letters, digits, '_', '/' or '-'");
     }
     const auto& t = a.translation();
-    if (!std::isfinite(t.x()) || !std::isfinite(t.y()) || !std::isfinite(t.z()) ||
-        !std::isfinite(a.yaw_deg())) {
+    // 10,000 km: any map on the earth; farther, the turned occupancy maps lose their metres.
+    constexpr double kMaxTranslationM = 1e7;
+    const auto near = [](double v) { return std::isfinite(v) && std::abs(v) <= kMaxTranslationM; };
+    if (!near(t.x()) || !near(t.y()) || !near(t.z()) || !std::isfinite(a.yaw_deg())) {
       return absl::InvalidArgumentError(
-          "options.map_alignment: translation and yaw_deg must be finite");
+          "options.map_alignment: translation must be within 1e7 m on each axis and yaw_deg "
+          "finite");
     }
     r.map_alignment = a;
   }

@@ -123,7 +123,8 @@ std::vector<std::pair<std::string, std::string>> RobotExportFiles(const ModelBun
   const Eigen::Vector3d offset = OriginOffset(bundle);  // bundle frame + offset = plan frame
   const MapTransform to_map(plan);
   const std::string& frame = to_map.frame;
-  // At most 4,000 pixels a side: a map stays within 16 MB (23 MB turned by 45 degrees).
+  // At most 4,000 pixels a side: a map stays within 16 MB (turned by 45 degrees onto a robot
+  // map's axes, 5,657 a side and 32 MB).
   const double resolution_m = StoreyMapPixelM(bundle, kOccupancyMapResolutionM);
   std::vector<std::pair<std::string, std::string>> files;
   for (size_t s = 0; s < bundle.storeys.size(); ++s) {

@@ -4,7 +4,8 @@
 // else in the plan's frame (Plan.frame_id); metres, z up, headings counter-clockwise from +x:
 //
 // - map_storey_N.pgm + map_storey_N.yaml: the storey's occupancy map in ROS map_server's format
-//   (0.05 m per pixel, coarser where a side would pass 4,000 pixels; trinary: 254 free floor, 0
+//   (0.05 m per pixel, coarser where a side would pass 4,000 pixels, up to 5,657 once turned onto
+//   a robot map's axes; trinary: 254 free floor, 0
 //   obstacle 0.3-1.6 m above the floor, 205 unknown; `origin` is the lower-left pixel's corner, yaw
 //   0; thresholds as ROS map_saver writes them).
 // - waypoints_storey_N.yaml: the storey's stops in visiting order as nav2 poses

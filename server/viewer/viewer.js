@@ -12,7 +12,13 @@ import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 
 const body = document.body;
 const statusBox = document.getElementById('status');
-const token = new URLSearchParams(location.hash.slice(1)).get('token');
+// The token leaves the address bar (and the history) at once; the tab keeps it for reloads.
+const fromUrl = new URLSearchParams(location.hash.slice(1)).get('token');
+if (fromUrl) {
+  sessionStorage.setItem('covplan-token', fromUrl);
+  history.replaceState(null, '', location.pathname + location.search);
+}
+const token = fromUrl || sessionStorage.getItem('covplan-token');
 const headers = token ? { Authorization: 'Bearer ' + token } : {};
 const jobPath = location.pathname.replace(/^\/viewer/, '');
 const api = '/api/v1' + jobPath;

@@ -52,7 +52,7 @@ class ViewerTest : public ::testing::Test {
     fs::create_directories(*data_);
     alpha_ = new std::string(Token(*data_, "alpha"));
     beta_ = new std::string(Token(*data_, "beta"));
-    server_ = new Server(*data_, {"--require-auth", "--metrics-listen", "127.0.0.1:0"});
+    server_ = new Server(*data_, {"--require-auth", "--metrics-listen", "127.0.0.1:0", "--viewer"});
     remote::RemoteClient client(server_->address(), 60, *alpha_);
     auto model = client.Upload("alpha", testing_util::DataPath("artificial_building.obj"));
     ASSERT_TRUE(model.ok()) << model.status();
@@ -160,6 +160,17 @@ TEST_F(ViewerTest, ApiFollowsTheTokenRulesAndServesThePlanItsSceneAndLiveSession
       << sessions->body;
   EXPECT_EQ(sessions->body.find("\"position\": null"), std::string::npos) << sessions->body;
   EXPECT_EQ(http.Get(api + "/sessions", Bearer(*beta_))->status, 403);
+}
+
+// Without --viewer the HTTP port serves metrics only: no page, no plan API.
+TEST(Viewer, OffUnlessAskedFor) {
+  Server server(testing_util::FreshDir("viewer_off_" + std::to_string(getpid())),
+                {"--metrics-listen", "127.0.0.1:0"});
+  httplib::Client http("127.0.0.1", server.metrics_port());
+  EXPECT_EQ(http.Get("/metrics")->status, 200);
+  EXPECT_EQ(http.Get("/viewer/projects/a/jobs/j1")->status, 404);
+  EXPECT_EQ(http.Get("/viewer/assets/viewer.js")->status, 404);
+  EXPECT_EQ(http.Get("/api/v1/projects/a/jobs/j1/plan.json")->status, 404);
 }
 
 // What the page shows in Debian's Chromium, driven by Playwright (viewer_check.js): it waits for

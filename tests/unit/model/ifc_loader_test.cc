@@ -81,6 +81,10 @@ TEST(IfcLoader, MapConversionInTheCrsUnitsWithTrueNorth) {
   auto text = ReadFile(path);
   ASSERT_TRUE(text.ok()) << text.status();
   std::string ifc = *text;
+  // The house's TrueNorth, #6 = (0., 1.), turned 30 degrees counter-clockwise.
+  const std::string north = "#6=IFCDIRECTION((0.,1.));";
+  ASSERT_NE(ifc.find(north), std::string::npos);
+  ifc.replace(ifc.find(north), north.size(), "#6=IFCDIRECTION((-0.5,0.8660254037844386));");
   const size_t end = ifc.rfind("ENDSEC;");
   ASSERT_NE(end, std::string::npos);
   ifc.insert(end,
@@ -99,7 +103,7 @@ TEST(IfcLoader, MapConversionInTheCrsUnitsWithTrueNorth) {
   EXPECT_NEAR(geo.scale(), 1.0, 1e-12);  // map metres per model metre
   EXPECT_NEAR(geo.x_axis_ordinate(), 0.5, 1e-12);
   EXPECT_FALSE(geo.has_site_location());        // the house's site has no RefLatitude
-  EXPECT_NEAR(geo.true_north_deg(), 0, 1e-12);  // TrueNorth (0, 1)
+  EXPECT_NEAR(geo.true_north_deg(), 30, 1e-9);  // TrueNorth turned to (-sin 30°, cos 30°)
 }
 
 TEST(IfcLoader, Ifc2x3StoreysAndContainment) {

@@ -100,6 +100,11 @@ TEST(Georeferencer, MapConversionGoesThroughProj) {
   proj_destroy(utm);
   proj_context_destroy(ctx);
 
+  // A CRS name that is not an authority code (PROJ would run it as a pipeline): not used.
+  g.set_crs_name("+proj=pipeline +step +proj=unitconvert");
+  const Georeferencer pipeline(g);
+  EXPECT_EQ(pipeline.source(), "IfcSite");
+  EXPECT_NE(pipeline.note().find("not an authority code"), std::string::npos);
   // A CRS PROJ does not know: the site's location instead, and a note saying why.
   g.set_crs_name("EPSG:999999");
   const Georeferencer fallback(g);

@@ -12,6 +12,7 @@
 #include <map>
 
 #include "core/plan/plan_export.h"
+#include "core/plan/robot_exports.h"
 #include "tests/unit/plan/artificial_plan.h"
 
 namespace covplan {
@@ -99,6 +100,7 @@ TEST(PlanScene, GlbHoldsTheBuildingRouteStopsAndTargetsByCoverage) {
   for (int i = 0; i < plan.plan.route_size(); ++i) {
     const Eigen::Vector3f p = s.Vec3(*route, i);
     EXPECT_NEAR(p.x() + offset.x(), plan.plan.route(i).x(), 1e-3);
+    EXPECT_NEAR(p.y() + offset.y(), plan.plan.route(i).y(), 1e-3);
     EXPECT_NEAR(p.z() + offset.z(), plan.plan.route(i).z(), 1e-3);
   }
 
@@ -116,8 +118,13 @@ TEST(PlanScene, GlbHoldsTheBuildingRouteStopsAndTargetsByCoverage) {
               static_cast<int>(v.visible_target_count()));
     const tinygltf::Node& sensor = s.node(name + " sensor");
     EXPECT_NEAR(sensor.translation[2], v.position().z() - v.base_position().z(), 1e-6);
-    const double q = std::hypot(n.rotation[2], n.rotation[3]);
-    EXPECT_NEAR(q, 1.0, 1e-9);  // a yaw about z
+    // A yaw about z, the stop's heading (as the nav2 export has it).
+    EXPECT_NEAR(n.rotation[0], 0, 1e-12);
+    EXPECT_NEAR(n.rotation[1], 0, 1e-12);
+    EXPECT_NEAR(
+        std::remainder(2 * std::atan2(n.rotation[2], n.rotation[3]) - StopHeadingRad(plan.plan, k),
+                       2 * M_PI),
+        0, 1e-9);
   }
   EXPECT_FALSE(s.node_of.count("stop " + std::to_string(plan.plan.viewpoints_size() + 1)));
 
