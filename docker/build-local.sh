@@ -68,7 +68,7 @@ cleanup() {
 trap cleanup EXIT
 # Podman schedules HEALTHCHECKs with systemd timers, which these machines lack: it says so on
 # stderr (kept in run.log) and the check is run by hand below.
-$PODMAN run -d --name "$name" -v "$volume:/data" \
+$PODMAN run -d --name "$name" -v "$volume:/data" -e COVPLAN_SERVER_VIEWER=1 \
   -p "127.0.0.1:$grpc_port:50051" -p "127.0.0.1:$metrics_port:9090" \
   "$image" >/dev/null 2>"$COVPLAN_PODMAN_DIR/run.log" || { cat "$COVPLAN_PODMAN_DIR/run.log"; exit 1; }
 addr=127.0.0.1:$grpc_port
