@@ -1,8 +1,8 @@
 #include "server/viewer_http.h"
 
 #include <map>
+#include <nlohmann/json.hpp>
 
-#include "absl/strings/str_format.h"
 #include "core/plan/plan_export.h"
 #include "core/util/file_io.h"
 #include "server/auth.h"
@@ -32,25 +32,16 @@ const std::map<std::string, std::string>& Assets() {
   return *assets;
 }
 
-std::string JsonString(const std::string& s) {
-  std::string out = "\"";
-  for (unsigned char c : s) {
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += static_cast<char>(c);
-    } else if (c < 0x20) {
-      out += absl::StrFormat("\\u%04x", c);
-    } else {
-      out += static_cast<char>(c);
-    }
-  }
-  return out + "\"";
+// One object per answer, an entry per line. Names as given (a robot's may be any bytes):
+// invalid UTF-8 is replaced, not thrown.
+std::string Dump(const nlohmann::json& j) {
+  return j.dump(1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
 }
 
 void Error(httplib::Response& res, int code, const std::string& message) {
   res.status = code;
   res.set_header("Cache-Control", "no-store");
-  res.set_content("{\"error\": " + JsonString(message) + "}\n", "application/json");
+  res.set_content(Dump({{"error", message}}), "application/json");
 }
 
 // The job of an /api/ request after the token check, or false with the response written.
@@ -95,22 +86,23 @@ bool HasPlan(const v1::Job& job, httplib::Response& res) {
 }
 
 std::string SessionsJson(const std::vector<ExecutionManager::LiveSession>& sessions) {
-  std::string out = "{\"sessions\": [";
-  for (size_t i = 0; i < sessions.size(); ++i) {
-    const auto& s = sessions[i];
-    const std::string position = s.position ? absl::StrFormat("[%.3f, %.3f, %.3f]", s.position->x(),
-                                                              s.position->y(), s.position->z())
-                                            : "null";
-    out += absl::StrFormat(
-        "%s\n  {\"id\": %s, \"robot\": %s, \"position\": %s, \"done\": %s, "
-        "\"waypoints_done\": %d, \"waypoints_total\": %d, \"next_waypoint\": %d, "
-        "\"distance_left_m\": %.2f, \"coverage_recorded\": %.4f, \"active_unix_ms\": %d}",
-        i == 0 ? "" : ",", JsonString(s.id), JsonString(s.robot), position,
-        s.done ? "true" : "false", s.progress.waypoints_done, s.progress.waypoints_total,
-        s.progress.next_waypoint, s.progress.distance_left_m, s.progress.coverage_recorded,
-        s.active_unix_ms);
+  nlohmann::json list = nlohmann::json::array();
+  for (const auto& s : sessions) {
+    list.push_back(
+        {{"id", s.id},
+         {"robot", s.robot},
+         {"position",
+          s.position ? nlohmann::json::array({s.position->x(), s.position->y(), s.position->z()})
+                     : nlohmann::json(nullptr)},
+         {"done", s.done},
+         {"waypoints_done", s.progress.waypoints_done},
+         {"waypoints_total", s.progress.waypoints_total},
+         {"next_waypoint", s.progress.next_waypoint},
+         {"distance_left_m", s.progress.distance_left_m},
+         {"coverage_recorded", s.progress.coverage_recorded},
+         {"active_unix_ms", s.active_unix_ms}});
   }
-  return out + "\n]}\n";
+  return Dump({{"sessions", list}});
 }
 
 }  // namespace

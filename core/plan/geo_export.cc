@@ -58,8 +58,9 @@ Georeferencer::Georeferencer(const v1::Georeference& g) : g_(g) {
       proj_context_ = ctx;
       proj_ = norm;
       const double h = std::hypot(g.x_axis_abscissa(), g.x_axis_ordinate());
-      const double a = h > 0 ? g.x_axis_abscissa() / h : 1, b = h > 0 ? g.x_axis_ordinate() / h : 0;
-      north_rad_ = std::atan2(-b, a);  // grid north: the direction the map's +N has here
+      axis_a_ = h > 0 ? g.x_axis_abscissa() / h : 1;
+      axis_b_ = h > 0 ? g.x_axis_ordinate() / h : 0;
+      north_rad_ = std::atan2(-axis_b_, axis_a_);  // grid north: where the map's +N points here
       source_ = "IfcMapConversion " + g.crs_name();
       return;
     }
@@ -80,11 +81,9 @@ Georeferencer::~Georeferencer() {
 
 std::optional<GeoPoint> Georeferencer::ToWgs84(double x, double y, double z) const {
   if (proj_ != nullptr) {
-    const double h = std::hypot(g_.x_axis_abscissa(), g_.x_axis_ordinate());
-    const double a = h > 0 ? g_.x_axis_abscissa() / h : 1, b = h > 0 ? g_.x_axis_ordinate() / h : 0;
     const double s = g_.scale() > 0 ? g_.scale() : 1;
-    const double e = g_.eastings() + s * (a * x - b * y);
-    const double n = g_.northings() + s * (b * x + a * y);
+    const double e = g_.eastings() + s * (axis_a_ * x - axis_b_ * y);
+    const double n = g_.northings() + s * (axis_b_ * x + axis_a_ * y);
     const PJ_COORD out = proj_trans(static_cast<PJ*>(proj_), PJ_FWD, proj_coord(e, n, 0, 0));
     if (!std::isfinite(out.lp.lam) || !std::isfinite(out.lp.phi) || out.lp.lam == HUGE_VAL) {
       return std::nullopt;
@@ -108,36 +107,33 @@ std::optional<GeoPoint> Georeferencer::ToWgs84(double x, double y, double z) con
 std::string StopsGeoJson(const ModelBundle& bundle, const v1::Plan& plan) {
   using nlohmann::json;
   const Georeferencer geo(bundle.manifest.georeference());
-  // Local coordinates: the robot map's frame when the request names one.
-  const bool aligned = plan.request().has_map_alignment();
-  const v1::MapAlignment& a = plan.request().map_alignment();
-  const double yaw = aligned ? a.yaw_deg() * kDeg : 0;
-  auto local = [&](const v1::Vec3& p) {
-    const double c = std::cos(yaw), s = std::sin(yaw);
-    const double x = c * p.x() - s * p.y(), y = s * p.x() + c * p.y();
-    return aligned ? json::array({x + a.translation().x(), y + a.translation().y(),
-                                  p.z() + a.translation().z()})
-                   : json::array({p.x(), p.y(), p.z()});
-  };
-  // Every point on the earth, or none: a file never mixes the two kinds of coordinates.
+  const MapTransform to_map(plan);  // local coordinates: the robot map's, else the plan's
+  // Every point on the earth, or none: a file never mixes the two kinds of coordinates. The
+  // route's points, then the stops' bases.
+  std::vector<GeoPoint> earth;
   bool on_earth = geo.ok();
-  for (int i = 0; on_earth && i < plan.route_size(); ++i) {
-    on_earth = geo.ToWgs84(plan.route(i).x(), plan.route(i).y(), plan.route(i).z()).has_value();
-  }
-  for (int k = 0; on_earth && k < plan.viewpoints_size(); ++k) {
-    const auto& b = plan.viewpoints(k).base_position();
-    on_earth = geo.ToWgs84(b.x(), b.y(), b.z()).has_value();
-  }
-  auto position = [&](const v1::Vec3& p) -> json {
-    if (!on_earth) return local(p);
+  auto place = [&](const v1::Vec3& p) {
+    if (!on_earth) return;
     const auto g = geo.ToWgs84(p.x(), p.y(), p.z());
-    return json::array({std::round(g->longitude_deg * 1e9) / 1e9,
-                        std::round(g->latitude_deg * 1e9) / 1e9,
-                        std::round(g->height_m * 1e4) / 1e4});
+    if (g) earth.push_back(*g);
+    on_earth = g.has_value();
+  };
+  for (const auto& p : plan.route()) place(p);
+  for (const auto& v : plan.viewpoints()) place(v.base_position());
+  // Point i of that sequence as GeoJSON coordinates.
+  auto position = [&](size_t i, const v1::Vec3& p) -> json {
+    if (!on_earth) {
+      const Eigen::Vector3d m = to_map.Apply(p);
+      return json::array({m.x(), m.y(), m.z()});
+    }
+    const GeoPoint& g = earth[i];
+    return json::array({std::round(g.longitude_deg * 1e9) / 1e9,
+                        std::round(g.latitude_deg * 1e9) / 1e9,
+                        std::round(g.height_m * 1e4) / 1e4});
   };
   json features = json::array();
   json line = json::array();
-  for (const auto& p : plan.route()) line.push_back(position(p));
+  for (int i = 0; i < plan.route_size(); ++i) line.push_back(position(i, plan.route(i)));
   if (line.size() >= 2) {
     features.push_back(
         {{"type", "Feature"},
@@ -153,7 +149,8 @@ std::string StopsGeoJson(const ModelBundle& bundle, const v1::Plan& plan) {
     const double heading = StopHeadingRad(plan, k);
     // In the frame of the local coordinates: the map's when aligned (georeferenced files carry
     // the plan frame's, and bearing_deg).
-    const double heading_deg = std::remainder((heading + (on_earth ? 0 : yaw)) / kDeg, 360.0);
+    const double heading_deg =
+        std::remainder((on_earth ? heading : to_map.Heading(heading)) / kDeg, 360.0);
     json properties = {{"kind", "stop"},
                        {"order", k + 1},
                        {"storey", v.storey()},
@@ -162,16 +159,16 @@ std::string StopsGeoJson(const ModelBundle& bundle, const v1::Plan& plan) {
                        {"new_targets", v.reward()},
                        {"visible_targets", v.visible_target_count()},
                        {"route_distance_m", v.route_distance_m()}};
+    const size_t at = static_cast<size_t>(plan.route_size() + k);
     if (on_earth) {
       // The bearing of a metre along the heading, on the earth.
       const auto& b = v.base_position();
-      const auto here = geo.ToWgs84(b.x(), b.y(), b.z());
       const auto ahead = geo.ToWgs84(b.x() + std::cos(heading), b.y() + std::sin(heading), b.z());
-      if (here && ahead) properties["bearing_deg"] = BearingDeg(*here, *ahead);
+      if (ahead) properties["bearing_deg"] = BearingDeg(earth[at], *ahead);
     }
     features.push_back(
         {{"type", "Feature"},
-         {"geometry", {{"type", "Point"}, {"coordinates", position(v.base_position())}}},
+         {"geometry", {{"type", "Point"}, {"coordinates", position(at, v.base_position())}}},
          {"properties", properties}});
   }
   json about = {{"georeferenced", on_earth}};
@@ -181,7 +178,7 @@ std::string StopsGeoJson(const ModelBundle& bundle, const v1::Plan& plan) {
         "WGS 84 (EPSG:4326) longitude and latitude in degrees; height in metres above the IFC's "
         "vertical datum (OrthogonalHeight or RefElevation), not above the ellipsoid";
   } else {
-    about["frame_id"] = aligned ? a.frame_id() : plan.frame_id();
+    about["frame_id"] = to_map.frame;
     about["crs"] =
         "local: the frame's x, y, z in metres (not WGS 84; RFC 7946 section 4: by "
         "prior arrangement)";

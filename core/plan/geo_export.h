@@ -51,7 +51,8 @@ class Georeferencer {
   v1::Georeference g_;
   std::string source_, note_;
   double north_rad_ = 0;
-  void* proj_context_ = nullptr;  // PJ_CONTEXT*, PJ*: proj.h stays out of this header
+  double axis_a_ = 1, axis_b_ = 0;  // IfcMapConversion: the project's +x on the map, unit
+  void* proj_context_ = nullptr;    // PJ_CONTEXT*, PJ*: proj.h stays out of this header
   void* proj_ = nullptr;
 };
 

@@ -34,74 +34,49 @@ struct Grid {
   std::string cells;
 };
 
-// The plan frame -> robot map transform of the plan's request (MapAlignment): the identity in
-// the plan's own frame when the request names none.
-struct MapTransform {
-  explicit MapTransform(const v1::Plan& plan) {
-    if (plan.request().has_map_alignment()) {
-      const v1::MapAlignment& a = plan.request().map_alignment();
-      frame = OneLine(a.frame_id());
-      t = {a.translation().x(), a.translation().y(), a.translation().z()};
-      yaw = a.yaw_deg() * kPi / 180.0;
-    } else {
-      frame = plan.frame_id().empty() ? "model" : OneLine(plan.frame_id());
-    }
-    c = std::cos(yaw);
-    s = std::sin(yaw);
-  }
-  Eigen::Vector3d Apply(const v1::Vec3& p) const {
-    return {c * p.x() - s * p.y() + t.x(), s * p.x() + c * p.y() + t.y(), p.z() + t.z()};
-  }
-  double Heading(double rad) const { return yaw == 0 ? rad : std::remainder(rad + yaw, 2 * kPi); }
-
-  // The grid in the map's frame: shifted, or for a yaw, resampled (nearest pixel) onto a grid
-  // of the same pixel size aligned with the map's axes; what it does not cover is unknown.
-  Grid Resample(const Grid& in) const {
-    Grid out;
-    out.pixel_m = in.pixel_m;
-    if (std::abs(s) < 1e-12 && c > 0) {
-      out = in;
-      out.origin_x += t.x();
-      out.origin_y += t.y();
-      return out;
-    }
-    const double w_m = in.width * in.pixel_m, h_m = in.height * in.pixel_m;
-    double lo_x = 1e300, lo_y = 1e300, hi_x = -1e300, hi_y = -1e300;
-    for (double dx : {0.0, w_m}) {
-      for (double dy : {0.0, h_m}) {
-        const double x = in.origin_x + dx, y = in.origin_y + dy;
-        const double mx = c * x - s * y + t.x(), my = s * x + c * y + t.y();
-        lo_x = std::min(lo_x, mx);
-        hi_x = std::max(hi_x, mx);
-        lo_y = std::min(lo_y, my);
-        hi_y = std::max(hi_y, my);
-      }
-    }
-    out.width = static_cast<int>(std::ceil((hi_x - lo_x) / in.pixel_m - 1e-9));
-    out.height = static_cast<int>(std::ceil((hi_y - lo_y) / in.pixel_m - 1e-9));
-    out.origin_x = lo_x;
-    out.origin_y = lo_y;
-    out.cells.assign(static_cast<size_t>(out.width) * out.height, kUnknown);
-    for (int row = 0; row < out.height; ++row) {
-      const double my = lo_y + (out.height - row - 0.5) * in.pixel_m - t.y();
-      for (int col = 0; col < out.width; ++col) {
-        const double mx = lo_x + (col + 0.5) * in.pixel_m - t.x();
-        // Back to the plan frame: R^T (m - t).
-        const double x = c * mx + s * my, y = -s * mx + c * my;
-        const double i = std::floor((x - in.origin_x) / in.pixel_m);
-        const double j = std::floor((in.origin_y + h_m - y) / in.pixel_m);  // row from the top
-        if (i < 0 || j < 0 || i >= in.width || j >= in.height) continue;
-        out.cells[static_cast<size_t>(row) * out.width + col] =
-            in.cells[static_cast<size_t>(j) * in.width + static_cast<size_t>(i)];
-      }
-    }
+// The grid in the map's frame: shifted, or for a yaw, resampled (nearest pixel) onto a grid
+// of the same pixel size aligned with the map's axes; what it does not cover is unknown.
+Grid Resample(const Grid& in, const MapTransform& m) {
+  Grid out;
+  out.pixel_m = in.pixel_m;
+  if (std::abs(m.s) < 1e-12 && m.c > 0) {
+    out = in;
+    out.origin_x += m.t.x();
+    out.origin_y += m.t.y();
     return out;
   }
-
-  std::string frame;
-  Eigen::Vector3d t = Eigen::Vector3d::Zero();
-  double yaw = 0, c = 1, s = 0;
-};
+  const double w_m = in.width * in.pixel_m, h_m = in.height * in.pixel_m;
+  double lo_x = 1e300, lo_y = 1e300, hi_x = -1e300, hi_y = -1e300;
+  for (double dx : {0.0, w_m}) {
+    for (double dy : {0.0, h_m}) {
+      const double x = in.origin_x + dx, y = in.origin_y + dy;
+      const double mx = m.c * x - m.s * y + m.t.x(), my = m.s * x + m.c * y + m.t.y();
+      lo_x = std::min(lo_x, mx);
+      hi_x = std::max(hi_x, mx);
+      lo_y = std::min(lo_y, my);
+      hi_y = std::max(hi_y, my);
+    }
+  }
+  out.width = static_cast<int>(std::ceil((hi_x - lo_x) / in.pixel_m - 1e-9));
+  out.height = static_cast<int>(std::ceil((hi_y - lo_y) / in.pixel_m - 1e-9));
+  out.origin_x = lo_x;
+  out.origin_y = lo_y;
+  out.cells.assign(static_cast<size_t>(out.width) * out.height, kUnknown);
+  for (int row = 0; row < out.height; ++row) {
+    const double my = lo_y + (out.height - row - 0.5) * in.pixel_m - m.t.y();
+    for (int col = 0; col < out.width; ++col) {
+      const double mx = lo_x + (col + 0.5) * in.pixel_m - m.t.x();
+      // Back to the plan frame: R^T (m - t).
+      const double x = m.c * mx + m.s * my, y = -m.s * mx + m.c * my;
+      const double i = std::floor((x - in.origin_x) / in.pixel_m);
+      const double j = std::floor((in.origin_y + h_m - y) / in.pixel_m);  // row from the top
+      if (i < 0 || j < 0 || i >= in.width || j >= in.height) continue;
+      out.cells[static_cast<size_t>(row) * out.width + col] =
+          in.cells[static_cast<size_t>(j) * in.width + static_cast<size_t>(i)];
+    }
+  }
+  return out;
+}
 
 }  // namespace
 
@@ -115,6 +90,28 @@ double StopHeadingRad(const v1::Plan& plan, int k) {
   const double dx = b.x() - a.x(), dy = b.y() - a.y();
   if (std::abs(dx) < 1e-9 && std::abs(dy) < 1e-9) return 0;
   return std::atan2(dy, dx);
+}
+
+MapTransform::MapTransform(const v1::Plan& plan) {
+  if (plan.request().has_map_alignment()) {
+    const v1::MapAlignment& a = plan.request().map_alignment();
+    aligned = true;
+    frame = OneLine(a.frame_id());
+    t = {a.translation().x(), a.translation().y(), a.translation().z()};
+    yaw = a.yaw_deg() * kPi / 180.0;
+  } else {
+    frame = plan.frame_id().empty() ? "model" : OneLine(plan.frame_id());
+  }
+  c = std::cos(yaw);
+  s = std::sin(yaw);
+}
+
+Eigen::Vector3d MapTransform::Apply(const v1::Vec3& p) const {
+  return {c * p.x() - s * p.y() + t.x(), s * p.x() + c * p.y() + t.y(), p.z() + t.z()};
+}
+
+double MapTransform::Heading(double rad) const {
+  return yaw == 0 ? rad : std::remainder(rad + yaw, 2 * kPi);
 }
 
 std::vector<std::pair<std::string, std::string>> RobotExportFiles(const ModelBundle& bundle,
@@ -149,7 +146,7 @@ std::vector<std::pair<std::string, std::string>> RobotExportFiles(const ModelBun
     grid.origin_x = f.min_x + offset.x();
     grid.origin_y = f.max_y - map.height() * f.pixel_m + offset.y();
     grid.pixel_m = f.pixel_m;
-    grid = to_map.Resample(grid);
+    grid = Resample(grid, to_map);
     std::string pgm = absl::StrFormat("P5\n# covplan storey %d, frame %s\n%d %d\n255\n", storey,
                                       frame, grid.width, grid.height);
     pgm.append(grid.cells.begin(), grid.cells.end());

@@ -33,6 +33,19 @@ inline constexpr double kOccupancyMapResolutionM = 0.05;
 // The heading of stop k (radians).
 double StopHeadingRad(const v1::Plan& plan, int k);
 
+// The plan frame -> robot map transform of the plan's request (MapAlignment), or the identity
+// in the plan's own frame (Plan.frame_id, "model" when empty) when the request names none.
+struct MapTransform {
+  explicit MapTransform(const v1::Plan& plan);
+  Eigen::Vector3d Apply(const v1::Vec3& p) const;  // R_z(yaw) p + t
+  double Heading(double rad) const;                // turned by the yaw
+
+  bool aligned = false;  // the request names a robot map
+  std::string frame;     // one line of valid UTF-8 without quotes: safe in YAML and CSV
+  Eigen::Vector3d t = Eigen::Vector3d::Zero();
+  double yaw = 0, c = 1, s = 0;  // radians, cos, sin
+};
+
 // (file name, bytes) for every file above.
 std::vector<std::pair<std::string, std::string>> RobotExportFiles(const ModelBundle& bundle,
                                                                   const PlanResult& plan);

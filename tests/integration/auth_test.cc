@@ -20,20 +20,6 @@ namespace {
 namespace fs = std::filesystem;
 using remote::RemoteClient;
 
-// Runs `covplan-server token ARGS --data-dir DIR` and returns what it printed on stdout.
-std::string Admin(const std::string& data_dir, const std::string& args) {
-  const std::string cmd = std::string(COVPLAN_SERVER_BIN) + " token " + args + " --data-dir " +
-                          data_dir + " 2>/dev/null";
-  FILE* p = popen(cmd.c_str(), "r");
-  if (p == nullptr) return "";
-  std::string out;
-  char buf[256];
-  while (fgets(buf, sizeof(buf), p) != nullptr) out += buf;
-  pclose(p);
-  while (!out.empty() && out.back() == '\n') out.pop_back();
-  return out;
-}
-
 std::string Slurp(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
   return std::string(std::istreambuf_iterator<char>(in), {});
@@ -51,8 +37,8 @@ TEST(Auth, TokensArePerProjectAndNeverStoredOrLogged) {
   const std::string dir = testing_util::FreshDir("auth");
   const std::string data = dir + "/data";
   fs::create_directories(data);
-  const std::string alpha = Admin(data, "create --project alpha --label backend");
-  const std::string beta = Admin(data, "create --project beta");
+  const std::string alpha = TokenAdmin(data, "create --project alpha --label backend");
+  const std::string beta = TokenAdmin(data, "create --project beta");
   ASSERT_EQ(alpha.rfind("cvp_", 0), 0u) << alpha;
   ASSERT_EQ(beta.rfind("cvp_", 0), 0u) << beta;
   const std::string log = dir + "/server.log";
@@ -106,9 +92,9 @@ TEST(Auth, TokensArePerProjectAndNeverStoredOrLogged) {
 
   // Revoked: UNAUTHENTICATED from then on.
   const std::string id = alpha.substr(4, 16);
-  EXPECT_NE(Admin(data, "list").find(id), std::string::npos);
-  EXPECT_EQ(Admin(data, "revoke " + id), "revoked " + id);
-  EXPECT_NE(Admin(data, "list --project alpha").find("REVOKED"), std::string::npos);
+  EXPECT_NE(TokenAdmin(data, "list").find(id), std::string::npos);
+  EXPECT_EQ(TokenAdmin(data, "revoke " + id), "revoked " + id);
+  EXPECT_NE(TokenAdmin(data, "list --project alpha").find("REVOKED"), std::string::npos);
   EXPECT_EQ(as_alpha.ListModels("alpha").status().code(), C::kUnauthenticated);
   server.Stop(SIGTERM);
 

@@ -522,14 +522,9 @@ TEST(Server, ReadOnlyDataDirAtStartIsSaidClearly) {
   if (!read_only.ok()) GTEST_SKIP() << "chattr +i is not permitted here (a container?)";
   const std::string cmd = std::string(COVPLAN_SERVER_BIN) +
                           " --insecure-no-auth --listen 127.0.0.1:0 --data-dir " + data + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  ASSERT_NE(p, nullptr);
-  std::string out;
-  char buf[512];
-  while (fgets(buf, sizeof(buf), p) != nullptr) out += buf;
-  const int status = pclose(p);
-  EXPECT_EQ(WEXITSTATUS(status), 1) << out;
-  EXPECT_NE(out.find("is not writable"), std::string::npos) << out;
+  const testing_util::CommandResult r = testing_util::RunCommand(cmd);
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_NE(r.out.find("is not writable"), std::string::npos) << r.out;
 }
 
 }  // namespace

@@ -24,14 +24,9 @@ using remote::RemoteClient;
 
 // Runs a shell command; returns its exit code and, in `out`, its stdout and stderr.
 int Shell(const std::string& cmd, std::string* out = nullptr) {
-  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-  if (p == nullptr) return -1;
-  std::string text;
-  char buf[512];
-  while (fgets(buf, sizeof(buf), p) != nullptr) text += buf;
-  const int status = pclose(p);
-  if (out != nullptr) *out = text;
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  const testing_util::CommandResult r = testing_util::RunCommand(cmd + " 2>&1");
+  if (out != nullptr) *out = r.out;
+  return r.exit_code;
 }
 
 // P-256 keys: quick to make. Each certificate lives for a day.

@@ -25,22 +25,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string Shell(const std::string& command) {
-  FILE* p = popen(command.c_str(), "r");
-  if (p == nullptr) return "";
-  std::string out;
-  char buf[4096];
-  size_t n = 0;
-  while ((n = fread(buf, 1, sizeof(buf), p)) > 0) out.append(buf, n);
-  pclose(p);
-  while (!out.empty() && out.back() == '\n') out.pop_back();
-  return out;
-}
-
-std::string Token(const std::string& data_dir, const std::string& project) {
-  return Shell(std::string(COVPLAN_SERVER_BIN) + " token create --project " + project +
-               " --data-dir " + data_dir + " 2>/dev/null");
-}
+std::string Shell(const std::string& command) { return testing_util::RunCommand(command).line(); }
 
 // A server with tokens, and a plan job of project "alpha" on the artificial building.
 class ViewerTest : public ::testing::Test {
@@ -50,8 +35,8 @@ class ViewerTest : public ::testing::Test {
     const std::string dir = testing_util::FreshDir("viewer_" + std::to_string(getpid()));
     data_ = new std::string(dir + "/data");
     fs::create_directories(*data_);
-    alpha_ = new std::string(Token(*data_, "alpha"));
-    beta_ = new std::string(Token(*data_, "beta"));
+    alpha_ = new std::string(TokenAdmin(*data_, "create --project alpha"));
+    beta_ = new std::string(TokenAdmin(*data_, "create --project beta"));
     server_ = new Server(*data_, {"--require-auth", "--metrics-listen", "127.0.0.1:0", "--viewer"});
     remote::RemoteClient client(server_->address(), 60, *alpha_);
     auto model = client.Upload("alpha", testing_util::DataPath("artificial_building.obj"));

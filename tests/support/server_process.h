@@ -22,6 +22,7 @@
 
 #include "client/remote/remote_client.h"
 #include "tests/support/port_file.h"
+#include "tests/support/run_command.h"
 
 namespace covplan {
 
@@ -133,6 +134,14 @@ class Server {
   pid_t pid_ = -1;
   int exit_status_ = -1;
 };
+
+// `covplan-server token ARGS --data-dir DIR` (the admin command, on the data folder directly):
+// its one-line answer on stdout, e.g. the token `create` issued.
+inline std::string TokenAdmin(const std::string& data_dir, const std::string& args) {
+  return testing_util::RunCommand(std::string(COVPLAN_SERVER_BIN) + " token " + args +
+                                  " --data-dir " + data_dir + " 2>/dev/null")
+      .line();
+}
 
 }  // namespace covplan
 
