@@ -1,5 +1,6 @@
 # The robot-side and BIM-side client library for the service (links gRPC).
-add_library(covplan_remote STATIC remote/connection.cc remote/remote_client.cc)
+add_library(covplan_remote STATIC remote/connection.cc remote/error_details.cc
+  remote/remote_client.cc)
 covplan_headers(covplan_remote PUBLIC client/remote)
 target_compile_options(covplan_remote PRIVATE ${COVPLAN_WARNINGS})
 target_link_libraries(covplan_remote PUBLIC covplan_service_proto covplan_util)

@@ -31,7 +31,29 @@ protobuf_generate(TARGET covplan_service_proto LANGUAGE grpc
   IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR}
   PROTOC_OUT_DIR ${COVPLAN_SERVICE_OUT})
 target_include_directories(covplan_service_proto PUBLIC ${COVPLAN_SERVICE_OUT})
-target_link_libraries(covplan_service_proto PUBLIC covplan_proto gRPC::grpc++)
+
+# google.rpc.Status and its error details (AIP-193: ErrorInfo, BadRequest), which every error of
+# the API carries, from Debian's plain copy of the googleapis files
+# (golang-github-gogo-googleapis-dev; the .proto files only are used).
+find_path(COVPLAN_GOOGLEAPIS_DIR google/rpc/error_details.proto
+  PATHS /usr/share/gocode/src/github.com/gogo/googleapis
+  DOC "a googleapis checkout (the folder holding google/rpc/)" REQUIRED)
+# (protobuf_generate misplaces the outputs of files outside this folder: a command of its own.)
+set(COVPLAN_RPC_OUT ${COVPLAN_SERVICE_OUT}/google/rpc)
+add_custom_command(
+  OUTPUT ${COVPLAN_RPC_OUT}/status.pb.cc ${COVPLAN_RPC_OUT}/status.pb.h
+         ${COVPLAN_RPC_OUT}/error_details.pb.cc ${COVPLAN_RPC_OUT}/error_details.pb.h
+  COMMAND protobuf::protoc -I ${COVPLAN_GOOGLEAPIS_DIR} --cpp_out=${COVPLAN_SERVICE_OUT}
+          ${COVPLAN_GOOGLEAPIS_DIR}/google/rpc/status.proto
+          ${COVPLAN_GOOGLEAPIS_DIR}/google/rpc/error_details.proto
+  DEPENDS ${COVPLAN_GOOGLEAPIS_DIR}/google/rpc/status.proto
+          ${COVPLAN_GOOGLEAPIS_DIR}/google/rpc/error_details.proto
+  COMMENT "C++ code of google.rpc.Status and its error details")
+add_library(covplan_rpc_proto STATIC ${COVPLAN_RPC_OUT}/status.pb.cc
+  ${COVPLAN_RPC_OUT}/error_details.pb.cc)
+target_include_directories(covplan_rpc_proto PUBLIC ${COVPLAN_SERVICE_OUT})
+target_link_libraries(covplan_rpc_proto PUBLIC protobuf::libprotobuf)
+target_link_libraries(covplan_service_proto PUBLIC covplan_proto covplan_rpc_proto gRPC::grpc++)
 
 # Python stubs for BIM backends (Debian's protoc and grpc_python_plugin), into build/python.
 find_program(GRPC_PYTHON_PLUGIN grpc_python_plugin)

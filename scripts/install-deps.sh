@@ -12,6 +12,8 @@ PACKAGES=(
   libcairo2-dev fonts-dejavu-core libyaml-cpp-dev
   libprotobuf-dev protobuf-compiler libgrpc++-dev protobuf-compiler-grpc libabsl-dev
   libgtest-dev libgmock-dev libbenchmark-dev prometheus-cpp-dev nlohmann-json3-dev coinor-libcbc-dev libtinygltf-dev libproj-dev
+  # googleapis' google/rpc/*.proto, the API's error details (only the .proto files are used)
+  golang-github-gogo-googleapis-dev
   python3-grpcio python3-protobuf python3-prometheus-client openssl
   "$@"
 )

@@ -1,6 +1,7 @@
 # covplan-server: gRPC adapters over the core. Generated gRPC headers are included by
 # services.cc and main.cc only.
 add_library(covplan_server_lib STATIC
+  api_error.cc
   auth.cc
   execution_manager.cc
   job_manager.cc
@@ -9,6 +10,8 @@ add_library(covplan_server_lib STATIC
   metrics.cc
   metrics_http.cc
   model_manager.cc
+  page_token.cc
+  resource_names.cc
   rpc_metrics_interceptor.cc
   serve.cc
   services.cc

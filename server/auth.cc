@@ -7,6 +7,7 @@
 
 #include "absl/strings/escaping.h"
 #include "core/util/sha256.h"
+#include "server/api_error.h"
 #include "server/log.h"
 
 namespace covplan::server {
@@ -68,26 +69,26 @@ grpc::Status Authorizer::CheckAuthorization(const std::string* authorization,
   if (!required_) return grpc::Status::OK;
   // Each refusal leaves an audit line: what failed, the peer, the token's id (never its secret).
   const auto deny = [&](grpc::StatusCode code, const std::string& message,
-                        const std::string& token_id) {
+                        const std::string& token_id, std::string_view reason) {
     Log(LogLevel::kWarning,
         "authentication failed (" +
             std::string(code == grpc::StatusCode::PERMISSION_DENIED ? "PERMISSION_DENIED"
                                                                     : "UNAUTHENTICATED") +
             "): " + message + "; peer " + peer + (token_id.empty() ? "" : ", token id " + token_id),
         project);
-    return grpc::Status(code, message);
+    return ApiError(code, message, reason);
   };
   if (authorization == nullptr) {
     return deny(grpc::StatusCode::UNAUTHENTICATED,
                 "this server needs 'authorization: Bearer <token>' metadata (a project token "
                 "from `covplan-server token create`)",
-                "");
+                "", "TOKEN_MISSING");
   }
   const std::string& value = *authorization;
   std::string id, secret;
   if (value.rfind("Bearer ", 0) != 0 || !ParseToken(value.substr(7), &id, &secret)) {
     return deny(grpc::StatusCode::UNAUTHENTICATED,
-                "the authorization metadata is not a covplan token", "");
+                "the authorization metadata is not a covplan token", "", "TOKEN_MALFORMED");
   }
   auto record = store_->GetToken(id);
   const std::string hash = Sha256Hex(secret);
@@ -96,11 +97,12 @@ grpc::Status Authorizer::CheckAuthorization(const std::string* authorization,
   const bool match = expected.size() == hash.size() &&
                      CRYPTO_memcmp(expected.data(), hash.data(), hash.size()) == 0;
   if (!record.ok() || !match || record->revoked) {
-    return deny(grpc::StatusCode::UNAUTHENTICATED, "the token is unknown or revoked", id);
+    return deny(grpc::StatusCode::UNAUTHENTICATED, "the token is unknown or revoked", id,
+                "TOKEN_UNKNOWN_OR_REVOKED");
   }
   if (record->project != project) {
     return deny(grpc::StatusCode::PERMISSION_DENIED,
-                "the token is not for project '" + project + "'", id);
+                "the token is not for project '" + project + "'", id, "TOKEN_WRONG_PROJECT");
   }
   return grpc::Status::OK;
 }

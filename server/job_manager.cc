@@ -1,5 +1,7 @@
 #include "server/job_manager.h"
 
+#include <google/protobuf/util/message_differencer.h>
+
 #include <algorithm>
 #include <chrono>
 
@@ -10,11 +12,41 @@
 #include "core/plan/sweep.h"
 #include "core/util/stages.h"
 #include "core/util/utf8.h"
+#include "server/api_error.h"
 #include "server/log.h"
 #include "server/metrics.h"
 #include "server/resource_names.h"
 
 namespace covplan::server {
+namespace {
+
+absl::Status ShuttingDown() {
+  return WithReason(absl::UnavailableError("the server is shutting down; retry on another replica "
+                                           "or once it is back"),
+                    "SHUTTING_DOWN");
+}
+
+// A job ended CANCELLED for `reason` (its error says why, in words and as a code).
+void EndCancelled(v1::Job& j, int reason_value) {
+  const auto reason = static_cast<v1::Job::CancelReason>(reason_value);
+  j.set_state(v1::Job::CANCELLED);
+  j.set_stage("cancelled");
+  j.set_end_time_unix_ms(NowMs());
+  j.set_cancel_reason(reason);
+  const std::string where = j.error().empty() ? "" : " (" + j.error() + ")";  // the stage
+  if (reason == v1::Job::SERVER_SHUTDOWN) {
+    j.set_error("the server shut down while the job was " +
+                std::string(j.start_time_unix_ms() ? "running" : "queued") + where +
+                "; create it again (a new request_id)");
+    j.set_error_code(static_cast<int>(absl::StatusCode::kUnavailable));
+  } else if (reason == v1::Job::CANCELLED_BY_REQUEST) {
+    j.set_error("cancelled by CancelJob" + where);
+    j.set_error_code(static_cast<int>(absl::StatusCode::kCancelled));
+  }
+}
+
+}  // namespace
+
 JobManager::JobManager(JobStore* store, ModelManager* models, JobLimits limits)
     : store_(store), models_(models), limits_(limits) {
   const int workers = limits.workers;
@@ -38,16 +70,31 @@ void JobManager::Shutdown() {
     std::lock_guard<std::mutex> lock(mu_);
     if (stopping_) return;
     stopping_ = true;
-    for (auto& [name, live] : live_) live->cancel = true;
+    for (auto& [name, live] : live_) {
+      live->cancel_reason = v1::Job::SERVER_SHUTDOWN;
+      live->cancel = true;
+    }
   }
   work_cv_.notify_all();
   for (auto& w : workers_) w.join();
+  // The jobs still queued end now, as cancelled by the shutdown (not left QUEUED for the next
+  // start to fail).
+  std::vector<std::pair<std::shared_ptr<Live>, Snapshot>> ended;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    for (auto& [name, live] : live_) {
+      if (live->job.state() != v1::Job::QUEUED) continue;
+      EndCancelled(live->job, live->cancel_reason);
+      ended.push_back({live, Update(*live)});
+    }
+  }
+  for (auto& [live, snapshot] : ended) Persist(*live, snapshot);
   change_cv_.notify_all();
 }
 
 absl::StatusOr<v1::Job> JobManager::CreateSweep(const v1::CreateSweepRequest& r) {
   if (auto s = CheckSweepSize(r.axes()); !s.ok()) {
-    return absl::InvalidArgumentError(absl::StrCat("axes: ", s.message()));
+    return FieldError("axes", absl::StrCat("axes: ", s.message()), "INVALID_SWEEP_AXES");
   }
   v1::CreatePlanJobRequest plan;
   plan.set_model(r.model());
@@ -101,28 +148,40 @@ absl::StatusOr<v1::Job> JobManager::Create(const v1::CreatePlanJobRequest& r) {
 
 absl::StatusOr<v1::Job> JobManager::Create(const v1::CreatePlanJobRequest& r,
                                            const v1::SweepAxes* sweep) {
+  if (auto s = CheckName(r.model(), {"models"}, "model"); !s.ok()) return s;
   const std::string project = ProjectOf(r.model());
-  if (project.empty()) {
-    return absl::InvalidArgumentError("model must be projects/{project}/models/{model}, got '" +
-                                      r.model() + "'");
-  }
   if (r.request_id().size() > kMaxRequestIdBytes) {
-    return absl::InvalidArgumentError(
-        absl::StrFormat("request_id is %d bytes; at most %d (a UUID is 36)", r.request_id().size(),
-                        kMaxRequestIdBytes));
+    return FieldError("request_id",
+                      absl::StrFormat("request_id is %d bytes; at most %d (a UUID is 36)",
+                                      r.request_id().size(), kMaxRequestIdBytes),
+                      "REQUEST_ID_TOO_LONG");
   }
   if (!r.request_id().empty()) {  // idempotent retries
     auto existing = store_->FindJobByRequestId(project, r.request_id());
-    if (existing.ok()) return Get(existing->name());
+    if (existing.ok()) return Retried(*existing, r, sweep);
   }
   auto model = models_->Get(r.model());
-  if (!model.ok()) return model.status();
-  if (model->state() != v1::Model::READY) {
-    return absl::FailedPreconditionError(absl::StrFormat(
-        "model %s is %s, not READY%s", r.model(), v1::Model::State_Name(model->state()),
-        model->failure_reason().empty() ? "" : ": " + model->failure_reason()));
+  if (!model.ok()) {
+    return model.status().code() == absl::StatusCode::kNotFound
+               ? WithReason(model.status(), "MODEL_NOT_FOUND", {{"model", r.model()}})
+               : model.status();
   }
-  if (auto s = CheckRequest(r.model(), r.options(), sweep); !s.ok()) return s;
+  if (model->state() != v1::Model::READY) {
+    return WithReason(
+        absl::FailedPreconditionError(absl::StrFormat(
+            "model %s is %s, not READY%s", r.model(), v1::Model::State_Name(model->state()),
+            model->failure_reason().empty() ? "" : ": " + model->failure_reason())),
+        "MODEL_NOT_READY",
+        {{"model", r.model()}, {"state", v1::Model::State_Name(model->state())}});
+  }
+  if (auto s = CheckRequest(r.model(), r.options(), sweep); !s.ok()) {
+    if (s.code() == absl::StatusCode::kInvalidArgument) {
+      return WithReason(WithField(s, sweep != nullptr ? "base" : "options"),
+                        "INVALID_PLAN_OPTIONS");
+    }
+    if (s.code() == absl::StatusCode::kResourceExhausted) return WithReason(s, "PLAN_TOO_LARGE");
+    return s;
+  }
   static std::atomic<uint64_t> counter{0};
   auto live = std::make_shared<Live>();
   v1::Job& job = live->job;
@@ -142,33 +201,60 @@ absl::StatusOr<v1::Job> JobManager::Create(const v1::CreatePlanJobRequest& r,
   std::lock_guard<std::mutex> creating(create_mu_);
   if (!r.request_id().empty()) {
     auto existing = store_->FindJobByRequestId(project, r.request_id());
-    if (existing.ok()) return Get(existing->name());
+    if (existing.ok()) return Retried(*existing, r, sweep);
   }
   {
     std::lock_guard<std::mutex> lock(mu_);
-    if (stopping_) return absl::UnavailableError("the server is shutting down");
+    if (stopping_) return ShuttingDown();
     size_t active = 0;  // the project's queued and running jobs
     for (const auto& [other, l] : live_) active += l->job.project_id() == project;
     if (active >= limits_.max_jobs_per_project) {
-      return absl::ResourceExhaustedError(absl::StrFormat(
-          "project %s has %d jobs queued or running, its quota (--max-jobs-per-project); retry "
-          "when one has finished",
-          project, active));
+      return WithReason(absl::ResourceExhaustedError(
+                            absl::StrFormat("project %s has %d jobs queued or running, its quota "
+                                            "(--max-jobs-per-project); retry when one has finished",
+                                            project, active)),
+                        "PROJECT_JOB_QUOTA_EXCEEDED");
     }
     if (queue_.size() >= limits_.queue_capacity) {
-      return absl::ResourceExhaustedError(
-          absl::StrFormat("the job queue is full (%d jobs waiting); retry later", queue_.size()));
+      return WithReason(absl::ResourceExhaustedError(absl::StrFormat(
+                            "the job queue is full (%d jobs waiting); retry later", queue_.size())),
+                        "QUEUE_FULL");
     }
   }
   // Only creations add jobs, so the quotas checked above still hold.
   if (auto s = store_->PutJob(job); !s.ok()) return s;
   const v1::Job copy = job;
   std::lock_guard<std::mutex> lock(mu_);
-  if (stopping_) return absl::UnavailableError("the server is shutting down");
+  if (stopping_) return ShuttingDown();
   queue_.push_back(job.name());
   live_[job.name()] = std::move(live);
   work_cv_.notify_one();
   return copy;
+}
+
+absl::StatusOr<v1::Job> JobManager::Retried(const v1::Job& existing,
+                                            const v1::CreatePlanJobRequest& r,
+                                            const v1::SweepAxes* sweep) {
+  // A retry is the same request: the same kind, model, options and sweep axes (AIP-155).
+  std::string differs;
+  if (existing.has_sweep_axes() != (sweep != nullptr)) {
+    differs = existing.has_sweep_axes() ? "it made a sweep" : "it made a plan job, not a sweep";
+  } else if (existing.model() != r.model()) {
+    differs = "its model was " + existing.model();
+  } else if (!google::protobuf::util::MessageDifferencer::Equals(existing.options(), r.options())) {
+    differs = sweep != nullptr ? "its base options differ" : "its options differ";
+  } else if (sweep != nullptr &&
+             !google::protobuf::util::MessageDifferencer::Equals(existing.sweep_axes(), *sweep)) {
+    differs = "its sweep axes differ";
+  }
+  if (differs.empty()) return Get(existing.name());
+  return WithReason(
+      WithField(absl::AlreadyExistsError(absl::StrFormat(
+                    "request_id '%s' was used for another request (job %s: %s); a retry sends the "
+                    "same request again, a new request needs a new request_id",
+                    r.request_id(), existing.name(), differs)),
+                "request_id"),
+      "REQUEST_ID_REUSED", {{"request_id", r.request_id()}, {"job", existing.name()}});
 }
 
 absl::StatusOr<v1::Job> JobManager::Get(const std::string& name) {
@@ -190,11 +276,10 @@ absl::StatusOr<v1::Job> JobManager::Cancel(const std::string& name) {
     return *job;  // already finished: cancelling is a no-op
   }
   Live& live = *it->second;
+  if (!live.cancel) live.cancel_reason = v1::Job::CANCELLED_BY_REQUEST;
   live.cancel = true;
   if (live.job.state() == v1::Job::QUEUED) {  // never started: cancelled right away
-    live.job.set_state(v1::Job::CANCELLED);
-    live.job.set_stage("cancelled");
-    live.job.set_end_time_unix_ms(NowMs());
+    EndCancelled(live.job, live.cancel_reason);
     const Snapshot snapshot = Update(live);
     const std::shared_ptr<Live> keep = it->second;
     lock.unlock();
@@ -286,9 +371,10 @@ void JobManager::Run(const std::string& name) {
       j.set_stage_fraction_done(1.0);
     }
     if (!status.ok()) {
-      j.set_error(ToValidUtf8(std::string(status.message()), 4096));
+      j.set_error(ToValidUtf8(RedactPaths(std::string(status.message())), 4096));
       j.set_error_code(static_cast<int>(status.code()));
     }
+    if (state == v1::Job::CANCELLED) EndCancelled(j, live->cancel_reason);
     if (metrics != nullptr) *j.mutable_metrics() = *metrics;
     Persist(*live, last);
     {
@@ -301,7 +387,7 @@ void JobManager::Run(const std::string& name) {
     Log(state == v1::Job::SUCCEEDED ? LogLevel::kInfo : LogLevel::kWarning,
         absl::StrFormat("job %s after %.2f s%s", v1::Job::State_Name(state),
                         (j.end_time_unix_ms() - j.start_time_unix_ms()) / 1000.0,
-                        status.ok() ? "" : ": " + std::string(status.message())),
+                        j.error().empty() ? "" : ": " + j.error()),
         j.project_id(), name);
   };
 

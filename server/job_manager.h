@@ -58,6 +58,8 @@ class JobManager {
   struct Live {
     v1::Job job;
     std::atomic<bool> cancel{false};
+    // Set before `cancel`: why (a v1::Job::CancelReason).
+    std::atomic<int> cancel_reason{v1::Job::CANCEL_REASON_UNSPECIFIED};
     uint64_t version = 1;  // under mu_
     // The job store's copy: written without mu_ (a slow disk stalls only this job's writer),
     // newest version last.
@@ -72,6 +74,10 @@ class JobManager {
                                  const v1::SweepAxes* sweep);
   absl::Status CheckRequest(const std::string& model, const v1::PlanOptions& options,
                             const v1::SweepAxes* sweep);
+  // The answer to a request whose request_id `existing` has: that job when the request is the
+  // same, ALREADY_EXISTS (reason REQUEST_ID_REUSED) when it is another.
+  absl::StatusOr<v1::Job> Retried(const v1::Job& existing, const v1::CreatePlanJobRequest& r,
+                                  const v1::SweepAxes* sweep);
   void Worker();
   void Run(const std::string& name);
   // A change of live.job: wakes its watchers. Caller holds mu_; the result is for Persist.

@@ -12,10 +12,12 @@
 #include "absl/cleanup/cleanup.h"
 #include "absl/strings/str_format.h"
 #include "core/model/bundle_store.h"
+#include "core/model/mesh_loader.h"
 #include "core/model/profile_loader.h"
 #include "core/util/child_process.h"
 #include "core/util/file_io.h"
 #include "core/util/utf8.h"
+#include "server/api_error.h"
 #include "server/log.h"
 #include "server/metrics.h"
 #include "server/resource_names.h"
@@ -81,21 +83,48 @@ void ModelManager::Shutdown() {
   }
 }
 
+absl::Status ModelManager::CheckHeader(const v1::UploadHeader& header) const {
+  if (!SafeFileName(header.file_name())) {
+    return FieldError("header.file_name", "header.file_name must be a plain file name, like a.ifc",
+                      "INVALID_FILE_NAME");
+  }
+  if (!IsSupportedFormat(header.file_name())) {
+    const std::string ext = FileExtension(header.file_name());
+    return FieldError("header.file_name",
+                      "header.file_name: " +
+                          (ext.empty() ? std::string("no file extension")
+                                       : "'." + ext + "' is not a model format") +
+                          "; its extension selects the importer: " + SupportedFormats() +
+                          (ext == "ifczip" ? " (an .ifczip is a zip of one .ifc: unpack it)" : ""),
+                      "UNSUPPORTED_FILE_TYPE");
+  }
+  if (!header.sha256().empty() &&
+      (header.sha256().size() != 64 ||
+       header.sha256().find_first_not_of("0123456789abcdefABCDEF") != std::string::npos)) {
+    return FieldError("header.sha256",
+                      "header.sha256 must be empty or 64 hexadecimal digits (the file's SHA-256)",
+                      "INVALID_CHECKSUM");
+  }
+  if (!header.robot().empty() && !IsProfileName(header.robot())) {
+    return FieldError("header.robot",
+                      "header.robot must be a profile name like spot or asterix, not a path",
+                      "INVALID_PROFILE_NAME");
+  }
+  if (!LoadRobotProfile(header.robot().empty() ? "spot" : header.robot()).ok()) {
+    // a service names no server paths in its answers
+    return FieldError("header.robot",
+                      "header.robot: no robot profile '" + header.robot() + "' on this server",
+                      "UNKNOWN_PROFILE");
+  }
+  return absl::OkStatus();
+}
+
 absl::StatusOr<v1::Model> ModelManager::AcceptUpload(const v1::UploadHeader& header,
                                                      const std::string& received_path,
                                                      const std::string& sha256, uint64_t bytes) {
-  if (!SafeFileName(header.file_name())) {
-    return absl::InvalidArgumentError("header.file_name must be a plain file name, like a.ifc");
-  }
-  if (!header.robot().empty() && !IsProfileName(header.robot())) {
-    return absl::InvalidArgumentError(
-        "header.robot must be a profile name like spot or asterix, not a path");
-  }
+  if (auto s = CheckHeader(header); !s.ok()) return s;
   auto robot = LoadRobotProfile(header.robot().empty() ? "spot" : header.robot());
-  if (!robot.ok()) {  // a service names no server paths in its answers
-    return absl::InvalidArgumentError("header.robot: no robot profile '" + header.robot() +
-                                      "' on this server");
-  }
+  if (!robot.ok()) return robot.status();  // CheckHeader loaded it
   v1::ConversionParams params;
   *params.mutable_robot() = *robot;
   *params.mutable_transform() = header.transform();

@@ -58,8 +58,11 @@ class ModelManager {
   ModelManager(JobStore* store, ModelManagerOptions options);
   ~ModelManager();
 
+  // INVALID_ARGUMENT (with the field and a reason, api_error.h) unless the header's file name,
+  // format (by extension), sha256 and robot can be taken: checked before a byte is received.
+  absl::Status CheckHeader(const v1::UploadHeader& header) const;
   // Takes an uploaded file (already received into `received_path`, checked against the
-  // header's size and sha256) and queues its conversion.
+  // header's size and sha256) and queues its conversion (CheckHeader first).
   absl::StatusOr<v1::Model> AcceptUpload(const v1::UploadHeader& header,
                                          const std::string& received_path,
                                          const std::string& sha256, uint64_t bytes);

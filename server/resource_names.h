@@ -3,7 +3,11 @@
 #ifndef COVPLAN_SERVER_RESOURCE_NAMES_H_
 #define COVPLAN_SERVER_RESOURCE_NAMES_H_
 
+#include <initializer_list>
 #include <string>
+#include <string_view>
+
+#include "absl/status/status.h"
 
 namespace covplan::server {
 
@@ -25,6 +29,13 @@ inline bool ValidProjectId(const std::string& p) {
   }
   return true;
 }
+
+// OK when `name` is projects/{project}/{c1}/{id1}[/{c2}/{id2}...] for the collections given
+// (models; jobs; jobs, sessions), every id as a project id (ValidProjectId); else
+// INVALID_ARGUMENT (reason MALFORMED_NAME) with a BadRequest naming `field` (AIP-122). Checked
+// before the token, so a malformed name is the caller's mistake, not a permission question.
+absl::Status CheckName(const std::string& name, std::initializer_list<std::string_view> collections,
+                       std::string_view field);
 
 }  // namespace covplan::server
 

@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "core/util/file_io.h"
+#include "server/api_error.h"
 #include "server/auth.h"
 #include "server/log.h"
 #include "server/metrics.h"
@@ -55,6 +56,14 @@ absl::Status PrepareDataDir(const std::string& data_dir) {
 int Serve(ServerConfig config, JobStore* store,
           std::shared_ptr<grpc::ServerCredentials> credentials) {
   config.models.data_dir = config.data_dir;
+  {  // no answer names a folder of this server (api_error.h)
+    std::error_code ec;
+    const std::string data = std::filesystem::weakly_canonical(config.data_dir, ec).string();
+    SetServerPaths(
+        {{data, "<data dir>"},
+         {config.data_dir, "<data dir>"},
+         {std::filesystem::weakly_canonical(SharePath("", "."), ec).string(), "<share dir>"}});
+  }
   ModelManager models(store, config.models);
   JobManager jobs(store, &models, config.jobs);
   std::atomic<bool> stopping{false};

@@ -1,11 +1,14 @@
 #include "server/services.h"
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 
+#include "absl/strings/ascii.h"
 #include "absl/strings/str_format.h"
 #include "core/util/sha256.h"
-#include "core/util/utf8.h"
+#include "server/api_error.h"
+#include "server/page_token.h"
 #include "server/resource_names.h"
 
 namespace covplan::server {
@@ -13,43 +16,62 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Pages over an already ordered list: the token is the index to start at.
+// One page of `all` after the request's token, in (create time, name) order; the next page's
+// token ("" after the last page).
 template <typename T, typename Add>
-std::string Page(const std::vector<T>& all, int page_size, const std::string& token, Add add) {
-  size_t start = 0;
-  if (!token.empty()) start = std::strtoull(token.c_str(), nullptr, 10);
-  const size_t size = page_size <= 0 ? 100 : std::min(page_size, 1000);
-  for (size_t i = start; i < all.size() && i < start + size; ++i) add(all[i]);
-  return start + size < all.size() ? std::to_string(start + size) : "";
+absl::StatusOr<std::string> Page(std::vector<T> all, int32_t page_size, const std::string& token,
+                                 const PageScope& scope, Add add) {
+  auto size = ResolvePageSize(page_size);
+  if (!size.ok()) return size.status();
+  auto after = DecodePageToken(token, scope);
+  if (!after.ok()) return after.status();
+  auto key = [](const T& t) { return std::make_pair(t.create_time_unix_ms(), t.name()); };
+  std::stable_sort(all.begin(), all.end(), [&](const T& a, const T& b) { return key(a) < key(b); });
+  auto it = all.begin();
+  if (after->has_value()) {
+    const auto last = std::make_pair((*after)->create_time_unix_ms, (*after)->name);
+    it = std::upper_bound(all.begin(), all.end(), last,
+                          [&](const auto& k, const T& t) { return k < key(t); });
+  }
+  int n = 0;
+  for (; it != all.end() && n < *size; ++it, ++n) add(*it);
+  if (it == all.end() || n == 0) return std::string();
+  const T& last = *std::prev(it);
+  return EncodePageToken(scope, PageCursor{last.create_time_unix_ms(), last.name()});
+}
+
+// A NOT_FOUND from a manager, with the reason of what was not found; other errors as they are.
+absl::Status NotFoundAs(const absl::Status& s, std::string_view reason, const std::string& name) {
+  if (s.code() != absl::StatusCode::kNotFound) return s;
+  return WithReason(s, reason, {{"name", name}});
+}
+
+grpc::Status BadProjectId(std::string_view field) {
+  return ApiError(grpc::StatusCode::INVALID_ARGUMENT,
+                  std::string(field) + " must be 1-63 letters, digits, '-' or '_'",
+                  "INVALID_PROJECT_ID", field);
 }
 
 }  // namespace
-
-grpc::Status ToGrpc(const absl::Status& s) {
-  if (s.ok()) return grpc::Status::OK;
-  // A message may echo a request's names; gRPC sends it as metadata, whose size is limited.
-  constexpr size_t kMaxMessageBytes = 1024;
-  return grpc::Status(static_cast<grpc::StatusCode>(s.code()),
-                      ToValidUtf8(std::string(s.message()), kMaxMessageBytes));
-}
 
 grpc::Status ModelServiceImpl::UploadModel(grpc::ServerContext* ctx,
                                            grpc::ServerReader<v1::UploadModelRequest>* in,
                                            v1::Model* out) {
   v1::UploadModelRequest msg;
   if (!in->Read(&msg) || !msg.has_header()) {
-    return {grpc::StatusCode::INVALID_ARGUMENT, "the first message must be the upload header"};
+    return ApiError(grpc::StatusCode::INVALID_ARGUMENT,
+                    "the first message must be the upload header", "HEADER_MISSING", "header");
   }
   const v1::UploadHeader header = msg.header();
-  if (!ValidProjectId(header.project_id())) {
-    return {grpc::StatusCode::INVALID_ARGUMENT,
-            "header.project_id must be 1-63 letters, digits, '-' or '_'"};
-  }
+  if (!ValidProjectId(header.project_id())) return BadProjectId("header.project_id");
   if (auto denied = auth_->Check(*ctx, header.project_id()); !denied.ok()) return denied;
+  // Everything the header alone decides, before a byte is received.
+  if (auto bad = models_->CheckHeader(header); !bad.ok()) return ToGrpc(bad);
   if (header.size_bytes() > limits_.max_upload_bytes) {
-    return {grpc::StatusCode::RESOURCE_EXHAUSTED,
-            absl::StrFormat("header.size_bytes %d exceeds the limit of %d bytes",
-                            header.size_bytes(), limits_.max_upload_bytes)};
+    return ApiError(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                    absl::StrFormat("header.size_bytes %d exceeds the limit of %d bytes",
+                                    header.size_bytes(), limits_.max_upload_bytes),
+                    "UPLOAD_TOO_LARGE", "header.size_bytes");
   }
   {  // the project's quotas, from what it stores and is receiving now (listed under the lock,
      // so an upload stored meanwhile is counted once, as stored or as arriving)
@@ -61,19 +83,21 @@ grpc::Status ModelServiceImpl::UploadModel(grpc::ServerContext* ctx,
     const Receiving busy = it == receiving_.end() ? Receiving{} : it->second;
     if (limits_.max_models_per_project > 0 &&
         stored.size() + busy.count >= limits_.max_models_per_project) {
-      return {grpc::StatusCode::RESOURCE_EXHAUSTED,
-              absl::StrFormat("project %s has %d models and %d uploads arriving, its quota "
-                              "(--max-models-per-project); delete one first",
-                              header.project_id(), stored.size(), busy.count)};
+      return ApiError(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                      absl::StrFormat("project %s has %d models and %d uploads arriving, its "
+                                      "quota (--max-models-per-project); delete one first",
+                                      header.project_id(), stored.size(), busy.count),
+                      "PROJECT_MODEL_QUOTA_EXCEEDED");
     }
     if (limits_.max_project_bytes > 0 &&
         stored_bytes + busy.bytes + header.size_bytes() > limits_.max_project_bytes) {
-      return {grpc::StatusCode::RESOURCE_EXHAUSTED,
-              absl::StrFormat("project %s stores %d bytes of uploads and receives %d; %d more "
-                              "would pass its quota of %d (--max-project-bytes); delete a model "
-                              "first",
-                              header.project_id(), stored_bytes, busy.bytes, header.size_bytes(),
-                              limits_.max_project_bytes)};
+      return ApiError(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                      absl::StrFormat("project %s stores %d bytes of uploads and receives %d; %d "
+                                      "more would pass its quota of %d (--max-project-bytes); "
+                                      "delete a model first",
+                                      header.project_id(), stored_bytes, busy.bytes,
+                                      header.size_bytes(), limits_.max_project_bytes),
+                      "PROJECT_BYTES_QUOTA_EXCEEDED");
     }
     receiving_[header.project_id()].bytes += header.size_bytes();
     receiving_[header.project_id()].count += 1;
@@ -100,33 +124,40 @@ grpc::Status ModelServiceImpl::UploadModel(grpc::ServerContext* ctx,
     while (in->Read(&msg)) {
       if (!msg.has_chunk() && msg.part_case() != v1::UploadModelRequest::kChunk) {
         fs::remove(tmp);
-        return {grpc::StatusCode::INVALID_ARGUMENT, "only the first message may be a header"};
+        return ApiError(grpc::StatusCode::INVALID_ARGUMENT,
+                        "only the first message may be a header", "HEADER_REPEATED", "header");
       }
       bytes += msg.chunk().size();
       if (bytes > limits_.max_upload_bytes || bytes > header.size_bytes()) {
         fs::remove(tmp);
-        return {grpc::StatusCode::INVALID_ARGUMENT,
-                absl::StrFormat("received more than the %d bytes announced", header.size_bytes())};
+        return ApiError(
+            grpc::StatusCode::INVALID_ARGUMENT,
+            absl::StrFormat("received more than the %d bytes announced", header.size_bytes()),
+            "UPLOAD_LONGER_THAN_ANNOUNCED", "header.size_bytes");
       }
       hash.Update(msg.chunk());
       file.write(msg.chunk().data(), static_cast<std::streamsize>(msg.chunk().size()));
     }
     if (!file) {
       fs::remove(tmp);
-      return {grpc::StatusCode::UNAVAILABLE, "cannot write the upload to disk"};
+      return ApiError(grpc::StatusCode::UNAVAILABLE, "cannot write the upload to disk",
+                      "STORAGE_UNAVAILABLE");
     }
   }
   if (bytes != header.size_bytes()) {
     fs::remove(tmp);
-    return {grpc::StatusCode::INVALID_ARGUMENT,
-            absl::StrFormat("upload stopped after %d of %d bytes; nothing was stored", bytes,
-                            header.size_bytes())};
+    return ApiError(grpc::StatusCode::INVALID_ARGUMENT,
+                    absl::StrFormat("upload stopped after %d of %d bytes; nothing was stored",
+                                    bytes, header.size_bytes()),
+                    "UPLOAD_INCOMPLETE", "header.size_bytes");
   }
   const std::string sha = hash.HexDigest();
-  if (!header.sha256().empty() && header.sha256() != sha) {
+  if (!header.sha256().empty() && absl::AsciiStrToLower(header.sha256()) != sha) {
     fs::remove(tmp);
-    return {grpc::StatusCode::DATA_LOSS,
-            "sha256 of the received bytes is " + sha + ", the header says " + header.sha256()};
+    return ApiError(grpc::StatusCode::DATA_LOSS,
+                    "sha256 of the received bytes is " + sha + ", the header says " +
+                        header.sha256() + "; nothing was stored",
+                    "CHECKSUM_MISMATCH", "header.sha256");
   }
   auto model = models_->AcceptUpload(header, tmp, sha, bytes);
   if (!model.ok()) {
@@ -139,9 +170,10 @@ grpc::Status ModelServiceImpl::UploadModel(grpc::ServerContext* ctx,
 
 grpc::Status ModelServiceImpl::GetModel(grpc::ServerContext* ctx, const v1::GetModelRequest* req,
                                         v1::Model* out) {
+  if (auto bad = CheckName(req->name(), {"models"}, "name"); !bad.ok()) return ToGrpc(bad);
   if (auto denied = auth_->Check(*ctx, ProjectOf(req->name())); !denied.ok()) return denied;
   auto m = models_->Get(req->name());
-  if (!m.ok()) return ToGrpc(m.status());
+  if (!m.ok()) return ToGrpc(NotFoundAs(m.status(), "MODEL_NOT_FOUND", req->name()));
   *out = *m;
   return grpc::Status::OK;
 }
@@ -149,26 +181,27 @@ grpc::Status ModelServiceImpl::GetModel(grpc::ServerContext* ctx, const v1::GetM
 grpc::Status ModelServiceImpl::ListModels(grpc::ServerContext* ctx,
                                           const v1::ListModelsRequest* req,
                                           v1::ListModelsResponse* out) {
-  if (!ValidProjectId(req->project_id())) {
-    return {grpc::StatusCode::INVALID_ARGUMENT,
-            "project_id must be 1-63 letters, digits, '-' or '_'"};
-  }
+  if (!ValidProjectId(req->project_id())) return BadProjectId("project_id");
   if (auto denied = auth_->Check(*ctx, req->project_id()); !denied.ok()) return denied;
-  const auto all = models_->List(req->project_id());
-  out->set_next_page_token(Page(all, req->page_size(), req->page_token(),
-                                [&](const v1::Model& m) { *out->add_models() = m; }));
+  auto next =
+      Page(models_->List(req->project_id()), req->page_size(), req->page_token(),
+           PageScope{req->project_id(), ""}, [&](const v1::Model& m) { *out->add_models() = m; });
+  if (!next.ok()) return ToGrpc(next.status());
+  out->set_next_page_token(*next);
   return grpc::Status::OK;
 }
 
 grpc::Status ModelServiceImpl::DeleteModel(grpc::ServerContext* ctx,
                                            const v1::DeleteModelRequest* req,
                                            v1::DeleteModelResponse*) {
+  if (auto bad = CheckName(req->name(), {"models"}, "name"); !bad.ok()) return ToGrpc(bad);
   if (auto denied = auth_->Check(*ctx, ProjectOf(req->name())); !denied.ok()) return denied;
-  return ToGrpc(models_->Delete(req->name()));
+  return ToGrpc(NotFoundAs(models_->Delete(req->name()), "MODEL_NOT_FOUND", req->name()));
 }
 
 grpc::Status PlanningServiceImpl::CreatePlanJob(grpc::ServerContext* ctx,
                                                 const v1::CreatePlanJobRequest* req, v1::Job* out) {
+  if (auto bad = CheckName(req->model(), {"models"}, "model"); !bad.ok()) return ToGrpc(bad);
   if (auto denied = auth_->Check(*ctx, ProjectOf(req->model())); !denied.ok()) return denied;
   auto job = jobs_->Create(*req);
   if (!job.ok()) return ToGrpc(job.status());
@@ -178,18 +211,21 @@ grpc::Status PlanningServiceImpl::CreatePlanJob(grpc::ServerContext* ctx,
 
 grpc::Status PlanningServiceImpl::GetJob(grpc::ServerContext* ctx, const v1::GetJobRequest* req,
                                          v1::Job* out) {
+  if (auto bad = CheckName(req->name(), {"jobs"}, "name"); !bad.ok()) return ToGrpc(bad);
   if (auto denied = auth_->Check(*ctx, ProjectOf(req->name())); !denied.ok()) return denied;
   auto job = jobs_->Get(req->name());
-  if (!job.ok()) return ToGrpc(job.status());
+  if (!job.ok()) return ToGrpc(NotFoundAs(job.status(), "JOB_NOT_FOUND", req->name()));
   *out = *job;
   return grpc::Status::OK;
 }
 
 grpc::Status PlanningServiceImpl::ListJobs(grpc::ServerContext* ctx, const v1::ListJobsRequest* req,
                                            v1::ListJobsResponse* out) {
-  if (!ValidProjectId(req->project_id())) {
-    return {grpc::StatusCode::INVALID_ARGUMENT,
-            "project_id must be 1-63 letters, digits, '-' or '_'"};
+  if (!ValidProjectId(req->project_id())) return BadProjectId("project_id");
+  if (!v1::Job::State_IsValid(req->state())) {
+    return ApiError(grpc::StatusCode::INVALID_ARGUMENT,
+                    absl::StrFormat("state %d is not a Job.State", req->state()), "INVALID_FILTER",
+                    "state");
   }
   if (auto denied = auth_->Check(*ctx, req->project_id()); !denied.ok()) return denied;
   std::vector<v1::Job> all = store_->ListJobs(req->project_id(), req->state());
@@ -197,40 +233,56 @@ grpc::Status PlanningServiceImpl::ListJobs(grpc::ServerContext* ctx, const v1::L
     auto live = jobs_->Get(j.name());
     if (live.ok()) j = *live;
   }
-  out->set_next_page_token(Page(all, req->page_size(), req->page_token(),
-                                [&](const v1::Job& j) { *out->add_jobs() = j; }));
+  const std::string filter = req->state() == v1::Job::STATE_UNSPECIFIED
+                                 ? ""
+                                 : "state=" + v1::Job::State_Name(req->state());
+  auto next =
+      Page(std::move(all), req->page_size(), req->page_token(),
+           PageScope{req->project_id(), filter}, [&](const v1::Job& j) { *out->add_jobs() = j; });
+  if (!next.ok()) return ToGrpc(next.status());
+  out->set_next_page_token(*next);
   return grpc::Status::OK;
 }
 
 grpc::Status PlanningServiceImpl::CancelJob(grpc::ServerContext* ctx,
                                             const v1::CancelJobRequest* req, v1::Job* out) {
+  if (auto bad = CheckName(req->name(), {"jobs"}, "name"); !bad.ok()) return ToGrpc(bad);
   if (auto denied = auth_->Check(*ctx, ProjectOf(req->name())); !denied.ok()) return denied;
   auto job = jobs_->Cancel(req->name());
-  if (!job.ok()) return ToGrpc(job.status());
+  if (!job.ok()) return ToGrpc(NotFoundAs(job.status(), "JOB_NOT_FOUND", req->name()));
   *out = *job;
   return grpc::Status::OK;
 }
 
 grpc::Status PlanningServiceImpl::WatchJob(grpc::ServerContext* ctx, const v1::WatchJobRequest* req,
                                            grpc::ServerWriter<v1::Job>* out) {
+  if (auto bad = CheckName(req->name(), {"jobs"}, "name"); !bad.ok()) return ToGrpc(bad);
   if (auto denied = auth_->Check(*ctx, ProjectOf(req->name())); !denied.ok()) return denied;
   // The current state first, then each new version until a terminal state.
   uint64_t version = 0, written = 0;
   for (;;) {
     auto job = jobs_->WaitForChange(req->name(), &version, std::chrono::milliseconds(500));
-    if (!job.ok()) return ToGrpc(job.status());
-    if (ctx->IsCancelled()) return {grpc::StatusCode::CANCELLED, "the client went away"};
+    if (!job.ok()) return ToGrpc(NotFoundAs(job.status(), "JOB_NOT_FOUND", req->name()));
+    if (ctx->IsCancelled()) {
+      return ApiError(grpc::StatusCode::CANCELLED, "the client went away", "CLIENT_CANCELLED");
+    }
     if (version != written) {
       if (!out->Write(*job)) return grpc::Status::OK;
       written = version;
       if (Terminal(job->state())) return grpc::Status::OK;
     }
-    if (stopping_->load()) return {grpc::StatusCode::UNAVAILABLE, "the server is shutting down"};
+    if (stopping_->load()) {
+      return ApiError(grpc::StatusCode::UNAVAILABLE,
+                      "the server is shutting down; watch again on another replica or once it "
+                      "is back",
+                      "SHUTTING_DOWN");
+    }
   }
 }
 
 grpc::Status PlanningServiceImpl::GetPlanFiles(grpc::ServerContext* ctx,
                                                const v1::GetPlanRequest* req, v1::PlanFiles* out) {
+  if (auto bad = CheckName(req->job(), {"jobs"}, "job"); !bad.ok()) return ToGrpc(bad);
   if (auto denied = auth_->Check(*ctx, ProjectOf(req->job())); !denied.ok()) return denied;
   v1::Plan unused;
   if (auto s = GetPlan(ctx, req, &unused); !s.ok()) return s;  // same states and errors
@@ -242,6 +294,7 @@ grpc::Status PlanningServiceImpl::GetPlanFiles(grpc::ServerContext* ctx,
 
 grpc::Status PlanningServiceImpl::CreateSweep(grpc::ServerContext* ctx,
                                               const v1::CreateSweepRequest* req, v1::Job* out) {
+  if (auto bad = CheckName(req->model(), {"models"}, "model"); !bad.ok()) return ToGrpc(bad);
   if (auto denied = auth_->Check(*ctx, ProjectOf(req->model())); !denied.ok()) return denied;
   auto job = jobs_->CreateSweep(*req);
   if (!job.ok()) return ToGrpc(job.status());
@@ -251,18 +304,23 @@ grpc::Status PlanningServiceImpl::CreateSweep(grpc::ServerContext* ctx,
 
 grpc::Status PlanningServiceImpl::GetPlan(grpc::ServerContext* ctx, const v1::GetPlanRequest* req,
                                           v1::Plan* out) {
+  if (auto bad = CheckName(req->job(), {"jobs"}, "job"); !bad.ok()) return ToGrpc(bad);
   if (auto denied = auth_->Check(*ctx, ProjectOf(req->job())); !denied.ok()) return denied;
   auto job = jobs_->Get(req->job());
-  if (!job.ok()) return ToGrpc(job.status());
+  if (!job.ok()) return ToGrpc(NotFoundAs(job.status(), "JOB_NOT_FOUND", req->job()));
   if (job->has_sweep_axes()) {
-    return {grpc::StatusCode::FAILED_PRECONDITION,
-            "job " + req->job() + " is a sweep: its result is the table in Job.sweep_result"};
+    return ApiError(grpc::StatusCode::FAILED_PRECONDITION,
+                    "job " + req->job() +
+                        " is a sweep: its result is the table in "
+                        "Job.sweep_result",
+                    "JOB_IS_SWEEP");
   }
   if (job->state() != v1::Job::SUCCEEDED) {
-    return {grpc::StatusCode::FAILED_PRECONDITION,
+    return ToGrpc(WithReason(
+        absl::FailedPreconditionError(
             "job " + req->job() + " is " + v1::Job::State_Name(job->state()) +
-                (job->error().empty() ? "" : ": " + job->error()) +
-                "; a plan exists once SUCCEEDED"};
+            (job->error().empty() ? "" : ": " + job->error()) + "; a plan exists once SUCCEEDED"),
+        "JOB_NOT_SUCCEEDED", {{"state", v1::Job::State_Name(job->state())}}));
   }
   auto plan = store_->GetPlan(req->job());
   if (!plan.ok()) return ToGrpc(plan.status());
@@ -276,13 +334,19 @@ grpc::Status ExecutionServiceImpl::Execute(
   v1::RobotUpdate update;
   if (!stream->Read(&update)) return grpc::Status::OK;
   // A new session names its job, a resumed one its id (projects/P/jobs/J/sessions/S).
+  const absl::Status bad = update.session_id().empty()
+                               ? CheckName(update.job(), {"jobs"}, "job")
+                               : CheckName(update.session_id(), {"jobs", "sessions"}, "session_id");
+  if (!bad.ok()) return ToGrpc(bad);
   const std::string project =
       ProjectOf(update.session_id().empty() ? update.job() : update.session_id());
   if (auto denied = auth_->Check(*ctx, project); !denied.ok()) return denied;
   auto session = sessions_->Open(update);
   if (!session.ok()) return ToGrpc(session.status());
   do {
-    if (ctx->IsCancelled()) return {grpc::StatusCode::CANCELLED, "the robot went away"};
+    if (ctx->IsCancelled()) {
+      return ApiError(grpc::StatusCode::CANCELLED, "the robot went away", "CLIENT_CANCELLED");
+    }
     auto events = sessions_->Handle(*session, update);
     if (!events.ok()) {
       // A malformed update is answered, not fatal: the session stays usable.

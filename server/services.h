@@ -10,6 +10,7 @@
 #include <mutex>
 
 #include "covplan/v1/service.grpc.pb.h"
+#include "server/api_error.h"
 #include "server/auth.h"
 #include "server/execution_manager.h"
 #include "server/job_manager.h"
@@ -93,8 +94,6 @@ class ExecutionServiceImpl final : public v1::ExecutionService::Service {
   ExecutionManager* sessions_;
   const Authorizer* auth_;
 };
-
-grpc::Status ToGrpc(const absl::Status& s);
 
 }  // namespace covplan::server
 

@@ -155,6 +155,10 @@ covplan_test(covplan_malformed_requests_tests SERVER LABEL integration
 target_compile_definitions(covplan_malformed_requests_tests PRIVATE
   COVPLAN_SOURCE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 
+covplan_test(covplan_api_contract_tests SERVER LABEL integration
+  SOURCES integration/api_contract_test.cc
+  LIBS covplan_remote covplan_model)
+
 covplan_test(covplan_hardening_tests SERVER LABEL integration
   SOURCES integration/hardening_test.cc
   LIBS covplan_robot covplan_remote covplan_model)

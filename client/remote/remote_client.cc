@@ -8,6 +8,7 @@
 #include <fstream>
 #include <thread>
 
+#include "client/remote/error_details.h"
 #include "core/util/sha256.h"
 #include "covplan/v1/service.grpc.pb.h"
 #include "grpc/health/v1/health.grpc.pb.h"
@@ -39,7 +40,7 @@ struct RemoteClient::Impl {
   absl::Status Result(const grpc::Status& s) {
     if (s.ok()) return absl::OkStatus();
     if (s.error_code() == grpc::StatusCode::UNAVAILABLE) fresh_channel = true;
-    return absl::Status(static_cast<absl::StatusCode>(s.error_code()), s.error_message());
+    return FromGrpc(s);  // with the error's details (error_details.h)
   }
   // Before every call: a new channel if the last call was UNAVAILABLE, its deadline, the token.
   void Prepare(grpc::ClientContext& ctx, double seconds) {

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <thread>
 
+#include "client/remote/error_details.h"
 #include "covplan/v1/service.grpc.pb.h"
 
 namespace covplan::robot {
@@ -99,7 +100,7 @@ absl::StatusOr<std::vector<v1::ExecutionEvent>> RobotSession::Exchange(v1::Robot
     if (code == grpc::StatusCode::NOT_FOUND || code == grpc::StatusCode::FAILED_PRECONDITION ||
         code == grpc::StatusCode::INVALID_ARGUMENT || code == grpc::StatusCode::UNAUTHENTICATED ||
         code == grpc::StatusCode::PERMISSION_DENIED) {
-      return absl::Status(static_cast<absl::StatusCode>(code), status.error_message());
+      return remote::FromGrpc(status);
     }
     if (attempt >= max_retries_) {
       // A server at its session limit said so; anything else is a lost server.

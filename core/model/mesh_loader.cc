@@ -78,6 +78,11 @@ constexpr std::string_view kSupported[] = {"ifc", "obj", "ply", "stl", "gltf", "
 
 }  // namespace
 
+bool IsSupportedFormat(const std::string& path) {
+  const std::string ext = FileExtension(path);
+  return std::find(std::begin(kSupported), std::end(kSupported), ext) != std::end(kSupported);
+}
+
 std::string SupportedFormats() {
   std::string out;
   for (std::string_view e : kSupported) {
@@ -99,7 +104,7 @@ absl::StatusOr<TriangleMesh> LoadMesh(const std::string& path) {
     return absl::InvalidArgumentError("model file is empty: " + path);
   }
   const std::string ext = FileExtension(path);
-  if (std::find(std::begin(kSupported), std::end(kSupported), ext) == std::end(kSupported)) {
+  if (!IsSupportedFormat(path)) {
     std::string supported;
     for (std::string_view e : kSupported) {
       absl::StrAppend(&supported, supported.empty() ? "" : ", ", ".", std::string(e));

@@ -27,6 +27,9 @@ absl::StatusOr<TriangleMesh> LoadMesh(const std::string& path);
 // PLY, ..." from the same table LoadMesh checks extensions against.
 std::string SupportedFormats();
 
+// True when the extension of `path` is one LoadMesh reads (kSupported).
+bool IsSupportedFormat(const std::string& path);
+
 // Lower-case file extension without the dot ("ifc", "ply", ...).
 std::string FileExtension(const std::string& path);
 

@@ -275,7 +275,7 @@ TEST(Hardening, OneJobPerRequestIdAndBoundedNames) {
   EXPECT_EQ(huge_id.status().code(), absl::StatusCode::kInvalidArgument) << huge_id.status();
   EXPECT_NE(huge_id.status().message().find("request_id"), std::string::npos);
   auto long_name = client.GetModel("projects/p/models/" + std::string(10240, 'x'));
-  EXPECT_EQ(long_name.status().code(), absl::StatusCode::kNotFound) << long_name.status();
+  EXPECT_EQ(long_name.status().code(), absl::StatusCode::kInvalidArgument) << long_name.status();
   EXPECT_LE(long_name.status().message().size(), 1100u);
 }
 
