@@ -156,6 +156,13 @@ std::vector<v1::Model> JobStore::ListModels(const std::string& project) {
   return Rows<v1::Model>(st);
 }
 
+int JobStore::CountModelsWithUpload(const std::string& upload_path) {
+  std::lock_guard<std::mutex> lock(mu_);
+  Statement st(db_, "SELECT COUNT(*) FROM models WHERE upload_path = ?");
+  st.Text(1, upload_path);
+  return st.Step() == SQLITE_ROW ? std::atoi(st.Column(0).c_str()) : 1;  // unknown: in use
+}
+
 absl::Status JobStore::DeleteModel(const std::string& name) {
   std::lock_guard<std::mutex> lock(mu_);
   Statement st(db_, "DELETE FROM models WHERE name = ?");

@@ -57,6 +57,8 @@ class JobStore {
   absl::StatusOr<std::pair<std::string, std::string>> ModelFiles(const std::string& name);
   std::vector<v1::Model> ListModels(const std::string& project);
   absl::Status DeleteModel(const std::string& name);
+  // How many models are converted from this stored upload (identical bytes are stored once).
+  int CountModelsWithUpload(const std::string& upload_path);
 
   absl::Status PutJob(const v1::Job& job);
   absl::StatusOr<v1::Job> GetJob(const std::string& name);

@@ -7,9 +7,11 @@
 #include <atomic>
 #include <chrono>
 #include <filesystem>
+#include <optional>
 #include <thread>
 
 #include "absl/cleanup/cleanup.h"
+#include "absl/strings/ascii.h"
 #include "absl/strings/str_format.h"
 #include "core/model/bundle_store.h"
 #include "core/model/mesh_loader.h"
@@ -119,12 +121,9 @@ absl::Status ModelManager::CheckHeader(const v1::UploadHeader& header) const {
   return absl::OkStatus();
 }
 
-absl::StatusOr<v1::Model> ModelManager::AcceptUpload(const v1::UploadHeader& header,
-                                                     const std::string& received_path,
-                                                     const std::string& sha256, uint64_t bytes) {
-  if (auto s = CheckHeader(header); !s.ok()) return s;
+absl::StatusOr<std::string> ModelManager::ParamsJson(const v1::UploadHeader& header) const {
   auto robot = LoadRobotProfile(header.robot().empty() ? "spot" : header.robot());
-  if (!robot.ok()) return robot.status();  // CheckHeader loaded it
+  if (!robot.ok()) return robot.status();  // CheckHeader tells the client
   v1::ConversionParams params;
   *params.mutable_robot() = *robot;
   *params.mutable_transform() = header.transform();
@@ -135,6 +134,64 @@ absl::StatusOr<v1::Model> ModelManager::AcceptUpload(const v1::UploadHeader& hea
   params.mutable_target()->clear_target_file();  // a path on the client means nothing here
   std::string params_json;
   (void)google::protobuf::util::MessageToJsonString(params, &params_json);
+  return params_json;
+}
+
+absl::StatusOr<std::optional<v1::Model>> ModelManager::FindRetry(const v1::UploadHeader& header,
+                                                                 const std::string& sha256) {
+  if (header.request_id().empty()) return std::nullopt;
+  if (header.request_id().size() > kMaxUploadRequestIdBytes) {
+    return FieldError("header.request_id",
+                      absl::StrFormat("header.request_id is %d bytes; at most %d (a UUID is 36)",
+                                      header.request_id().size(), kMaxUploadRequestIdBytes),
+                      "REQUEST_ID_TOO_LONG");
+  }
+  const std::vector<v1::Model> models = store_->ListModels(header.project_id());
+  const auto it = std::find_if(models.begin(), models.end(), [&](const v1::Model& m) {
+    return m.request_id() == header.request_id();
+  });
+  if (it == models.end()) return std::nullopt;
+  const v1::Model& earlier = *it;
+  auto params = ParamsJson(header);
+  auto files = store_->ModelFiles(earlier.name());
+  std::string differs;
+  if (earlier.file_name() != header.file_name()) {
+    differs = "its file was " + earlier.file_name();
+  } else if (earlier.size_bytes() != header.size_bytes()) {
+    differs = absl::StrFormat("it had %d bytes", earlier.size_bytes());
+  } else if (!sha256.empty() && earlier.sha256() != absl::AsciiStrToLower(sha256)) {
+    differs = "its bytes differ (another sha256)";
+  } else if (!params.ok() || !files.ok() || files->second != *params) {
+    differs = "its conversion fields (robot, transform, target, IFC semantics) differ";
+  }
+  if (differs.empty()) return earlier;
+  return WithReason(
+      WithField(absl::AlreadyExistsError(absl::StrFormat(
+                    "header.request_id '%s' was used for another upload (model %s: %s); a retry "
+                    "sends the same upload again, a new upload needs a new request_id",
+                    header.request_id(), earlier.name(), differs)),
+                "header.request_id"),
+      "REQUEST_ID_REUSED", {{"request_id", header.request_id()}, {"model", earlier.name()}});
+}
+
+absl::StatusOr<v1::Model> ModelManager::AcceptUpload(const v1::UploadHeader& header,
+                                                     const std::string& received_path,
+                                                     const std::string& sha256, uint64_t bytes) {
+  if (auto s = CheckHeader(header); !s.ok()) return s;
+  auto robot = LoadRobotProfile(header.robot().empty() ? "spot" : header.robot());
+  if (!robot.ok()) return robot.status();  // CheckHeader loaded it
+  auto params_json = ParamsJson(header);
+  if (!params_json.ok()) return params_json.status();
+  // One acceptance at a time: a retry arriving beside its original finds it, and a stored file
+  // is never removed (Delete) between its check and its model's row.
+  std::lock_guard<std::mutex> accepting(accept_mu_);
+  auto retry = FindRetry(header, sha256);
+  if (!retry.ok()) return retry.status();
+  if (retry->has_value()) {
+    std::error_code ec;
+    fs::remove(received_path, ec);
+    return **retry;
+  }
 
   v1::Model m;
   const std::string id = NewId("m");
@@ -147,13 +204,26 @@ absl::StatusOr<v1::Model> ModelManager::AcceptUpload(const v1::UploadHeader& hea
   m.set_state(v1::Model::PENDING);
   m.set_create_time_unix_ms(NowMs());
   m.set_update_time_unix_ms(m.create_time_unix_ms());
-  const fs::path dir = fs::path(upload_dir_) / header.project_id() / id;
+  m.set_request_id(header.request_id());
+  // Content-addressed: identical bytes (of one format) are stored once, whoever uploads them.
+  const fs::path dir = fs::path(upload_dir_) / "sha256";
+  const std::string ext = FileExtension(header.file_name());
+  const fs::path final_path = dir / (sha256 + "." + ext);
   std::error_code ec;
   fs::create_directories(dir, ec);
-  const fs::path final_path = dir / header.file_name();
-  fs::rename(received_path, final_path, ec);
-  if (ec) return absl::UnavailableError("cannot store the upload: " + ec.message());
-  if (auto s = store_->PutModel(m, final_path.string(), params_json); !s.ok()) return s;
+  if (fs::exists(final_path, ec) && fs::file_size(final_path, ec) == bytes) {
+    fs::remove(received_path, ec);
+  } else {
+    fs::rename(received_path, final_path, ec);
+    if (ec) {
+      return WithReason(absl::UnavailableError("cannot store the upload: " + ec.message()),
+                        "STORAGE_UNAVAILABLE");
+    }
+  }
+  if (auto s = store_->PutModel(m, final_path.string(), *params_json); !s.ok()) {
+    if (store_->CountModelsWithUpload(final_path.string()) == 0) fs::remove(final_path, ec);
+    return s;
+  }
   {
     std::lock_guard<std::mutex> lock(mu_);
     queue_.push_back(m.name());
@@ -163,6 +233,7 @@ absl::StatusOr<v1::Model> ModelManager::AcceptUpload(const v1::UploadHeader& hea
 }
 
 absl::Status ModelManager::Delete(const std::string& name) {
+  std::lock_guard<std::mutex> accepting(accept_mu_);
   auto files = store_->ModelFiles(name);
   if (!files.ok()) return files.status();
   if (auto s = store_->DeleteModel(name); !s.ok()) return s;
@@ -171,7 +242,13 @@ absl::Status ModelManager::Delete(const std::string& name) {
     if (auto it = running_.find(name); it != running_.end()) *it->second = true;
   }
   std::error_code ec;
-  fs::remove_all(fs::path(files->first).parent_path(), ec);
+  const fs::path upload(files->first);
+  if (upload.parent_path() == fs::path(upload_dir_) / "sha256") {
+    // A stored upload goes with the last model made from it.
+    if (store_->CountModelsWithUpload(files->first) == 0) fs::remove(upload, ec);
+  } else {
+    fs::remove_all(upload.parent_path(), ec);  // uploads/<project>/<model>/ of earlier versions
+  }
   return absl::OkStatus();  // the bundle stays in the shared cache for identical uploads
 }
 

@@ -18,6 +18,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <string>
 #include <thread>
@@ -53,6 +54,8 @@ struct ModelManagerOptions {
 // The limits the converter of a file of file_bytes runs under.
 ChildLimits ConversionLimitsFor(const ModelManagerOptions& options, uint64_t file_bytes);
 
+inline constexpr size_t kMaxUploadRequestIdBytes = 128;
+
 class ModelManager {
  public:
   ModelManager(JobStore* store, ModelManagerOptions options);
@@ -61,8 +64,16 @@ class ModelManager {
   // INVALID_ARGUMENT (with the field and a reason, api_error.h) unless the header's file name,
   // format (by extension), sha256 and robot can be taken: checked before a byte is received.
   absl::Status CheckHeader(const v1::UploadHeader& header) const;
+  // The model an earlier upload with the header's request_id made, when this upload is the same
+  // (file name, size, conversion fields, and `sha256` when not empty); nullopt without a
+  // request_id or an earlier upload with it; ALREADY_EXISTS (REQUEST_ID_REUSED) when that upload
+  // was another.
+  absl::StatusOr<std::optional<v1::Model>> FindRetry(const v1::UploadHeader& header,
+                                                     const std::string& sha256);
   // Takes an uploaded file (already received into `received_path`, checked against the
-  // header's size and sha256) and queues its conversion (CheckHeader first).
+  // header's size and sha256) and queues its conversion (CheckHeader first). A retry (FindRetry)
+  // answers with the earlier model; bytes already stored (by any project) are not stored again:
+  // uploads live at <data>/uploads/sha256/<sha256>.<ext> while a model uses them.
   absl::StatusOr<v1::Model> AcceptUpload(const v1::UploadHeader& header,
                                          const std::string& received_path,
                                          const std::string& sha256, uint64_t bytes);
@@ -88,6 +99,9 @@ class ModelManager {
   JobStore* store_;
   ModelManagerOptions options_;
   std::string upload_dir_, bundle_dir_, work_dir_;
+  // The header's conversion fields as stored with the model (the retry check compares them).
+  absl::StatusOr<std::string> ParamsJson(const v1::UploadHeader& header) const;
+  std::mutex accept_mu_;  // acceptances and deletions, one at a time (before mu_)
   std::mutex mu_;
   std::condition_variable cv_;
   std::deque<std::string> queue_;

@@ -67,6 +67,14 @@ grpc::Status ModelServiceImpl::UploadModel(grpc::ServerContext* ctx,
   if (auto denied = auth_->Check(*ctx, header.project_id()); !denied.ok()) return denied;
   // Everything the header alone decides, before a byte is received.
   if (auto bad = models_->CheckHeader(header); !bad.ok()) return ToGrpc(bad);
+  {  // a retry (header.request_id) whose header says enough is answered before its bytes
+    auto retry = models_->FindRetry(header, header.sha256());
+    if (!retry.ok()) return ToGrpc(retry.status());
+    if (retry->has_value() && !header.sha256().empty()) {
+      *out = **retry;
+      return grpc::Status::OK;
+    }
+  }
   if (header.size_bytes() > limits_.max_upload_bytes) {
     return ApiError(grpc::StatusCode::RESOURCE_EXHAUSTED,
                     absl::StrFormat("header.size_bytes %d exceeds the limit of %d bytes",

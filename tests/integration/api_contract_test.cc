@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <set>
 #include <thread>
 
 #include "absl/strings/ascii.h"
@@ -323,6 +324,77 @@ TEST(ApiContract, PageTokensAreOpaqueBoundToTheirListAndSurviveDeletes) {
   ASSERT_TRUE(rest.ok()) << rest.status();
   ASSERT_EQ(rest->jobs_size(), 1);
   EXPECT_NE(rest->jobs(0).name(), jobs->jobs(0).name());
+}
+
+size_t StoredUploads(const std::string& data) { return FilesUnder(data + "/uploads/sha256"); }
+
+TEST(ApiContract, UploadRetriesAnswerTheFirstModelAndIdenticalBytesAreStoredOnce) {
+  const std::string data = testing_util::FreshDir("api_uploads");
+  Server server(data, {"--converters", "1"});
+  const Stubs stubs(server.address());
+  const std::string obj = ReadFile(kModel);
+  v1::UploadHeader first = Header("p", "building.obj", obj);
+  first.set_request_id("upload-1");
+  first.set_sha256(Sha256Hex(obj));
+  v1::Model a;
+  ASSERT_TRUE(stubs.Upload(first, obj, &a).ok());
+  // Retries: with the digest (answered on the header), without it (after the bytes), and four
+  // at once: all the first model.
+  v1::Model again;
+  ASSERT_TRUE(stubs.Upload(first, obj, &again).ok());
+  EXPECT_EQ(again.name(), a.name());
+  v1::UploadHeader no_digest = first;
+  no_digest.clear_sha256();
+  ASSERT_TRUE(stubs.Upload(no_digest, obj, &again).ok());
+  EXPECT_EQ(again.name(), a.name());
+  std::vector<std::string> names(4);
+  std::vector<std::thread> threads;
+  v1::UploadHeader concurrent = Header("p", "building.obj", obj);
+  concurrent.set_request_id("upload-2");
+  for (int i = 0; i < 4; ++i) {
+    threads.emplace_back([&, i] {
+      v1::Model m;
+      const Stubs own(server.address());
+      names[i] = own.Upload(concurrent, obj, &m).ok() ? m.name() : "failed";
+    });
+  }
+  for (auto& t : threads) t.join();
+  EXPECT_EQ(std::set<std::string>(names.begin(), names.end()).size(), 1u) << names[0];
+  EXPECT_NE(names[0], "failed");
+  EXPECT_EQ(RemoteClient(server.address()).ListModels("p")->size(), 2u);
+
+  // The key with another upload: refused, naming the model it belongs to.
+  v1::UploadHeader other_robot = first;
+  other_robot.set_robot("asterix");
+  const std::string grid = "v 0 0 0\nv 10 0 0\nv 0 10 0\nf 1 2 3\n";
+  v1::UploadHeader other_bytes = Header("p", "building.obj", grid);
+  other_bytes.set_request_id("upload-1");
+  for (const auto& [what, status] : std::vector<std::pair<std::string, absl::Status>>{
+           {"another robot", stubs.Upload(other_robot, obj)},
+           {"other bytes", stubs.Upload(other_bytes, grid)}}) {
+    EXPECT_EQ(status.code(), absl::StatusCode::kAlreadyExists) << what << ": " << status;
+    EXPECT_EQ(ErrorReason(status), "REQUEST_ID_REUSED") << what;
+    EXPECT_EQ(ErrorFields(status), std::vector<std::string>{"header.request_id"}) << what;
+    EXPECT_EQ(ErrorMetadata(status)["model"], a.name()) << what;
+  }
+
+  // The same bytes seven more times, in two projects: seven models, one stored file.
+  std::vector<std::string> copies{a.name(), names[0]};
+  for (int i = 0; i < 7; ++i) {
+    v1::Model m;
+    ASSERT_TRUE(stubs.Upload(Header(i % 2 ? "q" : "p", "b.obj", obj), obj, &m).ok());
+    copies.push_back(m.name());
+  }
+  EXPECT_EQ(StoredUploads(data), 1u);
+  RemoteClient client(server.address());
+  for (const auto& name : copies) {
+    EXPECT_EQ(client.WaitForModel(name, 120)->state(), v1::Model::READY) << name;
+  }
+  // The file stays while a model uses it and goes with the last.
+  for (size_t i = 0; i + 1 < copies.size(); ++i) ASSERT_TRUE(client.DeleteModel(copies[i]).ok());
+  EXPECT_EQ(StoredUploads(data), 1u);
+  ASSERT_TRUE(client.DeleteModel(copies.back()).ok());
+  EXPECT_EQ(StoredUploads(data), 0u);
 }
 
 TEST(ApiContract, AJobEndedByAShutdownSaysSoAndACancelSaysItWasAsked) {
