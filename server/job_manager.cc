@@ -289,6 +289,21 @@ absl::StatusOr<v1::Job> JobManager::Cancel(const std::string& name) {
   return live.job;
 }
 
+absl::Status JobManager::Delete(const std::string& name) {
+  std::lock_guard<std::mutex> creating(create_mu_);  // no retry of its request_id meanwhile
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (auto it = live_.find(name); it != live_.end()) {
+      return WithReason(absl::FailedPreconditionError("job " + name + " is " +
+                                                      v1::Job::State_Name(it->second->job.state()) +
+                                                      "; cancel it (CancelJob) before deleting it"),
+                        "JOB_NOT_FINISHED",
+                        {{"state", v1::Job::State_Name(it->second->job.state())}});
+    }
+  }
+  return store_->DeleteJob(name);
+}
+
 absl::StatusOr<v1::Job> JobManager::WaitForChange(const std::string& name, uint64_t* version,
                                                   std::chrono::milliseconds timeout) {
   std::unique_lock<std::mutex> lock(mu_);

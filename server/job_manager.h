@@ -47,6 +47,9 @@ class JobManager {
   absl::StatusOr<v1::Job> CreateSweep(const v1::CreateSweepRequest& request);
   absl::StatusOr<v1::Job> Get(const std::string& name);
   absl::StatusOr<v1::Job> Cancel(const std::string& name);
+  // Removes a finished job with its plan and files; FAILED_PRECONDITION (JOB_NOT_FINISHED) while
+  // it is queued or running.
+  absl::Status Delete(const std::string& name);
   // Waits up to `timeout` for the job to change past `*version`; returns its state and
   // updates *version. NotFound for an unknown job.
   absl::StatusOr<v1::Job> WaitForChange(const std::string& name, uint64_t* version,

@@ -171,6 +171,29 @@ absl::Status JobStore::DeleteModel(const std::string& name) {
   return sqlite3_changes(db_) > 0 ? absl::OkStatus() : absl::NotFoundError("no model " + name);
 }
 
+absl::Status JobStore::DeleteJob(const std::string& name) {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (auto s = Exec("BEGIN IMMEDIATE"); !s.ok()) return s;
+  int deleted = 0;
+  for (const char* sql :
+       {"DELETE FROM jobs WHERE name = ?", "DELETE FROM plans WHERE job = ?",
+        "DELETE FROM plan_files WHERE job = ?", "DELETE FROM sessions WHERE job = ?"}) {
+    Statement st(db_, sql);
+    st.Text(1, name);
+    if (st.Step() != SQLITE_DONE) {
+      const absl::Status error = Error(db_, "delete job");
+      (void)Exec("ROLLBACK");
+      return error;
+    }
+    if (deleted == 0) deleted = sqlite3_changes(db_);
+  }
+  if (deleted == 0) {
+    (void)Exec("ROLLBACK");
+    return absl::NotFoundError("no job " + name);
+  }
+  return Exec("COMMIT");
+}
+
 absl::Status JobStore::PutJob(const v1::Job& j) {
   std::lock_guard<std::mutex> lock(mu_);
   Statement st(db_,

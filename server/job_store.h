@@ -64,6 +64,8 @@ class JobStore {
   absl::StatusOr<v1::Job> GetJob(const std::string& name);
   std::vector<v1::Job> ListJobs(const std::string& project, v1::Job::State state);
   std::map<v1::Job::State, uint64_t> CountJobsByState();
+  // Removes the job, its plan, its files and its robot sessions in one transaction.
+  absl::Status DeleteJob(const std::string& name);
   absl::StatusOr<v1::Job> FindJobByRequestId(const std::string& project,
                                              const std::string& request_id);
 

@@ -74,9 +74,10 @@ int Serve(ServerConfig config, JobStore* store,
         "project; for local development only");
   }
   ModelServiceImpl model_service(&models, config.service, &auth);
-  PlanningServiceImpl planning_service(&jobs, store, &stopping, &auth);
   ExecutionManager sessions(store, &models, config.session_idle_s, config.sessions);
+  PlanningServiceImpl planning_service(&jobs, store, &sessions, &stopping, &auth);
   ExecutionServiceImpl execution_service(&sessions, &auth);
+  ProfileServiceImpl profile_service;
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
@@ -96,6 +97,7 @@ int Serve(ServerConfig config, JobStore* store,
   builder.RegisterService(&model_service);
   builder.RegisterService(&planning_service);
   builder.RegisterService(&execution_service);
+  builder.RegisterService(&profile_service);
   std::vector<std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>> interceptors;
   interceptors.push_back(std::make_unique<RpcMetricsInterceptorFactory>());
   builder.experimental().SetInterceptorCreators(std::move(interceptors));
@@ -144,6 +146,12 @@ int Serve(ServerConfig config, JobStore* store,
           "in clear text unless a TLS proxy fronts " +
               http_base);
     }
+  }
+  // Health by service name too (grpc.health.v1: "" is the whole server); all go NOT_SERVING
+  // together at shutdown.
+  for (const char* service : {"covplan.v1.ModelService", "covplan.v1.PlanningService",
+                              "covplan.v1.ExecutionService", "covplan.v1.ProfileService"}) {
+    server->GetHealthCheckService()->SetServingStatus(service, true);
   }
   server->GetHealthCheckService()->SetServingStatus(true);
   if (!config.port_file.empty()) {

@@ -1,11 +1,14 @@
 #include "server/services.h"
 
+#include <google/protobuf/util/time_util.h>
+
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_format.h"
+#include "core/model/profile_loader.h"
 #include "core/util/sha256.h"
 #include "server/api_error.h"
 #include "server/page_token.h"
@@ -40,6 +43,25 @@ absl::StatusOr<std::string> Page(std::vector<T> all, int32_t page_size, const st
   return EncodePageToken(scope, PageCursor{last.create_time_unix_ms(), last.name()});
 }
 
+// The Unix-millisecond times of an answer also as Timestamps (left unset for 0: not yet).
+template <typename Field>
+void SetTimestamp(int64_t unix_ms, Field field) {
+  if (unix_ms != 0) *field() = google::protobuf::util::TimeUtil::MillisecondsToTimestamp(unix_ms);
+}
+
+v1::Model WithTimestamps(v1::Model m) {
+  SetTimestamp(m.create_time_unix_ms(), [&] { return m.mutable_create_time(); });
+  SetTimestamp(m.update_time_unix_ms(), [&] { return m.mutable_update_time(); });
+  return m;
+}
+
+v1::Job WithTimestamps(v1::Job j) {
+  SetTimestamp(j.create_time_unix_ms(), [&] { return j.mutable_create_time(); });
+  SetTimestamp(j.start_time_unix_ms(), [&] { return j.mutable_start_time(); });
+  SetTimestamp(j.end_time_unix_ms(), [&] { return j.mutable_end_time(); });
+  return j;
+}
+
 // A NOT_FOUND from a manager, with the reason of what was not found; other errors as they are.
 absl::Status NotFoundAs(const absl::Status& s, std::string_view reason, const std::string& name) {
   if (s.code() != absl::StatusCode::kNotFound) return s;
@@ -71,7 +93,7 @@ grpc::Status ModelServiceImpl::UploadModel(grpc::ServerContext* ctx,
     auto retry = models_->FindRetry(header, header.sha256());
     if (!retry.ok()) return ToGrpc(retry.status());
     if (retry->has_value() && !header.sha256().empty()) {
-      *out = **retry;
+      *out = WithTimestamps(**retry);
       return grpc::Status::OK;
     }
   }
@@ -172,7 +194,7 @@ grpc::Status ModelServiceImpl::UploadModel(grpc::ServerContext* ctx,
     fs::remove(tmp);
     return ToGrpc(model.status());
   }
-  *out = *model;
+  *out = WithTimestamps(*model);
   return grpc::Status::OK;
 }
 
@@ -182,7 +204,7 @@ grpc::Status ModelServiceImpl::GetModel(grpc::ServerContext* ctx, const v1::GetM
   if (auto denied = auth_->Check(*ctx, ProjectOf(req->name())); !denied.ok()) return denied;
   auto m = models_->Get(req->name());
   if (!m.ok()) return ToGrpc(NotFoundAs(m.status(), "MODEL_NOT_FOUND", req->name()));
-  *out = *m;
+  *out = WithTimestamps(*m);
   return grpc::Status::OK;
 }
 
@@ -191,9 +213,9 @@ grpc::Status ModelServiceImpl::ListModels(grpc::ServerContext* ctx,
                                           v1::ListModelsResponse* out) {
   if (!ValidProjectId(req->project_id())) return BadProjectId("project_id");
   if (auto denied = auth_->Check(*ctx, req->project_id()); !denied.ok()) return denied;
-  auto next =
-      Page(models_->List(req->project_id()), req->page_size(), req->page_token(),
-           PageScope{req->project_id(), ""}, [&](const v1::Model& m) { *out->add_models() = m; });
+  auto next = Page(models_->List(req->project_id()), req->page_size(), req->page_token(),
+                   PageScope{req->project_id(), ""},
+                   [&](const v1::Model& m) { *out->add_models() = WithTimestamps(m); });
   if (!next.ok()) return ToGrpc(next.status());
   out->set_next_page_token(*next);
   return grpc::Status::OK;
@@ -213,7 +235,7 @@ grpc::Status PlanningServiceImpl::CreatePlanJob(grpc::ServerContext* ctx,
   if (auto denied = auth_->Check(*ctx, ProjectOf(req->model())); !denied.ok()) return denied;
   auto job = jobs_->Create(*req);
   if (!job.ok()) return ToGrpc(job.status());
-  *out = *job;
+  *out = WithTimestamps(*job);
   return grpc::Status::OK;
 }
 
@@ -223,7 +245,7 @@ grpc::Status PlanningServiceImpl::GetJob(grpc::ServerContext* ctx, const v1::Get
   if (auto denied = auth_->Check(*ctx, ProjectOf(req->name())); !denied.ok()) return denied;
   auto job = jobs_->Get(req->name());
   if (!job.ok()) return ToGrpc(NotFoundAs(job.status(), "JOB_NOT_FOUND", req->name()));
-  *out = *job;
+  *out = WithTimestamps(*job);
   return grpc::Status::OK;
 }
 
@@ -244,9 +266,9 @@ grpc::Status PlanningServiceImpl::ListJobs(grpc::ServerContext* ctx, const v1::L
   const std::string filter = req->state() == v1::Job::STATE_UNSPECIFIED
                                  ? ""
                                  : "state=" + v1::Job::State_Name(req->state());
-  auto next =
-      Page(std::move(all), req->page_size(), req->page_token(),
-           PageScope{req->project_id(), filter}, [&](const v1::Job& j) { *out->add_jobs() = j; });
+  auto next = Page(std::move(all), req->page_size(), req->page_token(),
+                   PageScope{req->project_id(), filter},
+                   [&](const v1::Job& j) { *out->add_jobs() = WithTimestamps(j); });
   if (!next.ok()) return ToGrpc(next.status());
   out->set_next_page_token(*next);
   return grpc::Status::OK;
@@ -258,7 +280,7 @@ grpc::Status PlanningServiceImpl::CancelJob(grpc::ServerContext* ctx,
   if (auto denied = auth_->Check(*ctx, ProjectOf(req->name())); !denied.ok()) return denied;
   auto job = jobs_->Cancel(req->name());
   if (!job.ok()) return ToGrpc(NotFoundAs(job.status(), "JOB_NOT_FOUND", req->name()));
-  *out = *job;
+  *out = WithTimestamps(*job);
   return grpc::Status::OK;
 }
 
@@ -275,7 +297,7 @@ grpc::Status PlanningServiceImpl::WatchJob(grpc::ServerContext* ctx, const v1::W
       return ApiError(grpc::StatusCode::CANCELLED, "the client went away", "CLIENT_CANCELLED");
     }
     if (version != written) {
-      if (!out->Write(*job)) return grpc::Status::OK;
+      if (!out->Write(WithTimestamps(*job))) return grpc::Status::OK;
       written = version;
       if (Terminal(job->state())) return grpc::Status::OK;
     }
@@ -306,7 +328,7 @@ grpc::Status PlanningServiceImpl::CreateSweep(grpc::ServerContext* ctx,
   if (auto denied = auth_->Check(*ctx, ProjectOf(req->model())); !denied.ok()) return denied;
   auto job = jobs_->CreateSweep(*req);
   if (!job.ok()) return ToGrpc(job.status());
-  *out = *job;
+  *out = WithTimestamps(*job);
   return grpc::Status::OK;
 }
 
@@ -333,6 +355,36 @@ grpc::Status PlanningServiceImpl::GetPlan(grpc::ServerContext* ctx, const v1::Ge
   auto plan = store_->GetPlan(req->job());
   if (!plan.ok()) return ToGrpc(plan.status());
   *out = *plan;
+  return grpc::Status::OK;
+}
+
+grpc::Status PlanningServiceImpl::DeleteJob(grpc::ServerContext* ctx,
+                                            const v1::DeleteJobRequest* req,
+                                            v1::DeleteJobResponse*) {
+  if (auto bad = CheckName(req->name(), {"jobs"}, "name"); !bad.ok()) return ToGrpc(bad);
+  if (auto denied = auth_->Check(*ctx, ProjectOf(req->name())); !denied.ok()) return denied;
+  for (const auto& s : sessions_->LiveSessions(req->name())) {
+    if (!s.done) {
+      return ApiError(grpc::StatusCode::FAILED_PRECONDITION,
+                      "robot " + s.robot + " drives the plan of job " + req->name() + " (session " +
+                          s.id + "); delete the job once it is done",
+                      "JOB_IN_USE");
+    }
+  }
+  return ToGrpc(NotFoundAs(jobs_->Delete(req->name()), "JOB_NOT_FOUND", req->name()));
+}
+
+grpc::Status ProfileServiceImpl::ListRobotProfiles(grpc::ServerContext*,
+                                                   const v1::ListRobotProfilesRequest*,
+                                                   v1::ListRobotProfilesResponse* out) {
+  for (auto& p : covplan::ListRobotProfiles()) *out->add_profiles() = std::move(p);
+  return grpc::Status::OK;
+}
+
+grpc::Status ProfileServiceImpl::ListSensorProfiles(grpc::ServerContext*,
+                                                    const v1::ListSensorProfilesRequest*,
+                                                    v1::ListSensorProfilesResponse* out) {
+  for (auto& p : covplan::ListSensorProfiles()) *out->add_profiles() = std::move(p);
   return grpc::Status::OK;
 }
 

@@ -55,9 +55,9 @@ class ModelServiceImpl final : public v1::ModelService::Service {
 
 class PlanningServiceImpl final : public v1::PlanningService::Service {
  public:
-  PlanningServiceImpl(JobManager* jobs, JobStore* store, const std::atomic<bool>* stopping,
-                      const Authorizer* auth)
-      : jobs_(jobs), store_(store), stopping_(stopping), auth_(auth) {}
+  PlanningServiceImpl(JobManager* jobs, JobStore* store, ExecutionManager* sessions,
+                      const std::atomic<bool>* stopping, const Authorizer* auth)
+      : jobs_(jobs), store_(store), sessions_(sessions), stopping_(stopping), auth_(auth) {}
   grpc::Status CreatePlanJob(grpc::ServerContext* ctx, const v1::CreatePlanJobRequest* req,
                              v1::Job* out) override;
   grpc::Status GetJob(grpc::ServerContext* ctx, const v1::GetJobRequest* req,
@@ -74,12 +74,25 @@ class PlanningServiceImpl final : public v1::PlanningService::Service {
                             v1::PlanFiles* out) override;
   grpc::Status CreateSweep(grpc::ServerContext* ctx, const v1::CreateSweepRequest* req,
                            v1::Job* out) override;
+  grpc::Status DeleteJob(grpc::ServerContext* ctx, const v1::DeleteJobRequest* req,
+                         v1::DeleteJobResponse* out) override;
 
  private:
   JobManager* jobs_;
   JobStore* store_;
+  ExecutionManager* sessions_;
   const std::atomic<bool>* stopping_;
   const Authorizer* auth_;
+};
+
+// The server's profiles (core/model/profile_loader.h); no token needed.
+class ProfileServiceImpl final : public v1::ProfileService::Service {
+ public:
+  grpc::Status ListRobotProfiles(grpc::ServerContext* ctx, const v1::ListRobotProfilesRequest* req,
+                                 v1::ListRobotProfilesResponse* out) override;
+  grpc::Status ListSensorProfiles(grpc::ServerContext* ctx,
+                                  const v1::ListSensorProfilesRequest* req,
+                                  v1::ListSensorProfilesResponse* out) override;
 };
 
 class ExecutionServiceImpl final : public v1::ExecutionService::Service {

@@ -202,6 +202,16 @@ absl::StatusOr<v1::Job> RemoteClient::CancelJob(const std::string& name) {
   return out;
 }
 
+absl::Status RemoteClient::DeleteJob(const std::string& name) {
+  if (!impl_->init.ok()) return impl_->init;
+  grpc::ClientContext ctx;
+  impl_->Prepare(ctx, impl_->deadline_s);
+  v1::DeleteJobRequest req;
+  req.set_name(name);
+  v1::DeleteJobResponse out;
+  return impl_->Result(impl_->planning->DeleteJob(&ctx, req, &out));
+}
+
 absl::StatusOr<std::vector<v1::Job>> RemoteClient::ListJobs(const std::string& project) {
   if (!impl_->init.ok()) return impl_->init;
   std::vector<v1::Job> all;

@@ -53,6 +53,8 @@ class RemoteClient {
                                         const std::string& request_id = "");
   absl::StatusOr<v1::Job> GetJob(const std::string& name);
   absl::StatusOr<v1::Job> CancelJob(const std::string& name);
+  // A finished job, its plan and files (FAILED_PRECONDITION while it runs or a robot drives it).
+  absl::Status DeleteJob(const std::string& name);
   absl::StatusOr<std::vector<v1::Job>> ListJobs(const std::string& project);
   // Streams the job's states to on_update until it ends; returns the final state.
   absl::StatusOr<v1::Job> Watch(const std::string& name,

@@ -3,6 +3,7 @@
 #include <google/protobuf/util/json_util.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -37,7 +38,36 @@ absl::StatusOr<Message> LoadProfile(const std::string& name_or_path, const std::
   return message;
 }
 
+// The names of the data directory's profiles of a kind (its <kind>s/*.json), sorted.
+std::vector<std::string> ProfileNames(const std::string& kind) {
+  std::vector<std::string> names;
+  std::error_code ec;
+  for (fs::directory_iterator it(fs::path(DataDir()) / (kind + "s"), ec), end; !ec && it != end;
+       it.increment(ec)) {
+    const std::string stem = it->path().stem().string();
+    if (it->path().extension() == ".json" && IsProfileName(stem)) names.push_back(stem);
+  }
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
 }  // namespace
+
+std::vector<v1::RobotProfile> ListRobotProfiles() {
+  std::vector<v1::RobotProfile> out;
+  for (const auto& name : ProfileNames("robot")) {
+    if (auto p = LoadRobotProfile(name); p.ok()) out.push_back(*std::move(p));
+  }
+  return out;
+}
+
+std::vector<v1::SensorProfile> ListSensorProfiles() {
+  std::vector<v1::SensorProfile> out;
+  for (const auto& name : ProfileNames("sensor")) {
+    if (auto p = LoadSensorProfile(name); p.ok()) out.push_back(*std::move(p));
+  }
+  return out;
+}
 
 std::string DataDir() { return SharePath("COVPLAN_DATA_DIR", "data"); }
 

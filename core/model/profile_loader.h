@@ -5,6 +5,7 @@
 #define COVPLAN_CORE_MODEL_PROFILE_LOADER_H_
 
 #include <string>
+#include <vector>
 
 #include "absl/status/statusor.h"
 #include "covplan/v1/profiles.pb.h"
@@ -17,6 +18,10 @@ std::string DataDir();
 
 absl::StatusOr<v1::RobotProfile> LoadRobotProfile(const std::string& name_or_path);
 absl::StatusOr<v1::SensorProfile> LoadSensorProfile(const std::string& name_or_path);
+
+// Every valid profile of the data directory, by name; files that do not load are left out.
+std::vector<v1::RobotProfile> ListRobotProfiles();
+std::vector<v1::SensorProfile> ListSensorProfiles();
 
 // True for a data-directory profile name ("spot", "vlp16": letters, digits, '-', '_'), false
 // for anything that could be a path. A service accepts only names: a client must not make the

@@ -3,6 +3,7 @@
 // naming the field at fault); malformed names and unsupported files are INVALID_ARGUMENT before
 // anything is stored; page tokens are opaque, bound to their list and validated; a request_id
 // names one request; a job ended by a shutdown says so.
+#include <google/protobuf/util/time_util.h>
 #include <grpcpp/grpcpp.h>
 #include <gtest/gtest.h>
 
@@ -19,6 +20,7 @@
 #include "client/remote/remote_client.h"
 #include "core/util/sha256.h"
 #include "covplan/v1/service.grpc.pb.h"
+#include "grpc/health/v1/health.grpc.pb.h"
 #include "tests/support/server_process.h"
 #include "tests/support/test_meshes.h"
 
@@ -395,6 +397,109 @@ TEST(ApiContract, UploadRetriesAnswerTheFirstModelAndIdenticalBytesAreStoredOnce
   EXPECT_EQ(StoredUploads(data), 1u);
   ASSERT_TRUE(client.DeleteModel(copies.back()).ok());
   EXPECT_EQ(StoredUploads(data), 0u);
+}
+
+TEST(ApiContract, ProfilesHealthPerServiceDeleteJobAndTimestamps) {
+  Server server(testing_util::FreshDir("api_more"), {"--workers", "1"});
+  auto channel = grpc::CreateChannel(server.address(), grpc::InsecureChannelCredentials());
+  // The profiles with their fields.
+  auto profiles = v1::ProfileService::NewStub(channel);
+  {
+    grpc::ClientContext ctx;
+    v1::ListRobotProfilesResponse robots;
+    ASSERT_TRUE(profiles->ListRobotProfiles(&ctx, {}, &robots).ok());
+    std::set<std::string> names;
+    for (const auto& r : robots.profiles()) {
+      names.insert(r.name());
+      EXPECT_GT(r.radius_m(), 0) << r.name();
+      EXPECT_GT(r.max_slope_deg(), 0) << r.name();
+    }
+    EXPECT_TRUE(names.count("spot") && names.count("asterix")) << robots.ShortDebugString();
+    grpc::ClientContext ctx2;
+    v1::ListSensorProfilesResponse sensors;
+    ASSERT_TRUE(profiles->ListSensorProfiles(&ctx2, {}, &sensors).ok());
+    names.clear();
+    for (const auto& p : sensors.profiles()) {
+      names.insert(p.name());
+      EXPECT_GT(p.max_range_m(), p.min_range_m()) << p.name();
+    }
+    EXPECT_TRUE(names.count("vlp16") && names.count("camera360")) << sensors.ShortDebugString();
+  }
+  // Health by service name.
+  auto health = grpc::health::v1::Health::NewStub(channel);
+  for (const auto& [service, want] : std::vector<std::pair<std::string, grpc::StatusCode>>{
+           {"", grpc::StatusCode::OK},
+           {"covplan.v1.ModelService", grpc::StatusCode::OK},
+           {"covplan.v1.PlanningService", grpc::StatusCode::OK},
+           {"covplan.v1.ExecutionService", grpc::StatusCode::OK},
+           {"covplan.v1.ProfileService", grpc::StatusCode::OK},
+           {"covplan.v1.NoSuchService", grpc::StatusCode::NOT_FOUND}}) {
+    grpc::ClientContext ctx;
+    grpc::health::v1::HealthCheckRequest req;
+    req.set_service(service);
+    grpc::health::v1::HealthCheckResponse res;
+    const grpc::Status s = health->Check(&ctx, req, &res);
+    EXPECT_EQ(s.error_code(), want) << service;
+    if (s.ok()) {
+      EXPECT_EQ(res.status(), grpc::health::v1::HealthCheckResponse::SERVING) << service;
+    }
+  }
+
+  RemoteClient client(server.address());
+  auto m = client.Upload("p", kModel);
+  ASSERT_TRUE(m.ok()) << m.status();
+  ASSERT_EQ(client.WaitForModel(m->name(), 120)->state(), v1::Model::READY);
+  EXPECT_EQ(google::protobuf::util::TimeUtil::TimestampToMilliseconds(
+                client.GetModel(m->name())->create_time()),
+            m->create_time_unix_ms());
+  auto job = client.CreatePlanJob(m->name(), Greedy(), "plan-a");
+  ASSERT_TRUE(job.ok()) << job.status();
+  EXPECT_EQ(google::protobuf::util::TimeUtil::TimestampToMilliseconds(job->create_time()),
+            job->create_time_unix_ms());
+  EXPECT_FALSE(job->has_end_time());
+  auto running = client.DeleteJob(job->name());
+  if (!running.ok()) {  // unless it finished already
+    EXPECT_EQ(ErrorReason(running), "JOB_NOT_FINISHED") << running;
+  }
+  auto done = client.Watch(job->name(), nullptr, 120);
+  ASSERT_TRUE(done.ok() && done->state() == v1::Job::SUCCEEDED) << done.status();
+  EXPECT_EQ(google::protobuf::util::TimeUtil::TimestampToMilliseconds(done->end_time()),
+            done->end_time_unix_ms());
+
+  // A robot driving the plan keeps it.
+  auto execution = v1::ExecutionService::NewStub(channel);
+  grpc::ClientContext robot_ctx;
+  auto stream = execution->Execute(&robot_ctx);
+  v1::RobotUpdate hello;
+  hello.set_job(job->name());
+  hello.set_robot("spot-1");
+  hello.set_sequence(1);
+  *hello.mutable_position() = Greedy().start();
+  ASSERT_TRUE(stream->Write(hello));
+  v1::ExecutionEvent event;
+  ASSERT_TRUE(stream->Read(&event)) << "no answer to the robot";
+  auto in_use = client.DeleteJob(job->name());
+  EXPECT_EQ(in_use.code(), absl::StatusCode::kFailedPrecondition) << in_use;
+  EXPECT_EQ(ErrorReason(in_use), "JOB_IN_USE") << in_use;
+  stream->WritesDone();
+  robot_ctx.TryCancel();
+  (void)stream->Finish();
+  // Sessions stay in memory until idle; a server restart leaves only stored ones, which do not
+  // hold the plan.
+  server.Stop(SIGTERM);
+  server.Start();
+  RemoteClient after(server.address());
+  ASSERT_TRUE(after.DeleteJob(job->name()).ok());
+  EXPECT_EQ(ErrorReason(after.GetJob(job->name()).status()), "JOB_NOT_FOUND");
+  EXPECT_EQ(after.GetPlan(job->name()).status().code(), absl::StatusCode::kNotFound);
+  EXPECT_EQ(ErrorReason(after.DeleteJob(job->name())), "JOB_NOT_FOUND");
+  // Its request_id is free for another request.
+  v1::PlanOptions other = Greedy();
+  other.set_overlap_factor(1.5);
+  auto reused = after.CreatePlanJob(m->name(), other, "plan-a");
+  ASSERT_TRUE(reused.ok()) << reused.status();
+  EXPECT_NE(reused->name(), job->name());
+  after.Watch(reused->name(), nullptr, 120).IgnoreError();
 }
 
 TEST(ApiContract, AJobEndedByAShutdownSaysSoAndACancelSaysItWasAsked) {
