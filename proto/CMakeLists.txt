@@ -55,18 +55,34 @@ target_include_directories(covplan_rpc_proto PUBLIC ${COVPLAN_SERVICE_OUT})
 target_link_libraries(covplan_rpc_proto PUBLIC protobuf::libprotobuf)
 target_link_libraries(covplan_service_proto PUBLIC covplan_proto covplan_rpc_proto gRPC::grpc++)
 
-# Python stubs for BIM backends (Debian's protoc and grpc_python_plugin), into build/python.
+# The Python client package for BIM backends, into build/python (Debian's protoc and
+# grpc_python_plugin): the generated covplan.v1 modules, the covplan_client helper
+# (client/python) and, inside it, google.rpc's status and error details for reading an error's
+# details when googleapis-common-protos is not installed. No grpc/ package is generated, so
+# grpcio's own is never shadowed.
 find_program(GRPC_PYTHON_PLUGIN grpc_python_plugin)
 if(GRPC_PYTHON_PLUGIN)
   set(COVPLAN_PY_OUT ${PROJECT_BINARY_DIR}/python)
   set(COVPLAN_ALL_PROTOS ${COVPLAN_PROTOS} ${CMAKE_CURRENT_SOURCE_DIR}/covplan/v1/service.proto)
+  set(COVPLAN_PY_CLIENT_SRC ${PROJECT_SOURCE_DIR}/client/python/covplan_client)
+  set(COVPLAN_PY_CLIENT_FILES ${COVPLAN_PY_CLIENT_SRC}/__init__.py ${COVPLAN_PY_CLIENT_SRC}/client.py)
+  set(COVPLAN_PY_RPC_OUT ${COVPLAN_PY_OUT}/covplan_client/_googleapis)
   add_custom_command(
     OUTPUT ${COVPLAN_PY_OUT}/covplan/v1/service_pb2_grpc.py
-    COMMAND ${CMAKE_COMMAND} -E make_directory ${COVPLAN_PY_OUT}
+           ${COVPLAN_PY_OUT}/covplan_client/client.py
+           ${COVPLAN_PY_RPC_OUT}/google/rpc/error_details_pb2.py
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${COVPLAN_PY_OUT}/covplan_client
+            ${COVPLAN_PY_RPC_OUT}
     COMMAND protobuf::protoc -I ${CMAKE_CURRENT_SOURCE_DIR} --python_out=${COVPLAN_PY_OUT}
             --grpc_out=${COVPLAN_PY_OUT} --plugin=protoc-gen-grpc=${GRPC_PYTHON_PLUGIN}
             ${COVPLAN_ALL_PROTOS}
-    DEPENDS ${COVPLAN_ALL_PROTOS}
-    COMMENT "Python stubs of the covplan API")
-  add_custom_target(covplan_python_stubs ALL DEPENDS ${COVPLAN_PY_OUT}/covplan/v1/service_pb2_grpc.py)
+    COMMAND protobuf::protoc -I ${COVPLAN_GOOGLEAPIS_DIR} --python_out=${COVPLAN_PY_RPC_OUT}
+            ${COVPLAN_GOOGLEAPIS_DIR}/google/rpc/status.proto
+            ${COVPLAN_GOOGLEAPIS_DIR}/google/rpc/error_details.proto
+    COMMAND ${CMAKE_COMMAND} -E copy ${COVPLAN_PY_CLIENT_FILES} ${COVPLAN_PY_OUT}/covplan_client/
+    DEPENDS ${COVPLAN_ALL_PROTOS} ${COVPLAN_PY_CLIENT_FILES}
+    COMMENT "Python client package of the covplan API")
+  add_custom_target(covplan_python_stubs ALL
+    DEPENDS ${COVPLAN_PY_OUT}/covplan/v1/service_pb2_grpc.py
+            ${COVPLAN_PY_OUT}/covplan_client/client.py)
 endif()

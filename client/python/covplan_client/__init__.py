@@ -1,0 +1,8 @@
+"""covplan_client: a thin Python client of the covplan service (upload, plan, watch, fetch).
+
+The generated messages are in the `covplan.v1` package beside this one (built by the project's
+CMake into build/python); see client.py.
+"""
+from covplan_client.client import Client, CovplanError, plan_json, request_id_for
+
+__all__ = ["Client", "CovplanError", "plan_json", "request_id_for"]
