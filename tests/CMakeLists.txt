@@ -130,6 +130,11 @@ covplan_test(covplan_child_process_tests
   SOURCES unit/util/child_process_test.cc
   LIBS covplan_util covplan_model)
 
+# The docs against the code (docs/plan-options.md, docs/api.md's error reasons).
+covplan_test(covplan_docs_tests
+  SOURCES unit/docs/api_docs_test.cc
+  LIBS covplan_viewpoints covplan_route covplan_model covplan_service_proto)
+
 # The server's parts in one process (the managers over a real job store and bundle cache).
 covplan_test(covplan_server_unit_tests
   SOURCES unit/server/model_manager_test.cc

@@ -1,6 +1,6 @@
 // `covplan plan MODEL`: the whole planner (paper §III) from a mesh in one command: the model
 // stage (cached), viewpoints, path costs, waypoint order, route. Writes plan.json (the Plan
-// message, ../shared/design/plan-json.md), route.ply, plan_storey_N.png, uncovered.ply,
+// message, docs/plan-json.md), route.ply, plan_storey_N.png, uncovered.ply,
 // elements.json and elements.csv, and prints a summary; exit code 1 with a message on bad input.
 #include <cstdio>
 #include <filesystem>

@@ -1,4 +1,4 @@
-// The coverage report of a plan (../shared/design/plan-json.md, "coverage report"), stated
+// The coverage report of a plan (docs/plan-json.md, "Coverage report"), stated
 // whole: every target is
 //   covered                 seen by a chosen viewpoint;
 //   below_min_reward        seen by some candidate on the reachable floor, none chosen;

@@ -1,5 +1,5 @@
 // Exports of the planning result: the Plan message (plan.json / viewpoints.json, the contract
-// of ../shared/design/plan-json.md) and PLY point sets (targets, viewpoints) for MeshLab or
+// of docs/plan-json.md) and PLY point sets (targets, viewpoints) for MeshLab or
 // Blender.
 #ifndef COVPLAN_CORE_PLAN_PLAN_EXPORT_H_
 #define COVPLAN_CORE_PLAN_PLAN_EXPORT_H_
