@@ -137,7 +137,7 @@ covplan_test(covplan_docs_tests
 
 # The server's parts in one process (the managers over a real job store and bundle cache).
 covplan_test(covplan_server_unit_tests
-  SOURCES unit/server/model_manager_test.cc
+  SOURCES unit/server/model_manager_test.cc unit/server/api_error_test.cc
   LIBS covplan_server_lib)
 
 # The service and the robots: the real server binary and the real client libraries over

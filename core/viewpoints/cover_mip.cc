@@ -8,6 +8,8 @@
 #include "CbcEventHandler.hpp"
 #include "CbcModel.hpp"
 #include "CbcStrategy.hpp"
+#include "ClpEventHandler.hpp"
+#include "ClpSimplex.hpp"
 #include "CoinPackedMatrix.hpp"
 #include "OsiClpSolverInterface.hpp"
 #include "absl/strings/str_format.h"
@@ -36,6 +38,23 @@ class StopHandler : public CbcEventHandler {
   const std::atomic<bool>* cancel_;
   std::chrono::steady_clock::time_point deadline_;
   bool timed_out_ = false;
+};
+
+// Stops a Clp solve (the LP bound's, and those CBC runs on its copy of the solver) within an
+// iteration of the caller's cancel flag: one resolve of a large LP can take seconds.
+class ClpCancelHandler : public ClpEventHandler {
+ public:
+  explicit ClpCancelHandler(const std::atomic<bool>* cancel) : cancel_(cancel) {}
+  int event(Event e) override {
+    if (e == endOfIteration && cancel_ != nullptr && cancel_->load(std::memory_order_relaxed)) {
+      return 0;  // stopped by the event: status 5, the solve returns
+    }
+    return -1;
+  }
+  ClpEventHandler* clone() const override { return new ClpCancelHandler(*this); }
+
+ private:
+  const std::atomic<bool>* cancel_;
 };
 
 // Candidates kept for the program: each sees something and no other kept candidate of lower
@@ -196,6 +215,9 @@ double LpBound(const CoverInstance& in, const std::vector<uint32_t>& kept,
   OsiClpSolverInterface lp;
   lp.messageHandler()->setLogLevel(0);
   lp.setHintParam(OsiDoReducePrint, true, OsiHintTry);
+  ClpCancelHandler stop_on_cancel(cancel);
+  lp.getModelPtr()->passInEventHandler(&stop_on_cancel);
+  lp.setHintParam(OsiDoPresolveInInitial, false, OsiHintDo);
   {
     // x only, and the budget row (empty until z columns come).
     std::vector<double> col_lb(n_x, 0.0), col_ub(n_x, 1.0), objective(n_x);
@@ -313,6 +335,8 @@ MipAnswer SolveOnGroups(const CoverInstance& in, const std::vector<uint32_t>& ke
   const double required_active = std::max(0.0, static_cast<double>(required) - free_weight);
   OsiClpSolverInterface solver;
   LoadProgram(in, kept, column_of, cost, rows, required_active, solver);
+  ClpCancelHandler stop_on_cancel(o.cancel);  // cloned into CBC's copies of the solver
+  solver.getModelPtr()->passInEventHandler(&stop_on_cancel);
   const int n_x = static_cast<int>(kept.size());
   for (int k = 0; k < n_x; ++k) solver.setInteger(k);
   const int n_cols = solver.getNumCols();

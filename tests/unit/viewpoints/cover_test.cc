@@ -5,7 +5,9 @@
 #include <algorithm>
 #include <atomic>
 #include <bit>
+#include <chrono>
 #include <random>
+#include <thread>
 
 #include "core/viewpoints/cover_instance.h"
 #include "core/viewpoints/cover_iterated_search.h"
@@ -264,6 +266,41 @@ TEST(CoverMip, ACancelledSearchKeepsTheWarmStart) {
   EXPECT_GE(CoveredWeight(in, mip->chosen), required);
   EXPECT_LE(mip->chosen.size(), warm.size());
   EXPECT_LE(mip->lower_bound, mip->objective);
+}
+
+// A cancel reaches the LP bound and CBC within a simplex iteration, not at their next round or
+// node: one resolve of a building's LP took 5 s (a cancelled duplex plan ended that late).
+TEST(CoverMip, ACancelDuringALongSolveEndsItPromptly) {
+  const Visible v = RandomInstance(4000, 30000, 5);
+  const CoverInstance in = BuildCoverInstance(v, 30000);
+  const uint64_t required = RequiredWeight(in, 0.99);
+  const auto warm = GreedyCover(in, required, {});
+  std::atomic<bool> cancel{false};
+  MipOptions o;
+  o.cancel = &cancel;
+  o.time_limit_s = 60;
+  std::atomic<bool> done{false};
+  absl::StatusOr<MipCover> mip;
+  const auto started = std::chrono::steady_clock::now();
+  std::thread solve([&] {
+    mip = SolveCoverMip(in, required, warm, o);
+    done = true;
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  const bool finished_first = done;
+  cancel = true;
+  const auto cancelled_at = std::chrono::steady_clock::now();
+  solve.join();
+  const double after_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - cancelled_at).count();
+  ASSERT_FALSE(finished_first) << "the instance solved in under 0.5 s: it tests nothing";
+  ASSERT_TRUE(mip.ok()) << mip.status();
+  EXPECT_TRUE(mip->cancelled);
+  EXPECT_GE(CoveredWeight(in, mip->chosen), required);
+  EXPECT_LT(after_s, 0.5) << "reduction " << mip->seconds_reduce << " s, LP " << mip->seconds_bound
+                          << " s; ran "
+                          << std::chrono::duration<double>(cancelled_at - started).count()
+                          << " s before the cancel";
 }
 
 // Through SelectViewpoints: never more viewpoints than greedy at the same coverage target, the
