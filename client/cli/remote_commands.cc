@@ -228,9 +228,10 @@ Runner AddJobCommand(flags::Command app) {
   auto o = std::make_shared<Options>();
   AddServer(app, o->server);
   app.Option("action", o->action,
-             "get, watch, cancel, or plan (write the job's plan.json and route.ply to --out)")
+             "get, watch, cancel, delete (a finished job, its plan and files), or plan (write "
+             "the job's plan.json and route.ply to --out)")
       .Required()
-      .OneOf({"get", "watch", "cancel", "plan"});
+      .OneOf({"get", "watch", "cancel", "delete", "plan"});
   app.Option("job", o->job, "job name projects/P/jobs/J").Required();
   app.Option("--out,-o", o->out, "plan: output folder").ShowDefault();
   return [o]() {
@@ -241,6 +242,11 @@ Runner AddJobCommand(flags::Command app) {
       const std::string out = o->out.empty() ? "." : o->out;
       if (auto s = WritePlanFiles(out, *files); s != 0) return s;
       std::printf("wrote %zu files to %s\n", files->size(), out.c_str());
+      return 0;
+    }
+    if (o->action == "delete") {
+      if (auto s = client.DeleteJob(o->job); !s.ok()) return Fail(std::string(s.message()));
+      std::printf("deleted %s\n", o->job.c_str());
       return 0;
     }
     absl::StatusOr<v1::Job> j;

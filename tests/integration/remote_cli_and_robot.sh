@@ -61,3 +61,9 @@ status=0
 if "$covplan_bin" health --server 127.0.0.1:1 --timeout 1 >/dev/null 2>&1; then
   echo "health must fail where no server is" >&2; exit 1
 fi
+# A finished sweep job deleted from the CLI is gone.
+sweep_job=$("$covplan_bin" jobs --server "$addr" --project fleet | grep -oE 'projects/fleet/jobs/[A-Za-z0-9_-]+' | tail -1)
+"$covplan_bin" job delete "$sweep_job" --server "$addr" | grep -qx "deleted $sweep_job"
+if "$covplan_bin" job get "$sweep_job" --server "$addr" >/dev/null 2>&1; then
+  echo "a deleted job is still there" >&2; exit 1
+fi
