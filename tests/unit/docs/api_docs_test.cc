@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "absl/status/status.h"
 #include "core/model/mesh_loader.h"
 #include "core/route/tsp.h"
 #include "core/viewpoints/set_cover.h"
@@ -128,28 +129,12 @@ TEST(ApiDocs, ErrorReasonsTableListsEveryReasonTheServerAnswersWith) {
     for (const auto& r : Backticked(first)) documented.insert(r);
   }
   // Reasons are the UPPER_SNAKE_CASE string literals of the server's sources, but for gRPC's
-  // code names (reasons of errors without one of their own, and log words) and SQL.
-  const std::set<std::string> not_reasons = {"OK",
-                                             "CANCELLED",
-                                             "UNKNOWN",
-                                             "INVALID_ARGUMENT",
-                                             "DEADLINE_EXCEEDED",
-                                             "NOT_FOUND",
-                                             "ALREADY_EXISTS",
-                                             "PERMISSION_DENIED",
-                                             "RESOURCE_EXHAUSTED",
-                                             "FAILED_PRECONDITION",
-                                             "ABORTED",
-                                             "OUT_OF_RANGE",
-                                             "UNIMPLEMENTED",
-                                             "INTERNAL",
-                                             "UNAVAILABLE",
-                                             "DATA_LOSS",
-                                             "UNAUTHENTICATED",
-                                             "ROLLBACK",
-                                             "COMMIT",
-                                             "BEGIN",
-                                             "REVOKED"};
+  // code names (reasons of errors without one of their own, and log words), SQL and a token's
+  // state in the token list.
+  std::set<std::string> not_reasons = {"ROLLBACK", "COMMIT", "BEGIN", "REVOKED"};
+  for (int code = 0; code <= static_cast<int>(absl::StatusCode::kUnauthenticated); ++code) {
+    not_reasons.insert(absl::StatusCodeToString(static_cast<absl::StatusCode>(code)));
+  }
   std::set<std::string> used;
   static const std::regex literal("\"([A-Z][A-Z0-9_]{3,})\"");
   for (const auto& entry : std::filesystem::directory_iterator(kServer)) {
