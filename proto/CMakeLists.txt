@@ -58,8 +58,8 @@ target_link_libraries(covplan_service_proto PUBLIC covplan_proto covplan_rpc_pro
 # The Python client package for BIM backends, into build/python (Debian's protoc and
 # grpc_python_plugin): the generated covplan.v1 modules, the covplan_client helper
 # (client/python) and, inside it, google.rpc's status and error details for reading an error's
-# details when googleapis-common-protos is not installed. No grpc/ package is generated, so
-# grpcio's own is never shadowed.
+# details when googleapis-common-protos is not installed, and grpc.health.v1's messages. No
+# top-level grpc/ package is generated, so grpcio's own is never shadowed.
 find_program(GRPC_PYTHON_PLUGIN grpc_python_plugin)
 if(GRPC_PYTHON_PLUGIN)
   set(COVPLAN_PY_OUT ${PROJECT_BINARY_DIR}/python)
@@ -76,11 +76,16 @@ if(GRPC_PYTHON_PLUGIN)
     COMMAND protobuf::protoc -I ${CMAKE_CURRENT_SOURCE_DIR} --python_out=${COVPLAN_PY_OUT}
             --grpc_out=${COVPLAN_PY_OUT} --plugin=protoc-gen-grpc=${GRPC_PYTHON_PLUGIN}
             ${COVPLAN_ALL_PROTOS}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${COVPLAN_PY_OUT}/covplan_client/_health
+    COMMAND protobuf::protoc -I ${CMAKE_CURRENT_SOURCE_DIR}
+            --python_out=${COVPLAN_PY_OUT}/covplan_client/_health
+            ${CMAKE_CURRENT_SOURCE_DIR}/grpc/health/v1/health.proto
     COMMAND protobuf::protoc -I ${COVPLAN_GOOGLEAPIS_DIR} --python_out=${COVPLAN_PY_RPC_OUT}
             ${COVPLAN_GOOGLEAPIS_DIR}/google/rpc/status.proto
             ${COVPLAN_GOOGLEAPIS_DIR}/google/rpc/error_details.proto
     COMMAND ${CMAKE_COMMAND} -E copy ${COVPLAN_PY_CLIENT_FILES} ${COVPLAN_PY_OUT}/covplan_client/
     DEPENDS ${COVPLAN_ALL_PROTOS} ${COVPLAN_PY_CLIENT_FILES}
+            ${CMAKE_CURRENT_SOURCE_DIR}/grpc/health/v1/health.proto
     COMMENT "Python client package of the covplan API")
   add_custom_target(covplan_python_stubs ALL
     DEPENDS ${COVPLAN_PY_OUT}/covplan/v1/service_pb2_grpc.py

@@ -50,8 +50,8 @@ absl::Status WithField(absl::Status s, std::string_view field) {
   if (s.ok()) return s;
   google::rpc::BadRequest bad;
   auto* v = bad.add_field_violations();
-  v->set_field(std::string(field));
-  v->set_description(std::string(s.message()));
+  v->set_field(ToValidUtf8(std::string(field), 256));  // proto strings must be UTF-8
+  v->set_description(ToValidUtf8(std::string(s.message())));
   s.SetPayload(TypeUrl(bad), absl::Cord(bad.SerializeAsString()));
   return s;
 }
@@ -71,7 +71,8 @@ void SetServerPaths(const std::vector<std::pair<std::string, std::string>>& path
   auto& paths = ServerPaths();
   paths.clear();
   for (const auto& [path, name] : path_and_name) {
-    if (path.size() > 1) paths.push_back({path, name});
+    // Absolute folders only: a relative one ("data") would match words of any message.
+    if (path.size() > 1 && path[0] == '/') paths.push_back({path, name});
   }
   // Longest first, so a folder inside another is named for itself.
   std::stable_sort(paths.begin(), paths.end(),
@@ -80,7 +81,7 @@ void SetServerPaths(const std::vector<std::pair<std::string, std::string>>& path
 
 std::string RedactPaths(std::string message) {
   for (const auto& [path, name] : ServerPaths()) {
-    for (size_t at; (at = message.find(path)) != std::string::npos;) {
+    for (size_t at = 0; (at = message.find(path, at)) != std::string::npos; at += name.size()) {
       message.replace(at, path.size(), name);
     }
   }
@@ -113,6 +114,15 @@ grpc::Status ToGrpc(const absl::Status& s) {
     auto* any = status.add_details();
     any->set_type_url(url);
     any->set_value(std::string(value));
+    google::rpc::BadRequest bad;
+    if (url == TypeUrl(bad) && bad.ParseFromString(std::string(value))) {
+      // Its descriptions are messages too: the same care (paths, UTF-8, size).
+      for (auto& v : *bad.mutable_field_violations()) {
+        v.set_description(ToValidUtf8(RedactPaths(v.description()), kMaxMessageBytes));
+        v.set_field(ToValidUtf8(v.field(), 256));
+      }
+      any->set_value(bad.SerializeAsString());
+    }
     has_reason = has_reason || url == TypeUrl(google::rpc::ErrorInfo());
   });
   if (!has_reason) {

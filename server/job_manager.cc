@@ -71,7 +71,7 @@ void JobManager::Shutdown() {
     if (stopping_) return;
     stopping_ = true;
     for (auto& [name, live] : live_) {
-      live->cancel_reason = v1::Job::SERVER_SHUTDOWN;
+      if (!live->cancel) live->cancel_reason = v1::Job::SERVER_SHUTDOWN;  // a CancelJob stands
       live->cancel = true;
     }
   }
@@ -163,7 +163,7 @@ absl::StatusOr<v1::Job> JobManager::Create(const v1::CreatePlanJobRequest& r,
   auto model = models_->Get(r.model());
   if (!model.ok()) {
     return model.status().code() == absl::StatusCode::kNotFound
-               ? WithReason(model.status(), "MODEL_NOT_FOUND", {{"model", r.model()}})
+               ? WithReason(model.status(), "MODEL_NOT_FOUND", {{"name", r.model()}})
                : model.status();
   }
   if (model->state() != v1::Model::READY) {
@@ -224,8 +224,13 @@ absl::StatusOr<v1::Job> JobManager::Create(const v1::CreatePlanJobRequest& r,
   // Only creations add jobs, so the quotas checked above still hold.
   if (auto s = store_->PutJob(job); !s.ok()) return s;
   const v1::Job copy = job;
-  std::lock_guard<std::mutex> lock(mu_);
-  if (stopping_) return ShuttingDown();
+  std::unique_lock<std::mutex> lock(mu_);
+  if (stopping_) {
+    // Never queued: not left QUEUED in the store holding its request_id.
+    lock.unlock();
+    (void)store_->DeleteJob(job.name());
+    return ShuttingDown();
+  }
   queue_.push_back(job.name());
   live_[job.name()] = std::move(live);
   work_cv_.notify_one();
@@ -282,8 +287,12 @@ absl::StatusOr<v1::Job> JobManager::Cancel(const std::string& name) {
     EndCancelled(live.job, live.cancel_reason);
     const Snapshot snapshot = Update(live);
     const std::shared_ptr<Live> keep = it->second;
+    queue_.erase(std::remove(queue_.begin(), queue_.end(), name), queue_.end());
     lock.unlock();
     Persist(*keep, snapshot);
+    // Stored as ended: it leaves the quotas now, and the store answers for it (DeleteJob too).
+    lock.lock();
+    live_.erase(name);
     return snapshot.job;
   }
   return live.job;
@@ -352,7 +361,9 @@ void JobManager::Run(const std::string& name) {
   Snapshot started;
   {
     std::lock_guard<std::mutex> lock(mu_);
-    live = live_.at(name);
+    const auto it = live_.find(name);
+    if (it == live_.end()) return;  // cancelled while queued (Cancel ended it)
+    live = it->second;
     if (live->job.state() == v1::Job::CANCELLED) {
       live_.erase(name);
       return;

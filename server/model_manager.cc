@@ -220,8 +220,11 @@ absl::StatusOr<v1::Model> ModelManager::AcceptUpload(const v1::UploadHeader& hea
                         "STORAGE_UNAVAILABLE");
     }
   }
-  if (auto s = store_->PutModel(m, final_path.string(), *params_json); !s.ok()) {
-    if (store_->CountModelsWithUpload(final_path.string()) == 0) fs::remove(final_path, ec);
+  // Stored relative to the upload folder, so a data dir spelled otherwise at the next start
+  // (relative, through a link, moved) still names and counts the same file.
+  const std::string stored = (fs::path("sha256") / final_path.filename()).string();
+  if (auto s = store_->PutModel(m, stored, *params_json); !s.ok()) {
+    if (store_->CountModelsWithUpload(stored) == 0) fs::remove(final_path, ec);
     return s;
   }
   {
@@ -230,6 +233,10 @@ absl::StatusOr<v1::Model> ModelManager::AcceptUpload(const v1::UploadHeader& hea
   }
   cv_.notify_all();
   return m;
+}
+
+std::string ModelManager::UploadFile(const std::string& stored) const {
+  return fs::path(stored).is_absolute() ? stored : (fs::path(upload_dir_) / stored).string();
 }
 
 absl::Status ModelManager::Delete(const std::string& name) {
@@ -242,12 +249,13 @@ absl::Status ModelManager::Delete(const std::string& name) {
     if (auto it = running_.find(name); it != running_.end()) *it->second = true;
   }
   std::error_code ec;
-  const fs::path upload(files->first);
-  if (upload.parent_path() == fs::path(upload_dir_) / "sha256") {
-    // A stored upload goes with the last model made from it.
-    if (store_->CountModelsWithUpload(files->first) == 0) fs::remove(upload, ec);
-  } else {
-    fs::remove_all(upload.parent_path(), ec);  // uploads/<project>/<model>/ of earlier versions
+  const fs::path stored(files->first);
+  if (stored.is_relative()) {
+    // A stored upload (sha256/<digest>.<ext>) goes with the last model made from it.
+    if (store_->CountModelsWithUpload(files->first) == 0) fs::remove(UploadFile(files->first), ec);
+  } else if (stored.parent_path().filename() == name.substr(name.rfind('/') + 1)) {
+    // .../uploads/<project>/<model>/<file> of earlier versions: that model's own folder only.
+    fs::remove_all(stored.parent_path(), ec);
   }
   return absl::OkStatus();  // the bundle stays in the shared cache for identical uploads
 }
@@ -298,6 +306,7 @@ void ModelManager::Convert(const std::string& name) {
   auto model = store_->GetModel(name);
   auto files = store_->ModelFiles(name);
   if (!model.ok() || !files.ok()) return;  // deleted meanwhile
+  files->first = UploadFile(files->first);
   v1::Model m = *model;
   m.set_state(v1::Model::CONVERTING);
   m.set_update_time_unix_ms(NowMs());

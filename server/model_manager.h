@@ -73,7 +73,8 @@ class ModelManager {
   // Takes an uploaded file (already received into `received_path`, checked against the
   // header's size and sha256) and queues its conversion (CheckHeader first). A retry (FindRetry)
   // answers with the earlier model; bytes already stored (by any project) are not stored again:
-  // uploads live at <data>/uploads/sha256/<sha256>.<ext> while a model uses them.
+  // uploads live at <data>/uploads/sha256/<sha256>.<ext> while a model uses them (stored as
+  // that path relative to uploads/).
   absl::StatusOr<v1::Model> AcceptUpload(const v1::UploadHeader& header,
                                          const std::string& received_path,
                                          const std::string& sha256, uint64_t bytes);
@@ -101,6 +102,8 @@ class ModelManager {
   std::string upload_dir_, bundle_dir_, work_dir_;
   // The header's conversion fields as stored with the model (the retry check compares them).
   absl::StatusOr<std::string> ParamsJson(const v1::UploadHeader& header) const;
+  // The file of a stored upload path: relative ones (sha256/<digest>.<ext>) are in uploads/.
+  std::string UploadFile(const std::string& stored) const;
   std::mutex accept_mu_;  // acceptances and deletions, one at a time (before mu_)
   std::mutex mu_;
   std::condition_variable cv_;

@@ -1,7 +1,8 @@
 // List pagination (AIP-158). A page token is opaque to the client: it names the last item of the
 // page it ends (its create time and name, so items created or deleted meanwhile shift nothing)
-// and the list it belongs to (project and filter), with a checksum. A token that does not decode,
-// fails its checksum or was made for another list is INVALID_ARGUMENT (reason
+// and the list it belongs to (project, collection and filter), with a checksum against damage
+// (not a signature: a token grants nothing, the caller's token decides what it may list). A token
+// that does not decode, fails its checksum or was made for another list is INVALID_ARGUMENT (reason
 // INVALID_PAGE_TOKEN), never an empty page. page_size 0 is the default (100); above the maximum
 // (1000) it is that maximum; below 0 INVALID_ARGUMENT (reason INVALID_PAGE_SIZE).
 //
@@ -29,7 +30,7 @@ struct PageCursor {
 // The list a token belongs to.
 struct PageScope {
   std::string project;
-  std::string filter;  // e.g. "state=RUNNING"; empty for none
+  std::string filter;  // the collection and its filter, e.g. "models", "jobs?state=RUNNING"
 };
 
 absl::StatusOr<int> ResolvePageSize(int32_t page_size);

@@ -4,6 +4,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
+#include "core/util/utf8.h"
 #include "server/api_error.h"
 
 namespace covplan::server {
@@ -24,11 +25,11 @@ absl::Status CheckName(const std::string& name, std::initializer_list<std::strin
   ok = ok && ValidProjectId(parts[i]);
   if (ok) return absl::OkStatus();
   const std::string field_name(field);
-  return FieldError(
-      field,
-      absl::StrCat(field_name, " must be ", pattern,
-                   " (ids of 1-63 letters, digits, '-' or '_'), got '", name.substr(0, 200), "'"),
-      "MALFORMED_NAME");
+  return FieldError(field,
+                    absl::StrCat(field_name, " must be ", pattern,
+                                 " (ids of 1-63 letters, digits, '-' or '_'), got '",
+                                 ToValidUtf8(name, 200), "'"),
+                    "MALFORMED_NAME");
 }
 
 }  // namespace covplan::server

@@ -61,7 +61,7 @@ int Serve(ServerConfig config, JobStore* store,
     const std::string data = std::filesystem::weakly_canonical(config.data_dir, ec).string();
     SetServerPaths(
         {{data, "<data dir>"},
-         {config.data_dir, "<data dir>"},
+         {config.data_dir, "<data dir>"},  // ignored unless absolute
          {std::filesystem::weakly_canonical(SharePath("", "."), ec).string(), "<share dir>"}});
   }
   ModelManager models(store, config.models);

@@ -152,7 +152,7 @@ grpc::Status ModelServiceImpl::UploadModel(grpc::ServerContext* ctx,
   {
     std::ofstream file(tmp, std::ios::binary);
     while (in->Read(&msg)) {
-      if (!msg.has_chunk() && msg.part_case() != v1::UploadModelRequest::kChunk) {
+      if (msg.has_header()) {  // (a message with neither part is an empty chunk)
         fs::remove(tmp);
         return ApiError(grpc::StatusCode::INVALID_ARGUMENT,
                         "only the first message may be a header", "HEADER_REPEATED", "header");
@@ -214,7 +214,7 @@ grpc::Status ModelServiceImpl::ListModels(grpc::ServerContext* ctx,
   if (!ValidProjectId(req->project_id())) return BadProjectId("project_id");
   if (auto denied = auth_->Check(*ctx, req->project_id()); !denied.ok()) return denied;
   auto next = Page(models_->List(req->project_id()), req->page_size(), req->page_token(),
-                   PageScope{req->project_id(), ""},
+                   PageScope{req->project_id(), "models"},
                    [&](const v1::Model& m) { *out->add_models() = WithTimestamps(m); });
   if (!next.ok()) return ToGrpc(next.status());
   out->set_next_page_token(*next);
@@ -264,8 +264,8 @@ grpc::Status PlanningServiceImpl::ListJobs(grpc::ServerContext* ctx, const v1::L
     if (live.ok()) j = *live;
   }
   const std::string filter = req->state() == v1::Job::STATE_UNSPECIFIED
-                                 ? ""
-                                 : "state=" + v1::Job::State_Name(req->state());
+                                 ? "jobs"
+                                 : "jobs?state=" + v1::Job::State_Name(req->state());
   auto next = Page(std::move(all), req->page_size(), req->page_token(),
                    PageScope{req->project_id(), filter},
                    [&](const v1::Job& j) { *out->add_jobs() = WithTimestamps(j); });

@@ -177,6 +177,12 @@ TEST(ApiContract, EveryErrorCarriesAReasonAndTheFieldAtFault) {
        "MALFORMED_NAME", "model"},
       {"plan of a malformed job name", [&] { return client.GetPlan("garbage").status(); },
        C::kInvalidArgument, "MALFORMED_NAME", "job"},
+      {"a long name cut inside a UTF-8 character (its details still parse)",
+       [&] {
+         return client.GetModel("projects/p/models/" + std::string(181, 'x') + "\xc3\xa9x")
+             .status();
+       },
+       C::kInvalidArgument, "MALFORMED_NAME", "name"},
       {"unknown model", [&] { return client.GetModel("projects/p/models/none").status(); },
        C::kNotFound, "MODEL_NOT_FOUND", ""},
       {"unknown job", [&] { return client.GetJob("projects/p/jobs/none").status(); }, C::kNotFound,
@@ -518,6 +524,13 @@ TEST(ApiContract, AJobEndedByAShutdownSaysSoAndACancelSaysItWasAsked) {
   auto cancelled = client.CreatePlanJob(m->name(), slow);
   ASSERT_TRUE(cancelled.ok()) << cancelled.status();
   ASSERT_TRUE(client.CancelJob(cancelled->name()).ok());
+  // A job cancelled while queued is finished at once: deleted at once, out of the quota.
+  auto gone = client.CreatePlanJob(m->name(), slow);
+  ASSERT_TRUE(gone.ok()) << gone.status();
+  ASSERT_TRUE(client.CancelJob(gone->name()).ok());
+  auto deleted = client.DeleteJob(gone->name());
+  EXPECT_TRUE(deleted.ok()) << deleted;
+  EXPECT_EQ(ErrorReason(client.GetJob(gone->name()).status()), "JOB_NOT_FOUND");
   for (int i = 0; i < 600 && client.GetJob(running->name())->state() != v1::Job::RUNNING; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }

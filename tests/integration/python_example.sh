@@ -89,5 +89,20 @@ assert job.state == service_pb2.Job.SUCCEEDED, job
 files = client.get_plan_files(job.name)
 same(json.loads(files["plan.json"]), json.loads(plan_json(client.get_plan(job.name))))
 same(json.loads(files["plan.json"]), json.load(open(first_json)))
-print("python client: error details, profiles, paging and plan.json OK")
+assert client.health() == "SERVING" and client.health("covplan.v1.PlanningService") == "SERVING"
+try:
+    client.health("covplan.v1.NoSuchService")
+    sys.exit("health of a service that is none")
+except CovplanError as e:
+    assert e.code == grpc.StatusCode.NOT_FOUND, e
+jobs = list(client.list_jobs("demo", page_size=1))
+assert len(jobs) == 2 and job.name in [j.name for j in jobs], [j.name for j in jobs]
+other = next(j for j in jobs if j.name != job.name)
+client.delete_job(other.name)
+try:
+    client.get_job(other.name)
+    sys.exit("a deleted job answered")
+except CovplanError as e:
+    assert e.reason == "JOB_NOT_FOUND", e
+print("python client: error details, profiles, paging, plan.json, health and DeleteJob OK")
 PY

@@ -3,6 +3,7 @@
 The generated messages are in the `covplan.v1` package beside this one (built by the project's
 CMake into build/python); see client.py.
 """
-from covplan_client.client import Client, CovplanError, plan_json, request_id_for
+from covplan_client.client import (Client, ConversionFailed, CovplanError, plan_json,
+                                   request_id_for)
 
-__all__ = ["Client", "CovplanError", "plan_json", "request_id_for"]
+__all__ = ["Client", "ConversionFailed", "CovplanError", "plan_json", "request_id_for"]

@@ -29,8 +29,12 @@ try:  # googleapis-common-protos, when installed; else the copy built beside thi
     from google.rpc import error_details_pb2, status_pb2
 except ImportError:  # pragma: no cover - depends on the machine
     from covplan_client._googleapis.google.rpc import error_details_pb2, status_pb2
+# grpc.health.v1's messages, built inside this package (a top-level grpc/ would shadow grpcio's).
+from covplan_client._health.grpc.health.v1 import health_pb2
+from google.protobuf.message import DecodeError
 
 _CHUNK = 1 << 20
+_ABORTED = 10  # google.rpc.Code: a job the server restarted under ("server restarted ...")
 
 
 class CovplanError(Exception):
@@ -43,7 +47,10 @@ class CovplanError(Exception):
         for key, value in (rpc_error.trailing_metadata() or ()):
             if key != "grpc-status-details-bin":
                 continue
-            status = status_pb2.Status.FromString(value)
+            try:
+                status = status_pb2.Status.FromString(value)
+            except DecodeError:  # details that do not parse: the code and message stand
+                continue
             for detail in status.details:
                 info = error_details_pb2.ErrorInfo()
                 bad = error_details_pb2.BadRequest()
@@ -55,11 +62,23 @@ class CovplanError(Exception):
         super().__init__("%s %s: %s" % (self.code.name, self.reason, self.message))
 
 
+class ConversionFailed(RuntimeError):
+    """The model's conversion FAILED; `model.failure_reason` says why."""
+
+    def __init__(self, model):
+        self.model = model
+        super().__init__("model %s FAILED: %s" % (model.name, model.failure_reason))
+
+
 def plan_json(plan):
     """The plan as plan.json has it (docs/plan-json.md): proto field names and every field, zeros
     too (MessageToJson's defaults drop them)."""
-    return json_format.MessageToJson(plan, including_default_value_fields=True,
-                                     preserving_proto_field_name=True, indent=2)
+    try:
+        return json_format.MessageToJson(plan, including_default_value_fields=True,
+                                         preserving_proto_field_name=True, indent=2)
+    except TypeError:  # protobuf >= 5.26 renamed the option
+        return json_format.MessageToJson(plan, always_print_fields_with_no_presence=True,
+                                         preserving_proto_field_name=True, indent=2)
 
 
 def request_id_for(*parts):
@@ -97,8 +116,8 @@ class Client:
     # ---- models ----------------------------------------------------------------------------
 
     def upload(self, project, path, request_id=None, wait=False, timeout_s=600.0, **header):
-        """Uploads the file (header fields such as robot=, doors= as keywords); with wait=True
-        polls until the model is READY (a FAILED model raises RuntimeError with its reason)."""
+        """Uploads the file (header fields such as robot=, doors= as keywords) and returns the
+        model; with wait=True once it is READY (a FAILED one raises ConversionFailed)."""
         with open(path, "rb") as f:
             data = f.read()
         digest = hashlib.sha256(data).hexdigest()
@@ -127,8 +146,11 @@ class Client:
             time.sleep(0.2)
             model = self.get_model(name)
         if model.state == service_pb2.Model.FAILED:
-            raise RuntimeError("model %s FAILED: %s" % (name, model.failure_reason))
+            raise ConversionFailed(model)
         return model
+
+    def delete_model(self, name):
+        self._call(self.models.DeleteModel, service_pb2.DeleteModelRequest(name=name))
 
     def list_models(self, project, page_size=0):
         """Every model of the project, page by page."""
@@ -144,11 +166,38 @@ class Client:
     # ---- planning --------------------------------------------------------------------------
 
     def plan(self, model, options=None, request_id=None):
-        """Queues a plan job; request_id defaults to one derived from model and options."""
+        """Queues a plan job, or returns the one this request made before; request_id defaults
+        to one derived from model and options. A job the server ended without finishing it (a
+        shutdown or a restart) is deleted and created again, under the same request_id."""
         options = options or plan_pb2.PlanOptions()
-        return self._call(self.planning.CreatePlanJob, service_pb2.CreatePlanJobRequest(
-            model=model, options=options,
-            request_id=request_id or request_id_for(model, options)))
+        request = service_pb2.CreatePlanJobRequest(
+            model=model, options=options, request_id=request_id or request_id_for(model, options))
+        job = self._call(self.planning.CreatePlanJob, request)
+        interrupted = (job.cancel_reason == service_pb2.Job.SERVER_SHUTDOWN or
+                       (job.state == service_pb2.Job.FAILED and
+                        job.error_code == _ABORTED))
+        if interrupted:
+            self.delete_job(job.name)
+            job = self._call(self.planning.CreatePlanJob, request)
+        return job
+
+    def cancel_job(self, name):
+        return self._call(self.planning.CancelJob, service_pb2.CancelJobRequest(name=name))
+
+    def delete_job(self, name):
+        """Removes a finished job with its plan and files (its request_id is free again)."""
+        self._call(self.planning.DeleteJob, service_pb2.DeleteJobRequest(name=name))
+
+    def list_jobs(self, project, state=0, page_size=0):
+        """Every job of the project (of one Job.State when given), page by page."""
+        token = ""
+        while True:
+            page = self._call(self.planning.ListJobs, service_pb2.ListJobsRequest(
+                project_id=project, state=state, page_size=page_size, page_token=token))
+            yield from page.jobs
+            token = page.next_page_token
+            if not token:
+                return
 
     def get_job(self, name):
         return self._call(self.planning.GetJob, service_pb2.GetJobRequest(name=name))
@@ -169,6 +218,19 @@ class Client:
         """{file name: bytes} of the plan's files (plan.json, route.ply, maps, plan.glb, ...)."""
         files = self._call(self.planning.GetPlanFiles, service_pb2.GetPlanRequest(job=job), 120)
         return {f.name: f.data for f in files.files}
+
+    def health(self, service=""):
+        """grpc.health.v1's status name for the whole server ("") or a service by name
+        ("covplan.v1.PlanningService"): "SERVING" or "NOT_SERVING"."""
+        check = self.channel.unary_unary(
+            "/grpc.health.v1.Health/Check",
+            request_serializer=health_pb2.HealthCheckRequest.SerializeToString,
+            response_deserializer=health_pb2.HealthCheckResponse.FromString)
+        try:
+            answer = check(health_pb2.HealthCheckRequest(service=service), timeout=self.timeout_s)
+        except grpc.RpcError as e:
+            raise CovplanError(e) from None
+        return health_pb2.HealthCheckResponse.ServingStatus.Name(answer.status)
 
     def robot_profiles(self):
         return list(self._call(self.profiles.ListRobotProfiles,

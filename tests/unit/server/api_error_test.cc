@@ -23,6 +23,11 @@ TEST(ApiError, MessagesShowNoServerPath) {
                            "see docs/api.md"}) {
     EXPECT_EQ(RedactPaths(kept), kept);
   }
+  // A relative folder is no path to hide ("data" is in "metadata"), and a name that contains
+  // its path ends the replacing.
+  SetServerPaths({{"data", "<data dir>"}, {"/srv/d", "</srv/d>"}});
+  EXPECT_EQ(RedactPaths("authorization metadata"), "authorization metadata");
+  EXPECT_EQ(RedactPaths("at /srv/d and /srv/d"), "at </srv/d> and </srv/d>");
   SetServerPaths({});
 }
 

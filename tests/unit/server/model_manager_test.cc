@@ -3,11 +3,14 @@
 #include <gtest/gtest.h>
 
 #include <barrier>
+#include <filesystem>
 #include <thread>
 #include <vector>
 
 #include "core/model/bundle_store.h"
 #include "core/model/profile_loader.h"
+#include "core/util/file_io.h"
+#include "core/util/sha256.h"
 #include "server/job_store.h"
 #include "tests/support/test_meshes.h"
 
@@ -28,6 +31,51 @@ struct Manager {
   std::unique_ptr<JobStore> store;
   std::unique_ptr<ModelManager> models;
 };
+
+// Identical bytes are stored once, named relative to uploads/ (so a data dir spelled otherwise
+// at the next start still finds and counts them), and go with the last model made of them; a
+// deletion never removes more than its model's own files.
+TEST(ModelManager, UploadsAreStoredOnceAndGoWithTheirLastModel) {
+  const std::string data = testing_util::FreshDir("model_manager_uploads");
+  Manager manager(data);
+  const std::string bytes = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+  const std::string digest = Sha256Hex(bytes);
+  std::vector<std::string> names;
+  for (int i = 0; i < 2; ++i) {
+    const std::string received = data + "/uploads/receiving-" + std::to_string(i);
+    ASSERT_TRUE(WriteFileAtomic(received, bytes).ok());
+    v1::UploadHeader h;
+    h.set_project_id(i == 0 ? "p" : "q");
+    h.set_file_name("tri.obj");
+    h.set_size_bytes(bytes.size());
+    auto m = manager.models->AcceptUpload(h, received, digest, bytes.size());
+    ASSERT_TRUE(m.ok()) << m.status();
+    names.push_back(m->name());
+    EXPECT_EQ(manager.store->ModelFiles(m->name())->first, "sha256/" + digest + ".obj");
+  }
+  const std::string stored = data + "/uploads/sha256/" + digest + ".obj";
+  EXPECT_TRUE(std::filesystem::exists(stored));
+  // A model of an earlier version, its upload named by an absolute path to another folder.
+  std::filesystem::create_directories(data + "/uploads/p/legacy");
+  ASSERT_TRUE(WriteFileAtomic(data + "/uploads/p/legacy/old.obj", bytes).ok());
+  v1::Model legacy;
+  legacy.set_name("projects/p/models/legacy");
+  legacy.set_project_id("p");
+  ASSERT_TRUE(manager.store->PutModel(legacy, data + "/uploads/p/legacy/old.obj", "{}").ok());
+  v1::Model odd;  // an absolute path into the shared folder: never a folder to remove
+  odd.set_name("projects/p/models/odd");
+  odd.set_project_id("p");
+  ASSERT_TRUE(manager.store->PutModel(odd, stored, "{}").ok());
+
+  ASSERT_TRUE(manager.models->Delete("projects/p/models/odd").ok());
+  EXPECT_TRUE(std::filesystem::exists(stored)) << "a deletion removed the shared folder";
+  ASSERT_TRUE(manager.models->Delete("projects/p/models/legacy").ok());
+  EXPECT_FALSE(std::filesystem::exists(data + "/uploads/p/legacy"));
+  ASSERT_TRUE(manager.models->Delete(names[0]).ok());
+  EXPECT_TRUE(std::filesystem::exists(stored)) << "still used by " << names[1];
+  ASSERT_TRUE(manager.models->Delete(names[1]).ok());
+  EXPECT_FALSE(std::filesystem::exists(stored));
+}
 
 // Callers that ask for the same cold bundle at once get one load and one copy.
 TEST(ModelManager, ConcurrentCallersOfAColdBundleShareOneLoad) {
