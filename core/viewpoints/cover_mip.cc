@@ -59,9 +59,10 @@ class ClpCancelHandler : public ClpEventHandler {
 
 // Candidates kept for the program: each sees something and no other kept candidate of lower
 // or equal cost sees a superset of its groups (ties: the lower index stays). Checks stop after
-// a work budget; the candidates not yet checked are kept.
+// a work budget or at a cancel; the candidates not yet checked are kept.
 std::vector<uint32_t> UndominatedCandidates(const CoverInstance& in,
-                                            const std::vector<double>& cost) {
+                                            const std::vector<double>& cost,
+                                            const std::atomic<bool>* cancel) {
   const uint32_t n = in.candidate_count;
   auto size_of = [&](uint32_t c) { return in.candidate_start[c + 1] - in.candidate_start[c]; };
   std::vector<uint32_t> kept;
@@ -70,7 +71,7 @@ std::vector<uint32_t> UndominatedCandidates(const CoverInstance& in,
     const uint32_t size = size_of(c);
     if (size == 0) continue;
     bool dominated = false;
-    if (budget > 0) {
+    if (budget > 0 && !(cancel != nullptr && cancel->load(std::memory_order_relaxed))) {
       // Any dominator sees c's rarest group.
       const auto gb = in.candidate_groups.begin() + in.candidate_start[c];
       const auto ge = in.candidate_groups.begin() + in.candidate_start[c + 1];
@@ -421,7 +422,7 @@ absl::StatusOr<MipCover> SolveCoverMip(const CoverInstance& in, uint64_t require
   };
 
   MipCover out;
-  const std::vector<uint32_t> kept = UndominatedCandidates(in, cost);
+  const std::vector<uint32_t> kept = UndominatedCandidates(in, cost, o.cancel);
   std::vector<int> column_of(in.candidate_count, -1);
   for (size_t k = 0; k < kept.size(); ++k) column_of[kept[k]] = static_cast<int>(k);
   out.columns = kept.size();

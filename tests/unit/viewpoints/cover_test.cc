@@ -297,10 +297,15 @@ TEST(CoverMip, ACancelDuringALongSolveEndsItPromptly) {
   ASSERT_TRUE(mip.ok()) << mip.status();
   EXPECT_TRUE(mip->cancelled);
   EXPECT_GE(CoveredWeight(in, mip->chosen), required);
-  EXPECT_LT(after_s, 0.5) << "reduction " << mip->seconds_reduce << " s, LP " << mip->seconds_bound
-                          << " s; ran "
-                          << std::chrono::duration<double>(cancelled_at - started).count()
-                          << " s before the cancel";
+#ifdef COVPLAN_SANITIZED
+  const double kPromptS = 2.5;  // the sanitizers slow every unit of work down
+#else
+  const double kPromptS = 0.5;
+#endif
+  EXPECT_LT(after_s, kPromptS) << "reduction " << mip->seconds_reduce << " s, LP "
+                               << mip->seconds_bound << " s; ran "
+                               << std::chrono::duration<double>(cancelled_at - started).count()
+                               << " s before the cancel";
 }
 
 // Through SelectViewpoints: never more viewpoints than greedy at the same coverage target, the
