@@ -106,3 +106,45 @@ except CovplanError as e:
     assert e.reason == "JOB_NOT_FOUND", e
 print("python client: error details, profiles, paging, plan.json, health and DeleteJob OK")
 PY
+
+# A job the server's shutdown ended: the client's plan() with the same request creates it again.
+slow_job=$(PYTHONPATH="$client" /usr/bin/python3 - "127.0.0.1:$port" <<'PY'
+import os, sys, time
+from covplan_client import Client
+from covplan.v1 import plan_pb2, service_pb2
+client = Client(sys.argv[1], token=os.environ["COVPLAN_TOKEN"])
+model = next(iter(client.list_models("demo")))
+job = client.plan(model.name, plan_pb2.PlanOptions(candidate_spacing_m=0.12))
+for _ in range(600):
+    if client.get_job(job.name).state == service_pb2.Job.RUNNING:
+        break
+    time.sleep(0.05)
+print(job.name)
+PY
+)
+kill -TERM $server
+wait $server || true
+"$server_bin" --listen "127.0.0.1:$port" --port-file "$work/ports2" --data-dir "$work/data" \
+  >> "$work/server.log" 2>&1 &
+server=$!
+for _ in $(seq 300); do [ -s "$work/ports2" ] && break; sleep 0.1; done
+[ -s "$work/ports2" ] || { cat "$work/server.log"; echo "the server did not come back" >&2; exit 1; }
+PYTHONPATH="$client" /usr/bin/python3 - "127.0.0.1:$port" "$slow_job" <<'PY'
+import os, sys
+from covplan_client import Client, CovplanError
+from covplan.v1 import plan_pb2, service_pb2
+client = Client(sys.argv[1], token=os.environ["COVPLAN_TOKEN"])
+ended = client.get_job(sys.argv[2])
+assert ended.cancel_reason == service_pb2.Job.SERVER_SHUTDOWN, ended
+model = next(iter(client.list_models("demo")))
+again = client.plan(model.name, plan_pb2.PlanOptions(candidate_spacing_m=0.12))
+assert again.name != ended.name and again.state in (service_pb2.Job.QUEUED,
+                                                    service_pb2.Job.RUNNING), again
+try:
+    client.get_job(ended.name)
+    sys.exit("the job the shutdown ended is still there")
+except CovplanError as e:
+    assert e.reason == "JOB_NOT_FOUND", e
+client.cancel_job(again.name)
+print("python client: a job a shutdown ended is created again")
+PY
