@@ -2,6 +2,9 @@
 
 #include <sqlite3.h>
 
+#include <cstdlib>
+#include <vector>
+
 #include "absl/strings/str_format.h"
 
 namespace covplan::server {
@@ -81,26 +84,83 @@ absl::StatusOr<std::unique_ptr<JobStore>> JobStore::Open(const std::string& path
            // readers would buy nothing.
            "PRAGMA journal_mode=TRUNCATE",
            "PRAGMA synchronous=FULL",
-           "CREATE TABLE IF NOT EXISTS models (name TEXT PRIMARY KEY, project TEXT NOT NULL, "
-           "message BLOB NOT NULL, upload_path TEXT NOT NULL, params_json TEXT NOT NULL)",
-           "CREATE TABLE IF NOT EXISTS jobs (name TEXT PRIMARY KEY, project TEXT NOT NULL, "
-           "state INTEGER NOT NULL, request_id TEXT NOT NULL, created INTEGER NOT NULL, "
-           "message BLOB NOT NULL)",
-           "CREATE INDEX IF NOT EXISTS jobs_by_project ON jobs (project, created)",
-           "CREATE TABLE IF NOT EXISTS plans (job TEXT PRIMARY KEY, message BLOB NOT NULL)",
-           "CREATE TABLE IF NOT EXISTS plan_files (job TEXT PRIMARY KEY, message BLOB NOT NULL)",
-           "CREATE TABLE IF NOT EXISTS sessions (id TEXT PRIMARY KEY, job TEXT NOT NULL, "
-           "message BLOB NOT NULL)",
-           "CREATE TABLE IF NOT EXISTS tokens (id TEXT PRIMARY KEY, project TEXT NOT NULL, "
-           "secret_sha256 TEXT NOT NULL, label TEXT NOT NULL, created INTEGER NOT NULL, "
-           "revoked INTEGER NOT NULL DEFAULT 0)",
        }) {
     if (auto st = s->Exec(sql); !st.ok()) return st;
   }
+  if (auto st = s->Migrate(); !st.ok()) return st;
   return s;
 }
 
 JobStore::~JobStore() { sqlite3_close(db_); }
+
+namespace {
+
+// The schema's versions, oldest first; the file's PRAGMA user_version says how many it has.
+// Append only: a released step never changes (a store at version k runs steps k+1.. at start).
+struct Migration {
+  const char* what;
+  std::vector<const char*> sql;
+};
+const std::vector<Migration>& Migrations() {
+  static const auto* steps = new std::vector<Migration>{
+      {"models, jobs, plans, plan files, sessions, tokens",
+       {// IF NOT EXISTS: stores from before versioning (user_version 0) have these already.
+        "CREATE TABLE IF NOT EXISTS models (name TEXT PRIMARY KEY, project TEXT NOT NULL, "
+        "message BLOB NOT NULL, upload_path TEXT NOT NULL, params_json TEXT NOT NULL)",
+        "CREATE TABLE IF NOT EXISTS jobs (name TEXT PRIMARY KEY, project TEXT NOT NULL, "
+        "state INTEGER NOT NULL, request_id TEXT NOT NULL, created INTEGER NOT NULL, "
+        "message BLOB NOT NULL)",
+        "CREATE INDEX IF NOT EXISTS jobs_by_project ON jobs (project, created)",
+        "CREATE TABLE IF NOT EXISTS plans (job TEXT PRIMARY KEY, message BLOB NOT NULL)",
+        "CREATE TABLE IF NOT EXISTS plan_files (job TEXT PRIMARY KEY, message BLOB NOT NULL)",
+        "CREATE TABLE IF NOT EXISTS sessions (id TEXT PRIMARY KEY, job TEXT NOT NULL, "
+        "message BLOB NOT NULL)",
+        "CREATE TABLE IF NOT EXISTS tokens (id TEXT PRIMARY KEY, project TEXT NOT NULL, "
+        "secret_sha256 TEXT NOT NULL, label TEXT NOT NULL, created INTEGER NOT NULL, "
+        "revoked INTEGER NOT NULL DEFAULT 0)"}},
+      {"indexes for shared uploads, request ids and a job's sessions",
+       {"CREATE INDEX IF NOT EXISTS models_by_upload ON models (upload_path)",
+        "CREATE INDEX IF NOT EXISTS jobs_by_request_id ON jobs (project, request_id)",
+        "CREATE INDEX IF NOT EXISTS sessions_by_job ON sessions (job)"}},
+  };
+  return *steps;
+}
+
+}  // namespace
+
+int JobStore::LatestSchemaVersion() { return static_cast<int>(Migrations().size()); }
+
+int JobStore::schema_version() {
+  std::lock_guard<std::mutex> lock(mu_);
+  Statement st(db_, "PRAGMA user_version");
+  return st.Step() == SQLITE_ROW ? std::atoi(st.Column(0).c_str()) : -1;
+}
+
+absl::Status JobStore::Migrate() {
+  const int have = schema_version();
+  const int latest = LatestSchemaVersion();
+  if (have < 0) return absl::UnavailableError("job store: cannot read its schema version");
+  if (have > latest) {
+    return absl::FailedPreconditionError(absl::StrFormat(
+        "the job store has schema version %d, written by a newer covplan-server; this one knows "
+        "versions up to %d: run that version (or a newer one) on this data directory",
+        have, latest));
+  }
+  for (int v = have; v < latest; ++v) {  // each step and its version number in one transaction
+    if (auto st = Exec("BEGIN IMMEDIATE"); !st.ok()) return st;
+    std::vector<std::string> sql(Migrations()[v].sql.begin(), Migrations()[v].sql.end());
+    sql.push_back(absl::StrFormat("PRAGMA user_version = %d", v + 1));
+    for (const auto& statement : sql) {
+      if (auto st = Exec(statement); !st.ok()) {
+        (void)Exec("ROLLBACK");
+        return absl::UnavailableError(absl::StrFormat("job store: migration to version %d (%s): %s",
+                                                      v + 1, Migrations()[v].what, st.message()));
+      }
+    }
+    if (auto st = Exec("COMMIT"); !st.ok()) return st;
+  }
+  return absl::OkStatus();
+}
 
 absl::Status JobStore::Exec(const std::string& sql) {
   char* err = nullptr;

@@ -45,8 +45,12 @@ struct TokenRecord {
 
 class JobStore {
  public:
+  // Opens (or creates) the file and brings its schema to LatestSchemaVersion(), each step in a
+  // transaction; FAILED_PRECONDITION for a file of a newer schema than this build knows.
   static absl::StatusOr<std::unique_ptr<JobStore>> Open(const std::string& path);
   ~JobStore();
+  static int LatestSchemaVersion();
+  int schema_version();  // the file's (PRAGMA user_version)
 
   absl::Status PutModel(const v1::Model& model, const std::string& upload_path,
                         const std::string& params_json);
@@ -86,6 +90,7 @@ class JobStore {
  private:
   JobStore() = default;
   absl::Status Exec(const std::string& sql);
+  absl::Status Migrate();
   sqlite3* db_ = nullptr;
   std::mutex mu_;
 };

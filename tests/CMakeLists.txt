@@ -138,7 +138,8 @@ covplan_test(covplan_docs_tests
 # The server's parts in one process (the managers over a real job store and bundle cache).
 covplan_test(covplan_server_unit_tests
   SOURCES unit/server/model_manager_test.cc unit/server/api_error_test.cc
-  LIBS covplan_server_lib)
+          unit/server/job_store_migration_test.cc
+  LIBS covplan_server_lib SQLite::SQLite3)
 
 # The service and the robots: the real server binary and the real client libraries over
 # loopback.
