@@ -1,6 +1,5 @@
 #include "server/api_error.h"
 
-#include <mutex>
 
 #include "absl/strings/cord.h"
 #include "absl/strings/str_cat.h"
@@ -58,6 +57,19 @@ absl::Status WithField(absl::Status s, std::string_view field) {
 
 absl::Status FieldError(std::string_view field, std::string_view message, std::string_view reason) {
   return WithReason(WithField(absl::InvalidArgumentError(std::string(message)), field), reason);
+}
+
+absl::Status RequestIdReused(std::string_view field, const std::string& request_id,
+                             const std::string& kind, const std::string& made,
+                             const std::string& differs) {
+  const std::string name(field);
+  return WithReason(
+      WithField(absl::AlreadyExistsError(absl::StrCat(
+                    name, " '", request_id, "' was used for another request (", kind, " ", made,
+                    ": ", differs,
+                    "); a retry sends the same request again, a new request needs a new ", name)),
+                field),
+      "REQUEST_ID_REUSED", {{"request_id", request_id}, {kind, made}});
 }
 
 std::string ErrorReason(const absl::Status& s) {

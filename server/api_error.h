@@ -40,6 +40,12 @@ absl::Status FieldError(std::string_view field, std::string_view message,
 // `s` with a BadRequest naming `field` (replacing one it had). OK stays OK.
 absl::Status WithField(absl::Status s, std::string_view field);
 
+// ALREADY_EXISTS (REQUEST_ID_REUSED, a BadRequest on `field`, metadata request_id and `kind`:
+// `made`): `request_id` made `made` (a "job", a "model") for a request that `differs`.
+absl::Status RequestIdReused(std::string_view field, const std::string& request_id,
+                             const std::string& kind, const std::string& made,
+                             const std::string& differs);
+
 // The reason of the ErrorInfo attached to `s` ("" when none).
 std::string ErrorReason(const absl::Status& s);
 

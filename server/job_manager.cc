@@ -253,13 +253,7 @@ absl::StatusOr<v1::Job> JobManager::Retried(const v1::Job& existing,
     differs = "its sweep axes differ";
   }
   if (differs.empty()) return Get(existing.name());
-  return WithReason(
-      WithField(absl::AlreadyExistsError(absl::StrFormat(
-                    "request_id '%s' was used for another request (job %s: %s); a retry sends the "
-                    "same request again, a new request needs a new request_id",
-                    r.request_id(), existing.name(), differs)),
-                "request_id"),
-      "REQUEST_ID_REUSED", {{"request_id", r.request_id()}, {"job", existing.name()}});
+  return RequestIdReused("request_id", r.request_id(), "job", existing.name(), differs);
 }
 
 absl::StatusOr<v1::Job> JobManager::Get(const std::string& name) {

@@ -85,7 +85,8 @@ void ModelManager::Shutdown() {
   }
 }
 
-absl::Status ModelManager::CheckHeader(const v1::UploadHeader& header) const {
+absl::StatusOr<ModelManager::CheckedHeader> ModelManager::CheckHeader(
+    const v1::UploadHeader& header) const {
   if (!SafeFileName(header.file_name())) {
     return FieldError("header.file_name", "header.file_name must be a plain file name, like a.ifc",
                       "INVALID_FILE_NAME");
@@ -112,33 +113,28 @@ absl::Status ModelManager::CheckHeader(const v1::UploadHeader& header) const {
                       "header.robot must be a profile name like spot or asterix, not a path",
                       "INVALID_PROFILE_NAME");
   }
-  if (!LoadRobotProfile(header.robot().empty() ? "spot" : header.robot()).ok()) {
-    // a service names no server paths in its answers
+  auto robot = LoadRobotProfile(header.robot().empty() ? "spot" : header.robot());
+  if (!robot.ok()) {  // a service names no server paths in its answers
     return FieldError("header.robot",
                       "header.robot: no robot profile '" + header.robot() + "' on this server",
                       "UNKNOWN_PROFILE");
   }
-  return absl::OkStatus();
-}
-
-absl::StatusOr<std::string> ModelManager::ParamsJson(const v1::UploadHeader& header) const {
-  auto robot = LoadRobotProfile(header.robot().empty() ? "spot" : header.robot());
-  if (!robot.ok()) return robot.status();  // CheckHeader tells the client
-  v1::ConversionParams params;
-  *params.mutable_robot() = *robot;
+  CheckedHeader out;
+  v1::ConversionParams& params = out.params;
+  *params.mutable_robot() = *std::move(robot);
   *params.mutable_transform() = header.transform();
   *params.mutable_target() = header.target();
   params.set_doors(header.doors());
   params.set_furniture_targets(header.furniture_targets());
   params.set_site_terrain(header.site_terrain());
   params.mutable_target()->clear_target_file();  // a path on the client means nothing here
-  std::string params_json;
-  (void)google::protobuf::util::MessageToJsonString(params, &params_json);
-  return params_json;
+  (void)google::protobuf::util::MessageToJsonString(params, &out.params_json);
+  return out;
 }
 
 absl::StatusOr<std::optional<v1::Model>> ModelManager::FindRetry(const v1::UploadHeader& header,
-                                                                 const std::string& sha256) {
+                                                                 const std::string& sha256,
+                                                                 const std::string& params_json) {
   if (header.request_id().empty()) return std::nullopt;
   if (header.request_id().size() > kMaxUploadRequestIdBytes) {
     return FieldError("header.request_id",
@@ -152,7 +148,6 @@ absl::StatusOr<std::optional<v1::Model>> ModelManager::FindRetry(const v1::Uploa
   });
   if (it == models.end()) return std::nullopt;
   const v1::Model& earlier = *it;
-  auto params = ParamsJson(header);
   auto files = store_->ModelFiles(earlier.name());
   std::string differs;
   if (earlier.file_name() != header.file_name()) {
@@ -161,31 +156,23 @@ absl::StatusOr<std::optional<v1::Model>> ModelManager::FindRetry(const v1::Uploa
     differs = absl::StrFormat("it had %d bytes", earlier.size_bytes());
   } else if (!sha256.empty() && earlier.sha256() != absl::AsciiStrToLower(sha256)) {
     differs = "its bytes differ (another sha256)";
-  } else if (!params.ok() || !files.ok() || files->second != *params) {
+  } else if (!files.ok() || files->second != params_json) {
     differs = "its conversion fields (robot, transform, target, IFC semantics) differ";
   }
   if (differs.empty()) return earlier;
-  return WithReason(
-      WithField(absl::AlreadyExistsError(absl::StrFormat(
-                    "header.request_id '%s' was used for another upload (model %s: %s); a retry "
-                    "sends the same upload again, a new upload needs a new request_id",
-                    header.request_id(), earlier.name(), differs)),
-                "header.request_id"),
-      "REQUEST_ID_REUSED", {{"request_id", header.request_id()}, {"model", earlier.name()}});
+  return RequestIdReused("header.request_id", header.request_id(), "model", earlier.name(),
+                         differs);
 }
 
 absl::StatusOr<v1::Model> ModelManager::AcceptUpload(const v1::UploadHeader& header,
                                                      const std::string& received_path,
                                                      const std::string& sha256, uint64_t bytes) {
-  if (auto s = CheckHeader(header); !s.ok()) return s;
-  auto robot = LoadRobotProfile(header.robot().empty() ? "spot" : header.robot());
-  if (!robot.ok()) return robot.status();  // CheckHeader loaded it
-  auto params_json = ParamsJson(header);
-  if (!params_json.ok()) return params_json.status();
+  auto checked = CheckHeader(header);
+  if (!checked.ok()) return checked.status();
   // One acceptance at a time: a retry arriving beside its original finds it, and a stored file
   // is never removed (Delete) between its check and its model's row.
   std::lock_guard<std::mutex> accepting(accept_mu_);
-  auto retry = FindRetry(header, sha256);
+  auto retry = FindRetry(header, sha256, checked->params_json);
   if (!retry.ok()) return retry.status();
   if (retry->has_value()) {
     std::error_code ec;
@@ -200,7 +187,7 @@ absl::StatusOr<v1::Model> ModelManager::AcceptUpload(const v1::UploadHeader& hea
   m.set_file_name(header.file_name());
   m.set_size_bytes(bytes);
   m.set_sha256(sha256);
-  m.set_robot(robot->name());
+  m.set_robot(checked->params.robot().name());
   m.set_state(v1::Model::PENDING);
   m.set_create_time_unix_ms(NowMs());
   m.set_update_time_unix_ms(m.create_time_unix_ms());
@@ -223,7 +210,7 @@ absl::StatusOr<v1::Model> ModelManager::AcceptUpload(const v1::UploadHeader& hea
   // Stored relative to the upload folder, so a data dir spelled otherwise at the next start
   // (relative, through a link, moved) still names and counts the same file.
   const std::string stored = (fs::path("sha256") / final_path.filename()).string();
-  if (auto s = store_->PutModel(m, stored, *params_json); !s.ok()) {
+  if (auto s = store_->PutModel(m, stored, checked->params_json); !s.ok()) {
     if (store_->CountModelsWithUpload(stored) == 0) fs::remove(final_path, ec);
     return s;
   }

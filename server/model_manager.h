@@ -61,15 +61,23 @@ class ModelManager {
   ModelManager(JobStore* store, ModelManagerOptions options);
   ~ModelManager();
 
+  // The header's conversion fields as the model keeps them (its robot profile loaded), and as
+  // stored (the retry check compares that JSON).
+  struct CheckedHeader {
+    v1::ConversionParams params;
+    std::string params_json;
+  };
   // INVALID_ARGUMENT (with the field and a reason, api_error.h) unless the header's file name,
   // format (by extension), sha256 and robot can be taken: checked before a byte is received.
-  absl::Status CheckHeader(const v1::UploadHeader& header) const;
+  absl::StatusOr<CheckedHeader> CheckHeader(const v1::UploadHeader& header) const;
   // The model an earlier upload with the header's request_id made, when this upload is the same
-  // (file name, size, conversion fields, and `sha256` when not empty); nullopt without a
+  // (file name, size, conversion fields `params_json` from CheckHeader, and `sha256` when not
+  // empty); nullopt without a
   // request_id or an earlier upload with it; ALREADY_EXISTS (REQUEST_ID_REUSED) when that upload
   // was another.
   absl::StatusOr<std::optional<v1::Model>> FindRetry(const v1::UploadHeader& header,
-                                                     const std::string& sha256);
+                                                     const std::string& sha256,
+                                                     const std::string& params_json);
   // Takes an uploaded file (already received into `received_path`, checked against the
   // header's size and sha256) and queues its conversion (CheckHeader first). A retry (FindRetry)
   // answers with the earlier model; bytes already stored (by any project) are not stored again:
@@ -100,8 +108,6 @@ class ModelManager {
   JobStore* store_;
   ModelManagerOptions options_;
   std::string upload_dir_, bundle_dir_, work_dir_;
-  // The header's conversion fields as stored with the model (the retry check compares them).
-  absl::StatusOr<std::string> ParamsJson(const v1::UploadHeader& header) const;
   // The file of a stored upload path: relative ones (sha256/<digest>.<ext>) are in uploads/.
   std::string UploadFile(const std::string& stored) const;
   std::mutex accept_mu_;  // acceptances and deletions, one at a time (before mu_)

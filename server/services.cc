@@ -88,9 +88,10 @@ grpc::Status ModelServiceImpl::UploadModel(grpc::ServerContext* ctx,
   if (!ValidProjectId(header.project_id())) return BadProjectId("header.project_id");
   if (auto denied = auth_->Check(*ctx, header.project_id()); !denied.ok()) return denied;
   // Everything the header alone decides, before a byte is received.
-  if (auto bad = models_->CheckHeader(header); !bad.ok()) return ToGrpc(bad);
+  auto checked = models_->CheckHeader(header);
+  if (!checked.ok()) return ToGrpc(checked.status());
   {  // a retry (header.request_id) whose header says enough is answered before its bytes
-    auto retry = models_->FindRetry(header, header.sha256());
+    auto retry = models_->FindRetry(header, header.sha256(), checked->params_json);
     if (!retry.ok()) return ToGrpc(retry.status());
     if (retry->has_value() && !header.sha256().empty()) {
       *out = WithTimestamps(**retry);

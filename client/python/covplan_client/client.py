@@ -152,16 +152,19 @@ class Client:
     def delete_model(self, name):
         self._call(self.models.DeleteModel, service_pb2.DeleteModelRequest(name=name))
 
+    def _pages(self, method, request, items):
+        """Every item of a paged list: the pages' `items` fields, following next_page_token."""
+        while True:
+            page = self._call(method, request)
+            yield from getattr(page, items)
+            if not page.next_page_token:
+                return
+            request.page_token = page.next_page_token
+
     def list_models(self, project, page_size=0):
         """Every model of the project, page by page."""
-        token = ""
-        while True:
-            page = self._call(self.models.ListModels, service_pb2.ListModelsRequest(
-                project_id=project, page_size=page_size, page_token=token))
-            yield from page.models
-            token = page.next_page_token
-            if not token:
-                return
+        return self._pages(self.models.ListModels, service_pb2.ListModelsRequest(
+            project_id=project, page_size=page_size), "models")
 
     # ---- planning --------------------------------------------------------------------------
 
@@ -190,14 +193,8 @@ class Client:
 
     def list_jobs(self, project, state=0, page_size=0):
         """Every job of the project (of one Job.State when given), page by page."""
-        token = ""
-        while True:
-            page = self._call(self.planning.ListJobs, service_pb2.ListJobsRequest(
-                project_id=project, state=state, page_size=page_size, page_token=token))
-            yield from page.jobs
-            token = page.next_page_token
-            if not token:
-                return
+        return self._pages(self.planning.ListJobs, service_pb2.ListJobsRequest(
+            project_id=project, state=state, page_size=page_size), "jobs")
 
     def get_job(self, name):
         return self._call(self.planning.GetJob, service_pb2.GetJobRequest(name=name))
