@@ -1,5 +1,6 @@
 #include "server/api_error.h"
 
+#include <algorithm>
 
 #include "absl/strings/cord.h"
 #include "absl/strings/str_cat.h"
