@@ -8,7 +8,7 @@ set -euo pipefail
 PACKAGES=(
   build-essential cmake ninja-build pkg-config git
   libeigen3-dev libassimp-dev libexpat1-dev liboctomap-dev libembree-dev librecast-dev libtbb-dev
-  libpcl-dev libboost-dev libre2-dev libcli11-dev libspdlog-dev libfmt-dev libpng-dev libssl-dev libsqlite3-dev libcpp-httplib-dev
+  libpcl-dev libboost-dev libre2-dev libcli11-dev libspdlog-dev libfmt-dev libpng-dev libssl-dev libsqlite3-dev libpq-dev libcpp-httplib-dev
   libcairo2-dev fonts-dejavu-core libyaml-cpp-dev
   libprotobuf-dev protobuf-compiler libgrpc++-dev protobuf-compiler-grpc libabsl-dev
   libgtest-dev libgmock-dev libbenchmark-dev prometheus-cpp-dev nlohmann-json3-dev coinor-libcbc-dev libtinygltf-dev libproj-dev

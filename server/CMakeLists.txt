@@ -1,3 +1,6 @@
+# The job store's PostgreSQL backend talks libpq (libpq-dev).
+find_package(PostgreSQL REQUIRED)
+
 # covplan-server: gRPC adapters over the core. Generated gRPC headers are included by
 # services.cc and main.cc only.
 add_library(covplan_server_lib STATIC
@@ -15,6 +18,8 @@ add_library(covplan_server_lib STATIC
   rpc_metrics_interceptor.cc
   serve.cc
   services.cc
+  store/postgres_job_store.cc
+  store/sqlite_job_store.cc
   tls.cc
   token_admin.cc
   viewer_http.cc
@@ -23,7 +28,7 @@ covplan_headers(covplan_server_lib PUBLIC server)
 target_compile_options(covplan_server_lib PRIVATE ${COVPLAN_WARNINGS})
 target_link_libraries(covplan_server_lib
   PUBLIC covplan_service_proto covplan_plan covplan_execution prometheus-cpp::core
-  PRIVATE gRPC::grpc++_reflection nlohmann_json::nlohmann_json SQLite::SQLite3 absl::cleanup absl::str_format spdlog::spdlog PkgConfig::HTTPLIB
+  PRIVATE gRPC::grpc++_reflection nlohmann_json::nlohmann_json SQLite::SQLite3 PostgreSQL::PostgreSQL absl::cleanup absl::str_format spdlog::spdlog PkgConfig::HTTPLIB
   OpenSSL::Crypto)
 
 add_executable(covplan-server main.cc)

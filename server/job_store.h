@@ -1,10 +1,17 @@
-// JobStore: the service's durable state in one SQLite file with a rollback journal
-// (journal_mode=TRUNCATE, synchronous=FULL; not WAL: job_store.cc says why): models, jobs, plans
-// and execution sessions as serialised protobuf messages with the columns queries need. Every
-// write is a transaction, so after a crash (also kill -9) the file holds every finished job and
-// plan.
+// JobStore: the service's durable state behind one interface, with two backends:
+//   - SQLite (server/store/sqlite_job_store.cc), the embedded default: one file in the data
+//     directory with a rollback journal;
+//   - PostgreSQL (server/store/postgres_job_store.cc), for replicas that share one store:
+//     selected by a location "postgres://..." or "postgresql://..." (a libpq connection URI).
+// Models, jobs, plans, plan files, execution sessions and access tokens are stored as serialised
+// protobuf messages with the columns queries need. Every write is a transaction, so after a crash
+// (also kill -9) the store holds every finished job and plan. Both backends version their schema
+// the same way (LatestSchemaVersion) and bring a store up to it when opened.
 //
-// Thread safety: all methods may be called from any thread (one connection, one mutex).
+// Lists are ordered by bytes (names compared as byte strings on both backends).
+//
+// Thread safety: all methods may be called from any thread (each backend serialises its calls
+// on one connection).
 #ifndef COVPLAN_SERVER_JOB_STORE_H_
 #define COVPLAN_SERVER_JOB_STORE_H_
 
@@ -12,15 +19,12 @@
 #include <cstdint>
 #include <map>
 #include <memory>
-#include <mutex>
 #include <string>
 #include <vector>
 
 #include "absl/status/statusor.h"
 #include "covplan/v1/execution.pb.h"
 #include "covplan/v1/service.pb.h"
-
-struct sqlite3;
 
 namespace covplan::server {
 
@@ -45,54 +49,59 @@ struct TokenRecord {
 
 class JobStore {
  public:
-  // Opens (or creates) the file and brings its schema to LatestSchemaVersion(), each step in a
-  // transaction; FAILED_PRECONDITION for a file of a newer schema than this build knows.
-  static absl::StatusOr<std::unique_ptr<JobStore>> Open(const std::string& path);
-  ~JobStore();
+  // Opens (or creates) the store at `location` and brings its schema to LatestSchemaVersion(),
+  // each step in a transaction: a "postgres://" or "postgresql://" URI selects PostgreSQL,
+  // anything else is a SQLite file's path. FAILED_PRECONDITION for a store of a newer schema than
+  // this build knows; UNAVAILABLE when it cannot be reached or written.
+  static absl::StatusOr<std::unique_ptr<JobStore>> Open(const std::string& location);
+  // Whether `location` names a PostgreSQL store.
+  static bool IsPostgres(const std::string& location);
+  virtual ~JobStore() = default;
   static int LatestSchemaVersion();
-  int schema_version();  // the file's (PRAGMA user_version)
+  virtual int schema_version() = 0;  // the store's own, -1 when it cannot be read
+  // "sqlite" or "postgres", and where (a PostgreSQL location without its password).
+  virtual std::string backend() const = 0;
+  virtual std::string description() const = 0;
 
-  absl::Status PutModel(const v1::Model& model, const std::string& upload_path,
-                        const std::string& params_json);
+  virtual absl::Status PutModel(const v1::Model& model, const std::string& upload_path,
+                                const std::string& params_json) = 0;
   // Updates a model that is still stored (NotFound once it was deleted: a conversion that
   // ends after DeleteModel must not bring it back).
-  absl::Status UpdateModel(const v1::Model& model);
-  absl::StatusOr<v1::Model> GetModel(const std::string& name);
-  absl::StatusOr<std::pair<std::string, std::string>> ModelFiles(const std::string& name);
-  std::vector<v1::Model> ListModels(const std::string& project);
-  absl::Status DeleteModel(const std::string& name);
+  virtual absl::Status UpdateModel(const v1::Model& model) = 0;
+  virtual absl::StatusOr<v1::Model> GetModel(const std::string& name) = 0;
+  // The model's stored upload and its conversion parameters (JSON).
+  virtual absl::StatusOr<std::pair<std::string, std::string>> ModelFiles(
+      const std::string& name) = 0;
+  virtual std::vector<v1::Model> ListModels(const std::string& project) = 0;  // by name
+  virtual absl::Status DeleteModel(const std::string& name) = 0;
   // How many models are converted from this stored upload (identical bytes are stored once).
-  int CountModelsWithUpload(const std::string& upload_path);
+  virtual int CountModelsWithUpload(const std::string& upload_path) = 0;
 
-  absl::Status PutJob(const v1::Job& job);
-  absl::StatusOr<v1::Job> GetJob(const std::string& name);
-  std::vector<v1::Job> ListJobs(const std::string& project, v1::Job::State state);
-  std::map<v1::Job::State, uint64_t> CountJobsByState();
+  virtual absl::Status PutJob(const v1::Job& job) = 0;  // insert or update
+  virtual absl::StatusOr<v1::Job> GetJob(const std::string& name) = 0;
+  // By create time, then name; all projects when `project` is empty, all states when UNSPECIFIED.
+  virtual std::vector<v1::Job> ListJobs(const std::string& project, v1::Job::State state) = 0;
+  virtual std::map<v1::Job::State, uint64_t> CountJobsByState() = 0;
   // Removes the job, its plan, its files and its robot sessions in one transaction.
-  absl::Status DeleteJob(const std::string& name);
-  absl::StatusOr<v1::Job> FindJobByRequestId(const std::string& project,
-                                             const std::string& request_id);
+  virtual absl::Status DeleteJob(const std::string& name) = 0;
+  virtual absl::StatusOr<v1::Job> FindJobByRequestId(const std::string& project,
+                                                     const std::string& request_id) = 0;
 
-  absl::Status PutPlan(const std::string& job, const v1::Plan& plan);
-  absl::StatusOr<v1::Plan> GetPlan(const std::string& job);
-  absl::Status PutPlanFiles(const std::string& job, const v1::PlanFiles& files);
-  absl::StatusOr<v1::PlanFiles> GetPlanFiles(const std::string& job);
+  virtual absl::Status PutPlan(const std::string& job, const v1::Plan& plan) = 0;
+  virtual absl::StatusOr<v1::Plan> GetPlan(const std::string& job) = 0;
+  virtual absl::Status PutPlanFiles(const std::string& job, const v1::PlanFiles& files) = 0;
+  virtual absl::StatusOr<v1::PlanFiles> GetPlanFiles(const std::string& job) = 0;
 
   // Robot execution sessions, saved as they progress so a restarted server resumes them.
-  absl::Status PutSession(const v1::ExecutionSessionState& state);
-  absl::StatusOr<v1::ExecutionSessionState> GetSession(const std::string& id);
+  virtual absl::Status PutSession(const v1::ExecutionSessionState& state) = 0;
+  virtual absl::StatusOr<v1::ExecutionSessionState> GetSession(const std::string& id) = 0;
 
-  absl::Status PutToken(const TokenRecord& token);
-  absl::StatusOr<TokenRecord> GetToken(const std::string& id);
-  std::vector<TokenRecord> ListTokens(const std::string& project);  // all when empty
-  absl::Status RevokeToken(const std::string& id);
-
- private:
-  JobStore() = default;
-  absl::Status Exec(const std::string& sql);
-  absl::Status Migrate();
-  sqlite3* db_ = nullptr;
-  std::mutex mu_;
+  // ALREADY_EXISTS for an id that is stored.
+  virtual absl::Status PutToken(const TokenRecord& token) = 0;
+  virtual absl::StatusOr<TokenRecord> GetToken(const std::string& id) = 0;
+  // By create time, then id; all when `project` is empty.
+  virtual std::vector<TokenRecord> ListTokens(const std::string& project) = 0;
+  virtual absl::Status RevokeToken(const std::string& id) = 0;
 };
 
 }  // namespace covplan::server

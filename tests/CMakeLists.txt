@@ -136,10 +136,18 @@ covplan_test(covplan_docs_tests
   LIBS covplan_viewpoints covplan_route covplan_model covplan_service_proto)
 
 # The server's parts in one process (the managers over a real job store and bundle cache).
+# A PostgreSQL server the tests start themselves (support/postgres_server.h), for the job
+# store's PostgreSQL backend: Debian's postgresql-15 binaries, libpq to make databases.
+find_package(PostgreSQL REQUIRED)
+add_library(covplan_test_postgres STATIC support/postgres_server.cc)
+target_compile_options(covplan_test_postgres PRIVATE ${COVPLAN_WARNINGS})
+target_link_libraries(covplan_test_postgres PUBLIC PostgreSQL::PostgreSQL absl::status absl::strings)
+covplan_headers(covplan_test_postgres PUBLIC tests/support)
+
 covplan_test(covplan_server_unit_tests
   SOURCES unit/server/model_manager_test.cc unit/server/api_error_test.cc
-          unit/server/job_store_migration_test.cc
-  LIBS covplan_server_lib SQLite::SQLite3)
+          unit/server/job_store_migration_test.cc unit/server/job_store_test.cc
+  LIBS covplan_server_lib covplan_test_postgres SQLite::SQLite3)
 
 # The service and the robots: the real server binary and the real client libraries over
 # loopback.

@@ -1,0 +1,462 @@
+#include "server/store/sqlite_job_store.h"
+
+#include <sqlite3.h>
+
+#include <cstdlib>
+#include <mutex>
+#include <vector>
+
+#include "absl/strings/str_format.h"
+
+namespace covplan::server {
+namespace {
+
+// A prepared statement that finalises itself.
+class Statement {
+ public:
+  Statement(sqlite3* db, const char* sql) { sqlite3_prepare_v2(db, sql, -1, &stmt_, nullptr); }
+  ~Statement() { sqlite3_finalize(stmt_); }
+  bool ok() const { return stmt_ != nullptr; }
+  Statement& Text(int i, const std::string& s) {
+    sqlite3_bind_text(stmt_, i, s.data(), static_cast<int>(s.size()), SQLITE_TRANSIENT);
+    return *this;
+  }
+  Statement& Blob(int i, const std::string& s) {
+    sqlite3_bind_blob(stmt_, i, s.data(), static_cast<int>(s.size()), SQLITE_TRANSIENT);
+    return *this;
+  }
+  Statement& Int(int i, int64_t v) {
+    sqlite3_bind_int64(stmt_, i, v);
+    return *this;
+  }
+  int Step() { return sqlite3_step(stmt_); }
+  std::string Column(int i) {
+    const void* p = sqlite3_column_blob(stmt_, i);
+    return std::string(static_cast<const char*>(p), sqlite3_column_bytes(stmt_, i));
+  }
+
+ private:
+  sqlite3_stmt* stmt_ = nullptr;
+};
+
+absl::Status Error(sqlite3* db, const std::string& what) {
+  std::string message = what + ": " + sqlite3_errmsg(db);
+  // The errors an operator can fix, said in their words.
+  switch (sqlite3_errcode(db) & 0xff) {
+    case SQLITE_IOERR:
+    case SQLITE_READONLY:
+    case SQLITE_CANTOPEN:
+      message += " (the server's data directory cannot be written: read-only or failing disk?)";
+      break;
+    case SQLITE_FULL:
+      message += " (the server's data directory is full)";
+      break;
+    default:
+      break;
+  }
+  return absl::UnavailableError(message);
+}
+
+template <typename Message>
+std::vector<Message> Rows(Statement& st) {
+  std::vector<Message> out;
+  while (st.Step() == SQLITE_ROW) {
+    Message m;
+    if (m.ParseFromString(st.Column(0))) out.push_back(std::move(m));
+  }
+  return out;
+}
+
+}  // namespace
+
+// The SQLite backend: one connection, one mutex.
+class SqliteJobStore final : public JobStore {
+ public:
+  ~SqliteJobStore() override { sqlite3_close(db_); }
+  absl::Status Open(const std::string& path);
+
+  int schema_version() override;
+  std::string backend() const override { return "sqlite"; }
+  std::string description() const override { return "SQLite file " + path_; }
+  absl::Status PutModel(const v1::Model& model, const std::string& upload_path,
+                        const std::string& params_json) override;
+  absl::Status UpdateModel(const v1::Model& model) override;
+  absl::StatusOr<v1::Model> GetModel(const std::string& name) override;
+  absl::StatusOr<std::pair<std::string, std::string>> ModelFiles(const std::string& name) override;
+  std::vector<v1::Model> ListModels(const std::string& project) override;
+  absl::Status DeleteModel(const std::string& name) override;
+  int CountModelsWithUpload(const std::string& upload_path) override;
+  absl::Status PutJob(const v1::Job& job) override;
+  absl::StatusOr<v1::Job> GetJob(const std::string& name) override;
+  std::vector<v1::Job> ListJobs(const std::string& project, v1::Job::State state) override;
+  std::map<v1::Job::State, uint64_t> CountJobsByState() override;
+  absl::Status DeleteJob(const std::string& name) override;
+  absl::StatusOr<v1::Job> FindJobByRequestId(const std::string& project,
+                                             const std::string& request_id) override;
+  absl::Status PutPlan(const std::string& job, const v1::Plan& plan) override;
+  absl::StatusOr<v1::Plan> GetPlan(const std::string& job) override;
+  absl::Status PutPlanFiles(const std::string& job, const v1::PlanFiles& files) override;
+  absl::StatusOr<v1::PlanFiles> GetPlanFiles(const std::string& job) override;
+  absl::Status PutSession(const v1::ExecutionSessionState& state) override;
+  absl::StatusOr<v1::ExecutionSessionState> GetSession(const std::string& id) override;
+  absl::Status PutToken(const TokenRecord& token) override;
+  absl::StatusOr<TokenRecord> GetToken(const std::string& id) override;
+  std::vector<TokenRecord> ListTokens(const std::string& project) override;
+  absl::Status RevokeToken(const std::string& id) override;
+
+ private:
+  absl::Status Exec(const std::string& sql);
+  absl::Status Migrate();
+  std::string path_;
+  sqlite3* db_ = nullptr;
+  std::mutex mu_;
+};
+
+absl::StatusOr<std::unique_ptr<JobStore>> OpenSqliteJobStore(const std::string& path) {
+  auto store = std::make_unique<SqliteJobStore>();
+  if (auto st = store->Open(path); !st.ok()) return st;
+  return store;
+}
+
+absl::Status SqliteJobStore::Open(const std::string& path) {
+  path_ = path;
+  if (sqlite3_open_v2(path.c_str(), &db_,
+                      SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX,
+                      nullptr) != SQLITE_OK) {
+    return absl::UnavailableError("cannot open job store " + path + ": " +
+                                  (db_ ? sqlite3_errmsg(db_) : "out of memory"));
+  }
+  sqlite3_busy_timeout(db_, 5000);
+  for (const char* sql : {
+           // A rollback journal, not WAL: WAL maps its index file (-shm) into memory, so a
+           // disk that turns read-only would end the server with SIGBUS on the next read
+           // (server_test's ReadOnlyDataDir* tests). One connection: WAL's concurrent
+           // readers would buy nothing.
+           "PRAGMA journal_mode=TRUNCATE",
+           "PRAGMA synchronous=FULL",
+       }) {
+    if (auto st = Exec(sql); !st.ok()) return st;
+  }
+  return Migrate();
+}
+
+namespace {
+
+// The schema's versions, oldest first; the file's PRAGMA user_version says how many it has.
+// Append only: a released step never changes (a store at version k runs steps k+1.. at start).
+struct Migration {
+  const char* what;
+  std::vector<const char*> sql;
+};
+const std::vector<Migration>& Migrations() {
+  static const auto* steps = new std::vector<Migration>{
+      {"models, jobs, plans, plan files, sessions, tokens",
+       {// IF NOT EXISTS: stores from before versioning (user_version 0) have these already.
+        "CREATE TABLE IF NOT EXISTS models (name TEXT PRIMARY KEY, project TEXT NOT NULL, "
+        "message BLOB NOT NULL, upload_path TEXT NOT NULL, params_json TEXT NOT NULL)",
+        "CREATE TABLE IF NOT EXISTS jobs (name TEXT PRIMARY KEY, project TEXT NOT NULL, "
+        "state INTEGER NOT NULL, request_id TEXT NOT NULL, created INTEGER NOT NULL, "
+        "message BLOB NOT NULL)",
+        "CREATE INDEX IF NOT EXISTS jobs_by_project ON jobs (project, created)",
+        "CREATE TABLE IF NOT EXISTS plans (job TEXT PRIMARY KEY, message BLOB NOT NULL)",
+        "CREATE TABLE IF NOT EXISTS plan_files (job TEXT PRIMARY KEY, message BLOB NOT NULL)",
+        "CREATE TABLE IF NOT EXISTS sessions (id TEXT PRIMARY KEY, job TEXT NOT NULL, "
+        "message BLOB NOT NULL)",
+        "CREATE TABLE IF NOT EXISTS tokens (id TEXT PRIMARY KEY, project TEXT NOT NULL, "
+        "secret_sha256 TEXT NOT NULL, label TEXT NOT NULL, created INTEGER NOT NULL, "
+        "revoked INTEGER NOT NULL DEFAULT 0)"}},
+      {"indexes for shared uploads, request ids and a job's sessions",
+       {"CREATE INDEX IF NOT EXISTS models_by_upload ON models (upload_path)",
+        "CREATE INDEX IF NOT EXISTS jobs_by_request_id ON jobs (project, request_id)",
+        "CREATE INDEX IF NOT EXISTS sessions_by_job ON sessions (job)"}},
+  };
+  return *steps;
+}
+
+}  // namespace
+
+int SqliteJobStore::schema_version() {
+  std::lock_guard<std::mutex> lock(mu_);
+  Statement st(db_, "PRAGMA user_version");
+  return st.Step() == SQLITE_ROW ? std::atoi(st.Column(0).c_str()) : -1;
+}
+
+absl::Status SqliteJobStore::Migrate() {
+  const int have = schema_version();
+  const int latest = static_cast<int>(Migrations().size());
+  if (latest != LatestSchemaVersion()) {
+    return absl::InternalError(
+        "the SQLite job store's migrations do not end at the schema version");
+  }
+  if (have < 0) return absl::UnavailableError("job store: cannot read its schema version");
+  if (have > latest) {
+    return absl::FailedPreconditionError(absl::StrFormat(
+        "the job store has schema version %d, written by a newer covplan-server; this one knows "
+        "versions up to %d: run that version (or a newer one) on this data directory",
+        have, latest));
+  }
+  for (int v = have; v < latest; ++v) {  // each step and its version number in one transaction
+    if (auto st = Exec("BEGIN IMMEDIATE"); !st.ok()) return st;
+    std::vector<std::string> sql(Migrations()[v].sql.begin(), Migrations()[v].sql.end());
+    sql.push_back(absl::StrFormat("PRAGMA user_version = %d", v + 1));
+    for (const auto& statement : sql) {
+      if (auto st = Exec(statement); !st.ok()) {
+        (void)Exec("ROLLBACK");
+        return absl::UnavailableError(absl::StrFormat("job store: migration to version %d (%s): %s",
+                                                      v + 1, Migrations()[v].what, st.message()));
+      }
+    }
+    if (auto st = Exec("COMMIT"); !st.ok()) return st;
+  }
+  return absl::OkStatus();
+}
+
+absl::Status SqliteJobStore::Exec(const std::string& sql) {
+  char* err = nullptr;
+  if (sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, &err) != SQLITE_OK) {
+    const std::string message = err ? err : "unknown error";
+    sqlite3_free(err);
+    return absl::UnavailableError("job store: " + message);
+  }
+  return absl::OkStatus();
+}
+
+absl::Status SqliteJobStore::PutModel(const v1::Model& m, const std::string& upload_path,
+                                      const std::string& params_json) {
+  std::lock_guard<std::mutex> lock(mu_);
+  Statement st(db_,
+               "INSERT INTO models (name, project, message, upload_path, params_json) VALUES "
+               "(?, ?, ?, ?, ?) ON CONFLICT(name) DO UPDATE SET message = excluded.message");
+  st.Text(1, m.name()).Text(2, m.project_id()).Blob(3, m.SerializeAsString());
+  st.Text(4, upload_path).Text(5, params_json);
+  return st.Step() == SQLITE_DONE ? absl::OkStatus() : Error(db_, "store model");
+}
+
+absl::Status SqliteJobStore::UpdateModel(const v1::Model& m) {
+  std::lock_guard<std::mutex> lock(mu_);
+  Statement st(db_, "UPDATE models SET message = ? WHERE name = ?");
+  st.Blob(1, m.SerializeAsString()).Text(2, m.name());
+  if (st.Step() != SQLITE_DONE) return Error(db_, "update model");
+  return sqlite3_changes(db_) > 0 ? absl::OkStatus() : absl::NotFoundError("no model " + m.name());
+}
+
+absl::StatusOr<v1::Model> SqliteJobStore::GetModel(const std::string& name) {
+  std::lock_guard<std::mutex> lock(mu_);
+  Statement st(db_, "SELECT message FROM models WHERE name = ?");
+  st.Text(1, name);
+  auto rows = Rows<v1::Model>(st);
+  if (rows.empty()) return absl::NotFoundError("no model " + name);
+  return rows.front();
+}
+
+absl::StatusOr<std::pair<std::string, std::string>> SqliteJobStore::ModelFiles(
+    const std::string& name) {
+  std::lock_guard<std::mutex> lock(mu_);
+  Statement st(db_, "SELECT upload_path, params_json FROM models WHERE name = ?");
+  st.Text(1, name);
+  if (st.Step() != SQLITE_ROW) return absl::NotFoundError("no model " + name);
+  return std::make_pair(st.Column(0), st.Column(1));
+}
+
+std::vector<v1::Model> SqliteJobStore::ListModels(const std::string& project) {
+  std::lock_guard<std::mutex> lock(mu_);
+  Statement st(db_, project.empty() ? "SELECT message FROM models ORDER BY name"
+                                    : "SELECT message FROM models WHERE project = ? ORDER BY name");
+  if (!project.empty()) st.Text(1, project);
+  return Rows<v1::Model>(st);
+}
+
+int SqliteJobStore::CountModelsWithUpload(const std::string& upload_path) {
+  std::lock_guard<std::mutex> lock(mu_);
+  Statement st(db_, "SELECT COUNT(*) FROM models WHERE upload_path = ?");
+  st.Text(1, upload_path);
+  return st.Step() == SQLITE_ROW ? std::atoi(st.Column(0).c_str()) : 1;  // unknown: in use
+}
+
+absl::Status SqliteJobStore::DeleteModel(const std::string& name) {
+  std::lock_guard<std::mutex> lock(mu_);
+  Statement st(db_, "DELETE FROM models WHERE name = ?");
+  st.Text(1, name);
+  if (st.Step() != SQLITE_DONE) return Error(db_, "delete model");
+  return sqlite3_changes(db_) > 0 ? absl::OkStatus() : absl::NotFoundError("no model " + name);
+}
+
+absl::Status SqliteJobStore::DeleteJob(const std::string& name) {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (auto s = Exec("BEGIN IMMEDIATE"); !s.ok()) return s;
+  int deleted = 0;
+  for (const char* sql :
+       {"DELETE FROM jobs WHERE name = ?", "DELETE FROM plans WHERE job = ?",
+        "DELETE FROM plan_files WHERE job = ?", "DELETE FROM sessions WHERE job = ?"}) {
+    Statement st(db_, sql);
+    st.Text(1, name);
+    if (st.Step() != SQLITE_DONE) {
+      const absl::Status error = Error(db_, "delete job");
+      (void)Exec("ROLLBACK");
+      return error;
+    }
+    if (deleted == 0) deleted = sqlite3_changes(db_);
+  }
+  if (deleted == 0) {
+    (void)Exec("ROLLBACK");
+    return absl::NotFoundError("no job " + name);
+  }
+  return Exec("COMMIT");
+}
+
+absl::Status SqliteJobStore::PutJob(const v1::Job& j) {
+  std::lock_guard<std::mutex> lock(mu_);
+  Statement st(db_,
+               "INSERT INTO jobs (name, project, state, request_id, created, message) VALUES "
+               "(?, ?, ?, ?, ?, ?) ON CONFLICT(name) DO UPDATE SET state = excluded.state, "
+               "message = excluded.message");
+  st.Text(1, j.name()).Text(2, j.project_id()).Int(3, j.state()).Text(4, j.request_id());
+  st.Int(5, j.create_time_unix_ms()).Blob(6, j.SerializeAsString());
+  return st.Step() == SQLITE_DONE ? absl::OkStatus() : Error(db_, "store job");
+}
+
+absl::StatusOr<v1::Job> SqliteJobStore::GetJob(const std::string& name) {
+  std::lock_guard<std::mutex> lock(mu_);
+  Statement st(db_, "SELECT message FROM jobs WHERE name = ?");
+  st.Text(1, name);
+  auto rows = Rows<v1::Job>(st);
+  if (rows.empty()) return absl::NotFoundError("no job " + name);
+  return rows.front();
+}
+
+std::vector<v1::Job> SqliteJobStore::ListJobs(const std::string& project, v1::Job::State state) {
+  std::lock_guard<std::mutex> lock(mu_);
+  Statement st(db_,
+               "SELECT message FROM jobs WHERE (?1 = '' OR project = ?1) AND (?2 = 0 OR state = "
+               "?2) ORDER BY created, name");
+  st.Text(1, project).Int(2, state);
+  return Rows<v1::Job>(st);
+}
+
+std::map<v1::Job::State, uint64_t> SqliteJobStore::CountJobsByState() {
+  std::lock_guard<std::mutex> lock(mu_);
+  Statement st(db_, "SELECT state, COUNT(*) FROM jobs GROUP BY state");
+  std::map<v1::Job::State, uint64_t> counts;
+  while (st.Step() == SQLITE_ROW) {
+    counts[static_cast<v1::Job::State>(std::stoi(st.Column(0)))] = std::stoull(st.Column(1));
+  }
+  return counts;
+}
+
+absl::StatusOr<v1::Job> SqliteJobStore::FindJobByRequestId(const std::string& project,
+                                                           const std::string& request_id) {
+  std::lock_guard<std::mutex> lock(mu_);
+  Statement st(db_, "SELECT message FROM jobs WHERE project = ? AND request_id = ? LIMIT 1");
+  st.Text(1, project).Text(2, request_id);
+  auto rows = Rows<v1::Job>(st);
+  if (rows.empty()) return absl::NotFoundError("no job with request id " + request_id);
+  return rows.front();
+}
+
+absl::Status SqliteJobStore::PutPlan(const std::string& job, const v1::Plan& plan) {
+  std::lock_guard<std::mutex> lock(mu_);
+  Statement st(db_, "INSERT OR REPLACE INTO plans (job, message) VALUES (?, ?)");
+  st.Text(1, job).Blob(2, plan.SerializeAsString());
+  return st.Step() == SQLITE_DONE ? absl::OkStatus() : Error(db_, "store plan");
+}
+
+absl::StatusOr<v1::Plan> SqliteJobStore::GetPlan(const std::string& job) {
+  std::lock_guard<std::mutex> lock(mu_);
+  Statement st(db_, "SELECT message FROM plans WHERE job = ?");
+  st.Text(1, job);
+  auto rows = Rows<v1::Plan>(st);
+  if (rows.empty()) return absl::NotFoundError("no plan for job " + job);
+  return rows.front();
+}
+
+absl::Status SqliteJobStore::PutPlanFiles(const std::string& job, const v1::PlanFiles& files) {
+  std::lock_guard<std::mutex> lock(mu_);
+  Statement st(db_, "INSERT OR REPLACE INTO plan_files (job, message) VALUES (?, ?)");
+  st.Text(1, job).Blob(2, files.SerializeAsString());
+  return st.Step() == SQLITE_DONE ? absl::OkStatus() : Error(db_, "store plan files");
+}
+
+absl::StatusOr<v1::PlanFiles> SqliteJobStore::GetPlanFiles(const std::string& job) {
+  std::lock_guard<std::mutex> lock(mu_);
+  Statement st(db_, "SELECT message FROM plan_files WHERE job = ?");
+  st.Text(1, job);
+  auto rows = Rows<v1::PlanFiles>(st);
+  if (rows.empty()) return absl::NotFoundError("no plan files for job " + job);
+  return rows.front();
+}
+
+absl::Status SqliteJobStore::PutSession(const v1::ExecutionSessionState& state) {
+  std::lock_guard<std::mutex> lock(mu_);
+  Statement st(db_, "INSERT OR REPLACE INTO sessions (id, job, message) VALUES (?, ?, ?)");
+  st.Text(1, state.session_id()).Text(2, state.job()).Blob(3, state.SerializeAsString());
+  return st.Step() == SQLITE_DONE ? absl::OkStatus() : Error(db_, "store execution session");
+}
+
+absl::StatusOr<v1::ExecutionSessionState> SqliteJobStore::GetSession(const std::string& id) {
+  std::lock_guard<std::mutex> lock(mu_);
+  Statement st(db_, "SELECT message FROM sessions WHERE id = ?");
+  st.Text(1, id);
+  auto rows = Rows<v1::ExecutionSessionState>(st);
+  if (rows.empty()) return absl::NotFoundError("no execution session " + id);
+  return rows.front();
+}
+
+absl::Status SqliteJobStore::PutToken(const TokenRecord& t) {
+  std::lock_guard<std::mutex> lock(mu_);
+  Statement st(db_,
+               "INSERT INTO tokens (id, project, secret_sha256, label, created, revoked) VALUES "
+               "(?, ?, ?, ?, ?, ?)");
+  st.Text(1, t.id).Text(2, t.project).Text(3, t.secret_sha256).Text(4, t.label);
+  st.Int(5, t.created_unix_ms).Int(6, t.revoked ? 1 : 0);
+  if (st.Step() == SQLITE_DONE) return absl::OkStatus();
+  if ((sqlite3_errcode(db_) & 0xff) == SQLITE_CONSTRAINT) {
+    return absl::AlreadyExistsError("token " + t.id + " exists");
+  }
+  return Error(db_, "store token");
+}
+
+namespace {
+std::vector<TokenRecord> TokenRows(Statement& st) {
+  std::vector<TokenRecord> out;
+  while (st.Step() == SQLITE_ROW) {
+    TokenRecord t;
+    t.id = st.Column(0);
+    t.project = st.Column(1);
+    t.secret_sha256 = st.Column(2);
+    t.label = st.Column(3);
+    t.created_unix_ms = std::stoll(st.Column(4));
+    t.revoked = st.Column(5) != "0";
+    out.push_back(std::move(t));
+  }
+  return out;
+}
+}  // namespace
+
+absl::StatusOr<TokenRecord> SqliteJobStore::GetToken(const std::string& id) {
+  std::lock_guard<std::mutex> lock(mu_);
+  Statement st(
+      db_, "SELECT id, project, secret_sha256, label, created, revoked FROM tokens WHERE id = ?");
+  st.Text(1, id);
+  auto rows = TokenRows(st);
+  if (rows.empty()) return absl::NotFoundError("no token " + id);
+  return rows.front();
+}
+
+std::vector<TokenRecord> SqliteJobStore::ListTokens(const std::string& project) {
+  std::lock_guard<std::mutex> lock(mu_);
+  Statement st(db_,
+               "SELECT id, project, secret_sha256, label, created, revoked FROM tokens WHERE "
+               "(?1 = '' OR project = ?1) ORDER BY created, id");
+  st.Text(1, project);
+  return TokenRows(st);
+}
+
+absl::Status SqliteJobStore::RevokeToken(const std::string& id) {
+  std::lock_guard<std::mutex> lock(mu_);
+  Statement st(db_, "UPDATE tokens SET revoked = 1 WHERE id = ?");
+  st.Text(1, id);
+  if (st.Step() != SQLITE_DONE) return Error(db_, "revoke token");
+  return sqlite3_changes(db_) > 0 ? absl::OkStatus() : absl::NotFoundError("no token " + id);
+}
+
+}  // namespace covplan::server

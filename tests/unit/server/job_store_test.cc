@@ -1,0 +1,370 @@
+// The job store's contract (server/job_store.h), run against both backends: SQLite in a fresh
+// file, PostgreSQL in a fresh database of a server the test starts (tests/support/
+// postgres_server.h). Then what only PostgreSQL has: replicas migrating at once, a database
+// restart under an open store, an unreachable server.
+#include "server/job_store.h"
+
+#include <gtest/gtest.h>
+#include <libpq-fe.h>
+
+#include <algorithm>
+#include <atomic>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "absl/strings/str_cat.h"
+#include "server/store/postgres_job_store.h"
+#include "tests/support/postgres_server.h"
+#include "tests/support/test_meshes.h"
+
+namespace covplan::server {
+namespace {
+
+v1::Model Model(const std::string& project, const std::string& id) {
+  v1::Model m;
+  m.set_name(absl::StrCat("projects/", project, "/models/", id));
+  m.set_project_id(project);
+  m.set_state(v1::Model::CONVERTING);
+  return m;
+}
+
+v1::Job Job(const std::string& project, const std::string& id, int64_t created_ms,
+            v1::Job::State state = v1::Job::QUEUED, const std::string& request_id = "") {
+  v1::Job j;
+  j.set_name(absl::StrCat("projects/", project, "/jobs/", id));
+  j.set_project_id(project);
+  j.set_state(state);
+  j.set_create_time_unix_ms(created_ms);
+  j.set_request_id(request_id);
+  return j;
+}
+
+std::vector<std::string> Names(const std::vector<v1::Model>& models) {
+  std::vector<std::string> out;
+  for (const auto& m : models) out.push_back(m.name());
+  return out;
+}
+std::vector<std::string> Names(const std::vector<v1::Job>& jobs) {
+  std::vector<std::string> out;
+  for (const auto& j : jobs) out.push_back(j.name());
+  return out;
+}
+
+// The parameter: "sqlite" or "postgres". Each test gets a store of its own.
+class JobStoreContract : public ::testing::TestWithParam<std::string> {
+ protected:
+  void SetUp() override {
+    const std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    if (GetParam() == "sqlite") {
+      location_ = absl::StrCat(testing_util::FreshDir("store_" + name.substr(0, name.find('/'))),
+                               "/covplan.sqlite");
+    } else {
+      std::string error;
+      testing_util::TestPostgres* pg = testing_util::TestPostgres::Shared(&error);
+      ASSERT_NE(pg, nullptr) << error;
+      auto uri = pg->NewDatabase("contract_" + name.substr(0, name.find('/')));
+      ASSERT_TRUE(uri.ok()) << uri.status();
+      location_ = *uri;
+    }
+    Reopen();
+  }
+  void Reopen() {
+    store_.reset();
+    auto opened = JobStore::Open(location_);
+    ASSERT_TRUE(opened.ok()) << opened.status();
+    store_ = std::move(*opened);
+  }
+  std::string location_;
+  std::unique_ptr<JobStore> store_;
+};
+
+TEST_P(JobStoreContract, OpensTheBackendItsLocationNamesAtTheLatestSchema) {
+  EXPECT_EQ(store_->backend(), GetParam());
+  EXPECT_EQ(store_->schema_version(), JobStore::LatestSchemaVersion());
+  EXPECT_EQ(JobStore::IsPostgres(location_), GetParam() == "postgres");
+  Reopen();  // opening again changes nothing
+  EXPECT_EQ(store_->schema_version(), JobStore::LatestSchemaVersion());
+}
+
+TEST_P(JobStoreContract, ModelsAreStoredUpdatedListedByNameBytesAndDeleted) {
+  // Names whose order differs between byte order and a natural-language collation.
+  for (const std::string& id : std::vector<std::string>{"m_a", "mA", "m-b", "ma", "M0"}) {
+    ASSERT_TRUE(
+        store_->PutModel(Model("p", id), absl::StrCat("sha256/", id, ".obj"), "{\"id\":1}").ok());
+  }
+  ASSERT_TRUE(store_->PutModel(Model("q", "other"), "sha256/shared.obj", "{}").ok());
+  ASSERT_TRUE(store_->PutModel(Model("q", "other2"), "sha256/shared.obj", "{}").ok());
+  EXPECT_EQ(Names(store_->ListModels("p")),
+            (std::vector<std::string>{"projects/p/models/M0", "projects/p/models/m-b",
+                                      "projects/p/models/mA", "projects/p/models/m_a",
+                                      "projects/p/models/ma"}));
+  EXPECT_EQ(store_->ListModels("").size(), 7u);
+  EXPECT_TRUE(store_->ListModels("nobody").empty());
+
+  v1::Model ready = Model("p", "ma");
+  ready.set_state(v1::Model::READY);
+  ready.set_size_bytes(1234);
+  ASSERT_TRUE(store_->UpdateModel(ready).ok());
+  auto back = store_->GetModel("projects/p/models/ma");
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_EQ(back->state(), v1::Model::READY);
+  EXPECT_EQ(back->size_bytes(), 1234u);
+  auto files = store_->ModelFiles("projects/p/models/ma");
+  ASSERT_TRUE(files.ok());
+  EXPECT_EQ(files->first, "sha256/ma.obj");
+  EXPECT_EQ(files->second, "{\"id\":1}");
+  // Put again (a retried upload) replaces the message, keeps the files.
+  ASSERT_TRUE(store_->PutModel(Model("p", "ma"), "elsewhere.obj", "{}").ok());
+  EXPECT_EQ(store_->GetModel("projects/p/models/ma")->state(), v1::Model::CONVERTING);
+  EXPECT_EQ(store_->ModelFiles("projects/p/models/ma")->first, "sha256/ma.obj");
+
+  EXPECT_EQ(store_->CountModelsWithUpload("sha256/shared.obj"), 2);
+  EXPECT_EQ(store_->CountModelsWithUpload("sha256/none.obj"), 0);
+  ASSERT_TRUE(store_->DeleteModel("projects/q/models/other").ok());
+  EXPECT_EQ(store_->CountModelsWithUpload("sha256/shared.obj"), 1);
+  EXPECT_TRUE(absl::IsNotFound(store_->DeleteModel("projects/q/models/other")));
+  EXPECT_TRUE(absl::IsNotFound(store_->GetModel("projects/q/models/other").status()));
+  EXPECT_TRUE(absl::IsNotFound(store_->ModelFiles("projects/q/models/other").status()));
+  // A conversion that ends after the delete must not bring the model back.
+  EXPECT_TRUE(absl::IsNotFound(store_->UpdateModel(Model("q", "other"))));
+  EXPECT_TRUE(absl::IsNotFound(store_->GetModel("projects/q/models/other").status()));
+}
+
+TEST_P(JobStoreContract, JobsAreListedByTimeThenNameFilteredAndCounted) {
+  ASSERT_TRUE(store_->PutJob(Job("p", "b", 200)).ok());
+  ASSERT_TRUE(store_->PutJob(Job("p", "a", 200, v1::Job::RUNNING)).ok());
+  ASSERT_TRUE(store_->PutJob(Job("p", "z", 100, v1::Job::SUCCEEDED, "req-1")).ok());
+  ASSERT_TRUE(store_->PutJob(Job("q", "c", 50, v1::Job::SUCCEEDED, "req-1")).ok());
+  EXPECT_EQ(
+      Names(store_->ListJobs("p", v1::Job::STATE_UNSPECIFIED)),
+      (std::vector<std::string>{"projects/p/jobs/z", "projects/p/jobs/a", "projects/p/jobs/b"}));
+  EXPECT_EQ(Names(store_->ListJobs("", v1::Job::SUCCEEDED)),
+            (std::vector<std::string>{"projects/q/jobs/c", "projects/p/jobs/z"}));
+  EXPECT_EQ(Names(store_->ListJobs("p", v1::Job::QUEUED)),
+            (std::vector<std::string>{"projects/p/jobs/b"}));
+
+  // An update changes state and message, not the create time the list orders by.
+  v1::Job done = Job("p", "b", 999, v1::Job::FAILED);
+  done.set_error("it failed");
+  ASSERT_TRUE(store_->PutJob(done).ok());
+  auto back = store_->GetJob("projects/p/jobs/b");
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_EQ(back->state(), v1::Job::FAILED);
+  EXPECT_EQ(back->error(), "it failed");
+  EXPECT_EQ(Names(store_->ListJobs("p", v1::Job::STATE_UNSPECIFIED)).back(), "projects/p/jobs/b");
+  const auto counts = store_->CountJobsByState();
+  EXPECT_EQ(counts.at(v1::Job::SUCCEEDED), 2u);
+  EXPECT_EQ(counts.at(v1::Job::RUNNING), 1u);
+  EXPECT_EQ(counts.at(v1::Job::FAILED), 1u);
+  EXPECT_EQ(counts.count(v1::Job::QUEUED), 0u);
+
+  auto found = store_->FindJobByRequestId("p", "req-1");
+  ASSERT_TRUE(found.ok()) << found.status();
+  EXPECT_EQ(found->name(), "projects/p/jobs/z");
+  EXPECT_EQ(store_->FindJobByRequestId("q", "req-1")->name(), "projects/q/jobs/c");
+  EXPECT_TRUE(absl::IsNotFound(store_->FindJobByRequestId("p", "req-2").status()));
+  EXPECT_TRUE(absl::IsNotFound(store_->GetJob("projects/p/jobs/nope").status()));
+}
+
+TEST_P(JobStoreContract, DeletingAJobTakesItsPlanFilesAndSessionsAndNothingElse) {
+  for (const std::string& id : std::vector<std::string>{"gone", "kept"}) {
+    const std::string job = absl::StrCat("projects/p/jobs/", id);
+    ASSERT_TRUE(store_->PutJob(Job("p", id, 1, v1::Job::SUCCEEDED)).ok());
+    v1::Plan plan;
+    plan.set_project_id("p");
+    ASSERT_TRUE(store_->PutPlan(job, plan).ok());
+    v1::PlanFiles files;
+    files.add_files()->set_name("plan.json");
+    ASSERT_TRUE(store_->PutPlanFiles(job, files).ok());
+    v1::ExecutionSessionState session;
+    session.set_session_id(absl::StrCat("session-", id));
+    session.set_job(job);
+    ASSERT_TRUE(store_->PutSession(session).ok());
+  }
+  ASSERT_TRUE(store_->DeleteJob("projects/p/jobs/gone").ok());
+  EXPECT_TRUE(absl::IsNotFound(store_->GetJob("projects/p/jobs/gone").status()));
+  EXPECT_TRUE(absl::IsNotFound(store_->GetPlan("projects/p/jobs/gone").status()));
+  EXPECT_TRUE(absl::IsNotFound(store_->GetPlanFiles("projects/p/jobs/gone").status()));
+  EXPECT_TRUE(absl::IsNotFound(store_->GetSession("session-gone").status()));
+  EXPECT_TRUE(store_->GetJob("projects/p/jobs/kept").ok());
+  EXPECT_TRUE(store_->GetPlan("projects/p/jobs/kept").ok());
+  EXPECT_TRUE(store_->GetPlanFiles("projects/p/jobs/kept").ok());
+  EXPECT_TRUE(store_->GetSession("session-kept").ok());
+  EXPECT_TRUE(absl::IsNotFound(store_->DeleteJob("projects/p/jobs/gone")));
+}
+
+TEST_P(JobStoreContract, PlansFilesAndSessionsAreReplacedWholeAndKeepEveryByte) {
+  const std::string job = "projects/p/jobs/j";
+  // Megabytes with every byte value (NULs included) in a bytes field: the stored message must
+  // come back byte for byte.
+  std::string bytes(3 << 20, '\0');
+  for (size_t i = 0; i < bytes.size(); ++i) bytes[i] = static_cast<char>((i * 131) & 0xff);
+  v1::PlanFiles files;
+  files.add_files()->set_name("plan.glb");
+  files.mutable_files(0)->set_data(bytes);
+  ASSERT_TRUE(store_->PutPlanFiles(job, files).ok());
+  auto back = store_->GetPlanFiles(job);
+  ASSERT_TRUE(back.ok()) << back.status();
+  ASSERT_EQ(back->files_size(), 1);
+  EXPECT_EQ(back->files(0).data(), bytes);
+  files.mutable_files(0)->set_data("small");
+  ASSERT_TRUE(store_->PutPlanFiles(job, files).ok());
+  EXPECT_EQ(store_->GetPlanFiles(job)->files(0).data(), "small");
+  v1::Plan plan;
+  plan.set_robot("spot");
+  ASSERT_TRUE(store_->PutPlan(job, plan).ok());
+  plan.set_robot("ugv");
+  ASSERT_TRUE(store_->PutPlan(job, plan).ok());
+  EXPECT_EQ(store_->GetPlan(job)->robot(), "ugv");
+
+  v1::ExecutionSessionState s;
+  s.set_session_id("s1");
+  s.set_job(job);
+  s.set_last_sequence(7);
+  s.add_recorded_targets(3);
+  ASSERT_TRUE(store_->PutSession(s).ok());
+  s.set_last_sequence(8);
+  s.add_recorded_targets(4);
+  ASSERT_TRUE(store_->PutSession(s).ok());
+  auto session = store_->GetSession("s1");
+  ASSERT_TRUE(session.ok()) << session.status();
+  EXPECT_EQ(session->last_sequence(), 8u);
+  EXPECT_EQ(session->recorded_targets_size(), 2);
+  EXPECT_TRUE(absl::IsNotFound(store_->GetPlan("projects/p/jobs/other").status()));
+}
+
+TEST_P(JobStoreContract, TokensAreUniqueListedPerProjectAndRevoked) {
+  TokenRecord t{"tok-b", "p", std::string(64, 'a'), "robot 1", 20, false};
+  ASSERT_TRUE(store_->PutToken(t).ok());
+  EXPECT_TRUE(absl::IsAlreadyExists(store_->PutToken(t)));
+  ASSERT_TRUE(store_->PutToken({"tok-a", "p", std::string(64, 'b'), "", 20, false}).ok());
+  ASSERT_TRUE(store_->PutToken({"tok-c", "q", std::string(64, 'c'), "bim", 10, false}).ok());
+  std::vector<std::string> ids;
+  for (const auto& r : store_->ListTokens("p")) ids.push_back(r.id);
+  EXPECT_EQ(ids, (std::vector<std::string>{"tok-a", "tok-b"}));
+  EXPECT_EQ(store_->ListTokens("").front().id, "tok-c");
+  auto back = store_->GetToken("tok-b");
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_EQ(back->project, "p");
+  EXPECT_EQ(back->secret_sha256, std::string(64, 'a'));
+  EXPECT_EQ(back->label, "robot 1");
+  EXPECT_EQ(back->created_unix_ms, 20);
+  EXPECT_FALSE(back->revoked);
+  ASSERT_TRUE(store_->RevokeToken("tok-b").ok());
+  EXPECT_TRUE(store_->GetToken("tok-b")->revoked);
+  EXPECT_TRUE(absl::IsNotFound(store_->RevokeToken("tok-x")));
+  EXPECT_TRUE(absl::IsNotFound(store_->GetToken("tok-x").status()));
+}
+
+TEST_P(JobStoreContract, ConcurrentWritersLoseNothingAndAReopenedStoreHasIt) {
+  std::vector<std::thread> threads;
+  std::atomic<int> failures{0};
+  for (int t = 0; t < 6; ++t) {
+    threads.emplace_back([&, t] {
+      for (int i = 0; i < 40; ++i) {
+        const std::string id = absl::StrCat("t", t, "-", i);
+        if (!store_->PutJob(Job("p", id, t * 1000 + i)).ok()) ++failures;
+        if (!store_->PutJob(Job("p", id, t * 1000 + i, v1::Job::SUCCEEDED)).ok()) ++failures;
+        if (store_->GetJob(absl::StrCat("projects/p/jobs/", id))->state() != v1::Job::SUCCEEDED)
+          ++failures;
+      }
+    });
+  }
+  for (auto& t : threads) t.join();
+  EXPECT_EQ(failures.load(), 0);
+  Reopen();
+  EXPECT_EQ(store_->ListJobs("p", v1::Job::SUCCEEDED).size(), 240u);
+}
+
+INSTANTIATE_TEST_SUITE_P(Backends, JobStoreContract, ::testing::Values("sqlite", "postgres"),
+                         [](const auto& info) { return info.param; });
+
+// --- PostgreSQL only ---
+
+class PostgresJobStore : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::string error;
+    pg_ = testing_util::TestPostgres::Shared(&error);
+    ASSERT_NE(pg_, nullptr) << error;
+  }
+  std::string NewDatabase() {
+    auto uri = pg_->NewDatabase(std::string("pg_") +
+                                ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    EXPECT_TRUE(uri.ok()) << uri.status();
+    return uri.value_or("");
+  }
+  testing_util::TestPostgres* pg_ = nullptr;
+};
+
+TEST_F(PostgresJobStore, ReplicasStartingAtOnceMigrateTheSchemaOnce) {
+  const std::string uri = NewDatabase();
+  std::vector<std::thread> replicas;
+  std::vector<absl::Status> opened(4);
+  std::vector<std::unique_ptr<JobStore>> stores(4);
+  for (int i = 0; i < 4; ++i) {
+    replicas.emplace_back([&, i] {
+      auto s = JobStore::Open(uri);
+      opened[i] = s.status();
+      if (s.ok()) stores[i] = std::move(*s);
+    });
+  }
+  for (auto& r : replicas) r.join();
+  for (int i = 0; i < 4; ++i) {
+    ASSERT_TRUE(opened[i].ok()) << "replica " << i << ": " << opened[i];
+    EXPECT_EQ(stores[i]->schema_version(), JobStore::LatestSchemaVersion());
+  }
+  // They share the one store.
+  ASSERT_TRUE(stores[0]->PutJob(Job("p", "j", 1)).ok());
+  EXPECT_TRUE(stores[3]->GetJob("projects/p/jobs/j").ok());
+}
+
+TEST_F(PostgresJobStore, ANewerSchemaIsRefusedAndLeftAlone) {
+  const std::string uri = NewDatabase();
+  {
+    auto s = JobStore::Open(uri);
+    ASSERT_TRUE(s.ok()) << s.status();
+  }
+  // What a newer covplan-server would leave.
+  PGconn* conn = PQconnectdb(uri.c_str());
+  ASSERT_EQ(PQstatus(conn), CONNECTION_OK) << PQerrorMessage(conn);
+  PQclear(PQexec(conn, "UPDATE covplan_schema SET version = 999"));
+  auto refused = JobStore::Open(uri);
+  EXPECT_TRUE(absl::IsFailedPrecondition(refused.status())) << refused.status();
+  EXPECT_NE(refused.status().message().find("schema version 999"), std::string::npos);
+  PGresult* r = PQexec(conn, "SELECT version FROM covplan_schema");
+  ASSERT_EQ(PQresultStatus(r), PGRES_TUPLES_OK);
+  EXPECT_STREQ(PQgetvalue(r, 0, 0), "999");
+  PQclear(r);
+  PQfinish(conn);
+}
+
+TEST_F(PostgresJobStore, AStoreOutlivesARestartOfItsDatabase) {
+  auto opened = JobStore::Open(NewDatabase());
+  ASSERT_TRUE(opened.ok()) << opened.status();
+  JobStore& store = **opened;
+  ASSERT_TRUE(store.PutJob(Job("p", "before", 1, v1::Job::SUCCEEDED)).ok());
+  ASSERT_TRUE(pg_->Restart().ok());
+  // The call that meets the cut connection may fail (UNAVAILABLE, never another code); the
+  // store connects again and the next ones succeed, with what was written before.
+  const absl::Status first = store.PutJob(Job("p", "after", 2));
+  EXPECT_TRUE(first.ok() || absl::IsUnavailable(first)) << first;
+  ASSERT_TRUE(store.PutJob(Job("p", "after", 2)).ok());
+  EXPECT_EQ(store.ListJobs("p", v1::Job::STATE_UNSPECIFIED).size(), 2u);
+  EXPECT_EQ(store.GetJob("projects/p/jobs/before")->state(), v1::Job::SUCCEEDED);
+}
+
+TEST_F(PostgresJobStore, AnUnreachableServerIsUnavailableAndItsPasswordIsNeverShown) {
+  const std::string uri = "postgresql://covplan:s3cret-pw@127.0.0.1:1/covplan?connect_timeout=2";
+  auto s = JobStore::Open(uri);
+  ASSERT_TRUE(absl::IsUnavailable(s.status())) << s.status();
+  EXPECT_EQ(s.status().message().find("s3cret-pw"), std::string::npos) << s.status();
+  EXPECT_NE(s.status().message().find("covplan@127.0.0.1:1/covplan"), std::string::npos)
+      << s.status();
+  EXPECT_EQ(DescribePostgresLocation(uri), "PostgreSQL covplan@127.0.0.1:1/covplan");
+  EXPECT_EQ(DescribePostgresLocation("postgresql://h/db"), "PostgreSQL h/db");
+}
+
+}  // namespace
+}  // namespace covplan::server
