@@ -91,6 +91,13 @@ grpc::Status Authorizer::CheckAuthorization(const std::string* authorization,
                 "the authorization metadata is not a covplan token", "", "TOKEN_MALFORMED");
   }
   auto record = store_->GetToken(id);
+  if (!record.ok() && !absl::IsNotFound(record.status())) {  // the store, not the token
+    Log(LogLevel::kWarning, "cannot check a token: " + std::string(record.status().message()),
+        project);
+    return ApiError(grpc::StatusCode::UNAVAILABLE,
+                    "the job store cannot be reached to check the token; retry",
+                    "STORE_UNAVAILABLE");
+  }
   const std::string hash = Sha256Hex(secret);
   // Constant-time compare of equal-length hex digests; unknown ids compare against a dummy.
   const std::string expected = record.ok() ? record->secret_sha256 : std::string(64, '0');

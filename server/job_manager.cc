@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <thread>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
@@ -332,8 +333,23 @@ JobManager::Snapshot JobManager::Update(Live& live) {
 void JobManager::Persist(Live& live, const Snapshot& snapshot) {
   std::lock_guard<std::mutex> lock(live.persist_mu);
   if (snapshot.version <= live.persisted_version) return;
-  live.persisted_version = snapshot.version;
-  (void)store_->PutJob(snapshot.job);
+  // A store that cannot be written now (a database restarting): progress is written again with
+  // the next update; a job's last state is tried for up to 5 s, or a restart would find it
+  // RUNNING and fail it.
+  const int attempts = Terminal(snapshot.job.state()) ? 10 : 1;
+  absl::Status stored;
+  for (int i = 0; i < attempts; ++i) {
+    if (i > 0) std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    stored = store_->PutJob(snapshot.job);
+    if (stored.ok()) {
+      live.persisted_version = snapshot.version;
+      return;
+    }
+  }
+  Log(LogLevel::kWarning,
+      absl::StrCat("state ", v1::Job::State_Name(snapshot.job.state()),
+                   " not stored: ", stored.message()),
+      snapshot.job.project_id(), snapshot.job.name());
 }
 
 void JobManager::Worker() {

@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "absl/strings/str_cat.h"
 #include "core/util/huge_pages.h"
 #include "server/log.h"
 #include "server/serve.h"
@@ -39,6 +40,10 @@ void AddServeFlags(CLI::App& app, ServerConfig& c) {
   app.add_option("--listen", c.listen, "address to serve on (host:port)")->capture_default_str();
   app.add_option("--data-dir", c.data_dir, "folder for the job store, uploads and bundles")
       ->required();
+  app.add_option("--store", c.store,
+                 "the job store: a PostgreSQL URI postgres://user@host:port/db (libpq's PG* "
+                 "variables such as PGPASSWORD apply) or a SQLite file; default "
+                 "<data-dir>/covplan.sqlite");
   app.add_option("--workers", c.jobs.workers, "planning jobs run at once")->capture_default_str();
   app.add_option("--queue", c.jobs.queue_capacity,
                  "jobs that may wait; more are RESOURCE_EXHAUSTED")
@@ -194,10 +199,15 @@ int main(int argc, char** argv) {
   if (!read_only) {
     if (auto s = PrepareDataDir(config.data_dir); !s.ok()) return Fail(1, s);
   }
-  auto store = JobStore::Open(config.data_dir + "/covplan.sqlite");
+  if (config.store.empty()) config.store = config.data_dir + "/covplan.sqlite";
+  auto store = JobStore::Open(config.store);
   if (!store.ok()) {
     Log(LogLevel::kError, std::string(store.status().message()));
     return 1;
+  }
+  if (!token->parsed()) {
+    Log(LogLevel::kInfo, absl::StrCat("job store: ", (*store)->description(), ", schema version ",
+                                      (*store)->schema_version()));
   }
   if (token->parsed()) return RunTokenCommand(token_command, **store);
   return Serve(std::move(config), store->get(), *credentials);

@@ -382,8 +382,13 @@ void ModelManager::Convert(const std::string& name) {
   }
   m.set_update_time_unix_ms(NowMs());
   // Deleted while converting: the result is dropped and the model stays deleted.
-  if (!store_->UpdateModel(m).ok()) {
+  if (auto stored = store_->UpdateModel(m); absl::IsNotFound(stored)) {
     Log(LogLevel::kInfo, "model " + m.name() + " was deleted during its conversion",
+        m.project_id());
+  } else if (!stored.ok()) {  // the store cannot be written: the next start converts it again
+    Log(LogLevel::kWarning,
+        "model " + m.name() + ": its conversion's result not stored: " +
+            std::string(stored.message()),
         m.project_id());
   }
   fs::remove_all(work, ec);

@@ -17,6 +17,9 @@ namespace covplan::server {
 struct ServerConfig {
   std::string listen = "127.0.0.1:50051";
   std::string data_dir;
+  // The job store (server/job_store.h): empty for the SQLite file <data_dir>/covplan.sqlite, a
+  // SQLite file's path, or a PostgreSQL URI "postgres://user@host:port/db".
+  std::string store;
   ModelManagerOptions models;  // its data_dir is set by Serve
   ServiceLimits service;
   JobLimits jobs;

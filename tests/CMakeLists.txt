@@ -194,6 +194,11 @@ target_compile_definitions(covplan_viewer_tests PRIVATE
   COVPLAN_VIEWER_CHECK_JS="${CMAKE_CURRENT_SOURCE_DIR}/integration/viewer_check.js"
   COVPLAN_VALIDATE_GLB_JS="${CMAKE_CURRENT_SOURCE_DIR}/integration/validate_glb.js")
 
+# covplan-server on a PostgreSQL job store the test starts itself.
+covplan_test(covplan_postgres_store_tests SERVER LABEL integration
+  SOURCES integration/postgres_store_test.cc
+  LIBS covplan_robot covplan_remote covplan_model covplan_test_postgres)
+
 covplan_test(covplan_execution_integration_tests SERVER LABEL integration
   SOURCES integration/execution_test.cc
   LIBS covplan_robot covplan_remote covplan_execution)

@@ -134,9 +134,14 @@ class PostgresJobStore final : public JobStore {
 
  private:
   // Runs one statement (mu_ held); UNAVAILABLE naming `what` when it fails, ALREADY_EXISTS for
-  // a unique key that is taken.
+  // a unique key that is taken. With kRetry, a statement that met a lost connection (the first
+  // call after the database restarted) is sent once more on a new one: only for statements
+  // that may run twice (reads, upserts), never inside a transaction.
+  enum Retry { kNoRetry, kRetry };
   absl::StatusOr<Result> Run(const std::string& what, const char* sql,
-                             const std::vector<Param>& params = {});
+                             const std::vector<Param>& params = {}, Retry retry = kNoRetry);
+  absl::StatusOr<Result> RunOnce(const std::string& what, const char* sql,
+                                 const std::vector<Param>& params);
   // Runs `statements` in one transaction; the first one's changed row count.
   absl::StatusOr<int64_t> Transaction(const std::string& what,
                                       const std::vector<const char*>& statements,
@@ -149,7 +154,7 @@ class PostgresJobStore final : public JobStore {
   std::vector<Message> All(const std::string& what, const char* sql,
                            const std::vector<Param>& params);
   absl::Status Updated(const std::string& what, const char* sql, const std::vector<Param>& params,
-                       const std::string& missing);
+                       const std::string& missing, Retry retry);
 
   PGconn* conn_ = nullptr;
   std::string description_;
@@ -175,7 +180,14 @@ absl::Status PostgresJobStore::Open(const std::string& uri) {
 }
 
 absl::StatusOr<Result> PostgresJobStore::Run(const std::string& what, const char* sql,
-                                             const std::vector<Param>& params) {
+                                             const std::vector<Param>& params, Retry retry) {
+  auto r = RunOnce(what, sql, params);
+  if (r.ok() || retry == kNoRetry || PQstatus(conn_) == CONNECTION_OK) return r;
+  return RunOnce(what, sql, params);  // the connection was lost: RunOnce opens it again
+}
+
+absl::StatusOr<Result> PostgresJobStore::RunOnce(const std::string& what, const char* sql,
+                                                 const std::vector<Param>& params) {
   if (PQstatus(conn_) != CONNECTION_OK) PQreset(conn_);  // lost since the last call: reconnect
   if (PQstatus(conn_) != CONNECTION_OK) {
     std::string why = PQerrorMessage(conn_);
@@ -231,7 +243,7 @@ absl::StatusOr<Message> PostgresJobStore::One(const std::string& what, const cha
                                               const std::vector<Param>& params,
                                               const std::string& missing) {
   std::lock_guard<std::mutex> lock(mu_);
-  auto r = Run(what, sql, params);
+  auto r = Run(what, sql, params, kRetry);
   if (!r.ok()) return r.status();
   auto rows = Rows<Message>(r->get());
   if (rows.empty()) return absl::NotFoundError(missing);
@@ -242,22 +254,22 @@ template <typename Message>
 std::vector<Message> PostgresJobStore::All(const std::string& what, const char* sql,
                                            const std::vector<Param>& params) {
   std::lock_guard<std::mutex> lock(mu_);
-  auto r = Run(what, sql, params);
+  auto r = Run(what, sql, params, kRetry);
   return r.ok() ? Rows<Message>(r->get()) : std::vector<Message>{};
 }
 
 absl::Status PostgresJobStore::Updated(const std::string& what, const char* sql,
-                                       const std::vector<Param>& params,
-                                       const std::string& missing) {
+                                       const std::vector<Param>& params, const std::string& missing,
+                                       Retry retry) {
   std::lock_guard<std::mutex> lock(mu_);
-  auto r = Run(what, sql, params);
+  auto r = Run(what, sql, params, retry);
   if (!r.ok()) return r.status();
   return Changed(r->get()) > 0 ? absl::OkStatus() : absl::NotFoundError(missing);
 }
 
 int PostgresJobStore::schema_version() {
   std::lock_guard<std::mutex> lock(mu_);
-  auto r = Run("read the schema version", "SELECT version FROM covplan_schema");
+  auto r = Run("read the schema version", "SELECT version FROM covplan_schema", {}, kRetry);
   if (!r.ok() || PQntuples(r->get()) != 1) return -1;
   return static_cast<int>(Integer(r->get(), 0, 0));
 }
@@ -322,13 +334,14 @@ absl::Status PostgresJobStore::PutModel(const v1::Model& m, const std::string& u
              "INSERT INTO models (name, project, message, upload_path, params_json) VALUES "
              "($1, $2, $3, $4, $5) ON CONFLICT (name) DO UPDATE SET message = excluded.message",
              {m.name(), m.project_id(), Param::Bytes(m.SerializeAsString()), upload_path,
-              params_json})
+              params_json},
+             kRetry)
       .status();
 }
 
 absl::Status PostgresJobStore::UpdateModel(const v1::Model& m) {
   return Updated("update model", "UPDATE models SET message = $1 WHERE name = $2",
-                 {Param::Bytes(m.SerializeAsString()), m.name()}, "no model " + m.name());
+                 {Param::Bytes(m.SerializeAsString()), m.name()}, "no model " + m.name(), kRetry);
 }
 
 absl::StatusOr<v1::Model> PostgresJobStore::GetModel(const std::string& name) {
@@ -340,7 +353,7 @@ absl::StatusOr<std::pair<std::string, std::string>> PostgresJobStore::ModelFiles
     const std::string& name) {
   std::lock_guard<std::mutex> lock(mu_);
   auto r = Run("read model files", "SELECT upload_path, params_json FROM models WHERE name = $1",
-               {name});
+               {name}, kRetry);
   if (!r.ok()) return r.status();
   if (PQntuples(r->get()) == 0) return absl::NotFoundError("no model " + name);
   return std::make_pair(Bytes(r->get(), 0, 0), Bytes(r->get(), 0, 1));
@@ -355,13 +368,15 @@ std::vector<v1::Model> PostgresJobStore::ListModels(const std::string& project) 
 
 int PostgresJobStore::CountModelsWithUpload(const std::string& upload_path) {
   std::lock_guard<std::mutex> lock(mu_);
-  auto r = Run("count models", "SELECT COUNT(*) FROM models WHERE upload_path = $1", {upload_path});
+  auto r = Run("count models", "SELECT COUNT(*) FROM models WHERE upload_path = $1", {upload_path},
+               kRetry);
   if (!r.ok() || PQntuples(r->get()) != 1) return 1;  // unknown: in use
   return static_cast<int>(Integer(r->get(), 0, 0));
 }
 
 absl::Status PostgresJobStore::DeleteModel(const std::string& name) {
-  return Updated("delete model", "DELETE FROM models WHERE name = $1", {name}, "no model " + name);
+  return Updated("delete model", "DELETE FROM models WHERE name = $1", {name}, "no model " + name,
+                 kNoRetry);  // run twice, it would say NotFound
 }
 
 absl::Status PostgresJobStore::DeleteJob(const std::string& name) {
@@ -382,7 +397,8 @@ absl::Status PostgresJobStore::PutJob(const v1::Job& j) {
              "($1, $2, $3, $4, $5, $6) ON CONFLICT (name) DO UPDATE SET state = excluded.state, "
              "message = excluded.message",
              {j.name(), j.project_id(), static_cast<int64_t>(j.state()), j.request_id(),
-              j.create_time_unix_ms(), Param::Bytes(j.SerializeAsString())})
+              j.create_time_unix_ms(), Param::Bytes(j.SerializeAsString())},
+             kRetry)
       .status();
 }
 
@@ -402,7 +418,7 @@ std::vector<v1::Job> PostgresJobStore::ListJobs(const std::string& project, v1::
 std::map<v1::Job::State, uint64_t> PostgresJobStore::CountJobsByState() {
   std::lock_guard<std::mutex> lock(mu_);
   std::map<v1::Job::State, uint64_t> counts;
-  auto r = Run("count jobs", "SELECT state, COUNT(*) FROM jobs GROUP BY state");
+  auto r = Run("count jobs", "SELECT state, COUNT(*) FROM jobs GROUP BY state", {}, kRetry);
   if (!r.ok()) return counts;
   for (int i = 0; i < PQntuples(r->get()); ++i) {
     counts[static_cast<v1::Job::State>(Integer(r->get(), i, 0))] =
@@ -423,7 +439,7 @@ absl::Status PostgresJobStore::PutPlan(const std::string& job, const v1::Plan& p
   return Run("store plan",
              "INSERT INTO plans (job, message) VALUES ($1, $2) ON CONFLICT (job) DO UPDATE SET "
              "message = excluded.message",
-             {job, Param::Bytes(plan.SerializeAsString())})
+             {job, Param::Bytes(plan.SerializeAsString())}, kRetry)
       .status();
 }
 
@@ -437,7 +453,7 @@ absl::Status PostgresJobStore::PutPlanFiles(const std::string& job, const v1::Pl
   return Run("store plan files",
              "INSERT INTO plan_files (job, message) VALUES ($1, $2) ON CONFLICT (job) DO UPDATE "
              "SET message = excluded.message",
-             {job, Param::Bytes(files.SerializeAsString())})
+             {job, Param::Bytes(files.SerializeAsString())}, kRetry)
       .status();
 }
 
@@ -451,7 +467,7 @@ absl::Status PostgresJobStore::PutSession(const v1::ExecutionSessionState& state
   return Run("store execution session",
              "INSERT INTO sessions (id, job, message) VALUES ($1, $2, $3) ON CONFLICT (id) DO "
              "UPDATE SET job = excluded.job, message = excluded.message",
-             {state.session_id(), state.job(), Param::Bytes(state.SerializeAsString())})
+             {state.session_id(), state.job(), Param::Bytes(state.SerializeAsString())}, kRetry)
       .status();
 }
 
@@ -479,7 +495,7 @@ absl::StatusOr<TokenRecord> PostgresJobStore::GetToken(const std::string& id) {
   auto r = Run("read token",
                "SELECT id, project, secret_sha256, label, created, revoked FROM tokens WHERE "
                "id = $1",
-               {id});
+               {id}, kRetry);
   if (!r.ok()) return r.status();
   auto rows = TokenRows(r->get());
   if (rows.empty()) return absl::NotFoundError("no token " + id);
@@ -491,13 +507,13 @@ std::vector<TokenRecord> PostgresJobStore::ListTokens(const std::string& project
   auto r = Run("list tokens",
                "SELECT id, project, secret_sha256, label, created, revoked FROM tokens WHERE "
                "($1::text = '' OR project = $1::text) ORDER BY created, id COLLATE \"C\"",
-               {project});
+               {project}, kRetry);
   return r.ok() ? TokenRows(r->get()) : std::vector<TokenRecord>{};
 }
 
 absl::Status PostgresJobStore::RevokeToken(const std::string& id) {
   return Updated("revoke token", "UPDATE tokens SET revoked = 1 WHERE id = $1", {id},
-                 "no token " + id);
+                 "no token " + id, kRetry);
 }
 
 }  // namespace

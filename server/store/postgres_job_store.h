@@ -3,8 +3,9 @@
 // schema's version is the row of table covplan_schema, and migrations take an advisory lock so
 // that replicas starting at once apply each step once.
 //
-// One connection behind one mutex. A connection that was lost is opened again at the next call
-// (that call's statement is not retried: the caller sees UNAVAILABLE for the one that failed).
+// One connection behind one mutex. A connection that was lost (the database restarted, a network
+// cut) is opened again: a read or an upsert that met the lost connection is sent once more on the
+// new one; a delete, a token's insert and a transaction are not (UNAVAILABLE: the caller decides).
 #ifndef COVPLAN_SERVER_STORE_POSTGRES_JOB_STORE_H_
 #define COVPLAN_SERVER_STORE_POSTGRES_JOB_STORE_H_
 

@@ -346,11 +346,16 @@ TEST_F(PostgresJobStore, AStoreOutlivesARestartOfItsDatabase) {
   JobStore& store = **opened;
   ASSERT_TRUE(store.PutJob(Job("p", "before", 1, v1::Job::SUCCEEDED)).ok());
   ASSERT_TRUE(pg_->Restart().ok());
-  // The call that meets the cut connection may fail (UNAVAILABLE, never another code); the
-  // store connects again and the next ones succeed, with what was written before.
-  const absl::Status first = store.PutJob(Job("p", "after", 2));
-  EXPECT_TRUE(first.ok() || absl::IsUnavailable(first)) << first;
+  // The first write after the restart meets the cut connection: an upsert is sent again on a
+  // new one and succeeds.
   ASSERT_TRUE(store.PutJob(Job("p", "after", 2)).ok());
+  ASSERT_TRUE(pg_->Restart().ok());
+  EXPECT_TRUE(store.GetJob("projects/p/jobs/after").ok());  // a read, the same
+  // A delete is not sent twice (a second run would say NotFound): UNAVAILABLE, and the next
+  // call works.
+  ASSERT_TRUE(pg_->Restart().ok());
+  EXPECT_TRUE(absl::IsUnavailable(store.DeleteJob("projects/p/jobs/nope")));
+  EXPECT_TRUE(absl::IsNotFound(store.DeleteJob("projects/p/jobs/nope")));
   EXPECT_EQ(store.ListJobs("p", v1::Job::STATE_UNSPECIFIED).size(), 2u);
   EXPECT_EQ(store.GetJob("projects/p/jobs/before")->state(), v1::Job::SUCCEEDED);
 }
