@@ -17,9 +17,12 @@ PACKAGES=(
   python3-grpcio python3-protobuf python3-prometheus-client openssl
   "$@"
 )
-# Debian's Chromium runs the viewer's test (tests/integration/viewer_test.cc); an image that
-# builds without tests leaves it out with COVPLAN_DEPS_BROWSER=0.
-[ "${COVPLAN_DEPS_BROWSER:-1}" = 0 ] || PACKAGES+=(chromium)
+# Packages only the tests use: Debian's Chromium runs the viewer's test
+# (tests/integration/viewer_test.cc); PostgreSQL's server binaries run the job store's
+# PostgreSQL tests, which start their own server (tests/support/postgres_server.h; nothing runs
+# it as a service). An image that builds without tests leaves them out with
+# COVPLAN_DEPS_BROWSER=0.
+[ "${COVPLAN_DEPS_BROWSER:-1}" = 0 ] || PACKAGES+=(chromium postgresql-15)
 
 missing=()
 # Node.js runs the IFC reader: Debian's nodejs and npm, unless the machine has node and npm

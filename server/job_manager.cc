@@ -1,9 +1,13 @@
 #include "server/job_manager.h"
 
 #include <google/protobuf/util/message_differencer.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
+#include <cstring>
+#include <functional>
+#include <random>
 #include <thread>
 
 #include "absl/strings/str_cat.h"
@@ -48,20 +52,39 @@ void EndCancelled(v1::Job& j, int reason_value) {
 
 }  // namespace
 
+namespace {
+
+std::string DefaultReplicaId() {
+  char host[256] = "";
+  if (gethostname(host, sizeof(host) - 1) != 0 || host[0] == '\0') std::strcpy(host, "covplan");
+  std::random_device random;  // an id, not a plan's choice: no seed
+  return absl::StrFormat("%s-%d-%04x", host, static_cast<int>(getpid()), random() & 0xffff);
+}
+
+}  // namespace
+
 JobManager::JobManager(JobStore* store, ModelManager* models, JobLimits limits)
-    : store_(store), models_(models), limits_(limits) {
-  const int workers = limits.workers;
-  for (auto job : store_->ListJobs("", v1::Job::STATE_UNSPECIFIED)) {
-    if (!Terminal(job.state())) {
-      job.set_state(v1::Job::FAILED);
-      job.set_error("server restarted while the job was " +
-                    std::string(job.start_time_unix_ms() ? "running" : "queued"));
-      job.set_error_code(static_cast<int>(absl::StatusCode::kAborted));
-      job.set_end_time_unix_ms(NowMs());
-      (void)store_->PutJob(job);
+    : store_(store),
+      models_(models),
+      limits_(limits),
+      replica_id_(limits.replica_id.empty() ? DefaultReplicaId() : limits.replica_id) {
+  if (!limits_.shared_store) {
+    // Alone on the store: what is unfinished belonged to the last process, which was killed.
+    for (auto job : store_->ListJobs("", v1::Job::STATE_UNSPECIFIED)) {
+      if (!Terminal(job.state())) {
+        job.set_state(v1::Job::FAILED);
+        job.set_error("server restarted while the job was " +
+                      std::string(job.start_time_unix_ms() ? "running" : "queued"));
+        job.set_error_code(static_cast<int>(absl::StatusCode::kAborted));
+        job.set_end_time_unix_ms(NowMs());
+        (void)store_->PutJob(job);
+      }
     }
   }
-  for (int i = 0; i < std::max(1, workers); ++i) workers_.emplace_back([this] { Worker(); });
+  for (int i = 0; i < std::max(1, limits.workers); ++i) {
+    workers_.emplace_back([this] { Worker(); });
+  }
+  lease_thread_ = std::thread([this] { RenewLeases(); });
 }
 
 JobManager::~JobManager() { Shutdown(); }
@@ -72,25 +95,30 @@ void JobManager::Shutdown() {
     if (stopping_) return;
     stopping_ = true;
     for (auto& [name, live] : live_) {
-      if (!live->cancel) live->cancel_reason = v1::Job::SERVER_SHUTDOWN;  // a CancelJob stands
+      if (limits_.shared_store) {
+        live->release = true;  // another replica runs it
+      } else if (!live->cancel) {
+        live->cancel_reason = v1::Job::SERVER_SHUTDOWN;  // a CancelJob stands
+      }
       live->cancel = true;
     }
   }
   work_cv_.notify_all();
   for (auto& w : workers_) w.join();
-  // The jobs still queued end now, as cancelled by the shutdown (not left QUEUED for the next
-  // start to fail).
-  std::vector<std::pair<std::shared_ptr<Live>, Snapshot>> ended;
   {
     std::lock_guard<std::mutex> lock(mu_);
-    for (auto& [name, live] : live_) {
-      if (live->job.state() != v1::Job::QUEUED) continue;
-      EndCancelled(live->job, live->cancel_reason);
-      ended.push_back({live, Update(*live)});
-    }
+    leases_stopping_ = true;
   }
-  for (auto& [live, snapshot] : ended) Persist(*live, snapshot);
+  lease_cv_.notify_all();
+  if (lease_thread_.joinable()) lease_thread_.join();
   change_cv_.notify_all();
+  if (limits_.shared_store) return;  // the queue is the other replicas' too
+  // Alone: the jobs still queued end now, as cancelled by the shutdown (not left QUEUED for the
+  // next start to fail).
+  for (auto job : store_->ListJobs("", v1::Job::QUEUED)) {
+    EndCancelled(job, v1::Job::SERVER_SHUTDOWN);
+    (void)store_->EndQueuedJob(job);
+  }
 }
 
 absl::StatusOr<v1::Job> JobManager::CreateSweep(const v1::CreateSweepRequest& r) {
@@ -207,35 +235,34 @@ absl::StatusOr<v1::Job> JobManager::Create(const v1::CreatePlanJobRequest& r,
   {
     std::lock_guard<std::mutex> lock(mu_);
     if (stopping_) return ShuttingDown();
-    size_t active = 0;  // the project's queued and running jobs
-    for (const auto& [other, l] : live_) active += l->job.project_id() == project;
-    if (active >= limits_.max_jobs_per_project) {
-      return WithReason(absl::ResourceExhaustedError(
-                            absl::StrFormat("project %s has %d jobs queued or running, its quota "
-                                            "(--max-jobs-per-project); retry when one has finished",
-                                            project, active)),
-                        "PROJECT_JOB_QUOTA_EXCEEDED");
-    }
-    if (queue_.size() >= limits_.queue_capacity) {
-      return WithReason(absl::ResourceExhaustedError(absl::StrFormat(
-                            "the job queue is full (%d jobs waiting); retry later", queue_.size())),
-                        "QUEUE_FULL");
-    }
   }
-  // Only creations add jobs, so the quotas checked above still hold.
+  // The quotas count the store's jobs: every replica's (replicas creating at once may each pass
+  // the last free place: one job over per other replica, at most).
+  auto active = store_->CountActiveJobs(project);
+  if (!active.ok()) return active.status();
+  if (active->project_queued_or_running >= limits_.max_jobs_per_project) {
+    return WithReason(absl::ResourceExhaustedError(
+                          absl::StrFormat("project %s has %d jobs queued or running, its quota "
+                                          "(--max-jobs-per-project); retry when one has finished",
+                                          project, active->project_queued_or_running)),
+                      "PROJECT_JOB_QUOTA_EXCEEDED");
+  }
+  if (active->queued >= limits_.queue_capacity) {
+    return WithReason(absl::ResourceExhaustedError(absl::StrFormat(
+                          "the job queue is full (%d jobs waiting); retry later", active->queued)),
+                      "QUEUE_FULL");
+  }
   if (auto s = store_->PutJob(job); !s.ok()) return s;
-  const v1::Job copy = job;
   std::unique_lock<std::mutex> lock(mu_);
-  if (stopping_) {
-    // Never queued: not left QUEUED in the store holding its request_id.
+  if (stopping_ && !limits_.shared_store) {
+    // Never to be run here: not left QUEUED in the store holding its request_id.
     lock.unlock();
     (void)store_->DeleteJob(job.name());
     return ShuttingDown();
   }
-  queue_.push_back(job.name());
-  live_[job.name()] = std::move(live);
+  ++wakeups_;
   work_cv_.notify_one();
-  return copy;
+  return job;
 }
 
 absl::StatusOr<v1::Job> JobManager::Retried(const v1::Job& existing,
@@ -267,61 +294,99 @@ absl::StatusOr<v1::Job> JobManager::Get(const std::string& name) {
 }
 
 absl::StatusOr<v1::Job> JobManager::Cancel(const std::string& name) {
-  std::unique_lock<std::mutex> lock(mu_);
-  auto it = live_.find(name);
-  if (it == live_.end()) {
-    lock.unlock();
+  for (int attempt = 0;; ++attempt) {
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      if (auto it = live_.find(name); it != live_.end()) {  // running here
+        Live& live = *it->second;
+        if (!live.cancel) live.cancel_reason = v1::Job::CANCELLED_BY_REQUEST;
+        live.cancel = true;
+        return live.job;
+      }
+    }
     auto job = store_->GetJob(name);
     if (!job.ok()) return job.status();
-    return *job;  // already finished: cancelling is a no-op
+    if (Terminal(job->state())) return *job;  // already finished: cancelling is a no-op
+    if (job->state() == v1::Job::QUEUED) {    // never started: cancelled right away
+      v1::Job ended = *job;
+      EndCancelled(ended, v1::Job::CANCELLED_BY_REQUEST);
+      const absl::Status s = store_->EndQueuedJob(ended);
+      if (s.ok()) {
+        change_cv_.notify_all();
+        return ended;
+      }
+      if (!absl::IsFailedPrecondition(s)) return s;
+      if (attempt < 3) continue;  // claimed meanwhile: cancel it where it runs
+    }
+    // Running on another replica (or claimed here just now): its lease renewal hears of it.
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      if (live_.count(name) && attempt < 3) continue;
+    }
+    const absl::Status s = store_->RequestCancel(name);
+    if (absl::IsNotFound(s) && attempt < 3) continue;  // it ended meanwhile
+    if (!s.ok()) return s;
+    return store_->GetJob(name);
   }
-  Live& live = *it->second;
-  if (!live.cancel) live.cancel_reason = v1::Job::CANCELLED_BY_REQUEST;
-  live.cancel = true;
-  if (live.job.state() == v1::Job::QUEUED) {  // never started: cancelled right away
-    EndCancelled(live.job, live.cancel_reason);
-    const Snapshot snapshot = Update(live);
-    const std::shared_ptr<Live> keep = it->second;
-    queue_.erase(std::remove(queue_.begin(), queue_.end(), name), queue_.end());
-    lock.unlock();
-    Persist(*keep, snapshot);
-    // Stored as ended: it leaves the quotas now, and the store answers for it (DeleteJob too).
-    lock.lock();
-    live_.erase(name);
-    return snapshot.job;
-  }
-  return live.job;
 }
 
 absl::Status JobManager::Delete(const std::string& name) {
   std::lock_guard<std::mutex> creating(create_mu_);  // no retry of its request_id meanwhile
-  {
-    std::lock_guard<std::mutex> lock(mu_);
-    if (auto it = live_.find(name); it != live_.end()) {
-      return WithReason(absl::FailedPreconditionError("job " + name + " is " +
-                                                      v1::Job::State_Name(it->second->job.state()) +
-                                                      "; cancel it (CancelJob) before deleting it"),
-                        "JOB_NOT_FINISHED",
-                        {{"state", v1::Job::State_Name(it->second->job.state())}});
-    }
+  auto job = Get(name);
+  if (!job.ok()) return job.status();
+  if (!Terminal(job->state())) {
+    return WithReason(
+        absl::FailedPreconditionError("job " + name + " is " + v1::Job::State_Name(job->state()) +
+                                      "; cancel it (CancelJob) before deleting it"),
+        "JOB_NOT_FINISHED", {{"state", v1::Job::State_Name(job->state())}});
   }
   return store_->DeleteJob(name);
 }
 
+namespace {
+// A version for a job read from the store: its message's hash, with the top bit set so that it
+// never equals a running job's counter.
+uint64_t StoredVersion(const v1::Job& job) {
+  return std::hash<std::string>{}(job.SerializeAsString()) | (uint64_t{1} << 63);
+}
+}  // namespace
+
 absl::StatusOr<v1::Job> JobManager::WaitForChange(const std::string& name, uint64_t* version,
                                                   std::chrono::milliseconds timeout) {
-  std::unique_lock<std::mutex> lock(mu_);
-  auto it = live_.find(name);
-  if (it == live_.end()) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  for (;;) {
+    std::unique_lock<std::mutex> lock(mu_);
+    if (auto it = live_.find(name); it != live_.end()) {  // running here
+      const std::shared_ptr<Live> live = it->second;      // stays valid after the job leaves live_
+      const uint64_t seen = (*version >> 63) ? 0 : *version;  // a stored version: show this one
+      change_cv_.wait_until(lock, deadline, [&] { return live->version > seen || stopping_; });
+      *version = live->version;
+      return live->job;
+    }
     lock.unlock();
     auto job = store_->GetJob(name);
-    if (job.ok()) *version = UINT64_MAX;  // finished long ago: nothing more will change
-    return job;
+    if (!job.ok()) return job;
+    if (Terminal(job->state())) {
+      *version = UINT64_MAX;  // finished: nothing more will change
+      return job;
+    }
+    // Queued, or running on another replica: the store's copy, polled.
+    const uint64_t stored = StoredVersion(*job);
+    if (stored != *version || std::chrono::steady_clock::now() >= deadline) {
+      *version = stored;
+      return job;
+    }
+    lock.lock();
+    change_cv_.wait_until(lock,
+                          std::min(deadline, std::chrono::steady_clock::now() +
+                                                 std::chrono::milliseconds(static_cast<int>(
+                                                     std::max(0.05, limits_.poll_s) * 1000))),
+                          [&] { return stopping_ || live_.count(name) > 0; });
+    if (stopping_) {
+      *version = stored;
+      return job;
+    }
   }
-  const std::shared_ptr<Live> live = it->second;  // stays valid after the job leaves live_
-  change_cv_.wait_for(lock, timeout, [&] { return live->version > *version || stopping_; });
-  *version = live->version;
-  return live->job;
 }
 
 JobManager::Snapshot JobManager::Update(Live& live) {
@@ -330,71 +395,162 @@ JobManager::Snapshot JobManager::Update(Live& live) {
   return Snapshot{live.job, live.version};
 }
 
-void JobManager::Persist(Live& live, const Snapshot& snapshot) {
+absl::Status JobManager::Persist(Live& live, const Snapshot& snapshot, const v1::Plan* plan,
+                                 const v1::PlanFiles* files) {
   std::lock_guard<std::mutex> lock(live.persist_mu);
-  if (snapshot.version <= live.persisted_version) return;
+  if (snapshot.version <= live.persisted_version) return absl::OkStatus();
   // A store that cannot be written now (a database restarting): progress is written again with
-  // the next update; a job's last state is tried for up to 5 s, or a restart would find it
-  // RUNNING and fail it.
+  // the next stage; a job's end is tried for up to 5 s, or its lease would run out and another
+  // replica (or the next start) would run it again.
   const int attempts = Terminal(snapshot.job.state()) ? 10 : 1;
   absl::Status stored;
   for (int i = 0; i < attempts; ++i) {
     if (i > 0) std::this_thread::sleep_for(std::chrono::milliseconds(500));
-    stored = store_->PutJob(snapshot.job);
+    stored = store_->PutHeldJob(snapshot.job, replica_id_, plan, files);
     if (stored.ok()) {
       live.persisted_version = snapshot.version;
-      return;
+      return stored;
     }
+    if (absl::IsFailedPrecondition(stored)) break;
+  }
+  if (absl::IsFailedPrecondition(stored)) {  // another replica holds it now
+    live.lost = true;
+    live.cancel = true;
   }
   Log(LogLevel::kWarning,
       absl::StrCat("state ", v1::Job::State_Name(snapshot.job.state()),
                    " not stored: ", stored.message()),
       snapshot.job.project_id(), snapshot.job.name());
+  return stored;
 }
 
 void JobManager::Worker() {
+  const auto poll = std::chrono::milliseconds(static_cast<int>(limits_.poll_s * 1000));
   for (;;) {
-    std::string name;
     {
       std::unique_lock<std::mutex> lock(mu_);
-      work_cv_.wait(lock, [&] { return stopping_ || !queue_.empty(); });
+      work_cv_.wait_for(lock, poll, [&] { return stopping_ || wakeups_ > 0; });
       if (stopping_) return;
-      name = queue_.front();
-      queue_.pop_front();
+      if (wakeups_ > 0) --wakeups_;
     }
-    Run(name);
+    // Jobs while there are any (other replicas' creations wake no one here: the poll finds them).
+    for (;;) {
+      {
+        std::lock_guard<std::mutex> lock(mu_);
+        if (stopping_) return;
+      }
+      auto claimed =
+          store_->ClaimJob(replica_id_, NowMs(), static_cast<int64_t>(limits_.lease_s * 1000));
+      if (!claimed.ok()) {
+        if (!absl::IsNotFound(claimed.status())) {
+          Log(LogLevel::kWarning, "cannot claim jobs: " + std::string(claimed.status().message()));
+        }
+        break;
+      }
+      Run(*std::move(claimed));
+    }
   }
 }
 
-void JobManager::Run(const std::string& name) {
-  std::shared_ptr<Live> live;
+void JobManager::RenewLeases() {
+  const auto every = std::chrono::milliseconds(static_cast<int>(limits_.lease_s * 250));
+  std::unique_lock<std::mutex> lock(mu_);
+  while (!leases_stopping_) {
+    lease_cv_.wait_for(lock, every, [&] { return leases_stopping_; });
+    if (leases_stopping_ || live_.empty()) continue;
+    lock.unlock();
+    auto held =
+        store_->RenewLeases(replica_id_, NowMs() + static_cast<int64_t>(limits_.lease_s * 1000));
+    lock.lock();
+    if (!held.ok()) {
+      Log(LogLevel::kWarning, "cannot renew job leases: " + std::string(held.status().message()));
+      continue;
+    }
+    for (auto& [name, live] : live_) {
+      if (live->job.state() != v1::Job::RUNNING || live->cancel) continue;
+      const auto it = held->find(name);
+      if (it == held->end()) {  // taken over after our lease ran out: stop, write nothing
+        Log(LogLevel::kWarning, "lease lost: another replica runs the job now",
+            live->job.project_id(), name);
+        live->lost = true;
+        live->cancel = true;
+      } else if (it->second) {  // CancelJob on another replica
+        live->cancel_reason = v1::Job::CANCELLED_BY_REQUEST;
+        live->cancel = true;
+      }
+    }
+  }
+}
+
+void JobManager::Run(JobStore::Claimed claimed) {
+  const std::string name = claimed.job.name();
+  auto live = std::make_shared<Live>();
+  live->job = std::move(claimed.job);
   Snapshot started;
   {
     std::lock_guard<std::mutex> lock(mu_);
-    const auto it = live_.find(name);
-    if (it == live_.end()) return;  // cancelled while queued (Cancel ended it)
-    live = it->second;
-    if (live->job.state() == v1::Job::CANCELLED) {
-      live_.erase(name);
-      return;
+    live_[name] = live;
+    if (claimed.cancel_requested) {
+      live->cancel_reason = v1::Job::CANCELLED_BY_REQUEST;
+      live->cancel = true;
     }
-    live->job.set_state(v1::Job::RUNNING);
-    live->job.set_stage("loading model");
-    live->job.set_start_time_unix_ms(NowMs());
+    if (stopping_) {  // claimed as the replica began to stop
+      if (limits_.shared_store) {
+        live->release = true;
+      } else if (!live->cancel) {
+        live->cancel_reason = v1::Job::SERVER_SHUTDOWN;
+      }
+      live->cancel = true;
+    }
     started = Update(*live);
+    live->persisted_version = started.version;  // the claim stored it
   }
-  Persist(*live, started);
-  const v1::Job& job = started.job;
+  if (live->job.attempt() > 1) {
+    Log(LogLevel::kWarning,
+        absl::StrFormat("job taken over from replica %s (its lease ran out): attempt %d, from the "
+                        "start",
+                        live->job.taken_over_from(), live->job.attempt()),
+        live->job.project_id(), name);
+  }
+  const v1::Job job = started.job;
   // The final state is written to the job store before anyone sees it (a client that saw a job
-  // SUCCEEDED finds it so wherever it asks next), then published, then the job leaves live_.
+  // SUCCEEDED finds it so wherever it asks next), then published, then the job leaves live_. A
+  // plan's end is written with the plan and its files, in one transaction.
+  const auto leave = [&](const v1::Job& j, uint64_t version) {
+    std::lock_guard<std::mutex> lock(mu_);
+    live->job = j;
+    live->version = version;
+    change_cv_.notify_all();
+    live_.erase(name);  // from now on the store answers
+  };
   auto finish = [&](v1::Job::State state, const absl::Status& status,
-                    const v1::PlanMetrics* metrics) {
+                    const v1::PlanMetrics* metrics, const v1::Plan* plan = nullptr,
+                    const v1::PlanFiles* files = nullptr) {
     Snapshot last;
     {
       std::lock_guard<std::mutex> lock(mu_);
       last = Snapshot{live->job, live->version + 1};
     }
     v1::Job& j = last.job;
+    if (live->lost) {  // another replica runs it now: nothing of this run is written
+      leave(j, last.version);
+      return;
+    }
+    if (live->release && state == v1::Job::CANCELLED) {  // stopping: back to the queue
+      j.set_state(v1::Job::QUEUED);
+      j.set_stage("queued");
+      j.set_fraction_done(0);
+      j.set_stage_fraction_done(0);
+      j.set_remaining_s(0);
+      const absl::Status released = store_->ReleaseJob(j, replica_id_);
+      Log(released.ok() ? LogLevel::kInfo : LogLevel::kWarning,
+          released.ok() ? "job given back to the queue: this replica is stopping"
+                        : "job not given back: " + std::string(released.message()) +
+                              " (another replica takes it over when its lease runs out)",
+          j.project_id(), name);
+      leave(j, last.version);
+      return;
+    }
     j.set_state(state);
     j.set_stage(v1::Job::State_Name(state));
     j.set_end_time_unix_ms(NowMs());
@@ -412,16 +568,24 @@ void JobManager::Run(const std::string& name) {
     }
     if (state == v1::Job::CANCELLED) EndCancelled(j, live->cancel_reason);
     if (metrics != nullptr) *j.mutable_metrics() = *metrics;
-    Persist(*live, last);
-    {
-      std::lock_guard<std::mutex> lock(mu_);
-      live->job = j;
-      live->version = last.version;
-      change_cv_.notify_all();
-      live_.erase(name);  // from now on the store answers
+    absl::Status stored = Persist(*live, last, plan, files);
+    if (!stored.ok() && !live->lost && plan != nullptr) {
+      // The plan could not be stored: the job ends FAILED, saying why.
+      j.set_state(v1::Job::FAILED);
+      j.set_stage(v1::Job::State_Name(v1::Job::FAILED));
+      j.clear_metrics();
+      j.set_error(ToValidUtf8(RedactPaths(std::string(stored.message())), 4096));
+      j.set_error_code(static_cast<int>(stored.code()));
+      stored = Persist(*live, last);
     }
-    Log(state == v1::Job::SUCCEEDED ? LogLevel::kInfo : LogLevel::kWarning,
-        absl::StrFormat("job %s after %.2f s%s", v1::Job::State_Name(state),
+    leave(j, last.version);
+    if (live->lost) {
+      Log(LogLevel::kWarning, "job taken over by another replica; this run's end is dropped",
+          j.project_id(), name);
+      return;
+    }
+    Log(j.state() == v1::Job::SUCCEEDED ? LogLevel::kInfo : LogLevel::kWarning,
+        absl::StrFormat("job %s after %.2f s%s", v1::Job::State_Name(j.state()),
                         (j.end_time_unix_ms() - j.start_time_unix_ms()) / 1000.0,
                         j.error().empty() ? "" : ": " + j.error()),
         j.project_id(), name);
@@ -454,8 +618,13 @@ void JobManager::Run(const std::string& name) {
     live->job.set_remaining_s(running_s >= 2.0 && f >= 0.02 ? running_s * (1.0 - f) / f : 0.0);
     if (!notify) return;
     const Snapshot snapshot = Update(*live);
+    // Within a stage, watchers here see it; the store (so other replicas' watchers) at most
+    // every 2 s, and only with another replica sharing it.
+    const bool store =
+        new_stage || (limits_.shared_store && NowMs() - live->stored_unix_ms >= 2000);
+    if (store) live->stored_unix_ms = NowMs();
     lock.unlock();
-    if (new_stage) Persist(*live, snapshot);  // within a stage, watchers see it, the store not
+    if (store) (void)Persist(*live, snapshot);
   });
   ctx.set_cancel_token(&live->cancel);
   if (is_sweep) {
@@ -470,7 +639,8 @@ void JobManager::Run(const std::string& name) {
     }
     return finish(v1::Job::SUCCEEDED, absl::OkStatus(), nullptr);
   }
-  Log(LogLevel::kInfo, "job RUNNING on model " + job.model(), job.project_id(), name);
+  Log(LogLevel::kInfo, "job RUNNING on model " + job.model() + " (replica " + replica_id_ + ")",
+      job.project_id(), name);
   auto plan = BuildPlan(**bundle, *request, ctx);
   for (const auto& [stage, seconds] : ctx.timings()) {
     Metrics::Global().ObserveStage(stage, seconds);
@@ -492,14 +662,7 @@ void JobManager::Run(const std::string& name) {
     f->set_name(file);
     f->set_data(std::move(bytes));
   }
-  // The plan before its files: a plan whose files were lost to a crash is still a plan.
-  if (auto s = store_->PutPlan(name, plan->plan); !s.ok()) {
-    return finish(v1::Job::FAILED, s, nullptr);
-  }
-  if (auto s = store_->PutPlanFiles(name, files); !s.ok()) {
-    return finish(v1::Job::FAILED, s, nullptr);
-  }
-  finish(v1::Job::SUCCEEDED, absl::OkStatus(), &plan->plan.metrics());
+  finish(v1::Job::SUCCEEDED, absl::OkStatus(), &plan->plan.metrics(), &plan->plan, &files);
 }
 
 }  // namespace covplan::server

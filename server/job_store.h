@@ -47,6 +47,10 @@ struct TokenRecord {
   bool revoked = false;
 };
 
+// The message a claim stores (JobStore::ClaimJob): RUNNING for `owner` from `now_ms`, the
+// attempt counted, the progress of an attempt before cleared. Both backends use it.
+v1::Job ClaimedJob(v1::Job job, const std::string& owner, int64_t now_ms);
+
 class JobStore {
  public:
   // Opens (or creates) the store at `location` and brings its schema to LatestSchemaVersion(),
@@ -86,6 +90,45 @@ class JobStore {
   virtual absl::Status DeleteJob(const std::string& name) = 0;
   virtual absl::StatusOr<v1::Job> FindJobByRequestId(const std::string& project,
                                                      const std::string& request_id) = 0;
+  struct ActiveJobs {
+    uint64_t queued = 0;  // all projects
+    uint64_t project_queued_or_running = 0;
+  };
+  virtual absl::StatusOr<ActiveJobs> CountActiveJobs(const std::string& project) = 0;
+
+  // --- Work distribution: replicas sharing the store run its queued jobs (JobManager) ---
+  // A job a replica holds is RUNNING with that replica as its owner until its lease ends; the
+  // owner renews the lease while it runs the job. Writes of a held job are fenced by the owner:
+  // a replica whose job was taken over can no longer change it.
+  struct Claimed {
+    v1::Job job;  // RUNNING, as stored by the claim
+    bool cancel_requested = false;
+  };
+  // Claims the oldest QUEUED job, or else the oldest RUNNING one whose lease ended before
+  // `now_ms` (its replica stopped renewing: it died), for `owner` until now_ms + lease_ms. The
+  // stored message becomes RUNNING with attempt + 1, replica = owner, start time now, stage
+  // "loading model" (and taken_over_from the last owner, for a takeover). NotFound when there
+  // is no such job.
+  virtual absl::StatusOr<Claimed> ClaimJob(const std::string& owner, int64_t now_ms,
+                                           int64_t lease_ms) = 0;
+  // Extends the leases of every job `owner` holds to `until_ms`; the jobs it holds, each with
+  // whether a cancel was requested for it.
+  virtual absl::StatusOr<std::map<std::string, bool>> RenewLeases(const std::string& owner,
+                                                                  int64_t until_ms) = 0;
+  // Writes a job `owner` holds: its progress, or its end (then also its plan and files when
+  // given, all in one transaction; the lease ends). FAILED_PRECONDITION when `owner` does not
+  // hold it any more.
+  virtual absl::Status PutHeldJob(const v1::Job& job, const std::string& owner,
+                                  const v1::Plan* plan = nullptr,
+                                  const v1::PlanFiles* files = nullptr) = 0;
+  // Gives a held job back, as `job` (QUEUED), for any replica to claim (a replica stopping).
+  virtual absl::Status ReleaseJob(const v1::Job& job, const std::string& owner) = 0;
+  // Writes `job` (a CANCELLED one) over a job that is still QUEUED; FAILED_PRECONDITION when it
+  // is not (claimed meanwhile).
+  virtual absl::Status EndQueuedJob(const v1::Job& job) = 0;
+  // Asks the replica running a job to cancel it (seen at its next lease renewal, or by the
+  // replica that claims it next). NotFound for a job that is neither QUEUED nor RUNNING.
+  virtual absl::Status RequestCancel(const std::string& name) = 0;
 
   virtual absl::Status PutPlan(const std::string& job, const v1::Plan& plan) = 0;
   virtual absl::StatusOr<v1::Plan> GetPlan(const std::string& job) = 0;

@@ -44,6 +44,14 @@ void AddServeFlags(CLI::App& app, ServerConfig& c) {
                  "the job store: a PostgreSQL URI postgres://user@host:port/db (libpq's PG* "
                  "variables such as PGPASSWORD apply) or a SQLite file; default "
                  "<data-dir>/covplan.sqlite");
+  app.add_option("--replica-id", c.jobs.replica_id,
+                 "this replica's name among those sharing a PostgreSQL store (default "
+                 "<hostname>-<pid>-<random>)");
+  app.add_option("--job-lease-seconds", c.jobs.lease_s,
+                 "how long a replica's claim on a running job lasts unrenewed: a replica that "
+                 "dies has its jobs taken over after this")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 3600.0));
   app.add_option("--workers", c.jobs.workers, "planning jobs run at once")->capture_default_str();
   app.add_option("--queue", c.jobs.queue_capacity,
                  "jobs that may wait; more are RESOURCE_EXHAUSTED")

@@ -64,8 +64,13 @@ int Serve(ServerConfig config, JobStore* store,
          {config.data_dir, "<data dir>"},  // ignored unless absolute
          {std::filesystem::weakly_canonical(SharePath("", "."), ec).string(), "<share dir>"}});
   }
+  // A PostgreSQL store is shared by replicas (job_manager.h); a SQLite file belongs to one.
+  config.jobs.shared_store = store->backend() == "postgres";
   ModelManager models(store, config.models);
   JobManager jobs(store, &models, config.jobs);
+  Log(LogLevel::kInfo, "replica " + jobs.replica_id() +
+                           (config.jobs.shared_store ? ", sharing its job store with others"
+                                                     : ", alone on its job store"));
   std::atomic<bool> stopping{false};
   Authorizer auth(store, !config.insecure_no_auth);
   if (config.insecure_no_auth) {

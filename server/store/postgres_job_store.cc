@@ -94,6 +94,11 @@ const std::vector<Migration>& Migrations() {
        {"CREATE INDEX models_by_upload ON models (upload_path)",
         "CREATE INDEX jobs_by_request_id ON jobs (project, request_id)",
         "CREATE INDEX sessions_by_job ON sessions (job)"}},
+      {"a job's owner, lease and cancel request (work distribution)",
+       {"ALTER TABLE jobs ADD COLUMN owner TEXT NOT NULL DEFAULT ''",
+        "ALTER TABLE jobs ADD COLUMN lease_until BIGINT NOT NULL DEFAULT 0",
+        "ALTER TABLE jobs ADD COLUMN cancel_requested INTEGER NOT NULL DEFAULT 0",
+        "CREATE INDEX jobs_by_state ON jobs (state, created)"}},
   };
   return *steps;
 }
@@ -121,6 +126,16 @@ class PostgresJobStore final : public JobStore {
   absl::Status DeleteJob(const std::string& name) override;
   absl::StatusOr<v1::Job> FindJobByRequestId(const std::string& project,
                                              const std::string& request_id) override;
+  absl::StatusOr<ActiveJobs> CountActiveJobs(const std::string& project) override;
+  absl::StatusOr<Claimed> ClaimJob(const std::string& owner, int64_t now_ms,
+                                   int64_t lease_ms) override;
+  absl::StatusOr<std::map<std::string, bool>> RenewLeases(const std::string& owner,
+                                                          int64_t until_ms) override;
+  absl::Status PutHeldJob(const v1::Job& job, const std::string& owner, const v1::Plan* plan,
+                          const v1::PlanFiles* files) override;
+  absl::Status ReleaseJob(const v1::Job& job, const std::string& owner) override;
+  absl::Status EndQueuedJob(const v1::Job& job) override;
+  absl::Status RequestCancel(const std::string& name) override;
   absl::Status PutPlan(const std::string& job, const v1::Plan& plan) override;
   absl::StatusOr<v1::Plan> GetPlan(const std::string& job) override;
   absl::Status PutPlanFiles(const std::string& job, const v1::PlanFiles& files) override;
@@ -147,14 +162,19 @@ class PostgresJobStore final : public JobStore {
                                       const std::vector<const char*>& statements,
                                       const std::vector<Param>& params);
   absl::Status Migrate();
+  // Runs a statement of an open transaction (mu_ held); on failure rolls it back.
+  absl::StatusOr<Result> InTransaction(const std::string& what, const char* sql,
+                                       const std::vector<Param>& params);
   template <typename Message>
   absl::StatusOr<Message> One(const std::string& what, const char* sql,
                               const std::vector<Param>& params, const std::string& missing);
   template <typename Message>
   std::vector<Message> All(const std::string& what, const char* sql,
                            const std::vector<Param>& params);
+  // One statement that must change a row: `missing` (NOT_FOUND, or `code`) when none changed.
   absl::Status Updated(const std::string& what, const char* sql, const std::vector<Param>& params,
-                       const std::string& missing, Retry retry);
+                       const std::string& missing, Retry retry,
+                       absl::StatusCode code = absl::StatusCode::kNotFound);
 
   PGconn* conn_ = nullptr;
   std::string description_;
@@ -260,11 +280,11 @@ std::vector<Message> PostgresJobStore::All(const std::string& what, const char* 
 
 absl::Status PostgresJobStore::Updated(const std::string& what, const char* sql,
                                        const std::vector<Param>& params, const std::string& missing,
-                                       Retry retry) {
+                                       Retry retry, absl::StatusCode code) {
   std::lock_guard<std::mutex> lock(mu_);
   auto r = Run(what, sql, params, retry);
   if (!r.ok()) return r.status();
-  return Changed(r->get()) > 0 ? absl::OkStatus() : absl::NotFoundError(missing);
+  return Changed(r->get()) > 0 ? absl::OkStatus() : absl::Status(code, missing);
 }
 
 int PostgresJobStore::schema_version() {
@@ -514,6 +534,140 @@ std::vector<TokenRecord> PostgresJobStore::ListTokens(const std::string& project
 absl::Status PostgresJobStore::RevokeToken(const std::string& id) {
   return Updated("revoke token", "UPDATE tokens SET revoked = 1 WHERE id = $1", {id},
                  "no token " + id, kRetry);
+}
+
+absl::StatusOr<Result> PostgresJobStore::InTransaction(const std::string& what, const char* sql,
+                                                       const std::vector<Param>& params) {
+  auto r = Run(what, sql, params);
+  if (!r.ok()) (void)Run(what, "ROLLBACK");
+  return r;
+}
+
+absl::StatusOr<JobStore::ActiveJobs> PostgresJobStore::CountActiveJobs(const std::string& project) {
+  std::lock_guard<std::mutex> lock(mu_);
+  auto r = Run("count jobs",
+               "SELECT COUNT(*) FILTER (WHERE state = 1), COUNT(*) FILTER (WHERE project = $1) "
+               "FROM jobs WHERE state IN (1, 2)",
+               {project}, kRetry);
+  if (!r.ok()) return r.status();
+  return ActiveJobs{static_cast<uint64_t>(Integer(r->get(), 0, 0)),
+                    static_cast<uint64_t>(Integer(r->get(), 0, 1))};
+}
+
+absl::StatusOr<JobStore::Claimed> PostgresJobStore::ClaimJob(const std::string& owner,
+                                                             int64_t now_ms, int64_t lease_ms) {
+  std::lock_guard<std::mutex> lock(mu_);
+  const std::string what = "claim job";
+  if (auto begin = Run(what, "BEGIN"); !begin.ok()) return begin.status();
+  // SKIP LOCKED: replicas claiming at once take different jobs, none waits for another.
+  auto row = InTransaction(
+      what,
+      "SELECT message, cancel_requested FROM jobs WHERE state = 1 OR (state = 2 AND lease_until "
+      "< $1) ORDER BY state = 2, created, name COLLATE \"C\" LIMIT 1 FOR UPDATE SKIP LOCKED",
+      {now_ms});
+  if (!row.ok()) return row.status();
+  Claimed claimed;
+  if (PQntuples(row->get()) == 0 || !claimed.job.ParseFromString(Bytes(row->get(), 0, 0))) {
+    (void)Run(what, "ROLLBACK");
+    return absl::NotFoundError("no job to claim");
+  }
+  claimed.cancel_requested = Integer(row->get(), 0, 1) != 0;
+  claimed.job = ClaimedJob(std::move(claimed.job), owner, now_ms);
+  if (auto up = InTransaction(what,
+                              "UPDATE jobs SET state = 2, owner = $1, lease_until = $2, message = "
+                              "$3 WHERE name = $4",
+                              {owner, now_ms + lease_ms,
+                               Param::Bytes(claimed.job.SerializeAsString()), claimed.job.name()});
+      !up.ok()) {
+    return up.status();
+  }
+  if (auto commit = Run(what, "COMMIT"); !commit.ok()) return commit.status();
+  return claimed;
+}
+
+absl::StatusOr<std::map<std::string, bool>> PostgresJobStore::RenewLeases(const std::string& owner,
+                                                                          int64_t until_ms) {
+  std::lock_guard<std::mutex> lock(mu_);
+  auto r = Run("renew leases",
+               "UPDATE jobs SET lease_until = $1 WHERE owner = $2 AND state = 2 RETURNING name, "
+               "cancel_requested",
+               {until_ms, owner}, kRetry);
+  if (!r.ok()) return r.status();
+  std::map<std::string, bool> held;
+  for (int i = 0; i < PQntuples(r->get()); ++i) {
+    held[Bytes(r->get(), i, 0)] = Integer(r->get(), i, 1) != 0;
+  }
+  return held;
+}
+
+namespace {
+constexpr char kPutHeldJob[] =
+    "UPDATE jobs SET state = $1, message = $2, lease_until = CASE WHEN $3::integer = 1 THEN 0 "
+    "ELSE lease_until END WHERE name = $4 AND owner = $5 AND state = 2";
+}  // namespace
+
+absl::Status PostgresJobStore::PutHeldJob(const v1::Job& job, const std::string& owner,
+                                          const v1::Plan* plan, const v1::PlanFiles* files) {
+  std::lock_guard<std::mutex> lock(mu_);
+  const std::string what = "store job";
+  const std::vector<Param> params = {
+      static_cast<int64_t>(job.state()), Param::Bytes(job.SerializeAsString()),
+      static_cast<int64_t>(Terminal(job.state()) ? 1 : 0), job.name(), owner};
+  const absl::Status lost =
+      absl::FailedPreconditionError("job " + job.name() + " is no longer held by " + owner);
+  if (plan == nullptr && files == nullptr) {  // one statement: may be sent again
+    auto r = Run(what, kPutHeldJob, params, kRetry);
+    if (!r.ok()) return r.status();
+    return Changed(r->get()) > 0 ? absl::OkStatus() : lost;
+  }
+  if (auto begin = Run(what, "BEGIN"); !begin.ok()) return begin.status();
+  auto r = InTransaction(what, kPutHeldJob, params);
+  if (!r.ok()) return r.status();
+  if (Changed(r->get()) == 0) {
+    (void)Run(what, "ROLLBACK");
+    return lost;
+  }
+  if (plan != nullptr) {
+    if (auto p = InTransaction("store plan",
+                               "INSERT INTO plans (job, message) VALUES ($1, $2) ON CONFLICT "
+                               "(job) DO UPDATE SET message = excluded.message",
+                               {job.name(), Param::Bytes(plan->SerializeAsString())});
+        !p.ok()) {
+      return p.status();
+    }
+  }
+  if (files != nullptr) {
+    if (auto f = InTransaction("store plan files",
+                               "INSERT INTO plan_files (job, message) VALUES ($1, $2) ON "
+                               "CONFLICT (job) DO UPDATE SET message = excluded.message",
+                               {job.name(), Param::Bytes(files->SerializeAsString())});
+        !f.ok()) {
+      return f.status();
+    }
+  }
+  return Run(what, "COMMIT").status();
+}
+
+absl::Status PostgresJobStore::ReleaseJob(const v1::Job& job, const std::string& owner) {
+  return Updated("release job",
+                 "UPDATE jobs SET state = 1, owner = '', lease_until = 0, message = $1 WHERE name "
+                 "= $2 AND owner = $3 AND state = 2",
+                 {Param::Bytes(job.SerializeAsString()), job.name(), owner},
+                 "job " + job.name() + " is no longer held by " + owner, kRetry,
+                 absl::StatusCode::kFailedPrecondition);
+}
+
+absl::Status PostgresJobStore::EndQueuedJob(const v1::Job& job) {
+  return Updated(
+      "end queued job", "UPDATE jobs SET state = $1, message = $2 WHERE name = $3 AND state = 1",
+      {static_cast<int64_t>(job.state()), Param::Bytes(job.SerializeAsString()), job.name()},
+      "job " + job.name() + " is no longer QUEUED", kRetry, absl::StatusCode::kFailedPrecondition);
+}
+
+absl::Status PostgresJobStore::RequestCancel(const std::string& name) {
+  return Updated("request cancel",
+                 "UPDATE jobs SET cancel_requested = 1 WHERE name = $1 AND state IN (1, 2)", {name},
+                 "no queued or running job " + name, kRetry);
 }
 
 }  // namespace

@@ -93,6 +93,16 @@ class SqliteJobStore final : public JobStore {
   absl::Status DeleteJob(const std::string& name) override;
   absl::StatusOr<v1::Job> FindJobByRequestId(const std::string& project,
                                              const std::string& request_id) override;
+  absl::StatusOr<ActiveJobs> CountActiveJobs(const std::string& project) override;
+  absl::StatusOr<Claimed> ClaimJob(const std::string& owner, int64_t now_ms,
+                                   int64_t lease_ms) override;
+  absl::StatusOr<std::map<std::string, bool>> RenewLeases(const std::string& owner,
+                                                          int64_t until_ms) override;
+  absl::Status PutHeldJob(const v1::Job& job, const std::string& owner, const v1::Plan* plan,
+                          const v1::PlanFiles* files) override;
+  absl::Status ReleaseJob(const v1::Job& job, const std::string& owner) override;
+  absl::Status EndQueuedJob(const v1::Job& job) override;
+  absl::Status RequestCancel(const std::string& name) override;
   absl::Status PutPlan(const std::string& job, const v1::Plan& plan) override;
   absl::StatusOr<v1::Plan> GetPlan(const std::string& job) override;
   absl::Status PutPlanFiles(const std::string& job, const v1::PlanFiles& files) override;
@@ -107,6 +117,9 @@ class SqliteJobStore final : public JobStore {
  private:
   absl::Status Exec(const std::string& sql);
   absl::Status Migrate();
+  // One statement of a transaction (mu_ held): its error, after a ROLLBACK.
+  absl::Status StepOrRollback(Statement& st, const std::string& what);
+  absl::Status PutPlanLocked(const char* table, const std::string& job, const std::string& bytes);
   std::string path_;
   sqlite3* db_ = nullptr;
   std::mutex mu_;
@@ -169,6 +182,11 @@ const std::vector<Migration>& Migrations() {
        {"CREATE INDEX IF NOT EXISTS models_by_upload ON models (upload_path)",
         "CREATE INDEX IF NOT EXISTS jobs_by_request_id ON jobs (project, request_id)",
         "CREATE INDEX IF NOT EXISTS sessions_by_job ON sessions (job)"}},
+      {"a job's owner, lease and cancel request (work distribution)",
+       {"ALTER TABLE jobs ADD COLUMN owner TEXT NOT NULL DEFAULT ''",
+        "ALTER TABLE jobs ADD COLUMN lease_until INTEGER NOT NULL DEFAULT 0",
+        "ALTER TABLE jobs ADD COLUMN cancel_requested INTEGER NOT NULL DEFAULT 0",
+        "CREATE INDEX IF NOT EXISTS jobs_by_state ON jobs (state, created)"}},
   };
   return *steps;
 }
@@ -457,6 +475,128 @@ absl::Status SqliteJobStore::RevokeToken(const std::string& id) {
   st.Text(1, id);
   if (st.Step() != SQLITE_DONE) return Error(db_, "revoke token");
   return sqlite3_changes(db_) > 0 ? absl::OkStatus() : absl::NotFoundError("no token " + id);
+}
+
+absl::StatusOr<JobStore::ActiveJobs> SqliteJobStore::CountActiveJobs(const std::string& project) {
+  std::lock_guard<std::mutex> lock(mu_);
+  Statement st(db_,
+               "SELECT COALESCE(SUM(state = 1), 0), COALESCE(SUM(project = ? AND state IN (1, 2)), "
+               "0) FROM jobs WHERE state IN (1, 2)");
+  st.Text(1, project);
+  if (st.Step() != SQLITE_ROW) return Error(db_, "count jobs");
+  return ActiveJobs{std::stoull(st.Column(0)), std::stoull(st.Column(1))};
+}
+
+absl::Status SqliteJobStore::StepOrRollback(Statement& st, const std::string& what) {
+  if (st.Step() == SQLITE_DONE) return absl::OkStatus();
+  const absl::Status error = Error(db_, what);
+  (void)Exec("ROLLBACK");
+  return error;
+}
+
+absl::StatusOr<JobStore::Claimed> SqliteJobStore::ClaimJob(const std::string& owner, int64_t now_ms,
+                                                           int64_t lease_ms) {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (auto s = Exec("BEGIN IMMEDIATE"); !s.ok()) return s;
+  Claimed claimed;
+  {
+    Statement st(db_,
+                 "SELECT message, cancel_requested FROM jobs WHERE state = 1 OR (state = 2 AND "
+                 "lease_until < ?) ORDER BY state = 2, created, name LIMIT 1");
+    st.Int(1, now_ms);
+    if (st.Step() != SQLITE_ROW || !claimed.job.ParseFromString(st.Column(0))) {
+      (void)Exec("ROLLBACK");
+      return absl::NotFoundError("no job to claim");
+    }
+    claimed.cancel_requested = st.Column(1) != "0";
+  }
+  claimed.job = ClaimedJob(std::move(claimed.job), owner, now_ms);
+  Statement up(db_,
+               "UPDATE jobs SET state = 2, owner = ?, lease_until = ?, message = ? WHERE name = ?");
+  up.Text(1, owner).Int(2, now_ms + lease_ms).Blob(3, claimed.job.SerializeAsString());
+  up.Text(4, claimed.job.name());
+  if (auto s = StepOrRollback(up, "claim job"); !s.ok()) return s;
+  if (auto s = Exec("COMMIT"); !s.ok()) return s;
+  return claimed;
+}
+
+absl::StatusOr<std::map<std::string, bool>> SqliteJobStore::RenewLeases(const std::string& owner,
+                                                                        int64_t until_ms) {
+  std::lock_guard<std::mutex> lock(mu_);
+  Statement st(db_,
+               "UPDATE jobs SET lease_until = ? WHERE owner = ? AND state = 2 RETURNING name, "
+               "cancel_requested");
+  st.Int(1, until_ms).Text(2, owner);
+  std::map<std::string, bool> held;
+  int rc = 0;
+  while ((rc = st.Step()) == SQLITE_ROW) held[st.Column(0)] = st.Column(1) != "0";
+  if (rc != SQLITE_DONE) return Error(db_, "renew leases");
+  return held;
+}
+
+absl::Status SqliteJobStore::PutPlanLocked(const char* table, const std::string& job,
+                                           const std::string& bytes) {
+  Statement st(
+      db_,
+      absl::StrFormat("INSERT OR REPLACE INTO %s (job, message) VALUES (?, ?)", table).c_str());
+  st.Text(1, job).Blob(2, bytes);
+  return StepOrRollback(st, absl::StrFormat("store %s", table));
+}
+
+absl::Status SqliteJobStore::PutHeldJob(const v1::Job& job, const std::string& owner,
+                                        const v1::Plan* plan, const v1::PlanFiles* files) {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (auto s = Exec("BEGIN IMMEDIATE"); !s.ok()) return s;
+  Statement st(db_,
+               "UPDATE jobs SET state = ?, message = ?, lease_until = CASE WHEN ? THEN 0 ELSE "
+               "lease_until END WHERE name = ? AND owner = ? AND state = 2");
+  st.Int(1, job.state()).Blob(2, job.SerializeAsString()).Int(3, Terminal(job.state()) ? 1 : 0);
+  st.Text(4, job.name()).Text(5, owner);
+  if (auto s = StepOrRollback(st, "store job"); !s.ok()) return s;
+  if (sqlite3_changes(db_) == 0) {
+    (void)Exec("ROLLBACK");
+    return absl::FailedPreconditionError("job " + job.name() + " is no longer held by " + owner);
+  }
+  if (plan != nullptr) {
+    if (auto s = PutPlanLocked("plans", job.name(), plan->SerializeAsString()); !s.ok()) return s;
+  }
+  if (files != nullptr) {
+    if (auto s = PutPlanLocked("plan_files", job.name(), files->SerializeAsString()); !s.ok()) {
+      return s;
+    }
+  }
+  return Exec("COMMIT");
+}
+
+absl::Status SqliteJobStore::ReleaseJob(const v1::Job& job, const std::string& owner) {
+  std::lock_guard<std::mutex> lock(mu_);
+  Statement st(db_,
+               "UPDATE jobs SET state = 1, owner = '', lease_until = 0, message = ? WHERE name = ? "
+               "AND owner = ? AND state = 2");
+  st.Blob(1, job.SerializeAsString()).Text(2, job.name()).Text(3, owner);
+  if (st.Step() != SQLITE_DONE) return Error(db_, "release job");
+  return sqlite3_changes(db_) > 0 ? absl::OkStatus()
+                                  : absl::FailedPreconditionError("job " + job.name() +
+                                                                  " is no longer held by " + owner);
+}
+
+absl::Status SqliteJobStore::EndQueuedJob(const v1::Job& job) {
+  std::lock_guard<std::mutex> lock(mu_);
+  Statement st(db_, "UPDATE jobs SET state = ?, message = ? WHERE name = ? AND state = 1");
+  st.Int(1, job.state()).Blob(2, job.SerializeAsString()).Text(3, job.name());
+  if (st.Step() != SQLITE_DONE) return Error(db_, "end queued job");
+  return sqlite3_changes(db_) > 0
+             ? absl::OkStatus()
+             : absl::FailedPreconditionError("job " + job.name() + " is no longer QUEUED");
+}
+
+absl::Status SqliteJobStore::RequestCancel(const std::string& name) {
+  std::lock_guard<std::mutex> lock(mu_);
+  Statement st(db_, "UPDATE jobs SET cancel_requested = 1 WHERE name = ? AND state IN (1, 2)");
+  st.Text(1, name);
+  if (st.Step() != SQLITE_DONE) return Error(db_, "request cancel");
+  return sqlite3_changes(db_) > 0 ? absl::OkStatus()
+                                  : absl::NotFoundError("no queued or running job " + name);
 }
 
 }  // namespace covplan::server
