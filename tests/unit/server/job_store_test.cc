@@ -277,6 +277,154 @@ TEST_P(JobStoreContract, ConcurrentWritersLoseNothingAndAReopenedStoreHasIt) {
   EXPECT_EQ(store_->ListJobs("p", v1::Job::SUCCEEDED).size(), 240u);
 }
 
+TEST_P(JobStoreContract, JobsAreClaimedOldestFirstLeasedFencedAndTakenOver) {
+  ASSERT_TRUE(store_->PutJob(Job("p", "b", 2)).ok());
+  ASSERT_TRUE(store_->PutJob(Job("p", "a", 1)).ok());
+  ASSERT_TRUE(store_->PutJob(Job("p", "done", 0, v1::Job::SUCCEEDED)).ok());
+  EXPECT_EQ(store_->CountActiveJobs("p")->queued, 2u);
+  auto a = store_->ClaimJob("replica-A", 1000, 100);
+  ASSERT_TRUE(a.ok()) << a.status();
+  EXPECT_EQ(a->job.name(), "projects/p/jobs/a");
+  EXPECT_EQ(a->job.state(), v1::Job::RUNNING);
+  EXPECT_EQ(a->job.attempt(), 1);
+  EXPECT_EQ(a->job.replica(), "replica-A");
+  EXPECT_EQ(a->job.start_time_unix_ms(), 1000);
+  EXPECT_FALSE(a->cancel_requested);
+  EXPECT_EQ(store_->GetJob("projects/p/jobs/a")->state(), v1::Job::RUNNING);  // as stored
+  auto b = store_->ClaimJob("replica-B", 1000, 100);
+  ASSERT_TRUE(b.ok()) << b.status();
+  EXPECT_EQ(b->job.name(), "projects/p/jobs/b");
+  EXPECT_TRUE(absl::IsNotFound(store_->ClaimJob("replica-A", 1050, 100).status()));
+  const auto active = store_->CountActiveJobs("p");
+  EXPECT_EQ(active->queued, 0u);
+  EXPECT_EQ(active->project_queued_or_running, 2u);
+  EXPECT_EQ(store_->CountActiveJobs("q")->project_queued_or_running, 0u);
+
+  // A renews (its lease now ends at 1200, B's at 1100); only the holder may write.
+  auto held = store_->RenewLeases("replica-A", 1200);
+  ASSERT_TRUE(held.ok()) << held.status();
+  EXPECT_EQ(*held, (std::map<std::string, bool>{{"projects/p/jobs/a", false}}));
+  v1::Job progress = a->job;
+  progress.set_stage("rewards");
+  EXPECT_TRUE(absl::IsFailedPrecondition(store_->PutHeldJob(progress, "replica-B")));
+  ASSERT_TRUE(store_->PutHeldJob(progress, "replica-A").ok());
+  EXPECT_EQ(store_->GetJob("projects/p/jobs/a")->stage(), "rewards");
+
+  // At 1150 B's lease has run out, A's not: B's job is taken over (by A), from the start.
+  auto taken = store_->ClaimJob("replica-A", 1150, 100);
+  ASSERT_TRUE(taken.ok()) << taken.status();
+  EXPECT_EQ(taken->job.name(), "projects/p/jobs/b");
+  EXPECT_EQ(taken->job.attempt(), 2);
+  EXPECT_EQ(taken->job.taken_over_from(), "replica-B");
+  EXPECT_EQ(taken->job.replica(), "replica-A");
+  v1::Job late = b->job;  // B, back from a pause, cannot write over A's run
+  late.set_state(v1::Job::SUCCEEDED);
+  v1::Plan plan;
+  plan.set_robot("from B");
+  EXPECT_TRUE(absl::IsFailedPrecondition(store_->PutHeldJob(late, "replica-B", &plan)));
+  EXPECT_TRUE(absl::IsNotFound(store_->GetPlan("projects/p/jobs/b").status()));
+  EXPECT_TRUE(store_->RenewLeases("replica-B", 1300)->empty());
+
+  // A's end, with its plan and files, in one write; the job is then claimed by no one.
+  v1::Job end = taken->job;
+  end.set_state(v1::Job::SUCCEEDED);
+  plan.set_robot("from A");
+  v1::PlanFiles files;
+  files.add_files()->set_name("plan.json");
+  ASSERT_TRUE(store_->PutHeldJob(end, "replica-A", &plan, &files).ok());
+  EXPECT_EQ(store_->GetPlan("projects/p/jobs/b")->robot(), "from A");
+  EXPECT_EQ(store_->GetPlanFiles("projects/p/jobs/b")->files_size(), 1);
+  EXPECT_EQ(store_->GetJob("projects/p/jobs/b")->state(), v1::Job::SUCCEEDED);
+  EXPECT_TRUE(absl::IsFailedPrecondition(store_->PutHeldJob(end, "replica-A")));  // it ended
+  // Nothing else to claim while A's lease on a (to 1200) holds.
+  EXPECT_TRUE(absl::IsNotFound(store_->ClaimJob("replica-C", 1160, 100).status()));
+
+  // Given back: QUEUED again, and the next claim counts another attempt.
+  v1::Job back = progress;
+  back.set_state(v1::Job::QUEUED);
+  back.set_stage("queued");
+  EXPECT_TRUE(absl::IsFailedPrecondition(store_->ReleaseJob(back, "replica-C")));
+  ASSERT_TRUE(store_->ReleaseJob(back, "replica-A").ok());
+  EXPECT_EQ(store_->GetJob("projects/p/jobs/a")->state(), v1::Job::QUEUED);
+  auto again = store_->ClaimJob("replica-C", 2000, 100);
+  ASSERT_TRUE(again.ok()) << again.status();
+  EXPECT_EQ(again->job.name(), "projects/p/jobs/a");
+  EXPECT_EQ(again->job.attempt(), 2);
+  EXPECT_TRUE(again->job.taken_over_from().empty());  // given back, not taken over
+}
+
+TEST_P(JobStoreContract, CancelsReachQueuedAndRunningJobsAndNotFinishedOnes) {
+  ASSERT_TRUE(store_->PutJob(Job("p", "queued", 1)).ok());
+  ASSERT_TRUE(store_->PutJob(Job("p", "running", 2)).ok());
+  ASSERT_TRUE(store_->PutJob(Job("p", "done", 3, v1::Job::SUCCEEDED)).ok());
+  // A queued job's cancel request is handed to whoever claims it.
+  ASSERT_TRUE(store_->RequestCancel("projects/p/jobs/queued").ok());
+  auto claimed = store_->ClaimJob("r", 10, 1000);
+  ASSERT_TRUE(claimed.ok());
+  EXPECT_EQ(claimed->job.name(), "projects/p/jobs/queued");
+  EXPECT_TRUE(claimed->cancel_requested);
+  // A running job's, to its owner at the next renewal.
+  auto running = store_->ClaimJob("r", 10, 1000);
+  ASSERT_TRUE(running.ok());
+  EXPECT_FALSE(running->cancel_requested);
+  ASSERT_TRUE(store_->RequestCancel("projects/p/jobs/running").ok());
+  EXPECT_TRUE(store_->RenewLeases("r", 2000)->at("projects/p/jobs/running"));
+  EXPECT_TRUE(absl::IsNotFound(store_->RequestCancel("projects/p/jobs/done")));
+  EXPECT_TRUE(absl::IsNotFound(store_->RequestCancel("projects/p/jobs/none")));
+  // A queued job ends CANCELLED only while it is still queued.
+  ASSERT_TRUE(store_->PutJob(Job("p", "later", 4)).ok());
+  v1::Job cancelled = Job("p", "later", 4, v1::Job::CANCELLED);
+  ASSERT_TRUE(store_->EndQueuedJob(cancelled).ok());
+  EXPECT_EQ(store_->GetJob("projects/p/jobs/later")->state(), v1::Job::CANCELLED);
+  EXPECT_TRUE(absl::IsFailedPrecondition(store_->EndQueuedJob(cancelled)));
+  EXPECT_TRUE(absl::IsFailedPrecondition(
+      store_->EndQueuedJob(Job("p", "running", 2, v1::Job::CANCELLED))));
+}
+
+TEST_P(JobStoreContract, ReplicasClaimingAtOnceRunEveryJobExactlyOnce) {
+  constexpr int kJobs = 60, kReplicas = 4;
+  for (int i = 0; i < kJobs; ++i) ASSERT_TRUE(store_->PutJob(Job("p", absl::StrCat("j", i), i)).ok());
+  // Each replica its own connection to the store.
+  std::vector<std::unique_ptr<JobStore>> replicas;
+  for (int r = 0; r < kReplicas; ++r) {
+    auto opened = JobStore::Open(location_);
+    ASSERT_TRUE(opened.ok()) << opened.status();
+    replicas.push_back(std::move(*opened));
+  }
+  std::vector<std::vector<std::string>> claimed(kReplicas);
+  std::vector<std::thread> threads;
+  for (int r = 0; r < kReplicas; ++r) {
+    threads.emplace_back([&, r] {
+      for (;;) {
+        auto c = replicas[r]->ClaimJob(absl::StrCat("replica-", r), 100, 60000);
+        if (!c.ok()) break;
+        claimed[r].push_back(c->job.name());
+        v1::Job end = c->job;
+        end.set_state(v1::Job::SUCCEEDED);
+        v1::Plan plan;
+        if (!replicas[r]->PutHeldJob(end, absl::StrCat("replica-", r), &plan).ok()) break;
+      }
+    });
+  }
+  for (auto& t : threads) t.join();
+  std::vector<std::string> all;
+  for (const auto& c : claimed) all.insert(all.end(), c.begin(), c.end());
+  std::sort(all.begin(), all.end());
+  EXPECT_EQ(all.size(), static_cast<size_t>(kJobs));
+  EXPECT_EQ(std::unique(all.begin(), all.end()), all.end()) << "a job claimed twice";
+  EXPECT_EQ(store_->ListJobs("p", v1::Job::SUCCEEDED).size(), static_cast<size_t>(kJobs));
+  int replicas_that_worked = 0;
+  for (const auto& c : claimed) replicas_that_worked += !c.empty();
+  std::printf("claims per replica:");
+  for (const auto& c : claimed) std::printf(" %zu", c.size());
+  std::printf("\n");
+  // SQLite serialises its writers (a replica alone on its file); PostgreSQL's claims skip the
+  // rows others hold, so the replicas share the work.
+  if (GetParam() == "postgres") {
+    EXPECT_GE(replicas_that_worked, 2);
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Backends, JobStoreContract, ::testing::Values("sqlite", "postgres"),
                          [](const auto& info) { return info.param; });
 
