@@ -52,16 +52,12 @@ void EndCancelled(v1::Job& j, int reason_value) {
 
 }  // namespace
 
-namespace {
-
 std::string DefaultReplicaId() {
   char host[256] = "";
   if (gethostname(host, sizeof(host) - 1) != 0 || host[0] == '\0') std::strcpy(host, "covplan");
   std::random_device random;  // an id, not a plan's choice: no seed
   return absl::StrFormat("%s-%d-%04x", host, static_cast<int>(getpid()), random() & 0xffff);
 }
-
-}  // namespace
 
 JobManager::JobManager(JobStore* store, ModelManager* models, JobLimits limits)
     : store_(store),

@@ -49,6 +49,10 @@ struct JobLimits {
   bool shared_store = false;
 };
 
+// <hostname>-<pid>-<4 random hex digits>: a replica id that differs between processes, also
+// between a process and its restart.
+std::string DefaultReplicaId();
+
 class JobManager {
  public:
   // Create checks a request completely before it is queued: its options against the model

@@ -48,22 +48,44 @@ ModelManager::ModelManager(JobStore* store, ModelManagerOptions options)
   upload_dir_ = (fs::path(options_.data_dir) / "uploads").string();
   bundle_dir_ = (fs::path(options_.data_dir) / "bundles").string();
   work_dir_ = (fs::path(options_.data_dir) / "conversions").string();
+  if (options_.shared_store) work_dir_ = (fs::path(work_dir_) / options_.replica_id).string();
   for (const auto& d : {upload_dir_, bundle_dir_, work_dir_}) fs::create_directories(d);
-  // Uploads a previous process was receiving when it died, and its conversions' work
-  // folders: nothing refers to them any more.
+  // Uploads a previous process was receiving when it died, and its conversions' work folders:
+  // nothing refers to them any more. With other replicas in the same folders, only what is a
+  // day old (theirs are in use).
   std::error_code ec;
+  const auto old = [&](const fs::directory_entry& e) {
+    if (!options_.shared_store) return true;
+    const auto written = fs::last_write_time(e.path(), ec);
+    return !ec && fs::file_time_type::clock::now() - written > std::chrono::hours(24);
+  };
   for (const auto& entry : fs::directory_iterator(upload_dir_, ec)) {
-    if (entry.path().filename().string().rfind("receiving-", 0) == 0) {
+    if (entry.path().filename().string().rfind("receiving-", 0) == 0 && old(entry)) {
       Log(LogLevel::kInfo,
           "removing the partial upload " + entry.path().filename().string() + " of a previous run");
       fs::remove(entry.path(), ec);
     }
   }
-  for (const auto& entry : fs::directory_iterator(work_dir_, ec)) fs::remove_all(entry.path(), ec);
-  // Conversions interrupted by a restart are queued again (their uploads are on disk).
-  for (const auto& m : store_->ListModels("")) {
-    if (m.state() == v1::Model::PENDING || m.state() == v1::Model::CONVERTING) {
-      queue_.push_back(m.name());
+  const std::string work_root = (fs::path(options_.data_dir) / "conversions").string();
+  for (const auto& entry : fs::directory_iterator(work_root, ec)) {
+    if (entry.path() != fs::path(work_dir_) && old(entry)) fs::remove_all(entry.path(), ec);
+  }
+  if (options_.shared_store) {
+    TakeOverOrphans();
+    orphans_ = std::thread([this] {
+      std::unique_lock<std::mutex> lock(mu_);
+      while (!orphans_cv_.wait_for(lock, std::chrono::seconds(60), [&] { return stopping_; })) {
+        lock.unlock();
+        TakeOverOrphans();
+        lock.lock();
+      }
+    });
+  } else {
+    // Conversions interrupted by a restart are queued again (their uploads are on disk).
+    for (const auto& m : store_->ListModels("")) {
+      if (m.state() == v1::Model::PENDING || m.state() == v1::Model::CONVERTING) {
+        queue_.push_back(m.name());
+      }
     }
   }
   for (int i = 0; i < std::max(1, options_.converters); ++i) {
@@ -73,6 +95,27 @@ ModelManager::ModelManager(JobStore* store, ModelManagerOptions options)
 
 ModelManager::~ModelManager() { Shutdown(); }
 
+void ModelManager::TakeOverOrphans() {
+  // No conversion runs longer than its timeout: one CONVERTING (or PENDING) for longer lost its
+  // replica. Its time is set now, so other replicas looking meanwhile leave it to this one.
+  const int64_t orphaned_before =
+      NowMs() - static_cast<int64_t>((options_.conversion_timeout_max_s + 60) * 1000);
+  for (auto m : store_->ListModels("")) {
+    if (m.state() != v1::Model::PENDING && m.state() != v1::Model::CONVERTING) continue;
+    if (m.update_time_unix_ms() >= orphaned_before) continue;
+    m.set_update_time_unix_ms(NowMs());
+    if (!store_->UpdateModel(m).ok()) continue;
+    Log(LogLevel::kWarning,
+        "model " + m.name() + ": its conversion's replica is gone; converting it here",
+        m.project_id());
+    std::lock_guard<std::mutex> lock(mu_);
+    if (std::find(queue_.begin(), queue_.end(), m.name()) == queue_.end()) {
+      queue_.push_back(m.name());
+      cv_.notify_one();
+    }
+  }
+}
+
 void ModelManager::Shutdown() {
   {
     std::lock_guard<std::mutex> lock(mu_);
@@ -80,9 +123,11 @@ void ModelManager::Shutdown() {
     for (auto& [name, cancel] : running_) *cancel = true;
   }
   cv_.notify_all();
+  orphans_cv_.notify_all();
   for (auto& c : converters_) {
     if (c.joinable()) c.join();
   }
+  if (orphans_.joinable()) orphans_.join();
 }
 
 absl::StatusOr<ModelManager::CheckedHeader> ModelManager::CheckHeader(
@@ -387,8 +432,8 @@ void ModelManager::Convert(const std::string& name) {
         m.project_id());
   } else if (!stored.ok()) {  // the store cannot be written: the next start converts it again
     Log(LogLevel::kWarning,
-        "model " + m.name() + ": its conversion's result not stored: " +
-            std::string(stored.message()),
+        "model " + m.name() +
+            ": its conversion's result not stored: " + std::string(stored.message()),
         m.project_id());
   }
   fs::remove_all(work, ec);

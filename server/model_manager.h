@@ -49,6 +49,14 @@ struct ModelManagerOptions {
   uint64_t conversion_address_space_bytes = 32ull << 30;
   uint64_t conversion_stack_bytes = 64ull << 20;
   int converters = 2;
+  // Replicas sharing the job store and the data directory (job_manager.h): each works in its
+  // own conversions/<replica_id>/ folder; a start removes only what is a day old of the others'
+  // partial uploads and work folders, and takes over a conversion only once it has been
+  // CONVERTING longer than any conversion may run (conversion_timeout_max_s + 60 s: its replica
+  // died), looking for such every minute. Alone (shared_store false): a start removes every
+  // partial upload and work folder and converts again what was PENDING or CONVERTING.
+  bool shared_store = false;
+  std::string replica_id;
 };
 
 // The limits the converter of a file of file_bytes runs under.
@@ -104,6 +112,8 @@ class ModelManager {
  private:
   void ConverterLoop();
   void Convert(const std::string& name);
+  // Shared store: queues the conversions whose replica died (see ModelManagerOptions).
+  void TakeOverOrphans();
 
   JobStore* store_;
   ModelManagerOptions options_;
@@ -119,6 +129,8 @@ class ModelManager {
   // stays CONVERTING, redone at the next start) and by Delete (its result is not wanted).
   std::map<std::string, std::atomic<bool>*> running_;
   std::vector<std::thread> converters_;
+  std::thread orphans_;  // shared store: TakeOverOrphans every minute
+  std::condition_variable orphans_cv_;
   std::map<std::string, int> converting_;         // conversions running, by project
   std::map<std::string, uint64_t> last_started_;  // by project: the value of starts_ then
   uint64_t starts_ = 0;

@@ -66,6 +66,9 @@ int Serve(ServerConfig config, JobStore* store,
   }
   // A PostgreSQL store is shared by replicas (job_manager.h); a SQLite file belongs to one.
   config.jobs.shared_store = store->backend() == "postgres";
+  if (config.jobs.replica_id.empty()) config.jobs.replica_id = DefaultReplicaId();
+  config.models.shared_store = config.jobs.shared_store;
+  config.models.replica_id = config.jobs.replica_id;
   ModelManager models(store, config.models);
   JobManager jobs(store, &models, config.jobs);
   Log(LogLevel::kInfo, "replica " + jobs.replica_id() +

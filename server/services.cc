@@ -9,6 +9,7 @@
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_format.h"
 #include "core/model/profile_loader.h"
+#include "core/util/file_io.h"
 #include "core/util/sha256.h"
 #include "server/api_error.h"
 #include "server/page_token.h"
@@ -145,9 +146,10 @@ grpc::Status ModelServiceImpl::UploadModel(grpc::ServerContext* ctx,
       if (--it->second.count == 0) self->receiving_.erase(it);
     }
   } release{this, header};
-  const std::string tmp = (fs::path(models_->upload_dir()) /
-                           absl::StrFormat("receiving-%p-%d", static_cast<void*>(&msg), ::getpid()))
-                              .string();
+  const std::string tmp =
+      (fs::path(models_->upload_dir()) /
+       absl::StrFormat("receiving-%p-%s", static_cast<void*>(&msg), ProcessTag()))
+          .string();
   uint64_t bytes = 0;
   Sha256 hash;
   {

@@ -8,7 +8,6 @@
 #include <map>
 #include <sstream>
 
-#include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "core/model/internal/bundle_codec.h"
 #include "core/util/file_io.h"
@@ -165,9 +164,7 @@ absl::StatusOr<CachedBundle> ConvertIntoCache(const std::string& model_path,
   // Build beside the final place, then swap in, so a crash never leaves half a bundle there.
   // The temporary name is the host's and the process's: replicas on several hosts (each its own
   // pid 1, in containers) may share the cache folder.
-  char host[256] = "";
-  if (gethostname(host, sizeof(host) - 1) != 0) host[0] = '\0';
-  const std::string tmp = absl::StrCat(out.dir, ".tmp.", host, ".", ::getpid());
+  const std::string tmp = out.dir + ".tmp." + ProcessTag();
   fs::remove_all(tmp, ec);
   if (auto s = SaveBundle(out.bundle, tmp); !s.ok()) return s;
   fs::rename(tmp, out.dir, ec);

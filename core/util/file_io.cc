@@ -48,7 +48,7 @@ absl::StatusOr<std::string> ReadFile(const std::string& path) {
 }
 
 absl::Status WriteFileAtomic(const std::string& path, std::string_view bytes) {
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  const std::string tmp = path + ".tmp." + ProcessTag();
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) {
     return absl::UnavailableError("cannot create " + tmp + ": " + std::strerror(errno));
@@ -84,6 +84,12 @@ std::string SharePath(const char* env_override, const std::string& relative) {
   const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
   if (ec) return "share/covplan/" + relative;
   return (exe.parent_path() / "../share/covplan" / relative).lexically_normal().string();
+}
+
+std::string ProcessTag() {
+  char host[256] = "";
+  if (gethostname(host, sizeof(host) - 1) != 0 || host[0] == '\0') std::strcpy(host, "host");
+  return std::string(host) + "." + std::to_string(::getpid());
 }
 
 }  // namespace covplan

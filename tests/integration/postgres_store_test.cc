@@ -9,6 +9,8 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <set>
 #include <string>
 #include <thread>
 #include <vector>
@@ -40,6 +42,12 @@ long long QueryNumber(const std::string& uri, const std::string& sql) {
   }
   PQfinish(conn);
   return n;
+}
+
+int64_t NowMs() {
+  return std::chrono::duration_cast<std::chrono::milliseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
 }
 
 std::string Slurp(const std::string& path) {
@@ -134,6 +142,139 @@ TEST(PostgresStore, AServerOnPostgreSQLPlansSurvivesAKillAndADatabaseRestartAndR
   ASSERT_TRUE(finished.ok()) << finished.status();
   EXPECT_EQ(finished->state(), v1::Job::SUCCEEDED) << finished->error();
   EXPECT_EQ(QueryNumber(*uri, "SELECT COUNT(*) FROM jobs WHERE state = 3"), 2);
+}
+
+// A plan of some seconds on the sample building, so that a replica can be stopped while it runs.
+v1::PlanOptions Slow(int seed) {
+  v1::PlanOptions o = SampleOptions();
+  o.set_candidate_spacing_m(0.2);
+  o.set_seed(seed);
+  return o;
+}
+
+// Waits until the job runs past loading its model; the job as then.
+v1::Job WaitUntilPlanning(remote::RemoteClient& client, const std::string& job) {
+  v1::Job j;
+  for (int i = 0; i < 600; ++i) {
+    auto got = client.GetJob(job);
+    if (got.ok()) j = *got;
+    if (j.state() == v1::Job::RUNNING && j.stage() != "loading model") break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return j;
+}
+
+// Two covplan-server replicas on one PostgreSQL store and one data folder, as the Kubernetes
+// overlay runs them: the work spreads over both; a replica killed with -9 in the middle of a job
+// has that job taken over by the other when its lease runs out (attempt 2, once); a replica
+// stopped with SIGTERM gives its job back; cancels and watches reach jobs the other replica runs.
+TEST(Replicas, TwoReplicasShareTheWorkAndTakeOverTheJobsOfOneThatDies) {
+  std::string error;
+  testing_util::TestPostgres* pg = testing_util::TestPostgres::Shared(&error);
+  ASSERT_NE(pg, nullptr) << error;
+  auto uri = pg->NewDatabase("two_replicas");
+  ASSERT_TRUE(uri.ok()) << uri.status();
+  const std::string dir = testing_util::FreshDir("pg_replicas");
+  const std::string data = dir + "/data";
+  fs::create_directories(data);
+  const auto args = [&](const std::string& id) {
+    return std::vector<std::string>{"--store",   *uri, "--workers", "1", "--job-lease-seconds",
+                                    "2",         "--replica-id", id};
+  };
+  Server a(data, args("replica-a"), dir + "/a.log");
+  Server b(data, args("replica-b"), dir + "/b.log");
+  std::map<std::string, Server*> replica{{"replica-a", &a}, {"replica-b", &b}};
+  remote::RemoteClient ca(a.address(), 10), cb(b.address(), 10);
+  std::map<std::string, remote::RemoteClient*> client{{"replica-a", &ca}, {"replica-b", &cb}};
+  const auto other = [](const std::string& id) {
+    return id == "replica-a" ? std::string("replica-b") : std::string("replica-a");
+  };
+
+  // A model uploaded to one replica is READY on both (one store, one bundle folder).
+  auto planned = PlanSampleBuilding(ca, "site");
+  ASSERT_TRUE(planned.ok()) << planned.status();
+  const std::string model = planned->model.name();
+  EXPECT_EQ(cb.GetModel(model)->state(), v1::Model::READY);
+
+  // Four jobs created through both replicas are run by both, each once; a watcher on either
+  // replica follows any job to its end.
+  std::vector<std::string> jobs;
+  for (int i = 0; i < 4; ++i) {
+    auto job = (i % 2 ? cb : ca).CreatePlanJob(model, Slow(i));
+    ASSERT_TRUE(job.ok()) << job.status();
+    jobs.push_back(job->name());
+  }
+  std::set<std::string> ran_on;
+  for (int i = 0; i < 4; ++i) {
+    int updates = 0;
+    auto done = (i % 2 ? ca : cb).Watch(jobs[i], [&](const v1::Job&) { ++updates; }, 120);
+    ASSERT_TRUE(done.ok()) << done.status();
+    EXPECT_EQ(done->state(), v1::Job::SUCCEEDED) << done->error();
+    EXPECT_EQ(done->attempt(), 1);
+    EXPECT_GE(updates, 1);
+    ran_on.insert(done->replica());
+    std::printf("job %d: %s, %.1f s\n", i, done->replica().c_str(),
+                (done->end_time_unix_ms() - done->start_time_unix_ms()) / 1000.0);
+  }
+  EXPECT_EQ(ran_on, (std::set<std::string>{"replica-a", "replica-b"}));
+
+  // kill -9 of the replica running a job: the other one takes it over once the lease (2 s) has
+  // run out, and runs it to the end, once.
+  auto victim = ca.CreatePlanJob(model, Slow(9));
+  ASSERT_TRUE(victim.ok()) << victim.status();
+  const v1::Job running = WaitUntilPlanning(cb, victim->name());
+  ASSERT_EQ(running.state(), v1::Job::RUNNING) << running.stage();
+  const std::string dead = running.replica(), survivor = other(dead);
+  replica.at(dead)->Stop(SIGKILL);
+  const int64_t killed_ms = NowMs();
+  auto taken = client.at(survivor)->Watch(victim->name(), nullptr, 120);
+  ASSERT_TRUE(taken.ok()) << taken.status();
+  EXPECT_EQ(taken->state(), v1::Job::SUCCEEDED) << taken->error();
+  EXPECT_EQ(taken->attempt(), 2);
+  EXPECT_EQ(taken->taken_over_from(), dead);
+  EXPECT_EQ(taken->replica(), survivor);
+  const double takeover_s = (taken->start_time_unix_ms() - killed_ms) / 1000.0;
+  std::printf("takeover after kill -9: %.2f s (lease 2 s)\n", takeover_s);
+  EXPECT_LT(takeover_s, 8.0);
+  EXPECT_TRUE(client.at(survivor)->GetPlan(victim->name()).ok());
+  replica.at(dead)->Start();
+
+  // SIGTERM of the replica running a job (a rolling update): it gives the job back, the other
+  // runs it (attempt 2, not a takeover).
+  auto handed = cb.CreatePlanJob(model, Slow(10));
+  ASSERT_TRUE(handed.ok()) << handed.status();
+  const v1::Job handing = WaitUntilPlanning(ca, handed->name());
+  ASSERT_EQ(handing.state(), v1::Job::RUNNING);
+  const std::string stopping = handing.replica(), keeps = other(stopping);
+  const int64_t stopped_ms = NowMs();
+  replica.at(stopping)->Stop(SIGTERM);
+  auto back = client.at(keeps)->Watch(handed->name(), nullptr, 120);
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_EQ(back->state(), v1::Job::SUCCEEDED) << back->error();
+  EXPECT_EQ(back->attempt(), 2);
+  EXPECT_TRUE(back->taken_over_from().empty());
+  EXPECT_EQ(back->replica(), keeps);
+  std::printf("handed over on SIGTERM: started again %.2f s after the stop\n",
+              (back->start_time_unix_ms() - stopped_ms) / 1000.0);
+  replica.at(stopping)->Start();
+
+  // A cancel through the replica that does not run the job ends it.
+  auto cancelled = ca.CreatePlanJob(model, Slow(11));
+  ASSERT_TRUE(cancelled.ok()) << cancelled.status();
+  const v1::Job to_cancel = WaitUntilPlanning(ca, cancelled->name());
+  ASSERT_EQ(to_cancel.state(), v1::Job::RUNNING);
+  const int64_t asked_ms = NowMs();
+  ASSERT_TRUE(client.at(other(to_cancel.replica()))->CancelJob(cancelled->name()).ok());
+  auto ended = client.at(other(to_cancel.replica()))->Watch(cancelled->name(), nullptr, 30);
+  ASSERT_TRUE(ended.ok()) << ended.status();
+  if (ended->state() == v1::Job::CANCELLED) {  // (a plan may end before the cancel arrives)
+    EXPECT_EQ(ended->cancel_reason(), v1::Job::CANCELLED_BY_REQUEST);
+    std::printf("cancel through the other replica: ended %.2f s after CancelJob\n",
+                (ended->end_time_unix_ms() - asked_ms) / 1000.0);
+  }
+
+  // Nothing ran twice: one plan per job, and the store's attempts as above.
+  EXPECT_EQ(QueryNumber(*uri, "SELECT COUNT(*) FROM plans"), 7);
 }
 
 TEST(PostgresStore, AnUnreachableStoreStopsTheStartAndIsNamedWithoutItsPassword) {
