@@ -329,13 +329,25 @@ absl::StatusOr<std::vector<v1::ExecutionEvent>> ExecutionManager::Handle(const s
   std::unique_lock<std::mutex> lock;
   // Evicted (done or idle) before or while this update waited for it: resumed from the job
   // store, where it was saved; the evicted copy would lose the update.
+  bool reloaded = false;
   for (;;) {
     auto found = Find(id);
     if (!found.ok()) return found.status();
     s = *std::move(found);
     lock = std::unique_lock<std::mutex>(s->mu);
-    if (!s->evicted) break;
-    lock.unlock();
+    if (s->evicted) {
+      lock.unlock();
+      continue;
+    }
+    // The updates since this copy's last went to another replica, which saved them (not this
+    // copy: it is older); once, as the store may lack the other's last pose-only updates.
+    if (limits_.shared_store && !reloaded && u.sequence() > s->last_sequence + 1) {
+      reloaded = true;
+      Drop(*s);
+      lock.unlock();
+      continue;
+    }
+    break;
   }
   if (auto st = s->run->Check(report, confirmed); !st.ok()) return st;
   s->active_unix_ms = NowMs();

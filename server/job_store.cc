@@ -6,7 +6,7 @@
 namespace covplan::server {
 
 // Version 1: models, jobs, plans, plan files, sessions, tokens; 2: indexes for shared uploads,
-// request ids and a job's sessions; 3: a job's owner, lease and cancel request (work
+// request ids and a job's sessions; 3: a job's owner, lease and cancel request, a session's last update (work
 // distribution). Each backend's migration list ends here (checked at open).
 int JobStore::LatestSchemaVersion() { return 3; }
 

@@ -135,7 +135,9 @@ class JobStore {
   virtual absl::Status PutPlanFiles(const std::string& job, const v1::PlanFiles& files) = 0;
   virtual absl::StatusOr<v1::PlanFiles> GetPlanFiles(const std::string& job) = 0;
 
-  // Robot execution sessions, saved as they progress so a restarted server resumes them.
+  // Robot execution sessions, saved as they progress so a restarted server (or another replica)
+  // resumes them. A state older than the stored one (a smaller last_sequence: a replica's copy
+  // from before the robot moved on to another) is not written.
   virtual absl::Status PutSession(const v1::ExecutionSessionState& state) = 0;
   virtual absl::StatusOr<v1::ExecutionSessionState> GetSession(const std::string& id) = 0;
 

@@ -94,11 +94,12 @@ const std::vector<Migration>& Migrations() {
        {"CREATE INDEX models_by_upload ON models (upload_path)",
         "CREATE INDEX jobs_by_request_id ON jobs (project, request_id)",
         "CREATE INDEX sessions_by_job ON sessions (job)"}},
-      {"a job's owner, lease and cancel request (work distribution)",
+      {"a job's owner, lease and cancel request; a session's last update (work distribution)",
        {"ALTER TABLE jobs ADD COLUMN owner TEXT NOT NULL DEFAULT ''",
         "ALTER TABLE jobs ADD COLUMN lease_until BIGINT NOT NULL DEFAULT 0",
         "ALTER TABLE jobs ADD COLUMN cancel_requested INTEGER NOT NULL DEFAULT 0",
-        "CREATE INDEX jobs_by_state ON jobs (state, created)"}},
+        "CREATE INDEX jobs_by_state ON jobs (state, created)",
+        "ALTER TABLE sessions ADD COLUMN last_sequence BIGINT NOT NULL DEFAULT 0"}},
   };
   return *steps;
 }
@@ -485,9 +486,13 @@ absl::StatusOr<v1::PlanFiles> PostgresJobStore::GetPlanFiles(const std::string& 
 absl::Status PostgresJobStore::PutSession(const v1::ExecutionSessionState& state) {
   std::lock_guard<std::mutex> lock(mu_);
   return Run("store execution session",
-             "INSERT INTO sessions (id, job, message) VALUES ($1, $2, $3) ON CONFLICT (id) DO "
-             "UPDATE SET job = excluded.job, message = excluded.message",
-             {state.session_id(), state.job(), Param::Bytes(state.SerializeAsString())}, kRetry)
+             "INSERT INTO sessions (id, job, message, last_sequence) VALUES ($1, $2, $3, $4) ON "
+             "CONFLICT (id) DO UPDATE SET job = excluded.job, message = excluded.message, "
+             "last_sequence = excluded.last_sequence WHERE sessions.last_sequence <= "
+             "excluded.last_sequence",
+             {state.session_id(), state.job(), Param::Bytes(state.SerializeAsString()),
+              static_cast<int64_t>(state.last_sequence())},
+             kRetry)
       .status();
 }
 

@@ -182,11 +182,12 @@ const std::vector<Migration>& Migrations() {
        {"CREATE INDEX IF NOT EXISTS models_by_upload ON models (upload_path)",
         "CREATE INDEX IF NOT EXISTS jobs_by_request_id ON jobs (project, request_id)",
         "CREATE INDEX IF NOT EXISTS sessions_by_job ON sessions (job)"}},
-      {"a job's owner, lease and cancel request (work distribution)",
+      {"a job's owner, lease and cancel request; a session's last update (work distribution)",
        {"ALTER TABLE jobs ADD COLUMN owner TEXT NOT NULL DEFAULT ''",
         "ALTER TABLE jobs ADD COLUMN lease_until INTEGER NOT NULL DEFAULT 0",
         "ALTER TABLE jobs ADD COLUMN cancel_requested INTEGER NOT NULL DEFAULT 0",
-        "CREATE INDEX IF NOT EXISTS jobs_by_state ON jobs (state, created)"}},
+        "CREATE INDEX IF NOT EXISTS jobs_by_state ON jobs (state, created)",
+        "ALTER TABLE sessions ADD COLUMN last_sequence INTEGER NOT NULL DEFAULT 0"}},
   };
   return *steps;
 }
@@ -405,8 +406,13 @@ absl::StatusOr<v1::PlanFiles> SqliteJobStore::GetPlanFiles(const std::string& jo
 
 absl::Status SqliteJobStore::PutSession(const v1::ExecutionSessionState& state) {
   std::lock_guard<std::mutex> lock(mu_);
-  Statement st(db_, "INSERT OR REPLACE INTO sessions (id, job, message) VALUES (?, ?, ?)");
+  Statement st(db_,
+               "INSERT INTO sessions (id, job, message, last_sequence) VALUES (?, ?, ?, ?) ON "
+               "CONFLICT(id) DO UPDATE SET job = excluded.job, message = excluded.message, "
+               "last_sequence = excluded.last_sequence WHERE sessions.last_sequence <= "
+               "excluded.last_sequence");
   st.Text(1, state.session_id()).Text(2, state.job()).Blob(3, state.SerializeAsString());
+  st.Int(4, static_cast<int64_t>(state.last_sequence()));
   return st.Step() == SQLITE_DONE ? absl::OkStatus() : Error(db_, "store execution session");
 }
 

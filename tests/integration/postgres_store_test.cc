@@ -23,6 +23,7 @@
 #include "tests/support/run_command.h"
 #include "tests/support/sample_plan.h"
 #include "tests/support/server_process.h"
+#include "tests/support/tcp_forwarder.h"
 #include "tests/support/test_meshes.h"
 
 namespace covplan {
@@ -178,8 +179,8 @@ TEST(Replicas, TwoReplicasShareTheWorkAndTakeOverTheJobsOfOneThatDies) {
   const std::string data = dir + "/data";
   fs::create_directories(data);
   const auto args = [&](const std::string& id) {
-    return std::vector<std::string>{"--store",   *uri, "--workers", "1", "--job-lease-seconds",
-                                    "2",         "--replica-id", id};
+    return std::vector<std::string>{
+        "--store", *uri, "--workers", "1", "--job-lease-seconds", "2", "--replica-id", id};
   };
   Server a(data, args("replica-a"), dir + "/a.log");
   Server b(data, args("replica-b"), dir + "/b.log");
@@ -207,7 +208,9 @@ TEST(Replicas, TwoReplicasShareTheWorkAndTakeOverTheJobsOfOneThatDies) {
   std::set<std::string> ran_on;
   for (int i = 0; i < 4; ++i) {
     int updates = 0;
-    auto done = (i % 2 ? ca : cb).Watch(jobs[i], [&](const v1::Job&) { ++updates; }, 120);
+    auto done = (i % 2 ? ca : cb)
+                    .Watch(
+                        jobs[i], [&](const v1::Job&) { ++updates; }, 120);
     ASSERT_TRUE(done.ok()) << done.status();
     EXPECT_EQ(done->state(), v1::Job::SUCCEEDED) << done->error();
     EXPECT_EQ(done->attempt(), 1);
@@ -275,6 +278,53 @@ TEST(Replicas, TwoReplicasShareTheWorkAndTakeOverTheJobsOfOneThatDies) {
 
   // Nothing ran twice: one plan per job, and the store's attempts as above.
   EXPECT_EQ(QueryNumber(*uri, "SELECT COUNT(*) FROM plans"), 7);
+}
+
+// A robot behind a Service: its connection lands on one replica, then (reconnected) on the other,
+// then back on the first, which holds an older copy of its session; then that replica is killed.
+// The robot records every waypoint once, in order.
+TEST(Replicas, ARobotMovingBetweenReplicasGoesOnWhereItWas) {
+  std::string error;
+  testing_util::TestPostgres* pg = testing_util::TestPostgres::Shared(&error);
+  ASSERT_NE(pg, nullptr) << error;
+  auto uri = pg->NewDatabase("robot_replicas");
+  ASSERT_TRUE(uri.ok()) << uri.status();
+  const std::string dir = testing_util::FreshDir("pg_robot_replicas");
+  const std::string data = dir + "/data";
+  fs::create_directories(data);
+  Server a(data, {"--store", *uri, "--replica-id", "replica-a"}, dir + "/a.log");
+  Server b(data, {"--store", *uri, "--replica-id", "replica-b"}, dir + "/b.log");
+  remote::RemoteClient client(a.address());
+  auto planned = PlanSampleBuilding(client, "fleet");
+  ASSERT_TRUE(planned.ok()) << planned.status();
+  auto plan = client.GetPlan(planned->job);
+  ASSERT_TRUE(plan.ok()) << plan.status();
+
+  testing_util::TcpForwarder service(a.address());
+  robot::RobotSession session(service.address(), planned->job);
+  Robot r(session);
+  const auto drive = [&](int steps) {
+    for (int i = 0; i < steps && !r.done; ++i) r.Step();
+  };
+  drive(25);
+  const size_t on_a = r.recorded.size();
+  service.set_target(b.address());  // reconnected: to the other replica
+  service.CutAll();
+  drive(25);
+  const size_t on_b = r.recorded.size() - on_a;
+  service.set_target(a.address());  // and back, to a replica whose copy is 25 updates old
+  service.CutAll();
+  drive(25);
+  service.set_target(b.address());  // the replica it is on dies
+  a.Stop(SIGKILL);
+  drive(5000);
+  ASSERT_TRUE(r.done);
+  std::vector<int> every(plan->viewpoints_size());
+  for (int i = 0; i < plan->viewpoints_size(); ++i) every[i] = i;
+  EXPECT_EQ(r.recorded, every) << "every waypoint once, in order (" << on_a << " on a, then "
+                               << on_b << " on b)";
+  EXPECT_GT(on_a, 0u);
+  EXPECT_NE(Slurp(dir + "/b.log").find("resumed from the job store"), std::string::npos);
 }
 
 TEST(PostgresStore, AnUnreachableStoreStopsTheStartAndIsNamedWithoutItsPassword) {

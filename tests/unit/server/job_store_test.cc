@@ -231,6 +231,13 @@ TEST_P(JobStoreContract, PlansFilesAndSessionsAreReplacedWholeAndKeepEveryByte) 
   ASSERT_TRUE(session.ok()) << session.status();
   EXPECT_EQ(session->last_sequence(), 8u);
   EXPECT_EQ(session->recorded_targets_size(), 2);
+  // A replica's older copy (the robot went on on another one) does not overwrite it.
+  v1::ExecutionSessionState stale = s;
+  stale.set_last_sequence(5);
+  stale.clear_recorded_targets();
+  ASSERT_TRUE(store_->PutSession(stale).ok());
+  EXPECT_EQ(store_->GetSession("s1")->last_sequence(), 8u);
+  EXPECT_EQ(store_->GetSession("s1")->recorded_targets_size(), 2);
   EXPECT_TRUE(absl::IsNotFound(store_->GetPlan("projects/p/jobs/other").status()));
 }
 
