@@ -14,7 +14,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev prometheus-cpp-dev nlohmann-json3-dev coinor-libcbc-dev libtinygltf-dev libproj-dev
   # googleapis' google/rpc/*.proto, the API's error details (only the .proto files are used)
   golang-github-gogo-googleapis-dev
-  python3-grpcio python3-protobuf python3-prometheus-client openssl
+  python3-grpcio python3-protobuf python3-prometheus-client openssl curl
   "$@"
 )
 # Packages only the tests use: Debian's Chromium runs the viewer's test

@@ -85,6 +85,11 @@ JobManager::JobManager(JobStore* store, ModelManager* models, JobLimits limits)
 
 JobManager::~JobManager() { Shutdown(); }
 
+size_t JobManager::running_count() {
+  std::lock_guard<std::mutex> lock(mu_);
+  return live_.size();
+}
+
 void JobManager::Shutdown() {
   {
     std::lock_guard<std::mutex> lock(mu_);

@@ -76,6 +76,7 @@ class JobManager {
   // workers.
   void Shutdown();
   const std::string& replica_id() const { return replica_id_; }
+  size_t running_count();  // jobs this replica runs now
 
  private:
   struct Live {

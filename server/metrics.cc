@@ -55,7 +55,22 @@ Metrics::Metrics()
                              .Name("covplan_execution_sessions")
                              .Help("Robot execution sessions held by this server process.")
                              .Register(*registry_)
-                             .Add({})) {}
+                             .Add({})),
+      replica_info(BuildGauge()
+                       .Name("covplan_replica_info")
+                       .Help("This replica: its --replica-id and its job store's backend (1).")
+                       .Register(*registry_)),
+      replica_jobs_running(BuildGauge()
+                               .Name("covplan_replica_jobs_running")
+                               .Help("Planning jobs this replica runs now (covplan_jobs counts "
+                                     "the store's, every replica's).")
+                               .Register(*registry_)
+                               .Add({})),
+      store_up(BuildGauge()
+                   .Name("covplan_store_up")
+                   .Help("1 when the job store answered the last readiness check, else 0.")
+                   .Register(*registry_)
+                   .Add({})) {}
 
 void Metrics::ObserveStage(const std::string& stage, double seconds) {
   // Stages of BuildPlan (paper §III): candidates, reward, selection, tsp_costs, tsp_order,

@@ -40,6 +40,11 @@ class Metrics {
   prometheus::Counter& rays_cast;
   prometheus::Family<prometheus::Counter>& rpc_requests;  // {method, code}
   prometheus::Gauge& execution_sessions;
+  // Which replica this is ({replica, store}: its --replica-id and "sqlite" or "postgres"; value
+  // 1), the jobs it runs now, and whether its job store answered the last readiness check.
+  prometheus::Family<prometheus::Gauge>& replica_info;
+  prometheus::Gauge& replica_jobs_running;
+  prometheus::Gauge& store_up;
 
   void ObserveStage(const std::string& stage, double seconds);
   // Called on every scrape before rendering, for gauges read from elsewhere (job counts from

@@ -117,7 +117,9 @@ int Serve(ServerConfig config, JobStore* store,
     return 1;
   }
   auto& metrics = Metrics::Global();
-  metrics.AddCollector([store, &models, &sessions](Metrics& m) {
+  metrics.replica_info.Add({{"replica", jobs.replica_id()}, {"store", store->backend()}}).Set(1);
+  metrics.AddCollector([store, &models, &sessions, &jobs](Metrics& m) {
+    m.replica_jobs_running.Set(static_cast<double>(jobs.running_count()));
     const auto counts = store->CountJobsByState();
     for (int s = v1::Job::QUEUED; s <= v1::Job::CANCELLED; ++s) {
       if (!v1::Job::State_IsValid(s)) continue;
@@ -163,6 +165,27 @@ int Serve(ServerConfig config, JobStore* store,
     server->GetHealthCheckService()->SetServingStatus(service, true);
   }
   server->GetHealthCheckService()->SetServingStatus(true);
+  // Readiness (health service "readiness", what the Kubernetes readiness probe asks): the job
+  // store answers. Checked every 5 s; the overall status (liveness) does not depend on it, so a
+  // database outage takes replicas out of the Service without restarting them.
+  std::atomic<bool> readiness_stop{false};
+  std::thread readiness([&] {
+    bool last = true;
+    for (int tick = 0; !readiness_stop; ++tick) {
+      if (tick % 250 == 0) {  // 250 x 20 ms
+        const bool up = store->schema_version() >= 0;
+        metrics.store_up.Set(up ? 1 : 0);
+        server->GetHealthCheckService()->SetServingStatus("readiness", up && !g_stop);
+        if (up != last) {
+          Log(up ? LogLevel::kInfo : LogLevel::kWarning,
+              up ? "the job store answers again: ready"
+                 : "the job store does not answer: not ready");
+        }
+        last = up;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  });
   if (!config.port_file.empty()) {
     // Serving matters more than the file (a full disk still serves reads): said, not fatal.
     if (auto s = WriteFileAtomic(config.port_file, ports); !s.ok()) {
@@ -181,6 +204,9 @@ int Serve(ServerConfig config, JobStore* store,
   while (!g_stop) std::this_thread::sleep_for(std::chrono::milliseconds(20));
   Log(LogLevel::kInfo, "shutting down: draining for up to 5 s");
   server->GetHealthCheckService()->SetServingStatus(false);
+  readiness_stop = true;
+  readiness.join();
+  server->GetHealthCheckService()->SetServingStatus("readiness", false);
   stopping = true;
   jobs.Shutdown();
   // Calls in flight get up to 5 s to finish; idle connections do not hold the exit (gRPC's

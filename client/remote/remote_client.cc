@@ -293,11 +293,12 @@ absl::StatusOr<v1::Job> RemoteClient::CreateSweep(const std::string& model,
   return out;
 }
 
-absl::StatusOr<bool> RemoteClient::Serving() {
+absl::StatusOr<bool> RemoteClient::Serving(const std::string& service) {
   if (!impl_->init.ok()) return impl_->init;
   grpc::ClientContext ctx;
   impl_->Prepare(ctx, std::min(impl_->deadline_s, 5.0));
   grpc::health::v1::HealthCheckRequest req;
+  req.set_service(service);
   grpc::health::v1::HealthCheckResponse out;
   if (auto s = impl_->Result(impl_->health->Check(&ctx, req, &out)); !s.ok()) return s;
   return out.status() == grpc::health::v1::HealthCheckResponse::SERVING;

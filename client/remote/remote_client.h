@@ -68,7 +68,9 @@ class RemoteClient {
                                       const v1::SweepAxes& axes,
                                       const std::string& request_id = "");
   // grpc.health.v1: true when the server reports SERVING.
-  absl::StatusOr<bool> Serving();
+  // Whether the server's health check says SERVING, for the server as a whole or for one of its
+  // health service names (a gRPC service, or "readiness": its job store answers).
+  absl::StatusOr<bool> Serving(const std::string& service = "");
 
  private:
   struct Impl;

@@ -137,6 +137,22 @@ TEST(PostgresStore, AServerOnPostgreSQLPlansSurvivesAKillAndADatabaseRestartAndR
   auto job_after = client.GetJob(planned->job);
   ASSERT_TRUE(job_after.ok()) << job_after.status();
   EXPECT_EQ(job_after->state(), v1::Job::SUCCEEDED);
+  // With the database down, the replica is not ready (the Service sends no calls to it) but
+  // alive; ready again once the database is back.
+  const auto readiness_becomes = [&](bool want) {
+    for (int i = 0; i < 100; ++i) {
+      auto ready = client.Serving("readiness");
+      if (ready.ok() && *ready == want) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    return false;
+  };
+  EXPECT_TRUE(readiness_becomes(true));
+  pg->Stop();
+  EXPECT_TRUE(readiness_becomes(false)) << "readiness should follow the store";
+  EXPECT_TRUE(*client.Serving()) << "alive all the same";
+  ASSERT_TRUE(pg->Run().ok());
+  EXPECT_TRUE(readiness_becomes(true));
   auto second = client.CreatePlanJob(planned->model.name(), SampleOptions());
   ASSERT_TRUE(second.ok()) << second.status();
   auto finished = client.Watch(second->name(), nullptr, 120);
@@ -180,7 +196,8 @@ TEST(Replicas, TwoReplicasShareTheWorkAndTakeOverTheJobsOfOneThatDies) {
   fs::create_directories(data);
   const auto args = [&](const std::string& id) {
     return std::vector<std::string>{
-        "--store", *uri, "--workers", "1", "--job-lease-seconds", "2", "--replica-id", id};
+        "--store",      *uri, "--workers",        "1",          "--job-lease-seconds", "2",
+        "--replica-id", id,   "--metrics-listen", "127.0.0.1:0"};
   };
   Server a(data, args("replica-a"), dir + "/a.log");
   Server b(data, args("replica-b"), dir + "/b.log");
@@ -220,6 +237,18 @@ TEST(Replicas, TwoReplicasShareTheWorkAndTakeOverTheJobsOfOneThatDies) {
                 (done->end_time_unix_ms() - done->start_time_unix_ms()) / 1000.0);
   }
   EXPECT_EQ(ran_on, (std::set<std::string>{"replica-a", "replica-b"}));
+  // Each replica's metrics say which it is.
+  for (Server* server : {&a, &b}) {
+    const std::string metrics =
+        testing_util::RunCommand(
+            absl::StrCat("curl -sf http://127.0.0.1:", server->metrics_port(), "/metrics"))
+            .out;
+    const std::string id = server == &a ? "replica-a" : "replica-b";
+    EXPECT_NE(metrics.find(
+                  absl::StrCat("covplan_replica_info{replica=\"", id, "\",store=\"postgres\"} 1")),
+              std::string::npos)
+        << metrics.substr(0, 2000);
+  }
 
   // kill -9 of the replica running a job: the other one takes it over once the lease (2 s) has
   // run out, and runs it to the end, once.
