@@ -34,6 +34,11 @@ covplan_service_bench(covplan_service_bench service_bench.cc covplan_remote covp
 covplan_service_bench(covplan_execution_bench execution_bench.cc
   covplan_robot covplan_remote covplan_model)
 covplan_service_bench(covplan_load_bench load_bench.cc covplan_robot covplan_remote covplan_model)
+# Replicas on one PostgreSQL store: it starts PostgreSQL as the tests do (needs the tests).
+if(TARGET covplan_test_postgres)
+  covplan_service_bench(covplan_replicas_bench replicas_bench.cc covplan_remote covplan_model
+    covplan_test_postgres)
+endif()
 
 add_executable(covplan_obstacle_scenarios obstacle_scenarios.cc)
 target_compile_options(covplan_obstacle_scenarios PRIVATE ${COVPLAN_WARNINGS})

@@ -23,10 +23,16 @@ namespace covplan {
 
 class BenchServer {
  public:
-  BenchServer(const std::string& name, std::vector<std::string> extra = {})
-      : data_((std::filesystem::temp_directory_path() / name).string()), log_(data_ + ".log") {
-    std::filesystem::remove_all(data_);
-    const std::string port_file = data_ + ".ports";
+  // `shared_data`: a data folder other servers use too (replicas), kept when this one ends.
+  BenchServer(const std::string& name, std::vector<std::string> extra = {},
+              const std::string& shared_data = "")
+      : data_(shared_data.empty() ? (std::filesystem::temp_directory_path() / name).string()
+                                  : shared_data),
+        log_((std::filesystem::temp_directory_path() / name).string() + ".log"),
+        own_data_(shared_data.empty()) {
+    if (own_data_) std::filesystem::remove_all(data_);
+    const std::string port_file =
+        (std::filesystem::temp_directory_path() / name).string() + ".ports";
     std::filesystem::remove(port_file);
     std::vector<std::string> args = {
         COVPLAN_SERVER_BIN, "--listen",   "127.0.0.1:0", "--port-file",
@@ -53,10 +59,13 @@ class BenchServer {
       if (!ready_) std::this_thread::sleep_for(std::chrono::milliseconds(100));
     }
   }
-  ~BenchServer() {
-    kill(pid_, SIGTERM);
+  ~BenchServer() { Stop(SIGTERM); }
+  void Stop(int signal) {
+    if (pid_ <= 0) return;
+    kill(pid_, signal);
     waitpid(pid_, nullptr, 0);
-    std::filesystem::remove_all(data_);
+    pid_ = -1;
+    if (own_data_) std::filesystem::remove_all(data_);
   }
   bool ready() const { return ready_; }
   const std::string& address() const { return address_; }
@@ -66,6 +75,7 @@ class BenchServer {
 
  private:
   std::string data_, log_, address_;
+  bool own_data_ = true;
   pid_t pid_ = -1;
   bool ready_ = false;
 };
