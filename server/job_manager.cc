@@ -459,9 +459,13 @@ void JobManager::RenewLeases() {
   while (!leases_stopping_) {
     lease_cv_.wait_for(lock, every, [&] { return leases_stopping_; });
     if (leases_stopping_ || live_.empty()) continue;
+    std::vector<std::string> running;
+    for (const auto& [name, live] : live_) {
+      if (live->job.state() == v1::Job::RUNNING) running.push_back(name);
+    }
     lock.unlock();
-    auto held =
-        store_->RenewLeases(replica_id_, NowMs() + static_cast<int64_t>(limits_.lease_s * 1000));
+    auto held = store_->RenewLeases(replica_id_, running,
+                                    NowMs() + static_cast<int64_t>(limits_.lease_s * 1000));
     lock.lock();
     if (!held.ok()) {
       Log(LogLevel::kWarning, "cannot renew job leases: " + std::string(held.status().message()));

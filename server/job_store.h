@@ -111,10 +111,11 @@ class JobStore {
   // is no such job.
   virtual absl::StatusOr<Claimed> ClaimJob(const std::string& owner, int64_t now_ms,
                                            int64_t lease_ms) = 0;
-  // Extends the leases of every job `owner` holds to `until_ms`; the jobs it holds, each with
-  // whether a cancel was requested for it.
-  virtual absl::StatusOr<std::map<std::string, bool>> RenewLeases(const std::string& owner,
-                                                                  int64_t until_ms) = 0;
+  // Extends `owner`'s leases on `jobs` (the ones it runs) to `until_ms`; those of them it still
+  // holds, each with whether a cancel was asked for it. Only the jobs named: a replica started
+  // again under the same id (a pod's container restarted) must not keep its dead run's jobs.
+  virtual absl::StatusOr<std::map<std::string, bool>> RenewLeases(
+      const std::string& owner, const std::vector<std::string>& jobs, int64_t until_ms) = 0;
   // Writes a job `owner` holds: its progress, or its end (then also its plan and files when
   // given, all in one transaction; the lease ends). FAILED_PRECONDITION when `owner` does not
   // hold it any more.

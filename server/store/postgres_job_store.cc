@@ -131,6 +131,7 @@ class PostgresJobStore final : public JobStore {
   absl::StatusOr<Claimed> ClaimJob(const std::string& owner, int64_t now_ms,
                                    int64_t lease_ms) override;
   absl::StatusOr<std::map<std::string, bool>> RenewLeases(const std::string& owner,
+                                                          const std::vector<std::string>& jobs,
                                                           int64_t until_ms) override;
   absl::Status PutHeldJob(const v1::Job& job, const std::string& owner, const v1::Plan* plan,
                           const v1::PlanFiles* files) override;
@@ -590,15 +591,28 @@ absl::StatusOr<JobStore::Claimed> PostgresJobStore::ClaimJob(const std::string& 
   return claimed;
 }
 
-absl::StatusOr<std::map<std::string, bool>> PostgresJobStore::RenewLeases(const std::string& owner,
-                                                                          int64_t until_ms) {
+absl::StatusOr<std::map<std::string, bool>> PostgresJobStore::RenewLeases(
+    const std::string& owner, const std::vector<std::string>& jobs, int64_t until_ms) {
+  std::map<std::string, bool> held;
+  if (jobs.empty()) return held;
+  // The names as a text[] literal: each double-quoted, with \ and " escaped.
+  std::string array = "{";
+  for (const auto& name : jobs) {
+    if (array.size() > 1) array += ',';
+    array += '"';
+    for (char c : name) {
+      if (c == '"' || c == '\\') array += '\\';
+      array += c;
+    }
+    array += '"';
+  }
+  array += '}';
   std::lock_guard<std::mutex> lock(mu_);
   auto r = Run("renew leases",
-               "UPDATE jobs SET lease_until = $1 WHERE owner = $2 AND state = 2 RETURNING name, "
-               "cancel_requested",
-               {until_ms, owner}, kRetry);
+               "UPDATE jobs SET lease_until = $1 WHERE owner = $2 AND state = 2 AND name = "
+               "ANY($3::text[]) RETURNING name, cancel_requested",
+               {until_ms, owner, array}, kRetry);
   if (!r.ok()) return r.status();
-  std::map<std::string, bool> held;
   for (int i = 0; i < PQntuples(r->get()); ++i) {
     held[Bytes(r->get(), i, 0)] = Integer(r->get(), i, 1) != 0;
   }

@@ -97,6 +97,7 @@ class SqliteJobStore final : public JobStore {
   absl::StatusOr<Claimed> ClaimJob(const std::string& owner, int64_t now_ms,
                                    int64_t lease_ms) override;
   absl::StatusOr<std::map<std::string, bool>> RenewLeases(const std::string& owner,
+                                                          const std::vector<std::string>& jobs,
                                                           int64_t until_ms) override;
   absl::Status PutHeldJob(const v1::Job& job, const std::string& owner, const v1::Plan* plan,
                           const v1::PlanFiles* files) override;
@@ -526,17 +527,22 @@ absl::StatusOr<JobStore::Claimed> SqliteJobStore::ClaimJob(const std::string& ow
   return claimed;
 }
 
-absl::StatusOr<std::map<std::string, bool>> SqliteJobStore::RenewLeases(const std::string& owner,
-                                                                        int64_t until_ms) {
+absl::StatusOr<std::map<std::string, bool>> SqliteJobStore::RenewLeases(
+    const std::string& owner, const std::vector<std::string>& jobs, int64_t until_ms) {
   std::lock_guard<std::mutex> lock(mu_);
-  Statement st(db_,
-               "UPDATE jobs SET lease_until = ? WHERE owner = ? AND state = 2 RETURNING name, "
-               "cancel_requested");
-  st.Int(1, until_ms).Text(2, owner);
   std::map<std::string, bool> held;
-  int rc = 0;
-  while ((rc = st.Step()) == SQLITE_ROW) held[st.Column(0)] = st.Column(1) != "0";
-  if (rc != SQLITE_DONE) return Error(db_, "renew leases");
+  for (const auto& name : jobs) {
+    Statement st(db_,
+                 "UPDATE jobs SET lease_until = ? WHERE name = ? AND owner = ? AND state = 2 "
+                 "RETURNING cancel_requested");
+    st.Int(1, until_ms).Text(2, name).Text(3, owner);
+    const int rc = st.Step();
+    if (rc == SQLITE_ROW) {
+      held[name] = st.Column(0) != "0";
+    } else if (rc != SQLITE_DONE) {
+      return Error(db_, "renew leases");
+    }
+  }
   return held;
 }
 

@@ -308,7 +308,7 @@ TEST_P(JobStoreContract, JobsAreClaimedOldestFirstLeasedFencedAndTakenOver) {
   EXPECT_EQ(store_->CountActiveJobs("q")->project_queued_or_running, 0u);
 
   // A renews (its lease now ends at 1200, B's at 1100); only the holder may write.
-  auto held = store_->RenewLeases("replica-A", 1200);
+  auto held = store_->RenewLeases("replica-A", {"projects/p/jobs/a", "projects/p/jobs/b"}, 1200);
   ASSERT_TRUE(held.ok()) << held.status();
   EXPECT_EQ(*held, (std::map<std::string, bool>{{"projects/p/jobs/a", false}}));
   v1::Job progress = a->job;
@@ -330,7 +330,7 @@ TEST_P(JobStoreContract, JobsAreClaimedOldestFirstLeasedFencedAndTakenOver) {
   plan.set_robot("from B");
   EXPECT_TRUE(absl::IsFailedPrecondition(store_->PutHeldJob(late, "replica-B", &plan)));
   EXPECT_TRUE(absl::IsNotFound(store_->GetPlan("projects/p/jobs/b").status()));
-  EXPECT_TRUE(store_->RenewLeases("replica-B", 1300)->empty());
+  EXPECT_TRUE(store_->RenewLeases("replica-B", {"projects/p/jobs/b"}, 1300)->empty());
 
   // A's end, with its plan and files, in one write; the job is then claimed by no one.
   v1::Job end = taken->job;
@@ -375,7 +375,16 @@ TEST_P(JobStoreContract, CancelsReachQueuedAndRunningJobsAndNotFinishedOnes) {
   ASSERT_TRUE(running.ok());
   EXPECT_FALSE(running->cancel_requested);
   ASSERT_TRUE(store_->RequestCancel("projects/p/jobs/running").ok());
-  EXPECT_TRUE(store_->RenewLeases("r", 2000)->at("projects/p/jobs/running"));
+  EXPECT_TRUE(
+      store_->RenewLeases("r", {"projects/p/jobs/running"}, 2000)->at("projects/p/jobs/running"));
+  // A replica started again under its id renews only what it runs: its dead run's job (here
+  // "queued", claimed above) is not renewed and runs out.
+  EXPECT_EQ(
+      store_->RenewLeases("r", {"projects/p/jobs/running"}, 3000)->count("projects/p/jobs/queued"),
+      0u);
+  auto orphan = store_->ClaimJob("r", 2500, 1000);
+  ASSERT_TRUE(orphan.ok()) << orphan.status();
+  EXPECT_EQ(orphan->job.name(), "projects/p/jobs/queued");
   EXPECT_TRUE(absl::IsNotFound(store_->RequestCancel("projects/p/jobs/done")));
   EXPECT_TRUE(absl::IsNotFound(store_->RequestCancel("projects/p/jobs/none")));
   // A queued job ends CANCELLED only while it is still queued.
@@ -384,13 +393,14 @@ TEST_P(JobStoreContract, CancelsReachQueuedAndRunningJobsAndNotFinishedOnes) {
   ASSERT_TRUE(store_->EndQueuedJob(cancelled).ok());
   EXPECT_EQ(store_->GetJob("projects/p/jobs/later")->state(), v1::Job::CANCELLED);
   EXPECT_TRUE(absl::IsFailedPrecondition(store_->EndQueuedJob(cancelled)));
-  EXPECT_TRUE(absl::IsFailedPrecondition(
-      store_->EndQueuedJob(Job("p", "running", 2, v1::Job::CANCELLED))));
+  EXPECT_TRUE(
+      absl::IsFailedPrecondition(store_->EndQueuedJob(Job("p", "running", 2, v1::Job::CANCELLED))));
 }
 
 TEST_P(JobStoreContract, ReplicasClaimingAtOnceRunEveryJobExactlyOnce) {
   constexpr int kJobs = 60, kReplicas = 4;
-  for (int i = 0; i < kJobs; ++i) ASSERT_TRUE(store_->PutJob(Job("p", absl::StrCat("j", i), i)).ok());
+  for (int i = 0; i < kJobs; ++i)
+    ASSERT_TRUE(store_->PutJob(Job("p", absl::StrCat("j", i), i)).ok());
   // Each replica its own connection to the store.
   std::vector<std::unique_ptr<JobStore>> replicas;
   for (int r = 0; r < kReplicas; ++r) {
