@@ -52,7 +52,7 @@ $PODMAN exec "$pod-postgres" /usr/lib/postgresql/15/bin/pg_isready -h 127.0.0.1 
   $PODMAN logs "$pod-postgres"; exit 1; }
 
 replica() {  # name grpc-port metrics-port
-  $PODMAN run -d --pod "$pod" --name "$pod-$1" \
+  $PODMAN run -d --no-healthcheck --pod "$pod" --name "$pod-$1" \
     -e COVPLAN_SERVER_LISTEN="0.0.0.0:$2" -e COVPLAN_SERVER_METRICS_LISTEN="0.0.0.0:$3" \
     -e COVPLAN_SERVER_STORE="postgresql://covplan@127.0.0.1:5432/covplan?connect_timeout=5" \
     -e PGPASSWORD="$password" -e COVPLAN_SERVER_REPLICA_ID="$1" \

@@ -56,6 +56,28 @@ std::string Slurp(const std::string& path) {
   return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
+// A fresh database on the PostgreSQL server the test process starts; its URI ("" and a failure
+// recorded when there is none). `server`: the server, for tests that stop it.
+std::string FreshDatabase(const std::string& name, testing_util::TestPostgres** server = nullptr) {
+  std::string error;
+  testing_util::TestPostgres* pg = testing_util::TestPostgres::Shared(&error);
+  if (pg == nullptr) {
+    ADD_FAILURE() << error;
+    return "";
+  }
+  if (server != nullptr) *server = pg;
+  auto uri = pg->NewDatabase(name);
+  if (!uri.ok()) ADD_FAILURE() << uri.status();
+  return uri.value_or("");
+}
+
+// 0, 1, ...: a plan's waypoints, each once, in order.
+std::vector<int> EveryWaypoint(const v1::Plan& plan) {
+  std::vector<int> every(plan.viewpoints_size());
+  for (int i = 0; i < plan.viewpoints_size(); ++i) every[i] = i;
+  return every;
+}
+
 // A robot that drives the plan 0.2 m per update; the waypoints it was told to record.
 struct Robot {
   explicit Robot(robot::RobotSession& s) : session(s) {}
@@ -78,11 +100,9 @@ struct Robot {
 };
 
 TEST(PostgresStore, AServerOnPostgreSQLPlansSurvivesAKillAndADatabaseRestartAndResumesARobot) {
-  std::string error;
-  testing_util::TestPostgres* pg = testing_util::TestPostgres::Shared(&error);
-  ASSERT_NE(pg, nullptr) << error;
-  auto uri = pg->NewDatabase("server_on_postgres");
-  ASSERT_TRUE(uri.ok()) << uri.status();
+  testing_util::TestPostgres* pg = nullptr;
+  const std::string uri = FreshDatabase("server_on_postgres", &pg);
+  ASSERT_FALSE(uri.empty());
   const std::string dir = testing_util::FreshDir("pg_server");
   const std::string data = dir + "/data", log = dir + "/server.log";
   fs::create_directories(data);
@@ -90,11 +110,11 @@ TEST(PostgresStore, AServerOnPostgreSQLPlansSurvivesAKillAndADatabaseRestartAndR
   // A token made by the admin command in PostgreSQL, used by the server that reads it there.
   const std::string token =
       testing_util::RunCommand(absl::StrCat(COVPLAN_SERVER_BIN, " token create --project fleet ",
-                                            "--data-dir ", data, " --store '", *uri,
+                                            "--data-dir ", data, " --store '", uri,
                                             "' 2>/dev/null"))
           .line();
   ASSERT_EQ(token.rfind("cvp_", 0), 0u) << token;
-  Server server(data, {"--require-auth", "--store", *uri, "--workers", "1"}, log);
+  Server server(data, {"--require-auth", "--store", uri, "--workers", "1"}, log);
   remote::RemoteClient client(server.address(), 60, token);
   auto planned = PlanSampleBuilding(client, "fleet");
   ASSERT_TRUE(planned.ok()) << planned.status();
@@ -104,9 +124,9 @@ TEST(PostgresStore, AServerOnPostgreSQLPlansSurvivesAKillAndADatabaseRestartAndR
 
   // The state is in PostgreSQL, and nowhere else.
   EXPECT_FALSE(fs::exists(data + "/covplan.sqlite"));
-  EXPECT_EQ(QueryNumber(*uri, "SELECT COUNT(*) FROM jobs WHERE state = 3"), 1);  // SUCCEEDED
-  EXPECT_EQ(QueryNumber(*uri, "SELECT COUNT(*) FROM models"), 1);
-  EXPECT_EQ(QueryNumber(*uri, "SELECT COUNT(*) FROM tokens WHERE project = 'fleet'"), 1);
+  EXPECT_EQ(QueryNumber(uri, "SELECT COUNT(*) FROM jobs WHERE state = 3"), 1);  // SUCCEEDED
+  EXPECT_EQ(QueryNumber(uri, "SELECT COUNT(*) FROM models"), 1);
+  EXPECT_EQ(QueryNumber(uri, "SELECT COUNT(*) FROM tokens WHERE project = 'fleet'"), 1);
   EXPECT_NE(Slurp(log).find(absl::StrCat("job store: PostgreSQL covplan@127.0.0.1:", pg->port(),
                                          "/server_on_postgres")),
             std::string::npos);
@@ -118,15 +138,13 @@ TEST(PostgresStore, AServerOnPostgreSQLPlansSurvivesAKillAndADatabaseRestartAndR
   for (int i = 0; i < 40; ++i) r.Step();
   ASSERT_FALSE(r.recorded.empty()) << "the robot should have recorded before the kill";
   const size_t recorded_before = r.recorded.size();
-  EXPECT_GE(QueryNumber(*uri, "SELECT COUNT(*) FROM sessions"), 1);
+  EXPECT_GE(QueryNumber(uri, "SELECT COUNT(*) FROM sessions"), 1);
   server.Stop(SIGKILL);
   server.Start();
   for (int i = 0; i < 5000 && !r.done; ++i) r.Step();
   ASSERT_TRUE(r.done);
-  std::vector<int> every(plan->viewpoints_size());
-  for (int i = 0; i < plan->viewpoints_size(); ++i) every[i] = i;
-  EXPECT_EQ(r.recorded, every) << "every waypoint once, in order, across the kill ("
-                               << recorded_before << " before it)";
+  EXPECT_EQ(r.recorded, EveryWaypoint(*plan))
+      << "every waypoint once, in order, across the kill (" << recorded_before << " before it)";
   auto after_kill = client.GetPlan(planned->job);
   ASSERT_TRUE(after_kill.ok()) << after_kill.status();
   EXPECT_EQ(after_kill->SerializeAsString(), plan->SerializeAsString());
@@ -158,7 +176,7 @@ TEST(PostgresStore, AServerOnPostgreSQLPlansSurvivesAKillAndADatabaseRestartAndR
   auto finished = client.Watch(second->name(), nullptr, 120);
   ASSERT_TRUE(finished.ok()) << finished.status();
   EXPECT_EQ(finished->state(), v1::Job::SUCCEEDED) << finished->error();
-  EXPECT_EQ(QueryNumber(*uri, "SELECT COUNT(*) FROM jobs WHERE state = 3"), 2);
+  EXPECT_EQ(QueryNumber(uri, "SELECT COUNT(*) FROM jobs WHERE state = 3"), 2);
 }
 
 // A plan of some seconds on the sample building, so that a replica can be stopped while it runs.
@@ -186,18 +204,15 @@ v1::Job WaitUntilPlanning(remote::RemoteClient& client, const std::string& job) 
 // has that job taken over by the other when its lease runs out (attempt 2, once); a replica
 // stopped with SIGTERM gives its job back; cancels and watches reach jobs the other replica runs.
 TEST(Replicas, TwoReplicasShareTheWorkAndTakeOverTheJobsOfOneThatDies) {
-  std::string error;
-  testing_util::TestPostgres* pg = testing_util::TestPostgres::Shared(&error);
-  ASSERT_NE(pg, nullptr) << error;
-  auto uri = pg->NewDatabase("two_replicas");
-  ASSERT_TRUE(uri.ok()) << uri.status();
+  const std::string uri = FreshDatabase("two_replicas");
+  ASSERT_FALSE(uri.empty());
   const std::string dir = testing_util::FreshDir("pg_replicas");
   const std::string data = dir + "/data";
   fs::create_directories(data);
   const auto args = [&](const std::string& id) {
     return std::vector<std::string>{
-        "--store",      *uri, "--workers",        "1",          "--job-lease-seconds", "2",
-        "--replica-id", id,   "--metrics-listen", "127.0.0.1:0"};
+        "--store",      uri, "--workers",        "1",          "--job-lease-seconds", "2",
+        "--replica-id", id,  "--metrics-listen", "127.0.0.1:0"};
   };
   Server a(data, args("replica-a"), dir + "/a.log");
   Server b(data, args("replica-b"), dir + "/b.log");
@@ -306,23 +321,20 @@ TEST(Replicas, TwoReplicasShareTheWorkAndTakeOverTheJobsOfOneThatDies) {
   }
 
   // Nothing ran twice: one plan per job, and the store's attempts as above.
-  EXPECT_EQ(QueryNumber(*uri, "SELECT COUNT(*) FROM plans"), 7);
+  EXPECT_EQ(QueryNumber(uri, "SELECT COUNT(*) FROM plans"), 7);
 }
 
 // A robot behind a Service: its connection lands on one replica, then (reconnected) on the other,
 // then back on the first, which holds an older copy of its session; then that replica is killed.
 // The robot records every waypoint once, in order.
 TEST(Replicas, ARobotMovingBetweenReplicasGoesOnWhereItWas) {
-  std::string error;
-  testing_util::TestPostgres* pg = testing_util::TestPostgres::Shared(&error);
-  ASSERT_NE(pg, nullptr) << error;
-  auto uri = pg->NewDatabase("robot_replicas");
-  ASSERT_TRUE(uri.ok()) << uri.status();
+  const std::string uri = FreshDatabase("robot_replicas");
+  ASSERT_FALSE(uri.empty());
   const std::string dir = testing_util::FreshDir("pg_robot_replicas");
   const std::string data = dir + "/data";
   fs::create_directories(data);
-  Server a(data, {"--store", *uri, "--replica-id", "replica-a"}, dir + "/a.log");
-  Server b(data, {"--store", *uri, "--replica-id", "replica-b"}, dir + "/b.log");
+  Server a(data, {"--store", uri, "--replica-id", "replica-a"}, dir + "/a.log");
+  Server b(data, {"--store", uri, "--replica-id", "replica-b"}, dir + "/b.log");
   remote::RemoteClient client(a.address());
   auto planned = PlanSampleBuilding(client, "fleet");
   ASSERT_TRUE(planned.ok()) << planned.status();
@@ -348,10 +360,8 @@ TEST(Replicas, ARobotMovingBetweenReplicasGoesOnWhereItWas) {
   a.Stop(SIGKILL);
   drive(5000);
   ASSERT_TRUE(r.done);
-  std::vector<int> every(plan->viewpoints_size());
-  for (int i = 0; i < plan->viewpoints_size(); ++i) every[i] = i;
-  EXPECT_EQ(r.recorded, every) << "every waypoint once, in order (" << on_a << " on a, then "
-                               << on_b << " on b)";
+  EXPECT_EQ(r.recorded, EveryWaypoint(*plan))
+      << "every waypoint once, in order (" << on_a << " on a, then " << on_b << " on b)";
   EXPECT_GT(on_a, 0u);
   EXPECT_NE(Slurp(dir + "/b.log").find("resumed from the job store"), std::string::npos);
 }
