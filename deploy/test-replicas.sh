@@ -10,7 +10,11 @@
 #   3. `podman kill -s KILL` of the replica running a job: the other one takes the job over once
 #      the lease (3 s) has run out and runs it to the end, once (attempt 2); the killed
 #      container started again serves again;
-#   4. each replica's /metrics names it (covplan_replica_info).
+#   4. a simulated robot (the host's covplan-robot) drives a plan through a TCP forwarder (the
+#      Service's part), replica-a behind it; replica-a is killed with -9 in the middle of the
+#      mission and the forwarder sends the robot's reconnection to replica-b: the robot resumes
+#      there and records every waypoint once, in order;
+#   5. each replica's /metrics names it (covplan_replica_info).
 #   deploy/test-replicas.sh
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -63,13 +67,15 @@ replica replica-a 50051 9090
 replica replica-b 50052 9091
 token=$($PODMAN exec "$pod-replica-a" covplan-server token create --project replicas 2>/dev/null)
 
+work=$(mktemp -d)
+trap 'down; rm -rf "$work"' EXIT
 PYTHONPATH="$client" /usr/bin/python3 - "127.0.0.1:$pa" "127.0.0.1:$pb" "$token" "$pod" \
-  "$root/data/artificial_building.obj" "$PODMAN" <<'PY'
+  "$root/data/artificial_building.obj" "$PODMAN" "$work" <<'PY'
 import subprocess, sys, time
 from covplan_client import Client
 from covplan.v1 import plan_pb2, service_pb2
 
-addr_a, addr_b, token, pod, building, podman = sys.argv[1:7]
+addr_a, addr_b, token, pod, building, podman, work = sys.argv[1:8]
 clients = {"replica-a": Client(addr_a, token), "replica-b": Client(addr_b, token)}
 a, b = clients["replica-a"], clients["replica-b"]
 for c in (a, b):
@@ -105,6 +111,8 @@ for i, j in enumerate(jobs):
     ran_on.add(done.replica)
 assert ran_on == {"replica-a", "replica-b"}, ran_on
 print("test-replicas: four jobs ran on", sorted(ran_on))
+with open(work + "/mission", "w") as f:  # a planned job for the robot, and its stop count
+    f.write("%s %d\n" % (jobs[0].name, len(a.get_plan(jobs[0].name).viewpoints)))
 
 victim = a.plan(model.name, slow(9))
 for _ in range(3000):
@@ -135,6 +143,91 @@ for _ in $(seq 120); do
   sleep 0.5
 done
 "$root/build/client/covplan" health --server "127.0.0.1:$port" >/dev/null
+# 4. A robot behind a forwarder; its replica killed during the mission.
+read -r mission stops <"$work/mission"
+echo "$pa" >"$work/target"
+/usr/bin/python3 - "$work/target" "$work/forwarder.port" <<'PY' &
+# A TCP forwarder: each new connection to the port goes to 127.0.0.1:<the port in the target
+# file>; when the file changes, the open connections are cut (their replica is gone).
+import os, socket, sys, threading, time
+target_file, port_file = sys.argv[1:3]
+listener = socket.socket()
+listener.bind(("127.0.0.1", 0))
+listener.listen(64)
+open(port_file + ".tmp", "w").write(str(listener.getsockname()[1]))
+os.rename(port_file + ".tmp", port_file)
+open_socks, lock = set(), threading.Lock()
+def target():
+    return int(open(target_file).read())
+def pump(src, dst):
+    try:
+        while True:
+            data = src.recv(65536)
+            if not data:
+                break
+            dst.sendall(data)
+    except OSError:
+        pass
+    for s in (src, dst):
+        try:
+            s.shutdown(socket.SHUT_RDWR)
+        except OSError:
+            pass
+def watch():
+    last = target()
+    while True:
+        time.sleep(0.1)
+        now = target()
+        if now != last:
+            last = now
+            with lock:
+                for s in list(open_socks):
+                    try:
+                        s.shutdown(socket.SHUT_RDWR)
+                    except OSError:
+                        pass
+threading.Thread(target=watch, daemon=True).start()
+while True:
+    client, _ = listener.accept()
+    try:
+        server = socket.create_connection(("127.0.0.1", target()))
+    except OSError:
+        client.close()
+        continue
+    with lock:
+        open_socks.update((client, server))
+    threading.Thread(target=pump, args=(client, server), daemon=True).start()
+    threading.Thread(target=pump, args=(server, client), daemon=True).start()
+PY
+forwarder=$!
+trap 'kill $forwarder 2>/dev/null || true; down; rm -rf "$work"' EXIT
+for _ in $(seq 50); do [ -s "$work/forwarder.port" ] && break; sleep 0.1; done
+COVPLAN_TOKEN=$token "$root/build/client/covplan-robot" simulate \
+  --server "127.0.0.1:$(cat "$work/forwarder.port")" --job "$mission" --time-scale 4 \
+  >"$work/robot.log" 2>&1 &
+robot=$!
+for _ in $(seq 300); do grep -q " RECORD " "$work/robot.log" && break; sleep 0.05; done
+grep -q " RECORD " "$work/robot.log" || { cat "$work/robot.log"; exit 1; }
+echo "$pb" >"$work/target"  # reconnections go to replica-b
+$PODMAN kill -s KILL "$pod-replica-a" >/dev/null
+wait $robot || { echo "test-replicas: the robot did not finish:"; cat "$work/robot.log"; exit 1; }
+recorded=$(awk '{for (i = 1; i < NF; i++) if ($i == "RECORD" && $(i + 1) == "waypoint")
+                 printf "%s ", $(i + 2)}' "$work/robot.log")
+want=$(seq -s ' ' 0 $((stops - 1)))
+[ "$recorded" = "$want " ] || {
+  echo "test-replicas: the robot recorded '$recorded', not every waypoint once in order ('$want')"
+  cat "$work/robot.log"; exit 1; }
+grep -q "^DONE" "$work/robot.log"
+$PODMAN logs "$pod-replica-b" 2>&1 | grep -q "resumed from the job store" || {
+  echo "test-replicas: replica-b did not resume the robot's session" >&2; exit 1; }
+echo "test-replicas: replica-a killed during a mission: the robot resumed on replica-b and recorded all $stops stops once, in order"
+$PODMAN start "$pod-replica-a" >/dev/null
+for _ in $(seq 120); do
+  "$root/build/client/covplan" health --server "127.0.0.1:$pa" --timeout 1 >/dev/null 2>&1 && break
+  sleep 0.5
+done
+
+# 5. Metrics.
 for m in "$ma:replica-a" "$mb:replica-b"; do
   metrics=$(curl -sf "http://127.0.0.1:${m%%:*}/metrics")
   grep -q "covplan_replica_info{replica=\"${m#*:}\",store=\"postgres\"} 1" <<<"$metrics" || {
