@@ -202,7 +202,8 @@ PY
 forwarder=$!
 trap 'kill $forwarder 2>/dev/null || true; down; rm -rf "$work"' EXIT
 for _ in $(seq 50); do [ -s "$work/forwarder.port" ] && break; sleep 0.1; done
-COVPLAN_TOKEN=$token "$root/build/client/covplan-robot" simulate \
+# (Line-buffered: the test watches its output for the first RECORD.)
+COVPLAN_TOKEN=$token stdbuf -oL "$root/build/client/covplan-robot" simulate \
   --server "127.0.0.1:$(cat "$work/forwarder.port")" --job "$mission" --time-scale 4 \
   >"$work/robot.log" 2>&1 &
 robot=$!
@@ -219,7 +220,10 @@ want=$(seq -s ' ' 0 $((stops - 1)))
   cat "$work/robot.log"; exit 1; }
 grep -q "^DONE" "$work/robot.log"
 $PODMAN logs "$pod-replica-b" 2>&1 | grep -q "resumed from the job store" || {
-  echo "test-replicas: replica-b did not resume the robot's session" >&2; exit 1; }
+  echo "test-replicas: replica-b did not resume the robot's session; the replicas' session logs:" >&2
+  $PODMAN logs "$pod-replica-a" 2>&1 | grep -i session | tail -5
+  $PODMAN logs "$pod-replica-b" 2>&1 | grep -i session | tail -5
+  exit 1; }
 echo "test-replicas: replica-a killed during a mission: the robot resumed on replica-b and recorded all $stops stops once, in order"
 $PODMAN start "$pod-replica-a" >/dev/null
 for _ in $(seq 120); do
