@@ -19,6 +19,7 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -67,8 +68,18 @@ class JobStore {
   virtual std::string backend() const = 0;
   virtual std::string description() const = 0;
 
+  // Who converts a model: the replica holding it until until_ms (renewed while it converts;
+  // empty and 0 alone on a store).
+  struct ConversionLease {
+    std::string owner;
+    int64_t until_ms = 0;
+  };
   virtual absl::Status PutModel(const v1::Model& model, const std::string& upload_path,
-                                const std::string& params_json) = 0;
+                                const std::string& params_json, const ConversionLease& lease) = 0;
+  absl::Status PutModel(const v1::Model& model, const std::string& upload_path,
+                        const std::string& params_json) {
+    return PutModel(model, upload_path, params_json, {});
+  }
   // Updates a model that is still stored (NotFound once it was deleted: a conversion that
   // ends after DeleteModel must not bring it back).
   virtual absl::Status UpdateModel(const v1::Model& model) = 0;
@@ -95,6 +106,17 @@ class JobStore {
     uint64_t project_queued_or_running = 0;
   };
   virtual absl::StatusOr<ActiveJobs> CountActiveJobs(const std::string& project) = 0;
+
+  // Conversions (ModelManager): claims for `owner` until now_ms + lease_ms the PENDING and
+  // CONVERTING models whose lease ended before now_ms (their replica died, or stopped and gave
+  // them up); their names.
+  virtual absl::StatusOr<std::vector<std::string>> ClaimConversions(const std::string& owner,
+                                                                    int64_t now_ms,
+                                                                    int64_t lease_ms) = 0;
+  // Extends (or, with until_ms 0, gives up) `owner`'s leases on these models' conversions; the
+  // ones it holds.
+  virtual absl::StatusOr<std::set<std::string>> RenewConversions(
+      const std::string& owner, const std::vector<std::string>& models, int64_t until_ms) = 0;
 
   // --- Work distribution: replicas sharing the store run its queued jobs (JobManager) ---
   // A job a replica holds is RUNNING with that replica as its owner until its lease ends; the

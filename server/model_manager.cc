@@ -71,12 +71,19 @@ ModelManager::ModelManager(JobStore* store, ModelManagerOptions options)
     if (entry.path() != fs::path(work_dir_) && old(entry)) fs::remove_all(entry.path(), ec);
   }
   if (options_.shared_store) {
-    TakeOverOrphans();
-    orphans_ = std::thread([this] {
+    // Rows from before conversion leases (schema 2) have no state column yet: written again.
+    for (const auto& m : store_->ListModels("")) {
+      if (m.state() == v1::Model::PENDING || m.state() == v1::Model::CONVERTING) {
+        (void)store_->UpdateModel(m);
+      }
+    }
+    RenewAndClaimConversions();
+    leases_ = std::thread([this] {
+      const auto every = std::chrono::milliseconds(static_cast<int>(options_.lease_s * 250));
       std::unique_lock<std::mutex> lock(mu_);
-      while (!orphans_cv_.wait_for(lock, std::chrono::seconds(60), [&] { return stopping_; })) {
+      while (!leases_cv_.wait_for(lock, every, [&] { return stopping_; })) {
         lock.unlock();
-        TakeOverOrphans();
+        RenewAndClaimConversions();
         lock.lock();
       }
     });
@@ -95,39 +102,69 @@ ModelManager::ModelManager(JobStore* store, ModelManagerOptions options)
 
 ModelManager::~ModelManager() { Shutdown(); }
 
-void ModelManager::TakeOverOrphans() {
-  // No conversion runs longer than its timeout: one CONVERTING (or PENDING) for longer lost its
-  // replica. Its time is set now, so other replicas looking meanwhile leave it to this one.
-  const int64_t orphaned_before =
-      NowMs() - static_cast<int64_t>((options_.conversion_timeout_max_s + 60) * 1000);
-  for (auto m : store_->ListModels("")) {
-    if (m.state() != v1::Model::PENDING && m.state() != v1::Model::CONVERTING) continue;
-    if (m.update_time_unix_ms() >= orphaned_before) continue;
-    m.set_update_time_unix_ms(NowMs());
-    if (!store_->UpdateModel(m).ok()) continue;
-    Log(LogLevel::kWarning,
-        "model " + m.name() + ": its conversion's replica is gone; converting it here",
-        m.project_id());
+std::vector<std::string> ModelManager::MineLocked() const {
+  std::vector<std::string> mine(queue_.begin(), queue_.end());
+  for (const auto& [name, cancel] : running_) mine.push_back(name);
+  return mine;
+}
+
+void ModelManager::RenewAndClaimConversions() {
+  const int64_t lease_ms = static_cast<int64_t>(options_.lease_s * 1000);
+  std::vector<std::string> mine;
+  {
     std::lock_guard<std::mutex> lock(mu_);
-    if (std::find(queue_.begin(), queue_.end(), m.name()) == queue_.end()) {
-      queue_.push_back(m.name());
-      cv_.notify_one();
+    mine = MineLocked();
+  }
+  auto held = store_->RenewConversions(options_.replica_id, mine, NowMs() + lease_ms);
+  auto claimed = store_->ClaimConversions(options_.replica_id, NowMs(), lease_ms);
+  if (!held.ok() || !claimed.ok()) {
+    Log(LogLevel::kWarning,
+        "cannot renew or claim conversions: " +
+            std::string((held.ok() ? claimed.status() : held.status()).message()));
+    return;
+  }
+  std::lock_guard<std::mutex> lock(mu_);
+  // Queued here, but another replica holds it now (this one was too slow to renew): its own.
+  queue_.erase(std::remove_if(queue_.begin(), queue_.end(),
+                              [&](const std::string& n) {
+                                return std::find(mine.begin(), mine.end(), n) != mine.end() &&
+                                       !held->count(n);
+                              }),
+               queue_.end());
+  for (const auto& name : *claimed) {
+    if (std::find(queue_.begin(), queue_.end(), name) != queue_.end() || running_.count(name)) {
+      continue;
     }
+    Log(LogLevel::kWarning,
+        "model " + name +
+            ": its conversion's replica is gone (its lease ran out); converting it "
+            "here",
+        ProjectOf(name));
+    queue_.push_back(name);
+    cv_.notify_one();
   }
 }
 
 void ModelManager::Shutdown() {
+  std::vector<std::string> mine;
   {
     std::lock_guard<std::mutex> lock(mu_);
+    if (stopping_) return;
     stopping_ = true;
     for (auto& [name, cancel] : running_) *cancel = true;
+    mine = MineLocked();
   }
   cv_.notify_all();
-  orphans_cv_.notify_all();
+  leases_cv_.notify_all();
   for (auto& c : converters_) {
     if (c.joinable()) c.join();
   }
-  if (orphans_.joinable()) orphans_.join();
+  if (leases_.joinable()) leases_.join();
+  // Sharing the store: what this replica was converting or would have converted is given up,
+  // for another replica to claim at once (its models stay CONVERTING or PENDING).
+  if (options_.shared_store && !mine.empty()) {
+    (void)store_->RenewConversions(options_.replica_id, mine, 0);
+  }
 }
 
 absl::StatusOr<ModelManager::CheckedHeader> ModelManager::CheckHeader(
@@ -255,7 +292,11 @@ absl::StatusOr<v1::Model> ModelManager::AcceptUpload(const v1::UploadHeader& hea
   // Stored relative to the upload folder, so a data dir spelled otherwise at the next start
   // (relative, through a link, moved) still names and counts the same file.
   const std::string stored = (fs::path("sha256") / final_path.filename()).string();
-  if (auto s = store_->PutModel(m, stored, checked->params_json); !s.ok()) {
+  JobStore::ConversionLease lease;  // sharing the store: this replica converts it
+  if (options_.shared_store) {
+    lease = {options_.replica_id, NowMs() + static_cast<int64_t>(options_.lease_s * 1000)};
+  }
+  if (auto s = store_->PutModel(m, stored, checked->params_json, lease); !s.ok()) {
     if (store_->CountModelsWithUpload(stored) == 0) fs::remove(final_path, ec);
     return s;
   }

@@ -51,12 +51,14 @@ struct ModelManagerOptions {
   int converters = 2;
   // Replicas sharing the job store and the data directory (job_manager.h): each works in its
   // own conversions/<replica_id>/ folder; a start removes only what is a day old of the others'
-  // partial uploads and work folders, and takes over a conversion only once it has been
-  // CONVERTING longer than any conversion may run (conversion_timeout_max_s + 60 s: its replica
-  // died), looking for such every minute. Alone (shared_store false): a start removes every
-  // partial upload and work folder and converts again what was PENDING or CONVERTING.
+  // partial uploads and work folders. The replica that accepts an upload holds a lease on its
+  // conversion (lease_s, renewed every quarter of it); a conversion whose lease runs out (its
+  // replica died) is claimed and run by another, and a replica that stops gives its queued and
+  // running conversions up at once. Alone (shared_store false): a start removes every partial
+  // upload and work folder and converts again what was PENDING or CONVERTING.
   bool shared_store = false;
   std::string replica_id;
+  double lease_s = 10;
 };
 
 // The limits the converter of a file of file_bytes runs under.
@@ -112,8 +114,10 @@ class ModelManager {
  private:
   void ConverterLoop();
   void Convert(const std::string& name);
-  // Shared store: queues the conversions whose replica died (see ModelManagerOptions).
-  void TakeOverOrphans();
+  // Shared store: renews the leases of the conversions queued or running here and claims (and
+  // queues) those whose lease ran out (see ModelManagerOptions).
+  void RenewAndClaimConversions();
+  std::vector<std::string> MineLocked() const;  // queued and running here
 
   JobStore* store_;
   ModelManagerOptions options_;
@@ -129,8 +133,8 @@ class ModelManager {
   // stays CONVERTING, redone at the next start) and by Delete (its result is not wanted).
   std::map<std::string, std::atomic<bool>*> running_;
   std::vector<std::thread> converters_;
-  std::thread orphans_;  // shared store: TakeOverOrphans every minute
-  std::condition_variable orphans_cv_;
+  std::thread leases_;  // shared store: RenewAndClaimConversions every lease_s / 4
+  std::condition_variable leases_cv_;
   std::map<std::string, int> converting_;         // conversions running, by project
   std::map<std::string, uint64_t> last_started_;  // by project: the value of starts_ then
   uint64_t starts_ = 0;

@@ -69,6 +69,7 @@ int Serve(ServerConfig config, JobStore* store,
   if (config.jobs.replica_id.empty()) config.jobs.replica_id = DefaultReplicaId();
   config.models.shared_store = config.jobs.shared_store;
   config.models.replica_id = config.jobs.replica_id;
+  config.models.lease_s = config.jobs.lease_s;
   config.sessions.shared_store = config.jobs.shared_store;
   ModelManager models(store, config.models);
   JobManager jobs(store, &models, config.jobs);

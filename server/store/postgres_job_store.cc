@@ -56,6 +56,21 @@ std::vector<Message> Rows(const PGresult* r) {
   return out;
 }
 
+// A text[] literal of `items`: each double-quoted, with \ and " escaped.
+std::string TextArray(const std::vector<std::string>& items) {
+  std::string array = "{";
+  for (const auto& item : items) {
+    if (array.size() > 1) array += ',';
+    array += '"';
+    for (char c : item) {
+      if (c == '"' || c == '\\') array += '\\';
+      array += c;
+    }
+    array += '"';
+  }
+  return array + '}';
+}
+
 std::vector<TokenRecord> TokenRows(const PGresult* r) {
   std::vector<TokenRecord> out;
   for (int i = 0; i < PQntuples(r); ++i) {
@@ -94,12 +109,17 @@ const std::vector<Migration>& Migrations() {
        {"CREATE INDEX models_by_upload ON models (upload_path)",
         "CREATE INDEX jobs_by_request_id ON jobs (project, request_id)",
         "CREATE INDEX sessions_by_job ON sessions (job)"}},
-      {"a job's owner, lease and cancel request; a session's last update (work distribution)",
+      {"the owner, lease and cancel request of a job, the owner and lease of a conversion, a "
+       "session's last update (work distribution)",
        {"ALTER TABLE jobs ADD COLUMN owner TEXT NOT NULL DEFAULT ''",
         "ALTER TABLE jobs ADD COLUMN lease_until BIGINT NOT NULL DEFAULT 0",
         "ALTER TABLE jobs ADD COLUMN cancel_requested INTEGER NOT NULL DEFAULT 0",
         "CREATE INDEX jobs_by_state ON jobs (state, created)",
-        "ALTER TABLE sessions ADD COLUMN last_sequence BIGINT NOT NULL DEFAULT 0"}},
+        "ALTER TABLE sessions ADD COLUMN last_sequence BIGINT NOT NULL DEFAULT 0",
+        "ALTER TABLE models ADD COLUMN state INTEGER NOT NULL DEFAULT 0",
+        "ALTER TABLE models ADD COLUMN owner TEXT NOT NULL DEFAULT ''",
+        "ALTER TABLE models ADD COLUMN lease_until BIGINT NOT NULL DEFAULT 0",
+        "CREATE INDEX models_by_state ON models (state, lease_until)"}},
   };
   return *steps;
 }
@@ -112,8 +132,15 @@ class PostgresJobStore final : public JobStore {
   int schema_version() override;
   std::string backend() const override { return "postgres"; }
   std::string description() const override { return description_; }
+  using JobStore::PutModel;
   absl::Status PutModel(const v1::Model& model, const std::string& upload_path,
-                        const std::string& params_json) override;
+                        const std::string& params_json, const ConversionLease& lease) override;
+  absl::StatusOr<std::vector<std::string>> ClaimConversions(const std::string& owner,
+                                                            int64_t now_ms,
+                                                            int64_t lease_ms) override;
+  absl::StatusOr<std::set<std::string>> RenewConversions(const std::string& owner,
+                                                         const std::vector<std::string>& models,
+                                                         int64_t until_ms) override;
   absl::Status UpdateModel(const v1::Model& model) override;
   absl::StatusOr<v1::Model> GetModel(const std::string& name) override;
   absl::StatusOr<std::pair<std::string, std::string>> ModelFiles(const std::string& name) override;
@@ -350,20 +377,51 @@ absl::Status PostgresJobStore::Migrate() {
 }
 
 absl::Status PostgresJobStore::PutModel(const v1::Model& m, const std::string& upload_path,
-                                        const std::string& params_json) {
+                                        const std::string& params_json,
+                                        const ConversionLease& lease) {
   std::lock_guard<std::mutex> lock(mu_);
   return Run("store model",
-             "INSERT INTO models (name, project, message, upload_path, params_json) VALUES "
-             "($1, $2, $3, $4, $5) ON CONFLICT (name) DO UPDATE SET message = excluded.message",
+             "INSERT INTO models (name, project, message, upload_path, params_json, state, owner, "
+             "lease_until) VALUES ($1, $2, $3, $4, $5, $6, $7, $8) ON CONFLICT (name) DO UPDATE "
+             "SET message = excluded.message, state = excluded.state",
              {m.name(), m.project_id(), Param::Bytes(m.SerializeAsString()), upload_path,
-              params_json},
+              params_json, static_cast<int64_t>(m.state()), lease.owner, lease.until_ms},
              kRetry)
       .status();
 }
 
+absl::StatusOr<std::vector<std::string>> PostgresJobStore::ClaimConversions(
+    const std::string& owner, int64_t now_ms, int64_t lease_ms) {
+  std::lock_guard<std::mutex> lock(mu_);
+  auto r = Run("claim conversions",
+               "UPDATE models SET owner = $1, lease_until = $2 WHERE name IN (SELECT name FROM "
+               "models WHERE state IN (1, 2) AND lease_until < $3 FOR UPDATE SKIP LOCKED) "
+               "RETURNING name",
+               {owner, now_ms + lease_ms, now_ms});
+  if (!r.ok()) return r.status();
+  std::vector<std::string> claimed;
+  for (int i = 0; i < PQntuples(r->get()); ++i) claimed.push_back(Bytes(r->get(), i, 0));
+  return claimed;
+}
+
+absl::StatusOr<std::set<std::string>> PostgresJobStore::RenewConversions(
+    const std::string& owner, const std::vector<std::string>& models, int64_t until_ms) {
+  std::set<std::string> held;
+  if (models.empty()) return held;
+  std::lock_guard<std::mutex> lock(mu_);
+  auto r = Run("renew conversions",
+               "UPDATE models SET lease_until = $1 WHERE owner = $2 AND state IN (1, 2) AND name "
+               "= ANY($3::text[]) RETURNING name",
+               {until_ms, owner, TextArray(models)}, kRetry);
+  if (!r.ok()) return r.status();
+  for (int i = 0; i < PQntuples(r->get()); ++i) held.insert(Bytes(r->get(), i, 0));
+  return held;
+}
+
 absl::Status PostgresJobStore::UpdateModel(const v1::Model& m) {
-  return Updated("update model", "UPDATE models SET message = $1 WHERE name = $2",
-                 {Param::Bytes(m.SerializeAsString()), m.name()}, "no model " + m.name(), kRetry);
+  return Updated("update model", "UPDATE models SET message = $1, state = $2 WHERE name = $3",
+                 {Param::Bytes(m.SerializeAsString()), static_cast<int64_t>(m.state()), m.name()},
+                 "no model " + m.name(), kRetry);
 }
 
 absl::StatusOr<v1::Model> PostgresJobStore::GetModel(const std::string& name) {
@@ -595,18 +653,7 @@ absl::StatusOr<std::map<std::string, bool>> PostgresJobStore::RenewLeases(
     const std::string& owner, const std::vector<std::string>& jobs, int64_t until_ms) {
   std::map<std::string, bool> held;
   if (jobs.empty()) return held;
-  // The names as a text[] literal: each double-quoted, with \ and " escaped.
-  std::string array = "{";
-  for (const auto& name : jobs) {
-    if (array.size() > 1) array += ',';
-    array += '"';
-    for (char c : name) {
-      if (c == '"' || c == '\\') array += '\\';
-      array += c;
-    }
-    array += '"';
-  }
-  array += '}';
+  const std::string array = TextArray(jobs);
   std::lock_guard<std::mutex> lock(mu_);
   auto r = Run("renew leases",
                "UPDATE jobs SET lease_until = $1 WHERE owner = $2 AND state = 2 AND name = "

@@ -78,8 +78,15 @@ class SqliteJobStore final : public JobStore {
   int schema_version() override;
   std::string backend() const override { return "sqlite"; }
   std::string description() const override { return "SQLite file " + path_; }
+  using JobStore::PutModel;
   absl::Status PutModel(const v1::Model& model, const std::string& upload_path,
-                        const std::string& params_json) override;
+                        const std::string& params_json, const ConversionLease& lease) override;
+  absl::StatusOr<std::vector<std::string>> ClaimConversions(const std::string& owner,
+                                                            int64_t now_ms,
+                                                            int64_t lease_ms) override;
+  absl::StatusOr<std::set<std::string>> RenewConversions(const std::string& owner,
+                                                         const std::vector<std::string>& models,
+                                                         int64_t until_ms) override;
   absl::Status UpdateModel(const v1::Model& model) override;
   absl::StatusOr<v1::Model> GetModel(const std::string& name) override;
   absl::StatusOr<std::pair<std::string, std::string>> ModelFiles(const std::string& name) override;
@@ -183,12 +190,17 @@ const std::vector<Migration>& Migrations() {
        {"CREATE INDEX IF NOT EXISTS models_by_upload ON models (upload_path)",
         "CREATE INDEX IF NOT EXISTS jobs_by_request_id ON jobs (project, request_id)",
         "CREATE INDEX IF NOT EXISTS sessions_by_job ON sessions (job)"}},
-      {"a job's owner, lease and cancel request; a session's last update (work distribution)",
+      {"the owner, lease and cancel request of a job, the owner and lease of a conversion, a "
+       "session's last update (work distribution)",
        {"ALTER TABLE jobs ADD COLUMN owner TEXT NOT NULL DEFAULT ''",
         "ALTER TABLE jobs ADD COLUMN lease_until INTEGER NOT NULL DEFAULT 0",
         "ALTER TABLE jobs ADD COLUMN cancel_requested INTEGER NOT NULL DEFAULT 0",
         "CREATE INDEX IF NOT EXISTS jobs_by_state ON jobs (state, created)",
-        "ALTER TABLE sessions ADD COLUMN last_sequence INTEGER NOT NULL DEFAULT 0"}},
+        "ALTER TABLE sessions ADD COLUMN last_sequence INTEGER NOT NULL DEFAULT 0",
+        "ALTER TABLE models ADD COLUMN state INTEGER NOT NULL DEFAULT 0",
+        "ALTER TABLE models ADD COLUMN owner TEXT NOT NULL DEFAULT ''",
+        "ALTER TABLE models ADD COLUMN lease_until INTEGER NOT NULL DEFAULT 0",
+        "CREATE INDEX IF NOT EXISTS models_by_state ON models (state, lease_until)"}},
   };
   return *steps;
 }
@@ -242,20 +254,53 @@ absl::Status SqliteJobStore::Exec(const std::string& sql) {
 }
 
 absl::Status SqliteJobStore::PutModel(const v1::Model& m, const std::string& upload_path,
-                                      const std::string& params_json) {
+                                      const std::string& params_json,
+                                      const ConversionLease& lease) {
   std::lock_guard<std::mutex> lock(mu_);
   Statement st(db_,
-               "INSERT INTO models (name, project, message, upload_path, params_json) VALUES "
-               "(?, ?, ?, ?, ?) ON CONFLICT(name) DO UPDATE SET message = excluded.message");
+               "INSERT INTO models (name, project, message, upload_path, params_json, state, "
+               "owner, lease_until) VALUES (?, ?, ?, ?, ?, ?, ?, ?) ON CONFLICT(name) DO UPDATE "
+               "SET message = excluded.message, state = excluded.state");
   st.Text(1, m.name()).Text(2, m.project_id()).Blob(3, m.SerializeAsString());
-  st.Text(4, upload_path).Text(5, params_json);
+  st.Text(4, upload_path).Text(5, params_json).Int(6, m.state()).Text(7, lease.owner);
+  st.Int(8, lease.until_ms);
   return st.Step() == SQLITE_DONE ? absl::OkStatus() : Error(db_, "store model");
+}
+
+absl::StatusOr<std::vector<std::string>> SqliteJobStore::ClaimConversions(const std::string& owner,
+                                                                          int64_t now_ms,
+                                                                          int64_t lease_ms) {
+  std::lock_guard<std::mutex> lock(mu_);
+  Statement st(db_,
+               "UPDATE models SET owner = ?, lease_until = ? WHERE state IN (1, 2) AND "
+               "lease_until < ? RETURNING name");
+  st.Text(1, owner).Int(2, now_ms + lease_ms).Int(3, now_ms);
+  std::vector<std::string> claimed;
+  int rc = 0;
+  while ((rc = st.Step()) == SQLITE_ROW) claimed.push_back(st.Column(0));
+  if (rc != SQLITE_DONE) return Error(db_, "claim conversions");
+  return claimed;
+}
+
+absl::StatusOr<std::set<std::string>> SqliteJobStore::RenewConversions(
+    const std::string& owner, const std::vector<std::string>& models, int64_t until_ms) {
+  std::lock_guard<std::mutex> lock(mu_);
+  std::set<std::string> held;
+  for (const auto& name : models) {
+    Statement st(db_,
+                 "UPDATE models SET lease_until = ? WHERE name = ? AND owner = ? AND state IN "
+                 "(1, 2)");
+    st.Int(1, until_ms).Text(2, name).Text(3, owner);
+    if (st.Step() != SQLITE_DONE) return Error(db_, "renew conversions");
+    if (sqlite3_changes(db_) > 0) held.insert(name);
+  }
+  return held;
 }
 
 absl::Status SqliteJobStore::UpdateModel(const v1::Model& m) {
   std::lock_guard<std::mutex> lock(mu_);
-  Statement st(db_, "UPDATE models SET message = ? WHERE name = ?");
-  st.Blob(1, m.SerializeAsString()).Text(2, m.name());
+  Statement st(db_, "UPDATE models SET message = ?, state = ? WHERE name = ?");
+  st.Blob(1, m.SerializeAsString()).Int(2, m.state()).Text(3, m.name());
   if (st.Step() != SQLITE_DONE) return Error(db_, "update model");
   return sqlite3_changes(db_) > 0 ? absl::OkStatus() : absl::NotFoundError("no model " + m.name());
 }

@@ -19,6 +19,7 @@
 #include "client/remote/remote_client.h"
 #include "client/robot/path_follower.h"
 #include "client/robot/robot_session.h"
+#include "core/model/building_generator.h"
 #include "tests/support/postgres_server.h"
 #include "tests/support/run_command.h"
 #include "tests/support/sample_plan.h"
@@ -322,6 +323,31 @@ TEST(Replicas, TwoReplicasShareTheWorkAndTakeOverTheJobsOfOneThatDies) {
 
   // Nothing ran twice: one plan per job, and the store's attempts as above.
   EXPECT_EQ(QueryNumber(uri, "SELECT COUNT(*) FROM plans"), 7);
+
+  // kill -9 of the replica converting a model: the other converts it once the conversion's
+  // lease has run out.
+  StoreyBuildingOptions big;
+  big.storeys = 2;
+  big.width_m = 40;
+  big.depth_m = 30;
+  const std::string big_path = testing_util::FreshDir("pg_replicas_big") + "/big.obj";
+  ASSERT_TRUE(WriteObj(GenerateStoreyBuilding(big), big_path).ok());
+  auto converting = ca.Upload("site", big_path);
+  ASSERT_TRUE(converting.ok()) << converting.status();
+  bool started = false;
+  for (int i = 0; i < 500 && !started; ++i) {
+    started = ca.GetModel(converting->name())->state() == v1::Model::CONVERTING;
+    if (!started) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_TRUE(started);
+  a.Stop(SIGKILL);
+  const int64_t converter_killed_ms = NowMs();
+  auto converted = cb.WaitForModel(converting->name(), 300);
+  ASSERT_TRUE(converted.ok()) << converted.status();
+  EXPECT_EQ(converted->state(), v1::Model::READY) << converted->failure_reason();
+  std::printf("conversion taken over after kill -9: READY %.1f s after the kill\n",
+              (NowMs() - converter_killed_ms) / 1000.0);
+  EXPECT_NE(Slurp(dir + "/b.log").find("its conversion's replica is gone"), std::string::npos);
 }
 
 // A robot behind a Service: its connection lands on one replica, then (reconnected) on the other,

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <set>
 #include <string>
 #include <thread>
 #include <vector>
@@ -282,6 +283,33 @@ TEST_P(JobStoreContract, ConcurrentWritersLoseNothingAndAReopenedStoreHasIt) {
   EXPECT_EQ(failures.load(), 0);
   Reopen();
   EXPECT_EQ(store_->ListJobs("p", v1::Job::SUCCEEDED).size(), 240u);
+}
+
+TEST_P(JobStoreContract, ConversionsAreLeasedAndClaimedOnceTheirLeaseRunsOut) {
+  v1::Model pending = Model("p", "held"), ready = Model("p", "ready"),
+            orphan = Model("p", "orphan");
+  pending.set_state(v1::Model::PENDING);
+  ready.set_state(v1::Model::READY);
+  ASSERT_TRUE(store_->PutModel(pending, "a.obj", "{}", {"replica-A", 1000}).ok());
+  ASSERT_TRUE(store_->PutModel(ready, "b.obj", "{}").ok());
+  ASSERT_TRUE(store_->PutModel(orphan, "c.obj", "{}").ok());  // CONVERTING, no lease
+  auto claimed = store_->ClaimConversions("replica-B", 500, 100);
+  ASSERT_TRUE(claimed.ok()) << claimed.status();
+  EXPECT_EQ(*claimed, std::vector<std::string>{"projects/p/models/orphan"});
+  EXPECT_TRUE(store_->ClaimConversions("replica-C", 550, 100)->empty());  // both held
+  auto held = store_->RenewConversions(
+      "replica-A", {"projects/p/models/held", "projects/p/models/orphan"}, 2000);
+  ASSERT_TRUE(held.ok()) << held.status();
+  EXPECT_EQ(*held, std::set<std::string>{"projects/p/models/held"});
+  // Converted: no longer claimable, whatever its lease.
+  pending.set_state(v1::Model::READY);
+  ASSERT_TRUE(store_->UpdateModel(pending).ok());
+  EXPECT_EQ(*store_->ClaimConversions("replica-C", 5000, 100),
+            std::vector<std::string>{"projects/p/models/orphan"});
+  // Given up (a replica stopping): claimable at once.
+  EXPECT_EQ(store_->RenewConversions("replica-C", {"projects/p/models/orphan"}, 0)->size(), 1u);
+  EXPECT_EQ(*store_->ClaimConversions("replica-D", 1, 100),
+            std::vector<std::string>{"projects/p/models/orphan"});
 }
 
 TEST_P(JobStoreContract, JobsAreClaimedOldestFirstLeasedFencedAndTakenOver) {
