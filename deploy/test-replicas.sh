@@ -65,7 +65,8 @@ replica() {  # name grpc-port metrics-port
 }
 replica replica-a 50051 9090
 replica replica-b 50052 9091
-token=$($PODMAN exec "$pod-replica-a" covplan-server token create --project replicas 2>/dev/null)
+token=$($PODMAN exec "$pod-replica-a" covplan-server token create --project replicas 2>"$COVPLAN_PODMAN_DIR/token.err") || {
+  cat "$COVPLAN_PODMAN_DIR/token.err" >&2; exit 1; }
 
 work=$(mktemp -d)
 trap 'down; rm -rf "$work"' EXIT
@@ -88,8 +89,8 @@ for c in (a, b):
         time.sleep(0.5)
     assert c.health() == "SERVING"
 
-def slow(seed):
-    o = plan_pb2.PlanOptions(seed=seed, selector="greedy", candidate_spacing_m=0.2)
+def slow(seed, spacing=0.2):
+    o = plan_pb2.PlanOptions(seed=seed, selector="greedy", candidate_spacing_m=spacing)
     o.start.x, o.start.y = 1.5, 1.5
     return o
 
@@ -114,7 +115,7 @@ print("test-replicas: four jobs ran on", sorted(ran_on))
 with open(work + "/mission", "w") as f:  # a planned job for the robot, and its stop count
     f.write("%s %d\n" % (jobs[0].name, len(a.get_plan(jobs[0].name).viewpoints)))
 
-victim = a.plan(model.name, slow(9))
+victim = a.plan(model.name, slow(9, 0.15))  # some 8 s: still running when its replica dies
 for _ in range(3000):
     job = b.get_job(victim.name)
     if job.state == service_pb2.Job.RUNNING and job.stage != "loading model":
@@ -199,15 +200,15 @@ while True:
     threading.Thread(target=pump, args=(client, server), daemon=True).start()
     threading.Thread(target=pump, args=(server, client), daemon=True).start()
 PY
-forwarder=$!
-trap 'kill $forwarder 2>/dev/null || true; down; rm -rf "$work"' EXIT
+forwarder=$! robot=""
+trap 'kill $forwarder $robot 2>/dev/null || true; down; rm -rf "$work"' EXIT
 for _ in $(seq 50); do [ -s "$work/forwarder.port" ] && break; sleep 0.1; done
 # (Line-buffered: the test watches its output for the first RECORD.)
-COVPLAN_TOKEN=$token stdbuf -oL "$root/build/client/covplan-robot" simulate \
+COVPLAN_TOKEN=$token timeout 300 stdbuf -oL "$root/build/client/covplan-robot" simulate \
   --server "127.0.0.1:$(cat "$work/forwarder.port")" --job "$mission" --time-scale 4 \
   >"$work/robot.log" 2>&1 &
 robot=$!
-for _ in $(seq 300); do grep -q " RECORD " "$work/robot.log" && break; sleep 0.05; done
+for _ in $(seq 1200); do grep -q " RECORD " "$work/robot.log" && break; sleep 0.05; done
 grep -q " RECORD " "$work/robot.log" || { cat "$work/robot.log"; exit 1; }
 echo "$pb" >"$work/target"  # reconnections go to replica-b
 $PODMAN kill -s KILL "$pod-replica-a" >/dev/null
@@ -218,7 +219,7 @@ want=$(seq -s ' ' 0 $((stops - 1)))
 [ "$recorded" = "$want " ] || {
   echo "test-replicas: the robot recorded '$recorded', not every waypoint once in order ('$want')"
   cat "$work/robot.log"; exit 1; }
-grep -q "^DONE" "$work/robot.log"
+grep -q "^DONE" "$work/robot.log" || { echo "test-replicas: the robot did not say DONE:"; cat "$work/robot.log"; exit 1; }
 $PODMAN logs "$pod-replica-b" 2>&1 | grep -q "resumed from the job store" || {
   echo "test-replicas: replica-b did not resume the robot's session; the replicas' session logs:" >&2
   $PODMAN logs "$pod-replica-a" 2>&1 | grep -i session | tail -5

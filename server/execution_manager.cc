@@ -339,13 +339,17 @@ absl::StatusOr<std::vector<v1::ExecutionEvent>> ExecutionManager::Handle(const s
       lock.unlock();
       continue;
     }
-    // The updates since this copy's last went to another replica, which saved them (not this
-    // copy: it is older); once, as the store may lack the other's last pose-only updates.
+    // Updates skipped since this copy's last (robots may skip numbers: asked of the store): if
+    // the stored session is newer, they went to another replica, which saved them; this copy is
+    // older and resumes from the store. Once per update.
     if (limits_.shared_store && !reloaded && u.sequence() > s->last_sequence + 1) {
       reloaded = true;
-      Drop(*s);
-      lock.unlock();
-      continue;
+      auto stored = store_->GetSession(id);
+      if (stored.ok() && stored->last_sequence() > s->last_sequence) {
+        Drop(*s);
+        lock.unlock();
+        continue;
+      }
     }
     break;
   }

@@ -45,8 +45,8 @@ struct SessionLimits {
   size_t max_sessions_per_project = 5000;
   double obstacle_ttl_s = 600;  // MonitorOptions::obstacle_ttl_s
   // Other replicas share the job store, and a robot that reconnects may reach any of them: an
-  // update whose sequence skips some (they went to another replica) resumes the session from
-  // the store instead of this replica's older copy.
+  // update whose sequence skips some, while the stored session is newer than this replica's
+  // copy (they went to another replica), resumes the session from the store.
   bool shared_store = false;
 };
 

@@ -96,10 +96,12 @@ void JobManager::Shutdown() {
     if (stopping_) return;
     stopping_ = true;
     for (auto& [name, live] : live_) {
-      if (limits_.shared_store) {
-        live->release = true;  // another replica runs it
-      } else if (!live->cancel) {
-        live->cancel_reason = v1::Job::SERVER_SHUTDOWN;  // a CancelJob stands
+      if (!live->cancel) {  // a CancelJob stands
+        if (limits_.shared_store) {
+          live->release = true;  // another replica runs it
+        } else {
+          live->cancel_reason = v1::Job::SERVER_SHUTDOWN;
+        }
       }
       live->cancel = true;
     }
@@ -253,7 +255,14 @@ absl::StatusOr<v1::Job> JobManager::Create(const v1::CreatePlanJobRequest& r,
                           "the job queue is full (%d jobs waiting); retry later", active->queued)),
                       "QUEUE_FULL");
   }
-  if (auto s = store_->PutJob(job); !s.ok()) return s;
+  if (auto s = store_->PutJob(job); !s.ok()) {
+    // The same request_id created meanwhile on another replica (the store's unique index).
+    if (absl::IsAlreadyExists(s) && !r.request_id().empty()) {
+      auto existing = store_->FindJobByRequestId(project, r.request_id());
+      if (existing.ok()) return Retried(*existing, r, sweep);
+    }
+    return s;
+  }
   std::unique_lock<std::mutex> lock(mu_);
   if (stopping_ && !limits_.shared_store) {
     // Never to be run here: not left QUEUED in the store holding its request_id.
@@ -325,7 +334,10 @@ absl::StatusOr<v1::Job> JobManager::Cancel(const std::string& name) {
       if (live_.count(name) && attempt < 3) continue;
     }
     const absl::Status s = store_->RequestCancel(name);
-    if (absl::IsNotFound(s) && attempt < 3) continue;  // it ended meanwhile
+    if (absl::IsNotFound(s)) {  // it ended meanwhile (or was deleted: then NOT_FOUND)
+      if (attempt < 3) continue;
+      return store_->GetJob(name);
+    }
     if (!s.ok()) return s;
     return store_->GetJob(name);
   }
@@ -407,7 +419,7 @@ absl::Status JobManager::Persist(Live& live, const Snapshot& snapshot, const v1:
   absl::Status stored;
   for (int i = 0; i < attempts; ++i) {
     if (i > 0) std::this_thread::sleep_for(std::chrono::milliseconds(500));
-    stored = store_->PutHeldJob(snapshot.job, replica_id_, plan, files);
+    stored = store_->PutHeldJob(snapshot.job, live.lease, plan, files);
     if (stored.ok()) {
       live.persisted_version = snapshot.version;
       return stored;
@@ -459,20 +471,24 @@ void JobManager::RenewLeases() {
   while (!leases_stopping_) {
     lease_cv_.wait_for(lock, every, [&] { return leases_stopping_; });
     if (leases_stopping_ || live_.empty()) continue;
-    std::vector<std::string> running;
+    // The runs here and their leases, as of now: a job claimed while the renewal is on its way
+    // is not in it, and not judged by its answer.
+    std::map<std::string, std::shared_ptr<Live>> running;
+    JobStore::HeldJobs leases;
     for (const auto& [name, live] : live_) {
-      if (live->job.state() == v1::Job::RUNNING) running.push_back(name);
+      if (live->job.state() != v1::Job::RUNNING) continue;
+      running[name] = live;
+      leases.emplace_back(name, live->lease);
     }
     lock.unlock();
-    auto held = store_->RenewLeases(replica_id_, running,
-                                    NowMs() + static_cast<int64_t>(limits_.lease_s * 1000));
+    auto held = store_->RenewLeases(leases, NowMs() + static_cast<int64_t>(limits_.lease_s * 1000));
     lock.lock();
     if (!held.ok()) {
       Log(LogLevel::kWarning, "cannot renew job leases: " + std::string(held.status().message()));
       continue;
     }
-    for (auto& [name, live] : live_) {
-      if (live->job.state() != v1::Job::RUNNING || live->cancel) continue;
+    for (auto& [name, live] : running) {
+      if (live->cancel) continue;
       const auto it = held->find(name);
       if (it == held->end()) {  // taken over after our lease ran out: stop, write nothing
         Log(LogLevel::kWarning, "lease lost: another replica runs the job now",
@@ -491,9 +507,16 @@ void JobManager::Run(JobStore::Claimed claimed) {
   const std::string name = claimed.job.name();
   auto live = std::make_shared<Live>();
   live->job = std::move(claimed.job);
+  live->lease = claimed.lease;
   Snapshot started;
   {
     std::lock_guard<std::mutex> lock(mu_);
+    // Claimed again while an older run of it is still here (its renewals failed for longer than
+    // the lease): that run's lease is gone; it stops and writes nothing.
+    if (auto old = live_.find(name); old != live_.end()) {
+      old->second->lost = true;
+      old->second->cancel = true;
+    }
     live_[name] = live;
     if (claimed.cancel_requested) {
       live->cancel_reason = v1::Job::CANCELLED_BY_REQUEST;
@@ -526,7 +549,8 @@ void JobManager::Run(JobStore::Claimed claimed) {
     live->job = j;
     live->version = version;
     change_cv_.notify_all();
-    live_.erase(name);  // from now on the store answers
+    // From now on the store answers (unless this job was claimed here again: that run's).
+    if (auto it = live_.find(name); it != live_.end() && it->second == live) live_.erase(it);
   };
   auto finish = [&](v1::Job::State state, const absl::Status& status,
                     const v1::PlanMetrics* metrics, const v1::Plan* plan = nullptr,
@@ -541,13 +565,14 @@ void JobManager::Run(JobStore::Claimed claimed) {
       leave(j, last.version);
       return;
     }
-    if (live->release && state == v1::Job::CANCELLED) {  // stopping: back to the queue
+    if (live->release && state == v1::Job::CANCELLED &&
+        live->cancel_reason != v1::Job::CANCELLED_BY_REQUEST) {  // stopping: back to the queue
       j.set_state(v1::Job::QUEUED);
       j.set_stage("queued");
       j.set_fraction_done(0);
       j.set_stage_fraction_done(0);
       j.set_remaining_s(0);
-      const absl::Status released = store_->ReleaseJob(j, replica_id_);
+      const absl::Status released = store_->ReleaseJob(j, live->lease);
       Log(released.ok() ? LogLevel::kInfo : LogLevel::kWarning,
           released.ok() ? "job given back to the queue: this replica is stopping"
                         : "job not given back: " + std::string(released.message()) +
@@ -574,7 +599,7 @@ void JobManager::Run(JobStore::Claimed claimed) {
     if (state == v1::Job::CANCELLED) EndCancelled(j, live->cancel_reason);
     if (metrics != nullptr) *j.mutable_metrics() = *metrics;
     absl::Status stored = Persist(*live, last, plan, files);
-    if (!stored.ok() && !live->lost && plan != nullptr) {
+    if (!stored.ok() && !absl::IsFailedPrecondition(stored) && plan != nullptr) {
       // The plan could not be stored: the job ends FAILED, saying why.
       j.set_state(v1::Job::FAILED);
       j.set_stage(v1::Job::State_Name(v1::Job::FAILED));
@@ -584,8 +609,10 @@ void JobManager::Run(JobStore::Claimed claimed) {
       stored = Persist(*live, last);
     }
     leave(j, last.version);
-    if (live->lost) {
-      Log(LogLevel::kWarning, "job taken over by another replica; this run's end is dropped",
+    if (absl::IsFailedPrecondition(stored)) {  // (not live->lost: a renewal may set it late)
+      Log(LogLevel::kWarning,
+          "job claimed again meanwhile (its lease ran out); this run's end is "
+          "dropped",
           j.project_id(), name);
       return;
     }

@@ -88,6 +88,7 @@ class JobManager {
     // lease was lost (another replica took the job over): the run's end is not written.
     std::atomic<bool> release{false};
     std::atomic<bool> lost{false};
+    std::string lease;           // the claim's (JobStore::Claimed), set before the job is in live_
     uint64_t version = 1;        // under mu_
     int64_t stored_unix_ms = 0;  // under mu_: when progress was last written
     // The job store's copy: written without mu_ (a slow disk stalls only this job's writer),

@@ -6,8 +6,8 @@
 namespace covplan::server {
 
 // Version 1: models, jobs, plans, plan files, sessions, tokens; 2: indexes for shared uploads,
-// request ids and a job's sessions; 3: a job's owner, lease and cancel request, a session's last update (work
-// distribution). Each backend's migration list ends here (checked at open).
+// request ids and a job's sessions; 3: a job's owner, lease and cancel request, a session's last
+// update (work distribution). Each backend's migration list ends here (checked at open).
 int JobStore::LatestSchemaVersion() { return 3; }
 
 v1::Job ClaimedJob(v1::Job j, const std::string& owner, int64_t now_ms) {
@@ -24,6 +24,10 @@ v1::Job ClaimedJob(v1::Job j, const std::string& owner, int64_t now_ms) {
   j.set_stage_items_total(0);
   j.clear_stage_items_unit();
   return j;
+}
+
+std::string LeaseOf(const v1::Job& claimed) {
+  return claimed.replica() + "#" + std::to_string(claimed.attempt());
 }
 
 bool JobStore::IsPostgres(const std::string& location) {

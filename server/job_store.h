@@ -51,6 +51,8 @@ struct TokenRecord {
 // The message a claim stores (JobStore::ClaimJob): RUNNING for `owner` from `now_ms`, the
 // attempt counted, the progress of an attempt before cleared. Both backends use it.
 v1::Job ClaimedJob(v1::Job job, const std::string& owner, int64_t now_ms);
+// The lease of a claim: "<owner>#<attempt>" (the claimed job's attempt), unique per job.
+std::string LeaseOf(const v1::Job& claimed);
 
 class JobStore {
  public:
@@ -119,11 +121,14 @@ class JobStore {
       const std::string& owner, const std::vector<std::string>& models, int64_t until_ms) = 0;
 
   // --- Work distribution: replicas sharing the store run its queued jobs (JobManager) ---
-  // A job a replica holds is RUNNING with that replica as its owner until its lease ends; the
-  // owner renews the lease while it runs the job. Writes of a held job are fenced by the owner:
-  // a replica whose job was taken over can no longer change it.
+  // A job a replica holds is RUNNING under a lease until the lease ends; the replica renews it
+  // while it runs the job. Each claim has a lease of its own ("<owner>#<attempt>", LeaseOf), and
+  // every write of a held job is fenced by it: a run whose job was claimed again (by another
+  // replica, or by its own after its renewals failed for longer than the lease) can no longer
+  // change it.
   struct Claimed {
     v1::Job job;  // RUNNING, as stored by the claim
+    std::string lease;
     bool cancel_requested = false;
   };
   // Claims the oldest QUEUED job, or else the oldest RUNNING one whose lease ended before
@@ -133,19 +138,21 @@ class JobStore {
   // is no such job.
   virtual absl::StatusOr<Claimed> ClaimJob(const std::string& owner, int64_t now_ms,
                                            int64_t lease_ms) = 0;
-  // Extends `owner`'s leases on `jobs` (the ones it runs) to `until_ms`; those of them it still
-  // holds, each with whether a cancel was asked for it. Only the jobs named: a replica started
-  // again under the same id (a pod's container restarted) must not keep its dead run's jobs.
-  virtual absl::StatusOr<std::map<std::string, bool>> RenewLeases(
-      const std::string& owner, const std::vector<std::string>& jobs, int64_t until_ms) = 0;
-  // Writes a job `owner` holds: its progress, or its end (then also its plan and files when
-  // given, all in one transaction; the lease ends). FAILED_PRECONDITION when `owner` does not
-  // hold it any more.
-  virtual absl::Status PutHeldJob(const v1::Job& job, const std::string& owner,
+  // Extends these leases (job name, lease: the ones a replica's runs hold) to `until_ms`; the
+  // jobs still held by them, each with whether a cancel was asked for it. Only the leases named:
+  // a replica started again under the same id (a pod's container restarted) must not keep its
+  // dead run's jobs.
+  using HeldJobs = std::vector<std::pair<std::string, std::string>>;
+  virtual absl::StatusOr<std::map<std::string, bool>> RenewLeases(const HeldJobs& leases,
+                                                                  int64_t until_ms) = 0;
+  // Writes a job held by `lease`: its progress, or its end (then also its plan and files when
+  // given, all in one transaction; the lease ends). FAILED_PRECONDITION when the lease no longer
+  // holds it.
+  virtual absl::Status PutHeldJob(const v1::Job& job, const std::string& lease,
                                   const v1::Plan* plan = nullptr,
                                   const v1::PlanFiles* files = nullptr) = 0;
   // Gives a held job back, as `job` (QUEUED), for any replica to claim (a replica stopping).
-  virtual absl::Status ReleaseJob(const v1::Job& job, const std::string& owner) = 0;
+  virtual absl::Status ReleaseJob(const v1::Job& job, const std::string& lease) = 0;
   // Writes `job` (a CANCELLED one) over a job that is still QUEUED; FAILED_PRECONDITION when it
   // is not (claimed meanwhile).
   virtual absl::Status EndQueuedJob(const v1::Job& job) = 0;

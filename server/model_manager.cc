@@ -70,13 +70,9 @@ ModelManager::ModelManager(JobStore* store, ModelManagerOptions options)
   for (const auto& entry : fs::directory_iterator(work_root, ec)) {
     if (entry.path() != fs::path(work_dir_) && old(entry)) fs::remove_all(entry.path(), ec);
   }
+  // This replica's own folder (a container restarted under the same id): its last run's.
+  for (const auto& entry : fs::directory_iterator(work_dir_, ec)) fs::remove_all(entry.path(), ec);
   if (options_.shared_store) {
-    // Rows from before conversion leases (schema 2) have no state column yet: written again.
-    for (const auto& m : store_->ListModels("")) {
-      if (m.state() == v1::Model::PENDING || m.state() == v1::Model::CONVERTING) {
-        (void)store_->UpdateModel(m);
-      }
-    }
     RenewAndClaimConversions();
     leases_ = std::thread([this] {
       const auto every = std::chrono::milliseconds(static_cast<int>(options_.lease_s * 250));
@@ -379,6 +375,8 @@ void ModelManager::Convert(const std::string& name) {
   auto model = store_->GetModel(name);
   auto files = store_->ModelFiles(name);
   if (!model.ok() || !files.ok()) return;  // deleted meanwhile
+  // Converted meanwhile (by another replica that held it while this one's lease had run out).
+  if (model->state() != v1::Model::PENDING && model->state() != v1::Model::CONVERTING) return;
   files->first = UploadFile(files->first);
   v1::Model m = *model;
   m.set_state(v1::Model::CONVERTING);

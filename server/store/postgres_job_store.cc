@@ -119,7 +119,12 @@ const std::vector<Migration>& Migrations() {
         "ALTER TABLE models ADD COLUMN state INTEGER NOT NULL DEFAULT 0",
         "ALTER TABLE models ADD COLUMN owner TEXT NOT NULL DEFAULT ''",
         "ALTER TABLE models ADD COLUMN lease_until BIGINT NOT NULL DEFAULT 0",
-        "CREATE INDEX models_by_state ON models (state, lease_until)"}},
+        "CREATE INDEX models_by_state ON models (state, lease_until)",
+        // Replicas create jobs at once: a retry on another replica must find the first job
+        // (SQLite's one process serialises its creations itself, and older files may hold
+        // duplicates an index would refuse).
+        "CREATE UNIQUE INDEX jobs_unique_request_id ON jobs (project, request_id) WHERE "
+        "request_id <> ''"}},
   };
   return *steps;
 }
@@ -157,12 +162,11 @@ class PostgresJobStore final : public JobStore {
   absl::StatusOr<ActiveJobs> CountActiveJobs(const std::string& project) override;
   absl::StatusOr<Claimed> ClaimJob(const std::string& owner, int64_t now_ms,
                                    int64_t lease_ms) override;
-  absl::StatusOr<std::map<std::string, bool>> RenewLeases(const std::string& owner,
-                                                          const std::vector<std::string>& jobs,
+  absl::StatusOr<std::map<std::string, bool>> RenewLeases(const HeldJobs& leases,
                                                           int64_t until_ms) override;
-  absl::Status PutHeldJob(const v1::Job& job, const std::string& owner, const v1::Plan* plan,
+  absl::Status PutHeldJob(const v1::Job& job, const std::string& lease, const v1::Plan* plan,
                           const v1::PlanFiles* files) override;
-  absl::Status ReleaseJob(const v1::Job& job, const std::string& owner) override;
+  absl::Status ReleaseJob(const v1::Job& job, const std::string& lease) override;
   absl::Status EndQueuedJob(const v1::Job& job) override;
   absl::Status RequestCancel(const std::string& name) override;
   absl::Status PutPlan(const std::string& job, const v1::Plan& plan) override;
@@ -637,10 +641,11 @@ absl::StatusOr<JobStore::Claimed> PostgresJobStore::ClaimJob(const std::string& 
   }
   claimed.cancel_requested = Integer(row->get(), 0, 1) != 0;
   claimed.job = ClaimedJob(std::move(claimed.job), owner, now_ms);
+  claimed.lease = LeaseOf(claimed.job);
   if (auto up = InTransaction(what,
                               "UPDATE jobs SET state = 2, owner = $1, lease_until = $2, message = "
                               "$3 WHERE name = $4",
-                              {owner, now_ms + lease_ms,
+                              {claimed.lease, now_ms + lease_ms,
                                Param::Bytes(claimed.job.SerializeAsString()), claimed.job.name()});
       !up.ok()) {
     return up.status();
@@ -649,16 +654,20 @@ absl::StatusOr<JobStore::Claimed> PostgresJobStore::ClaimJob(const std::string& 
   return claimed;
 }
 
-absl::StatusOr<std::map<std::string, bool>> PostgresJobStore::RenewLeases(
-    const std::string& owner, const std::vector<std::string>& jobs, int64_t until_ms) {
+absl::StatusOr<std::map<std::string, bool>> PostgresJobStore::RenewLeases(const HeldJobs& leases,
+                                                                          int64_t until_ms) {
   std::map<std::string, bool> held;
-  if (jobs.empty()) return held;
-  const std::string array = TextArray(jobs);
+  if (leases.empty()) return held;
+  std::vector<std::string> names, owners;
+  for (const auto& [name, lease] : leases) {
+    names.push_back(name);
+    owners.push_back(lease);
+  }
   std::lock_guard<std::mutex> lock(mu_);
   auto r = Run("renew leases",
-               "UPDATE jobs SET lease_until = $1 WHERE owner = $2 AND state = 2 AND name = "
-               "ANY($3::text[]) RETURNING name, cancel_requested",
-               {until_ms, owner, array}, kRetry);
+               "UPDATE jobs SET lease_until = $1 WHERE state = 2 AND (name, owner) IN (SELECT * "
+               "FROM unnest($2::text[], $3::text[])) RETURNING name, cancel_requested",
+               {until_ms, TextArray(names), TextArray(owners)}, kRetry);
   if (!r.ok()) return r.status();
   for (int i = 0; i < PQntuples(r->get()); ++i) {
     held[Bytes(r->get(), i, 0)] = Integer(r->get(), i, 1) != 0;
@@ -672,15 +681,15 @@ constexpr char kPutHeldJob[] =
     "ELSE lease_until END WHERE name = $4 AND owner = $5 AND state = 2";
 }  // namespace
 
-absl::Status PostgresJobStore::PutHeldJob(const v1::Job& job, const std::string& owner,
+absl::Status PostgresJobStore::PutHeldJob(const v1::Job& job, const std::string& lease,
                                           const v1::Plan* plan, const v1::PlanFiles* files) {
   std::lock_guard<std::mutex> lock(mu_);
   const std::string what = "store job";
   const std::vector<Param> params = {
       static_cast<int64_t>(job.state()), Param::Bytes(job.SerializeAsString()),
-      static_cast<int64_t>(Terminal(job.state()) ? 1 : 0), job.name(), owner};
+      static_cast<int64_t>(Terminal(job.state()) ? 1 : 0), job.name(), lease};
   const absl::Status lost =
-      absl::FailedPreconditionError("job " + job.name() + " is no longer held by " + owner);
+      absl::FailedPreconditionError("job " + job.name() + " is no longer held by lease " + lease);
   if (plan == nullptr && files == nullptr) {  // one statement: may be sent again
     auto r = Run(what, kPutHeldJob, params, kRetry);
     if (!r.ok()) return r.status();
@@ -714,12 +723,12 @@ absl::Status PostgresJobStore::PutHeldJob(const v1::Job& job, const std::string&
   return Run(what, "COMMIT").status();
 }
 
-absl::Status PostgresJobStore::ReleaseJob(const v1::Job& job, const std::string& owner) {
+absl::Status PostgresJobStore::ReleaseJob(const v1::Job& job, const std::string& lease) {
   return Updated("release job",
                  "UPDATE jobs SET state = 1, owner = '', lease_until = 0, message = $1 WHERE name "
                  "= $2 AND owner = $3 AND state = 2",
-                 {Param::Bytes(job.SerializeAsString()), job.name(), owner},
-                 "job " + job.name() + " is no longer held by " + owner, kRetry,
+                 {Param::Bytes(job.SerializeAsString()), job.name(), lease},
+                 "job " + job.name() + " is no longer held by lease " + lease, kRetry,
                  absl::StatusCode::kFailedPrecondition);
 }
 

@@ -103,12 +103,11 @@ class SqliteJobStore final : public JobStore {
   absl::StatusOr<ActiveJobs> CountActiveJobs(const std::string& project) override;
   absl::StatusOr<Claimed> ClaimJob(const std::string& owner, int64_t now_ms,
                                    int64_t lease_ms) override;
-  absl::StatusOr<std::map<std::string, bool>> RenewLeases(const std::string& owner,
-                                                          const std::vector<std::string>& jobs,
+  absl::StatusOr<std::map<std::string, bool>> RenewLeases(const HeldJobs& leases,
                                                           int64_t until_ms) override;
-  absl::Status PutHeldJob(const v1::Job& job, const std::string& owner, const v1::Plan* plan,
+  absl::Status PutHeldJob(const v1::Job& job, const std::string& lease, const v1::Plan* plan,
                           const v1::PlanFiles* files) override;
-  absl::Status ReleaseJob(const v1::Job& job, const std::string& owner) override;
+  absl::Status ReleaseJob(const v1::Job& job, const std::string& lease) override;
   absl::Status EndQueuedJob(const v1::Job& job) override;
   absl::Status RequestCancel(const std::string& name) override;
   absl::Status PutPlan(const std::string& job, const v1::Plan& plan) override;
@@ -563,24 +562,25 @@ absl::StatusOr<JobStore::Claimed> SqliteJobStore::ClaimJob(const std::string& ow
     claimed.cancel_requested = st.Column(1) != "0";
   }
   claimed.job = ClaimedJob(std::move(claimed.job), owner, now_ms);
+  claimed.lease = LeaseOf(claimed.job);
   Statement up(db_,
                "UPDATE jobs SET state = 2, owner = ?, lease_until = ?, message = ? WHERE name = ?");
-  up.Text(1, owner).Int(2, now_ms + lease_ms).Blob(3, claimed.job.SerializeAsString());
+  up.Text(1, claimed.lease).Int(2, now_ms + lease_ms).Blob(3, claimed.job.SerializeAsString());
   up.Text(4, claimed.job.name());
   if (auto s = StepOrRollback(up, "claim job"); !s.ok()) return s;
   if (auto s = Exec("COMMIT"); !s.ok()) return s;
   return claimed;
 }
 
-absl::StatusOr<std::map<std::string, bool>> SqliteJobStore::RenewLeases(
-    const std::string& owner, const std::vector<std::string>& jobs, int64_t until_ms) {
+absl::StatusOr<std::map<std::string, bool>> SqliteJobStore::RenewLeases(const HeldJobs& leases,
+                                                                        int64_t until_ms) {
   std::lock_guard<std::mutex> lock(mu_);
   std::map<std::string, bool> held;
-  for (const auto& name : jobs) {
+  for (const auto& [name, lease] : leases) {
     Statement st(db_,
                  "UPDATE jobs SET lease_until = ? WHERE name = ? AND owner = ? AND state = 2 "
                  "RETURNING cancel_requested");
-    st.Int(1, until_ms).Text(2, name).Text(3, owner);
+    st.Int(1, until_ms).Text(2, name).Text(3, lease);
     const int rc = st.Step();
     if (rc == SQLITE_ROW) {
       held[name] = st.Column(0) != "0";
@@ -600,7 +600,7 @@ absl::Status SqliteJobStore::PutPlanLocked(const char* table, const std::string&
   return StepOrRollback(st, absl::StrFormat("store %s", table));
 }
 
-absl::Status SqliteJobStore::PutHeldJob(const v1::Job& job, const std::string& owner,
+absl::Status SqliteJobStore::PutHeldJob(const v1::Job& job, const std::string& lease,
                                         const v1::Plan* plan, const v1::PlanFiles* files) {
   std::lock_guard<std::mutex> lock(mu_);
   if (auto s = Exec("BEGIN IMMEDIATE"); !s.ok()) return s;
@@ -608,11 +608,12 @@ absl::Status SqliteJobStore::PutHeldJob(const v1::Job& job, const std::string& o
                "UPDATE jobs SET state = ?, message = ?, lease_until = CASE WHEN ? THEN 0 ELSE "
                "lease_until END WHERE name = ? AND owner = ? AND state = 2");
   st.Int(1, job.state()).Blob(2, job.SerializeAsString()).Int(3, Terminal(job.state()) ? 1 : 0);
-  st.Text(4, job.name()).Text(5, owner);
+  st.Text(4, job.name()).Text(5, lease);
   if (auto s = StepOrRollback(st, "store job"); !s.ok()) return s;
   if (sqlite3_changes(db_) == 0) {
     (void)Exec("ROLLBACK");
-    return absl::FailedPreconditionError("job " + job.name() + " is no longer held by " + owner);
+    return absl::FailedPreconditionError("job " + job.name() + " is no longer held by lease " +
+                                         lease);
   }
   if (plan != nullptr) {
     if (auto s = PutPlanLocked("plans", job.name(), plan->SerializeAsString()); !s.ok()) return s;
@@ -625,16 +626,17 @@ absl::Status SqliteJobStore::PutHeldJob(const v1::Job& job, const std::string& o
   return Exec("COMMIT");
 }
 
-absl::Status SqliteJobStore::ReleaseJob(const v1::Job& job, const std::string& owner) {
+absl::Status SqliteJobStore::ReleaseJob(const v1::Job& job, const std::string& lease) {
   std::lock_guard<std::mutex> lock(mu_);
   Statement st(db_,
                "UPDATE jobs SET state = 1, owner = '', lease_until = 0, message = ? WHERE name = ? "
                "AND owner = ? AND state = 2");
-  st.Blob(1, job.SerializeAsString()).Text(2, job.name()).Text(3, owner);
+  st.Blob(1, job.SerializeAsString()).Text(2, job.name()).Text(3, lease);
   if (st.Step() != SQLITE_DONE) return Error(db_, "release job");
-  return sqlite3_changes(db_) > 0 ? absl::OkStatus()
-                                  : absl::FailedPreconditionError("job " + job.name() +
-                                                                  " is no longer held by " + owner);
+  return sqlite3_changes(db_) > 0
+             ? absl::OkStatus()
+             : absl::FailedPreconditionError("job " + job.name() + " is no longer held by lease " +
+                                             lease);
 }
 
 absl::Status SqliteJobStore::EndQueuedJob(const v1::Job& job) {

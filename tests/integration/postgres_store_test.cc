@@ -315,14 +315,28 @@ TEST(Replicas, TwoReplicasShareTheWorkAndTakeOverTheJobsOfOneThatDies) {
   ASSERT_TRUE(client.at(other(to_cancel.replica()))->CancelJob(cancelled->name()).ok());
   auto ended = client.at(other(to_cancel.replica()))->Watch(cancelled->name(), nullptr, 30);
   ASSERT_TRUE(ended.ok()) << ended.status();
-  if (ended->state() == v1::Job::CANCELLED) {  // (a plan may end before the cancel arrives)
-    EXPECT_EQ(ended->cancel_reason(), v1::Job::CANCELLED_BY_REQUEST);
-    std::printf("cancel through the other replica: ended %.2f s after CancelJob\n",
-                (ended->end_time_unix_ms() - asked_ms) / 1000.0);
-  }
+  EXPECT_EQ(ended->state(), v1::Job::CANCELLED);  // a 4.5 s plan, cancelled 0.1 s into it
+  EXPECT_EQ(ended->cancel_reason(), v1::Job::CANCELLED_BY_REQUEST);
+  std::printf("cancel through the other replica: ended %.2f s after CancelJob\n",
+              (ended->end_time_unix_ms() - asked_ms) / 1000.0);
 
-  // Nothing ran twice: one plan per job, and the store's attempts as above.
-  EXPECT_EQ(QueryNumber(uri, "SELECT COUNT(*) FROM plans"), 7);
+  // One request_id sent to both replicas at once (a client's retry through the Service while
+  // the first try is on its way): one job.
+  std::string first_name, second_name;
+  std::thread first([&] {
+    auto j = ca.CreatePlanJob(model, Slow(12), "same-request");
+    if (j.ok()) first_name = j->name();
+  });
+  auto j2 = cb.CreatePlanJob(model, Slow(12), "same-request");
+  first.join();
+  ASSERT_TRUE(j2.ok()) << j2.status();
+  second_name = j2->name();
+  EXPECT_EQ(first_name, second_name);
+  ASSERT_TRUE(cb.Watch(second_name, nullptr, 120).ok());
+
+  // One plan per job that succeeded (the cancelled one has none), one job per request_id.
+  EXPECT_EQ(QueryNumber(uri, "SELECT COUNT(*) FROM plans"), 8);
+  EXPECT_EQ(QueryNumber(uri, "SELECT COUNT(*) FROM jobs WHERE request_id = 'same-request'"), 1);
 
   // kill -9 of the replica converting a model: the other converts it once the conversion's
   // lease has run out.

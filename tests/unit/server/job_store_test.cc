@@ -336,13 +336,14 @@ TEST_P(JobStoreContract, JobsAreClaimedOldestFirstLeasedFencedAndTakenOver) {
   EXPECT_EQ(store_->CountActiveJobs("q")->project_queued_or_running, 0u);
 
   // A renews (its lease now ends at 1200, B's at 1100); only the holder may write.
-  auto held = store_->RenewLeases("replica-A", {"projects/p/jobs/a", "projects/p/jobs/b"}, 1200);
+  auto held = store_->RenewLeases({{a->job.name(), a->lease}}, 1200);
   ASSERT_TRUE(held.ok()) << held.status();
   EXPECT_EQ(*held, (std::map<std::string, bool>{{"projects/p/jobs/a", false}}));
   v1::Job progress = a->job;
   progress.set_stage("rewards");
-  EXPECT_TRUE(absl::IsFailedPrecondition(store_->PutHeldJob(progress, "replica-B")));
-  ASSERT_TRUE(store_->PutHeldJob(progress, "replica-A").ok());
+  EXPECT_EQ(a->lease, "replica-A#1");
+  EXPECT_TRUE(absl::IsFailedPrecondition(store_->PutHeldJob(progress, b->lease)));
+  ASSERT_TRUE(store_->PutHeldJob(progress, a->lease).ok());
   EXPECT_EQ(store_->GetJob("projects/p/jobs/a")->stage(), "rewards");
 
   // At 1150 B's lease has run out, A's not: B's job is taken over (by A), from the start.
@@ -356,9 +357,9 @@ TEST_P(JobStoreContract, JobsAreClaimedOldestFirstLeasedFencedAndTakenOver) {
   late.set_state(v1::Job::SUCCEEDED);
   v1::Plan plan;
   plan.set_robot("from B");
-  EXPECT_TRUE(absl::IsFailedPrecondition(store_->PutHeldJob(late, "replica-B", &plan)));
+  EXPECT_TRUE(absl::IsFailedPrecondition(store_->PutHeldJob(late, b->lease, &plan)));
   EXPECT_TRUE(absl::IsNotFound(store_->GetPlan("projects/p/jobs/b").status()));
-  EXPECT_TRUE(store_->RenewLeases("replica-B", {"projects/p/jobs/b"}, 1300)->empty());
+  EXPECT_TRUE(store_->RenewLeases({{b->job.name(), b->lease}}, 1300)->empty());
 
   // A's end, with its plan and files, in one write; the job is then claimed by no one.
   v1::Job end = taken->job;
@@ -366,11 +367,11 @@ TEST_P(JobStoreContract, JobsAreClaimedOldestFirstLeasedFencedAndTakenOver) {
   plan.set_robot("from A");
   v1::PlanFiles files;
   files.add_files()->set_name("plan.json");
-  ASSERT_TRUE(store_->PutHeldJob(end, "replica-A", &plan, &files).ok());
+  ASSERT_TRUE(store_->PutHeldJob(end, taken->lease, &plan, &files).ok());
   EXPECT_EQ(store_->GetPlan("projects/p/jobs/b")->robot(), "from A");
   EXPECT_EQ(store_->GetPlanFiles("projects/p/jobs/b")->files_size(), 1);
   EXPECT_EQ(store_->GetJob("projects/p/jobs/b")->state(), v1::Job::SUCCEEDED);
-  EXPECT_TRUE(absl::IsFailedPrecondition(store_->PutHeldJob(end, "replica-A")));  // it ended
+  EXPECT_TRUE(absl::IsFailedPrecondition(store_->PutHeldJob(end, taken->lease)));  // it ended
   // Nothing else to claim while A's lease on a (to 1200) holds.
   EXPECT_TRUE(absl::IsNotFound(store_->ClaimJob("replica-C", 1160, 100).status()));
 
@@ -378,8 +379,8 @@ TEST_P(JobStoreContract, JobsAreClaimedOldestFirstLeasedFencedAndTakenOver) {
   v1::Job back = progress;
   back.set_state(v1::Job::QUEUED);
   back.set_stage("queued");
-  EXPECT_TRUE(absl::IsFailedPrecondition(store_->ReleaseJob(back, "replica-C")));
-  ASSERT_TRUE(store_->ReleaseJob(back, "replica-A").ok());
+  EXPECT_TRUE(absl::IsFailedPrecondition(store_->ReleaseJob(back, "replica-C#1")));
+  ASSERT_TRUE(store_->ReleaseJob(back, a->lease).ok());
   EXPECT_EQ(store_->GetJob("projects/p/jobs/a")->state(), v1::Job::QUEUED);
   auto again = store_->ClaimJob("replica-C", 2000, 100);
   ASSERT_TRUE(again.ok()) << again.status();
@@ -403,16 +404,20 @@ TEST_P(JobStoreContract, CancelsReachQueuedAndRunningJobsAndNotFinishedOnes) {
   ASSERT_TRUE(running.ok());
   EXPECT_FALSE(running->cancel_requested);
   ASSERT_TRUE(store_->RequestCancel("projects/p/jobs/running").ok());
-  EXPECT_TRUE(
-      store_->RenewLeases("r", {"projects/p/jobs/running"}, 2000)->at("projects/p/jobs/running"));
-  // A replica started again under its id renews only what it runs: its dead run's job (here
-  // "queued", claimed above) is not renewed and runs out.
-  EXPECT_EQ(
-      store_->RenewLeases("r", {"projects/p/jobs/running"}, 3000)->count("projects/p/jobs/queued"),
-      0u);
-  auto orphan = store_->ClaimJob("r", 2500, 1000);
-  ASSERT_TRUE(orphan.ok()) << orphan.status();
-  EXPECT_EQ(orphan->job.name(), "projects/p/jobs/queued");
+  EXPECT_TRUE(store_->RenewLeases({{running->job.name(), running->lease}}, 2000)
+                  ->at("projects/p/jobs/running"));
+  // The first claim's lease (to 1010) was not renewed: at 2500 the job is claimed again, by the
+  // same replica (its container restarted under the same id, or its renewals failed), and the
+  // first run's lease can no longer write it.
+  auto again = store_->ClaimJob("r", 2500, 1000);
+  ASSERT_TRUE(again.ok()) << again.status();
+  EXPECT_EQ(again->job.name(), "projects/p/jobs/queued");
+  EXPECT_EQ(again->job.attempt(), 2);
+  EXPECT_EQ(again->job.taken_over_from(), "r");
+  EXPECT_TRUE(again->cancel_requested);  // still asked
+  EXPECT_TRUE(absl::IsFailedPrecondition(store_->PutHeldJob(claimed->job, claimed->lease)));
+  EXPECT_TRUE(store_->RenewLeases({{claimed->job.name(), claimed->lease}}, 3000)->empty());
+  EXPECT_TRUE(store_->PutHeldJob(again->job, again->lease).ok());
   EXPECT_TRUE(absl::IsNotFound(store_->RequestCancel("projects/p/jobs/done")));
   EXPECT_TRUE(absl::IsNotFound(store_->RequestCancel("projects/p/jobs/none")));
   // A queued job ends CANCELLED only while it is still queued.
@@ -426,7 +431,7 @@ TEST_P(JobStoreContract, CancelsReachQueuedAndRunningJobsAndNotFinishedOnes) {
 }
 
 TEST_P(JobStoreContract, ReplicasClaimingAtOnceRunEveryJobExactlyOnce) {
-  constexpr int kJobs = 60, kReplicas = 4;
+  constexpr int kJobs = 120, kReplicas = 4;
   for (int i = 0; i < kJobs; ++i)
     ASSERT_TRUE(store_->PutJob(Job("p", absl::StrCat("j", i), i)).ok());
   // Each replica its own connection to the store.
@@ -438,8 +443,11 @@ TEST_P(JobStoreContract, ReplicasClaimingAtOnceRunEveryJobExactlyOnce) {
   }
   std::vector<std::vector<std::string>> claimed(kReplicas);
   std::vector<std::thread> threads;
+  std::atomic<int> ready{0};
   for (int r = 0; r < kReplicas; ++r) {
     threads.emplace_back([&, r] {
+      ++ready;  // all start together: one thread alone could take every job before the others
+      while (ready < kReplicas) std::this_thread::yield();
       for (;;) {
         auto c = replicas[r]->ClaimJob(absl::StrCat("replica-", r), 100, 60000);
         if (!c.ok()) break;
@@ -447,7 +455,7 @@ TEST_P(JobStoreContract, ReplicasClaimingAtOnceRunEveryJobExactlyOnce) {
         v1::Job end = c->job;
         end.set_state(v1::Job::SUCCEEDED);
         v1::Plan plan;
-        if (!replicas[r]->PutHeldJob(end, absl::StrCat("replica-", r), &plan).ok()) break;
+        if (!replicas[r]->PutHeldJob(end, c->lease, &plan).ok()) break;
       }
     });
   }
