@@ -5,7 +5,6 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cstring>
 #include <functional>
 #include <random>
 #include <thread>
@@ -15,6 +14,7 @@
 #include "core/plan/plan_map.h"
 #include "core/plan/plan_options.h"
 #include "core/plan/sweep.h"
+#include "core/util/file_io.h"
 #include "core/util/stages.h"
 #include "core/util/utf8.h"
 #include "server/api_error.h"
@@ -53,10 +53,8 @@ void EndCancelled(v1::Job& j, int reason_value) {
 }  // namespace
 
 std::string DefaultReplicaId() {
-  char host[256] = "";
-  if (gethostname(host, sizeof(host) - 1) != 0 || host[0] == '\0') std::strcpy(host, "covplan");
   std::random_device random;  // an id, not a plan's choice: no seed
-  return absl::StrFormat("%s-%d-%04x", host, static_cast<int>(getpid()), random() & 0xffff);
+  return absl::StrFormat("%s-%d-%04x", HostName(), static_cast<int>(getpid()), random() & 0xffff);
 }
 
 JobManager::JobManager(JobStore* store, ModelManager* models, JobLimits limits)

@@ -9,7 +9,9 @@
 
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <filesystem>
+#include <mutex>
 #include <thread>
 
 #include "core/util/file_io.h"
@@ -169,22 +171,21 @@ int Serve(ServerConfig config, JobStore* store,
   // Readiness (health service "readiness", what the Kubernetes readiness probe asks): the job
   // store answers. Checked every 5 s; the overall status (liveness) does not depend on it, so a
   // database outage takes replicas out of the Service without restarting them.
-  std::atomic<bool> readiness_stop{false};
+  std::mutex readiness_mu;
+  std::condition_variable readiness_cv;
+  bool readiness_stop = false;  // under readiness_mu
   std::thread readiness([&] {
-    bool last = true;
-    for (int tick = 0; !readiness_stop; ++tick) {
-      if (tick % 250 == 0) {  // 250 x 20 ms
-        const bool up = store->schema_version() >= 0;
-        metrics.store_up.Set(up ? 1 : 0);
-        server->GetHealthCheckService()->SetServingStatus("readiness", up && !g_stop);
-        if (up != last) {
-          Log(up ? LogLevel::kInfo : LogLevel::kWarning,
-              up ? "the job store answers again: ready"
-                 : "the job store does not answer: not ready");
-        }
-        last = up;
+    std::unique_lock<std::mutex> lock(readiness_mu);
+    for (bool last = true; !readiness_stop;) {
+      const bool up = store->schema_version() >= 0;
+      metrics.store_up.Set(up ? 1 : 0);
+      server->GetHealthCheckService()->SetServingStatus("readiness", up);
+      if (up != last) {
+        Log(up ? LogLevel::kInfo : LogLevel::kWarning,
+            up ? "the job store answers again: ready" : "the job store does not answer: not ready");
       }
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      last = up;
+      readiness_cv.wait_for(lock, std::chrono::seconds(5), [&] { return readiness_stop; });
     }
   });
   if (!config.port_file.empty()) {
@@ -205,7 +206,11 @@ int Serve(ServerConfig config, JobStore* store,
   while (!g_stop) std::this_thread::sleep_for(std::chrono::milliseconds(20));
   Log(LogLevel::kInfo, "shutting down: draining for up to 5 s");
   server->GetHealthCheckService()->SetServingStatus(false);
-  readiness_stop = true;
+  {
+    std::lock_guard<std::mutex> lock(readiness_mu);
+    readiness_stop = true;
+  }
+  readiness_cv.notify_all();
   readiness.join();
   server->GetHealthCheckService()->SetServingStatus("readiness", false);
   stopping = true;

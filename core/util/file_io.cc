@@ -86,10 +86,12 @@ std::string SharePath(const char* env_override, const std::string& relative) {
   return (exe.parent_path() / "../share/covplan" / relative).lexically_normal().string();
 }
 
-std::string ProcessTag() {
+std::string HostName() {
   char host[256] = "";
-  if (gethostname(host, sizeof(host) - 1) != 0 || host[0] == '\0') std::strcpy(host, "host");
-  return std::string(host) + "." + std::to_string(::getpid());
+  if (gethostname(host, sizeof(host) - 1) != 0 || host[0] == '\0') return "host";
+  return host;
 }
+
+std::string ProcessTag() { return HostName() + "." + std::to_string(::getpid()); }
 
 }  // namespace covplan

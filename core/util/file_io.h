@@ -20,6 +20,9 @@ absl::Status WriteFileAtomic(const std::string& path, std::string_view bytes);
 // alike), or "share/covplan/<relative>" without /proc, so an error names what is missing.
 std::string SharePath(const char* env_override, const std::string& relative);
 
+// This machine's host name (a pod's name in Kubernetes), "host" when it has none.
+std::string HostName();
+
 // "<host name>.<pid>": a temporary file's suffix that differs between processes, also between
 // hosts (each container's server may be pid 1) that share a folder on a network volume.
 std::string ProcessTag();
