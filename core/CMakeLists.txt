@@ -68,6 +68,7 @@ add_library(covplan_viewpoints STATIC
   viewpoints/cover_instance.cc
   viewpoints/cover_iterated_search.cc
   viewpoints/cover_local_search.cc
+  viewpoints/cover_max_coverage.cc
   viewpoints/cover_mip.cc
   viewpoints/fibonacci_sphere.cc
   viewpoints/self_occlusion_mask.cc

@@ -11,6 +11,7 @@
 #include "core/viewpoints/cover_instance.h"
 #include "core/viewpoints/cover_iterated_search.h"
 #include "core/viewpoints/cover_local_search.h"
+#include "core/viewpoints/cover_max_coverage.h"
 #include "core/viewpoints/set_cover.h"
 #include "core/viewpoints/viewpoint_stage.h"
 
@@ -107,6 +108,7 @@ absl::StatusOr<RefinementReport> RefineCandidates(const ModelBundle& bundle,
     std::vector<uint32_t> start = GreedyCover(instance, required, {});
     start = ImproveCover(instance, required, std::move(start), ctx.cancel_token());
     std::vector<uint32_t> pooled;
+    std::vector<uint32_t> smallest;
     std::vector<char> in_pool(r.candidates.candidates.size(), 0);
     for (int k = 0; k < o.covers; ++k) {
       IteratedSearchOptions io;
@@ -122,9 +124,32 @@ absl::StatusOr<RefinementReport> RefineCandidates(const ModelBundle& bundle,
           std::chrono::duration<double>(std::chrono::steady_clock::now() - search_started).count();
       if (auto st = ctx.CheckCancelled(stages::kSelection); !st.ok()) return st;
       if (k == 0) report.cover.push_back(cover.size());
+      if (smallest.empty() || cover.size() < smallest.size()) smallest = cover;
       for (uint32_t c : cover) {
         if (!in_pool[c]) pooled.push_back(c);
         in_pool[c] = 1;
+      }
+    }
+    // The smallest cover's max-coverage descent: its cover and its near miss (where one stop
+    // fewer would have to stand), pooled after the quick covers' stops.
+    CoverDescent descent;
+    if (o.near_miss && !smallest.empty()) {
+      MaxCoverageOptions mo;
+      mo.seed = request.seed + static_cast<uint64_t>(round);
+      mo.max_work = o.near_miss_work;
+      mo.time_limit_s = o.search_time_limit_s;
+      mo.cancel = ctx.cancel_token();
+      const auto search_started = std::chrono::steady_clock::now();
+      descent = DescendByMaxCoverage(instance, required, smallest, mo);
+      report.time_limited = report.time_limited || descent.time_limited;
+      search_s +=
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - search_started).count();
+      if (auto st = ctx.CheckCancelled(stages::kSelection); !st.ok()) return st;
+      for (const auto* stops : {&descent.cover, &descent.near_miss}) {
+        for (uint32_t c : *stops) {
+          if (!in_pool[c]) pooled.push_back(c);
+          in_pool[c] = 1;
+        }
       }
     }
 
@@ -196,10 +221,16 @@ absl::StatusOr<RefinementReport> RefineCandidates(const ModelBundle& bundle,
     ctx.Log(
         LogLevel::kInfo,
         absl::StrFormat(
-            "selection: refinement round %d: a quick cover of %d stops; %d "
-            "candidates added on rings of %.2f m around %d stops of %d covers; "
+            "selection: refinement round %d: a quick cover of %d stops%s; %d "
+            "candidates added on rings of %.2f m around %d stops of %d covers%s; "
             "%.1f s (%.1f s searching, %.1f s for the grown instance)",
-            round, report.cover.back(), more.size(), radius_m, pooled.size(), o.covers,
+            round, report.cover.back(),
+            descent.near_miss.empty()
+                ? ""
+                : absl::StrFormat(", %d by max coverage, whose best %d cover %d of %d targets",
+                                  descent.cover.size(), descent.near_miss.size(),
+                                  descent.near_miss_covered, required),
+            more.size(), radius_m, pooled.size(), o.covers, o.near_miss ? " and the near miss" : "",
             std::chrono::duration<double>(std::chrono::steady_clock::now() - round_started).count(),
             search_s, instance_s));
   }

@@ -5,7 +5,11 @@
 //   1. `covers` quick covers of the current candidates at the coverage target: greedy and the
 //      local search (cover_local_search.h), then the iterated search from that start with
 //      seeds seed + round, seed + 1000 + round, ... at a small work budget
-//      (cover_iterated_search.h); their stops, pooled;
+//      (cover_iterated_search.h); their stops, pooled; then (`near_miss`) the smallest one's
+//      max-coverage descent (cover_max_coverage.h, seed + round): the stops of the cover it
+//      ends with and of its near miss, the k - 1 stops that cover the most where k cover
+//      enough. The near miss's rings are where a cover one stop smaller can appear (the small
+//      house at 99 %: 15 stops, proven optimal, after four rounds with them; 16 without);
 //   2. new positions on a ring around each pooled stop: `directions` points at
 //      spacing_m · ring_share^round, snapped onto the navmesh region reachable from the start
 //      (a point the snap moves by more than half the ring's radius, or one closer than half of
@@ -55,11 +59,13 @@ struct RefinementOptions {
   int directions = 8;
   double ring_share =
       0.6;  // in (0, 1]: ring radius = spacing_m · ring_share^round, round 1, 2, ...
-  uint64_t search_work = 1'000'000'000;  // per quick cover's iterated search, in list entries
-  double search_time_limit_s = 5;        // per quick cover's search, a safety net
-  size_t max_added = 50000;              // candidates added over all rounds, at most
-  double max_added_per_base = 4;         // and at most this many per base grid candidate
-  size_t max_nonzeros = 40'000'000;      // no further round once the instance has this many
+  uint64_t search_work = 1'000'000'000;   // per quick cover's iterated search, in list entries
+  bool near_miss = true;                  // rings around the descent's cover and near miss too
+  uint64_t near_miss_work = 200'000'000;  // per max-coverage selection of the descent
+  double search_time_limit_s = 5;         // per quick cover's search, a safety net
+  size_t max_added = 50000;               // candidates added over all rounds, at most
+  double max_added_per_base = 4;          // and at most this many per base grid candidate
+  size_t max_nonzeros = 40'000'000;       // no further round once the instance has this many
 };
 
 // The most candidates RefineCandidates adds to a grid of `base_candidates` (0 when off): what a

@@ -12,6 +12,7 @@
 #include "core/viewpoints/cover_instance.h"
 #include "core/viewpoints/cover_iterated_search.h"
 #include "core/viewpoints/cover_local_search.h"
+#include "core/viewpoints/cover_max_coverage.h"
 #include "core/viewpoints/cover_mip.h"
 
 namespace covplan {
@@ -243,6 +244,30 @@ absl::StatusOr<Selection> MipSelect(const Visible& visible, size_t targets,
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - search_started)
                     .count(),
                 r.time_limited ? " (stopped at its time limit)" : ""));
+    // Then one stop fewer at a time, while the most the others can cover is enough.
+    const auto descent_started = std::chrono::steady_clock::now();
+    MaxCoverageOptions mo;
+    mo.seed = seed;
+    mo.time_limit_s = std::max(left_s(), 0.01);
+    mo.cancel = ctx.cancel_token();
+    const size_t searched = cover.size();
+    CoverDescent d = DescendByMaxCoverage(instance, required, std::move(cover), mo);
+    if (auto st = ctx.CheckCancelled(stages::kSelection); !st.ok()) return st;
+    cover = std::move(d.cover);
+    search_time_limited = search_time_limited || d.time_limited;
+    ctx.Log(LogLevel::kInfo,
+            absl::StrFormat(
+                "selection: max-coverage descent %d -> %d viewpoints%s, %.2g list entries, "
+                "%.1f s%s",
+                searched, cover.size(),
+                d.near_miss.empty()
+                    ? ""
+                    : absl::StrFormat(" (the best %d found cover %d of the %d targets needed)",
+                                      d.near_miss.size(), d.near_miss_covered, required),
+                static_cast<double>(d.work),
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - descent_started)
+                    .count(),
+                d.time_limited ? " (stopped at its time limit)" : ""));
     return absl::OkStatus();
   };
   if (auto st = search(o.seed, o.mip_time_limit_s / 3); !st.ok()) return st;

@@ -17,10 +17,11 @@
 //   mip                 the fewest viewpoints that cover coverage_target of the observable
 //                       target: targets grouped by the candidates that see them
 //                       (cover_instance.h), a greedy cover improved by local search
-//                       (cover_local_search.h) and by the seeded iterated search
-//                       (cover_iterated_search.h), then the LP bound and COIN-OR CBC's branch
+//                       (cover_local_search.h), by the seeded iterated search
+//                       (cover_iterated_search.h) and by the max-coverage descent
+//                       (cover_max_coverage.h), then the LP bound and COIN-OR CBC's branch
 //                       and cut warm-started by it (cover_mip.h), and when that proves nothing,
-//                       the iterated search again while time is left. Instances over
+//                       the two searches again while time is left. Instances over
 //                       kMaxMipNonzeros keep the searches' cover and a counting bound.
 //                       min_reward does not apply.
 #ifndef COVPLAN_CORE_VIEWPOINTS_SET_COVER_H_

@@ -127,6 +127,27 @@ TEST_F(RefinementOnArtificial, NeverMoreStopsThanTheGridAlone) {
   }
 }
 
+// The near miss's rings come after the quick cover's (one here): without it a round adds a prefix
+// of what it adds with it.
+TEST_F(RefinementOnArtificial, TheNearMissAddsRingsAfterTheCovers) {
+  ASSERT_NE(base_, nullptr);
+  ViewpointRequest with = Request(), without = Request();
+  with.refinement.rounds = without.refinement.rounds = 1;
+  with.refinement.covers = without.refinement.covers = 1;
+  without.refinement.near_miss = false;
+  ViewpointResult a = *base_, b = *base_;
+  Context c1, c2;
+  auto ra = RefineCandidates(*bundle_, with, with.refinement, a, c1);
+  auto rb = RefineCandidates(*bundle_, without, without.refinement, b, c2);
+  ASSERT_TRUE(ra.ok() && rb.ok());
+  ASSERT_GT(ra->total_added(), rb->total_added());
+  EXPECT_GT(rb->total_added(), 0u);
+  const size_t before = base_->candidates.candidates.size();
+  for (size_t c = before; c < b.candidates.candidates.size(); ++c) {
+    EXPECT_EQ(a.candidates.candidates[c].base.position, b.candidates.candidates[c].base.position);
+  }
+}
+
 // Other selectors leave the grid as it is.
 TEST_F(RefinementOnArtificial, OnlyTheMipSelectorRefines) {
   ASSERT_NE(base_, nullptr);

@@ -1,5 +1,5 @@
-// The mip selector's parts: grouping, local search, the iterated search, CBC, each against brute
-// force on small random instances.
+// The mip selector's parts: grouping, local search, the iterated search, the max-coverage
+// search and its descent, CBC, each against brute force on small random instances.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -12,6 +12,7 @@
 #include "core/viewpoints/cover_instance.h"
 #include "core/viewpoints/cover_iterated_search.h"
 #include "core/viewpoints/cover_local_search.h"
+#include "core/viewpoints/cover_max_coverage.h"
 #include "core/viewpoints/cover_mip.h"
 #include "core/viewpoints/set_cover.h"
 
@@ -209,6 +210,126 @@ TEST(CoverIteratedSearch, ACancelledSearchKeepsItsStart) {
   auto sorted = start;
   std::sort(sorted.begin(), sorted.end());
   EXPECT_EQ(r.chosen, sorted);
+}
+
+// The most targets `k` candidates cover, by trying every subset of k.
+uint64_t BruteForceMaximum(const Visible& v, size_t targets, int k) {
+  uint64_t best = 0;
+  for (uint64_t mask = 0; mask < (uint64_t{1} << v.size()); ++mask) {
+    if (std::popcount(mask) == k) best = std::max(best, Covered(v, targets, mask));
+  }
+  return best;
+}
+
+// k stops from a greedy cover: what they cover is counted right, never more than brute force's
+// maximum, reached on nearly every instance, and the restarts only ever add.
+TEST(CoverMaxCoverage, ReachesBruteForceMaximum) {
+  int instances = 0, at_maximum = 0, swaps_at_maximum = 0, restarts_helped = 0;
+  for (uint64_t seed = 1; seed <= 25; ++seed) {
+    const Visible v = RandomInstance(18, 70, seed);
+    const CoverInstance in = BuildCoverInstance(v, 70);
+    const auto start = GreedyCover(in, in.observable_weight, {});
+    for (int k = 1; k < static_cast<int>(start.size()); ++k) {
+      ++instances;
+      const uint64_t brute = BruteForceMaximum(v, 70, k);
+      MaxCoverageOptions o;
+      o.seed = seed;
+      o.max_work = 0;
+      const MaxCoverageResult r = MaxCoverageSelection(in, start, k, o);
+      ASSERT_EQ(static_cast<int>(r.chosen.size()), k);
+      EXPECT_TRUE(std::is_sorted(r.chosen.begin(), r.chosen.end()));
+      EXPECT_EQ(r.covered, Covered(v, 70, MaskOf(r.chosen)));
+      EXPECT_LE(r.covered, brute);
+      o.restarts = 0;
+      const MaxCoverageResult swaps = MaxCoverageSelection(in, start, k, o);
+      EXPECT_GE(r.covered, swaps.covered) << "seed " << seed << " k " << k;
+      at_maximum += r.covered == brute;
+      swaps_at_maximum += swaps.covered == brute;
+      restarts_helped += r.covered > swaps.covered;
+    }
+  }
+  EXPECT_GE(instances, 60);
+  EXPECT_GE(at_maximum, instances - 2);
+  EXPECT_GT(restarts_helped, 0);
+  EXPECT_GT(at_maximum, swaps_at_maximum);
+}
+
+// Dropping the stop with the least own weight leaves {0, 1}; the swap of 1 for 3 covers all.
+TEST(CoverMaxCoverage, SwapsAfterTheDrop) {
+  const Visible v = {{0, 1, 2, 3, 4}, {5, 6, 7}, {8, 9}, {5, 6, 7, 8, 9}};
+  const CoverInstance in = BuildCoverInstance(v, 10);
+  MaxCoverageOptions o;
+  o.restarts = 0;
+  const MaxCoverageResult r = MaxCoverageSelection(in, {0, 1, 2}, 2, o);
+  EXPECT_EQ(r.chosen, (std::vector<uint32_t>{0, 3}));
+  EXPECT_EQ(r.covered, 10u);
+}
+
+TEST(CoverMaxCoverage, TheSeedAndTheWorkBudgetFixTheAnswer) {
+  const Visible v = RandomInstance(60, 400, 11);
+  const CoverInstance in = BuildCoverInstance(v, 400);
+  const auto start = GreedyCover(in, in.observable_weight, {});
+  MaxCoverageOptions o;
+  o.seed = 3;
+  o.restarts = 1000;
+  o.max_work = 300'000;
+  const MaxCoverageResult a = MaxCoverageSelection(in, start, start.size() / 2, o);
+  const MaxCoverageResult b = MaxCoverageSelection(in, start, start.size() / 2, o);
+  EXPECT_EQ(a.chosen, b.chosen);
+  EXPECT_EQ(a.work, b.work);
+  EXPECT_GE(a.work, o.max_work);
+  EXPECT_LT(a.work, 2 * o.max_work);  // checked between swaps: one swap past it at most
+  EXPECT_FALSE(a.time_limited);
+}
+
+// The descent never grows the cover and keeps it a cover; its near miss is one stop smaller
+// and short; it reaches brute force's minimum on nearly every instance.
+TEST(CoverMaxCoverage, DescentKeepsACoverAndEndsAtANearMiss) {
+  int at_minimum = 0, greedy_at_minimum = 0;
+  const int instances = ForEachSmallInstance(
+      [&](const Visible& v, const CoverInstance& in, uint64_t required, int brute, uint64_t seed) {
+        const auto greedy = GreedyCover(in, required, {});
+        MaxCoverageOptions o;
+        o.seed = seed;
+        const CoverDescent d = DescendByMaxCoverage(in, required, greedy, o);
+        ASSERT_GE(Covered(v, 70, MaskOf(d.cover)), required) << "seed " << seed;
+        EXPECT_TRUE(std::is_sorted(d.cover.begin(), d.cover.end()));
+        EXPECT_EQ(d.cover.size() + d.steps, greedy.size());
+        EXPECT_GE(static_cast<int>(d.cover.size()), brute);
+        ASSERT_FALSE(d.cover.empty());
+        EXPECT_EQ(d.near_miss.size(), d.cover.size() - 1);
+        EXPECT_LT(d.near_miss_covered, required);
+        EXPECT_EQ(d.near_miss_covered, Covered(v, 70, MaskOf(d.near_miss)));
+        EXPECT_FALSE(d.time_limited);
+        at_minimum += static_cast<int>(d.cover.size()) == brute;
+        greedy_at_minimum += static_cast<int>(greedy.size()) == brute;
+      });
+  EXPECT_EQ(instances, 100);
+  EXPECT_GE(at_minimum, 95);
+  EXPECT_GT(at_minimum, greedy_at_minimum);
+}
+
+TEST(CoverMaxCoverage, DescentOfAStartThatDoesNotCover) {
+  const Visible v = {{0, 1}, {2, 3}, {1, 2}};
+  const CoverInstance in = BuildCoverInstance(v, 4);
+  const CoverDescent d = DescendByMaxCoverage(in, 4, {2, 0, 2}, {});
+  EXPECT_EQ(d.cover, (std::vector<uint32_t>{0, 2}));
+  EXPECT_TRUE(d.near_miss.empty());
+  EXPECT_EQ(d.steps, 0);
+}
+
+TEST(CoverMaxCoverage, ACancelledDescentKeepsACover) {
+  const Visible v = RandomInstance(30, 200, 3);
+  const CoverInstance in = BuildCoverInstance(v, 200);
+  const uint64_t required = RequiredWeight(in, 0.95);
+  const auto start = GreedyCover(in, required, {});
+  std::atomic<bool> cancel{true};
+  MaxCoverageOptions o;
+  o.cancel = &cancel;
+  const CoverDescent d = DescendByMaxCoverage(in, required, start, o);
+  EXPECT_GE(CoveredWeight(in, d.cover), required);
+  EXPECT_LE(d.steps, 1);
+  EXPECT_LT(d.work, in.nonzeros());
 }
 
 TEST(CoverMip, MatchesBruteForceAndProvesIt) {
