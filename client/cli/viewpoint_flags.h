@@ -22,7 +22,7 @@ struct ViewpointFlags {
   std::optional<flags::Opt> min_reward_flag;  // set only when --min-reward was given
   double coverage_target = kDefaultCoverageTarget;
   double mip_time_limit_s = 30;
-  uint32_t refinement_rounds = 4;
+  uint32_t refinement_rounds = 5;
   std::string objective = "stops";
   double scan_time_s = -1, speed_mps = 0;  // unset: the profiles' values
   double overlap = 0, spacing = 0.6;

@@ -10,6 +10,8 @@
 //      ends with and of its near miss, the k - 1 stops that cover the most where k cover
 //      enough. The near miss's rings are where a cover one stop smaller can appear (the small
 //      house at 99 %: 15 stops, proven optimal, after four rounds with them; 16 without);
+//      a fifth round (the default) makes seven seeds of its grid end proven optimal five times,
+//      against four of seven after four;
 //   2. new positions on a ring around each pooled stop: `directions` points at
 //      spacing_m · ring_share^round, snapped onto the navmesh region reachable from the start
 //      (a point the snap moves by more than half the ring's radius, or one closer than half of
@@ -54,7 +56,7 @@ struct ViewpointRequest;  // viewpoint_stage.h
 struct ViewpointResult;
 
 struct RefinementOptions {
-  int rounds = 4;  // 0: off
+  int rounds = 5;  // 0: off
   int covers = 3;  // quick covers per round whose stops get rings
   int directions = 8;
   double ring_share =

@@ -278,6 +278,40 @@ TEST(HousePlan, TheRobotPassesTheIfc4DoorToReachTheRoom) {
   EXPECT_LT(rc->plan.metrics().covered_target_count(), r->plan.metrics().covered_target_count());
 }
 
+// The default selector on a real house (issue 20's measure): at the 99 % coverage target, at
+// most 5 % above its certificate's lower bound and at least 20 % fewer stops than the paper's
+// greedy at the same target. The time limit is doubled so that the searches' deterministic
+// budgets (work, nodes) decide, not a busy test machine's clock (the first search's work takes
+// about 6 s of its 20 s here). Seed 1: one of the five of seeds 0-6 proven optimal
+// (docs/benchmarks.md): 14 stops, the greedy 19.
+TEST(SmallHousePlan, TheDefaultSelectorMeetsItsBoundAndNeedsFewerStopsThanGreedy) {
+  COVPLAN_SHARED_MODEL_OR_SKIP(path, "aws_small_house/aws_small_house_visual.ply");
+  auto b = Convert(path, {});
+  ASSERT_TRUE(b.ok()) << b.status();
+  auto greedy = Plan(*b);
+  ASSERT_TRUE(greedy.ok()) << greedy.status();
+  v1::PlanOptions options;
+  options.set_seed(1);
+  options.set_mip_time_limit_s(60);
+  auto req = ToPlanRequest(options, *b);
+  ASSERT_TRUE(req.ok()) << req.status();
+  Context ctx;
+  auto mip = BuildPlan(*b, *req, ctx);
+  ASSERT_TRUE(mip.ok()) << mip.status();
+  const v1::PlanMetrics& g = greedy->plan.metrics();
+  const v1::PlanMetrics& m = mip->plan.metrics();
+  EXPECT_GE(g.observable_coverage_ratio(), 0.99);
+  EXPECT_GE(m.observable_coverage_ratio(), 0.99);
+  ASSERT_GT(m.viewpoint_lower_bound(), 0u);
+  EXPECT_LE(m.viewpoint_count(), 1.05 * m.viewpoint_lower_bound())
+      << m.viewpoint_count() << " stops, at least " << m.viewpoint_lower_bound();
+  EXPECT_LE(m.viewpoint_count(), 0.8 * g.viewpoint_count())
+      << m.viewpoint_count() << " stops against the greedy's " << g.viewpoint_count();
+  std::cout << "small house at 99 %: mip " << m.viewpoint_count() << " stops (at least "
+            << m.viewpoint_lower_bound() << (m.viewpoint_count_optimal() ? ", optimal" : "")
+            << "), greedy " << g.viewpoint_count() << "\n";
+}
+
 // The office's floors are its IfcSpaces' (no slabs in the architectural model): the robot
 // drives from the corridor into the offices through their open doors, and up the stairs
 // (whose well the upper storey's space spans, bim_semantics.h) to do the same on Level 2.

@@ -181,8 +181,8 @@ TEST_F(PlanOnArtificial, MipMeetsTheCoverageTargetOnAFreshTargetSample) {
   EXPECT_LE(m.viewpoint_lower_bound(), m.viewpoint_count());
   EXPECT_EQ(m.viewpoint_count_optimal(), m.viewpoint_lower_bound() == m.viewpoint_count());
   EXPECT_EQ(r->plan.request().selector(), "mip");
-  EXPECT_EQ(r->plan.request().refinement_rounds(), 4u);
-  EXPECT_EQ(m.refinement_rounds_run(), 4u);
+  EXPECT_EQ(r->plan.request().refinement_rounds(), 5u);
+  EXPECT_EQ(m.refinement_rounds_run(), 5u);
   EXPECT_GT(m.refined_candidate_count(), 0u);
   EXPECT_LT(m.refined_candidate_count(), m.candidate_count());
 
