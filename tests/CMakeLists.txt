@@ -116,7 +116,7 @@ covplan_test(covplan_route_tests
 covplan_headers(covplan_route_tests PRIVATE tests/unit/plan/artificial_plan.h)
 
 # Whole plans on the real buildings of ../shared/models (label "buildings": the sanitizer step
-# leaves them out, they take about a minute in a Release build).
+# leaves them out, they take about a minute and a half in a Release build).
 covplan_test(covplan_building_tests LABEL buildings
   SOURCES unit/plan/building_plan_test.cc
   LIBS covplan_plan)

@@ -8,10 +8,8 @@
 //      (cover_iterated_search.h); their stops, pooled; then (`near_miss`) the smallest one's
 //      max-coverage descent (cover_max_coverage.h, seed + round): the stops of the cover it
 //      ends with and of its near miss, the k - 1 stops that cover the most where k cover
-//      enough. The near miss's rings are where a cover one stop smaller can appear (the small
-//      house at 99 %: 15 stops, proven optimal, after four rounds with them; 16 without);
-//      a fifth round (the default) makes seven seeds of its grid end proven optimal five times,
-//      against four of seven after four;
+//      enough. The near miss's rings are where a cover one stop smaller can appear
+//      (docs/benchmarks.md measures what they and the fifth round bring);
 //   2. new positions on a ring around each pooled stop: `directions` points at
 //      spacing_m · ring_share^round, snapped onto the navmesh region reachable from the start
 //      (a point the snap moves by more than half the ring's radius, or one closer than half of
@@ -32,10 +30,10 @@
 // round that would take them past kMaxMipNonzeros (where the program gets no bound,
 // set_cover.h) is undone.
 //
-// Time: the searches stop at their work budgets (about a second each at 10^9 list entries) or
-// at search_time_limit_s; the added candidates' visible sets cost what the base grid's cost per
-// candidate. None of it counts against SelectionOptions::mip_time_limit_s, which the selector
-// then has whole.
+// Time: the searches stop at their work budgets (about a second each at 10^9 list entries; the
+// descent at near_miss_work per step) or at search_time_limit_s; the added candidates' visible
+// sets cost what the base grid's cost per candidate. None of it counts against
+// SelectionOptions::mip_time_limit_s, which the selector then has whole.
 //
 // Deterministic: rings are laid out in stop order and the searches stop at work budgets with
 // seeds from the request (their time limits are safety nets). Thread safety: none of its own;
@@ -64,7 +62,7 @@ struct RefinementOptions {
   uint64_t search_work = 1'000'000'000;   // per quick cover's iterated search, in list entries
   bool near_miss = true;                  // rings around the descent's cover and near miss too
   uint64_t near_miss_work = 200'000'000;  // per max-coverage selection of the descent
-  double search_time_limit_s = 5;         // per quick cover's search, a safety net
+  double search_time_limit_s = 5;         // per quick cover's search and descent, a safety net
   size_t max_added = 50000;               // candidates added over all rounds, at most
   double max_added_per_base = 4;          // and at most this many per base grid candidate
   size_t max_nonzeros = 40'000'000;       // no further round once the instance has this many

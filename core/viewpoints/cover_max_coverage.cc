@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <memory>
 #include <random>
 
 #include "core/viewpoints/internal/cover_state.h"
@@ -11,6 +12,9 @@ namespace {
 
 using internal::CoverState;
 
+// The searches of one MaxCoverageSelection: a selection, the groups it leaves uncovered (kept
+// as it changes, so no move scans all groups) and the budget. Every list visited counts as
+// work, so the budget bounds the time too.
 class Search {
  public:
   Search(const CoverInstance& in, const MaxCoverageOptions& o,
@@ -29,62 +33,122 @@ class Search {
   uint64_t work() const { return work_; }
   bool time_limited() const { return time_limited_; }
 
-  // Fills gain_ with each candidate's weight on the groups `s` leaves uncovered; returns the
-  // unselected candidate with the most (the lower index on ties), or -1 when none adds any.
-  int64_t BestAddition(const CoverState& s) {
-    std::fill(gain_.begin(), gain_.end(), 0);
+  // The selection's state, copied from `chosen`: the one scan of all groups.
+  void Reset(const std::vector<uint32_t>& chosen) {
+    s_ = std::make_unique<CoverState>(in_, chosen);
+    work_ += in_.group_count() + in_.candidate_count;
+    for (uint32_t c : chosen) work_ += s_->groups(c).size();
+    uncovered_.clear();
     for (uint32_t g = 0; g < in_.group_count(); ++g) {
-      if (s.count(g) != 0) continue;
-      const auto cands = s.candidates(g);
-      work_ += cands.size();
-      for (uint32_t c : cands) gain_[c] += in_.group_weight[g];
+      if (s_->count(g) == 0) uncovered_.push_back(g);
     }
-    int64_t best = -1;
-    for (uint32_t c = 0; c < in_.candidate_count; ++c) {
-      if (!s.selected(c) && gain_[c] > 0 && (best < 0 || gain_[c] > gain_[best])) best = c;
+  }
+  const CoverState& state() const { return *s_; }
+  std::vector<uint32_t> Chosen() {
+    work_ += in_.candidate_count;
+    return s_->Chosen();
+  }
+
+  // Step 1: drops the selected candidate with the least own weight (the lower index on ties).
+  void DropOne() {
+    uint64_t least = UINT64_MAX;
+    uint32_t drop = 0;
+    for (uint32_t c : Chosen()) {
+      work_ += s_->groups(c).size();
+      const uint64_t own = s_->Own(c);
+      if (own < least) {
+        least = own;
+        drop = c;
+      }
     }
-    return best;
+    Remove(drop);
   }
 
   // Step 2: steepest swaps until a pass changes nothing (or the budget is spent).
-  void Swaps(CoverState& s) {
+  void Swaps() {
     for (bool changed = true; changed && !Stopped();) {
       changed = false;
-      for (uint32_t out : s.Chosen()) {
+      for (uint32_t out : Chosen()) {
         if (Stopped()) return;
-        const uint64_t before = s.covered();
-        s.Remove(out);
-        work_ += s.groups(out).size();
-        const int64_t in = BestAddition(s);
-        if (in >= 0 && in != out && s.covered() + gain_[in] > before) {
-          s.Add(static_cast<uint32_t>(in));
+        const uint64_t before = s_->covered();
+        const std::vector<uint32_t> kept = uncovered_;
+        work_ += kept.size();
+        Remove(out);
+        const int64_t in = BestAddition();
+        if (in >= 0 && in != out && s_->covered() + gain_[in] > before) {
+          Add(static_cast<uint32_t>(in));
           changed = true;
         } else {
-          s.Add(out);
+          s_->Add(out);
+          work_ += s_->groups(out).size();
+          uncovered_ = kept;
         }
+        for (uint32_t c : touched_) gain_[c] = 0;
       }
     }
   }
 
-  // The candidates that see a group `s` leaves uncovered, ascending.
-  std::vector<uint32_t> SeeingUncovered(const CoverState& s) {
-    std::vector<char> mark(in_.candidate_count, 0);
-    for (uint32_t g = 0; g < in_.group_count(); ++g) {
-      if (s.count(g) != 0) continue;
-      for (uint32_t c : s.candidates(g)) mark[c] = 1;
+  // Step 3's move: a selected candidate drawn at random for one drawn at random among those
+  // that see an uncovered group; false when none does.
+  bool Perturb(std::mt19937_64& rng) {
+    std::vector<uint32_t> pool;
+    for (uint32_t g : uncovered_) {
+      const auto cands = s_->candidates(g);
+      work_ += cands.size();
+      for (uint32_t c : cands) {
+        if (!s_->selected(c)) pool.push_back(c);
+      }
     }
-    std::vector<uint32_t> out;
-    for (uint32_t c = 0; c < in_.candidate_count; ++c) {
-      if (mark[c] && !s.selected(c)) out.push_back(c);
-    }
-    return out;
+    if (pool.empty()) return false;
+    std::sort(pool.begin(), pool.end());
+    pool.erase(std::unique(pool.begin(), pool.end()), pool.end());
+    const std::vector<uint32_t> chosen = Chosen();
+    Remove(chosen[rng() % chosen.size()]);
+    Add(pool[rng() % pool.size()]);
+    return true;
   }
 
  private:
+  void Remove(uint32_t c) {
+    s_->Remove(c);
+    for (uint32_t g : s_->groups(c)) {
+      if (s_->count(g) == 0) uncovered_.push_back(g);
+    }
+    work_ += s_->groups(c).size();
+  }
+  void Add(uint32_t c) {
+    s_->Add(c);
+    work_ += s_->groups(c).size() + uncovered_.size();
+    std::erase_if(uncovered_, [&](uint32_t g) { return s_->count(g) != 0; });
+  }
+
+  // gain_ for the candidates that see an uncovered group (touched_, reset by the caller); the
+  // unselected one with the most (the lower index on ties), or -1 when none adds any.
+  int64_t BestAddition() {
+    touched_.clear();
+    for (uint32_t g : uncovered_) {
+      const auto cands = s_->candidates(g);
+      work_ += cands.size() + 1;
+      for (uint32_t c : cands) {
+        if (gain_[c] == 0) touched_.push_back(c);
+        gain_[c] += in_.group_weight[g];
+      }
+    }
+    int64_t best = -1;
+    for (uint32_t c : touched_) {
+      if (s_->selected(c)) continue;
+      if (best < 0 || gain_[c] > gain_[best] || (gain_[c] == gain_[best] && c < best)) best = c;
+    }
+    return best;
+  }
+
   const CoverInstance& in_;
   const MaxCoverageOptions& o_;
   const std::chrono::steady_clock::time_point deadline_;
-  std::vector<uint64_t> gain_;
+  std::unique_ptr<CoverState> s_;
+  std::vector<uint32_t> uncovered_;  // groups s_ leaves uncovered, in no particular order
+  std::vector<uint64_t> gain_;       // zero except for touched_ during a move
+  std::vector<uint32_t> touched_;
   uint64_t work_ = 0;
   bool time_limited_ = false;
 };
@@ -98,37 +162,22 @@ std::chrono::steady_clock::time_point DeadlineOf(const MaxCoverageOptions& o) {
 MaxCoverageResult Select(const CoverInstance& in, const std::vector<uint32_t>& start, size_t stops,
                          const MaxCoverageOptions& o,
                          std::chrono::steady_clock::time_point deadline) {
-  CoverState s(in, start);
-  while (s.size() > stops) {
-    uint64_t least = UINT64_MAX;
-    uint32_t drop = 0;
-    for (uint32_t c : s.Chosen()) {
-      const uint64_t own = s.Own(c);
-      if (own < least) {
-        least = own;
-        drop = c;
-      }
-    }
-    s.Remove(drop);
-  }
   Search search(in, o, deadline);
-  search.Swaps(s);
-  std::vector<uint32_t> best = s.Chosen();
-  uint64_t best_covered = s.covered();
+  search.Reset(start);
+  while (search.state().size() > stops) search.DropOne();
+  search.Swaps();
+  std::vector<uint32_t> best = search.Chosen();
+  uint64_t best_covered = search.state().covered();
   std::mt19937_64 rng(o.seed);
   for (int r = 0; r < o.restarts && !search.Stopped() && !best.empty(); ++r) {
-    CoverState t(in, best);
+    search.Reset(best);
     for (int k = 0; k < o.perturbation; ++k) {
-      const std::vector<uint32_t> pool = search.SeeingUncovered(t);
-      if (pool.empty()) break;
-      const std::vector<uint32_t> chosen = t.Chosen();
-      t.Remove(chosen[rng() % chosen.size()]);
-      t.Add(pool[rng() % pool.size()]);
+      if (!search.Perturb(rng)) break;
     }
-    search.Swaps(t);
-    if (t.covered() > best_covered) {
-      best_covered = t.covered();
-      best = t.Chosen();
+    search.Swaps();
+    if (search.state().covered() > best_covered) {
+      best_covered = search.state().covered();
+      best = search.Chosen();
     }
   }
   return {std::move(best), best_covered, search.work(), search.time_limited()};

@@ -11,20 +11,21 @@
 //   3. `restarts` times: from the best selection so far, `perturbation` selected candidates drawn
 //      at random are replaced by candidates drawn at random among those that see a group the
 //      selection leaves uncovered, then step 2 again. The best selection is kept.
-// A candidate's gain is counted on the uncovered groups only (their candidate lists), so a pass
-// costs about stops × the uncovered groups' list entries.
+// The groups the selection leaves uncovered are kept in a list as it changes, and a move's gains
+// are counted on their candidate lists only, so a swap costs about the uncovered groups' list
+// entries (few near the coverage target) and no move scans every group.
 //
 // DescendByMaxCoverage applies it to a cover of `required` weight: while the k - 1 candidates
 // found from the k of the cover still cover `required`, they are the cover. It ends with the
 // smallest cover reached and its near miss (the last k - 1, short of `required`). The
 // iterated search (cover_iterated_search.h) removes stops and repairs the cover greedily; this
-// moves every stop at once towards coverage, and on large buildings finds covers the iterated
-// search did not (the Willow Garage office: 130 -> 126 stops at 99 %).
+// moves every stop at once towards coverage (docs/benchmarks.md has what each finds).
 //
 // Reproducible: the draws come from `seed` alone (std::mt19937_64; a descent's step k uses
-// seed + k); `max_work` (list entries visited, per selection) is the deterministic budget,
-// checked between swaps; `time_limit_s` (per descent) and `cancel` are safety nets, and when
-// either stops a search first the answer depends on the machine (`time_limited` says so).
+// seed + k); `max_work` (list entries visited, all scans counted, per selection) is the
+// deterministic budget, checked between swaps. `time_limit_s` (per call; for a descent, all of
+// its steps) and `cancel` are safety nets: when the time limit stops a search first, the answer
+// depends on the machine and `time_limited` says so; a cancelled search returns what it has.
 //
 // Thread safety: a pure function of its arguments; calls may run concurrently.
 #ifndef COVPLAN_CORE_VIEWPOINTS_COVER_MAX_COVERAGE_H_

@@ -244,11 +244,15 @@ absl::StatusOr<Selection> MipSelect(const Visible& visible, size_t targets,
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - search_started)
                     .count(),
                 r.time_limited ? " (stopped at its time limit)" : ""));
-    // Then one stop fewer at a time, while the most the others can cover is enough.
+    // Then one stop fewer at a time, while the most the others can cover is enough: in what is
+    // left of this search's time, at least a sixth of the limit, never past the limit.
     const auto descent_started = std::chrono::steady_clock::now();
     MaxCoverageOptions mo;
     mo.seed = seed;
-    mo.time_limit_s = std::max(left_s(), 0.01);
+    const double unused_s =
+        time_limit_s - std::chrono::duration<double>(descent_started - search_started).count();
+    mo.time_limit_s =
+        std::max(std::min(std::max(unused_s, o.mip_time_limit_s / 6), left_s()), 0.01);
     mo.cancel = ctx.cancel_token();
     const size_t searched = cover.size();
     CoverDescent d = DescendByMaxCoverage(instance, required, std::move(cover), mo);

@@ -280,10 +280,11 @@ TEST(HousePlan, TheRobotPassesTheIfc4DoorToReachTheRoom) {
 
 // The default selector on a real house (issue 20's measure): at the 99 % coverage target, at
 // most 5 % above its certificate's lower bound and at least 20 % fewer stops than the paper's
-// greedy at the same target. The time limit is doubled so that the searches' deterministic
-// budgets (work, nodes) decide, not a busy test machine's clock (the first search's work takes
-// about 6 s of its 20 s here). Seed 1: one of the five of seeds 0-6 proven optimal
-// (docs/benchmarks.md): 14 stops, the greedy 19.
+// greedy at the same target. The time limits are raised (the selection's doubled, the
+// refinement searches' four times) so that the searches' deterministic budgets (work, nodes)
+// decide, not a busy test machine's clock (the first search's work takes about 6 s of its 20 s
+// here, a refinement search about 1 s of its 20 s). Seed 1: one of the five of seeds 0-6 proven
+// optimal (docs/benchmarks.md): 14 stops, the greedy 19.
 TEST(SmallHousePlan, TheDefaultSelectorMeetsItsBoundAndNeedsFewerStopsThanGreedy) {
   COVPLAN_SHARED_MODEL_OR_SKIP(path, "aws_small_house/aws_small_house_visual.ply");
   auto b = Convert(path, {});
@@ -295,6 +296,7 @@ TEST(SmallHousePlan, TheDefaultSelectorMeetsItsBoundAndNeedsFewerStopsThanGreedy
   options.set_mip_time_limit_s(60);
   auto req = ToPlanRequest(options, *b);
   ASSERT_TRUE(req.ok()) << req.status();
+  req->viewpoints.refinement.search_time_limit_s = 20;  // 4 x its default, as the limit above
   Context ctx;
   auto mip = BuildPlan(*b, *req, ctx);
   ASSERT_TRUE(mip.ok()) << mip.status();

@@ -318,18 +318,32 @@ TEST(CoverMaxCoverage, DescentOfAStartThatDoesNotCover) {
   EXPECT_EQ(d.steps, 0);
 }
 
-TEST(CoverMaxCoverage, ACancelledDescentKeepsACover) {
-  const Visible v = RandomInstance(30, 200, 3);
-  const CoverInstance in = BuildCoverInstance(v, 200);
+// Stopped by a cancel, by its work budget or by its time limit, the descent still returns a
+// cover, no larger than its start; only the time limit says time_limited.
+TEST(CoverMaxCoverage, AStoppedDescentKeepsACover) {
+  const Visible v = RandomInstance(60, 400, 3);
+  const CoverInstance in = BuildCoverInstance(v, 400);
   const uint64_t required = RequiredWeight(in, 0.95);
   const auto start = GreedyCover(in, required, {});
-  std::atomic<bool> cancel{true};
   MaxCoverageOptions o;
-  o.cancel = &cancel;
-  const CoverDescent d = DescendByMaxCoverage(in, required, start, o);
-  EXPECT_GE(CoveredWeight(in, d.cover), required);
-  EXPECT_LE(d.steps, 1);
-  EXPECT_LT(d.work, in.nonzeros());
+  o.max_work = 0;
+  const CoverDescent whole = DescendByMaxCoverage(in, required, start, o);
+  ASSERT_GT(whole.work, 20'000u);
+
+  std::atomic<bool> cancel{true};
+  MaxCoverageOptions cancelled = o;
+  cancelled.cancel = &cancel;
+  o.max_work = whole.work / 20;  // per selection: less than the first step's
+  MaxCoverageOptions timed = o;
+  timed.max_work = 0;
+  timed.time_limit_s = 1e-9;
+  for (const MaxCoverageOptions* stop : {&cancelled, &o, &timed}) {
+    const CoverDescent d = DescendByMaxCoverage(in, required, start, *stop);
+    EXPECT_GE(CoveredWeight(in, d.cover), required);
+    EXPECT_LE(d.cover.size(), start.size());
+    EXPECT_LT(d.work, whole.work);
+    EXPECT_EQ(d.time_limited, stop == &timed);
+  }
 }
 
 TEST(CoverMip, MatchesBruteForceAndProvesIt) {
