@@ -179,7 +179,7 @@ int Serve(ServerConfig config, JobStore* store,
     for (bool last = true; !readiness_stop;) {
       const bool up = store->schema_version() >= 0;
       metrics.store_up.Set(up ? 1 : 0);
-      server->GetHealthCheckService()->SetServingStatus("readiness", up);
+      server->GetHealthCheckService()->SetServingStatus("readiness", up && !g_stop);
       if (up != last) {
         Log(up ? LogLevel::kInfo : LogLevel::kWarning,
             up ? "the job store answers again: ready" : "the job store does not answer: not ready");

@@ -110,6 +110,12 @@ absl::StatusOr<RefinementReport> RefineCandidates(const ModelBundle& bundle,
     std::vector<uint32_t> pooled;
     std::vector<uint32_t> smallest;
     std::vector<char> in_pool(r.candidates.candidates.size(), 0);
+    auto pool = [&](const std::vector<uint32_t>& stops) {
+      for (uint32_t c : stops) {
+        if (!in_pool[c]) pooled.push_back(c);
+        in_pool[c] = 1;
+      }
+    };
     for (int k = 0; k < o.covers; ++k) {
       IteratedSearchOptions io;
       io.seed = request.seed + 1000 * static_cast<uint64_t>(k) + static_cast<uint64_t>(round);
@@ -125,10 +131,7 @@ absl::StatusOr<RefinementReport> RefineCandidates(const ModelBundle& bundle,
       if (auto st = ctx.CheckCancelled(stages::kSelection); !st.ok()) return st;
       if (k == 0) report.cover.push_back(cover.size());
       if (smallest.empty() || cover.size() < smallest.size()) smallest = cover;
-      for (uint32_t c : cover) {
-        if (!in_pool[c]) pooled.push_back(c);
-        in_pool[c] = 1;
-      }
+      pool(cover);
     }
     // The smallest cover's max-coverage descent: its cover and its near miss (where one stop
     // fewer would have to stand), pooled after the quick covers' stops.
@@ -145,12 +148,8 @@ absl::StatusOr<RefinementReport> RefineCandidates(const ModelBundle& bundle,
       search_s +=
           std::chrono::duration<double>(std::chrono::steady_clock::now() - search_started).count();
       if (auto st = ctx.CheckCancelled(stages::kSelection); !st.ok()) return st;
-      for (const auto* stops : {&descent.cover, &descent.near_miss}) {
-        for (uint32_t c : *stops) {
-          if (!in_pool[c]) pooled.push_back(c);
-          in_pool[c] = 1;
-        }
-      }
+      pool(descent.cover);
+      pool(descent.near_miss);
     }
 
     // 2. Rings around the pooled stops (turned by half a step each round).

@@ -71,17 +71,17 @@ class Search {
       for (uint32_t out : Chosen()) {
         if (Stopped()) return;
         const uint64_t before = s_->covered();
-        const std::vector<uint32_t> kept = uncovered_;
-        work_ += kept.size();
+        const size_t uncovered_before = uncovered_.size();
         Remove(out);
         const int64_t in = BestAddition();
         if (in >= 0 && in != out && s_->covered() + gain_[in] > before) {
           Add(static_cast<uint32_t>(in));
           changed = true;
         } else {
+          // Undone: out's groups that Remove appended come off the end again.
           s_->Add(out);
           work_ += s_->groups(out).size();
-          uncovered_ = kept;
+          uncovered_.resize(uncovered_before);
         }
         for (uint32_t c : touched_) gain_[c] = 0;
       }
@@ -109,6 +109,7 @@ class Search {
   }
 
  private:
+  // Appends the groups that c alone covered to uncovered_.
   void Remove(uint32_t c) {
     s_->Remove(c);
     for (uint32_t g : s_->groups(c)) {
